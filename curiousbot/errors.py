@@ -1,0 +1,39 @@
+"""The exception hierarchy: one root, one subclass per boundary.
+
+Messages name the bad value and, where there is a closed set, the valid choices.
+"""
+
+from __future__ import annotations
+
+
+class CuriousbotError(Exception):
+    """Root of every error curiousbot raises on purpose."""
+
+
+class GraphError(CuriousbotError):
+    """An operation on an `ObjectGraph` that would break its invariants."""
+
+
+class GraphFormatError(GraphError):
+    """A graph file (JSON) that cannot be read; the message names the field."""
+
+
+class SceneError(CuriousbotError):
+    """A scene file or built-in scene name that is invalid."""
+
+
+class RobotError(CuriousbotError):
+    """A robot backend failed or was asked something it cannot do."""
+
+
+class PlannerReplyError(CuriousbotError):
+    """A planner (usually an LLM) replied with something that is not a valid step."""
+
+
+class MissingDependencyError(CuriousbotError):
+    """An optional dependency, model or weight file is not installed or not given."""
+
+    def __init__(self, what: str, hint: str) -> None:
+        super().__init__(f"{what} is not available: {hint}")
+        self.what = what
+        self.hint = hint

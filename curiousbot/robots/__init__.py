@@ -1,0 +1,12 @@
+"""Robot backends behind one contract (`curiousbot.robots.base.Robot`)."""
+
+from curiousbot.robots.base import (
+    CameraIntrinsics,
+    Frame,
+    GraspResult,
+    MotionResult,
+    Robot,
+    SE2Pose,
+)
+
+__all__ = ["CameraIntrinsics", "Frame", "GraspResult", "MotionResult", "Robot", "SE2Pose"]

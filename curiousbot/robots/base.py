@@ -1,0 +1,172 @@
+"""The contract every robot backend implements (sim, Spot), and the `Frame` it returns.
+
+Everything above the backends (perception, SLAM, planning, skills, the agent) knows only
+these types. Poses given to and returned by a `Robot` are in the robot's *odometry* frame
+(what Spot calls `odom`): it drifts; SLAM estimates the correction.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+Matrix4 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics in pixels (OpenCV convention: x right, y down, z forward)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    @property
+    def matrix(self) -> NDArray[np.float64]:
+        """The 3x3 matrix K."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    @classmethod
+    def from_fov(cls, width: int, height: int, hfov_rad: float) -> CameraIntrinsics:
+        """Square pixels, principal point at the centre, horizontal field of view given."""
+        fx = (width / 2.0) / math.tan(hfov_rad / 2.0)
+        return cls(width, height, fx, fx, (width - 1) / 2.0, (height - 1) / 2.0)
+
+
+@dataclass(frozen=True)
+class SE2Pose:
+    """A planar pose: position (m) and heading (rad) in the odometry frame."""
+
+    x: float
+    y: float
+    yaw: float
+
+    def matrix(self, z: float = 0.0) -> Matrix4:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        out = np.eye(4)
+        out[:2, :2] = [[c, -s], [s, c]]
+        out[:3, 3] = [self.x, self.y, z]
+        return out
+
+    @classmethod
+    def from_matrix(cls, pose: Matrix4) -> SE2Pose:
+        return cls(float(pose[0, 3]), float(pose[1, 3]), math.atan2(pose[1, 0], pose[0, 0]))
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One RGB-D observation.
+
+    `depth_m` holds metres with 0 where invalid. `world_T_camera_odom` is the camera pose
+    by the robot's odometry (OpenCV camera axes). The last three fields are filled by the
+    simulator only, for its detector and for evaluation: never read them elsewhere.
+    """
+
+    rgb: NDArray[np.uint8]  # HxWx3
+    depth_m: NDArray[np.float32]  # HxW
+    intrinsics: CameraIntrinsics
+    t: float  # seconds since the robot started
+    world_T_camera_odom: Matrix4
+    camera: str = "front"
+    segmentation: NDArray[np.int32] | None = None  # HxW segment ids, -1 for none (sim only)
+    segment_labels: Mapping[int, str] = field(default_factory=dict)  # id -> category (sim only)
+    world_T_camera_true: Matrix4 | None = None  # sim only
+
+    def __post_init__(self) -> None:
+        h, w = self.intrinsics.height, self.intrinsics.width
+        if self.rgb.shape != (h, w, 3) or self.rgb.dtype != np.uint8:
+            raise ValueError(f"rgb must be uint8 {h}x{w}x3, got {self.rgb.dtype} {self.rgb.shape}")
+        if self.depth_m.shape != (h, w):
+            raise ValueError(f"depth must be {h}x{w}, got {self.depth_m.shape}")
+        if np.asarray(self.world_T_camera_odom).shape != (4, 4):
+            raise ValueError("world_T_camera_odom must be a 4x4 matrix")
+
+    def sanitized(self) -> Frame:
+        """A copy whose depth has NaN, inf and negative values replaced by 0 (invalid)."""
+        depth = np.asarray(self.depth_m, dtype=np.float32)
+        bad = ~np.isfinite(depth) | (depth < 0)
+        if not bad.any() and depth.dtype == self.depth_m.dtype:
+            return self
+        clean = np.where(bad, np.float32(0.0), depth).astype(np.float32)
+        return replace(self, depth_m=clean)
+
+    @property
+    def valid_depth_fraction(self) -> float:
+        depth = self.depth_m
+        return float(np.mean(np.isfinite(depth) & (depth > 0)))
+
+
+@dataclass(frozen=True)
+class MotionResult:
+    """Outcome of a base, arm or body motion."""
+
+    success: bool
+    message: str = ""
+    position_error_m: float = 0.0
+    duration_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class GraspResult:
+    """Outcome of closing the gripper: whether it holds something, and the finger gap."""
+
+    holding: bool
+    width_m: float
+    message: str = ""
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """A mobile manipulator: holonomic base, body height, 6-DoF arm, gripper, RGB-D cameras.
+
+    All poses are in the odometry frame (metres, radians). Motions block until done or
+    failed and report the outcome; they raise `RobotError` only when the robot cannot go on.
+    """
+
+    def cameras(self) -> list[str]:
+        """Names of the cameras `observe` accepts; the first is the main RGB-D camera."""
+        ...
+
+    def observe(self, camera: str = "front") -> Frame:
+        """Capture one RGB-D frame."""
+        ...
+
+    def odometry(self) -> SE2Pose:
+        """The base pose by odometry."""
+        ...
+
+    def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+        """Drive the base to a planar goal."""
+        ...
+
+    def move_arm(self, world_T_gripper: Matrix4, timeout_s: float = 10.0) -> MotionResult:
+        """Move the gripper to a pose (gripper z axis = approach direction)."""
+        ...
+
+    def stow_arm(self) -> MotionResult:
+        """Fold the arm to its travel pose."""
+        ...
+
+    def open_gripper(self) -> GraspResult: ...
+
+    def close_gripper(self) -> GraspResult:
+        """Close the gripper; `holding` tells whether the fingers closed on something."""
+        ...
+
+    def sit(self) -> MotionResult:
+        """Lower the body (to look under furniture)."""
+        ...
+
+    def stand(self) -> MotionResult: ...
+
+    def gripper_pose(self) -> Matrix4:
+        """Current world_T_gripper in the odometry frame."""
+        ...
