@@ -71,7 +71,11 @@ class _GraphModel(BaseModel):
 
 def _encode_points(points: np.ndarray) -> dict[str, Any]:
     data = np.ascontiguousarray(points, dtype="<f4")
-    return {"dtype": "float32", "shape": list(data.shape), "data": base64.b64encode(data.tobytes()).decode()}
+    return {
+        "dtype": "float32",
+        "shape": list(data.shape),
+        "data": base64.b64encode(data.tobytes()).decode(),
+    }
 
 
 def _decode_points(model: _PointsModel | list[Vector3] | None, where: str) -> np.ndarray:

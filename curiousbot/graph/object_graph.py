@@ -101,13 +101,18 @@ class ObjectGraph:
     def children(self, node_id: NodeId) -> list[tuple[NodeId, Relation]]:
         """(child id, relation) pairs sorted by child id."""
         self.node(node_id)
-        items = [(c, self._edges.edges[node_id, c]["relation"]) for c in self._edges.successors(node_id)]
+        items = [
+            (c, self._edges.edges[node_id, c]["relation"]) for c in self._edges.successors(node_id)
+        ]
         return sorted(items, key=lambda item: id_sort_key(item[0]))
 
     def parents(self, node_id: NodeId) -> list[tuple[NodeId, Relation]]:
         """(parent id, relation) pairs sorted by parent id."""
         self.node(node_id)
-        items = [(p, self._edges.edges[p, node_id]["relation"]) for p in self._edges.predecessors(node_id)]
+        items = [
+            (p, self._edges.edges[p, node_id]["relation"])
+            for p in self._edges.predecessors(node_id)
+        ]
         return sorted(items, key=lambda item: id_sort_key(item[0]))
 
     def relation(self, parent: NodeId, child: NodeId) -> Relation | None:
@@ -187,13 +192,9 @@ class ObjectGraph:
         for key, value in gone.attributes.items():
             kept.attributes.setdefault(key, value)
         for parent, relation in self.parents(other):
-            if parent != keep and not self._creates_cycle(parent, keep):
-                if not self._edges.has_edge(parent, keep):
-                    self._link(parent, keep, relation)
+            self._link_if_new(parent, keep, relation)
         for child, relation in self.children(other):
-            if child != keep and not self._creates_cycle(keep, child):
-                if not self._edges.has_edge(keep, child):
-                    self._link(keep, child, relation)
+            self._link_if_new(keep, child, relation)
         self.remove_node(other)
         self._drop_redundant_root_edge(keep)
         return kept
@@ -209,7 +210,9 @@ class ObjectGraph:
         yielded again with `repeated=True` (children not expanded) after that.
         """
         start_id = self.root_id if start is None else start
-        stack: list[tuple[NodeId, int, NodeId | None, Relation | None]] = [(start_id, 0, None, None)]
+        stack: list[tuple[NodeId, int, NodeId | None, Relation | None]] = [
+            (start_id, 0, None, None)
+        ]
         seen: set[NodeId] = set()
         while stack:
             node_id, depth, parent, relation = stack.pop()
@@ -234,6 +237,11 @@ class ObjectGraph:
             graph.add_edge(edge.parent, edge.child, relation=edge.relation.value)
         return graph
 
+    def __repr__(self) -> str:
+        nodes = ", ".join(f"{n.id!r}:{n.label}" for n in self)
+        edges = ", ".join(f"{e.parent!r}-{e.relation.value}->{e.child!r}" for e in self.edges())
+        return f"ObjectGraph(nodes=[{nodes}], edges=[{edges}])"
+
     def summary(self) -> dict[str, Any]:
         return {"nodes": len(self), "edges": self._edges.number_of_edges(), "root": self.root_id}
 
@@ -253,6 +261,13 @@ class ObjectGraph:
 
     def _link(self, parent: NodeId, child: NodeId, relation: Relation) -> None:
         self._edges.add_edge(parent, child, relation=relation)
+
+    def _link_if_new(self, parent: NodeId, child: NodeId, relation: Relation) -> None:
+        """Link unless the edge exists, is a self-loop or would close a cycle (used by fuse)."""
+        if parent == child or self._edges.has_edge(parent, child):
+            return
+        if not self._creates_cycle(parent, child):
+            self._link(parent, child, relation)
 
     def _rehang(self, node_id: NodeId) -> None:
         if node_id != self.root_id and self._edges.in_degree(node_id) == 0:
