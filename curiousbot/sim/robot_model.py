@@ -154,7 +154,10 @@ def _visual_geom(body: mujoco.MjsBody, **kwargs: object) -> mujoco.MjsGeom:
 
 
 def _position_actuator(
-    spec: mujoco.MjSpec, joint: str, kp: float, ctrl_range: tuple[float, float] | None,
+    spec: mujoco.MjSpec,
+    joint: str,
+    kp: float,
+    ctrl_range: tuple[float, float] | None,
     force_limit: float,
 ) -> None:
     act = spec.add_actuator(name=actuator_name(joint), target=joint)
@@ -181,8 +184,13 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
         (BASE_JOINTS[1], (0, 1, 0), mujoco.mjtJoint.mjJNT_SLIDE),
         (BASE_JOINTS[2], (0, 0, 1), mujoco.mjtJoint.mjJNT_HINGE),
     ):
-        base.add_joint(name=joint, type=kind, axis=axis, damping=1500.0 if kind ==
-                       mujoco.mjtJoint.mjJNT_SLIDE else 250.0, armature=1.0)
+        base.add_joint(
+            name=joint,
+            type=kind,
+            axis=axis,
+            damping=1500.0 if kind == mujoco.mjtJoint.mjJNT_SLIDE else 250.0,
+            armature=1.0,
+        )
     _position_actuator(spec, BASE_JOINTS[0], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[1], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[2], 2500.0, None, 400.0)
@@ -190,44 +198,77 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
     body = base.add_body(name=BODY_BODY, pos=[0.0, 0.0, STAND_BODY_HEIGHT_M])
     body.gravcomp = 1.0
     body.add_joint(
-        name=BODY_HEIGHT_JOINT, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=(0, 0, 1),
-        range=(-SIT_DROP_M, 0.0), limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-        damping=1500.0, armature=1.0,
+        name=BODY_HEIGHT_JOINT,
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=(0, 0, 1),
+        range=(-SIT_DROP_M, 0.0),
+        limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        damping=1500.0,
+        armature=1.0,
     )
     _position_actuator(spec, BODY_HEIGHT_JOINT, 20000.0, (-SIT_DROP_M, 0.0), 2000.0)
 
     half = [s / 2 for s in BODY_SIZE_M]
     _collision_geom(
-        body, name="robot/body_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
-        rgba=_YELLOW, mass=BODY_MASS_KG,
+        body,
+        name="robot/body_box",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=half,
+        rgba=_YELLOW,
+        mass=BODY_MASS_KG,
     )
     # Dark top plate and nose, so the robot reads as Spot-like in images.
-    _visual_geom(body, type=mujoco.mjtGeom.mjGEOM_BOX, size=[half[0] * 0.8, half[1] * 0.9, 0.01],
-                 pos=[0, 0, half[2] + 0.005], rgba=_DARK)
-    _visual_geom(body, type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, half[1] * 0.7, half[2] * 0.7],
-                 pos=[half[0], 0, 0], rgba=_DARK)
+    _visual_geom(
+        body,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half[0] * 0.8, half[1] * 0.9, 0.01],
+        pos=[0, 0, half[2] + 0.005],
+        rgba=_DARK,
+    )
+    _visual_geom(
+        body,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.02, half[1] * 0.7, half[2] * 0.7],
+        pos=[half[0], 0, 0],
+        rgba=_DARK,
+    )
     # Legs: hip at the body, straight down to the floor when standing (visual only).
     leg_len = STAND_BODY_HEIGHT_M - 0.03
     for sx in (1, -1):
         for sy in (1, -1):
             hip = [sx * (half[0] - 0.12), sy * (half[1] + 0.04), 0.0]
-            _visual_geom(body, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.04, 0.0, 0.0],
-                         fromto=[*hip, hip[0] + 0.05 * sx, hip[1], -leg_len / 2], rgba=_DARK)
-            _visual_geom(body, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.03, 0.0, 0.0],
-                         fromto=[hip[0] + 0.05 * sx, hip[1], -leg_len / 2, hip[0], hip[1],
-                                 -leg_len], rgba=_GREY)
+            _visual_geom(
+                body,
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[0.04, 0.0, 0.0],
+                fromto=[*hip, hip[0] + 0.05 * sx, hip[1], -leg_len / 2],
+                rgba=_DARK,
+            )
+            _visual_geom(
+                body,
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[0.03, 0.0, 0.0],
+                fromto=[hip[0] + 0.05 * sx, hip[1], -leg_len / 2, hip[0], hip[1], -leg_len],
+                rgba=_GREY,
+            )
 
     # Front RGB-D camera (D455-like), pitched down: forward (cos, 0, -sin), up (sin, 0, cos).
     p = FRONT_CAMERA_PITCH_RAD
     forward = (math.cos(p), 0.0, -math.sin(p))
     up = (math.sin(p), 0.0, math.cos(p))
     body.add_camera(
-        name=FRONT_CAMERA, pos=list(FRONT_CAMERA_POS_M),
+        name=FRONT_CAMERA,
+        pos=list(FRONT_CAMERA_POS_M),
         quat=_mat_quat([(0.0, -1.0, 0.0), up, tuple(-f for f in forward)]),
         fovy=_camera_fovy_deg(D455_HFOV_RAD, *D455_SIZE_PX),
     )
-    _visual_geom(body, type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.013, 0.062, 0.013],
-                 pos=[FRONT_CAMERA_POS_M[0] - 0.015, 0.0, FRONT_CAMERA_POS_M[2]], rgba=_GREY)
+    _visual_geom(
+        body,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.013, 0.062, 0.013],
+        pos=[FRONT_CAMERA_POS_M[0] - 0.015, 0.0, FRONT_CAMERA_POS_M[2]],
+        rgba=_GREY,
+    )
     return body
 
 
@@ -251,10 +292,14 @@ def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
         )
         link.gravcomp = 1.0
         link.add_joint(
-            name=joint.name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=joint.axis,
+            name=joint.name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=joint.axis,
             range=[_angle(spec, a) for a in joint.range_rad],
-            limited=mujoco.mjtLimited.mjLIMITED_TRUE, ref=_angle(spec, joint.stow_rad),
-            damping=joint.damping, armature=joint.armature,
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            ref=_angle(spec, joint.stow_rad),
+            damping=joint.damping,
+            armature=joint.armature,
         )
         # No ctrlrange on hinges (its unit would depend on the compiler); the joint limits
         # bound the motion and SimRobot clips its setpoints.
@@ -263,55 +308,104 @@ def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
         parent = link
 
     capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
-    _visual_geom(links[sh0.name], type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.06, 0.05, 0],
-                 pos=[0, 0, -0.03], rgba=_DARK)
-    _collision_geom(links[sh1.name], type=capsule, size=[0.045, 0, 0],
-                    fromto=[0.0, 0, 0, UPPER_ARM_M, 0, 0], rgba=_YELLOW, mass=2.0)
-    _collision_geom(links[el0.name], type=capsule, size=[0.04, 0, 0],
-                    fromto=[0.0, 0, 0, 0.12, 0, 0], rgba=_DARK, mass=0.8)
-    _collision_geom(links[el1.name], type=capsule, size=[0.035, 0, 0],
-                    fromto=[0.0, 0, 0, FOREARM_M - 0.12, 0, 0], rgba=_YELLOW, mass=1.2)
-    _collision_geom(links[wr0.name], type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.035, 0.04, 0],
-                    quat=_axis_quat((1, 0, 0), math.pi / 2), rgba=_DARK, mass=0.4)
+    _visual_geom(
+        links[sh0.name],
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.06, 0.05, 0],
+        pos=[0, 0, -0.03],
+        rgba=_DARK,
+    )
+    _collision_geom(
+        links[sh1.name],
+        type=capsule,
+        size=[0.045, 0, 0],
+        fromto=[0.0, 0, 0, UPPER_ARM_M, 0, 0],
+        rgba=_YELLOW,
+        mass=2.0,
+    )
+    _collision_geom(
+        links[el0.name],
+        type=capsule,
+        size=[0.04, 0, 0],
+        fromto=[0.0, 0, 0, 0.12, 0, 0],
+        rgba=_DARK,
+        mass=0.8,
+    )
+    _collision_geom(
+        links[el1.name],
+        type=capsule,
+        size=[0.035, 0, 0],
+        fromto=[0.0, 0, 0, FOREARM_M - 0.12, 0, 0],
+        rgba=_YELLOW,
+        mass=1.2,
+    )
+    _collision_geom(
+        links[wr0.name],
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.035, 0.04, 0],
+        quat=_axis_quat((1, 0, 0), math.pi / 2),
+        rgba=_DARK,
+        mass=0.4,
+    )
     _add_gripper(spec, links[wr1.name])
 
 
 def _add_gripper(spec: mujoco.MjSpec, gripper: mujoco.MjsBody) -> None:
     """Palm along +x of the last link, two fingers sliding along y, TCP between the pads."""
-    _collision_geom(gripper, type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.04, 0.06, 0.03],
-                    pos=[0.07, 0, 0], rgba=_DARK, mass=0.5)
+    _collision_geom(
+        gripper,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.04, 0.06, 0.03],
+        pos=[0.07, 0, 0],
+        rgba=_DARK,
+        mass=0.5,
+    )
     finger_len = 0.09
     pad_half = (finger_len / 2, 0.006, 0.018)
     for joint, side in ((FINGER_JOINTS[0], 1.0), (FINGER_JOINTS[1], -1.0)):
         finger = gripper.add_body(name=joint, pos=[0.11, 0, 0])
         finger.gravcomp = 1.0
         finger.add_joint(
-            name=joint, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=(0, side, 0),
-            range=(0.0, FINGER_MAX_M), limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            damping=30.0, armature=0.2,
+            name=joint,
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=(0, side, 0),
+            range=(0.0, FINGER_MAX_M),
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            damping=30.0,
+            armature=0.2,
         )
         pad = _collision_geom(
-            finger, name=LEFT_PAD_GEOM if side > 0 else RIGHT_PAD_GEOM,
-            type=mujoco.mjtGeom.mjGEOM_BOX, size=list(pad_half),
-            pos=[pad_half[0], side * pad_half[1], 0.0], rgba=_GREY, mass=0.05,
+            finger,
+            name=LEFT_PAD_GEOM if side > 0 else RIGHT_PAD_GEOM,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=list(pad_half),
+            pos=[pad_half[0], side * pad_half[1], 0.0],
+            rgba=_GREY,
+            mass=0.05,
         )
         pad.friction = [1.5, 0.02, 0.001]
         pad.condim = 4
     # One actuator drives the left finger; an equality mirrors it on the right one.
     _position_actuator(spec, FINGER_JOINTS[0], 2000.0, (0.0, FINGER_MAX_M), 40.0)
     spec.add_equality(
-        name="robot/finger_mirror", type=mujoco.mjtEq.mjEQ_JOINT,
-        name1=FINGER_JOINTS[1], name2=FINGER_JOINTS[0],
+        name="robot/finger_mirror",
+        type=mujoco.mjtEq.mjEQ_JOINT,
+        name1=FINGER_JOINTS[1],
+        name2=FINGER_JOINTS[0],
         data=[0.0, 1.0, 0.0, 0.0, 0.0] + [0.0] * (mujoco.mjNEQDATA - 5),
     )
     # TCP: between the pads near their tips; z along the approach (+x of the link).
     gripper.add_site(
-        name=TCP_SITE, pos=[WRIST_TO_TCP_M, 0, 0], quat=_axis_quat((0, 1, 0), math.pi / 2),
-        size=[0.01, 0, 0], rgba=(1, 0, 0, 0.0),
+        name=TCP_SITE,
+        pos=[WRIST_TO_TCP_M, 0, 0],
+        quat=_axis_quat((0, 1, 0), math.pi / 2),
+        size=[0.01, 0, 0],
+        rgba=(1, 0, 0, 0.0),
     )
     # Hand camera on top of the palm, looking along the approach axis (+x), up = +z.
     gripper.add_camera(
-        name=HAND_CAMERA, pos=[0.08, 0, 0.045],
+        name=HAND_CAMERA,
+        pos=[0.08, 0, 0.045],
         quat=_mat_quat([(0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (-1.0, 0.0, 0.0)]),
         fovy=_camera_fovy_deg(HAND_CAMERA_HFOV_RAD, *D455_SIZE_PX),
     )
@@ -327,6 +421,10 @@ def add_robot(spec: mujoco.MjSpec, start: SE2Pose, graspable_bodies: list[str]) 
     _add_arm(spec, body)
     for name in graspable_bodies:
         spec.add_equality(
-            name=grasp_weld_name(name), type=mujoco.mjtEq.mjEQ_WELD,
-            name1=GRIPPER_BODY, name2=name, objtype=mujoco.mjtObj.mjOBJ_BODY, active=False,
+            name=grasp_weld_name(name),
+            type=mujoco.mjtEq.mjEQ_WELD,
+            name1=GRIPPER_BODY,
+            name2=name,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            active=False,
         )
