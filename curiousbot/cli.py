@@ -54,5 +54,55 @@ def serialize(graph_file: Annotated[Path, typer.Argument(help="Graph JSON file."
     typer.echo(serialize_graph(graph), nl=False)
 
 
+@app.command()
+def metrics(
+    pred: Annotated[Path, typer.Option("--pred", help="Predicted graph JSON.")],
+    gt: Annotated[Path, typer.Option("--gt", help="Ground-truth graph JSON.")],
+) -> None:
+    """Print Object Recovery and graph edit distance of a predicted graph as JSON."""
+    from curiousbot.graph.io import load_graph
+    from curiousbot.graph.metrics import compare_graphs
+
+    pred_graph = run_or_exit(lambda: load_graph(pred))
+    gt_graph = run_or_exit(lambda: load_graph(gt))
+    _dump(_comparison_dict(compare_graphs(pred_graph, gt_graph)))
+
+
+@app.command()
+def demo(
+    out: Annotated[Path, typer.Option("--out", help="Where to write the demo files.")] = Path(
+        "runs/demo"
+    ),
+) -> None:
+    """Run the graph library on the built-in household example and print the result."""
+    from curiousbot.graph.examples import household_ground_truth, household_prediction
+    from curiousbot.graph.io import save_graph
+    from curiousbot.graph.metrics import compare_graphs
+    from curiousbot.graph.serialize import serialize as serialize_graph
+
+    gt, pred = household_ground_truth(), household_prediction()
+    save_graph(gt, out / "gt.json")
+    save_graph(pred, out / "graph.json")
+    text = serialize_graph(pred)
+    (out / "graph.txt").write_text(text, encoding="utf-8")
+    result = _comparison_dict(compare_graphs(pred, gt))
+    (out / "metrics.json").write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+    typer.echo("Predicted graph (serialized for the planner):")
+    typer.echo(text)
+    typer.echo("Metrics against the ground truth:")
+    _dump(result)
+    typer.echo(f"Wrote {out}/graph.json, gt.json, graph.txt, metrics.json")
+
+
+def _comparison_dict(comparison) -> dict[str, object]:
+    return {
+        "object_recovery": round(comparison.object_recovery, 6),
+        "ged": comparison.ged,
+        "node_edits": comparison.node_edits,
+        "edge_edits": comparison.edge_edits,
+        "exact": comparison.exact,
+    }
+
+
 def _dump(data: object) -> None:
     typer.echo(json.dumps(data, indent=2, sort_keys=True))
