@@ -10,10 +10,11 @@ Every robot body is gravity-compensated, so the position actuators only track se
 Robot geoms collide with the world but never with each other (contype 2, conaffinity 1
 against the world's default 1/1).
 
-The robot starts stowed: the chain is built in its stow geometry and each joint's `ref`
-equals its stow angle, so `qpos0` is the stow pose while joint values keep Spot's
-convention (0 = arm straight forward). The start pose is baked into the base body's frame;
-all base joints are 0 at the start.
+Every joint is 0 at the start, and a zero control holds that pose, so a world that steps
+physics before any controller runs keeps the robot still: the start pose is baked into the
+base body's frame, and the arm chain is built in its stow geometry, so arm joint values are
+angles *relative to the stow pose* (Spot's convention, 0 = arm straight forward, is
+`q + ARM_STOW_SPOT_RAD`).
 
 Frames. Gripper (site `TCP_SITE`): z = approach direction, y = finger closing axis,
 x = y cross z. Cameras follow MuJoCo's convention (look along -z, y up).
@@ -84,16 +85,23 @@ HAND_CAMERA_HFOV_RAD = math.radians(70.0)
 
 @dataclass(frozen=True)
 class JointSpec:
-    """One actuated arm joint: axis in its body frame, limits, stow angle, gains."""
+    """One actuated arm joint: axis in its body frame, limits and stow angle in Spot's
+    convention (0 = arm straight forward), servo gains."""
 
     name: str
     axis: tuple[float, float, float]
-    range_rad: tuple[float, float]
-    stow_rad: float
+    spot_range_rad: tuple[float, float]
+    stow_spot_rad: float
     kp: float
     damping: float
     armature: float
     force_limit: float
+
+    @property
+    def range_rad(self) -> tuple[float, float]:
+        """Limits of the model joint (relative to the stow pose)."""
+        lo, hi = self.spot_range_rad
+        return (lo - self.stow_spot_rad, hi - self.stow_spot_rad)
 
 
 ARM_SPECS = (
@@ -104,9 +112,12 @@ ARM_SPECS = (
     JointSpec(ARM_JOINTS[4], (0, 1, 0), (-1.83, 1.83), 0.0, 150.0, 8.0, 0.05, 50.0),
     JointSpec(ARM_JOINTS[5], (1, 0, 0), (-2.88, 2.88), 0.0, 100.0, 5.0, 0.03, 30.0),
 )
-ARM_STOW_RAD = tuple(s.stow_rad for s in ARM_SPECS)
-# A bent pose in front of the body: a good IK seed (the stow pose sits at the elbow limit).
-ARM_READY_RAD = (0.0, -1.2, 2.0, 0.0, 0.8, 0.0)
+ARM_STOW_SPOT_RAD = tuple(s.stow_spot_rad for s in ARM_SPECS)
+ARM_STOW_Q = (0.0,) * len(ARM_SPECS)
+# A bent pose in front of the body (Spot convention): a good IK seed, since the stow pose
+# sits at the elbow limit where solving stalls.
+ARM_READY_SPOT_RAD = (0.0, -1.2, 2.0, 0.0, 0.8, 0.0)
+ARM_READY_Q = tuple(r - s for r, s in zip(ARM_READY_SPOT_RAD, ARM_STOW_SPOT_RAD, strict=True))
 
 _YELLOW = (0.95, 0.78, 0.05, 1.0)
 _DARK = (0.15, 0.15, 0.17, 1.0)
@@ -273,7 +284,7 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
 
 
 def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
-    """Spot's joint layout, built in the stow geometry (each joint's ref = its stow angle)."""
+    """Spot's joint layout, built in the stow geometry (joint value 0 = stowed)."""
     sh0, sh1, el0, el1, wr0, wr1 = ARM_SPECS
     offsets = {  # child body position in the parent link frame
         sh0.name: list(ARM_MOUNT_M),
@@ -288,7 +299,7 @@ def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
     for joint in ARM_SPECS:
         name = "robot/gripper" if joint is wr1 else "robot/link_" + joint.name.split("_")[-1]
         link = parent.add_body(
-            name=name, pos=offsets[joint.name], quat=_axis_quat(joint.axis, joint.stow_rad)
+            name=name, pos=offsets[joint.name], quat=_axis_quat(joint.axis, joint.stow_spot_rad)
         )
         link.gravcomp = 1.0
         link.add_joint(
@@ -297,7 +308,6 @@ def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
             axis=joint.axis,
             range=[_angle(spec, a) for a in joint.range_rad],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            ref=_angle(spec, joint.stow_rad),
             damping=joint.damping,
             armature=joint.armature,
         )
@@ -428,3 +438,15 @@ def add_robot(spec: mujoco.MjSpec, start: SE2Pose, graspable_bodies: list[str]) 
             objtype=mujoco.mjtObj.mjOBJ_BODY,
             active=False,
         )
+
+
+def build_arm_model() -> mujoco.MjModel:
+    """The arm alone on a fixed body at the origin: the IK model (targets in the body frame).
+
+    Same chain, joint names and TCP site as in `add_robot`, so joint values carry over.
+    """
+    spec = mujoco.MjSpec()
+    spec.compiler.degree = False
+    body = spec.worldbody.add_body(name=BODY_BODY)
+    _add_arm(spec, body)
+    return spec.compile()
