@@ -1,0 +1,193 @@
+"""Turn a validated `SceneFile` into a concrete `Scene`: defaults filled, random draws made.
+
+All randomness comes from the `numpy.random.Generator` passed in, in a fixed order (object
+jitter in file order, robot jitter, hosts of hidden objects, distractors), so a seed gives
+the same layout every time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from curiousbot import categories as cat
+from curiousbot.errors import SceneError
+from curiousbot.sim.objects import CATEGORY_DEFAULTS
+from curiousbot.sim.objects.cabinet import interior_floor_z
+from curiousbot.sim.objects.drawer_unit import drawer_floor_z
+from curiousbot.sim.objects.furniture import table_top_z
+from curiousbot.sim.scene import HiddenSpec, Jitter, PlacedObject, Pose2, Scene, SceneFile
+
+BEHIND_GAP_M = 0.08  # clearance between a host and what hides behind it
+MAX_TRIES = 300
+
+
+def _jittered(pose: Pose2, jitter: Jitter, rng: np.random.Generator) -> Pose2:
+    dx, dy, dyaw = rng.uniform(-1.0, 1.0, size=3) * (jitter.x_m, jitter.y_m, jitter.yaw_rad)
+    return Pose2(x=pose.x + dx, y=pose.y + dy, yaw=pose.yaw + dyaw)
+
+
+def _local_to_world(host: PlacedObject, dx: float, dy: float) -> tuple[float, float]:
+    c, s = math.cos(host.pose.yaw), math.sin(host.pose.yaw)
+    return host.pose.x + c * dx - s * dy, host.pose.y + s * dx + c * dy
+
+
+def _footprint_radius(obj: PlacedObject) -> float:
+    return 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
+
+
+def _place_hidden(
+    spec: HiddenSpec,
+    host_name: str,
+    placed: dict[str, PlacedObject],
+    slot: int,
+    slots: int,
+    robot_start: Pose2,
+    rng: np.random.Generator,
+) -> PlacedObject:
+    defaults = CATEGORY_DEFAULTS[spec.category]
+    base_name = host_name.split("/")[0]
+    host = placed[base_name]
+    size = defaults.size_m
+    spacing = max(size[0], size[1]) + 0.04
+    offset = (slot - (slots - 1) / 2.0) * spacing  # side by side along the host's width
+    yaw = float(rng.uniform(-math.pi, math.pi))
+    z_m = host.z_m
+    host_part = host_name
+    if host.category == cat.CABINET:
+        x, y = _local_to_world(host, -0.05, offset)
+        z_m = interior_floor_z(host)
+    elif host.category == cat.DRAWER_UNIT:
+        if "/" in host_name:
+            index = int(host_name.rsplit("_", 1)[1])
+        else:
+            index = int(rng.integers(host.drawers))
+            host_part = f"{host.name}/drawer_{index}"
+        x, y = _local_to_world(host, 0.0, offset)
+        z_m = drawer_floor_z(host, index)
+    elif spec.relation == "behind":
+        away = np.array([host.pose.x - robot_start.x, host.pose.y - robot_start.y])
+        norm = float(np.linalg.norm(away))
+        direction = away / norm if norm > 1e-6 else np.array([1.0, 0.0])
+        side = np.array([-direction[1], direction[0]])
+        distance = _footprint_radius(host) + 0.5 * max(size[0], size[1]) + BEHIND_GAP_M
+        x, y = np.array([host.pose.x, host.pose.y]) + distance * direction + offset * side
+        z_m = 0.0
+    else:  # inside an upside-down box, under a cloth or a table: on the floor beneath it
+        x, y = _local_to_world(host, 0.0, offset)
+        z_m = 0.0 if host.category != cat.BOX else host.z_m
+    return PlacedObject(
+        name=spec.name,
+        category=spec.category,
+        pose=Pose2(x=float(x), y=float(y), yaw=yaw),
+        z_m=z_m,
+        size_m=size,
+        mass_kg=defaults.mass_kg,
+        rgb=spec.rgb or defaults.rgb,
+        hidden=True,
+        relation=spec.relation,
+        host=host_part,
+    )
+
+
+def _place_distractors(
+    scene_file: SceneFile,
+    placed: dict[str, PlacedObject],
+    robot_start: Pose2,
+    rng: np.random.Generator,
+) -> list[PlacedObject]:
+    low, high = scene_file.distractors.count
+    count = int(rng.integers(low, high + 1))
+    sx, sy = scene_file.room.size_m
+    margin = 0.25
+    out: list[PlacedObject] = []
+    for index in range(count):
+        category = str(rng.choice(scene_file.distractors.categories))
+        defaults = CATEGORY_DEFAULTS[category]
+        radius = 0.5 * math.hypot(defaults.size_m[0], defaults.size_m[1])
+        for _ in range(MAX_TRIES):
+            x, y = rng.uniform([margin, margin], [sx - margin, sy - margin])
+            if math.hypot(x - robot_start.x, y - robot_start.y) < 0.9:
+                continue
+            others = [*placed.values(), *out]
+            if all(
+                o.on is not None
+                or math.hypot(x - o.pose.x, y - o.pose.y) > _footprint_radius(o) + radius + 0.1
+                for o in others
+            ):
+                break
+        else:
+            raise SceneError(
+                f"scene {scene_file.name!r}: no free floor for distractor {index}; lower"
+                " distractors.count"
+            )
+        name = f"distractor_{index}"
+        while name in placed:
+            name += "_"
+        out.append(
+            PlacedObject(
+                name=name,
+                category=category,
+                pose=Pose2(x=float(x), y=float(y), yaw=float(rng.uniform(-math.pi, math.pi))),
+                size_m=defaults.size_m,
+                mass_kg=defaults.mass_kg,
+                rgb=defaults.rgb,
+            )
+        )
+    return out
+
+
+def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> Scene:
+    """Draw the random initial conditions of `scene_file` (see module docstring)."""
+    placed: dict[str, PlacedObject] = {}
+    supports: dict[str, tuple[Pose2, Pose2]] = {}  # table name -> (file pose, drawn pose)
+    for spec in scene_file.objects:
+        defaults = CATEGORY_DEFAULTS[spec.category]
+        pose = _jittered(spec.pose, spec.jitter, rng)
+        z_m = 0.0
+        if spec.on is not None:
+            table = placed.get(spec.on)
+            if table is None:
+                raise SceneError(
+                    f"objects: {spec.name!r} stands on {spec.on!r}, which must come before it"
+                )
+            file_pose, drawn = supports[spec.on]
+            pose = Pose2(
+                x=pose.x + drawn.x - file_pose.x, y=pose.y + drawn.y - file_pose.y, yaw=pose.yaw
+            )
+            z_m = table_top_z(table)
+        placed[spec.name] = PlacedObject(
+            name=spec.name,
+            category=spec.category,
+            pose=pose,
+            z_m=z_m,
+            size_m=spec.size_m or defaults.size_m,
+            mass_kg=spec.mass_kg or defaults.mass_kg,
+            rgb=spec.rgb or defaults.rgb,
+            on=spec.on,
+            drawers=spec.drawers,
+            upside_down=spec.upside_down,
+        )
+        supports[spec.name] = (spec.pose, pose)
+    robot_start = _jittered(scene_file.robot.start, scene_file.robot.jitter, rng)
+    chosen = [(h, str(rng.choice(h.host_choices))) for h in scene_file.hidden]
+    per_host: dict[str, int] = {}
+    for _, host in chosen:
+        per_host[host] = per_host.get(host, 0) + 1
+    used: dict[str, int] = {}
+    hidden = []
+    for spec, host in chosen:
+        slot = used.get(host, 0)
+        used[host] = slot + 1
+        hidden.append(_place_hidden(spec, host, placed, slot, per_host[host], robot_start, rng))
+    distractors = _place_distractors(scene_file, placed, robot_start, rng)
+    return Scene(
+        name=scene_file.name,
+        task=scene_file.task,
+        description=scene_file.description,
+        seed=seed,
+        room=scene_file.room,
+        robot_start=robot_start,
+        objects=[*placed.values(), *hidden, *distractors],
+    )

@@ -1,0 +1,114 @@
+"""Cabinet: a fixed carcass with one hinged door and a bar handle; things hide inside.
+
+Local frame: origin at the footprint centre on the floor, the door on the +x face, hinged
+on its -y edge about -z so a positive joint angle swings it out.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
+from curiousbot.sim.scene import PlacedObject
+
+PANEL_M = 0.02  # carcass panel thickness
+DOOR_M = 0.02
+GAP_M = 0.004  # clearance between door and carcass
+HINGE_RANGE_RAD = (0.0, 2.0)
+HINGE_DAMPING_NMS = 0.6
+HINGE_FRICTION_NM = 0.15  # keeps the door shut until something pulls it
+HANDLE_RGB = (0.75, 0.75, 0.78)
+
+
+def interior_floor_z(obj: PlacedObject) -> float:
+    """Height of the floor inside the cabinet (where hidden objects stand)."""
+    return obj.z_m + PANEL_M
+
+
+def add_bar_handle(
+    parent: mujoco.MjsBody,
+    ctx: BuildContext,
+    name: str,
+    pos: tuple[float, float, float],
+    length_m: float,
+    vertical: bool,
+) -> mujoco.MjsBody:
+    """A bar handle on standoffs, sticking out along +x of `parent` (its own body, rigid)."""
+    body = parent.add_body()
+    body.name = name
+    body.pos = list(pos)
+    standoff = 0.035
+    half_len = length_m / 2.0
+    bar = (0.008, 0.008, half_len) if vertical else (0.008, half_len, 0.008)
+    add_box(body, ctx, bar, (standoff, 0.0, 0.0), HANDLE_RGB, mass_kg=0.1, kind="plain")
+    for sign in (-1.0, 1.0):
+        offset = (
+            (0.0, 0.0, sign * (half_len - 0.01))
+            if vertical
+            else (0.0, sign * (half_len - 0.01), 0.0)
+        )
+        add_box(
+            body,
+            ctx,
+            (standoff / 2.0, 0.007, 0.007),
+            (standoff / 2.0, offset[1], offset[2]),
+            HANDLE_RGB,
+            mass_kg=0.02,
+            kind="plain",
+        )
+    return body
+
+
+def build_cabinet(ctx: BuildContext, obj: PlacedObject) -> SimObject:
+    width, depth, height = obj.size_m
+    body, _ = object_body(ctx, obj, obj.z_m)
+    rgb = obj.rgb
+    hx, hy, hz = depth / 2.0, width / 2.0, height / 2.0
+    t = PANEL_M / 2.0
+    add_box(body, ctx, (hx, hy, t), (0.0, 0.0, t), rgb)  # bottom
+    add_box(body, ctx, (hx, hy, t), (0.0, 0.0, height - t), rgb)  # top
+    add_box(body, ctx, (t, hy, hz), (-hx + t, 0.0, hz), rgb)  # back
+    for sign in (-1.0, 1.0):
+        add_box(body, ctx, (hx, t, hz), (0.0, sign * (hy - t), hz), rgb)  # sides
+
+    door = body.add_body()
+    door.name = f"{obj.name}/door"
+    door.pos = [hx + GAP_M + DOOR_M / 2.0, -hy, 0.0]
+    hinge = door.add_joint()
+    hinge.name = f"{obj.name}/door/hinge"
+    hinge.type = mujoco.mjtJoint.mjJNT_HINGE
+    hinge.axis = [0.0, 0.0, -1.0]
+    hinge.range = list(HINGE_RANGE_RAD)
+    hinge.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+    hinge.damping = [HINGE_DAMPING_NMS, 0.0, 0.0]  # polynomial damping: linear term
+    hinge.frictionloss = HINGE_FRICTION_NM
+    hinge.armature = 0.01
+    door_rgb = tuple(min(1.0, c * 1.15) for c in rgb)
+    add_box(
+        door,
+        ctx,
+        (DOOR_M / 2.0, hy - GAP_M, hz - GAP_M),
+        (0.0, hy, hz),
+        door_rgb,
+        mass_kg=max(1.0, 4.0 * width * height),
+    )
+    handle = add_bar_handle(
+        door,
+        ctx,
+        f"{obj.name}/door/handle",
+        (DOOR_M / 2.0, width - 0.06, min(hz, 0.55)),
+        length_m=min(0.14, height * 0.3),
+        vertical=True,
+    )
+    return SimObject(
+        name=obj.name,
+        category=obj.category,
+        body=obj.name,
+        joints=[hinge.name],
+        graspable=[handle.name, door.name],
+        segments=[
+            Segment(obj.name, obj.category, [obj.name]),
+            Segment(door.name, "door", [door.name]),
+            Segment(handle.name, "handle", [handle.name]),
+        ],
+    )

@@ -1,0 +1,102 @@
+"""Drawer unit: a fixed carcass with `drawers` sliding drawers (bottom one is drawer_0).
+
+Each drawer is an open tray on a slide joint along local +x with a bar handle on its front.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
+from curiousbot.sim.objects.cabinet import add_bar_handle
+from curiousbot.sim.scene import PlacedObject
+
+PANEL_M = 0.02
+PLINTH_M = 0.05
+CLEARANCE_M = 0.006
+SLIDE_FRACTION = 0.75  # how far a drawer slides out, as a fraction of the unit's depth
+SLIDE_DAMPING_NS_M = 8.0
+SLIDE_FRICTION_N = 1.0
+
+
+def slot_height(obj: PlacedObject) -> float:
+    return (obj.size_m[2] - PLINTH_M - PANEL_M) / obj.drawers
+
+
+def drawer_floor_z(obj: PlacedObject, index: int) -> float:
+    """World height of drawer `index`'s floor (where hidden objects stand)."""
+    return obj.z_m + PLINTH_M + index * slot_height(obj) + CLEARANCE_M + PANEL_M
+
+
+def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
+    width, depth, height = obj.size_m
+    body, _ = object_body(ctx, obj, obj.z_m)
+    rgb = obj.rgb
+    hx, hy = depth / 2.0, width / 2.0
+    t = PANEL_M / 2.0
+    add_box(body, ctx, (hx, hy, PLINTH_M / 2.0), (0.0, 0.0, PLINTH_M / 2.0), rgb)  # plinth
+    add_box(body, ctx, (hx, hy, t), (0.0, 0.0, height - t), rgb)  # top
+    add_box(body, ctx, (t, hy, height / 2.0), (-hx + t, 0.0, height / 2.0), rgb)  # back
+    for sign in (-1.0, 1.0):
+        add_box(body, ctx, (hx, t, height / 2.0), (0.0, sign * (hy - t), height / 2.0), rgb)
+    segments = [Segment(obj.name, obj.category, [obj.name])]
+    joints, graspable = [], []
+    slot = slot_height(obj)
+    inner_hy = hy - PANEL_M - CLEARANCE_M
+    tray_hx = hx - PANEL_M - CLEARANCE_M  # tray depth / 2
+    wall_h = slot - 2 * CLEARANCE_M - 0.03  # tray side height
+    front_rgb = tuple(min(1.0, c * 1.1) for c in rgb)
+    for index in range(obj.drawers):
+        name = f"{obj.name}/drawer_{index}"
+        drawer = body.add_body()
+        drawer.name = name
+        z0 = PLINTH_M + index * slot + CLEARANCE_M  # bottom of the tray
+        drawer.pos = [PANEL_M / 2.0, 0.0, z0]
+        slide = drawer.add_joint()
+        slide.name = f"{name}/slide"
+        slide.type = mujoco.mjtJoint.mjJNT_SLIDE
+        slide.axis = [1.0, 0.0, 0.0]
+        slide.range = [0.0, SLIDE_FRACTION * depth]
+        slide.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        slide.damping = [SLIDE_DAMPING_NS_M, 0.0, 0.0]  # polynomial damping: linear term
+        slide.frictionloss = SLIDE_FRICTION_N
+        slide.armature = 0.05
+        add_box(drawer, ctx, (tray_hx, inner_hy, t), (0.0, 0.0, t), rgb, mass_kg=1.0)  # floor
+        add_box(drawer, ctx, (t, inner_hy, wall_h / 2.0), (-tray_hx + t, 0.0, wall_h / 2.0), rgb)
+        for sign in (-1.0, 1.0):
+            add_box(
+                drawer,
+                ctx,
+                (tray_hx, t, wall_h / 2.0),
+                (0.0, sign * (inner_hy - t), wall_h / 2.0),
+                rgb,
+                mass_kg=0.3,
+            )
+        front_h = slot - 2 * CLEARANCE_M
+        add_box(
+            drawer,
+            ctx,
+            (t, hy - CLEARANCE_M, front_h / 2.0),
+            (tray_hx + t, 0.0, front_h / 2.0),
+            front_rgb,
+            mass_kg=0.6,
+        )
+        handle = add_bar_handle(
+            drawer,
+            ctx,
+            f"{name}/handle",
+            (tray_hx + PANEL_M, 0.0, front_h / 2.0),
+            length_m=min(0.16, width * 0.35),
+            vertical=False,
+        )
+        joints.append(slide.name)
+        graspable += [handle.name, name]
+        segments += [Segment(name, "drawer", [name]), Segment(handle.name, "handle", [handle.name])]
+    return SimObject(
+        name=obj.name,
+        category=obj.category,
+        body=obj.name,
+        joints=joints,
+        graspable=graspable,
+        segments=segments,
+    )

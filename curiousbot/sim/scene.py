@@ -1,0 +1,412 @@
+"""Scene files: the YAML schema (pydantic), validation with clear errors, seeded randomisation.
+
+A scene file describes a room, the robot's start, furniture and objects, and hidden objects
+placed `inside` / `under` / `behind` a named host. `load_scene(name_or_path, seed)` reads a
+built-in scene or a file, validates it, and draws the randomised initial conditions (pose
+jitter, which host hides what, distractors) with `numpy.random.default_rng(seed)`.
+The result, a `Scene`, is fully concrete: every pose fixed, every hidden object on one host.
+See docs/scenes.md for the format and a worked example.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from curiousbot import categories as cat
+from curiousbot.errors import SceneError
+
+SCENES_DIR = Path(__file__).parent / "scenes"
+
+CATEGORIES = (
+    cat.CABINET,
+    cat.DRAWER_UNIT,
+    cat.BOX,
+    cat.CLOTH,
+    cat.CHAIR,
+    cat.TABLE,
+    cat.LARGE_BOX,
+    cat.BLANKET,
+    cat.SOFA,
+    cat.SHELF,
+    *cat.SMALL_OBJECTS,
+)
+Category = Literal[
+    "cabinet",
+    "drawer_unit",
+    "box",
+    "cloth",
+    "chair",
+    "table",
+    "large_box",
+    "blanket",
+    "sofa",
+    "shelf",
+    "toy",
+    "cup",
+    "ball",
+    "shoe",
+    "book",
+    "bottle",
+]
+HiddenRelation = Literal["inside", "under", "behind"]
+# Which host categories may hide something, and how.
+HOSTS: dict[str, tuple[str, ...]] = {
+    "inside": (cat.CABINET, cat.DRAWER_UNIT, cat.BOX),
+    "under": (cat.CLOTH, cat.TABLE),
+    "behind": (cat.CHAIR, cat.LARGE_BOX),
+}
+TASKS = (
+    "flip_boxes",
+    "open_drawers",
+    "check_underneath",
+    "push_boxes",
+    "lift_cloth",
+    "household",
+    "custom",
+)
+_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+Vec3 = tuple[float, float, float]
+Range = tuple[float, float]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Pose2(_Model):
+    """A planar pose on the floor: metres and radians in the world (room) frame."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+class Jitter(_Model):
+    """Uniform randomisation around a pose: +- x_m, +- y_m, +- yaw_rad."""
+
+    x_m: float = Field(0.0, ge=0.0)
+    y_m: float = Field(0.0, ge=0.0)
+    yaw_rad: float = Field(0.0, ge=0.0, le=math.pi)
+
+
+class Wall(_Model):
+    """An extra wall segment (partition) from `start` to `end` (metres, floor plane)."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    thickness_m: float = Field(0.1, gt=0.0, le=0.5)
+
+
+class Room(_Model):
+    """The room spans [0, size_m[0]] x [0, size_m[1]] on the floor (z = 0)."""
+
+    size_m: tuple[
+        Annotated[float, Field(ge=1.5, le=20.0)], Annotated[float, Field(ge=1.5, le=20.0)]
+    ]
+    wall_height_m: float = Field(1.5, gt=0.2, le=4.0)
+    walls: list[Literal["north", "south", "east", "west"]] = Field(
+        default_factory=lambda: ["north", "south", "east", "west"]
+    )
+    partitions: list[Wall] = Field(default_factory=list)
+    floor_rgb: Vec3 = (0.55, 0.45, 0.35)
+    wall_rgb: Vec3 = (0.82, 0.80, 0.74)
+    layout: str = "custom"  # a name for the room layout (reports and listings)
+
+
+class RobotStart(_Model):
+    start: Pose2
+    jitter: Jitter = Jitter()
+
+
+class ObjectSpec(_Model):
+    """A piece of furniture or an object in view.
+
+    `pose` is the centre of its footprint on the floor; its front (doors, drawers, handles)
+    faces local +x, turned by `yaw`. `on` names a table (or shelf) it stands on instead.
+    `size_m` (width along local y, depth along local x, height) defaults per category.
+    """
+
+    name: str
+    category: Category
+    pose: Pose2
+    jitter: Jitter = Jitter()
+    size_m: Vec3 | None = None
+    mass_kg: float | None = Field(None, gt=0.0, le=200.0)
+    rgb: Vec3 | None = None
+    on: str | None = None
+    drawers: int = Field(3, ge=1, le=5)  # drawer units only
+    upside_down: bool = True  # boxes only: an open-top box lying over what it hides
+
+    @field_validator("name")
+    @classmethod
+    def _check_name(cls, value: str) -> str:
+        if not _NAME.match(value):
+            raise ValueError(f"{value!r} is not a valid name (lowercase letters, digits, _)")
+        return value
+
+    @field_validator("size_m")
+    @classmethod
+    def _check_size(cls, value: Vec3 | None) -> Vec3 | None:
+        if value is not None and not all(0.02 <= v <= 5.0 for v in value):
+            raise ValueError(f"every size must lie in [0.02, 5.0] m, got {list(value)}")
+        return value
+
+
+class HiddenSpec(_Model):
+    """A small object hidden `inside`, `under` or `behind` a host.
+
+    Give exactly one of the three; a list of hosts means the seed picks one. A host may be
+    a drawer by its part name (`dresser/drawer_1`); naming a drawer unit picks a drawer.
+    """
+
+    name: str
+    category: Literal["toy", "cup", "ball", "shoe", "book", "bottle"]
+    inside: str | list[str] | None = None
+    under: str | list[str] | None = None
+    behind: str | list[str] | None = None
+    rgb: Vec3 | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _check_name(cls, value: str) -> str:
+        return ObjectSpec._check_name(value)
+
+    @model_validator(mode="after")
+    def _one_placement(self) -> HiddenSpec:
+        given = [r for r in ("inside", "under", "behind") if getattr(self, r) is not None]
+        if len(given) != 1:
+            raise ValueError(
+                f"give exactly one of inside, under, behind (got {', '.join(given) or 'none'})"
+            )
+        hosts = getattr(self, given[0])
+        if isinstance(hosts, list) and not hosts:
+            raise ValueError(f"{given[0]}: the list of hosts is empty")
+        return self
+
+    @property
+    def relation(self) -> str:
+        return next(r for r in ("inside", "under", "behind") if getattr(self, r) is not None)
+
+    @property
+    def host_choices(self) -> list[str]:
+        hosts = getattr(self, self.relation)
+        return [hosts] if isinstance(hosts, str) else list(hosts)
+
+
+class Distractors(_Model):
+    """Small objects scattered on the free floor; `count` is drawn in [min, max]."""
+
+    count: tuple[int, int] = (0, 0)
+    categories: list[Literal["toy", "cup", "ball", "shoe", "book", "bottle"]] = Field(
+        default_factory=lambda: list(cat.SMALL_OBJECTS)
+    )
+
+    @field_validator("count")
+    @classmethod
+    def _check_count(cls, value: tuple[int, int]) -> tuple[int, int]:
+        if not 0 <= value[0] <= value[1] <= 10:
+            raise ValueError(f"need 0 <= min <= max <= 10, got {list(value)}")
+        return value
+
+
+class SceneFile(_Model):
+    """The document a scene YAML holds (before randomisation)."""
+
+    name: str
+    task: Literal[
+        "flip_boxes",
+        "open_drawers",
+        "check_underneath",
+        "push_boxes",
+        "lift_cloth",
+        "household",
+        "custom",
+    ] = "custom"
+    description: str = ""
+    room: Room
+    robot: RobotStart
+    objects: list[ObjectSpec] = Field(default_factory=list)
+    hidden: list[HiddenSpec] = Field(default_factory=list)
+    distractors: Distractors = Distractors()
+
+    @model_validator(mode="after")
+    def _check_references(self) -> SceneFile:
+        names: dict[str, str] = {}
+        for index, obj in enumerate(self.objects):
+            if obj.name in names:
+                raise ValueError(f"objects[{index}].name: duplicate name {obj.name!r}")
+            names[obj.name] = obj.category
+        for index, hidden in enumerate(self.hidden):
+            if hidden.name in names:
+                raise ValueError(f"hidden[{index}].name: duplicate name {hidden.name!r}")
+            names[hidden.name] = hidden.category
+        sx, sy = self.room.size_m
+        for index, obj in enumerate(self.objects):
+            where = f"objects[{index}]"
+            if obj.on is not None:
+                if obj.on not in names or obj.on == obj.name:
+                    valid = [o.name for o in self.objects if o.category in (cat.TABLE, cat.SHELF)]
+                    raise ValueError(
+                        f"{where}.on: no table or shelf named {obj.on!r}; valid: {valid}"
+                    )
+                if names[obj.on] not in (cat.TABLE, cat.SHELF):
+                    raise ValueError(
+                        f"{where}.on: {obj.on!r} is a {names[obj.on]}; only a table or shelf"
+                        " can carry objects"
+                    )
+            if not (0.0 < obj.pose.x < sx and 0.0 < obj.pose.y < sy):
+                raise ValueError(
+                    f"{where}.pose: ({obj.pose.x}, {obj.pose.y}) lies outside the room"
+                    f" [0, {sx}] x [0, {sy}]"
+                )
+        start = self.robot.start
+        if not (0.0 < start.x < sx and 0.0 < start.y < sy):
+            raise ValueError(f"robot.start: ({start.x}, {start.y}) lies outside the room")
+        for index, hidden in enumerate(self.hidden):
+            relation = hidden.relation
+            for host in hidden.host_choices:
+                where = f"hidden[{index}].{relation}"
+                base = host.split("/")[0]
+                if base not in names or base == hidden.name:
+                    valid = [o.name for o in self.objects if o.category in HOSTS[relation]]
+                    raise ValueError(f"{where}: no object named {host!r}; valid hosts: {valid}")
+                category = names[base]
+                if category not in HOSTS[relation]:
+                    raise ValueError(
+                        f"{where}: {host!r} is a {category}, which cannot hide things"
+                        f" {relation} it; valid categories: {', '.join(HOSTS[relation])}"
+                    )
+                if "/" in host:
+                    match = re.fullmatch(r"drawer_(\d+)", host.split("/", 1)[1])
+                    unit = next(o for o in self.objects if o.name == base)
+                    if (
+                        category != cat.DRAWER_UNIT
+                        or match is None
+                        or int(match[1]) >= unit.drawers
+                    ):
+                        valid = [f"{base}/drawer_{i}" for i in range(unit.drawers)]
+                        raise ValueError(f"{where}: no part named {host!r}; valid: {valid}")
+        return self
+
+
+# -- the concrete scene ------------------------------------------------------------------
+
+
+class PlacedObject(_Model):
+    """One object with its pose drawn: what the world builder and ground truth read."""
+
+    name: str
+    category: str
+    pose: Pose2
+    z_m: float = 0.0  # height of the object's bottom (a table top, a drawer floor)
+    size_m: Vec3
+    mass_kg: float
+    rgb: Vec3
+    on: str | None = None  # the table/shelf it stands on
+    drawers: int = 3
+    upside_down: bool = True
+    hidden: bool = False
+    relation: str | None = None  # hidden objects: inside / under / behind
+    host: str | None = None  # hidden objects: the host object or part name
+
+
+class Scene(_Model):
+    """A scene with every randomised choice made (poses, hosts, distractors)."""
+
+    name: str
+    task: str
+    description: str
+    seed: int
+    room: Room
+    robot_start: Pose2
+    objects: list[PlacedObject]
+
+    def object(self, name: str) -> PlacedObject:
+        for obj in self.objects:
+            if obj.name == name:
+                return obj
+        raise SceneError(
+            f"scene {self.name!r} has no object {name!r}; known: {[o.name for o in self.objects]}"
+        )
+
+    @property
+    def hidden_objects(self) -> list[PlacedObject]:
+        return [o for o in self.objects if o.hidden]
+
+
+def _field_path(loc: tuple[Any, ...]) -> str:
+    path = ""
+    for part in loc:
+        if isinstance(part, int):
+            path += f"[{part}]"
+        elif isinstance(part, str) and (
+            part.startswith(("str", "list[", "function-")) or part in ("tuple",)
+        ):
+            continue
+        else:
+            path += f".{part}" if path else str(part)
+    return path or "<top level>"
+
+
+def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
+    """Validate a parsed YAML document; errors name the field and the problem."""
+    if not isinstance(data, dict):
+        raise SceneError(
+            f"{source}: expected a mapping at the top level, got {type(data).__name__}"
+        )
+    try:
+        return SceneFile.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        message = first["msg"].removeprefix("Value error, ")
+        where = _field_path(first["loc"])
+        if first["type"] == "literal_error":
+            message = f"{message}, got {first['input']!r}"
+        elif first["type"] == "extra_forbidden":
+            message = "unknown field"
+        elif first["type"] == "missing":
+            message = "required field missing"
+        raise SceneError(f"{source}: {where}: {message}") from None
+
+
+def list_scenes() -> list[str]:
+    """Names of the built-in scenes."""
+    return sorted(p.stem for p in SCENES_DIR.glob("*.yaml"))
+
+
+def read_scene_file(name_or_path: str | Path) -> SceneFile:
+    """Read and validate a built-in scene (by name) or a YAML file (by path)."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml") and not path.exists():
+        builtin = SCENES_DIR / f"{name_or_path}.yaml"
+        if not builtin.exists():
+            raise SceneError(
+                f"unknown scene {str(name_or_path)!r}; built-in scenes: {', '.join(list_scenes())}"
+                " (or give a path to a .yaml file)"
+            )
+        path = builtin
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(f"{path}: file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"{path}: cannot read ({exc})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SceneError(f"{path}: not valid YAML ({exc})") from None
+    return parse_scene_file(data, source=str(path))
+
+
+def load_scene(name_or_path: str | Path, seed: int = 0) -> Scene:
+    """A built-in scene name or a YAML path, with its random choices drawn from `seed`."""
+    from curiousbot.sim.layout import realize
+
+    return realize(read_scene_file(name_or_path), np.random.default_rng(seed), seed)

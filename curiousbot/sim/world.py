@@ -1,0 +1,359 @@
+"""The simulated world: a `Scene` compiled into one MuJoCo model, stepped and rendered.
+
+`SimWorld.from_scene(scene)` builds the room, every object (procedural MjSpec builders in
+`curiousbot.sim.objects`), then the robot (`curiousbot.sim.robot_model.add_robot`), compiles
+once and lets the scene settle (cloth drapes, objects come to rest). `render()` returns RGB,
+depth along the optical axis and a segmentation with one id per object and per part.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.errors import SceneError
+from curiousbot.robots.base import CameraIntrinsics, SE2Pose
+from curiousbot.sim.gl import missing_backend_error
+from curiousbot.sim.objects import build_object
+from curiousbot.sim.objects.base import BuildContext, SimObject
+from curiousbot.sim.scene import Scene
+
+if TYPE_CHECKING:
+    from curiousbot.graph import ObjectGraph
+
+log = logging.getLogger(__name__)
+
+try:  # the robot engineer's model; the world still builds (with a bare camera) without it
+    from curiousbot.sim.robot_model import FRONT_CAMERA, add_robot
+except ImportError:  # pragma: no cover - only before the robot model exists
+    FRONT_CAMERA = "robot/front"
+    add_robot = None
+
+OVERVIEW_CAMERA = "world/overview"
+# MuJoCo cameras look along -z with y up; OpenCV looks along +z with y down.
+_MJ_T_CV = np.diag([1.0, -1.0, -1.0])
+
+
+class WorldConfig(BaseModel):
+    """Physics and rendering settings of the simulated world."""
+
+    model_config = ConfigDict(extra="forbid")
+    timestep_s: float = Field(0.002, gt=0.0, le=0.01)
+    settle_s: float = Field(0.5, ge=0.0, le=5.0)  # let cloth drape and objects rest
+    shadows: bool = False  # shadows cost most of the render time on a CPU
+    reflections: bool = False
+    wall_thickness_m: float = Field(0.1, gt=0.0)
+
+
+@dataclass(frozen=True)
+class RenderedView:
+    """One rendered camera view (ground-truth segmentation included)."""
+
+    rgb: np.ndarray  # uint8 HxWx3
+    depth_m: np.ndarray  # float32 HxW, metres along the optical axis, 0 where nothing
+    segmentation: np.ndarray  # int32 HxW segment id, -1 for none (floor, walls, robot)
+    segment_labels: dict[int, str]  # segment id -> label (category or part name)
+    segment_names: dict[int, str]  # segment id -> scene object/part name (eval only)
+
+
+def _look_at_quat(eye: np.ndarray, target: np.ndarray) -> list[float]:
+    """Orientation (w, x, y, z) of a MuJoCo camera at `eye` looking at `target`, z up."""
+    forward = target - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.column_stack([right, up, -forward]).reshape(-1))
+    return list(quat)
+
+
+def _add_room(ctx: BuildContext, scene: Scene, config: WorldConfig) -> None:
+    spec, room = ctx.spec, scene.room
+    sx, sy = room.size_m
+    world = spec.worldbody
+    floor = world.add_geom()
+    floor.name = "world/floor"
+    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+    floor.size = [sx / 2.0 + 1.0, sy / 2.0 + 1.0, 0.1]
+    floor.pos = [sx / 2.0, sy / 2.0, 0.0]
+    floor.material = ctx.material(room.floor_rgb, "floor", repeat=2.0)
+    floor.friction = [0.9, 0.005, 0.0001]
+    t, h = config.wall_thickness_m, room.wall_height_m
+    segments = {
+        "south": ((-t, -t), (sx + t, -t)),
+        "north": ((-t, sy + t), (sx + t, sy + t)),
+        "west": ((-t, -t), (-t, sy + t)),
+        "east": ((sx + t, -t), (sx + t, sy + t)),
+    }
+    walls = [(f"world/wall_{side}", *segments[side], t) for side in room.walls]
+    walls += [
+        (f"world/partition_{i}", p.start, p.end, p.thickness_m / 2.0)
+        for i, p in enumerate(room.partitions)
+    ]
+    material = ctx.material(room.wall_rgb, "wall", repeat=1.5)
+    for name, start, end, half_t in walls:
+        (x0, y0), (x1, y1) = start, end
+        length = math.hypot(x1 - x0, y1 - y0)
+        geom = world.add_geom()
+        geom.name = name
+        geom.type = mujoco.mjtGeom.mjGEOM_BOX
+        geom.size = [length / 2.0, half_t, h / 2.0]
+        geom.pos = [(x0 + x1) / 2.0, (y0 + y1) / 2.0, h / 2.0]
+        yaw = math.atan2(y1 - y0, x1 - x0)
+        geom.quat = [math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0)]
+        geom.material = material
+    for i, (x, y) in enumerate([(0.3 * sx, 0.3 * sy), (0.7 * sx, 0.7 * sy)]):
+        light = world.add_light()
+        light.name = f"world/light_{i}"
+        light.pos = [x, y, h + 1.5]
+        light.dir = [0.0, 0.0, -1.0]
+        light.diffuse = [0.45, 0.45, 0.45]
+        light.specular = [0.05, 0.05, 0.05]
+        light.castshadow = config.shadows
+    eye = np.array([-0.05 * sx, -0.05 * sy, h + 1.2])
+    target = np.array([0.55 * sx, 0.55 * sy, 0.2])
+    camera = world.add_camera()
+    camera.name = OVERVIEW_CAMERA
+    camera.pos = list(eye)
+    camera.quat = _look_at_quat(eye, target)
+    camera.fovy = 70.0
+
+
+def _add_bare_camera(spec: mujoco.MjSpec, start: SE2Pose) -> None:
+    """A stand-in front camera where the robot's would be (used only without a robot model)."""
+    body = spec.worldbody.add_body()
+    body.name = "robot/base"
+    body.pos = [start.x, start.y, 0.0]
+    body.quat = [math.cos(start.yaw / 2.0), 0.0, 0.0, math.sin(start.yaw / 2.0)]
+    camera = body.add_camera()
+    camera.name = FRONT_CAMERA
+    camera.pos = [0.45, 0.0, 0.6]
+    # look along body +x, tilted 15 degrees down
+    tilt = math.radians(15.0)
+    camera.quat = _look_at_quat(np.zeros(3), np.array([math.cos(tilt), 0.0, -math.sin(tilt)]))
+    camera.fovy = 2.0 * math.degrees(math.atan(240.0 / 320.0 * math.tan(math.radians(87.0) / 2.0)))
+
+
+def build_spec(
+    scene: Scene, config: WorldConfig | None = None
+) -> tuple[mujoco.MjSpec, dict[str, SimObject]]:
+    """The scene as an uncompiled MjSpec, and what was built for each object."""
+    config = config or WorldConfig()
+    spec = mujoco.MjSpec()
+    spec.modelname = scene.name
+    spec.compiler.degree = False  # every angle in radians
+    spec.option.timestep = config.timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.visual.quality.shadowsize = 0 if not config.shadows else 2048
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+    spec.visual.map.znear = 0.01
+    spec.visual.map.zfar = 50.0
+    ctx = BuildContext(spec, np.random.default_rng(scene.seed))
+    _add_room(ctx, scene, config)
+    objects: dict[str, SimObject] = {}
+    for placed in scene.objects:
+        objects[placed.name] = build_object(ctx, placed)
+    start = SE2Pose(scene.robot_start.x, scene.robot_start.y, scene.robot_start.yaw)
+    graspable = [body for obj in objects.values() for body in obj.graspable]
+    if add_robot is not None:
+        add_robot(spec, start, graspable)
+    else:
+        log.warning("curiousbot.sim.robot_model not found: building the world with a bare camera")
+        _add_bare_camera(spec, start)
+    return spec, objects
+
+
+class SimWorld:
+    """A compiled scene: MuJoCo model and data, objects by name, renderers per image size."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        spec: mujoco.MjSpec,
+        objects: dict[str, SimObject],
+        config: WorldConfig,
+    ) -> None:
+        self.scene = scene
+        self.spec = spec
+        self.config = config
+        try:
+            self.model: mujoco.MjModel = spec.compile()
+        except ValueError as exc:
+            raise SceneError(f"scene {scene.name!r} does not compile: {exc}") from None
+        self.data = mujoco.MjData(self.model)
+        self.objects = objects
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._assign_segments()
+        mujoco.mj_forward(self.model, self.data)
+
+    @classmethod
+    def from_scene(cls, scene: Scene, config: WorldConfig | None = None) -> SimWorld:
+        config = config or WorldConfig()
+        spec, objects = build_spec(scene, config)
+        world = cls(scene, spec, objects, config)
+        world.settle(config.settle_s)
+        return world
+
+    # -- physics ---------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by `n` timesteps."""
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def settle(self, duration_s: float) -> None:
+        """Step for `duration_s` seconds (cloth drapes, objects come to rest)."""
+        steps = round(duration_s / self.model.opt.timestep)
+        if steps:
+            self.step(steps)
+
+    # -- segments --------------------------------------------------------------------
+    def _assign_segments(self) -> None:
+        labels: dict[int, str] = {}
+        names: dict[int, str] = {}
+        geom_segment = np.full(self.model.ngeom + 1, -1, dtype=np.int32)
+        flex_segment = np.full(max(self.model.nflex, 1) + 1, -1, dtype=np.int32)
+        next_id = 0
+        for obj in self.objects.values():
+            for segment in obj.segments:
+                segment_id = next_id
+                next_id += 1
+                labels[segment_id] = segment.label
+                names[segment_id] = segment.name
+                obj.segment_ids[segment.name] = segment_id
+                for body_name in segment.bodies:
+                    body_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, body_name)
+                    if body_id < 0:
+                        raise SceneError(f"object {obj.name!r}: no body named {body_name!r}")
+                    geom_segment[:-1][self.model.geom_bodyid == body_id] = segment_id
+                for flex_name in segment.flexes:
+                    flex_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_FLEX, flex_name)
+                    if flex_id < 0:
+                        raise SceneError(f"object {obj.name!r}: no flex named {flex_name!r}")
+                    flex_segment[flex_id] = segment_id
+        self.segment_labels = labels
+        self.segment_names = names
+        self._geom_segment = geom_segment  # last entry (index -1) maps "no geom" to -1
+        self._flex_segment = flex_segment
+
+    # -- cameras and rendering -------------------------------------------------------
+    def _camera_id(self, camera: str) -> int:
+        camera_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if camera_id < 0:
+            valid = [self.model.camera(i).name for i in range(self.model.ncam)]
+            raise SceneError(f"no camera named {camera!r}; valid: {', '.join(valid)}")
+        return camera_id
+
+    def camera_pose(self, camera: str = FRONT_CAMERA) -> np.ndarray:
+        """world_T_camera (4x4, metres) with OpenCV axes: x right, y down, z forward."""
+        camera_id = self._camera_id(camera)
+        pose = np.eye(4)
+        pose[:3, :3] = self.data.cam_xmat[camera_id].reshape(3, 3) @ _MJ_T_CV
+        pose[:3, 3] = self.data.cam_xpos[camera_id]
+        return pose
+
+    def intrinsics(
+        self, camera: str = FRONT_CAMERA, width: int = 640, height: int = 480
+    ) -> CameraIntrinsics:
+        """Pinhole intrinsics of `camera` rendered at width x height."""
+        camera_id = self._camera_id(camera)
+        sensor = self.model.cam_sensorsize[camera_id]
+        if sensor[0] > 0 and sensor[1] > 0:
+            focal = self.model.cam_intrinsic[camera_id]
+            fx = focal[0] / sensor[0] * width
+            fy = focal[1] / sensor[1] * height
+            return CameraIntrinsics(width, height, fx, fy, (width - 1) / 2.0, (height - 1) / 2.0)
+        fovy = math.radians(float(self.model.cam_fovy[camera_id]))
+        fy = (height / 2.0) / math.tan(fovy / 2.0)
+        return CameraIntrinsics(width, height, fy, fy, (width - 1) / 2.0, (height - 1) / 2.0)
+
+    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        key = (width, height)
+        if key not in self._renderers:
+            if width > self.model.vis.global_.offwidth or height > self.model.vis.global_.offheight:
+                self.model.vis.global_.offwidth = max(width, self.model.vis.global_.offwidth)
+                self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
+            try:
+                renderer = mujoco.Renderer(self.model, height=height, width=width)
+            except Exception as exc:  # GL errors come as several types
+                raise missing_backend_error(
+                    f"creating a {width}x{height} renderer failed ({exc})"
+                ) from None
+            flags = renderer.scene.flags
+            flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.config.shadows
+            flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = self.config.reflections
+            flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = False
+            self._renderers[key] = renderer
+        return self._renderers[key]
+
+    def render(
+        self, camera: str = FRONT_CAMERA, width: int = 640, height: int = 480
+    ) -> RenderedView:
+        """RGB, depth (metres along the optical axis, 0 where nothing) and segmentation."""
+        self._camera_id(camera)
+        renderer = self._renderer(width, height)
+        renderer.update_scene(self.data, camera=camera)
+        flags = renderer.scene.flags
+        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.config.shadows
+        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = self.config.reflections
+        rgb = renderer.render().copy()
+        renderer.enable_depth_rendering()
+        depth = renderer.render().astype(np.float32)
+        renderer.disable_depth_rendering()
+        far_m = self.model.vis.map.zfar * self.model.stat.extent
+        depth[(depth >= 0.99 * far_m) | ~np.isfinite(depth)] = 0.0
+        renderer.enable_segmentation_rendering()
+        raw = renderer.render()
+        renderer.disable_segmentation_rendering()
+        segmentation = self._segments_from_raw(raw)
+        return RenderedView(
+            rgb, depth, segmentation, dict(self.segment_labels), dict(self.segment_names)
+        )
+
+    def _segments_from_raw(self, raw: np.ndarray) -> np.ndarray:
+        object_id, object_type = raw[..., 0], raw[..., 1]
+        out = np.full(object_id.shape, -1, dtype=np.int32)
+        is_geom = (object_type == int(mujoco.mjtObj.mjOBJ_GEOM)) & (object_id >= 0)
+        out[is_geom] = self._geom_segment[object_id[is_geom]]
+        is_flex = (object_type == int(mujoco.mjtObj.mjOBJ_FLEX)) & (object_id >= 0)
+        if is_flex.any():
+            out[is_flex] = self._flex_segment[np.minimum(object_id[is_flex], self.model.nflex)]
+        return out
+
+    # -- ground truth ------------------------------------------------------------------
+    def ground_truth(self) -> ObjectGraph:
+        """The scene's true object graph (derived from the scene, not from the state)."""
+        from curiousbot.sim.ground_truth import ground_truth
+
+        return ground_truth(self.scene)
+
+    def body_pose(self, body: str) -> np.ndarray:
+        """world_T_body (4x4) of a named body (sim and evaluation only)."""
+        body_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, body)
+        if body_id < 0:
+            raise SceneError(f"no body named {body!r}")
+        pose = np.eye(4)
+        pose[:3, :3] = self.data.xmat[body_id].reshape(3, 3)
+        pose[:3, 3] = self.data.xpos[body_id]
+        return pose
+
+    def close(self) -> None:
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()
+
+    def __enter__(self) -> SimWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
