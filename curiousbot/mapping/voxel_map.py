@@ -1,0 +1,218 @@
+"""The 4-label voxel map: a fixed grid over the workspace, updated by depth testing.
+
+Only the voxels in the bounding box of the camera frustum (cut at the farthest valid depth)
+are touched, so the cost of an update depends on the view, not on the size of the map.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.mapping.depth_test import IndexBox, depth_test_numba, depth_test_numpy
+from curiousbot.mapping.errors import VoxelMapError
+from curiousbot.mapping.grid import VoxelGrid
+from curiousbot.mapping.labels import VoxelLabel
+from curiousbot.mapping.obstruction import (
+    ObstructionConfig,
+    ObstructionResult,
+    apply_result,
+    score_node,
+)
+from curiousbot.robots.base import CameraIntrinsics
+
+log = logging.getLogger(__name__)
+
+Vector3 = tuple[float, float, float]
+
+
+class VoxelMapConfig(BaseModel):
+    """Grid, room and depth-test settings. Defaults: the 3 x 4 x 2 m room at 2 cm."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    voxel_size_m: float = Field(0.02, gt=0.0)
+    workspace_min_m: Vector3 = (0.0, 0.0, 0.0)
+    workspace_max_m: Vector3 = (3.0, 4.0, 2.0)
+    room_min_m: Vector3 | None = None  # voxels outside the room box are OUTSIDE; None: grid
+    room_max_m: Vector3 | None = None
+    max_depth_m: float = Field(6.0, gt=0.0)  # depth beyond this is treated as invalid
+    surface_band_m: float | None = Field(None, ge=0.0)  # None: one voxel
+    backend: Literal["numba", "numpy"] = "numba"
+    obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
+
+
+@dataclass(frozen=True)
+class IntegrationResult:
+    """What one depth image changed: the index box tested (None: nothing in view)."""
+
+    box: IndexBox | None
+    valid_pixels: int
+
+
+class VoxelMap:
+    """Labels (uint8 `VoxelLabel`) of every voxel of a fixed grid, in world coordinates."""
+
+    def __init__(self, config: VoxelMapConfig | None = None) -> None:
+        self.config = config if config is not None else VoxelMapConfig()
+        cfg = self.config
+        self.grid = VoxelGrid.from_bounds(
+            cfg.workspace_min_m, cfg.workspace_max_m, cfg.voxel_size_m
+        )
+        self.labels: NDArray[np.uint8] = np.zeros(self.grid.shape, dtype=np.uint8)
+        self._band_m = cfg.voxel_size_m if cfg.surface_band_m is None else cfg.surface_band_m
+        self._last_box: IndexBox | None = None
+        self._mark_outside(cfg.room_min_m, cfg.room_max_m)
+
+    def _mark_outside(self, room_min: Vector3 | None, room_max: Vector3 | None) -> None:
+        if room_min is None and room_max is None:
+            return
+        lo = np.asarray(room_min if room_min is not None else self.config.workspace_min_m)
+        hi = np.asarray(room_max if room_max is not None else self.config.workspace_max_m)
+        if np.any(hi <= lo):
+            raise VoxelMapError(f"room box must have max > min on every axis, got {lo}..{hi}")
+        inside = np.ones(self.grid.shape, dtype=bool)
+        size, origin = self.grid.voxel_size_m, self.grid.origin
+        for axis in range(3):
+            centres = origin[axis] + (np.arange(self.grid.shape[axis]) + 0.5) * size
+            keep = (centres >= lo[axis]) & (centres <= hi[axis])
+            shape = [1, 1, 1]
+            shape[axis] = -1
+            inside &= keep.reshape(shape)
+        self.labels[~inside] = VoxelLabel.OUTSIDE
+
+    # -- update --------------------------------------------------------------------------
+    def frustum_box(
+        self, depth_m: NDArray[np.float32], intrinsics: CameraIntrinsics, world_T_camera: ArrayLike
+    ) -> tuple[IndexBox | None, int]:
+        """Index box of the frustum cut at the farthest valid depth, and the valid pixel count."""
+        with np.errstate(invalid="ignore"):
+            valid = (depth_m > 0) & (depth_m <= self.config.max_depth_m)
+        count = int(np.count_nonzero(valid))
+        if count == 0:
+            return None, 0
+        far = float(depth_m[valid].max()) + self._band_m
+        w, h = intrinsics.width, intrinsics.height
+        us = np.array([-0.5, w - 0.5, -0.5, w - 0.5])
+        vs = np.array([-0.5, -0.5, h - 0.5, h - 0.5])
+        rays = np.stack([(us - intrinsics.cx) / intrinsics.fx, (vs - intrinsics.cy) / intrinsics.fy,
+                         np.ones(4)], axis=1)
+        corners_camera = np.vstack([np.zeros(3), rays * far])
+        pose = np.asarray(world_T_camera, dtype=np.float64)
+        corners_world = corners_camera @ pose[:3, :3].T + pose[:3, 3]
+        pad = self.grid.voxel_size_m
+        box = self.grid.index_box(corners_world.min(axis=0) - pad, corners_world.max(axis=0) + pad)
+        return box, count
+
+    def integrate(
+        self,
+        depth_m: NDArray[np.float32],
+        intrinsics: CameraIntrinsics,
+        world_T_camera: ArrayLike,
+    ) -> IntegrationResult:
+        """Depth-test the frustum's voxels against one depth image (metres, 0 = invalid).
+
+        NaN, inf, negative and zero depths are invalid and leave their voxels unchanged.
+        """
+        depth = np.asarray(depth_m, dtype=np.float32)
+        if depth.shape != (intrinsics.height, intrinsics.width):
+            raise VoxelMapError(
+                f"depth image is {depth.shape}, "
+                f"intrinsics say {intrinsics.height}x{intrinsics.width}"
+            )
+        pose = np.asarray(world_T_camera, dtype=np.float64)
+        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+            raise VoxelMapError(f"world_T_camera must be a finite 4x4 matrix, got {pose.shape}")
+        box, count = self.frustum_box(depth, intrinsics, pose)
+        self._last_box = box
+        if box is None:
+            log.debug("no valid depth in view; voxel map unchanged")
+            return IntegrationResult(None, count)
+        camera_T_world = np.linalg.inv(pose)
+        kernel = depth_test_numba if self.config.backend == "numba" else depth_test_numpy
+        kernel(
+            self.labels,
+            self.grid.origin,
+            self.grid.voxel_size_m,
+            box,
+            camera_T_world,
+            (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy),
+            depth,
+            self.config.max_depth_m,
+            self._band_m,
+        )
+        return IntegrationResult(box, count)
+
+    # -- queries -------------------------------------------------------------------------
+    def count(self, label: VoxelLabel) -> int:
+        return int(np.count_nonzero(self.labels == label))
+
+    def volume_m3(self, label: VoxelLabel) -> float:
+        return self.count(label) * self.grid.voxel_volume_m3
+
+    def labels_at(self, points_world: ArrayLike) -> NDArray[np.uint8]:
+        """Label at each point; points off the grid read OUTSIDE."""
+        index = self.grid.index_of(points_world)
+        inside = self.grid.contains(index)
+        out = np.full(len(index), VoxelLabel.OUTSIDE, dtype=np.uint8)
+        good = index[inside]
+        out[inside] = self.labels[good[:, 0], good[:, 1], good[:, 2]]
+        return out
+
+    def box_touched(self, lo_m: ArrayLike, hi_m: ArrayLike, pad_m: float = 1.0) -> bool:
+        """Whether the last update's index box intersects the box [lo - pad, hi + pad]."""
+        if self._last_box is None:
+            return False
+        box = self.grid.index_box(np.asarray(lo_m) - pad_m, np.asarray(hi_m) + pad_m)
+        if box is None:
+            return False
+        (a0, a1), (b0, b1) = self._last_box, box
+        return all(a0[d] < b1[d] and b0[d] < a1[d] for d in range(3))
+
+    # -- obstruction ---------------------------------------------------------------------
+    def score(self, graph: ObjectGraph, node_id: NodeId, camera_position_world: ArrayLike
+              ) -> ObstructionResult:
+        """Score one node without changing it."""
+        return score_node(graph.node(node_id), self.labels, self.grid,
+                          np.asarray(camera_position_world, dtype=np.float64),
+                          self.config.obstruction)
+
+    def update_obstructions(
+        self,
+        graph: ObjectGraph,
+        camera_position_world: ArrayLike,
+        node_ids: Iterable[NodeId] | None = None,
+        only_in_view: bool = True,
+    ) -> dict[NodeId, ObstructionResult]:
+        """Recompute obstruction fields of the given nodes (all non-root nodes by default).
+
+        With `only_in_view`, nodes whose regions cannot have changed in the last update
+        (far from its frustum box) are skipped and keep their values.
+        """
+        camera = np.asarray(camera_position_world, dtype=np.float64).reshape(3)
+        ids = [n.id for n in graph.non_root_nodes()] if node_ids is None else list(node_ids)
+        reach = max(
+            [self.config.obstruction.behind_depth_m, self.config.obstruction.under_depth_m,
+             *self.config.obstruction.behind_depth_by_label_m.values()]
+        )
+        results: dict[NodeId, ObstructionResult] = {}
+        for node_id in ids:
+            if node_id not in graph or node_id == graph.root_id:
+                continue
+            node = graph.node(node_id)
+            if not node.has_bounds:
+                continue
+            if only_in_view and not self.box_touched(node.bounds_min, node.bounds_max, reach):
+                continue
+            result = score_node(node, self.labels, self.grid, camera, self.config.obstruction)
+            apply_result(node, result)
+            results[node_id] = result
+        return results
