@@ -1,0 +1,90 @@
+"""Settings of the SLAM module: one pydantic model, nested per stage, with working defaults.
+
+The paper runs RTAB-Map; these defaults are ours (tuned on the built-in scenes with the
+simulator's D455-like depth noise and odometry drift), not values from the paper.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+EstimatorName = Literal["odometry", "rgbd", "ground_truth"]
+ESTIMATOR_NAMES: tuple[str, ...] = ("odometry", "rgbd", "ground_truth")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class RegistrationConfig(_Strict):
+    """Frame-to-keyframe RGB-D registration (Open3D tensor multi-scale RGB-D odometry)."""
+
+    method: Literal["hybrid", "point_to_plane", "intensity"] = "hybrid"
+    downsample: int = Field(2, ge=1, le=8)  # register at 1/downsample resolution
+    depth_min_m: float = Field(0.2, gt=0)
+    depth_max_m: float = Field(4.0, gt=0)
+    # iterations per pyramid level, finest first (Open3D's order)
+    iterations: tuple[int, ...] = (6, 8, 12)
+    depth_outlier_trunc_m: float = Field(0.07, gt=0)
+    depth_huber_delta_m: float = Field(0.05, gt=0)
+    intensity_huber_delta: float = Field(0.1, gt=0)
+    # reliability gates: below / above these the result is rejected and odometry used
+    min_valid_depth_fraction: float = Field(0.05, ge=0, le=1)
+    min_fitness: float = Field(0.3, ge=0, le=1)
+    max_inlier_rmse_m: float = Field(0.04, gt=0)
+    max_odometry_disagreement_m: float = Field(0.15, gt=0)
+    max_odometry_disagreement_rad: float = Field(math.radians(8.0), gt=0)
+    # smallest eigenvalue ratio of the (normalised) registration Hessian; smaller means a
+    # degenerate view (a blank wall: nothing pins the motion along it)
+    min_constraint_ratio: float = Field(0.003, ge=0)
+
+
+class KeyframeConfig(_Strict):
+    """When the current frame becomes a new keyframe (motion since the last one)."""
+
+    translation_m: float = Field(0.25, gt=0)
+    rotation_rad: float = Field(math.radians(12.0), gt=0)
+    min_fitness: float = Field(0.6, ge=0, le=1)  # overlap with the keyframe got too small
+    # frames whose odometry moved less than this since the previous frame are not
+    # registered: they reuse the previous correction
+    still_translation_m: float = Field(0.002, ge=0)
+    still_rotation_rad: float = Field(math.radians(0.1), ge=0)
+
+
+class LoopClosureConfig(_Strict):
+    """Registration of a new keyframe against older keyframes that see the same place."""
+
+    enabled: bool = True
+    radius_m: float = Field(1.0, gt=0)  # camera centres closer than this are candidates
+    max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
+    max_candidates: int = Field(2, ge=0)
+    skip_recent: int = Field(2, ge=1)  # the last keyframes are linked already
+
+
+class PoseGraphConfig(_Strict):
+    """Factors of the keyframe pose graph (Open3D global optimisation)."""
+
+    # odometry edge standard deviation: floor + growth per metre / radian travelled
+    odometry_sigma_m: float = Field(0.005, gt=0)
+    odometry_sigma_m_per_m: float = Field(0.05, gt=0)
+    odometry_sigma_rad: float = Field(math.radians(0.3), gt=0)
+    odometry_sigma_rad_per_rad: float = Field(0.05, gt=0)
+    odometry_sigma_rad_per_m: float = Field(math.radians(3.0), gt=0)
+    # registration edge standard deviation (scale for Open3D's information matrix)
+    registration_sigma_m: float = Field(0.004, gt=0)
+    max_correspondence_distance_m: float = Field(0.05, gt=0)  # loop-closure pruning scale
+    edge_prune_threshold: float = Field(0.25, ge=0, le=1)
+    preference_loop_closure: float = Field(1.0, gt=0)
+
+
+class SlamConfig(_Strict):
+    """Which pose estimator the graph constructor uses, and its settings."""
+
+    estimator: EstimatorName = "rgbd"
+    registration: RegistrationConfig = RegistrationConfig()
+    keyframes: KeyframeConfig = KeyframeConfig()
+    loop_closure: LoopClosureConfig = LoopClosureConfig()
+    pose_graph: PoseGraphConfig = PoseGraphConfig()

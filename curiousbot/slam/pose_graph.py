@@ -1,0 +1,118 @@
+"""The keyframe pose graph: odometry, registration and loop-closure factors (Open3D).
+
+Nodes are keyframe poses `world_T_keyframe`; an edge (s, t) holds `t_T_s`, Open3D's
+convention. Every consecutive pair gets an odometry factor (always there, so the graph is
+connected even when registration fails) and, when registration was reliable, a
+registration factor. Loop closures are marked uncertain: Open3D's line process weighs
+them down and prunes those that disagree with the rest after optimisation.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import open3d as o3d
+from numpy.typing import NDArray
+
+from curiousbot.slam import se3
+from curiousbot.slam.config import PoseGraphConfig
+
+logger = logging.getLogger(__name__)
+_registration = o3d.pipelines.registration
+
+
+class KeyframeGraph:
+    """Keyframe poses and the factors between them; `optimize` updates the poses."""
+
+    def __init__(self, config: PoseGraphConfig) -> None:
+        self.config = config
+        self._graph = _registration.PoseGraph()
+        self.loop_closures = 0
+
+    def __len__(self) -> int:
+        return len(self._graph.nodes)
+
+    @property
+    def n_edges(self) -> int:
+        return len(self._graph.edges)
+
+    def add_node(self, world_T_node: NDArray[np.float64]) -> int:
+        self._graph.nodes.append(_registration.PoseGraphNode(np.array(world_T_node)))
+        return len(self._graph.nodes) - 1
+
+    def pose(self, node: int) -> NDArray[np.float64]:
+        return np.array(self._graph.nodes[node].pose)
+
+    def add_odometry_edge(
+        self, source: int, target: int, target_T_source: NDArray[np.float64]
+    ) -> None:
+        """An odometry factor whose uncertainty grows with the distance and turn travelled."""
+        c = self.config
+        distance_m = se3.translation_m(target_T_source)
+        angle_rad = se3.rotation_rad(target_T_source)
+        sigma_m = c.odometry_sigma_m + c.odometry_sigma_m_per_m * distance_m
+        sigma_rad = (
+            c.odometry_sigma_rad
+            + c.odometry_sigma_rad_per_rad * angle_rad
+            + c.odometry_sigma_rad_per_m * distance_m
+        )
+        information = np.diag([sigma_rad**-2] * 3 + [sigma_m**-2] * 3)
+        self._add_edge(source, target, target_T_source, information, uncertain=False)
+
+    def add_registration_edge(
+        self,
+        source: int,
+        target: int,
+        target_T_source: NDArray[np.float64],
+        information: NDArray[np.float64],
+        loop_closure: bool,
+    ) -> None:
+        """A registration factor; Open3D's information rescaled to the configured sigma.
+
+        Open3D's information is a sum over correspondences (its scale is the pixel count,
+        far too confident for correlated pixels); we keep its shape, so weakly observed
+        directions stay weak, and set its translational scale to `registration_sigma_m`.
+        """
+        trace_t = float(np.trace(information[3:, 3:])) / 3.0
+        if not np.isfinite(trace_t) or trace_t <= 0:
+            logger.warning("registration edge %d->%d has no information; skipped", source, target)
+            return
+        scaled = information * (self.config.registration_sigma_m**-2 / trace_t)
+        self._add_edge(source, target, target_T_source, scaled, uncertain=loop_closure)
+        if loop_closure:
+            self.loop_closures += 1
+
+    def _add_edge(
+        self,
+        source: int,
+        target: int,
+        target_T_source: NDArray[np.float64],
+        information: NDArray[np.float64],
+        uncertain: bool,
+    ) -> None:
+        self._graph.edges.append(
+            _registration.PoseGraphEdge(
+                source, target, np.array(target_T_source), np.array(information),
+                uncertain=uncertain,
+            )
+        )
+
+    def optimize(self) -> None:
+        """Levenberg-Marquardt over all keyframes; the first keyframe stays fixed."""
+        if len(self) < 2:
+            return
+        c = self.config
+        option = _registration.GlobalOptimizationOption(
+            max_correspondence_distance=c.max_correspondence_distance_m,
+            edge_prune_threshold=c.edge_prune_threshold,
+            preference_loop_closure=c.preference_loop_closure,
+            reference_node=0,
+        )
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            _registration.global_optimization(
+                self._graph,
+                _registration.GlobalOptimizationLevenbergMarquardt(),
+                _registration.GlobalOptimizationConvergenceCriteria(),
+                option,
+            )

@@ -1,0 +1,254 @@
+"""Frame-to-keyframe RGB-D registration on Open3D's tensor multi-scale RGB-D odometry.
+
+`prepare` turns a `Frame` into the reduced-resolution Open3D image once (keyframes keep
+it); `register` aligns two prepared frames from an initial guess (the odometry
+increment) and grades the result, so the caller can fall back to odometry when the
+registration is not to be trusted (little overlap, large residual, disagreement with
+odometry beyond what drift explains, or a degenerate view such as a blank wall).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import open3d as o3d
+from numpy.typing import NDArray
+
+from curiousbot.robots.base import Frame
+from curiousbot.slam import se3
+from curiousbot.slam.config import RegistrationConfig
+
+_METHODS = {
+    "hybrid": o3d.t.pipelines.odometry.Method.Hybrid,
+    "point_to_plane": o3d.t.pipelines.odometry.Method.PointToPlane,
+    "intensity": o3d.t.pipelines.odometry.Method.Intensity,
+}
+_GRAY_WEIGHTS = np.array([0.299, 0.587, 0.114], dtype=np.float32) / 255.0
+
+
+@dataclass(frozen=True)
+class PreparedFrame:
+    """A frame at registration resolution, as Open3D wants it, plus what grading needs."""
+
+    rgbd: o3d.t.geometry.RGBDImage
+    depth: o3d.t.geometry.Image
+    intrinsics: o3d.core.Tensor  # 3x3 float64 at registration resolution
+    depth_m: NDArray[np.float32]  # HxW at registration resolution, 0 = invalid
+    gray: NDArray[np.float32]  # HxW intensity in [0, 1]
+    k_matrix: NDArray[np.float64]
+    valid_depth_fraction: float
+
+
+@dataclass(frozen=True)
+class RegistrationResult:
+    """`target_T_source` with its grades; `reliable` is False with a `reason` otherwise."""
+
+    target_T_source: NDArray[np.float64]
+    fitness: float
+    inlier_rmse_m: float
+    constraint_ratio: float
+    reliable: bool
+    reason: str = ""
+
+
+def _blocks(image: NDArray[np.float32], factor: int) -> list[NDArray[np.float32]]:
+    """The factor**2 strided sub-images whose element-wise stack is each factor x factor block.
+
+    Strided slices instead of a reshape-and-reduce: several times faster on 640x480.
+    """
+    h, w = image.shape[0] // factor, image.shape[1] // factor
+    return [
+        image[i : h * factor : factor, j : w * factor : factor]
+        for i in range(factor)
+        for j in range(factor)
+    ]
+
+
+def _block_mean(image: NDArray[np.float32], factor: int) -> NDArray[np.float32]:
+    parts = _blocks(image, factor)
+    total = parts[0].astype(np.float32)
+    for part in parts[1:]:
+        total += part
+    return total * np.float32(1.0 / len(parts))
+
+
+def _downsample_depth(depth_m: NDArray[np.float32], factor: int) -> NDArray[np.float32]:
+    """Block mean where the whole block is valid and flat; 0 elsewhere (no edge blur)."""
+    if factor == 1:
+        return depth_m
+    parts = _blocks(depth_m, factor)
+    lo, hi = parts[0].copy(), parts[0].copy()
+    for part in parts[1:]:
+        np.minimum(lo, part, out=lo)
+        np.maximum(hi, part, out=hi)
+    mean = _block_mean(depth_m, factor)
+    ok = (lo > 0) & (hi - lo < 0.05 * hi)
+    return np.where(ok, mean, np.float32(0.0)).astype(np.float32)
+
+
+def prepare(frame: Frame, config: RegistrationConfig) -> PreparedFrame:
+    """Reduce resolution (block means: the centre of block k sits at pixel f*k + (f-1)/2)."""
+    f = config.downsample
+    depth = np.asarray(frame.depth_m, dtype=np.float32)
+    depth = np.where((depth >= config.depth_min_m) & (depth <= config.depth_max_m), depth, 0.0)
+    depth = np.ascontiguousarray(_downsample_depth(depth.astype(np.float32), f))
+    color = _block_mean(frame.rgb, f) if f > 1 else frame.rgb.astype(np.float32)
+    color = np.ascontiguousarray(color * np.float32(1.0 / 255.0))
+    k = frame.intrinsics
+    offset = (f - 1) / 2.0
+    k_matrix = np.array(
+        [[k.fx / f, 0.0, (k.cx - offset) / f], [0.0, k.fy / f, (k.cy - offset) / f], [0, 0, 1]]
+    )
+    depth_image = o3d.t.geometry.Image(o3d.core.Tensor(depth))
+    rgbd = o3d.t.geometry.RGBDImage(o3d.t.geometry.Image(o3d.core.Tensor(color)), depth_image)
+    return PreparedFrame(
+        rgbd=rgbd,
+        depth=depth_image,
+        intrinsics=o3d.core.Tensor(k_matrix, dtype=o3d.core.Dtype.Float64),
+        depth_m=depth,
+        gray=color @ (_GRAY_WEIGHTS * 255.0),
+        k_matrix=k_matrix,
+        valid_depth_fraction=float(np.mean(depth > 0)),
+    )
+
+
+def constraint_ratio(
+    frame: PreparedFrame, config: RegistrationConfig, stride: int = 2
+) -> float:
+    """How well the view pins all six motion directions: min/max eigenvalue of the Hessian.
+
+    Open3D does not expose the Hessian of its odometry, so we build the same kind of one
+    here (vectorised): point-to-plane rows [p x n, n] per depth pixel, and for the hybrid
+    and intensity methods photometric rows [p x w, w] with w = (d pi / d p)^T grad I.
+    Rotations are scaled by the median depth so both halves are in metres. A blank wall
+    (flat, no texture) gives a ratio near 0: sliding along it changes nothing.
+    """
+    depth = frame.depth_m[::stride, ::stride].astype(np.float64)
+    gray = frame.gray[::stride, ::stride].astype(np.float64)
+    h, w = depth.shape
+    k = frame.k_matrix
+    fx, fy, cx, cy = k[0, 0] / stride, k[1, 1] / stride, k[0, 2] / stride, k[1, 2] / stride
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    points = np.stack([(u - cx) / fx * depth, (v - cy) / fy * depth, depth], axis=-1)
+    du = points[1:-1, 2:] - points[1:-1, :-2]
+    dv = points[2:, 1:-1] - points[:-2, 1:-1]
+    normals = np.cross(du, dv)
+    center = points[1:-1, 1:-1]
+    z = center[..., 2]
+    valid = (
+        (z > 0)
+        & (depth[1:-1, 2:] > 0) & (depth[1:-1, :-2] > 0)
+        & (depth[2:, 1:-1] > 0) & (depth[:-2, 1:-1] > 0)
+    )
+    if valid.sum() < 50:
+        return 0.0
+    p = center[valid]
+    n = normals[valid]
+    n /= np.linalg.norm(n, axis=1, keepdims=True) + 1e-12
+    scale = float(np.median(p[:, 2]))
+    rows = [np.hstack([np.cross(p, n) / scale, n]) / config.depth_huber_delta_m]
+    if config.method != "point_to_plane":
+        gu = (gray[1:-1, 2:] - gray[1:-1, :-2])[valid] / 2.0
+        gv = (gray[2:, 1:-1] - gray[:-2, 1:-1])[valid] / 2.0
+        x, y, zz = p[:, 0], p[:, 1], p[:, 2]
+        # w = (d pi / d p)^T grad I, with d pi / d p = [[fx/z, 0, -fx x/z^2], [0, fy/z, ...]]
+        wv = np.stack(
+            [gu * fx / zz, gv * fy / zz, -(gu * fx * x + gv * fy * y) / zz**2], axis=1
+        )
+        rows.append(np.hstack([np.cross(p, wv) / scale, wv]) / config.intensity_huber_delta)
+        if config.method == "intensity":
+            rows = rows[1:]
+    jacobian = np.vstack(rows)
+    eigenvalues = np.linalg.eigvalsh(jacobian.T @ jacobian)
+    return float(max(eigenvalues[0], 0.0) / max(eigenvalues[-1], 1e-12))
+
+
+def register(
+    source: PreparedFrame,
+    target: PreparedFrame,
+    init_target_T_source: NDArray[np.float64],
+    odometry_target_T_source: NDArray[np.float64],
+    config: RegistrationConfig,
+) -> RegistrationResult:
+    """Align `source` to `target` and grade it; never raises on a bad view."""
+    init = np.asarray(init_target_T_source, dtype=np.float64)
+
+    def rejected(reason: str, fitness: float = 0.0, rmse: float = math.inf) -> RegistrationResult:
+        return RegistrationResult(init, fitness, rmse, 0.0, False, reason)
+
+    for name, frame in (("source", source), ("target", target)):
+        if frame.valid_depth_fraction < config.min_valid_depth_fraction:
+            return rejected(
+                f"{name} has {frame.valid_depth_fraction:.1%} valid depth "
+                f"(< {config.min_valid_depth_fraction:.1%})"
+            )
+    criteria = [
+        o3d.t.pipelines.odometry.OdometryConvergenceCriteria(max_iteration=n)
+        for n in config.iterations
+    ]
+    params = o3d.t.pipelines.odometry.OdometryLossParams(
+        depth_outlier_trunc=config.depth_outlier_trunc_m,
+        depth_huber_delta=config.depth_huber_delta_m,
+        intensity_huber_delta=config.intensity_huber_delta,
+    )
+    try:
+        result = o3d.t.pipelines.odometry.rgbd_odometry_multi_scale(
+            source.rgbd,
+            target.rgbd,
+            target.intrinsics,
+            o3d.core.Tensor(init),
+            depth_scale=1.0,
+            depth_max=config.depth_max_m,
+            criteria_list=criteria,
+            method=_METHODS[config.method],
+            params=params,
+        )
+    except RuntimeError as exc:  # Open3D raises on a singular system
+        return rejected(f"Open3D odometry failed: {exc}")
+    target_T_source = se3.orthonormalize(result.transformation.numpy())
+    fitness, rmse = float(result.fitness), float(result.inlier_rmse)
+    if not np.all(np.isfinite(target_T_source)):
+        return rejected("registration diverged (non-finite transform)", fitness, rmse)
+    if fitness < config.min_fitness:
+        return rejected(f"fitness {fitness:.2f} < {config.min_fitness:.2f}", fitness, rmse)
+    if rmse > config.max_inlier_rmse_m:
+        return rejected(f"inlier rmse {rmse * 100:.1f} cm too large", fitness, rmse)
+    disagreement = se3.relative(odometry_target_T_source, target_T_source)
+    if (
+        se3.translation_m(disagreement) > config.max_odometry_disagreement_m
+        or se3.rotation_rad(disagreement) > config.max_odometry_disagreement_rad
+    ):
+        return rejected(
+            f"disagrees with odometry by {se3.translation_m(disagreement) * 100:.1f} cm / "
+            f"{math.degrees(se3.rotation_rad(disagreement)):.1f} deg",
+            fitness,
+            rmse,
+        )
+    ratio = constraint_ratio(source, config)
+    if ratio < config.min_constraint_ratio:
+        return RegistrationResult(
+            init, fitness, rmse, ratio, False,
+            f"degenerate view (constraint ratio {ratio:.3f} < {config.min_constraint_ratio})",
+        )
+    return RegistrationResult(target_T_source, fitness, rmse, ratio, True)
+
+
+def information_matrix(
+    source: PreparedFrame,
+    target: PreparedFrame,
+    target_T_source: NDArray[np.float64],
+    config: RegistrationConfig,
+) -> NDArray[np.float64]:
+    """Open3D's 6x6 information of an aligned pair (rotation first, then translation)."""
+    info = o3d.t.pipelines.odometry.compute_odometry_information_matrix(
+        source.depth,
+        target.depth,
+        target.intrinsics,
+        o3d.core.Tensor(np.asarray(target_T_source, dtype=np.float64)),
+        config.depth_outlier_trunc_m,
+        depth_scale=1.0,
+        depth_max=config.depth_max_m,
+    )
+    return info.numpy().astype(np.float64)

@@ -1,0 +1,231 @@
+"""The `rgbd` estimator: odometry prior + frame-to-keyframe RGB-D registration + pose graph.
+
+Per frame: predict the pose from the previous estimate and the odometry increment; if the
+robot barely moved, stop there; else register the frame to the current keyframe from that
+prediction (half resolution by default) and keep the result if it passes the gates, or
+fall back to the prediction (and log why). A frame that moved far enough from its keyframe,
+or overlaps it too little, becomes the next keyframe: it is linked to the previous one by an
+odometry factor and (when reliable) a registration factor, and registered to older
+keyframes that look at the same place; a loop closure triggers a pose-graph optimisation.
+
+One estimator follows one camera stream (the first frame's camera). Frames from another
+camera of the same robot get that stream's latest odometry correction.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curiousbot.robots.base import Frame
+from curiousbot.slam import se3
+from curiousbot.slam.base import check_pose
+from curiousbot.slam.config import SlamConfig
+from curiousbot.slam.pose_graph import KeyframeGraph
+from curiousbot.slam.registration import (
+    PreparedFrame,
+    RegistrationResult,
+    information_matrix,
+    prepare,
+    register,
+)
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class SlamStats:
+    """Counters of what the estimator did, for logs and benchmarks."""
+
+    frames: int = 0
+    still_frames: int = 0  # odometry said "no motion": not registered
+    registrations: int = 0  # frame-to-keyframe registrations tried
+    fallbacks: int = 0  # ... of which fell back to odometry
+    keyframes: int = 0
+    loop_closures: int = 0  # loop-closure factors accepted
+    optimizations: int = 0
+    other_camera_frames: int = 0
+
+
+@dataclass(frozen=True)
+class _Keyframe:
+    node: int
+    prepared: PreparedFrame
+    world_T_camera_odom: NDArray[np.float64]
+
+
+class RgbdSlam:
+    """RGB-D SLAM on Open3D, with the robot's odometry as prior and fallback."""
+
+    name = "rgbd"
+
+    def __init__(self, config: SlamConfig | None = None) -> None:
+        self.config = config or SlamConfig()
+        self.reset()
+
+    def reset(self) -> None:
+        self.graph = KeyframeGraph(self.config.pose_graph)
+        self.stats = SlamStats()
+        self._keyframes: list[_Keyframe] = []
+        self._camera: str | None = None
+        self._last_odom = np.eye(4)
+        self._keyframe_T_last = np.eye(4)  # last estimate, relative to the current keyframe
+
+    # ------------------------------------------------------------------ public
+    def estimate(self, frame: Frame) -> NDArray[np.float64]:
+        odom = check_pose("world_T_camera_odom", frame.world_T_camera_odom)
+        if self._camera is not None and frame.camera != self._camera:
+            self.stats.other_camera_frames += 1
+            return self._correction() @ odom
+        self.stats.frames += 1
+        frame = frame.sanitized()
+        if not self._keyframes:
+            return self._start(frame, odom)
+
+        keyframe = self._keyframes[-1]
+        last_T_cur_odom = se3.relative(self._last_odom, odom)
+        predicted = self._keyframe_T_last @ last_T_cur_odom
+        kf = self.config.keyframes
+        if (
+            se3.translation_m(last_T_cur_odom) <= kf.still_translation_m
+            and se3.rotation_rad(last_T_cur_odom) <= kf.still_rotation_rad
+        ):
+            self.stats.still_frames += 1
+            return self._accept(keyframe, odom, predicted)
+
+        prepared = prepare(frame, self.config.registration)
+        odom_keyframe_T_cur = se3.relative(keyframe.world_T_camera_odom, odom)
+        result = register(
+            prepared, keyframe.prepared, predicted, odom_keyframe_T_cur, self.config.registration
+        )
+        self.stats.registrations += 1
+        if result.reliable:
+            keyframe_T_cur = result.target_T_source
+        else:
+            self.stats.fallbacks += 1
+            keyframe_T_cur = predicted
+            logger.warning(
+                "frame t=%.2fs: registration unreliable (%s); using odometry", frame.t,
+                result.reason,
+            )
+        if self._needs_keyframe(keyframe_T_cur, result, prepared):
+            world_T_cur = self._add_keyframe(
+                prepared, odom, keyframe, keyframe_T_cur, odom_keyframe_T_cur, result
+            )
+            self._last_odom = odom
+            return world_T_cur
+        return self._accept(keyframe, odom, keyframe_T_cur)
+
+    def keyframe_poses(self) -> list[NDArray[np.float64]]:
+        """The current (optimised) world_T_camera of every keyframe, oldest first."""
+        return [self.graph.pose(k.node) for k in self._keyframes]
+
+    # ------------------------------------------------------------------ steps
+    def _start(self, frame: Frame, odom: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The first frame fixes the world frame at its odometry pose (start pose known)."""
+        self._camera = frame.camera
+        prepared = prepare(frame, self.config.registration)
+        node = self.graph.add_node(odom)
+        self._keyframes.append(_Keyframe(node, prepared, odom.copy()))
+        self.stats.keyframes += 1
+        self._last_odom = odom.copy()
+        self._keyframe_T_last = np.eye(4)
+        if prepared.valid_depth_fraction < self.config.registration.min_valid_depth_fraction:
+            logger.warning("first frame has little valid depth; tracking may fall back")
+        return odom.copy()
+
+    def _accept(
+        self, keyframe: _Keyframe, odom: NDArray[np.float64], keyframe_T_cur: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        self._keyframe_T_last = keyframe_T_cur
+        self._last_odom = odom
+        return self.graph.pose(keyframe.node) @ keyframe_T_cur
+
+    def _correction(self) -> NDArray[np.float64]:
+        """world_T_odom: what to apply to an odometry pose to get the current estimate."""
+        if not self._keyframes:
+            return np.eye(4)
+        world_T_last = self.graph.pose(self._keyframes[-1].node) @ self._keyframe_T_last
+        return world_T_last @ se3.inverse(self._last_odom)
+
+    def _needs_keyframe(
+        self,
+        keyframe_T_cur: NDArray[np.float64],
+        result: RegistrationResult,
+        prepared: PreparedFrame,
+    ) -> bool:
+        reg = self.config.registration
+        if prepared.valid_depth_fraction < reg.min_valid_depth_fraction:
+            return False  # a frame without depth would be a useless reference
+        kf = self.config.keyframes
+        moved = (
+            se3.translation_m(keyframe_T_cur) > kf.translation_m
+            or se3.rotation_rad(keyframe_T_cur) > kf.rotation_rad
+        )
+        little_overlap = result.reliable and result.fitness < kf.min_fitness
+        return moved or little_overlap
+
+    def _add_keyframe(
+        self,
+        prepared: PreparedFrame,
+        odom: NDArray[np.float64],
+        previous: _Keyframe,
+        previous_T_cur: NDArray[np.float64],
+        odom_previous_T_cur: NDArray[np.float64],
+        result: RegistrationResult,
+    ) -> NDArray[np.float64]:
+        world_T_cur = self.graph.pose(previous.node) @ previous_T_cur
+        node = self.graph.add_node(world_T_cur)
+        self.graph.add_odometry_edge(node, previous.node, odom_previous_T_cur)
+        reg = self.config.registration
+        if result.reliable:
+            info = information_matrix(prepared, previous.prepared, previous_T_cur, reg)
+            self.graph.add_registration_edge(
+                node, previous.node, previous_T_cur, info, loop_closure=False
+            )
+        closed = self._close_loops(node, prepared, world_T_cur)
+        if closed:
+            self.graph.optimize()
+            self.stats.optimizations += 1
+            world_T_cur = self.graph.pose(node)
+        self._keyframes.append(_Keyframe(node, prepared, odom.copy()))
+        self.stats.keyframes += 1
+        self._keyframe_T_last = np.eye(4)
+        return world_T_cur
+
+    def _close_loops(
+        self, node: int, prepared: PreparedFrame, world_T_cur: NDArray[np.float64]
+    ) -> int:
+        """Register the new keyframe to older ones that see the same place; count successes."""
+        lc = self.config.loop_closure
+        if not lc.enabled or lc.max_candidates == 0:
+            return 0
+        older = self._keyframes[: max(0, len(self._keyframes) - lc.skip_recent + 1)]
+        candidates = []
+        view_cur = world_T_cur[:3, 2]
+        for keyframe in older:
+            world_T_kf = self.graph.pose(keyframe.node)
+            distance = float(np.linalg.norm(world_T_kf[:3, 3] - world_T_cur[:3, 3]))
+            angle = math.acos(float(np.clip(world_T_kf[:3, 2] @ view_cur, -1.0, 1.0)))
+            if distance < lc.radius_m and angle < lc.max_angle_rad:
+                candidates.append((distance + 0.5 * angle, keyframe, world_T_kf))
+        candidates.sort(key=lambda c: c[0])
+        accepted = 0
+        reg = self.config.registration
+        for _, keyframe, world_T_kf in candidates[: lc.max_candidates]:
+            init = se3.relative(world_T_kf, world_T_cur)
+            result = register(prepared, keyframe.prepared, init, init, reg)
+            if not result.reliable or result.fitness < self.config.keyframes.min_fitness:
+                logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
+                continue
+            info = information_matrix(prepared, keyframe.prepared, result.target_T_source, reg)
+            self.graph.add_registration_edge(
+                node, keyframe.node, result.target_T_source, info, loop_closure=True
+            )
+            accepted += 1
+        self.stats.loop_closures += accepted
+        return accepted
