@@ -1,0 +1,264 @@
+"""Which skill fits which object: the affordance table, label synonyms, part resolution.
+
+Labels come from any detector, so a label is first mapped to a known category
+(`resolve_category`): exact name, then a normalised form (case, spaces, plurals), then
+the synonym table, then the last word of a multi-word label ("office chair" -> chair),
+then a close spelling (difflib). Extend the vocabulary by passing `extra_synonyms`
+(label -> known category) or `extra_affordances` (category -> skill) through
+`Affordances(...)` or the planners' configs; see docs/planning.md.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable, Mapping
+
+from curiousbot import categories as cat
+from curiousbot.graph.node import NodeId, ObjectNode
+from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.graph.relation import Relation
+from curiousbot.planning.base import SKILLS, PlannerError
+
+AFFORDANCES: dict[str, str] = {
+    cat.CABINET: "open",
+    cat.DRAWER_UNIT: "open",
+    cat.DOOR: "open",
+    cat.DRAWER: "open",
+    cat.HANDLE: "open",
+    cat.BOX: "flip",
+    cat.CLOTH: "lift",
+    cat.CHAIR: "push",
+    cat.LARGE_BOX: "push",
+    cat.TABLE: "sit",
+    **{label: "collect" for label in cat.SMALL_OBJECTS},
+}
+"""Category -> the one skill that acts on it. Categories absent here are not acted on."""
+
+OPENABLE: tuple[str, ...] = (cat.CABINET, cat.DRAWER_UNIT, cat.DOOR, cat.DRAWER, cat.HANDLE)
+
+SYNONYMS: dict[str, str] = {
+    # containers with doors or drawers
+    "cupboard": cat.CABINET,
+    "wardrobe": cat.CABINET,
+    "closet": cat.CABINET,
+    "locker": cat.CABINET,
+    "sideboard": cat.CABINET,
+    "kitchen_cabinet": cat.CABINET,
+    "fridge": cat.CABINET,
+    "refrigerator": cat.CABINET,
+    "dresser": cat.DRAWER_UNIT,
+    "chest_of_drawers": cat.DRAWER_UNIT,
+    "nightstand": cat.DRAWER_UNIT,
+    "bedside_table": cat.DRAWER_UNIT,
+    "filing_cabinet": cat.DRAWER_UNIT,
+    "drawers": cat.DRAWER_UNIT,
+    "cabinet_door": cat.DOOR,
+    "knob": cat.HANDLE,
+    "pull": cat.HANDLE,
+    "door_handle": cat.HANDLE,
+    "drawer_handle": cat.HANDLE,
+    # things to flip, lift, push, sit at
+    "crate": cat.BOX,
+    "bin": cat.BOX,
+    "basket": cat.BOX,
+    "tray": cat.BOX,
+    "small_box": cat.BOX,
+    "cardboard_box": cat.BOX,
+    "towel": cat.CLOTH,
+    "sheet": cat.CLOTH,
+    "fabric": cat.CLOTH,
+    "rag": cat.CLOTH,
+    "tablecloth": cat.CLOTH,
+    "jacket": cat.CLOTH,
+    "shirt": cat.CLOTH,
+    "stool": cat.CHAIR,
+    "armchair": cat.CHAIR,
+    "office_chair": cat.CHAIR,
+    "carton": cat.LARGE_BOX,
+    "big_box": cat.LARGE_BOX,
+    "moving_box": cat.LARGE_BOX,
+    "desk": cat.TABLE,
+    "coffee_table": cat.TABLE,
+    "dining_table": cat.TABLE,
+    "bench": cat.TABLE,
+    # furniture that is not acted on
+    "couch": cat.SOFA,
+    "bookshelf": cat.SHELF,
+    "bookcase": cat.SHELF,
+    "rug": cat.BLANKET,
+    "mat": cat.BLANKET,
+    # small objects
+    "teddy_bear": "toy",
+    "doll": "toy",
+    "plush": "toy",
+    "stuffed_animal": "toy",
+    "mug": "cup",
+    "glass": "cup",
+    "sneaker": "shoe",
+    "boot": "shoe",
+    "notebook": "book",
+    "can": "bottle",
+    "tennis_ball": "ball",
+}
+"""Label -> known category (keys in normalised form: lower case, `_` between words)."""
+
+_CLOSE_MATCH_CUTOFF = 0.85
+
+
+def normalise_label(label: str) -> str:
+    """Lower case, words joined by `_` ("Office Chair" -> "office_chair")."""
+    return "_".join(label.strip().lower().replace("-", " ").replace("_", " ").split())
+
+
+def _singular(word: str) -> str:
+    if word.endswith("ies") and len(word) > 4:
+        return word[:-3] + "y"
+    if word.endswith(("ches", "shes", "xes", "sses")):
+        return word[:-2]
+    if word.endswith("s") and not word.endswith("ss") and len(word) > 3:
+        return word[:-1]
+    return word
+
+
+class Affordances:
+    """The label -> category -> skill mapping a planner uses (extendable per instance)."""
+
+    def __init__(
+        self,
+        extra_synonyms: Mapping[str, str] | None = None,
+        extra_affordances: Mapping[str, str | None] | None = None,
+    ) -> None:
+        self.affordances: dict[str, str] = dict(AFFORDANCES)
+        for category, skill in (extra_affordances or {}).items():
+            key = normalise_label(category)
+            if skill is None:
+                self.affordances.pop(key, None)
+                continue
+            if skill not in SKILLS:
+                raise PlannerError(
+                    f"affordance {category!r} -> {skill!r}: unknown skill; valid: "
+                    + ", ".join(SKILLS)
+                )
+            self.affordances[key] = skill
+        self.known: set[str] = set(cat.ALL_LABELS) | set(self.affordances)
+        self.synonyms: dict[str, str] = dict(SYNONYMS)
+        for label, category in (extra_synonyms or {}).items():
+            key, target = normalise_label(label), normalise_label(category)
+            if target not in self.known:
+                raise PlannerError(
+                    f"synonym {label!r} -> {category!r}: {category!r} is not a known category; "
+                    "known: " + ", ".join(sorted(self.known))
+                )
+            self.synonyms[key] = target
+        self._cache: dict[str, str | None] = {}
+
+    def category(self, label: str) -> str | None:
+        """The known category a label stands for, or None when nothing is close."""
+        if label in self._cache:
+            return self._cache[label]
+        result = self._resolve(label)
+        self._cache[label] = result
+        return result
+
+    def _resolve(self, label: str) -> str | None:
+        key = normalise_label(label)
+        for candidate in (key, "_".join(_singular(w) for w in key.split("_"))):
+            if candidate in self.known:
+                return candidate
+            if candidate in self.synonyms:
+                return self.synonyms[candidate]
+        words = key.split("_")
+        if len(words) > 1:
+            # The head noun of an English compound is its last word ("wooden cabinet").
+            head = self._resolve(words[-1])
+            if head is not None:
+                return head
+        vocabulary = sorted(self.known | set(self.synonyms))
+        close = difflib.get_close_matches(key, vocabulary, n=1, cutoff=_CLOSE_MATCH_CUTOFF)
+        if close:
+            return close[0] if close[0] in self.known else self.synonyms[close[0]]
+        return None
+
+    def skill_for(self, label: str) -> str | None:
+        """The skill that acts on an object with this label (None: not actionable)."""
+        category = self.category(label)
+        return None if category is None else self.affordances.get(category)
+
+    def actions(self, node: ObjectNode) -> list[str]:
+        """Available actions of a node, for `serialize(graph, actions=...)`."""
+        skill = self.skill_for(node.label)
+        return [] if skill is None else [skill]
+
+    def fits(self, skill: str, node: ObjectNode) -> bool:
+        """Whether `skill` may act on `node` (open takes any part of what opens)."""
+        return self.skill_for(node.label) == skill
+
+
+def xy_distance_m(node: ObjectNode, robot_xy_m: tuple[float, float] | None) -> float:
+    """Planar distance from the robot to the node's centre; inf without geometry."""
+    centre = node_centre(node)
+    if centre is None:
+        return math.inf
+    origin = (0.0, 0.0) if robot_xy_m is None else robot_xy_m
+    return math.hypot(centre[0] - origin[0], centre[1] - origin[1])
+
+
+def node_centre(node: ObjectNode) -> tuple[float, float, float] | None:
+    if node.centroid is not None:
+        return (float(node.centroid[0]), float(node.centroid[1]), float(node.centroid[2]))
+    if node.bounds_min is not None and node.bounds_max is not None:
+        mid = (node.bounds_min + node.bounds_max) / 2.0
+        return (float(mid[0]), float(mid[1]), float(mid[2]))
+    return None
+
+
+def nearest_first(
+    nodes: Iterable[ObjectNode], robot_xy_m: tuple[float, float] | None
+) -> list[ObjectNode]:
+    """Nodes sorted by planar distance to the robot, ties broken by id."""
+    return sorted(nodes, key=lambda n: (xy_distance_m(n, robot_xy_m), id_sort_key(n.id)))
+
+
+def part_descendants(graph: ObjectGraph, node_id: NodeId) -> list[ObjectNode]:
+    """Every node hanging `of` this one, transitively (doors, drawers, their handles)."""
+    found: list[ObjectNode] = []
+    stack = [node_id]
+    seen = {node_id}
+    while stack:
+        current = stack.pop()
+        for child, relation in graph.children(current):
+            if relation is Relation.OF and child not in seen:
+                seen.add(child)
+                found.append(graph.node(child))
+                stack.append(child)
+    return found
+
+
+def open_target(
+    graph: ObjectGraph,
+    node_id: NodeId,
+    affordances: Affordances,
+    robot_xy_m: tuple[float, float] | None = None,
+    skip: set[NodeId] | None = None,
+) -> NodeId | None:
+    """What `open` grasps for this node: the nearest unexplored handle among its parts.
+
+    A cabinet opens through a handle of one of its doors; a drawer unit through a
+    handle of one of its drawers. A node without handles is its own target (the open
+    skill then works from the door or drawer geometry). None: every handle it has is
+    explored or in `skip`, so nothing is left to open.
+    """
+    node = graph.node(node_id)
+    if affordances.category(node.label) == cat.HANDLE:
+        return node_id
+    skip = skip or set()
+    handles = [
+        part
+        for part in part_descendants(graph, node_id)
+        if affordances.category(part.label) == cat.HANDLE
+    ]
+    usable = [h for h in handles if not h.explored and h.id not in skip]
+    if usable:
+        return nearest_first(usable, robot_xy_m)[0].id
+    return None if handles else node_id

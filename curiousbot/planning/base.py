@@ -1,0 +1,126 @@
+"""The planner contract: (graph, its serialized text, history) -> the next `PlanStep`.
+
+Every planner (rule, heuristic, memoryless, LLM, VLM) implements `Planner.plan`. A step
+names one skill of the library and the id of the node it acts on; "done" ends the run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curiousbot.errors import CuriousbotError
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.object_graph import ObjectGraph
+
+SKILLS: tuple[str, ...] = ("open", "flip", "lift", "push", "sit", "collect")
+"""The skill library (paper, Sec. III-D)."""
+
+EXPLORATION_SKILLS: tuple[str, ...] = ("open", "flip", "lift", "push", "sit")
+"""Skills that reveal hidden space; `collect` only gathers objects."""
+
+DONE = "done"
+
+Task = Literal["explore", "collect"]
+"""`explore`: resolve every obstruction. `collect`: explore, then gather small objects."""
+
+
+class PlannerError(CuriousbotError):
+    """A planner was configured or called in a way it cannot work with."""
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    """The next skill and its target node, or `done` (then `node_id` is None).
+
+    `planner` names who decided ("rule", "llm", "llm>rule" for a fallback, ...).
+    """
+
+    skill: str
+    node_id: NodeId | None
+    reason: str = ""
+    planner: str = ""
+
+    @property
+    def done(self) -> bool:
+        return self.skill == DONE
+
+    @classmethod
+    def finished(cls, reason: str, planner: str = "") -> PlanStep:
+        return cls(skill=DONE, node_id=None, reason=reason, planner=planner)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "skill": self.skill,
+            "node_id": self.node_id,
+            "reason": self.reason,
+            "planner": self.planner,
+            "done": self.done,
+        }
+
+
+@dataclass(frozen=True)
+class ExecutedStep:
+    """A step the robot ran, with its outcome; planners read these to avoid loops.
+
+    `target_xyz_m` (world frame) lets planners without graph memory recognise an object
+    they already acted on in a later frame.
+    """
+
+    step: PlanStep
+    success: bool = True
+    note: str = ""
+    target_xyz_m: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class FrameDetection:
+    """One object detected in the current frame only (input of the memoryless baseline).
+
+    Geometry is in the world frame, metres. `obstruction` is None when the frame's
+    voxel test was not run; the planner then treats every actionable object as one.
+    """
+
+    label: str
+    score: float
+    centroid_m: tuple[float, float, float]
+    bounds_min_m: tuple[float, float, float] | None = None
+    bounds_max_m: tuple[float, float, float] | None = None
+    obstruction: bool | None = None
+
+
+@dataclass(frozen=True)
+class PlanContext:
+    """What a planner may know besides the graph.
+
+    `robot_xy_m` is the robot's base position (world frame) for nearest-first choices;
+    None means the room origin. `rgb` (HxWx3 uint8) feeds the VLM baseline;
+    `detections` the memoryless baseline.
+    """
+
+    robot_xy_m: tuple[float, float] | None = None
+    task: Task = "explore"
+    rgb: NDArray[np.uint8] | None = None
+    detections: Sequence[FrameDetection] | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """Chooses the next skill and target node from the graph."""
+
+    name: str
+
+    def plan(
+        self,
+        graph: ObjectGraph,
+        text: str | None = None,
+        history: Sequence[ExecutedStep] = (),
+        context: PlanContext | None = None,
+    ) -> PlanStep:
+        """The next step. `text` is the serialized graph (computed when None)."""
+        ...

@@ -1,0 +1,135 @@
+"""One OpenAI-compatible chat endpoint (OpenAI, vLLM, Ollama, llama.cpp server, ...).
+
+Settings come from the config, else from the environment:
+`CURIOUSBOT_LLM_BASE_URL` (or `OPENAI_BASE_URL`), `CURIOUSBOT_LLM_MODEL`,
+`CURIOUSBOT_LLM_API_KEY` (or `OPENAI_API_KEY`). Timeouts and retries with exponential
+backoff on 429, 5xx, timeouts and dropped connections are the `openai` client's own
+(`max_retries`, honouring `Retry-After`). The key is held as a `SecretStr`, is never
+logged or recorded, and is scrubbed from error messages before they travel further.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from collections.abc import Mapping
+from typing import Any
+from urllib.parse import urlsplit, urlunsplit
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr
+
+from curiousbot.errors import CuriousbotError, MissingDependencyError
+
+log = logging.getLogger(__name__)
+
+ENV_BASE_URL = ("CURIOUSBOT_LLM_BASE_URL", "OPENAI_BASE_URL")
+ENV_MODEL = ("CURIOUSBOT_LLM_MODEL",)
+ENV_API_KEY = ("CURIOUSBOT_LLM_API_KEY", "OPENAI_API_KEY")
+DEFAULT_MODEL = "gpt-4o"  # the paper's planner model
+NO_KEY = "no-key"  # local servers (vLLM, Ollama, llama.cpp) accept any key
+
+
+class EndpointError(CuriousbotError):
+    """The endpoint could not be reached or kept failing after its retries."""
+
+
+class EndpointConfig(BaseModel):
+    """Where the model is served and how patiently to talk to it."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    base_url: str | None = Field(None, description="OpenAI-compatible base URL (…/v1).")
+    model: str | None = Field(None, description=f"Model name; default {DEFAULT_MODEL!r}.")
+    api_key: SecretStr | None = Field(None, description="API key; never logged.")
+    timeout_s: float = Field(30.0, gt=0.0, description="Per-request timeout in seconds.")
+    max_retries: int = Field(3, ge=0, description="Retries on 429/5xx/timeouts, with backoff.")
+    temperature: float = Field(0.0, ge=0.0, le=2.0)
+    max_tokens: int | None = Field(None, gt=0, description="Reply length cap (None: unset).")
+
+
+def _first_env(env: Mapping[str, str], names: tuple[str, ...]) -> str | None:
+    for name in names:
+        value = env.get(name)
+        if value:
+            return value
+    return None
+
+
+def safe_url(url: str | None) -> str | None:
+    """The URL without user info, query or fragment (safe to log and record)."""
+    if url is None:
+        return None
+    parts = urlsplit(url)
+    host = parts.hostname or ""
+    netloc = f"{host}:{parts.port}" if parts.port else host
+    return urlunsplit((parts.scheme, netloc, parts.path, "", ""))
+
+
+class ChatEndpoint:
+    """A thin wrapper over `openai.OpenAI` that returns the reply text of one request."""
+
+    def __init__(
+        self, config: EndpointConfig | None = None, env: Mapping[str, str] | None = None
+    ) -> None:
+        config = config or EndpointConfig()
+        env = os.environ if env is None else env
+        self.base_url = config.base_url or _first_env(env, ENV_BASE_URL)
+        self.model = config.model or _first_env(env, ENV_MODEL) or DEFAULT_MODEL
+        key = config.api_key.get_secret_value() if config.api_key else _first_env(env, ENV_API_KEY)
+        if not key and not self.base_url:
+            raise MissingDependencyError(
+                "an LLM endpoint",
+                "set CURIOUSBOT_LLM_API_KEY (or OPENAI_API_KEY) for OpenAI, or "
+                "CURIOUSBOT_LLM_BASE_URL for a local server (vLLM, Ollama, llama.cpp); "
+                "or use --planner rule",
+            )
+        self._api_key = SecretStr(key or NO_KEY)
+        self.config = config
+        try:
+            import openai
+        except ImportError:  # pragma: no cover - openai is a core dependency
+            raise MissingDependencyError("the openai package", "pip install openai") from None
+        self._openai = openai
+        self._client = openai.OpenAI(
+            api_key=self._api_key.get_secret_value(),
+            base_url=self.base_url,
+            timeout=config.timeout_s,
+            max_retries=config.max_retries,
+        )
+
+    def __repr__(self) -> str:
+        return f"ChatEndpoint(base_url={safe_url(self.base_url)!r}, model={self.model!r})"
+
+    def describe(self) -> dict[str, Any]:
+        """What a run file may record about the endpoint (never the key)."""
+        return {"base_url": safe_url(self.base_url), "model": self.model}
+
+    def redact(self, text: str) -> str:
+        """The text with the key replaced by `***`."""
+        key = self._api_key.get_secret_value()
+        return text.replace(key, "***") if key and key != NO_KEY else text
+
+    def complete(self, messages: list[dict[str, Any]]) -> str | None:
+        """The reply text of one chat completion (None when the reply had no text).
+
+        Raises `EndpointError` when the request still fails after the client's retries.
+        """
+        options: dict[str, Any] = {"temperature": self.config.temperature}
+        if self.config.max_tokens is not None:
+            options["max_tokens"] = self.config.max_tokens
+        start = time.perf_counter()
+        try:
+            completion = self._client.chat.completions.create(
+                model=self.model, messages=messages, **options
+            )
+        except self._openai.OpenAIError as exc:
+            kind = type(exc).__name__
+            message = self.redact(str(exc))[:300]
+            log.warning("LLM request to %s failed: %s: %s", safe_url(self.base_url), kind, message)
+            raise EndpointError(f"{kind}: {message}") from None
+        log.debug("LLM reply in %.2f s", time.perf_counter() - start)
+        choices = getattr(completion, "choices", None) or []
+        if not choices or choices[0].message is None:
+            return None
+        return choices[0].message.content

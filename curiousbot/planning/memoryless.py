@@ -1,0 +1,105 @@
+"""The memoryless baseline: the rule planner's logic fed only the current frame.
+
+Stand-in for the paper's 2D VLM baselines: no graph memory, so no relations between
+frames, no explored flags and no part structure beyond what one frame shows. It keeps
+only the positions it already acted on (as a VLM keeps its chat history), so it does not
+repeat itself forever.
+
+Input: `context.detections` (a list of `FrameDetection`). The graph argument is then
+ignored; returned node ids index the detections from 1 (`detections[node_id - 1]`).
+Without detections, the graph passed in is taken as a one-frame graph and its explored
+flags are ignored.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from pydantic import Field
+
+from curiousbot.graph.node import ObjectNode
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.planning.affordances import node_centre
+from curiousbot.planning.base import ExecutedStep, FrameDetection, PlanContext, PlanStep
+from curiousbot.planning.rule import RulePlanner, RulePlannerConfig
+
+
+class MemorylessPlannerConfig(RulePlannerConfig):
+    """Rule settings plus how close a detection must be to a past target to be it."""
+
+    same_object_radius_m: float = Field(
+        0.3, gt=0.0, description="A detection this close to a past target is that target."
+    )
+    min_score: float = Field(0.1, ge=0.0, le=1.0, description="Detections below are dropped.")
+
+
+def graph_from_detections(
+    detections: Sequence[FrameDetection], min_score: float = 0.0
+) -> ObjectGraph:
+    """A flat one-frame graph: detection i becomes node i + 1, hanging `on` the room.
+
+    A detection whose `obstruction` is None is marked an obstruction (the frame alone
+    cannot tell; the planner then tries everything actionable).
+    """
+    graph = ObjectGraph()
+    for index, detection in enumerate(detections, start=1):
+        if detection.score < min_score:
+            continue
+        graph.add_node(
+            ObjectNode(
+                id=index,
+                label=detection.label,
+                score=detection.score,
+                centroid=detection.centroid_m,
+                bounds_min=detection.bounds_min_m,
+                bounds_max=detection.bounds_max_m,
+                obstruction=True if detection.obstruction is None else detection.obstruction,
+            )
+        )
+    return graph
+
+
+class MemorylessPlanner(RulePlanner):
+    """Rule planner without graph memory (see module docstring)."""
+
+    name = "memoryless"
+
+    def __init__(self, config: MemorylessPlannerConfig | None = None) -> None:
+        self.memoryless_config = config or MemorylessPlannerConfig()
+        super().__init__(self.memoryless_config)
+
+    def plan(
+        self,
+        graph: ObjectGraph,
+        text: str | None = None,
+        history: Sequence[ExecutedStep] = (),
+        context: PlanContext | None = None,
+    ) -> PlanStep:
+        context = context or PlanContext()
+        if context.detections is not None:
+            frame = graph_from_detections(context.detections, self.memoryless_config.min_score)
+        else:
+            frame = graph.copy()
+            for node in frame.non_root_nodes():
+                node.explored = False
+        return super().plan(frame, None, history, context)
+
+    def _spent(
+        self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
+    ) -> bool:
+        """Ids do not survive between frames: match past targets by position instead."""
+        centre = node_centre(node)
+        if centre is None:
+            return False
+        radius = self.memoryless_config.same_object_radius_m
+        failures = 0
+        for past in history:
+            if past.step.skill != skill or past.target_xyz_m is None:
+                continue
+            if math.dist(centre, past.target_xyz_m) > radius:
+                continue
+            if past.success:
+                return True
+            failures += 1
+        return failures >= self.config.max_failures_per_node

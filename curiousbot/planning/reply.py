@@ -1,0 +1,132 @@
+"""Reading a model's reply: find the JSON step in it, then check it against the graph.
+
+Models wrap their answer in code fences or prose, spell ids as strings, or use other key
+names; `parse_reply` accepts all of that. `validate_step` then checks that the skill
+exists, the node exists and the skill fits the node. Every problem raises
+`PlannerReplyError` with a message that can be sent back to the model as is.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from curiousbot.errors import PlannerReplyError
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.planning.affordances import Affordances
+from curiousbot.planning.base import DONE, SKILLS
+
+_FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
+_SKILL_KEYS = ("skill", "action", "skill_name")
+_NODE_KEYS = ("node_id", "node", "target", "target_id", "id", "object_id", "target_node")
+_OBJECT_KEYS = ("object", "label", "target_label", "object_name")
+
+
+@dataclass(frozen=True)
+class ParsedReply:
+    """The fields a reply carried, not yet checked against a graph."""
+
+    skill: str
+    node_id: Any
+    reason: str
+    object_label: str | None = None
+
+
+def _json_objects(text: str) -> list[dict[str, Any]]:
+    """Every JSON object in the text, fenced blocks first, then in order of appearance."""
+    decoder = json.JSONDecoder()
+    found: list[dict[str, Any]] = []
+    sources = [m.group(1) for m in _FENCE.finditer(text)] + [text]
+    for source in sources:
+        for start in (i for i, ch in enumerate(source) if ch == "{"):
+            try:
+                value, _end = decoder.raw_decode(source, start)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(value, dict):
+                found.append(value)
+    return found
+
+
+def _first(data: dict[str, Any], keys: tuple[str, ...]) -> Any:
+    lowered = {str(k).lower(): v for k, v in data.items()}
+    for key in keys:
+        if key in lowered and lowered[key] is not None:
+            return lowered[key]
+    return None
+
+
+def parse_reply(text: str | None) -> ParsedReply:
+    """The step a reply names; raises `PlannerReplyError` when there is none."""
+    if text is None or not text.strip():
+        raise PlannerReplyError("the reply was empty; answer with one JSON object")
+    candidates = _json_objects(text)
+    for data in candidates:
+        if data.get("done") is True:
+            return ParsedReply(DONE, None, str(data.get("reason", "")))
+        skill = _first(data, _SKILL_KEYS)
+        if skill is None:
+            continue
+        return ParsedReply(
+            skill=str(skill).strip().lower(),
+            node_id=_first(data, _NODE_KEYS),
+            reason=str(data.get("reason", "")),
+            object_label=(None if (label := _first(data, _OBJECT_KEYS)) is None else str(label)),
+        )
+    if candidates:
+        raise PlannerReplyError(
+            'the reply has JSON but no "skill" field; answer like '
+            '{"skill": "open", "node_id": 4, "reason": "..."}'
+        )
+    snippet = text.strip().replace("\n", " ")[:80]
+    raise PlannerReplyError(f"no JSON object found in the reply {snippet!r}")
+
+
+def match_node_id(graph: ObjectGraph, raw: Any) -> NodeId | None:
+    """The graph id a reply meant (4, "4", "id=4" and "node 4" all find node 4)."""
+    if raw is None or isinstance(raw, bool):
+        return None
+    if isinstance(raw, int) and raw in graph:
+        return raw
+    if isinstance(raw, float) and raw.is_integer() and int(raw) in graph:
+        return int(raw)
+    text = str(raw).strip()
+    if text in graph:
+        return text
+    match = re.fullmatch(r"(?:id\s*=\s*|node\s*|#)?\s*(-?\d+)", text, flags=re.IGNORECASE)
+    if match and int(match.group(1)) in graph:
+        return int(match.group(1))
+    return None
+
+
+def validate_step(
+    graph: ObjectGraph, reply: ParsedReply, affordances: Affordances
+) -> tuple[str, NodeId | None]:
+    """Check a parsed reply against the graph; returns (skill, node id)."""
+    if reply.skill == DONE:
+        return DONE, None
+    if reply.skill not in SKILLS:
+        raise PlannerReplyError(
+            f"unknown skill {reply.skill!r}; valid skills: {', '.join(SKILLS)}, or {DONE!r}"
+        )
+    if reply.node_id is None:
+        raise PlannerReplyError(f'skill {reply.skill!r} needs a "node_id" from the graph')
+    node_id = match_node_id(graph, reply.node_id)
+    if node_id is None or node_id == graph.root_id:
+        known = ", ".join(
+            repr(n.id) for n in sorted(graph.non_root_nodes(), key=lambda n: id_sort_key(n.id))
+        )
+        raise PlannerReplyError(
+            f"node_id {reply.node_id!r} is not an object in the graph; valid ids: {known}"
+        )
+    node = graph.node(node_id)
+    if not affordances.fits(reply.skill, node):
+        fitting = affordances.skill_for(node.label)
+        hint = f"{node.label} affords {fitting!r}" if fitting else f"{node.label} affords no skill"
+        raise PlannerReplyError(
+            f"skill {reply.skill!r} does not fit node {node_id!r} ({node.label}): {hint}"
+        )
+    return reply.skill, node_id

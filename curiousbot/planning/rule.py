@@ -1,0 +1,210 @@
+"""The built-in planner: resolve the nearest obstruction with the skill its category affords.
+
+Needs nothing external, so it is the default and the fallback of the LLM planner. Order:
+an obstruction hidden under/inside/behind another obstruction waits for that one (push
+the chair before opening the cabinet behind it); among the rest the nearest to the robot
+goes first. Parts resolve to what opens: a cabinet is opened through its handle. With
+`task="collect"`, small objects are gathered onto the blanket once nothing is left to
+explore.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import Counter
+from collections.abc import Sequence
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot import categories as cat
+from curiousbot.graph.node import NodeId, ObjectNode
+from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.planning.affordances import (
+    Affordances,
+    nearest_first,
+    open_target,
+    xy_distance_m,
+)
+from curiousbot.planning.base import (
+    EXPLORATION_SKILLS,
+    ExecutedStep,
+    PlanContext,
+    PlanStep,
+)
+
+log = logging.getLogger(__name__)
+
+_SKILL_PHRASES = {
+    "open": "open it",
+    "flip": "flip it over",
+    "lift": "lift it",
+    "push": "push it aside",
+    "sit": "sit down in front of it to look under it",
+}
+
+
+class RulePlannerConfig(BaseModel):
+    """Settings of the rule planner (and of the baselines built on its logic)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    extra_synonyms: dict[str, str] = Field(
+        default_factory=dict, description="Extra label -> known category entries."
+    )
+    extra_affordances: dict[str, str | None] = Field(
+        default_factory=dict, description="Category -> skill overrides (None: never act)."
+    )
+    max_failures_per_node: int = Field(
+        2, ge=1, description="Failed attempts on one target before it is given up."
+    )
+
+
+class RulePlanner:
+    """Affordance-table planner over the graph's obstructions (see module docstring)."""
+
+    name = "rule"
+
+    def __init__(self, config: RulePlannerConfig | None = None) -> None:
+        self.config = config or RulePlannerConfig()
+        self.affordances = Affordances(
+            self.config.extra_synonyms, self.config.extra_affordances
+        )
+
+    # -- the Planner protocol ---------------------------------------------------------
+    def plan(
+        self,
+        graph: ObjectGraph,
+        text: str | None = None,
+        history: Sequence[ExecutedStep] = (),
+        context: PlanContext | None = None,
+    ) -> PlanStep:
+        context = context or PlanContext()
+        step = self._next_exploration(graph, history, context)
+        if step is not None:
+            return step
+        if context.task == "collect":
+            step = self._next_collection(graph, history, context)
+            if step is not None:
+                return step
+            return PlanStep.finished(
+                "no obstruction left and nothing left to collect", planner=self.name
+            )
+        return PlanStep.finished("no obstruction left to explore", planner=self.name)
+
+    # -- bookkeeping over the history -------------------------------------------------
+    def _spent(
+        self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
+    ) -> bool:
+        """True when `skill` already succeeded on `node`, or failed too often on it."""
+        failures = Counter(
+            h.step.node_id for h in history if not h.success and h.step.skill == skill
+        )
+        if failures[node.id] >= self.config.max_failures_per_node:
+            return True
+        return any(
+            h.success and h.step.skill == skill and h.step.node_id == node.id for h in history
+        )
+
+    # -- exploration --------------------------------------------------------------------
+    def _exploration_candidates(
+        self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
+    ) -> dict[NodeId, tuple[str, NodeId]]:
+        """Obstruction id -> (skill, target id) for every obstruction still to resolve."""
+        found: dict[NodeId, tuple[str, NodeId]] = {}
+        for node in graph.non_root_nodes():
+            if not node.obstruction or node.explored:
+                continue
+            skill = self.affordances.skill_for(node.label)
+            if skill not in EXPLORATION_SKILLS:
+                log.debug("obstruction %r (%s) affords no exploration skill", node.id, node.label)
+                continue
+            target_id = node.id
+            if skill == "open":
+                spent = {
+                    part.id
+                    for part in graph.nodes
+                    if self._spent(graph, part, "open", history)
+                }
+                resolved = open_target(
+                    graph, node.id, self.affordances, context.robot_xy_m, skip=spent
+                )
+                if resolved is None:
+                    log.debug("obstruction %r: every handle was opened or given up", node.id)
+                    continue
+                target_id = resolved
+            if self._spent(graph, graph.node(target_id), skill, history):
+                log.debug("obstruction %r: %s on %r done or failed", node.id, skill, target_id)
+                continue
+            found[node.id] = (skill, target_id)
+        return found
+
+    def _ancestors(self, graph: ObjectGraph, node_id: NodeId) -> set[NodeId]:
+        seen: set[NodeId] = set()
+        stack = [node_id]
+        while stack:
+            for parent, _relation in graph.parents(stack.pop()):
+                if parent not in seen and parent != graph.root_id:
+                    seen.add(parent)
+                    stack.append(parent)
+        return seen
+
+    def _next_exploration(
+        self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
+    ) -> PlanStep | None:
+        candidates = self._exploration_candidates(graph, history, context)
+        if not candidates:
+            return None
+        # A DAG always has a candidate with no candidate above it, so this is never empty.
+        free = [
+            graph.node(node_id)
+            for node_id in candidates
+            if not (self._ancestors(graph, node_id) & candidates.keys())
+        ]
+        # Distance to what the skill acts on: for `open`, the handle the robot walks to.
+        def key(node: ObjectNode) -> tuple[float, float, tuple[int, int, str]]:
+            target = graph.node(candidates[node.id][1])
+            target_m = xy_distance_m(target, context.robot_xy_m)
+            host_m = xy_distance_m(node, context.robot_xy_m)
+            return (target_m if math.isfinite(target_m) else host_m, host_m, id_sort_key(node.id))
+
+        host = min(free, key=key)
+        skill, target_id = candidates[host.id]
+        distance = key(host)[0]
+        where = f"{distance:.2f} m away" if distance != float("inf") else "no position"
+        reason = f"{host.label} {host.id!r} is the nearest unresolved obstruction ({where})"
+        reason += f"; {_SKILL_PHRASES[skill]}"
+        if target_id != host.id:
+            target = graph.node(target_id)
+            reason += f" through {target.label} {target_id!r}"
+        blocked = len(candidates) - len(free)
+        if blocked:
+            reason += f"; {blocked} obstruction(s) wait behind others"
+        return PlanStep(skill=skill, node_id=target_id, reason=reason, planner=self.name)
+
+    # -- collection ---------------------------------------------------------------------
+    def _collected(self, graph: ObjectGraph, node: ObjectNode) -> bool:
+        return any(
+            self.affordances.category(graph.node(parent).label) == cat.BLANKET
+            for parent, _relation in graph.parents(node.id)
+        )
+
+    def _next_collection(
+        self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
+    ) -> PlanStep | None:
+        items = [
+            node
+            for node in graph.non_root_nodes()
+            if self.affordances.skill_for(node.label) == "collect"
+            and not self._collected(graph, node)
+            and not self._spent(graph, node, "collect", history)
+        ]
+        if not items:
+            return None
+        item = nearest_first(items, context.robot_xy_m)[0]
+        return PlanStep(
+            skill="collect",
+            node_id=item.id,
+            reason=f"{item.label} {item.id!r} is the nearest object not yet on the blanket",
+            planner=self.name,
+        )

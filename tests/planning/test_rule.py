@@ -1,0 +1,186 @@
+"""The rule planner on hand-built graphs of every task family and the household scene."""
+
+from __future__ import annotations
+
+import pytest
+
+from curiousbot.graph import ObjectGraph, ObjectNode, Relation
+from curiousbot.planning import (
+    ExecutedStep,
+    PlanContext,
+    PlannerError,
+    PlanStep,
+    RulePlanner,
+    RulePlannerConfig,
+)
+
+from . import graphs
+
+
+def run_to_done(graph: ObjectGraph, planner, context=None, max_steps: int = 20) -> list[PlanStep]:
+    history: list[ExecutedStep] = []
+    steps: list[PlanStep] = []
+    for _ in range(max_steps):
+        step = planner.plan(graph, None, history, context)
+        if step.done:
+            return steps
+        steps.append(step)
+        history.append(graphs.execute(graph, step))
+    raise AssertionError(f"no done after {max_steps} steps: {steps}")
+
+
+@pytest.mark.parametrize(
+    ("make", "first", "sequence"),
+    [
+        (graphs.flip_boxes, ("flip", 2), [("flip", 2), ("flip", 1)]),
+        (graphs.check_underneath, ("sit", 1), [("sit", 1)]),
+        (graphs.push_boxes, ("push", 1), [("push", 1), ("push", 2)]),
+        (graphs.lift_cloth, ("lift", 1), [("lift", 1), ("lift", 2)]),
+    ],
+)
+def test_task_families_pick_the_revealing_skill_nearest_first(make, first, sequence) -> None:
+    graph = make()
+    step = RulePlanner().plan(graph)
+    assert (step.skill, step.node_id) == first
+    assert step.planner == "rule" and step.reason
+    assert [(s.skill, s.node_id) for s in run_to_done(make(), RulePlanner())] == sequence
+
+
+def test_drawers_open_through_the_nearest_handle_then_the_next() -> None:
+    graph = graphs.open_drawers()
+    steps = run_to_done(graph, RulePlanner())
+    # The unit is explored once one drawer is open (the agent marks parents); the
+    # remaining handles are plain parts, not obstructions.
+    assert steps[0].skill == "open" and steps[0].node_id == 3
+    assert graph.node(1).explored
+
+
+def test_drawers_each_an_obstruction_are_all_opened() -> None:
+    graph = graphs.open_drawers()
+    graph.node(1).obstruction = False
+    for drawer in (2, 4, 6):
+        graph.node(drawer).obstruction = True
+    steps = run_to_done(graph, RulePlanner(), PlanContext(robot_xy_m=(1.5, 0.12)))
+    assert [s.node_id for s in steps] == [7, 5, 3]  # nearest handle first from y=0.12
+    assert {s.skill for s in steps} == {"open"}
+
+
+def test_household_pushes_the_chair_before_the_cabinet_behind_it() -> None:
+    graph = graphs.household()
+    steps = run_to_done(graph, RulePlanner())
+    order = [(s.skill, s.node_id) for s in steps]
+    assert order[0] == ("push", 5)  # chair (1.17 m) before table (1.5 m)
+    assert order.index(("push", 5)) < order.index(("open", 10))
+    assert set(order) == {("push", 5), ("sit", 3), ("open", 10), ("lift", 11)}
+    assert all(s.node_id != 1 for s in steps)  # the sofa affords no skill
+
+
+def test_cabinet_wait_is_independent_of_distance() -> None:
+    graph = graphs.household()
+    step = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.9, -0.6)))
+    assert (step.skill, step.node_id) == ("push", 5)
+    assert "wait behind" in step.reason
+
+
+def test_nearest_first_follows_the_robot_position() -> None:
+    graph = graphs.lift_cloth()
+    step = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.0, -1.0)))
+    assert step.node_id == 2
+
+
+def test_unknown_labels_resolve_through_synonyms() -> None:
+    graph = graphs.build(
+        [
+            {"id": 1, "label": "Office Chair", "xyz": (1.0, 0.0, 0.4), "obstruction": True},
+            {"id": 2, "label": "towels", "xyz": (3.0, 0.0, 0.0), "obstruction": True},
+            {"id": 3, "label": "spaceship", "xyz": (0.1, 0.0, 0.0), "obstruction": True},
+        ]
+    )
+    steps = run_to_done(graph, RulePlanner())
+    assert [(s.skill, s.node_id) for s in steps] == [("push", 1), ("lift", 2)]
+
+
+def test_extra_synonyms_and_affordances_extend_the_tables() -> None:
+    graph = graphs.build(
+        [{"id": 1, "label": "ottoman", "xyz": (1.0, 0.0, 0.2), "obstruction": True}]
+    )
+    assert RulePlanner().plan(graph).done
+    config = RulePlannerConfig(extra_synonyms={"ottoman": "large_box"})
+    assert RulePlanner(config).plan(graph).skill == "push"
+    never = RulePlannerConfig(
+        extra_affordances={"large_box": None}, extra_synonyms={"ottoman": "large_box"}
+    )
+    assert RulePlanner(never).plan(graph).done
+
+
+def test_bad_table_entries_name_the_valid_choices() -> None:
+    with pytest.raises(PlannerError, match=r"unknown skill.*valid: open, flip"):
+        RulePlanner(RulePlannerConfig(extra_affordances={"sofa": "sleep"}))
+    with pytest.raises(PlannerError, match="not a known category"):
+        RulePlanner(RulePlannerConfig(extra_synonyms={"ottoman": "pouf"}))
+
+
+def test_failed_targets_are_given_up_after_the_configured_attempts() -> None:
+    graph = graphs.push_boxes()
+    planner = RulePlanner(RulePlannerConfig(max_failures_per_node=2))
+    fail = ExecutedStep(PlanStep("push", 1), success=False)
+    assert planner.plan(graph, history=[fail]).node_id == 1
+    assert planner.plan(graph, history=[fail, fail]).node_id == 2
+
+
+def test_a_success_in_history_is_not_repeated_even_if_still_flagged() -> None:
+    graph = graphs.flip_boxes()
+    done = ExecutedStep(PlanStep("flip", 2), success=True)
+    assert planner_step(graph, [done]) == ("flip", 1)
+
+
+def test_cabinet_with_all_handles_opened_is_not_reopened() -> None:
+    graph = graphs.household()
+    for node_id in (5, 3, 11):
+        graphs.execute(graph, PlanStep("x", node_id))
+    history = [ExecutedStep(PlanStep("open", 10)), ExecutedStep(PlanStep("open", 8))]
+    # the agent left the cabinet flagged: nothing left to grasp, so done
+    graph.node(6).explored = False
+    graph.node(6).obstruction = True
+    graph.node(8).explored = graph.node(10).explored = False
+    assert RulePlanner().plan(graph, history=history).done
+
+
+def test_open_without_handles_targets_the_part_itself() -> None:
+    graph = graphs.build(
+        [
+            {"id": 1, "label": "cabinet", "xyz": (1.0, 0.0, 0.4), "obstruction": True},
+            {"id": 2, "label": "door", "xyz": (0.8, 0.0, 0.4), "parent": 1,
+             "relation": Relation.OF},
+        ]
+    )
+    assert planner_step(graph, []) == ("open", 1)
+
+
+def test_nodes_without_geometry_come_last() -> None:
+    graph = graphs.flip_boxes()
+    graph.add_node(ObjectNode(id=9, label="box", obstruction=True))
+    steps = run_to_done(graph, RulePlanner())
+    assert [s.node_id for s in steps] == [2, 1, 9]
+
+
+def test_collect_task_gathers_small_objects_after_exploring() -> None:
+    graph = graphs.lift_cloth()
+    graph.add_node(ObjectNode(id=4, label="toy", centroid=(1.0, 0.3, 0.05)), 1, Relation.UNDER)
+    graph.add_node(ObjectNode(id=5, label="shoe", centroid=(-1.0, -1.0, 0.05)), 3, Relation.ON)
+    context = PlanContext(task="collect")
+    steps = run_to_done(graph, RulePlanner(), context)
+    assert [(s.skill, s.node_id) for s in steps] == [("lift", 1), ("lift", 2), ("collect", 4)]
+    explore_only = graphs.lift_cloth()
+    explore_only.add_node(ObjectNode(id=4, label="toy", centroid=(1.0, 0.3, 0.05)))
+    assert all(s.skill != "collect" for s in run_to_done(explore_only, RulePlanner()))
+
+
+def test_done_on_an_empty_room() -> None:
+    step = RulePlanner().plan(ObjectGraph())
+    assert step.done and step.node_id is None and step.to_dict()["done"] is True
+
+
+def planner_step(graph: ObjectGraph, history: list[ExecutedStep]) -> tuple[str, object]:
+    step = RulePlanner().plan(graph, history=history)
+    return step.skill, step.node_id
