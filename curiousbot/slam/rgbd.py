@@ -21,14 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from curiousbot.robots.base import Frame
+from curiousbot.robots.base import CameraIntrinsics, Frame
 from curiousbot.slam import se3
-from curiousbot.slam.base import check_pose
+from curiousbot.slam.base import SlamError, check_pose
 from curiousbot.slam.config import SlamConfig
 from curiousbot.slam.pose_graph import KeyframeGraph
 from curiousbot.slam.registration import (
     PreparedFrame,
     RegistrationResult,
+    constraint_ratio,
     information_matrix,
     prepare,
     register,
@@ -72,6 +73,7 @@ class RgbdSlam:
         self.stats = SlamStats()
         self._keyframes: list[_Keyframe] = []
         self._camera: str | None = None
+        self._intrinsics: CameraIntrinsics | None = None
         self._last_odom = np.eye(4)
         self._keyframe_T_last = np.eye(4)  # last estimate, relative to the current keyframe
 
@@ -85,6 +87,12 @@ class RgbdSlam:
         frame = frame.sanitized()
         if not self._keyframes:
             return self._start(frame, odom)
+        if frame.intrinsics != self._intrinsics:
+            raise SlamError(
+                f"frame t={frame.t:.2f}s from camera {frame.camera!r} has intrinsics "
+                f"{frame.intrinsics}, but this stream started with {self._intrinsics}; "
+                "use one estimator per camera stream (or reset())"
+            )
 
         keyframe = self._keyframes[-1]
         last_T_cur_odom = se3.relative(self._last_odom, odom)
@@ -128,6 +136,7 @@ class RgbdSlam:
     def _start(self, frame: Frame, odom: NDArray[np.float64]) -> NDArray[np.float64]:
         """The first frame fixes the world frame at its odometry pose (start pose known)."""
         self._camera = frame.camera
+        self._intrinsics = frame.intrinsics
         prepared = prepare(frame, self.config.registration)
         node = self.graph.add_node(odom)
         self._keyframes.append(_Keyframe(node, prepared, odom.copy()))
@@ -159,15 +168,21 @@ class RgbdSlam:
         prepared: PreparedFrame,
     ) -> bool:
         reg = self.config.registration
-        if prepared.valid_depth_fraction < reg.min_valid_depth_fraction:
-            return False  # a frame without depth would be a useless reference
         kf = self.config.keyframes
         moved = (
             se3.translation_m(keyframe_T_cur) > kf.translation_m
             or se3.rotation_rad(keyframe_T_cur) > kf.rotation_rad
         )
         little_overlap = result.reliable and result.fitness < kf.min_fitness
-        return moved or little_overlap
+        if not (moved or little_overlap):
+            return False
+        if result.reliable:
+            return True
+        # a frame without depth or structure would be a useless reference for the next ones
+        return (
+            prepared.valid_depth_fraction >= reg.min_valid_depth_fraction
+            and constraint_ratio(prepared, reg) >= reg.min_constraint_ratio
+        )
 
     def _add_keyframe(
         self,

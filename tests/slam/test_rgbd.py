@@ -1,0 +1,117 @@
+"""The `rgbd` estimator on a short rendered sequence with drifting odometry."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from curiousbot.robots.base import CameraIntrinsics, Frame
+from curiousbot.slam import SlamError, absolute_trajectory_error, make_pose_estimator, se3
+from curiousbot.slam.rgbd import RgbdSlam
+
+pytestmark = pytest.mark.sim
+
+
+def run(estimator, frames: list[Frame]) -> list[np.ndarray]:
+    return [estimator.estimate(f) for f in frames]
+
+
+def truth(frames: list[Frame]) -> list[np.ndarray]:
+    return [f.world_T_camera_true for f in frames]
+
+
+def test_rgbd_beats_odometry(room_sequence: list[Frame]) -> None:
+    odometry = absolute_trajectory_error(
+        run(make_pose_estimator("odometry"), room_sequence), truth(room_sequence)
+    )
+    slam = make_pose_estimator("rgbd")
+    rgbd = absolute_trajectory_error(run(slam, room_sequence), truth(room_sequence))
+    assert odometry.rmse_m > 0.015  # the drift is real
+    assert rgbd.rmse_m < odometry.rmse_m / 3
+    assert rgbd.rmse_rad < odometry.rmse_rad / 3
+    assert rgbd.rmse_m < 0.01
+    assert isinstance(slam, RgbdSlam)
+    assert slam.stats.fallbacks == 0
+    assert slam.stats.keyframes >= 5
+    assert slam.stats.loop_closures >= 1  # the path comes back to its start
+
+
+def test_first_pose_is_the_odometry_pose(room_sequence: list[Frame]) -> None:
+    first = room_sequence[0]
+    np.testing.assert_array_equal(
+        make_pose_estimator("rgbd").estimate(first), first.world_T_camera_odom
+    )
+
+
+def blank_wall(frame: Frame) -> Frame:
+    """No texture, no structure: a flat grey wall 1.5 m ahead fills the view."""
+    return replace(
+        frame,
+        rgb=np.full_like(frame.rgb, 128),
+        depth_m=np.full_like(frame.depth_m, 1.5),
+    )
+
+
+def no_depth(frame: Frame) -> Frame:
+    return replace(frame, rgb=np.zeros_like(frame.rgb), depth_m=np.zeros_like(frame.depth_m))
+
+
+def test_bad_frames_fall_back_to_odometry(
+    room_sequence: list[Frame], caplog: pytest.LogCaptureFixture
+) -> None:
+    bad = {30: no_depth, 31: no_depth, 32: no_depth, 50: blank_wall, 51: blank_wall}
+    frames = [bad[i](f) if i in bad else f for i, f in enumerate(room_sequence)]
+    slam = RgbdSlam()
+    with caplog.at_level(logging.WARNING, logger="curiousbot.slam"):
+        poses = run(slam, frames)
+    assert slam.stats.fallbacks >= len(bad)
+    assert sum("using odometry" in r.getMessage() for r in caplog.records) >= len(bad)
+    for i in bad:  # each bad frame: previous estimate + the odometry increment
+        increment = se3.relative(frames[i - 1].world_T_camera_odom, frames[i].world_T_camera_odom)
+        np.testing.assert_allclose(poses[i], poses[i - 1] @ increment, atol=1e-9)
+    odometry = absolute_trajectory_error(
+        [f.world_T_camera_odom for f in frames], truth(frames)
+    )
+    rgbd = absolute_trajectory_error(poses, truth(frames))
+    assert rgbd.rmse_m < odometry.rmse_m / 2  # tracking recovers after the bad frames
+
+
+def test_still_frames_reuse_the_last_estimate(room_sequence: list[Frame]) -> None:
+    slam = RgbdSlam()
+    poses = run(slam, room_sequence[:10])
+    for _ in range(3):
+        np.testing.assert_allclose(slam.estimate(room_sequence[9]), poses[-1], atol=1e-12)
+    assert slam.stats.still_frames == 3
+    assert slam.stats.registrations == 9
+
+
+def test_other_camera_gets_the_stream_correction(room_sequence: list[Frame]) -> None:
+    slam = RgbdSlam()
+    poses = run(slam, room_sequence[:20])
+    hand = replace(room_sequence[19], camera="hand")
+    np.testing.assert_allclose(slam.estimate(hand), poses[-1], atol=1e-9)
+    assert slam.stats.other_camera_frames == 1
+
+
+def test_reset_reproduces_the_run(room_sequence: list[Frame]) -> None:
+    slam = RgbdSlam()
+    first = run(slam, room_sequence[:25])
+    slam.reset()
+    second = run(slam, room_sequence[:25])
+    # Open3D's multi-threaded reductions sum in varying order: equal to well under 1 mm
+    np.testing.assert_allclose(np.array(first), np.array(second), atol=1e-3)
+
+
+def test_changed_intrinsics_are_refused(room_sequence: list[Frame]) -> None:
+    slam = RgbdSlam()
+    slam.estimate(room_sequence[0])
+    f = room_sequence[1]
+    k = f.intrinsics
+    other = replace(
+        f, intrinsics=CameraIntrinsics(k.width, k.height, k.fx * 1.1, k.fy * 1.1, k.cx, k.cy)
+    )
+    with pytest.raises(SlamError, match="one estimator per camera stream"):
+        slam.estimate(other)
