@@ -172,7 +172,7 @@ class ChatPlanner:
                 parsed = parse_reply(reply)
                 skill, node_id = self.resolve(graph, parsed, context)
             except PlannerReplyError as exc:
-                error = str(exc)
+                error = self.endpoint.redact(str(exc))
                 record.attempts.append(PlanAttempt(reply=kept, error=error))
                 log.info("%s reply %d invalid: %s", self.name, attempt_index + 1, error)
                 messages = [
