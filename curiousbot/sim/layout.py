@@ -15,7 +15,8 @@ from curiousbot import categories as cat
 from curiousbot.errors import SceneError
 from curiousbot.sim.objects import CATEGORY_DEFAULTS
 from curiousbot.sim.objects.cabinet import interior_floor_z
-from curiousbot.sim.objects.drawer_unit import drawer_floor_z
+from curiousbot.sim.objects.cloth import DROP_CLEARANCE_M
+from curiousbot.sim.objects.drawer_unit import drawer_floor_z, slot_height
 from curiousbot.sim.objects.furniture import table_top_z
 from curiousbot.sim.scene import HiddenSpec, Jitter, PlacedObject, Pose2, Scene, SceneFile
 
@@ -138,6 +139,28 @@ def _place_distractors(
     return out
 
 
+def _check_fits(item: PlacedObject, placed: dict[str, PlacedObject]) -> None:
+    """A hidden object must fit inside/under its host; the error names both."""
+    assert item.host is not None
+    host = placed[item.host.split("/")[0]]
+    height = item.size_m[2]
+    if host.category == cat.BOX:
+        room = host.size_m[2] - 0.02
+    elif host.category == cat.CABINET:
+        room = host.size_m[2] - 0.05
+    elif host.category == cat.DRAWER_UNIT:
+        room = slot_height(host) - 0.05
+    elif host.category == cat.TABLE:
+        room = host.size_m[2] - 0.06
+    else:
+        return
+    if height > room:
+        raise SceneError(
+            f"hidden object {item.name!r} ({item.category}, {height:.2f} m tall) does not fit"
+            f" {item.relation} {item.host!r} ({room:.2f} m of room); use a larger host size_m"
+        )
+
+
 def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> Scene:
     """Draw the random initial conditions of `scene_file` (see module docstring)."""
     placed: dict[str, PlacedObject] = {}
@@ -146,13 +169,14 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
         defaults = CATEGORY_DEFAULTS[spec.category]
         pose = _jittered(spec.pose, spec.jitter, rng)
         z_m = 0.0
-        if spec.on is not None:
-            table = placed.get(spec.on)
+        if spec.on_top_of is not None:
+            table = placed.get(spec.on_top_of)
             if table is None:
                 raise SceneError(
-                    f"objects: {spec.name!r} stands on {spec.on!r}, which must come before it"
+                    f"objects: {spec.name!r} stands on {spec.on_top_of!r}, which must come"
+                    " before it in the list"
                 )
-            file_pose, drawn = supports[spec.on]
+            file_pose, drawn = supports[spec.on_top_of]
             pose = Pose2(
                 x=pose.x + drawn.x - file_pose.x, y=pose.y + drawn.y - file_pose.y, yaw=pose.yaw
             )
@@ -165,9 +189,10 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
             size_m=spec.size_m or defaults.size_m,
             mass_kg=spec.mass_kg or defaults.mass_kg,
             rgb=spec.rgb or defaults.rgb,
-            on=spec.on,
+            on=spec.on_top_of,
             drawers=spec.drawers,
             upside_down=spec.upside_down,
+            skirt_m=spec.skirt_m,
         )
         supports[spec.name] = (spec.pose, pose)
     robot_start = _jittered(scene_file.robot.start, scene_file.robot.jitter, rng)
@@ -181,6 +206,13 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
         slot = used.get(host, 0)
         used[host] = slot + 1
         hidden.append(_place_hidden(spec, host, placed, slot, per_host[host], robot_start, rng))
+    for item in hidden:
+        _check_fits(item, placed)
+    for name, obj in placed.items():
+        if obj.category == cat.CLOTH:  # drop the cloth from just above what it covers
+            covered = [h.z_m + h.size_m[2] for h in hidden if h.host == name]
+            if covered:
+                placed[name] = obj.model_copy(update={"z_m": max(covered) + DROP_CLEARANCE_M})
     distractors = _place_distractors(scene_file, placed, robot_start, rng)
     return Scene(
         name=scene_file.name,

@@ -129,7 +129,7 @@ class ObjectSpec(_Model):
     """A piece of furniture or an object in view.
 
     `pose` is the centre of its footprint on the floor; its front (doors, drawers, handles)
-    faces local +x, turned by `yaw`. `on` names a table (or shelf) it stands on instead.
+    faces local +x, turned by `yaw`. `on_top_of` names a table (or shelf) it stands on instead.
     `size_m` (width along local y, depth along local x, height) defaults per category.
     """
 
@@ -140,9 +140,10 @@ class ObjectSpec(_Model):
     size_m: Vec3 | None = None
     mass_kg: float | None = Field(None, gt=0.0, le=200.0)
     rgb: Vec3 | None = None
-    on: str | None = None
+    on_top_of: str | None = None  # (not `on`: YAML 1.1 reads a bare `on` as true)
     drawers: int = Field(3, ge=1, le=5)  # drawer units only
     upside_down: bool = True  # boxes only: an open-top box lying over what it hides
+    skirt_m: float = Field(0.0, ge=0.0, le=1.0)  # tables only: apron depth below the top
 
     @field_validator("name")
     @classmethod
@@ -250,16 +251,17 @@ class SceneFile(_Model):
         sx, sy = self.room.size_m
         for index, obj in enumerate(self.objects):
             where = f"objects[{index}]"
-            if obj.on is not None:
-                if obj.on not in names or obj.on == obj.name:
+            if obj.on_top_of is not None:
+                support = obj.on_top_of
+                if support not in names or support == obj.name:
                     valid = [o.name for o in self.objects if o.category in (cat.TABLE, cat.SHELF)]
                     raise ValueError(
-                        f"{where}.on: no table or shelf named {obj.on!r}; valid: {valid}"
+                        f"{where}.on_top_of: no table or shelf named {support!r}; valid: {valid}"
                     )
-                if names[obj.on] not in (cat.TABLE, cat.SHELF):
+                if names[support] not in (cat.TABLE, cat.SHELF):
                     raise ValueError(
-                        f"{where}.on: {obj.on!r} is a {names[obj.on]}; only a table or shelf"
-                        " can carry objects"
+                        f"{where}.on_top_of: {support!r} is a {names[support]}; only a table or"
+                        " shelf can carry objects"
                     )
             if not (0.0 < obj.pose.x < sx and 0.0 < obj.pose.y < sy):
                 raise ValueError(
@@ -312,6 +314,7 @@ class PlacedObject(_Model):
     on: str | None = None  # the table/shelf it stands on
     drawers: int = 3
     upside_down: bool = True
+    skirt_m: float = 0.0
     hidden: bool = False
     relation: str | None = None  # hidden objects: inside / under / behind
     host: str | None = None  # hidden objects: the host object or part name
@@ -361,6 +364,13 @@ def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
         raise SceneError(
             f"{source}: expected a mapping at the top level, got {type(data).__name__}"
         )
+    for section in ("objects", "hidden"):
+        for index, item in enumerate(data.get(section) or []):
+            if isinstance(item, dict) and any(isinstance(key, bool) for key in item):
+                raise SceneError(
+                    f"{source}: {section}[{index}]: a key reads as a boolean (YAML takes a bare"
+                    " on/off/yes/no as true/false); write on_top_of: instead of on:"
+                )
     try:
         return SceneFile.model_validate(data)
     except ValidationError as exc:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from curiousbot.categories import SMALL_OBJECTS
 from curiousbot.errors import SceneError
 from curiousbot.sim.objects.base import BuildContext, SimObject
 from curiousbot.sim.scene import PlacedObject
@@ -45,8 +46,11 @@ CATEGORY_DEFAULTS: dict[str, CategoryDefaults] = {
 
 def _builders() -> dict[str, Callable[[BuildContext, PlacedObject], SimObject]]:
     from curiousbot.sim.objects import furniture
+    from curiousbot.sim.objects.box import build_box
     from curiousbot.sim.objects.cabinet import build_cabinet
+    from curiousbot.sim.objects.cloth import build_cloth
     from curiousbot.sim.objects.drawer_unit import build_drawer_unit
+    from curiousbot.sim.objects.small import build_small
 
     return {
         "cabinet": build_cabinet,
@@ -57,6 +61,9 @@ def _builders() -> dict[str, Callable[[BuildContext, PlacedObject], SimObject]]:
         "sofa": furniture.build_sofa,
         "shelf": furniture.build_shelf,
         "blanket": furniture.build_blanket,
+        "box": build_box,
+        "cloth": build_cloth,
+        **{category: build_small for category in SMALL_OBJECTS},
     }
 
 

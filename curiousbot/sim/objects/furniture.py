@@ -44,6 +44,13 @@ def build_table(ctx: BuildContext, obj: PlacedObject) -> SimObject:
                 (sx * (hx - LEG_M), sy * (hy - LEG_M), leg_h),
                 obj.rgb,
             )
+    skirt = min(obj.skirt_m, height - TABLE_TOP_M - 0.03)
+    if skirt > 0.0:  # an apron all round: only a low camera sees beneath the table
+        z = height - TABLE_TOP_M - skirt / 2.0
+        rgb = tuple(0.85 * c for c in obj.rgb)
+        for sign in (-1.0, 1.0):
+            add_box(body, ctx, (0.01, hy, skirt / 2.0), (sign * (hx - 0.01), 0.0, z), rgb)
+            add_box(body, ctx, (hx, 0.01, skirt / 2.0), (0.0, sign * (hy - 0.01), z), rgb)
     return _single(obj)
 
 
