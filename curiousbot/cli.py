@@ -106,3 +106,51 @@ def _comparison_dict(comparison) -> dict[str, object]:
 
 def _dump(data: object) -> None:
     typer.echo(json.dumps(data, indent=2, sort_keys=True))
+
+
+@app.command()
+def scenes(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """List the built-in scenes with their task, room layout and what hides where."""
+    from rich.table import Table
+
+    from curiousbot.sim.ground_truth import required_skills
+    from curiousbot.sim.scene import list_scenes, load_scene
+
+    rows = []
+    for name in list_scenes():
+        scene = run_or_exit(lambda name=name: load_scene(name, seed=0))
+        skills = ", ".join(f"{skill} {host}" for skill, host in required_skills(scene))
+        rows.append({"scene": name, "task": scene.task, "layout": scene.room.layout,
+                     "objects": len(scene.objects), "skills_seed0": skills,
+                     "description": scene.description.strip()})
+    if as_json:
+        _dump(rows)
+        return
+    table = Table("scene", "task", "layout", "objects", "skills (seed 0)")
+    for row in rows:
+        table.add_row(row["scene"], row["task"], row["layout"], str(row["objects"]),
+                      row["skills_seed0"])
+    Console().print(table)
+
+
+@app.command()
+def render(
+    scene: Annotated[str, typer.Argument(help="Built-in scene name or path to a scene YAML.")],
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the random initial conditions.")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/render"),
+    width: Annotated[int, typer.Option("--width", min=16, max=4096)] = 640,
+    height: Annotated[int, typer.Option("--height", min=16, max=4096)] = 480,
+) -> None:
+    """Render the robot's first view of SCENE: rgb.png, depth.png, depth.npy, segmentation.png."""
+    from curiousbot.sim.scene import load_scene
+    from curiousbot.sim.snapshot import render_first_view
+    from curiousbot.sim.world import SimWorld
+
+    def run() -> list[Path]:
+        with SimWorld.from_scene(load_scene(scene, seed=seed)) as world:
+            return render_first_view(world, out, width, height)
+
+    for path in run_or_exit(run):
+        typer.echo(str(path))
