@@ -154,3 +154,43 @@ def render(
 
     for path in run_or_exit(run):
         typer.echo(str(path))
+
+
+@app.command()
+def plan(
+    graph_file: Annotated[Path, typer.Argument(help="Graph JSON file.")],
+    planner: Annotated[
+        str, typer.Option("--planner", help="rule, llm, heuristic, memoryless or vlm.")
+    ] = "rule",
+    robot_xy: Annotated[
+        str | None, typer.Option("--robot-xy", help="Robot position 'X,Y' in metres (world).")
+    ] = None,
+    task: Annotated[str, typer.Option("--task", help="explore or collect.")] = "explore",
+    examples: Annotated[
+        int | None, typer.Option("--examples", help="LLM: worked examples in the prompt (0-7).")
+    ] = None,
+    base_url: Annotated[
+        str | None, typer.Option("--base-url", help="LLM: OpenAI-compatible base URL.")
+    ] = None,
+    model: Annotated[str | None, typer.Option("--model", help="LLM: model name.")] = None,
+) -> None:
+    """Print the next step (skill and target node) for a graph file as JSON.
+
+    The LLM key is read from CURIOUSBOT_LLM_API_KEY or OPENAI_API_KEY, never from the
+    command line.
+    """
+    from curiousbot.graph.io import load_graph
+    from curiousbot.planning.factory import plan_once
+
+    result = run_or_exit(
+        lambda: plan_once(
+            load_graph(graph_file),
+            planner=planner,
+            robot_xy=robot_xy,
+            task=task,
+            examples=examples,
+            base_url=base_url,
+            model=model,
+        )
+    )
+    _dump(result)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Literal, get_args
+from typing import Any, Literal, cast, get_args
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from curiousbot.planning.base import Planner, PlannerError
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.planning.base import PlanContext, Planner, PlannerError, Task
 from curiousbot.planning.heuristic import HeuristicPlanner
 from curiousbot.planning.llm import LLMPlanner, LLMPlannerConfig
 from curiousbot.planning.memoryless import MemorylessPlanner, MemorylessPlannerConfig
@@ -48,3 +49,46 @@ def make_planner(name: str | None = None, config: PlanningConfig | None = None) 
     if chosen == "vlm":
         return VLMPlanner(config.vlm)
     raise PlannerError(f"unknown planner {name!r}; valid: {', '.join(PLANNER_NAMES)}")
+
+
+def _parse_xy(text: str) -> tuple[float, float]:
+    parts = [p.strip() for p in text.replace(" ", ",").split(",") if p.strip()]
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return float(parts[0]), float(parts[1])
+    except ValueError:
+        raise PlannerError(
+            f"robot position {text!r} is not 'X,Y' in metres, e.g. '0.5,-1.2'"
+        ) from None
+
+
+def plan_once(
+    graph: ObjectGraph,
+    planner: str = "rule",
+    robot_xy: str | tuple[float, float] | None = None,
+    task: str = "explore",
+    examples: int | None = None,
+    base_url: str | None = None,
+    model: str | None = None,
+) -> dict[str, Any]:
+    """One planning turn with options as the CLI gives them; the step (and record) as a dict."""
+    if task not in get_args(Task):
+        raise PlannerError(f"unknown task {task!r}; valid: {', '.join(get_args(Task))}")
+    xy = _parse_xy(robot_xy) if isinstance(robot_xy, str) else robot_xy
+    config = PlanningConfig()
+    for chat in (config.llm, config.vlm):
+        if examples is not None:
+            chat.examples = examples
+        if base_url is not None:
+            chat.endpoint.base_url = base_url
+        if model is not None:
+            chat.endpoint.model = model
+    chosen = make_planner(planner, config)
+    context = PlanContext(robot_xy_m=xy, task=cast(Task, task))
+    step = chosen.plan(graph, None, (), context)
+    result: dict[str, Any] = step.to_dict()
+    record = getattr(chosen, "last_record", None)
+    if record is not None:
+        result["record"] = record.to_dict()
+    return result
