@@ -354,20 +354,9 @@ class SimRobot:
         slerp = Slerp(
             [0.0, 1.0], Rotation.from_matrix([body_T_start[:3, :3], body_T_target[:3, :3]])
         )
-        q_prev = data.qpos[self._arm_q].copy()
-        path: list[NDArray[np.float64]] = []
-        final = None
-        for i in range(1, n + 1):
-            s = i / n
-            waypoint = np.eye(4)
-            waypoint[:3, :3] = slerp([s]).as_matrix()[0]
-            waypoint[:3, 3] = (1 - s) * body_T_start[:3, 3] + s * body_T_target[:3, 3]
-            seeds = [q_prev, np.asarray(ARM_READY_Q)] if i == n else [q_prev]
-            final = self._ik.solve(waypoint, seeds)
-            q_prev = final.q
-            path.append(final.q)
-        assert final is not None
-        if not final.converged:
+        q_now = data.qpos[self._arm_q].copy()
+        final = self._ik.solve(body_T_target, [q_now, np.asarray(ARM_READY_Q)])
+        if not final.converged:  # checked first: an unreachable pose costs one solve
             return MotionResult(
                 False,
                 f"unreachable: IK stopped {final.position_error_m:.3f} m / "
@@ -375,6 +364,18 @@ class SimRobot:
                 final.position_error_m,
                 0.0,
             )
+        q_prev = q_now
+        path: list[NDArray[np.float64]] = []
+        for i in range(1, n):
+            s = i / n
+            waypoint = np.eye(4)
+            waypoint[:3, :3] = slerp([s]).as_matrix()[0]
+            waypoint[:3, 3] = (1 - s) * body_T_start[:3, 3] + s * body_T_target[:3, 3]
+            q_prev = self._ik.solve(waypoint, [q_prev]).q
+            path.append(q_prev)
+        # Prefer the end of the tracked path (same IK branch); else jump to the first solve.
+        tracked = self._ik.solve(body_T_target, [q_prev])
+        path.append(tracked.q if tracked.converged else final.q)
         segment_s = max(travel_m / cfg.arm_speed_mps, turn_rad / cfg.arm_joint_speed_rps) / n
         ok = self._follow_joint_path(path, segment_s, t0 + timeout_s)
         self._settle_arm(path[-1], t0 + timeout_s)
