@@ -100,6 +100,8 @@ def build_cabinet(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         length_m=min(0.14, height * 0.3),
         vertical=True,
     )
+    exclude = ctx.spec.add_exclude()  # the door's edge brushes the carcass when it swings
+    exclude.bodyname1, exclude.bodyname2 = obj.name, door.name
     return SimObject(
         name=obj.name,
         category=obj.category,

@@ -43,7 +43,10 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     joints, graspable = [], []
     slot = slot_height(obj)
     inner_hy = hy - PANEL_M - CLEARANCE_M
-    tray_hx = hx - PANEL_M - CLEARANCE_M  # tray depth / 2
+    # The tray runs from just inside the back panel to the carcass front; the front panel is
+    # an overlay just outside the carcass, so a closed drawer touches nothing.
+    tray_back_x, tray_front_x = -hx + PANEL_M + CLEARANCE_M, hx + CLEARANCE_M
+    tray_hx, tray_cx = (tray_front_x - tray_back_x) / 2.0, (tray_front_x + tray_back_x) / 2.0
     wall_h = slot - 2 * CLEARANCE_M - 0.03  # tray side height
     front_rgb = tuple(min(1.0, c * 1.1) for c in rgb)
     for index in range(obj.drawers):
@@ -51,7 +54,7 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         drawer = body.add_body()
         drawer.name = name
         z0 = PLINTH_M + index * slot + CLEARANCE_M  # bottom of the tray
-        drawer.pos = [PANEL_M / 2.0, 0.0, z0]
+        drawer.pos = [0.0, 0.0, z0]
         slide = drawer.add_joint()
         slide.name = f"{name}/slide"
         slide.type = mujoco.mjtJoint.mjJNT_SLIDE
@@ -61,14 +64,14 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         slide.damping = [SLIDE_DAMPING_NS_M, 0.0, 0.0]  # polynomial damping: linear term
         slide.frictionloss = SLIDE_FRICTION_N
         slide.armature = 0.05
-        add_box(drawer, ctx, (tray_hx, inner_hy, t), (0.0, 0.0, t), rgb, mass_kg=1.0)  # floor
-        add_box(drawer, ctx, (t, inner_hy, wall_h / 2.0), (-tray_hx + t, 0.0, wall_h / 2.0), rgb)
+        add_box(drawer, ctx, (tray_hx, inner_hy, t), (tray_cx, 0.0, t), rgb, mass_kg=1.0)  # floor
+        add_box(drawer, ctx, (t, inner_hy, wall_h / 2.0), (tray_back_x + t, 0.0, wall_h / 2.0), rgb)
         for sign in (-1.0, 1.0):
             add_box(
                 drawer,
                 ctx,
                 (tray_hx, t, wall_h / 2.0),
-                (0.0, sign * (inner_hy - t), wall_h / 2.0),
+                (tray_cx, sign * (inner_hy - t), wall_h / 2.0),
                 rgb,
                 mass_kg=0.3,
             )
@@ -77,7 +80,7 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
             drawer,
             ctx,
             (t, hy - CLEARANCE_M, front_h / 2.0),
-            (tray_hx + t, 0.0, front_h / 2.0),
+            (tray_front_x + t, 0.0, front_h / 2.0),
             front_rgb,
             mass_kg=0.6,
         )
@@ -85,10 +88,12 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
             drawer,
             ctx,
             f"{name}/handle",
-            (tray_hx + PANEL_M, 0.0, front_h / 2.0),
+            (tray_front_x + PANEL_M, 0.0, front_h / 2.0),
             length_m=min(0.16, width * 0.35),
             vertical=False,
         )
+        exclude = ctx.spec.add_exclude()  # the tray slides inside the carcass frictionlessly
+        exclude.bodyname1, exclude.bodyname2 = obj.name, name
         joints.append(slide.name)
         graspable += [handle.name, name]
         segments += [Segment(name, "drawer", [name]), Segment(handle.name, "handle", [handle.name])]

@@ -55,33 +55,43 @@ def build_table(ctx: BuildContext, obj: PlacedObject) -> SimObject:
 
 
 def build_chair(ctx: BuildContext, obj: PlacedObject) -> SimObject:
-    """Seat at 0.45 m, four legs, a back rest on the local -x side."""
+    """An upholstered chair: a solid base up to the seat (0.45 m) on four short feet, and a
+    back rest on the local -x side. Solid, so what stands behind it is really hidden."""
     width, depth, height = obj.size_m
     body, joint = object_body(ctx, obj, obj.z_m, free=True)
     hx, hy = depth / 2.0, width / 2.0
-    seat_z, seat_t, leg = 0.45, 0.04, 0.035
-    masses = obj.mass_kg
-    add_box(body, ctx, (hx, hy, seat_t / 2.0), (0.0, 0.0, seat_z), obj.rgb, mass_kg=0.4 * masses)
-    leg_h = (seat_z - seat_t / 2.0) / 2.0
+    seat_z, foot_h, foot = 0.45, 0.02, 0.04
+    mass = obj.mass_kg
+    base_h = (seat_z - foot_h) / 2.0
+    add_box(
+        body,
+        ctx,
+        (hx, hy, base_h),
+        (0.0, 0.0, foot_h + base_h),
+        obj.rgb,
+        mass_kg=0.6 * mass,
+        kind="wall",
+    )
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
             add_box(
                 body,
                 ctx,
-                (leg / 2.0, leg / 2.0, leg_h),
-                (sx * (hx - leg), sy * (hy - leg), leg_h),
-                obj.rgb,
-                mass_kg=0.08 * masses,
+                (foot / 2.0, foot / 2.0, foot_h / 2.0),
+                (sx * (hx - foot), sy * (hy - foot), foot_h / 2.0),
+                (0.2, 0.15, 0.1),
+                mass_kg=0.02 * mass,
                 friction=0.6,
             )
-    back_h = (height - seat_z - seat_t / 2.0) / 2.0
+    back_h = (height - seat_z) / 2.0
     add_box(
         body,
         ctx,
-        (0.02, hy, back_h),
-        (-hx + 0.02, 0.0, seat_z + seat_t / 2.0 + back_h),
-        obj.rgb,
-        mass_kg=0.28 * masses,
+        (0.05, hy, back_h),
+        (-hx + 0.05, 0.0, seat_z + back_h),
+        tuple(0.85 * c for c in obj.rgb),
+        mass_kg=0.32 * mass,
+        kind="wall",
     )
     return _single(obj, joint, graspable=True)
 
