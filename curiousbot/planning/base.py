@@ -7,7 +7,7 @@ names one skill of the library and the id of the node it acts on; "done" ends th
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -106,7 +106,6 @@ class PlanContext:
     task: Task = "explore"
     rgb: NDArray[np.uint8] | None = None
     detections: Sequence[FrameDetection] | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 @runtime_checkable

@@ -23,7 +23,7 @@ from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.planning.affordances import OPENABLE, Affordances, open_target
 from curiousbot.planning.base import ExecutedStep, PlanContext, Planner, PlanStep
 from curiousbot.planning.client import ChatEndpoint, EndpointConfig, EndpointError
-from curiousbot.planning.prompt import build_messages, load_examples
+from curiousbot.planning.prompt import PromptError, build_messages, load_examples
 from curiousbot.planning.reply import ParsedReply, match_node_id, parse_reply, validate_step
 from curiousbot.planning.rule import RulePlanner, RulePlannerConfig
 
@@ -68,6 +68,7 @@ class PlanRecord:
     planner: str
     endpoint: dict[str, Any]
     examples: int
+    query: str = ""
     attempts: list[PlanAttempt] = field(default_factory=list)
     outcome: str = ""
     failure: str | None = None
@@ -76,6 +77,14 @@ class PlanRecord:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+def _text_of(message: dict[str, Any]) -> str:
+    """The text parts of a chat message (image parts are left out)."""
+    content = message.get("content", "")
+    if isinstance(content, str):
+        return content
+    return "\n".join(part.get("text", "") for part in content if part.get("type") == "text")
 
 
 def _repair_message(error: str) -> str:
@@ -99,8 +108,6 @@ class ChatPlanner:
     ) -> None:
         self.config = config or LLMPlannerConfig()
         if self.config.examples > len(load_examples()):
-            from curiousbot.planning.prompt import PromptError
-
             raise PromptError(
                 f"examples={self.config.examples} is out of range; "
                 f"valid: 0 to {len(load_examples())}"
@@ -132,14 +139,22 @@ class ChatPlanner:
         )
 
     def resolve(
-        self, graph: ObjectGraph, reply: ParsedReply, context: PlanContext
+        self,
+        graph: ObjectGraph,
+        reply: ParsedReply,
+        history: Sequence[ExecutedStep],
+        context: PlanContext,
     ) -> tuple[str, NodeId | None]:
-        """Validated (skill, node id); `open` on a cabinet or door goes to its handle."""
+        """Validated (skill, node id); `open` on a cabinet or door goes to a handle not
+        opened yet."""
         skill, node_id = validate_step(graph, reply, self.affordances)
         if skill == "open" and node_id is not None:
             category = self.affordances.category(graph.node(node_id).label)
             if category in OPENABLE:
-                handle = open_target(graph, node_id, self.affordances, context.robot_xy_m)
+                opened = {h.step.node_id for h in history if h.success and h.step.skill == "open"}
+                handle = open_target(
+                    graph, node_id, self.affordances, context.robot_xy_m, skip=opened
+                )
                 node_id = node_id if handle is None else handle
         return skill, node_id
 
@@ -158,6 +173,7 @@ class ChatPlanner:
         )
         self.records.append(record)
         messages = self.messages(graph, text, history, context)
+        record.query = _text_of(messages[-1])
         failure = "no attempt was made"
         for attempt_index in range(1 + self.config.max_repairs):
             try:
@@ -170,7 +186,7 @@ class ChatPlanner:
             kept = None if kept is None else kept[: self.config.record_reply_chars]
             try:
                 parsed = parse_reply(reply)
-                skill, node_id = self.resolve(graph, parsed, context)
+                skill, node_id = self.resolve(graph, parsed, history, context)
             except PlannerReplyError as exc:
                 error = self.endpoint.redact(str(exc))
                 record.attempts.append(PlanAttempt(reply=kept, error=error))

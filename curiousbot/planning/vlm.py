@@ -92,11 +92,15 @@ class VLMPlanner(ChatPlanner):
         return messages
 
     def resolve(
-        self, graph: ObjectGraph, reply: ParsedReply, context: PlanContext
+        self,
+        graph: ObjectGraph,
+        reply: ParsedReply,
+        history: Sequence[ExecutedStep],
+        context: PlanContext,
     ) -> tuple[str, NodeId | None]:
         """A node id from the reply if valid, else the nearest fitting object of that label."""
         if reply.skill == "done" or match_node_id(graph, reply.node_id) is not None:
-            return super().resolve(graph, reply, context)
+            return super().resolve(graph, reply, history, context)
         if not reply.object_label:
             raise PlannerReplyError(
                 f'skill {reply.skill!r} needs the "object" it acts on (a label such as cabinet)'
@@ -116,4 +120,4 @@ class VLMPlanner(ChatPlanner):
             )
         target = nearest_first(matches, context.robot_xy_m)[0]
         resolved = ParsedReply(reply.skill, target.id, reply.reason, reply.object_label)
-        return super().resolve(graph, resolved, context)
+        return super().resolve(graph, resolved, history, context)

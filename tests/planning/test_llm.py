@@ -11,6 +11,7 @@ from curiousbot.errors import MissingDependencyError
 from curiousbot.planning import (
     ChatEndpoint,
     EndpointConfig,
+    ExecutedStep,
     LLMPlanner,
     LLMPlannerConfig,
     PlanContext,
@@ -137,12 +138,18 @@ def test_timeout_stops_cleanly_when_configured(llm_server) -> None:
     assert step.done and planner.last_record.outcome == "stopped"
 
 
-def test_open_on_a_cabinet_is_resolved_to_its_handle(llm_server) -> None:
-    server = llm_server([Turn('{"skill": "open", "node_id": 6, "reason": "closed"}')])
+def test_open_on_a_cabinet_is_resolved_to_a_handle_not_opened_yet(llm_server) -> None:
+    server = llm_server([Turn('{"skill": "open", "node_id": 6, "reason": "closed"}')] * 2)
     graph = graphs.household()
-    step = llm_planner(server).plan(graph, context=PlanContext(robot_xy_m=(0.0, 0.0)))
+    planner = llm_planner(server)
+    context = PlanContext(robot_xy_m=(0.0, 0.0))
+    step = planner.plan(graph, context=context)
     assert (step.skill, step.node_id) == ("open", 10)
     assert "cabinet 6" in step.reason
+    opened = [ExecutedStep(step, success=True)]
+    assert planner.plan(graph, history=opened, context=context).node_id == 8
+    assert "1. open node 10: success" in planner.last_record.query
+    assert "Object graph:" in planner.last_record.query
 
 
 def test_done_reply_ends_the_run(llm_server) -> None:
