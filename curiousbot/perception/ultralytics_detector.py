@@ -1,0 +1,158 @@
+"""The paper's detector: YOLO-World boxes from a text vocabulary, masks from SAM.
+
+Runs through the `ultralytics` package (extra `curiousbot[yolo]`) with weight files the
+user gives (e.g. `yolov8s-worldv2.pt`, `sam_b.pt`); nothing is downloaded here. Without
+the package or the files a `MissingDependencyError` says what to install or pass.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.categories import ALL_LABELS
+from curiousbot.errors import MissingDependencyError
+from curiousbot.perception.detection import Detection
+from curiousbot.perception.errors import PerceptionError
+from curiousbot.robots.base import Frame
+
+log = logging.getLogger(__name__)
+
+# Text prompts that read better to an open-vocabulary detector than our label names.
+DEFAULT_PROMPTS: dict[str, str] = {
+    "drawer_unit": "chest of drawers",
+    "large_box": "large cardboard box",
+    "handle": "cabinet handle",
+    "door": "cabinet door",
+    "toy": "toy",
+}
+
+
+class UltralyticsDetectorConfig(BaseModel):
+    """Weights, vocabulary and thresholds of the YOLO-World + SAM detector."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    yolo_weights: Path | None = None  # YOLO-World checkpoint (required)
+    sam_weights: Path | None = None  # SAM checkpoint (required)
+    vocabulary: tuple[str, ...] = ALL_LABELS
+    prompts: dict[str, str] = Field(default_factory=lambda: dict(DEFAULT_PROMPTS))
+    min_score: float = Field(0.1, ge=0.0, le=1.0)  # paper: confidence > 0.1
+    device: str = "cpu"
+    image_size: int = Field(640, ge=32)
+
+
+def build_vocabulary(
+    labels: Sequence[str], prompts: Mapping[str, str]
+) -> tuple[list[str], list[str]]:
+    """(labels, text prompts), one per class index; duplicates dropped, order kept."""
+    seen: list[str] = []
+    for raw in labels:
+        label = str(raw).strip()
+        if not label:
+            raise PerceptionError(f"vocabulary entries must be non-empty, got {raw!r}")
+        if label not in seen:
+            seen.append(label)
+    if not seen:
+        raise PerceptionError("the detector vocabulary is empty; give at least one label")
+    texts = [prompts.get(label, label.replace("_", " ")) for label in seen]
+    return seen, texts
+
+
+def detections_from_arrays(
+    boxes_xyxy: NDArray[np.floating],
+    class_ids: NDArray[np.integer] | NDArray[np.floating],
+    scores: NDArray[np.floating],
+    masks: NDArray[Any] | None,
+    labels: Sequence[str],
+    image_shape: tuple[int, int],
+    min_score: float = 0.1,
+) -> list[Detection]:
+    """Model outputs -> `Detection`s: masks thresholded (or boxes filled when no mask)."""
+    height, width = image_shape
+    boxes = np.asarray(boxes_xyxy, dtype=np.float64).reshape(-1, 4)
+    classes = np.asarray(class_ids).reshape(-1).astype(np.int64)
+    confidences = np.asarray(scores, dtype=np.float64).reshape(-1)
+    if not (len(boxes) == len(classes) == len(confidences)):
+        raise PerceptionError(
+            f"detector returned {len(boxes)} boxes, {len(classes)} classes, "
+            f"{len(confidences)} scores"
+        )
+    if masks is not None and len(masks) != len(boxes):
+        raise PerceptionError(f"detector returned {len(masks)} masks for {len(boxes)} boxes")
+    out: list[Detection] = []
+    for index in range(len(boxes)):
+        score = float(confidences[index])
+        if score <= min_score:
+            continue
+        class_id = int(classes[index])
+        if not 0 <= class_id < len(labels):
+            raise PerceptionError(
+                f"class index {class_id} outside the vocabulary of {len(labels)} labels"
+            )
+        x0, y0, x1, y1 = boxes[index]
+        c0, r0 = int(np.clip(np.floor(x0), 0, width)), int(np.clip(np.floor(y0), 0, height))
+        c1, r1 = int(np.clip(np.ceil(x1), 0, width)), int(np.clip(np.ceil(y1), 0, height))
+        if masks is not None:
+            mask = np.asarray(masks[index])
+            if mask.shape != (height, width):
+                raise PerceptionError(f"mask {index} is {mask.shape}, image is {(height, width)}")
+            mask = mask > 0.5 if mask.dtype != np.bool_ else mask
+        else:
+            mask = np.zeros((height, width), dtype=bool)
+            mask[r0:r1, c0:c1] = True
+        if not mask.any():
+            continue
+        out.append(Detection(labels[class_id], min(max(score, 0.0), 1.0), mask))
+    return out
+
+
+def _require_file(path: Path | None, what: str, option: str) -> Path:
+    if path is None:
+        raise MissingDependencyError(what, f"pass {option}=<path to the checkpoint file>")
+    if not Path(path).is_file():
+        raise MissingDependencyError(what, f"file {str(path)!r} not found; pass {option}=<path>")
+    return Path(path)
+
+
+class UltralyticsDetector:
+    """`Detector` running YOLO-World then SAM on the boxes (CPU unless `device` says)."""
+
+    def __init__(self, config: UltralyticsDetectorConfig) -> None:
+        self.config = config
+        try:
+            import ultralytics
+        except ImportError:
+            raise MissingDependencyError(
+                "the ultralytics package", "install it with  pip install 'curiousbot[yolo]'"
+            ) from None
+        yolo_path = _require_file(config.yolo_weights, "YOLO-World weights", "yolo_weights")
+        sam_path = _require_file(config.sam_weights, "SAM weights", "sam_weights")
+        self.labels, texts = build_vocabulary(config.vocabulary, config.prompts)
+        self._yolo = ultralytics.YOLOWorld(str(yolo_path))
+        self._yolo.set_classes(texts)
+        self._sam = ultralytics.SAM(str(sam_path))
+        log.info("YOLO-World %s + SAM %s, %d classes", yolo_path, sam_path, len(texts))
+
+    def detect(self, rgb: NDArray[np.uint8], frame: Frame | None = None) -> list[Detection]:
+        if rgb.ndim != 3 or rgb.shape[2] != 3:
+            raise PerceptionError(f"rgb must be HxWx3, got {rgb.shape}")
+        bgr = np.ascontiguousarray(rgb[:, :, ::-1])  # ultralytics reads arrays as BGR
+        cfg = self.config
+        found = self._yolo.predict(bgr, conf=cfg.min_score, imgsz=cfg.image_size,
+                                   device=cfg.device, verbose=False)[0]
+        boxes = found.boxes.xyxy.cpu().numpy()
+        if len(boxes) == 0:
+            return []
+        classes = found.boxes.cls.cpu().numpy()
+        scores = found.boxes.conf.cpu().numpy()
+        segmented = self._sam(bgr, bboxes=boxes, device=cfg.device, verbose=False)[0]
+        masks = None if segmented.masks is None else segmented.masks.data.cpu().numpy()
+        return detections_from_arrays(boxes, classes, scores, masks, self.labels,
+                                      rgb.shape[:2], cfg.min_score)

@@ -1,0 +1,241 @@
+"""The graph constructor on synthetic ray-cast frames: nodes, relations, memory, obstruction."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from synthetic import (
+    BOOK,
+    CABINET,
+    CUP,
+    HANDLE,
+    TABLE,
+    VIEW_POSES,
+    BoxScene,
+    look_at,
+    standard_scene,
+)
+
+from curiousbot.graph import ObjectGraph, Relation
+from curiousbot.mapping import VoxelMap, VoxelMapConfig
+from curiousbot.perception import (
+    Detection,
+    GraphConstructor,
+    GraphConstructorConfig,
+    PerceptionError,
+    SimDetector,
+    SimDetectorConfig,
+)
+from curiousbot.robots.base import CameraIntrinsics
+
+K = CameraIntrinsics.from_fov(320, 240, np.deg2rad(70))
+EXACT = SimDetector(SimDetectorConfig(noise=False))
+
+
+def nodes_by_label(graph: ObjectGraph) -> dict[str, list]:
+    out: dict[str, list] = {}
+    for node in graph.non_root_nodes():
+        out.setdefault(node.label, []).append(node)
+    return out
+
+
+def parent_of(graph: ObjectGraph, node_id) -> tuple:
+    parents = graph.parents(node_id)
+    assert len(parents) == 1, parents
+    parent_id, relation = parents[0]
+    return graph.node(parent_id).label, relation
+
+
+@pytest.fixture(scope="module")
+def explored():
+    """The standard scene seen from three poses, with a voxel map."""
+    scene = standard_scene()
+    constructor = GraphConstructor(space_map=VoxelMap())
+    for pose in VIEW_POSES:
+        frame = scene.render(pose, K)
+        constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    return scene, constructor
+
+
+def test_three_views_give_one_node_per_visible_object(explored):
+    _, constructor = explored
+    labels = sorted(n.label for n in constructor.graph.non_root_nodes())
+    assert labels == sorted(
+        ["table", "cup", "book", "cabinet", "door", "handle", "drawer_unit", "drawer", "handle"]
+    )
+    assert constructor.update_count == 3
+    for node in constructor.graph.non_root_nodes():
+        assert node.num_observations >= 2, node  # fused, not re-created
+
+
+def test_node_geometry_matches_the_scene(explored):
+    scene, constructor = explored
+    cup = nodes_by_label(constructor.graph)["cup"][0]
+    box = next(b for b in scene.boxes if b.segment == CUP)
+    assert np.all(cup.bounds_min >= np.asarray(box.lo) - 0.03)
+    assert np.all(cup.bounds_max <= np.asarray(box.hi) + 0.03)
+    door = nodes_by_label(constructor.graph)["door"][0]
+    assert abs(door.normal[1]) > 0.9  # the door faces -y, towards the cameras
+    assert door.normal[1] < 0
+
+
+def test_relations_handles_of_doors_and_drawers_objects_on_table(explored):
+    _, constructor = explored
+    graph = constructor.graph
+    by_label = nodes_by_label(graph)
+    assert parent_of(graph, by_label["cup"][0].id) == ("table", Relation.ON)
+    assert parent_of(graph, by_label["book"][0].id) == ("table", Relation.ON)
+    assert parent_of(graph, by_label["door"][0].id) == ("cabinet", Relation.OF)
+    assert parent_of(graph, by_label["drawer"][0].id) == ("drawer_unit", Relation.OF)
+    owners = sorted(parent_of(graph, h.id) for h in by_label["handle"])
+    assert owners == [("door", Relation.OF), ("drawer", Relation.OF)]
+    for label in ("table", "cabinet", "drawer_unit"):
+        assert parent_of(graph, by_label[label][0].id) == ("room", Relation.ON)
+
+
+def test_closed_containers_and_table_are_obstructions(explored):
+    _, constructor = explored
+    by_label = nodes_by_label(constructor.graph)
+    assert by_label["cabinet"][0].obstruction
+    assert by_label["cabinet"][0].unknown_volume_m3 > 0.05
+    assert by_label["table"][0].obstruction  # the space under it is hidden from standing
+    assert not by_label["cup"][0].obstruction
+    assert not any(h.obstruction for h in by_label["handle"])
+
+
+def test_opening_the_cabinet_reveals_a_toy_inside_and_clears_the_obstruction():
+    scene = standard_scene()
+    constructor = GraphConstructor(space_map=VoxelMap())
+    for pose in VIEW_POSES[:2]:
+        frame = scene.render(pose, K)
+        constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    by_label = nodes_by_label(constructor.graph)
+    cabinet = by_label["cabinet"][0]
+    door = by_label["door"][0]
+    handle = next(h for h in by_label["handle"] if parent_of(constructor.graph, h.id)[0] == "door")
+    assert cabinet.obstruction and "toy" not in by_label
+    closed_door_y = door.centroid[1]
+
+    constructor.notify_action("open", handle.id)
+    opened = standard_scene(door_open=True)
+    for pose in (look_at([2.2, 2.3, 1.2], [2.2, 3.8, 0.3]), VIEW_POSES[0]):
+        frame = opened.render(pose, K)
+        stats = constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+        assert not stats.merged
+    graph = constructor.graph
+    by_label = nodes_by_label(graph)
+    assert len(by_label["toy"]) == 1
+    assert parent_of(graph, by_label["toy"][0].id) == ("cabinet", Relation.INSIDE)
+    # The door swung open: the same node moved, no duplicate door, stale points gone.
+    assert [d.id for d in by_label["door"]] == [door.id]
+    assert by_label["door"][0].centroid[1] < closed_door_y - 0.3
+    assert len(by_label["handle"]) == 2
+    assert not graph.node(cabinet.id).obstruction
+    assert graph.node(cabinet.id).explored and graph.node(handle.id).explored
+
+
+def test_pushed_chair_is_updated_not_duplicated_and_reveals_a_toy_behind():
+    def room(chair_x: float) -> BoxScene:
+        scene = BoxScene()
+        scene.add(1, "chair", (chair_x, 2.0, 0.0), (chair_x + 0.5, 2.5, 0.9))
+        scene.add(2, "toy", (1.35, 2.7, 0.0), (1.55, 2.9, 0.15))
+        return scene
+
+    pose = look_at([1.45, 0.5, 1.0], [1.45, 3.0, 0.4])
+    constructor = GraphConstructor(space_map=VoxelMap())
+    before = room(1.2).render(pose, K)
+    constructor.update(before, pose, EXACT.detect(before.rgb, before))
+    chairs = nodes_by_label(constructor.graph)["chair"]
+    assert len(chairs) == 1 and "toy" not in nodes_by_label(constructor.graph)
+    chair_id = chairs[0].id
+    assert chairs[0].obstruction and chairs[0].attributes["obstruction_region"] == "behind"
+
+    constructor.notify_action("push", chair_id)
+    after = room(2.1).render(pose, K)
+    stats = constructor.update(after, pose, EXACT.detect(after.rgb, after))
+    graph = constructor.graph
+    chairs = nodes_by_label(graph)["chair"]
+    assert [c.id for c in chairs] == [chair_id]
+    assert chair_id in stats.moved
+    assert chairs[0].bounds_min[0] > 1.9  # only the new position's points are left
+    toy = nodes_by_label(graph)["toy"][0]
+    assert parent_of(graph, toy.id) == ("chair", Relation.BEHIND)
+
+
+def test_objects_seen_through_are_removed_from_memory():
+    scene = BoxScene().add(1, "box", (1.2, 2.0, 0.0), (1.6, 2.4, 0.4))
+    pose = look_at([1.4, 0.5, 1.0], [1.4, 3.0, 0.3])
+    constructor = GraphConstructor()
+    frame = scene.render(pose, K)
+    constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    assert len(constructor.graph) == 2
+    gone = BoxScene().render(pose, K)  # somebody took the box away
+    stats = constructor.update(gone, pose, EXACT.detect(gone.rgb, gone))
+    assert len(stats.removed) == 1 and len(constructor.graph) == 1
+
+
+def test_iou_association_threshold_and_labels():
+    scene = BoxScene()
+    scene.add(1, "cup", (1.0, 2.0, 0.0), (1.1, 2.1, 0.12))
+    scene.add(2, "cup", (1.6, 2.0, 0.0), (1.7, 2.1, 0.12))
+    pose = look_at([1.35, 1.0, 0.8], [1.35, 2.05, 0.0])
+    frame = scene.render(pose, K)
+    detections = EXACT.detect(frame.rgb, frame)
+    constructor = GraphConstructor()
+    constructor.update(frame, pose, detections)
+    assert len(constructor.graph.non_root_nodes()) == 2  # two cups far apart: two nodes
+    constructor.update(frame, pose, detections)
+    assert len(constructor.graph.non_root_nodes()) == 2  # seen again: fused
+    relabelled = [Detection("bottle", d.score, d.mask) for d in detections]
+    constructor.update(frame, pose, relabelled)
+    assert sorted(n.label for n in constructor.graph.non_root_nodes()) == [
+        "bottle", "bottle", "cup", "cup"]  # other label: C = 0, new nodes
+    low = [Detection("ball", 0.1, d.mask) for d in detections]  # not above 0.1: ignored
+    assert constructor.update(frame, pose, low).num_detections == 0
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, 0.0, -2.0])
+def test_bad_depth_frames_do_not_crash_or_corrupt(bad: float):
+    scene = standard_scene()
+    vmap = VoxelMap(VoxelMapConfig(voxel_size_m=0.05))
+    constructor = GraphConstructor(space_map=vmap)
+    pose = VIEW_POSES[0]
+    frame = scene.render(pose, K)
+    detections = EXACT.detect(frame.rgb, frame)
+    constructor.update(frame, pose, detections)
+    labels_before = vmap.labels.copy()
+    nodes_before = {n.id: n.points.copy() for n in constructor.graph.non_root_nodes()}
+    broken = replace(frame, depth_m=np.full_like(frame.depth_m, bad))
+    stats = constructor.update(broken, pose, detections)
+    assert stats.created == () and stats.removed == ()
+    np.testing.assert_array_equal(vmap.labels, labels_before)
+    for node in constructor.graph.non_root_nodes():
+        np.testing.assert_array_equal(node.points, nodes_before[node.id])
+    # Partly broken: NaN stripes; still fuses without new nodes.
+    partly = frame.depth_m.copy()
+    partly[::3] = np.nan
+    stats = constructor.update(replace(frame, depth_m=partly), pose, detections)
+    assert stats.created == () and len(stats.fused) >= 5
+
+
+def test_bad_input_raises_perception_errors():
+    constructor = GraphConstructor()
+    frame = standard_scene().render(VIEW_POSES[0], K)
+    with pytest.raises(PerceptionError, match="4x4"):
+        constructor.update(frame, np.eye(3), [])
+    with pytest.raises(PerceptionError, match="mask"):
+        constructor.update(frame, VIEW_POSES[0], [Detection("cup", 0.5, np.ones((10, 10), bool))])
+    with pytest.raises(PerceptionError, match=r"valid: .*open"):
+        constructor.notify_action("dance", "root")
+    with pytest.raises(PerceptionError, match="no node 42"):
+        constructor.notify_action("open", 42)
+    with pytest.raises(PerceptionError, match="score"):
+        Detection("cup", 1.5, np.ones((2, 2), bool))
+
+
+def test_config_carries_the_paper_values():
+    config = GraphConstructorConfig()
+    assert config.min_score == 0.1 and config.new_node_iou == 0.15
+    assert {TABLE, CUP, BOOK, CABINET, HANDLE} <= set(standard_scene().labels)
