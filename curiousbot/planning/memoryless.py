@@ -29,7 +29,10 @@ class MemorylessPlannerConfig(RulePlannerConfig):
     """Rule settings plus how close a detection must be to a past target to be it."""
 
     same_object_radius_m: float = Field(
-        0.3, gt=0.0, description="A detection this close to a past target is that target."
+        0.15,
+        gt=0.0,
+        description="A detection this close to a past target is that target (drawers of "
+        "one unit are about 0.2 m apart).",
     )
     min_score: float = Field(0.1, ge=0.0, le=1.0, description="Detections below are dropped.")
 

@@ -112,6 +112,7 @@ class RulePlanner:
     ) -> dict[NodeId, tuple[str, NodeId]]:
         """Obstruction id -> (skill, target id) for every obstruction still to resolve."""
         found: dict[NodeId, tuple[str, NodeId]] = {}
+        spent_parts: set[NodeId] | None = None  # handles etc. already opened or given up
         for node in graph.non_root_nodes():
             if not node.obstruction or node.explored:
                 continue
@@ -121,13 +122,14 @@ class RulePlanner:
                 continue
             target_id = node.id
             if skill == "open":
-                spent = {
-                    part.id
-                    for part in graph.nodes
-                    if self._spent(graph, part, "open", history)
-                }
+                if spent_parts is None:
+                    spent_parts = {
+                        part.id
+                        for part in graph.non_root_nodes()
+                        if self._spent(graph, part, "open", history)
+                    }
                 resolved = open_target(
-                    graph, node.id, self.affordances, context.robot_xy_m, skip=spent
+                    graph, node.id, self.affordances, context.robot_xy_m, skip=spent_parts
                 )
                 if resolved is None:
                     log.debug("obstruction %r: every handle was opened or given up", node.id)
