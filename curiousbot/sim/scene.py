@@ -110,7 +110,7 @@ class Room(_Model):
     size_m: tuple[
         Annotated[float, Field(ge=1.5, le=20.0)], Annotated[float, Field(ge=1.5, le=20.0)]
     ]
-    wall_height_m: float = Field(1.5, gt=0.2, le=4.0)
+    wall_height_m: float = Field(2.2, gt=0.2, le=4.0)
     walls: list[Literal["north", "south", "east", "west"]] = Field(
         default_factory=lambda: ["north", "south", "east", "west"]
     )

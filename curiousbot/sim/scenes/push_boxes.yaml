@@ -25,7 +25,7 @@ objects:
     rgb: [0.62, 0.50, 0.34]
   - name: chair
     category: chair
-    pose: {x: 2.5, y: 2.75, yaw: -2.4}
+    pose: {x: 3.0, y: 2.75, yaw: -2.6}
     jitter: {x_m: 0.1, y_m: 0.1, yaw_rad: 0.3}
 hidden:
   - name: shoe

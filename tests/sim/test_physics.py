@@ -1,0 +1,117 @@
+"""Physics of the world's objects: drawers slide, boxes flip, cloth lifts, chairs slide, and
+each action reveals what was hidden (seen in the segmentation, never read from the state).
+
+Forces are applied with `xfrc_applied` on the body a gripper would hold; the robot's own
+grasping is tested in tests/robots.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from curiousbot.sim.objects.cloth import grasp_body
+from curiousbot.sim.scene import load_scene
+from curiousbot.sim.world import FRONT_CAMERA, SimWorld
+
+pytestmark = pytest.mark.sim
+
+W, H = 160, 120
+
+
+def pixels(world: SimWorld, name: str) -> int:
+    """How many pixels of the front view show the segment `name`."""
+    view = world.render(FRONT_CAMERA, W, H)
+    (segment,) = [i for i, n in view.segment_names.items() if n == name]
+    return int((view.segmentation == segment).sum())
+
+
+def body_id(world: SimWorld, name: str) -> int:
+    return mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def drive_to(world: SimWorld, body: int, target: np.ndarray, steps: int, gain: float) -> None:
+    """Pull `body` towards `target` with a damped spring force (a hand holding it)."""
+    for _ in range(steps):
+        error = target - world.data.xpos[body]
+        world.data.xfrc_applied[body, :3] = gain * error - 0.05 * gain * world.data.cvel[body][3:]
+        world.step()
+    world.data.xfrc_applied[:] = 0.0
+
+
+def test_drawer_stays_shut_then_slides_out_when_its_handle_is_pulled():
+    with SimWorld.from_scene(load_scene("open_drawers", seed=0)) as world:
+        host = world.scene.object("book").host  # the dresser drawer holding the book
+        slide = world.model.joint(f"{host}/slide")
+        address = slide.qposadr[0]
+        world.step(500)
+        assert abs(world.data.qpos[address]) < 1e-3
+        assert pixels(world, "book") == 0
+        handle = body_id(world, f"{host}/handle")
+        outward = world.body_pose("dresser")[:3, 0]
+        world.data.xfrc_applied[handle, :3] = 40.0 * outward
+        world.step(500)
+        world.data.xfrc_applied[:] = 0.0
+        world.step(100)
+        upper = slide.range[1]
+        assert world.data.qpos[address] > 0.9 * upper
+        assert np.linalg.norm(world.body_pose("book")[:3, 3] - world.body_pose(host)[:3, 3]) < 0.3
+
+
+def test_box_flipped_over_shows_what_was_inside():
+    with SimWorld.from_scene(load_scene("flip_boxes", seed=0)) as world:
+        host = world.scene.object("toy").host
+        assert pixels(world, "toy") == 0
+        box = body_id(world, host)
+        mass = world.model.body_subtreemass[box]
+        for _ in range(400):  # lift and roll it over, as a push on one edge would
+            world.data.xfrc_applied[box, :3] = [0.0, 0.0, 0.8 * mass * 9.81]
+            world.data.xfrc_applied[box, 3:] = [0.0, -1.0, 0.0]
+            world.step()
+        world.data.xfrc_applied[:] = 0.0
+        world.step(1000)
+        assert world.body_pose(host)[2, 2] < 0.5  # no longer upside down
+        assert pixels(world, "toy") > 10
+
+
+def test_lifting_the_cloth_shows_what_was_under_it():
+    with SimWorld.from_scene(load_scene("lift_cloth", seed=0)) as world:
+        host = world.scene.object("toy").host
+        assert pixels(world, "toy") == 0 and pixels(world, host) > 100
+        grasp = body_id(world, grasp_body(host))
+        start = world.data.xpos[grasp].copy()
+        drive_to(world, grasp, start + np.array([0.0, 0.0, 0.7]), steps=500, gain=60.0)
+        drive_to(world, grasp, start + np.array([0.0, 0.6, 0.7]), steps=1000, gain=60.0)
+        assert world.data.xpos[grasp][2] > 0.5
+        assert pixels(world, "toy") > 10
+
+
+def test_pushed_chair_moves_and_reveals_what_was_behind():
+    with SimWorld.from_scene(load_scene("push_boxes", seed=0)) as world:
+        assert pixels(world, "toy") == 0
+        chair = body_id(world, "chair")
+        start = world.data.xpos[chair].copy()
+        camera = world.camera_pose(FRONT_CAMERA)[:3, 3]
+        away = start[:2] - camera[:2]
+        sideways = np.array([away[1], -away[0], 0.0]) / np.linalg.norm(away)  # to the right
+        drive_to(world, chair, start + 0.6 * sideways, steps=1500, gain=150.0)
+        world.step(250)
+        moved = world.data.xpos[chair] - start
+        assert np.linalg.norm(moved[:2]) > 0.4
+        assert abs(moved[2]) < 0.05  # slid on the floor, not thrown
+        assert pixels(world, "toy") > 10
+
+
+def test_sitting_lowers_the_camera_so_the_object_under_the_table_shows():
+    from curiousbot.robots.sim import SimRobot, SimRobotConfig
+
+    with SimWorld.from_scene(load_scene("check_underneath", seed=0)) as world:
+        robot = SimRobot(
+            world, SimRobotConfig.noiseless(width=W, height=H), np.random.default_rng(0)
+        )
+        standing_z = world.camera_pose(FRONT_CAMERA)[2, 3]
+        assert pixels(world, "ball") == 0
+        assert robot.sit().success
+        assert world.camera_pose(FRONT_CAMERA)[2, 3] < standing_z - 0.2
+        assert pixels(world, "ball") > 10

@@ -1,0 +1,130 @@
+"""Scene files: validation errors name the field, seeds draw layouts reproducibly."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from curiousbot.errors import SceneError
+from curiousbot.sim.objects import CATEGORY_DEFAULTS
+from curiousbot.sim.scene import list_scenes, load_scene
+
+GOOD = """
+name: tiny
+room: {size_m: [4.0, 3.0]}
+robot: {start: {x: 1.0, y: 1.5}}
+objects:
+  - {name: cab, category: cabinet, pose: {x: 3.5, y: 1.5, yaw: 3.14}}
+  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}
+  - {name: box2, category: box, pose: {x: 2.5, y: 2.0}, jitter: {x_m: 0.2, y_m: 0.2}}
+hidden:
+  - {name: toy, category: toy, inside: [box1, box2]}
+distractors: {count: [0, 3], categories: [ball, cup]}
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "scene.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_good_file_loads_with_defaults_filled(tmp_path):
+    scene = load_scene(write(tmp_path, GOOD), seed=0)
+    cabinet = scene.object("cab")
+    assert cabinet.size_m == CATEGORY_DEFAULTS["cabinet"].size_m
+    toy = scene.object("toy")
+    assert toy.hidden and toy.relation == "inside" and toy.host in ("box1", "box2")
+    host = scene.object(toy.host)
+    assert abs(toy.pose.x - host.pose.x) < 1e-9 and abs(toy.pose.y - host.pose.y) < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (("category: cabinet", "category: fridge"), "objects[0].category"),
+        (("room: {size_m: [4.0, 3.0]}", "room: {size_m: [4.0]}"), "room.size_m"),
+        (("robot: {start: {x: 1.0, y: 1.5}}", "robot: {start: {x: 9.0, y: 1.5}}"), "robot.start"),
+        (
+            ("inside: [box1, box2]", "inside: [box1, boxx]"),
+            "hidden[0].inside: no object named 'boxx'",
+        ),
+        (("inside: [box1, box2]", "under: cab"), "hidden[0].under: 'cab' is a cabinet"),
+        (("inside: [box1, box2]", "inside: box1, under: box2"), "exactly one of inside, under"),
+        (("{name: box2,", "{name: box1,"), "duplicate name 'box1'"),
+        (("pose: {x: 2.5, y: 1.0}", "pose: {x: 2.5, y: -1.0}"), "objects[1].pose"),
+        (("{name: cab,", "{name: Cab!,"), "objects[0].name"),
+        (("count: [0, 3]", "count: [3, 1]"), "distractors.count"),
+        (("name: tiny", "name: tiny\ncolour: red"), "colour: unknown field"),
+        (("{x: 3.5, y: 1.5, yaw: 3.14}}", "{x: 3.5, y: 1.5, yaw: 3.14}, on: cab}"), "on_top_of"),
+        (("jitter: {x_m: 0.2, y_m: 0.2}", "jitter: {x_m: -0.2}"), "objects[2].jitter.x_m"),
+    ],
+)
+def test_bad_file_names_the_field(tmp_path, edit, expected):
+    old, new = edit
+    assert old in GOOD
+    with pytest.raises(SceneError) as info:
+        load_scene(write(tmp_path, GOOD.replace(old, new, 1)))
+    assert expected in str(info.value)
+    assert str(tmp_path) in str(info.value)  # the message names the file
+
+
+def test_missing_field_and_bad_yaml_and_unknown_name(tmp_path):
+    with pytest.raises(SceneError, match="robot: required field missing"):
+        load_scene(write(tmp_path, GOOD.replace("robot: {start: {x: 1.0, y: 1.5}}", "")))
+    with pytest.raises(SceneError, match="not valid YAML"):
+        load_scene(write(tmp_path, "name: [unclosed"))
+    with pytest.raises(SceneError, match=r"built-in scenes: .*household"):
+        load_scene("no_such_scene")
+
+
+def test_hidden_object_too_tall_for_its_host(tmp_path):
+    text = GOOD.replace("{name: toy, category: toy,", "{name: toy, category: bottle,")
+    with pytest.raises(SceneError, match=r"'toy' .* does not fit inside 'box"):
+        load_scene(write(tmp_path, text))
+
+
+def test_seed_draws_the_same_layout_every_time_and_others_differ(tmp_path):
+    path = write(tmp_path, GOOD)
+    assert load_scene(path, seed=5) == load_scene(path, seed=5)
+    layouts = {
+        (
+            load_scene(path, seed=s).object("box2").pose.x,
+            load_scene(path, seed=s).object("toy").host,
+        )
+        for s in range(6)
+    }
+    assert len(layouts) == 6
+    hosts = {load_scene(path, seed=s).object("toy").host for s in range(12)}
+    assert hosts == {"box1", "box2"}
+    counts = {len(load_scene(path, seed=s).objects) for s in range(12)}
+    assert len(counts) > 1  # the number of distractors varies
+
+
+def test_builtin_scenes_cover_the_task_families_and_six_layouts():
+    scenes = [load_scene(name) for name in list_scenes()]
+    tasks = {s.task for s in scenes}
+    assert {
+        "flip_boxes",
+        "open_drawers",
+        "check_underneath",
+        "push_boxes",
+        "lift_cloth",
+        "household",
+    } <= tasks
+    assert len({s.room.layout for s in scenes}) >= 6
+    assert len(CATEGORY_DEFAULTS) >= 12
+
+
+@pytest.mark.parametrize("name", list_scenes())
+def test_builtin_scene_draws_valid_layouts(name):
+    for seed in range(5):
+        scene = load_scene(name, seed=seed)
+        sx, sy = scene.room.size_m
+        names = [o.name for o in scene.objects]
+        assert len(names) == len(set(names))
+        assert scene.hidden_objects, "every built-in scene hides something"
+        for obj in scene.objects:
+            assert 0.0 < obj.pose.x < sx and 0.0 < obj.pose.y < sy, obj.name

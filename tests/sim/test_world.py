@@ -1,0 +1,76 @@
+"""Every built-in scene compiles and renders; cameras, depth and segmentation agree."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curiousbot import categories as cat
+from curiousbot.errors import SceneError
+from curiousbot.sim.scene import list_scenes, load_scene
+from curiousbot.sim.world import FRONT_CAMERA, SimWorld
+
+pytestmark = pytest.mark.sim
+
+W, H = 160, 120
+
+
+@pytest.mark.parametrize("name", list_scenes())
+def test_scene_compiles_renders_and_hides_what_it_should(name):
+    with SimWorld.from_scene(load_scene(name, seed=0)) as world:
+        view = world.render(FRONT_CAMERA, W, H)
+        assert view.rgb.shape == (H, W, 3) and view.rgb.dtype == np.uint8
+        assert view.depth_m.shape == (H, W) and view.depth_m.dtype == np.float32
+        assert view.rgb.std() > 10  # not a blank image
+        seen = {view.segment_names[i] for i in np.unique(view.segmentation) if i >= 0}
+        hosts = {o.host.split("/")[0] for o in world.scene.hidden_objects}
+        assert hosts <= seen, f"hosts out of view: {hosts - seen}"
+        assert not seen & {o.name for o in world.scene.hidden_objects}
+        assert set(view.segment_labels.values()) <= set(cat.ALL_LABELS)
+        for obj in world.objects.values():
+            assert set(obj.segment_ids) == {s.name for s in obj.segments}
+        # ground truth: one node per segment (objects and parts), plus the root
+        assert len(world.ground_truth()) == 1 + len(view.segment_names)
+
+
+def test_depth_back_projects_onto_the_floor_and_walls():
+    with SimWorld.from_scene(load_scene("flip_boxes", seed=0)) as world:
+        view = world.render(FRONT_CAMERA, W, H)
+        k = world.intrinsics(FRONT_CAMERA, W, H)
+        world_T_camera = world.camera_pose(FRONT_CAMERA)
+        rotation = world_T_camera[:3, :3]
+        assert np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+        assert np.isclose(np.linalg.det(rotation), 1.0)
+        assert rotation[2, 2] < 0.0 or rotation[2, 2] < 0.5  # optical axis points forward/down
+        v, u = np.nonzero((view.segmentation < 0) & (view.depth_m > 0))
+        z = view.depth_m[v, u].astype(np.float64)
+        camera_points = np.stack([(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z])
+        world_points = rotation @ camera_points + world_T_camera[:3, 3:4]
+        bottom = v > 0.8 * H  # the lowest rows see the floor
+        assert np.abs(world_points[2, bottom]).max() < 0.01
+        sx, sy = world.scene.room.size_m
+        x, y = world_points[0], world_points[1]
+        assert (x > -0.01).all() and (x < sx + 0.01).all()
+        assert (y > -0.01).all() and (y < sy + 0.01).all()
+        # something hits the far wall (x = sx) at its true distance
+        assert np.abs(x - sx).min() < 0.01
+
+
+def test_intrinsics_match_the_d455_field_of_view():
+    with SimWorld.from_scene(load_scene("cabinet_corner", seed=0)) as world:
+        k = world.intrinsics(FRONT_CAMERA, 640, 480)
+        hfov_deg = np.degrees(2 * np.arctan(320 / k.fx))
+        assert 84.0 < hfov_deg < 90.0
+        assert k.fx == pytest.approx(k.fy)
+        with pytest.raises(SceneError, match=r"no camera named 'nope'; valid: .*robot/front"):
+            world.render("nope", W, H)
+
+
+def test_segments_separate_parts_from_their_object():
+    with SimWorld.from_scene(load_scene("open_drawers", seed=0)) as world:
+        view = world.render(FRONT_CAMERA, W, H)
+        labels = {view.segment_labels[i] for i in np.unique(view.segmentation) if i >= 0}
+        assert {"drawer_unit", "drawer", "handle"} <= labels
+        dresser = world.objects["dresser"]
+        ids = set(dresser.segment_ids.values())
+        assert len(ids) == 1 + 2 * 3  # the unit, three drawers, three handles
