@@ -5,7 +5,7 @@ an obstruction hidden under/inside/behind another obstruction waits for that one
 the chair before opening the cabinet behind it); among the rest the nearest to the robot
 goes first. Parts resolve to what opens: a cabinet is opened through its handle. With
 `task="collect"`, small objects are gathered onto the blanket once nothing is left to
-explore.
+explore (an object counts as collected when it hangs on the blanket or is explored).
 """
 
 from __future__ import annotations
@@ -198,6 +198,7 @@ class RulePlanner:
             node
             for node in graph.non_root_nodes()
             if self.affordances.skill_for(node.label) == "collect"
+            and not node.explored  # a skill acted on it: collected already
             and not self._collected(graph, node)
             and not self._spent(graph, node, "collect", history)
         ]
