@@ -46,6 +46,9 @@ class EndpointConfig(BaseModel):
     max_retries: int = Field(3, ge=0, description="Retries on 429/5xx/timeouts, with backoff.")
     temperature: float = Field(0.0, ge=0.0, le=2.0)
     max_tokens: int | None = Field(None, gt=0, description="Reply length cap (None: unset).")
+    json_mode: bool = Field(
+        False, description="Ask for a JSON reply (response_format json_object), if served."
+    )
 
 
 def _first_env(env: Mapping[str, str], names: tuple[str, ...]) -> str | None:
@@ -118,6 +121,8 @@ class ChatEndpoint:
         options: dict[str, Any] = {"temperature": self.config.temperature}
         if self.config.max_tokens is not None:
             options["max_tokens"] = self.config.max_tokens
+        if self.config.json_mode:
+            options["response_format"] = {"type": "json_object"}
         start = time.perf_counter()
         try:
             completion = self._client.chat.completions.create(

@@ -17,6 +17,7 @@ from curiousbot.planning import (
     PlanContext,
     PromptError,
 )
+from curiousbot.planning.client import safe_url
 
 from . import graphs
 from .conftest import SECRET_KEY, llm_planner
@@ -218,3 +219,21 @@ def test_unreachable_endpoint_falls_back() -> None:
     planner = LLMPlanner(endpoint=endpoint)
     step = planner.plan(graphs.lift_cloth())
     assert step.planner == "llm>rule" and "APIConnectionError" in planner.last_record.failure
+
+
+def test_request_options_reach_the_server(llm_server) -> None:
+    server = llm_server([Turn(GOOD)])
+    config = EndpointConfig(
+        base_url=server.base_url, model="m", temperature=0.2, max_tokens=64, json_mode=True
+    )
+    LLMPlanner(endpoint=ChatEndpoint(config, env={})).plan(graphs.lift_cloth())
+    body = server.requests[0]
+    assert body["temperature"] == 0.2 and body["max_tokens"] == 64
+    assert body["response_format"] == {"type": "json_object"}
+
+
+def test_recorded_urls_drop_credentials_and_queries() -> None:
+    assert safe_url("https://user:pw@api.example.com:8443/v1?key=abc#x") == (
+        "https://api.example.com:8443/v1"
+    )
+    assert safe_url(None) is None
