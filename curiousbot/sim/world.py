@@ -307,28 +307,59 @@ class SimWorld:
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.config.shadows
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = self.config.reflections
         rgb = renderer.render().copy()
-        renderer.enable_depth_rendering()
-        depth = renderer.render().astype(np.float32)
-        renderer.disable_depth_rendering()
-        far_m = self.model.vis.map.zfar * self.model.stat.extent
-        depth[(depth >= 0.99 * far_m) | ~np.isfinite(depth)] = 0.0
-        renderer.enable_segmentation_rendering()
-        raw = renderer.render()
-        renderer.disable_segmentation_rendering()
-        segmentation = self._segments_from_raw(raw)
+        depth, segmentation = self._depth_and_segments(renderer)
         return RenderedView(
             rgb, depth, segmentation, dict(self.segment_labels), dict(self.segment_names)
         )
 
-    def _segments_from_raw(self, raw: np.ndarray) -> np.ndarray:
-        object_id, object_type = raw[..., 0], raw[..., 1]
-        out = np.full(object_id.shape, -1, dtype=np.int32)
-        is_geom = (object_type == int(mujoco.mjtObj.mjOBJ_GEOM)) & (object_id >= 0)
-        out[is_geom] = self._geom_segment[object_id[is_geom]]
-        is_flex = (object_type == int(mujoco.mjtObj.mjOBJ_FLEX)) & (object_id >= 0)
-        if is_flex.any():
-            out[is_flex] = self._flex_segment[np.minimum(object_id[is_flex], self.model.nflex)]
-        return out
+    def _depth_and_segments(self, renderer: mujoco.Renderer) -> tuple[np.ndarray, np.ndarray]:
+        """Depth (metres) and segment ids from ONE flat-colour pass.
+
+        `mujoco.Renderer` renders once for depth and once more for segmentation; both read
+        the same id-colour pass, so we render it once and read both buffers (about a third
+        of the frame time on a CPU). Follows mujoco/rendering/classic/renderer.py.
+        """
+        scene, context, rect = renderer.scene, renderer._mjr_context, renderer._rect
+        flags = scene.flags
+        saved = flags.copy()
+        flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = True
+        flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = True
+        try:
+            if renderer._gl_context:
+                renderer._gl_context.make_current()
+            mujoco.mjr_render(rect, scene, context)
+            ids_rgb = np.empty((renderer.height, renderer.width, 3), dtype=np.uint8)
+            z_buffer = np.empty((renderer.height, renderer.width), dtype=np.float32)
+            mujoco.mjr_readPixels(ids_rgb, z_buffer, rect, context)
+        finally:
+            flags[:] = saved
+        ids_rgb, z_buffer = np.flipud(ids_rgb), np.flipud(z_buffer)
+        # depth: undo the reversed-Z perspective projection (float64 for precision)
+        extent = self.model.stat.extent
+        near = np.float32(self.model.vis.map.znear * extent)
+        far = np.float32(self.model.vis.map.zfar * extent)
+        c_coef = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
+        d_coef = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
+        depth = (d_coef / (z_buffer.astype(np.float64) + c_coef)).astype(np.float32)
+        depth[(depth >= 0.99 * far) | ~np.isfinite(depth)] = 0.0
+        # segments: id colour -> scene geom (segid + 1, 0 = background) -> our segment id
+        segid = (
+            ids_rgb[..., 0].astype(np.int32)
+            | (ids_rgb[..., 1].astype(np.int32) << 8)
+            | (ids_rgb[..., 2].astype(np.int32) << 16)
+        )
+        lut = np.full(scene.ngeom + 2, -1, dtype=np.int32)
+        geom_type, flex_type = int(mujoco.mjtObj.mjOBJ_GEOM), int(mujoco.mjtObj.mjOBJ_FLEX)
+        for index in range(scene.ngeom):
+            geom = scene.geoms[index]
+            if geom.segid < 0 or geom.objid < 0:
+                continue
+            if geom.objtype == geom_type:
+                lut[geom.segid + 1] = self._geom_segment[geom.objid]
+            elif geom.objtype == flex_type and geom.objid < self.model.nflex:
+                lut[geom.segid + 1] = self._flex_segment[geom.objid]
+        segmentation = lut[np.minimum(segid, scene.ngeom + 1)]
+        return depth, segmentation
 
     # -- ground truth ------------------------------------------------------------------
     def ground_truth(self) -> ObjectGraph:
