@@ -30,6 +30,12 @@ class GraspWelds:
                 and model.eq_type[eq_id] == mujoco.mjtEq.mjEQ_WELD
             ):
                 self.weld_by_body[int(model.eq_obj2id[eq_id])] = eq_id
+        self._flex_graspable: list[int | None] = []
+        for flex in range(model.nflex):
+            adr, num = model.flex_vertadr[flex], model.flex_vertnum[flex]
+            bodies = [int(b) for b in model.flex_vertbodyid[adr : adr + num]]
+            graspable = [b for b in bodies if b in self.weld_by_body]
+            self._flex_graspable.append(graspable[0] if graspable else None)
         robot_root = model.body("robot/base").id
         self._robot_bodies = {b for b in range(model.nbody) if _has_ancestor(model, b, robot_root)}
 
@@ -51,11 +57,20 @@ class GraspWelds:
         if geom >= 0:
             return int(self.model.geom_bodyid[geom])
         flex = int(contact.flex[side])
-        if flex >= 0 and contact.vert[side] >= 0:
-            return int(
-                self.model.flex_vertbodyid[self.model.flex_vertadr[flex] + contact.vert[side]]
-            )
-        return -1
+        if flex < 0:
+            return -1
+        # A flex (cloth) is one object: touching any of its vertices or elements counts as
+        # touching its graspable vertex, if it has one.
+        if self._flex_graspable[flex] is not None:
+            return self._flex_graspable[flex]
+        m = self.model
+        vertex = int(contact.vert[side])
+        if vertex < 0 and contact.elem[side] >= 0:
+            dim = int(m.flex_dim[flex])
+            vertex = int(m.flex_elem[m.flex_elemdataadr[flex] + contact.elem[side] * (dim + 1)])
+        if vertex < 0:
+            return -1
+        return int(m.flex_vertbodyid[m.flex_vertadr[flex] + vertex])
 
     def graspable_ancestor(self, body: int) -> int | None:
         """The nearest body at or above `body` that has a grasp weld, if any."""

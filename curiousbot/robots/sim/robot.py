@@ -355,7 +355,10 @@ class SimRobot:
             [0.0, 1.0], Rotation.from_matrix([body_T_start[:3, :3], body_T_target[:3, :3]])
         )
         q_now = data.qpos[self._arm_q].copy()
-        final = self._ik.solve(body_T_target, [q_now, np.asarray(ARM_READY_Q)])
+        # Seeds: where the arm is, the ready pose, the ready pose turned towards the target.
+        toward = np.asarray(ARM_READY_Q, dtype=float).copy()
+        toward[0] = math.atan2(body_T_target[1, 3], body_T_target[0, 3])
+        final = self._ik.solve(body_T_target, [q_now, np.asarray(ARM_READY_Q), toward])
         if not final.converged:  # checked first: an unreachable pose costs one solve
             return MotionResult(
                 False,
