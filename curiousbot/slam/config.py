@@ -33,7 +33,7 @@ class RegistrationConfig(_Strict):
     intensity_huber_delta: float = Field(0.1, gt=0)
     # reliability gates: below / above these the result is rejected and odometry used
     min_valid_depth_fraction: float = Field(0.05, ge=0, le=1)
-    min_fitness: float = Field(0.3, ge=0, le=1)
+    min_fitness: float = Field(0.15, ge=0, le=1)
     max_inlier_rmse_m: float = Field(0.04, gt=0)
     max_odometry_disagreement_m: float = Field(0.15, gt=0)
     max_odometry_disagreement_rad: float = Field(math.radians(8.0), gt=0)
@@ -47,7 +47,7 @@ class KeyframeConfig(_Strict):
 
     translation_m: float = Field(0.25, gt=0)
     rotation_rad: float = Field(math.radians(12.0), gt=0)
-    min_fitness: float = Field(0.6, ge=0, le=1)  # overlap with the keyframe got too small
+    min_fitness: float = Field(0.35, ge=0, le=1)  # overlap with the keyframe got too small
     # frames whose odometry moved less than this since the previous frame are not
     # registered: they reuse the previous correction
     still_translation_m: float = Field(0.002, ge=0)
@@ -61,7 +61,12 @@ class LoopClosureConfig(_Strict):
     radius_m: float = Field(1.0, gt=0)  # camera centres closer than this are candidates
     max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
     max_candidates: int = Field(2, ge=0)
-    skip_recent: int = Field(2, ge=1)  # the last keyframes are linked already
+    skip_recent: int = Field(5, ge=1)  # the last keyframes are linked (or nearly) already
+    # a loop closure may correct the current estimate by at most this much: tracking
+    # drifts slowly, so a larger jump is a false match (e.g. sliding along a blank wall)
+    max_correction_m: float = Field(0.05, gt=0)
+    max_correction_rad: float = Field(math.radians(3.0), gt=0)
+    min_fitness: float = Field(0.3, ge=0, le=1)
 
 
 class PoseGraphConfig(_Strict):

@@ -234,8 +234,19 @@ class RgbdSlam:
         for _, keyframe, world_T_kf in candidates[: lc.max_candidates]:
             init = se3.relative(world_T_kf, world_T_cur)
             result = register(prepared, keyframe.prepared, init, init, reg)
-            if not result.reliable or result.fitness < self.config.keyframes.min_fitness:
+            correction = se3.relative(init, result.target_T_source)
+            if not result.reliable or result.fitness < lc.min_fitness:
                 logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
+                continue
+            if (
+                se3.translation_m(correction) > lc.max_correction_m
+                or se3.rotation_rad(correction) > lc.max_correction_rad
+            ):
+                logger.debug(
+                    "loop closure %d->%d rejected: corrects %.1f cm / %.1f deg", node,
+                    keyframe.node, 100 * se3.translation_m(correction),
+                    math.degrees(se3.rotation_rad(correction)),
+                )
                 continue
             info = information_matrix(prepared, keyframe.prepared, result.target_T_source, reg)
             self.graph.add_registration_edge(
