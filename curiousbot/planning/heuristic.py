@@ -22,7 +22,7 @@ class HeuristicPlanner:
 
     def __init__(self, config: RulePlannerConfig | None = None) -> None:
         # Reuses the rule planner's label resolution and history bookkeeping only.
-        self._rules = RulePlanner(config)
+        self.rules = RulePlanner(config)
 
     def plan(
         self,
@@ -32,13 +32,13 @@ class HeuristicPlanner:
         context: PlanContext | None = None,
     ) -> PlanStep:
         context = context or PlanContext()
-        affordances = self._rules.affordances
+        affordances = self.rules.affordances
         handles = [
             node
             for node in graph.non_root_nodes()
             if affordances.category(node.label) == cat.HANDLE
             and not node.explored
-            and not self._rules._spent(graph, node, "open", history)
+            and not self.rules.is_spent(graph, node, "open", history)
         ]
         if not handles:
             return PlanStep.finished("every handle has been opened", planner=self.name)

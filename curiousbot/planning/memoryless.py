@@ -71,6 +71,8 @@ class MemorylessPlanner(RulePlanner):
     def __init__(self, config: MemorylessPlannerConfig | None = None) -> None:
         self.memoryless_config = config or MemorylessPlannerConfig()
         super().__init__(self.memoryless_config)
+        self.last_frame: ObjectGraph | None = None
+        """The one-frame graph of the last turn (what the step's node id refers to)."""
 
     def plan(
         self,
@@ -86,9 +88,10 @@ class MemorylessPlanner(RulePlanner):
             frame = graph.copy()
             for node in frame.non_root_nodes():
                 node.explored = False
+        self.last_frame = frame
         return super().plan(frame, None, history, context)
 
-    def _spent(
+    def is_spent(
         self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
     ) -> bool:
         """Ids do not survive between frames: match past targets by position instead."""

@@ -93,7 +93,7 @@ class RulePlanner:
         return PlanStep.finished("no obstruction left to explore", planner=self.name)
 
     # -- bookkeeping over the history -------------------------------------------------
-    def _spent(
+    def is_spent(
         self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
     ) -> bool:
         """True when `skill` already succeeded on `node`, or failed too often on it."""
@@ -126,7 +126,7 @@ class RulePlanner:
                     spent_parts = {
                         part.id
                         for part in graph.non_root_nodes()
-                        if self._spent(graph, part, "open", history)
+                        if self.is_spent(graph, part, "open", history)
                     }
                 resolved = open_target(
                     graph, node.id, self.affordances, context.robot_xy_m, skip=spent_parts
@@ -135,7 +135,7 @@ class RulePlanner:
                     log.debug("obstruction %r: every handle was opened or given up", node.id)
                     continue
                 target_id = resolved
-            if self._spent(graph, graph.node(target_id), skill, history):
+            if self.is_spent(graph, graph.node(target_id), skill, history):
                 log.debug("obstruction %r: %s on %r done or failed", node.id, skill, target_id)
                 continue
             found[node.id] = (skill, target_id)
@@ -200,7 +200,7 @@ class RulePlanner:
             if self.affordances.skill_for(node.label) == "collect"
             and not node.explored  # a skill acted on it: collected already
             and not self._collected(graph, node)
-            and not self._spent(graph, node, "collect", history)
+            and not self.is_spent(graph, node, "collect", history)
         ]
         if not items:
             return None

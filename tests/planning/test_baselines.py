@@ -64,6 +64,9 @@ def test_memoryless_acts_on_the_current_frame_only() -> None:
     step = MemorylessPlanner().plan(memory, context=context)
     assert (step.skill, step.node_id) == ("push", 1)  # detections[0]
     assert step.planner == "memoryless"
+    planner = MemorylessPlanner()
+    planner.plan(memory, context=context)
+    assert planner.last_frame is not None and planner.last_frame.node(1).label == "chair"
 
 
 def test_memoryless_remembers_acted_positions_not_ids() -> None:
