@@ -82,8 +82,10 @@ def mask_pixels(
     x0, y0, x1, y1 = box_xyxy
     crop = mask[y0:y1, x0:x1]
     if config.erode_px and min(crop.shape) > 2 * config.erode_px + 2:
+        # Thin structures (a cabinet's panel edges, a handle) would vanish: erode only
+        # masks that keep most of their pixels.
         eroded = ndimage.binary_erosion(crop, iterations=config.erode_px)
-        if eroded.any():
+        if np.count_nonzero(eroded) >= 0.5 * np.count_nonzero(crop):
             crop = eroded
     depth = depth_m[y0:y1, x0:x1]
     with np.errstate(invalid="ignore"):

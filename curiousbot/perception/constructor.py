@@ -6,9 +6,10 @@ One `update` runs the stages in order and times each:
 2. scene memory: points of known nodes that the current depth now sees *through* are
    stale (the object moved or was never there) and are removed;
 3. association and fusion: C[i, j] = IoU of detection i and node j over 5 cm voxels if the
-   labels match, else 0; best C < 0.15 -> new node, else fuse into the best node; a node a
-   skill just moved takes a same-label detection near it instead of a duplicate; nodes of
-   one label that come to overlap are merged;
+   labels match, else 0; best C >= 0.15 -> fuse into the best node; otherwise a partial
+   view touching a part of one same-label node fuses into it, a node a skill just moved
+   takes a same-label detection near it, and the rest become new nodes; nodes of one label
+   that come to overlap are merged;
 4. relations: parts `of` their owner, revealed objects `inside`/`under`/`behind` the node
    the last skill acted on, objects `on` their support, the rest on the room;
 5. the space map (the voxel map, optional) integrates the depth and
@@ -65,6 +66,14 @@ class GraphConstructorConfig(BaseModel):
     new_node_iou: float = Field(0.15, ge=0.0, le=1.0)  # paper: below 0.15 -> new node
     association_voxel_m: float = Field(0.05, gt=0.0)  # voxels the 3-D IoU is taken over
     merge_overlap: float = Field(0.5, ge=0.0, le=1.0)  # |A & B| / min(|A|, |B|) -> one node
+    relabel_iou: float | None = Field(0.5, ge=0.0, le=1.0)  # other label votes; None: off
+    # Categories a detector mixes up: a detection lying inside a node of a similar label
+    # (`similar_containment` of its points in the node's box) is a label vote too.
+    similar_labels: tuple[tuple[str, ...], ...] = (
+        ("cabinet", "drawer_unit"), ("cup", "bottle"), ("toy", "ball"), ("box", "large_box"),
+        ("door", "drawer"), ("shoe", "toy"),
+    )
+    similar_containment: float = Field(0.8, ge=0.0, le=1.0)
     min_detection_points: int = Field(8, ge=1)
     max_points_per_node: int = Field(40_000, ge=100)
     carve_stale_points: bool = True
@@ -262,13 +271,17 @@ class GraphConstructor:
         return np.unique(voxel_keys(points, self.config.association_voxel_m))
 
     def _iou_row(
-        self, label: str, keys: NDArray[np.int64], lo: NDArray[np.float64], hi: NDArray[np.float64]
+        self,
+        label: str | None,
+        keys: NDArray[np.int64],
+        lo: NDArray[np.float64],
+        hi: NDArray[np.float64],
     ) -> list[tuple[float, NodeId]]:
-        """C[i, :] for one detection: IoU with every node of the same label."""
+        """C[i, :] for one detection: IoU with every node of the same label (any: None)."""
         pad = self.config.association_voxel_m
         row: list[tuple[float, NodeId]] = []
         for node in self.graph.non_root_nodes():
-            if node.label != label or not node.has_bounds:
+            if (label is not None and node.label != label) or not node.has_bounds:
                 continue
             assert node.bounds_min is not None and node.bounds_max is not None
             if np.any(node.bounds_min - pad > hi) or np.any(lo > node.bounds_max + pad):
@@ -289,21 +302,78 @@ class GraphConstructor:
         best_iou, best_id = max(row, key=lambda item: (item[0], -self._age_rank(item[1])),
                                 default=(0.0, None))
         if best_id is not None and best_iou >= self.config.new_node_iou:
-            self._fuse_into(best_id, points, detection.score, pose)
+            self._fuse_into(best_id, points, detection, pose)
             return best_id, "fused"
+        owner_id = self._owner_by_parts(detection.label, lo, hi)
+        if owner_id is not None:
+            self._fuse_into(owner_id, points, detection, pose)
+            return owner_id, "fused"
         moved_id = self._moved_candidate(detection.label, points)
         if moved_id is not None:
             node = self.graph.node(moved_id)
             node.set_points(points)
             self._refresh(node, pose, detection.score)
             return moved_id, "moved"
+        # Beyond the paper: a detection lying where a node of another label is (IoU over
+        # `relabel_iou`) is a vote on that node's label, not a second object; the label
+        # with the most score wins. Detectors confuse similar categories now and then.
+        relabel = self.config.relabel_iou
+        if relabel is not None:
+            other_iou, other_id = max(self._iou_row(None, keys, lo, hi), default=(0.0, None))
+            if other_id is None or other_iou < relabel:
+                other_id = self._similar_container(detection.label, points)
+            if other_id is not None:
+                self._fuse_into(other_id, points, detection, pose)
+                return other_id, "fused"
         node_id = self.graph.next_id()
         node = ObjectNode(id=node_id, label=detection.label, score=float(detection.score),
                           points=points)
+        node.attributes["label_votes"] = {detection.label: round(float(detection.score), 4)}
         node.normal = self._normal(points, pose[:3, 3])
         self.graph.add_node(node)
         self._tracks[node_id] = _Track(keys, self.update_count, self.update_count)
         return node_id, "created"
+
+    def _similar_container(self, label: str, points: NDArray[np.float32]) -> NodeId | None:
+        """The node of a similar label whose box holds the detection's points, if one."""
+        similar = {other for group in self.config.similar_labels if label in group
+                   for other in group if other != label}
+        if not similar:
+            return None
+        pad = self.config.association_voxel_m
+        found: list[NodeId] = []
+        for node in self.graph.non_root_nodes():
+            if node.label not in similar or not node.has_bounds:
+                continue
+            assert node.bounds_min is not None and node.bounds_max is not None
+            inside = np.all((points >= node.bounds_min - pad)
+                            & (points <= node.bounds_max + pad), axis=1)
+            if float(np.mean(inside)) >= self.config.similar_containment:
+                found.append(node.id)
+        return found[0] if len(found) == 1 else None
+
+    def _owner_by_parts(
+        self, label: str, lo: NDArray[np.float64], hi: NDArray[np.float64]
+    ) -> NodeId | None:
+        """The one same-label node owning a part (`of`) that touches the detection's box.
+
+        A partial view (the thin side edge of a cabinet whose door hides the rest) shares
+        no voxels with the node, but it touches that cabinet's door.
+        """
+        reach = self.config.relations.of_max_gap_m
+        owners: set[NodeId] = set()
+        for node in self.graph.non_root_nodes():
+            if node.label != label:
+                continue
+            for part_id, relation in self.graph.children(node.id):
+                part = self.graph.node(part_id)
+                if relation != Relation.OF or not part.has_bounds:
+                    continue
+                assert part.bounds_min is not None and part.bounds_max is not None
+                gap = np.maximum(0.0, np.maximum(lo - part.bounds_max, part.bounds_min - hi))
+                if float(np.linalg.norm(gap)) <= reach:
+                    owners.add(node.id)
+        return owners.pop() if len(owners) == 1 else None
 
     def _track(self, node_id: NodeId) -> _Track:
         """The node's association state (made on first use for nodes added from outside)."""
@@ -317,11 +387,18 @@ class GraphConstructor:
         return self._track(node_id).created_update
 
     def _fuse_into(
-        self, node_id: NodeId, points: NDArray[np.float32], score: float, pose: NDArray[np.float64]
+        self,
+        node_id: NodeId,
+        points: NDArray[np.float32],
+        detection: Detection,
+        pose: NDArray[np.float64],
     ) -> None:
         node = self.graph.node(node_id)
         node.merge_points(points)
-        node.score = (node.score * node.num_observations + float(score)) / (
+        votes = node.attributes.setdefault("label_votes", {node.label: float(node.score)})
+        votes[detection.label] = round(votes.get(detection.label, 0.0) + detection.score, 4)
+        node.label = max(votes, key=lambda label: (votes[label], label == node.label))
+        node.score = (node.score * node.num_observations + float(detection.score)) / (
             node.num_observations + 1
         )
         node.num_observations += 1

@@ -189,9 +189,16 @@ def test_iou_association_threshold_and_labels():
     constructor.update(frame, pose, detections)
     assert len(constructor.graph.non_root_nodes()) == 2  # seen again: fused
     relabelled = [Detection("bottle", d.score, d.mask) for d in detections]
+    paper = GraphConstructor(GraphConstructorConfig(relabel_iou=None))
+    paper.update(frame, pose, detections)
+    paper.update(frame, pose, relabelled)
+    assert sorted(n.label for n in paper.graph.non_root_nodes()) == [
+        "bottle", "bottle", "cup", "cup"]  # paper: other label, C = 0, new nodes
+    constructor.update(frame, pose, relabelled)  # default: a vote (2 cup vs 1 bottle)
+    assert sorted(n.label for n in constructor.graph.non_root_nodes()) == ["cup", "cup"]
     constructor.update(frame, pose, relabelled)
-    assert sorted(n.label for n in constructor.graph.non_root_nodes()) == [
-        "bottle", "bottle", "cup", "cup"]  # other label: C = 0, new nodes
+    constructor.update(frame, pose, relabelled)  # 3 bottle votes beat 2 cup votes
+    assert sorted(n.label for n in constructor.graph.non_root_nodes()) == ["bottle", "bottle"]
     low = [Detection("ball", 0.1, d.mask) for d in detections]  # not above 0.1: ignored
     assert constructor.update(frame, pose, low).num_detections == 0
 

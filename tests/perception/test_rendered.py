@@ -1,0 +1,135 @@
+"""Graph construction and the voxel map on frames rendered by the MuJoCo simulator.
+
+The simulator is used only to produce frames (and to open a door by script); the
+constructor sees frames, poses and detections from the rendered segmentation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from curiousbot.graph import Relation
+from curiousbot.mapping import VoxelMap, VoxelMapConfig
+from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
+from curiousbot.robots.base import SE2Pose
+
+pytestmark = pytest.mark.sim
+
+sim = pytest.importorskip("curiousbot.sim")
+robot_module = pytest.importorskip("curiousbot.robots.sim.robot")
+
+EXACT = SimDetector(SimDetectorConfig(noise=False))
+
+
+def make(scene_name: str, seed: int = 0):
+    from curiousbot.sim.world import SimWorld
+
+    scene = sim.load_scene(scene_name, seed=seed)
+    world = SimWorld.from_scene(scene)
+    config = robot_module.SimRobotConfig.noiseless(hand_camera=False)
+    robot = robot_module.SimRobot(world, config, np.random.default_rng(seed))
+    size = scene.room.size_m
+    vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(size[0], size[1], scene.room.wall_height_m)))
+    return scene, world, robot, GraphConstructor(space_map=vmap)
+
+
+def look(robot, constructor, detector=EXACT):
+    frame = robot.observe()
+    # Poses from the simulator's true camera pose: SLAM is tested on its own.
+    return constructor.update(frame, frame.world_T_camera_true, detector.detect(frame.rgb, frame))
+
+
+def tour(scene, robot, constructor, offsets=((0.0, 0.0), (-0.3, 0.25), (0.3, -0.25))):
+    start = scene.robot_start
+    for dy, dyaw in offsets:
+        robot.move_base(SE2Pose(start.x, start.y + dy, start.yaw + dyaw))
+        look(robot, constructor)
+
+
+def only(graph, label):
+    nodes = [n for n in graph.non_root_nodes() if n.label == label]
+    assert len(nodes) == 1, f"{len(nodes)} nodes labelled {label!r}"
+    return nodes[0]
+
+
+def parent(graph, node):
+    (parent_id, relation), = graph.parents(node.id)
+    return graph.node(parent_id).label, relation
+
+
+def test_cabinet_seen_from_three_poses_then_opened():
+    import mujoco
+
+    scene, world, robot, constructor = make("cabinet_corner")
+    tour(scene, robot, constructor)
+    graph = constructor.graph
+    cabinet, door, handle = (only(graph, label) for label in ("cabinet", "door", "handle"))
+    assert parent(graph, door) == ("cabinet", Relation.OF)
+    assert parent(graph, handle) == ("door", Relation.OF)
+    assert cabinet.obstruction and cabinet.unknown_volume_m3 > 0.03
+    assert not any(n.label == "bottle" for n in graph.non_root_nodes())
+
+    # Scripted open: the hinge to near its limit (what the `open` skill would achieve).
+    constructor.notify_action("open", handle.id)
+    hinge = world.objects["cabinet"].joints[0]
+    joint = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_JOINT, hinge)
+    world.data.qpos[world.model.jnt_qposadr[joint]] = 0.95 * world.model.jnt_range[joint][1]
+    world.model.dof_damping[world.model.jnt_dofadr[joint]] = 1e6  # stay open
+    mujoco.mj_forward(world.model, world.data)
+    look(robot, constructor)
+    tour(scene, robot, constructor, offsets=((-0.3, 0.25),))
+
+    bottle = only(graph, "bottle")
+    assert parent(graph, bottle) == ("cabinet", Relation.INSIDE)
+    assert only(graph, "door").id == door.id  # moved, not duplicated
+    assert only(graph, "cabinet").id == cabinet.id
+    assert not graph.node(cabinet.id).obstruction
+
+
+def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
+    scene, _, robot, constructor = make("check_underneath")
+    tour(scene, robot, constructor)
+    graph = constructor.graph
+    table = only(graph, "table")
+    assert parent(graph, only(graph, "cup")) == ("table", Relation.ON)
+    assert parent(graph, only(graph, "book")) == ("table", Relation.ON)
+    assert table.obstruction and table.attributes["obstruction_region"] == "under"
+    assert not any(n.label == "ball" for n in graph.non_root_nodes())
+
+    constructor.notify_action("sit", table.id)
+    robot.move_base(SE2Pose(scene.robot_start.x, scene.robot_start.y, scene.robot_start.yaw))
+    robot.sit()
+    look(robot, constructor)
+    ball = only(graph, "ball")
+    assert parent(graph, ball) == ("table", Relation.UNDER)
+    assert table.unknown_volume_m3 < 0.5 * table.attributes.get("_", 1.0) or not table.obstruction
+
+
+def test_bad_depth_on_a_rendered_frame_changes_nothing():
+    _, _, robot, constructor = make("cabinet_corner")
+    frame = robot.observe()
+    detections = EXACT.detect(frame.rgb, frame)
+    constructor.update(frame, frame.world_T_camera_true, detections)
+    labels = constructor.space_map.labels.copy()
+    counts = {n.id: len(n.points) for n in constructor.graph.non_root_nodes()}
+    for bad in (np.nan, np.inf, 0.0):
+        broken = replace(frame, depth_m=np.full_like(frame.depth_m, bad))
+        stats = constructor.update(broken, frame.world_T_camera_true, detections)
+        assert stats.created == () and stats.removed == ()
+    np.testing.assert_array_equal(constructor.space_map.labels, labels)
+    assert {n.id: len(n.points) for n in constructor.graph.non_root_nodes()} == counts
+
+
+def test_noisy_detector_still_builds_one_cabinet():
+    scene, _, robot, constructor = make("cabinet_corner")
+    noisy = SimDetector(rng=np.random.default_rng(11))
+    start = scene.robot_start
+    for dy, dyaw in ((0.0, 0.0), (-0.3, 0.25), (0.3, -0.25), (0.0, 0.1), (0.15, -0.1)):
+        robot.move_base(SE2Pose(start.x, start.y + dy, start.yaw + dyaw))
+        look(robot, constructor, noisy)
+    labels = [n.label for n in constructor.graph.non_root_nodes()]
+    assert labels.count("cabinet") + labels.count("drawer_unit") == 1
+    assert labels.count("door") + labels.count("drawer") == 1
