@@ -71,6 +71,15 @@ def test_drawer_slides_out_when_its_handle_is_pulled(world_for):
     ]
     assert slide == pytest.approx(0.30, abs=0.03)
     assert max(abs(v) for v in others) < 0.01  # only the grasped drawer moved
+    # The hand camera, held above the open drawer, sees the cup inside.
+    tray = world.body_pose("dresser/drawer_2")[:3, 3]
+    above = tray + np.array([-0.28, 0.0, 0.42])
+    assert robot.move_arm(
+        approach_pose(above, np.array([0.6, 0.0, -1.0]), np.array([0, 1.0, 0]))
+    ).success
+    frame = robot.observe("hand")
+    cup = [i for i, name in frame.segment_labels.items() if name == "cup"]
+    assert np.isin(frame.segmentation, cup).sum() > 100
 
 
 def test_flipped_box_shows_what_was_inside(world_for):
