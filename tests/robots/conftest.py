@@ -1,35 +1,8 @@
-"""Shared helpers for the robot tests: small worlds, noiseless robots, scripted grasps."""
+"""Fixtures for the robot tests."""
 
 from __future__ import annotations
 
-import math
-from pathlib import Path
-
-import numpy as np
 import pytest
-
-SCENES = Path(__file__).parent / "scenes"
-
-
-def approach_pose(position: np.ndarray, approach: np.ndarray, closing: np.ndarray) -> np.ndarray:
-    """world_T_gripper with z = approach and y = finger closing axis (made orthogonal)."""
-    z = approach / np.linalg.norm(approach)
-    y = closing - z * (closing @ z)
-    y /= np.linalg.norm(y)
-    pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([np.cross(y, z), y, z])
-    pose[:3, 3] = position
-    return pose
-
-
-def rotate_about_z(pose: np.ndarray, pivot: np.ndarray, angle_rad: float) -> np.ndarray:
-    """`pose` turned by `angle_rad` about the vertical axis through `pivot`."""
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    out = np.eye(4)
-    out[:3, :3] = rz @ pose[:3, :3]
-    out[:3, 3] = pivot + rz @ (pose[:3, 3] - pivot)
-    return out
 
 
 @pytest.fixture
@@ -37,13 +10,8 @@ def cabinet_world():
     from curiousbot.sim import load_scene
     from curiousbot.sim.world import SimWorld
 
-    world = SimWorld.from_scene(load_scene("cabinet_corner", seed=0))
+    from .helpers import SCENES
+
+    world = SimWorld.from_scene(load_scene(SCENES / "door.yaml", seed=0))
     yield world
     world.close()
-
-
-def noiseless_robot(world, width: int = 160, height: int = 120):
-    from curiousbot.robots.sim import SimRobot, SimRobotConfig
-
-    config = SimRobotConfig.noiseless(width=width, height=height)
-    return SimRobot(world, config, np.random.default_rng(0))

@@ -66,7 +66,7 @@ class _MillimetreDepth:
 
 
 def test_check_robot_names_every_violation(cabinet_world):
-    from tests.robots.conftest import noiseless_robot
+    from .helpers import noiseless_robot
 
     broken = _MillimetreDepth(noiseless_robot(cabinet_world, width=80, height=60))
     with pytest.raises(RobotError) as info:

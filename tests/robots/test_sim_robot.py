@@ -9,7 +9,8 @@ import pytest
 
 from curiousbot.errors import RobotError
 from curiousbot.robots.base import SE2Pose
-from tests.robots.conftest import approach_pose, noiseless_robot, rotate_about_z
+
+from .helpers import SCENES, approach_pose, noiseless_robot, rotate_about_z
 
 pytestmark = pytest.mark.sim
 
@@ -111,7 +112,8 @@ def test_observe_fills_sim_fields(cabinet_world):
     assert frame.rgb.shape == (120, 160, 3)
     assert frame.segmentation is not None and frame.segmentation.shape == (120, 160)
     visible = {frame.segment_labels[i] for i in np.unique(frame.segmentation) if i >= 0}
-    assert {"cabinet", "door", "handle"} <= visible
+    assert {"door", "handle"} <= visible  # the door hides the carcass seen head-on
+    assert "cabinet" in frame.segment_labels.values()
     assert np.allclose(frame.world_T_camera_true, cabinet_world.camera_pose("robot/front"))
     # Noiseless odometry: the odometry camera pose is the true one.
     assert np.allclose(frame.world_T_camera_odom, frame.world_T_camera_true, atol=1e-9)
@@ -135,7 +137,7 @@ def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     from curiousbot.sim.world import SimWorld
 
     def drive(seed: int) -> tuple[SE2Pose, SE2Pose, SE2Pose]:
-        world = SimWorld.from_scene(load_scene("cabinet_corner", seed=0))
+        world = SimWorld.from_scene(load_scene(SCENES / "door.yaml", seed=0))
         robot = SimRobot(world, SimRobotConfig(width=32, height=24), np.random.default_rng(seed))
         start = robot.true_base_pose()
         assert robot.odometry() == start  # the robot starts knowing its pose

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from curiousbot.robots.base import SE2Pose
-from tests.robots.conftest import SCENES, approach_pose, noiseless_robot
+
+from .helpers import SCENES, approach_pose, noiseless_robot
 
 pytestmark = pytest.mark.sim
 
