@@ -14,6 +14,8 @@ import numpy as np
 
 from curiousbot.sim.robot_model import GRIPPER_BODY, LEFT_PAD_GEOM, PREFIX, RIGHT_PAD_GEOM
 
+FLEX_GRASP_RADIUS_M = 0.06  # a cloth counts as grasped at its vertex if touched this close
+
 
 class GraspWelds:
     """The pre-made grasp welds of one compiled world, looked up by body."""
@@ -47,22 +49,25 @@ class GraspWelds:
             for side in (0, 1):
                 if contact.geom[side] in self.pad_geoms:
                     pad = self.pad_geoms.index(int(contact.geom[side]))
-                    other = self._contact_body(contact, 1 - side)
+                    other = self._contact_body(data, contact, 1 - side)
                     if other >= 0 and other not in self._robot_bodies:
                         touched[pad].add(other)
         return touched
 
-    def _contact_body(self, contact: mujoco.MjContact, side: int) -> int:
+    def _contact_body(self, data: mujoco.MjData, contact: mujoco.MjContact, side: int) -> int:
         geom = int(contact.geom[side])
         if geom >= 0:
             return int(self.model.geom_bodyid[geom])
         flex = int(contact.flex[side])
         if flex < 0:
             return -1
-        # A flex (cloth) is one object: touching any of its vertices or elements counts as
-        # touching its graspable vertex, if it has one.
-        if self._flex_graspable[flex] is not None:
-            return self._flex_graspable[flex]
+        # A flex (cloth) is one object: touching it near its graspable vertex counts as
+        # touching that vertex (the pads touch neighbouring elements as often as the vertex).
+        graspable = self._flex_graspable[flex]
+        if graspable is not None:
+            distance = float(np.linalg.norm(data.xpos[graspable] - contact.pos))
+            if distance < FLEX_GRASP_RADIUS_M:
+                return graspable
         m = self.model
         vertex = int(contact.vert[side])
         if vertex < 0 and contact.elem[side] >= 0:
