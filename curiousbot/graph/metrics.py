@@ -22,16 +22,14 @@ import logging
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from curiousbot.graph.node import NodeId
-from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.relation import Relation
 
 log = logging.getLogger(__name__)
 
 MAX_EXACT_DUPLICATES = 8
-DEFAULT_EXPANSION_BUDGET = 2_000_000
+DEFAULT_EXPANSION_BUDGET = 200_000
 
 
 @dataclass(frozen=True)
@@ -86,6 +84,36 @@ def _child_cost(
     return cost + moves * min(move_cost, 2.0) + abs(pred_only - gt_only)
 
 
+def _child_signature(graph: ObjectGraph, node_id: NodeId) -> Counter[tuple[int, str, Relation]]:
+    """Labels and relations of the children and grandchildren, for candidate ordering."""
+    signature: Counter[tuple[int, str, Relation]] = Counter()
+    for child, relation in graph.children(node_id):
+        signature[(1, graph.node(child).label, relation)] += 1
+        for grandchild, relation2 in graph.children(child):
+            signature[(2, graph.node(grandchild).label, relation2)] += 1
+    return signature
+
+
+def _depth_first_topological_order(graph: ObjectGraph) -> list[NodeId]:
+    """Non-root nodes, each after all its parents, children right after their parent.
+
+    Kahn's algorithm with a stack: matching a child right after its parent lets the
+    branch and bound see the cost of a wrong parent match early.
+    """
+    waiting = {node.id: len(graph.parents(node.id)) for node in graph}
+    stack = [graph.root_id]
+    order: list[NodeId] = []
+    while stack:
+        node_id = stack.pop()
+        if node_id != graph.root_id:
+            order.append(node_id)
+        for child, _ in reversed(graph.children(node_id)):
+            waiting[child] -= 1
+            if waiting[child] == 0:
+                stack.append(child)
+    return order
+
+
 def compare_graphs(
     pred: ObjectGraph,
     gt: ObjectGraph,
@@ -114,18 +142,17 @@ def compare_graphs(
         if max(pred_counts[label], gt_counts[label]) > max_exact_duplicates
     }
 
-    pred_nx = pred.to_networkx()
-    pred_order = [
-        n
-        for n in nx.lexicographical_topological_sort(pred_nx, key=id_sort_key)
-        if n != pred.root_id
-    ]
+    pred_order = _depth_first_topological_order(pred)
     pred_parents = {n: pred.parents(n) for n in pred_order}
     gt_parents = {node.id: dict(gt.parents(node.id)) for node in gt.non_root_nodes()}
     gt_by_label: dict[str, list[NodeId]] = defaultdict(list)
     for node in gt.non_root_nodes():
         gt_by_label[node.label].append(node.id)
     pred_label = {n: pred.node(n).label for n in pred_order}
+    # Tie-break between equally cheap candidates: prefer the gt node whose children look
+    # like the predicted node's (same labels and relations), so the first leaf is good.
+    pred_kids = {n: _child_signature(pred, n) for n in pred_order}
+    gt_kids = {g: _child_signature(gt, g) for g in gt_parents}
 
     # Unmatched gt nodes cost their in-edges; the cheapest possible set bounds from below.
     gt_in_degree = {g: len(parents) for g, parents in gt_parents.items()}
@@ -169,17 +196,19 @@ def compare_graphs(
             return
         node_id = pred_order[index]
         label = pred_label[node_id]
-        options: list[tuple[float, int, object]] = []
+        options: list[tuple[float, int, int, object]] = []
         for order, g in enumerate(gt_by_label.get(label, [])):
             if g not in used:
-                options.append((cost_of(index, g), order, g))
+                unlike = sum((pred_kids[node_id] - gt_kids[g]).values())
+                unlike += sum((gt_kids[g] - pred_kids[node_id]).values())
+                options.append((cost_of(index, g), unlike, order, g))
         if deletions_left.get(label, 0) > 0:
             deleted = _Deleted(node_id)
-            options.append((cost_of(index, deleted), len(options), deleted))
-        options.sort(key=lambda item: (item[0], item[1]))
+            options.append((cost_of(index, deleted), 0, len(options), deleted))
+        options.sort(key=lambda item: (item[0], item[1], item[2]))
         if label in greedy_labels:
             options = options[:1]
-        for step_cost, _, image in options:
+        for step_cost, _, _, image in options:
             mapping[node_id] = image
             if isinstance(image, _Deleted):
                 deletions_left[label] -= 1
