@@ -79,3 +79,20 @@ def test_check_robot_names_every_violation(cabinet_world):
 def test_check_robot_refuses_non_robots():
     with pytest.raises(RobotError, match="does not implement the Robot protocol"):
         check_robot(object())
+
+
+def _builtin_scenes() -> list[str]:
+    from curiousbot.sim import list_scenes
+
+    return list_scenes()
+
+
+@pytest.mark.parametrize("scene_name", _builtin_scenes())
+def test_sim_robot_passes_check_robot_in_every_builtin_scene(scene_name):
+    from curiousbot.robots.sim import SimRobot, SimRobotConfig
+    from curiousbot.sim import load_scene
+    from curiousbot.sim.world import SimWorld
+
+    with SimWorld.from_scene(load_scene(scene_name, seed=0)) as world:
+        robot = SimRobot(world, SimRobotConfig(width=64, height=48), np.random.default_rng(0))
+        check_robot(robot)
