@@ -139,6 +139,51 @@ def _place_distractors(
     return out
 
 
+def _corners(obj: PlacedObject, shrink_m: float = 0.0) -> np.ndarray:
+    """The 4 floor corners (x, y) of an object's footprint rectangle."""
+    half = np.array([obj.size_m[1] / 2.0, obj.size_m[0] / 2.0]) - shrink_m  # local x, y
+    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * half
+    c, s = math.cos(obj.pose.yaw), math.sin(obj.pose.yaw)
+    return local @ np.array([[c, s], [-s, c]]) + [obj.pose.x, obj.pose.y]
+
+
+def _rectangles_overlap(a: np.ndarray, b: np.ndarray) -> bool:
+    """Separating-axis test for two convex quadrilaterals (4x2 corner arrays)."""
+    for quad in (a, b):
+        for i in range(4):
+            edge = quad[(i + 1) % 4] - quad[i]
+            axis = np.array([-edge[1], edge[0]])
+            pa, pb = a @ axis, b @ axis
+            if pa.max() < pb.min() or pb.max() < pa.min():
+                return False
+    return True
+
+
+def _check_placement(scene_file: SceneFile, placed: dict[str, PlacedObject], seed: int) -> None:
+    """Floor objects must lie inside the room and must not overlap (physics would eject them)."""
+    sx, sy = scene_file.room.size_m
+    floor = [o for o in placed.values() if o.on is None]
+    for obj in floor:
+        corners = _corners(obj)
+        if (
+            corners.min() < -1e-6
+            or (corners[:, 0] > sx + 1e-6).any()
+            or (corners[:, 1] > sy + 1e-6).any()
+        ):
+            raise SceneError(
+                f"scene {scene_file.name!r} (seed {seed}): object {obj.name!r} reaches through a"
+                " wall; move it into the room or reduce its jitter"
+            )
+    solid = [o for o in floor if o.category not in (cat.CLOTH, cat.BLANKET)]
+    for i, a in enumerate(solid):
+        for b in solid[i + 1 :]:
+            if _rectangles_overlap(_corners(a, 0.005), _corners(b, 0.005)):
+                raise SceneError(
+                    f"scene {scene_file.name!r} (seed {seed}): objects {a.name!r} and {b.name!r}"
+                    " overlap; move them apart or reduce their jitter"
+                )
+
+
 def _check_fits(item: PlacedObject, placed: dict[str, PlacedObject]) -> None:
     """A hidden object must fit inside/under its host; the error names both."""
     assert item.host is not None
@@ -195,6 +240,7 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
             skirt_m=spec.skirt_m,
         )
         supports[spec.name] = (spec.pose, pose)
+    _check_placement(scene_file, placed, seed)
     robot_start = _jittered(scene_file.robot.start, scene_file.robot.jitter, rng)
     chosen = [(h, str(rng.choice(h.host_choices))) for h in scene_file.hidden]
     per_host: dict[str, int] = {}
@@ -213,7 +259,8 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
             covered = [h.z_m + h.size_m[2] for h in hidden if h.host == name]
             if covered:
                 placed[name] = obj.model_copy(update={"z_m": max(covered) + DROP_CLEARANCE_M})
-    distractors = _place_distractors(scene_file, placed, robot_start, rng)
+    occupied = {**placed, **{h.name: h for h in hidden}}
+    distractors = _place_distractors(scene_file, occupied, robot_start, rng)
     return Scene(
         name=scene_file.name,
         task=scene_file.task,

@@ -84,7 +84,7 @@ def _add_room(ctx: BuildContext, scene: Scene, config: WorldConfig) -> None:
     floor.size = [sx / 2.0 + 1.0, sy / 2.0 + 1.0, 0.1]
     floor.pos = [sx / 2.0, sy / 2.0, 0.0]
     floor.material = ctx.material(room.floor_rgb, "floor", repeat=2.0)
-    floor.friction = [0.9, 0.005, 0.0001]
+    floor.friction = [0.5, 0.005, 0.0001]  # a wooden floor; MuJoCo takes the max of a pair
     t, h = config.wall_thickness_m, room.wall_height_m
     segments = {
         "south": ((-t, -t), (sx + t, -t)),

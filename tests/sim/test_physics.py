@@ -31,11 +31,17 @@ def body_id(world: SimWorld, name: str) -> int:
     return mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, name)
 
 
-def drive_to(world: SimWorld, body: int, target: np.ndarray, steps: int, gain: float) -> None:
-    """Pull `body` towards `target` with a damped spring force (a hand holding it)."""
+def drive_to(
+    world: SimWorld, body: int, target: np.ndarray, steps: int, gain: float, damping: float
+) -> None:
+    """Pull `body` towards `target` with a damped spring force (a hand holding it).
+
+    The force is explicit: keep damping * timestep / body mass well below 1 (a cloth vertex
+    weighs a few grams).
+    """
     for _ in range(steps):
         error = target - world.data.xpos[body]
-        world.data.xfrc_applied[body, :3] = gain * error - 0.05 * gain * world.data.cvel[body][3:]
+        world.data.xfrc_applied[body, :3] = gain * error - damping * world.data.cvel[body][3:]
         world.step()
     world.data.xfrc_applied[:] = 0.0
 
@@ -81,9 +87,10 @@ def test_lifting_the_cloth_shows_what_was_under_it():
         assert pixels(world, "toy") == 0 and pixels(world, host) > 100
         grasp = body_id(world, grasp_body(host))
         start = world.data.xpos[grasp].copy()
-        drive_to(world, grasp, start + np.array([0.0, 0.0, 0.7]), steps=500, gain=60.0)
-        drive_to(world, grasp, start + np.array([0.0, 0.6, 0.7]), steps=1000, gain=60.0)
+        drive_to(world, grasp, start + np.array([0.0, 0.0, 0.7]), 500, gain=20.0, damping=0.4)
+        drive_to(world, grasp, start + np.array([0.0, 0.6, 0.7]), 1000, gain=20.0, damping=0.4)
         assert world.data.xpos[grasp][2] > 0.5
+        assert np.isfinite(world.data.qacc).all()
         assert pixels(world, "toy") > 10
 
 
@@ -94,8 +101,8 @@ def test_pushed_chair_moves_and_reveals_what_was_behind():
         start = world.data.xpos[chair].copy()
         camera = world.camera_pose(FRONT_CAMERA)[:3, 3]
         away = start[:2] - camera[:2]
-        sideways = np.array([away[1], -away[0], 0.0]) / np.linalg.norm(away)  # to the right
-        drive_to(world, chair, start + 0.6 * sideways, steps=1500, gain=150.0)
+        sideways = np.array([-away[1], away[0], 0.0]) / np.linalg.norm(away)  # to the left
+        drive_to(world, chair, start + 0.6 * sideways, 1500, gain=150.0, damping=7.5)
         world.step(250)
         moved = world.data.xpos[chair] - start
         assert np.linalg.norm(moved[:2]) > 0.4

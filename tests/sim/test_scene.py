@@ -80,6 +80,18 @@ def test_missing_field_and_bad_yaml_and_unknown_name(tmp_path):
         load_scene("no_such_scene")
 
 
+def test_overlapping_or_outside_objects_are_rejected(tmp_path):
+    text = GOOD.replace(
+        "{name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+        "{name: box1, category: box, pose: {x: 2.5, y: 1.9}}",
+    )
+    with pytest.raises(SceneError, match="objects 'box1' and 'box2' overlap"):
+        load_scene(write(tmp_path, text))
+    text = GOOD.replace("pose: {x: 3.5, y: 1.5, yaw: 3.14}", "pose: {x: 3.9, y: 1.5, yaw: 3.14}")
+    with pytest.raises(SceneError, match="'cab' reaches through a wall"):
+        load_scene(write(tmp_path, text))
+
+
 def test_hidden_object_too_tall_for_its_host(tmp_path):
     text = GOOD.replace("{name: toy, category: toy,", "{name: toy, category: bottle,")
     with pytest.raises(SceneError, match=r"'toy' .* does not fit inside 'box"):

@@ -15,16 +15,18 @@ pytestmark = pytest.mark.sim
 W, H = 160, 120
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("name", list_scenes())
-def test_scene_compiles_renders_and_hides_what_it_should(name):
-    with SimWorld.from_scene(load_scene(name, seed=0)) as world:
+def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
+    with SimWorld.from_scene(load_scene(name, seed=seed)) as world:
         view = world.render(FRONT_CAMERA, W, H)
         assert view.rgb.shape == (H, W, 3) and view.rgb.dtype == np.uint8
         assert view.depth_m.shape == (H, W) and view.depth_m.dtype == np.float32
         assert view.rgb.std() > 10  # not a blank image
         seen = {view.segment_names[i] for i in np.unique(view.segmentation) if i >= 0}
         hosts = {o.host.split("/")[0] for o in world.scene.hidden_objects}
-        assert hosts <= seen, f"hosts out of view: {hosts - seen}"
+        unseen = {h for h in hosts if not any(n == h or n.startswith(f"{h}/") for n in seen)}
+        assert not unseen, f"hosts out of view: {unseen}"  # the host or one of its parts
         assert not seen & {o.name for o in world.scene.hidden_objects}
         assert set(view.segment_labels.values()) <= set(cat.ALL_LABELS)
         for obj in world.objects.values():

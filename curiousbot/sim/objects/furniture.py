@@ -81,7 +81,7 @@ def build_chair(ctx: BuildContext, obj: PlacedObject) -> SimObject:
                 (sx * (hx - foot), sy * (hy - foot), foot_h / 2.0),
                 (0.2, 0.15, 0.1),
                 mass_kg=0.02 * mass,
-                friction=0.6,
+                friction=0.4,
             )
     back_h = (height - seat_z) / 2.0
     add_box(
