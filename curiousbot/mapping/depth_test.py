@@ -76,16 +76,56 @@ def depth_test_numpy(
     block[surface | behind] = _UNKNOWN
 
 
-@numba.njit(cache=True, inline="always")
-def _clip_interval(lo: float, hi: float, a: float, b: float) -> tuple[float, float]:
-    """Intersect [lo, hi] with {z : a + b * z >= 0}."""
-    if b > 0.0:
-        lo = max(lo, -a / b)
-    elif b < 0.0:
-        hi = min(hi, -a / b)
-    elif a < 0.0:
-        hi = lo - 1.0
-    return lo, hi
+@numba.njit(parallel=True, cache=True, nogil=True)
+def _tile_bounds(
+    depth_m: NDArray[np.float32], max_depth_m: float, tile: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # pragma: no cover - compiled
+    """Per tile of `tile` x `tile` pixels: min and max depth; -1 and +inf if any is invalid."""
+    height, width = depth_m.shape
+    rows, cols = (height + tile - 1) // tile, (width + tile - 1) // tile
+    tile_min = np.empty((rows, cols))
+    tile_max = np.empty((rows, cols))
+    for tv in numba.prange(rows):
+        for tu in range(cols):
+            lo, hi = np.inf, -np.inf
+            for v in range(tv * tile, min((tv + 1) * tile, height)):
+                for u in range(tu * tile, min((tu + 1) * tile, width)):
+                    d = np.float64(depth_m[v, u])
+                    if d > 0.0 and d <= max_depth_m:
+                        lo = min(lo, d)
+                        hi = max(hi, d)
+                    else:
+                        lo, hi = -1.0, np.inf
+            tile_min[tv, tu] = lo
+            tile_max[tv, tu] = hi
+    return tile_min, tile_max
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _test_voxel(
+    labels: NDArray[np.uint8], i: int, j: int, k: int, zc: float, xc: float, yc: float,
+    fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
+    max_depth_m: float, band_m: float,
+) -> None:  # pragma: no cover - compiled
+    height, width = depth_m.shape
+    if zc <= _MIN_Z_M:
+        return
+    u = math.floor(fx * xc / zc + cx + 0.5)
+    if u < 0 or u >= width:
+        return
+    v = math.floor(fy * yc / zc + cy + 0.5)
+    if v < 0 or v >= height:
+        return
+    d = np.float64(depth_m[int(v), int(u)])
+    if not (d > 0.0 and d <= max_depth_m):
+        return
+    label = labels[i, j, k]
+    if label == 3:  # OUTSIDE
+        return
+    if zc < d - band_m:
+        labels[i, j, k] = 1  # FREE
+    elif zc <= d + band_m or label == 0:
+        labels[i, j, k] = 2  # UNKNOWN: the surface, or occluded and never seen
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -109,59 +149,96 @@ def _depth_test_kernel(
     depth_m: NDArray[np.float32],
     max_depth_m: float,
     band_m: float,
+    tile_min: NDArray[np.float64],
+    tile_max: NDArray[np.float64],
+    tile: int,
+    block: int,
 ) -> None:  # pragma: no cover - compiled
     height, width = depth_m.shape
-    for i in numba.prange(i0, i1):
-        x = ox + (i + 0.5) * voxel_size_m
-        for j in range(j0, j1):
-            y = oy + (j + 0.5) * voxel_size_m
-            ax = r[0, 0] * x + r[0, 1] * y
-            ay = r[1, 0] * x + r[1, 1] * y
-            az = r[2, 0] * x + r[2, 1] * y
-            # Speed only: the z range where this column can be in the frustum (camera
-            # coordinates are affine in z), widened by two voxels; every voxel in it is
-            # still tested exactly as in the reference.
-            ex, ey, ez = ax + r[0, 3], ay + r[1, 3], az + r[2, 3]
-            lo, hi = _clip_interval(-1e30, 1e30, ez, r[2, 2])
-            lo, hi = _clip_interval(lo, hi, fx * ex + (cx + 0.5) * ez,
-                                    fx * r[0, 2] + (cx + 0.5) * r[2, 2])
-            lo, hi = _clip_interval(lo, hi, -(fx * ex + (cx + 0.5 - width) * ez),
-                                    -(fx * r[0, 2] + (cx + 0.5 - width) * r[2, 2]))
-            lo, hi = _clip_interval(lo, hi, fy * ey + (cy + 0.5) * ez,
-                                    fy * r[1, 2] + (cy + 0.5) * r[2, 2])
-            lo, hi = _clip_interval(lo, hi, -(fy * ey + (cy + 0.5 - height) * ez),
-                                    -(fy * r[1, 2] + (cy + 0.5 - height) * r[2, 2]))
-            if hi < lo:
-                continue
-            ka = k0
-            kb = k1
-            if lo > -1e29:
-                ka = max(k0, int(math.floor((lo - oz) / voxel_size_m - 0.5)) - 2)
-            if hi < 1e29:
-                kb = min(k1, int(math.floor((hi - oz) / voxel_size_m - 0.5)) + 3)
-            for k in range(ka, kb):
-                z = oz + (k + 0.5) * voxel_size_m
-                zc = az + r[2, 2] * z + r[2, 3]
-                if zc <= _MIN_Z_M:
+    nbi = (i1 - i0 + block - 1) // block
+    nbj = (j1 - j0 + block - 1) // block
+    nbk = (k1 - k0 + block - 1) // block
+    for bi in numba.prange(nbi):
+        a0 = i0 + bi * block
+        a1 = min(a0 + block, i1)
+        for bj in range(nbj):
+            b0 = j0 + bj * block
+            b1 = min(b0 + block, j1)
+            for bk in range(nbk):
+                c0 = k0 + bk * block
+                c1 = min(c0 + block, k1)
+                # Speed only: a block whose voxel centres all project onto valid pixels
+                # and lie wholly in front of (or behind) every depth they can meet is
+                # decided at once, exactly as the per-voxel test would (centres are a
+                # box, so their projections and camera z stay within the corners').
+                in_front = True
+                zmin, zmax = np.inf, -np.inf
+                umin, umax, vmin, vmax = np.inf, -np.inf, np.inf, -np.inf
+                for ci in (a0, a1 - 1):
+                    x = ox + (ci + 0.5) * voxel_size_m
+                    for cj in (b0, b1 - 1):
+                        y = oy + (cj + 0.5) * voxel_size_m
+                        for ck in (c0, c1 - 1):
+                            z = oz + (ck + 0.5) * voxel_size_m
+                            zc = r[2, 0] * x + r[2, 1] * y + r[2, 2] * z + r[2, 3]
+                            if zc <= _MIN_Z_M:
+                                in_front = False
+                                continue
+                            xc = r[0, 0] * x + r[0, 1] * y + r[0, 2] * z + r[0, 3]
+                            yc = r[1, 0] * x + r[1, 1] * y + r[1, 2] * z + r[1, 3]
+                            u = fx * xc / zc + cx
+                            v = fy * yc / zc + cy
+                            zmin, zmax = min(zmin, zc), max(zmax, zc)
+                            umin, umax = min(umin, u), max(umax, u)
+                            vmin, vmax = min(vmin, v), max(vmax, v)
+                decided = False
+                if in_front:
+                    pu0 = math.floor(umin + 0.5) - 1
+                    pu1 = math.floor(umax + 0.5) + 1
+                    pv0 = math.floor(vmin + 0.5) - 1
+                    pv1 = math.floor(vmax + 0.5) + 1
+                    if pu1 < 0 or pv1 < 0 or pu0 >= width or pv0 >= height:
+                        decided = True  # wholly off the image: nothing to update
+                    elif pu0 >= 0 and pv0 >= 0 and pu1 < width and pv1 < height:
+                        dmin, dmax = np.inf, -np.inf
+                        for tv in range(int(pv0) // tile, int(pv1) // tile + 1):
+                            for tu in range(int(pu0) // tile, int(pu1) // tile + 1):
+                                dmin = min(dmin, tile_min[tv, tu])
+                                dmax = max(dmax, tile_max[tv, tu])
+                        if zmax + 1e-6 < dmin - band_m:
+                            for i in range(a0, a1):
+                                for j in range(b0, b1):
+                                    for k in range(c0, c1):
+                                        if labels[i, j, k] != 3:
+                                            labels[i, j, k] = 1
+                            decided = True
+                        elif zmin - 1e-6 > dmax + band_m:
+                            for i in range(a0, a1):
+                                for j in range(b0, b1):
+                                    for k in range(c0, c1):
+                                        if labels[i, j, k] == 0:
+                                            labels[i, j, k] = 2
+                            decided = True
+                if decided:
                     continue
-                xc = ax + r[0, 2] * z + r[0, 3]
-                u = math.floor(fx * xc / zc + cx + 0.5)
-                if u < 0 or u >= width:
-                    continue
-                yc = ay + r[1, 2] * z + r[1, 3]
-                v = math.floor(fy * yc / zc + cy + 0.5)
-                if v < 0 or v >= height:
-                    continue
-                d = np.float64(depth_m[int(v), int(u)])
-                if not (d > 0.0 and d <= max_depth_m):
-                    continue
-                label = labels[i, j, k]
-                if label == 3:  # OUTSIDE
-                    continue
-                if zc < d - band_m:
-                    labels[i, j, k] = 1  # FREE
-                elif zc <= d + band_m or label == 0:
-                    labels[i, j, k] = 2  # UNKNOWN: the surface, or occluded and never seen
+                for i in range(a0, a1):
+                    x = ox + (i + 0.5) * voxel_size_m
+                    for j in range(b0, b1):
+                        y = oy + (j + 0.5) * voxel_size_m
+                        ax = r[0, 0] * x + r[0, 1] * y
+                        ay = r[1, 0] * x + r[1, 1] * y
+                        az = r[2, 0] * x + r[2, 1] * y
+                        for k in range(c0, c1):
+                            z = oz + (k + 0.5) * voxel_size_m
+                            zc = az + r[2, 2] * z + r[2, 3]
+                            xc = ax + r[0, 2] * z + r[0, 3]
+                            yc = ay + r[1, 2] * z + r[1, 3]
+                            _test_voxel(labels, i, j, k, zc, xc, yc, fx, fy, cx, cy, depth_m,
+                                        max_depth_m, band_m)
+
+
+_TILE_PX = 8
+_BLOCK_VOXELS = 8
 
 
 def depth_test_numba(
@@ -175,9 +252,15 @@ def depth_test_numba(
     max_depth_m: float,
     band_m: float,
 ) -> None:
-    """Update `labels` in place for the voxels of `box` (compiled, parallel over x)."""
+    """Update `labels` in place for the voxels of `box` (compiled, parallel over x).
+
+    Blocks of 8^3 voxels that lie wholly in front of (or behind) the depth in the 8 x 8
+    pixel tiles they project to are decided at once; the rest are tested voxel by voxel.
+    """
     (i0, j0, k0), (i1, j1, k1) = box
     fx, fy, cx, cy = intrinsics
+    depth = np.ascontiguousarray(depth_m, dtype=np.float32)
+    tile_min, tile_max = _tile_bounds(depth, float(max_depth_m), _TILE_PX)
     _depth_test_kernel(
         labels,
         float(origin_m[0]),
@@ -195,7 +278,11 @@ def depth_test_numba(
         float(fy),
         float(cx),
         float(cy),
-        np.ascontiguousarray(depth_m, dtype=np.float32),
+        depth,
         float(max_depth_m),
         float(band_m),
+        tile_min,
+        tile_max,
+        _TILE_PX,
+        _BLOCK_VOXELS,
     )

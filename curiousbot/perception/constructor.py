@@ -29,7 +29,6 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
-from scipy import ndimage
 
 from curiousbot.errors import GraphError
 from curiousbot.graph.node import NodeId, ObjectNode
@@ -526,9 +525,6 @@ class GraphConstructor:
         nodes = [n for n in self.graph.non_root_nodes() if len(n.points)]
         if not nodes:
             return []
-        # The nearest surface around each pixel: a point on an object's silhouette must not
-        # be carved because its pixel happens to see the background.
-        nearest = ndimage.minimum_filter(depth, size=3)
         camera_T_world = np.linalg.inv(pose)
         rotation, translation = camera_T_world[:3, :3], camera_T_world[:3, 3]
         height, width = depth.shape
@@ -546,8 +542,18 @@ class GraphConstructor:
             seen = in_front & (u >= 0) & (u < width) & (v >= 0) & (v < height)
             if not seen.any():
                 continue
+            # The nearest surface in the 3x3 pixels around each point: a point on an
+            # object's silhouette must not be carved because its pixel sees the background.
+            # Gathered per point (cheaper than filtering the whole image).
+            rows = v[seen].astype(np.int64)
+            cols = u[seen].astype(np.int64)
+            near = np.full(len(rows), np.inf, dtype=np.float32)
+            for dv in (-1, 0, 1):
+                r = np.clip(rows + dv, 0, height - 1)
+                for du in (-1, 0, 1):
+                    near = np.minimum(near, depth[r, np.clip(cols + du, 0, width - 1)])
             d = np.zeros_like(z)
-            d[seen] = nearest[v[seen].astype(np.int64), u[seen].astype(np.int64)]
+            d[seen] = near
             margin = self.config.carve_margin_m + self.config.carve_margin_fraction * d
             stale = seen & (d > 0) & (z < d - margin)
             if not stale.any():
