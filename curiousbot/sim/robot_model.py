@@ -202,6 +202,22 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
             damping=1500.0 if kind == mujoco.mjtJoint.mjJNT_SLIDE else 250.0,
             armature=1.0,
         )
+    # Leg collision capsules on the base (hidden: group 3), so walking into a toy or a box
+    # pushes it. They do not sink when the body sits, and they skip the floor and walls
+    # (the base is kinematic in the plane; the body box meets the walls).
+    for sx in (1, -1):
+        for sy in (1, -1):
+            x, y = sx * (BODY_SIZE_M[0] / 2 - 0.12), sy * (BODY_SIZE_M[1] / 2 + 0.04)
+            leg = _collision_geom(
+                base,
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[0.04, 0.0, 0.0],
+                fromto=[x, y, 0.05, x, y, STAND_BODY_HEIGHT_M - 0.1],
+                rgba=(0.0, 0.0, 0.0, 0.0),
+                mass=1.0,
+            )
+            leg.group = 3
+    spec.add_exclude(bodyname1=BASE_BODY, bodyname2="world")
     _position_actuator(spec, BASE_JOINTS[0], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[1], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[2], 2500.0, None, 400.0)

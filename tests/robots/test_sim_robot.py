@@ -157,3 +157,16 @@ def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     assert math.hypot(odom_a.x - 1.2, odom_a.y - 1.75) < 0.03
     error = math.hypot(true_a.x - odom_a.x, true_a.y - odom_a.y)
     assert 1e-4 < error < 0.15
+
+
+def test_legs_push_what_the_robot_walks_into():
+    from curiousbot.sim import load_scene
+    from curiousbot.sim.world import SimWorld
+
+    with SimWorld.from_scene(load_scene(SCENES / "box.yaml", seed=0)) as world:
+        robot = noiseless_robot(world, width=32, height=24)
+        before = world.body_pose("box")[:3, 3].copy()
+        # The box (0.22 m tall) passes under the body; the left legs walk into it.
+        assert robot.move_base(SE2Pose(1.0, 1.21, 0.0)).success
+        assert robot.move_base(SE2Pose(2.4, 1.21, 0.0)).success
+        assert world.body_pose("box")[0, 3] - before[0] > 0.3
