@@ -377,9 +377,10 @@ def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
         first = exc.errors()[0]
         message = first["msg"].removeprefix("Value error, ")
         where = _field_path(first["loc"])
-        if first["type"] == "literal_error":
+        scalar = isinstance(first.get("input"), str | int | float | bool)
+        if first["type"] != "value_error" and scalar:
             message = f"{message}, got {first['input']!r}"
-        elif first["type"] == "extra_forbidden":
+        if first["type"] == "extra_forbidden":
             message = "unknown field"
         elif first["type"] == "missing":
             message = "required field missing"

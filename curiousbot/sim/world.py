@@ -235,7 +235,9 @@ class SimWorld:
                     body_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, body_name)
                     if body_id < 0:
                         raise SceneError(f"object {obj.name!r}: no body named {body_name!r}")
-                    geom_segment[:-1][self.model.geom_bodyid == body_id] = segment_id
+                    in_body = self.model.geom_bodyid == body_id
+                    geom_segment[:-1][in_body] = segment_id
+                    obj.geom_ids.extend(int(i) for i in np.flatnonzero(in_body))
                 for flex_name in segment.flexes:
                     flex_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_FLEX, flex_name)
                     if flex_id < 0:

@@ -31,6 +31,8 @@ def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
         assert set(view.segment_labels.values()) <= set(cat.ALL_LABELS)
         for obj in world.objects.values():
             assert set(obj.segment_ids) == {s.name for s in obj.segments}
+            assert obj.geom_ids or obj.category == "cloth"  # a cloth collides by its flex
+            assert set(world._geom_segment[obj.geom_ids]) <= set(obj.segment_ids.values())
         # ground truth: one node per segment (objects and parts), plus the root
         assert len(world.ground_truth()) == 1 + len(view.segment_names)
 

@@ -41,6 +41,7 @@ class SimObject:
     graspable: list[str] = field(default_factory=list)  # bodies the gripper may weld to
     segments: list[Segment] = field(default_factory=list)  # [0] is the object itself
     segment_ids: dict[str, int] = field(default_factory=dict)  # filled by the world
+    geom_ids: list[int] = field(default_factory=list)  # filled by the world (compiled model)
 
     @property
     def parts(self) -> list[Segment]:
