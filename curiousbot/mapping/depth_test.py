@@ -35,6 +35,33 @@ _MIN_Z_M = 1e-6
 IndexBox = tuple[tuple[int, int, int], tuple[int, int, int]]
 
 
+def fill_dropouts(depth_m: NDArray[np.float32], max_depth_m: float) -> NDArray[np.float32]:
+    """Depth with isolated dropouts filled: an invalid pixel whose four neighbours are all
+    valid takes their minimum (the nearest, so no space is called free that might not be).
+
+    RGB-D sensors drop single pixels at random; left as they are, they would stop the fast
+    path from deciding whole blocks. Applied before either kernel, so both see the same.
+    """
+    depth = np.asarray(depth_m, dtype=np.float32)
+    with np.errstate(invalid="ignore"):
+        valid = (depth > 0) & (depth <= max_depth_m)
+    if valid.all() or not valid.any():
+        return depth
+    inner = ~valid[1:-1, 1:-1]
+    for neighbour in (valid[:-2, 1:-1], valid[2:, 1:-1], valid[1:-1, :-2], valid[1:-1, 2:]):
+        inner &= neighbour
+    if not inner.any():
+        return depth
+    rows, cols = np.nonzero(inner)
+    rows += 1
+    cols += 1
+    nearest = np.minimum(np.minimum(depth[rows - 1, cols], depth[rows + 1, cols]),
+                         np.minimum(depth[rows, cols - 1], depth[rows, cols + 1]))
+    filled = depth.copy()
+    filled[rows, cols] = nearest
+    return filled
+
+
 def depth_test_numpy(
     labels: NDArray[np.uint8],
     origin_m: NDArray[np.float64],
@@ -238,7 +265,7 @@ def _depth_test_kernel(
 
 
 _TILE_PX = 8
-_BLOCK_VOXELS = 8
+_BLOCK_VOXELS = 4
 
 
 def depth_test_numba(
@@ -254,7 +281,7 @@ def depth_test_numba(
 ) -> None:
     """Update `labels` in place for the voxels of `box` (compiled, parallel over x).
 
-    Blocks of 8^3 voxels that lie wholly in front of (or behind) the depth in the 8 x 8
+    Blocks of 4^3 voxels that lie wholly in front of (or behind) the depth in the 8 x 8
     pixel tiles they project to are decided at once; the rest are tested voxel by voxel.
     """
     (i0, j0, k0), (i1, j1, k1) = box

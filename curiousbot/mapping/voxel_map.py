@@ -17,7 +17,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.mapping.depth_test import IndexBox, depth_test_numba, depth_test_numpy
+from curiousbot.mapping.depth_test import (
+    IndexBox,
+    depth_test_numba,
+    depth_test_numpy,
+    fill_dropouts,
+)
 from curiousbot.mapping.errors import VoxelMapError
 from curiousbot.mapping.grid import VoxelGrid
 from curiousbot.mapping.labels import VoxelLabel
@@ -46,6 +51,7 @@ class VoxelMapConfig(BaseModel):
     room_max_m: Vector3 | None = None
     max_depth_m: float = Field(6.0, gt=0.0)  # depth beyond this is treated as invalid
     surface_band_m: float | None = Field(None, ge=0.0)  # None: one voxel
+    fill_dropouts: bool = True  # isolated invalid pixels take their neighbours' nearest depth
     backend: Literal["numba", "numpy"] = "numba"
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
 
@@ -136,6 +142,8 @@ class VoxelMap:
         if box is None:
             log.debug("no valid depth in view; voxel map unchanged")
             return IntegrationResult(None, count)
+        if self.config.fill_dropouts:
+            depth = fill_dropouts(depth, self.config.max_depth_m)
         camera_T_world = np.linalg.inv(pose)
         kernel = depth_test_numba if self.config.backend == "numba" else depth_test_numpy
         kernel(

@@ -207,3 +207,36 @@ def test_small_objects_are_not_obstructions():
     graph.add_node(ObjectNode(id=1, label="cup", points=[[1.45, 1.5, 0.9], [1.55, 1.55, 1.0]]))
     vmap.update_obstructions(graph, pose[:3, 3])
     assert not graph.node(1).obstruction
+
+
+def test_fast_path_equals_reference_on_structured_views_with_dropouts():
+    """Smooth surfaces let the fast path decide whole blocks; labels must still match."""
+    rng = np.random.default_rng(11)
+    intrinsics = CameraIntrinsics.from_fov(160, 120, np.deg2rad(80))
+    maps = [VoxelMap(VoxelMapConfig(voxel_size_m=0.02, backend=b, room_max_m=(3.0, 3.9, 2.0)))
+            for b in ("numba", "numpy")]
+    for eye, target, face_y in (([1.5, 0.3, 1.0], [1.5, 3.0, 1.0], 1.5),
+                                ([1.0, 0.4, 1.3], [1.8, 3.0, 0.6], 1.9),
+                                ([2.2, 0.3, 0.6], [1.2, 3.5, 1.0], 2.4)):
+        pose = look_at(eye, target)
+        depth = cabinet_front_depth(eye[1], face_y, 3.6, intrinsics, pose, (1.2, 1.8), (0.4, 1.0))
+        depth[rng.random(depth.shape) < 0.02] = 0.0  # sensor dropouts
+        depth[:5] = np.nan
+        for vmap in maps:
+            vmap.integrate(depth, intrinsics, pose)
+        np.testing.assert_array_equal(maps[0].labels, maps[1].labels)
+    assert maps[0].count(VoxelLabel.FREE) > 100_000
+
+
+def test_isolated_dropouts_take_the_nearest_neighbour_depth():
+    from curiousbot.mapping.depth_test import fill_dropouts
+
+    depth = np.full((5, 6), 2.0, dtype=np.float32)
+    depth[2, 2] = 0.0  # isolated: filled with the nearest of its four neighbours
+    depth[1, 2] = 1.5
+    depth[4, 5] = np.nan  # on the border: left invalid
+    depth[2, 4] = depth[3, 4] = 0.0  # a pair: neither has four valid neighbours
+    filled = fill_dropouts(depth, 6.0)
+    assert filled[2, 2] == 1.5
+    assert np.isnan(filled[4, 5]) and filled[2, 4] == 0.0 and filled[3, 4] == 0.0
+    assert depth[2, 2] == 0.0  # the input is not modified
