@@ -71,9 +71,11 @@ def test_box_flipped_over_shows_what_was_inside():
         assert pixels(world, "toy") == 0
         box = body_id(world, host)
         mass = world.model.body_subtreemass[box]
-        for _ in range(400):  # lift and roll it over, as a push on one edge would
+        for _ in range(1000):  # lift one side and roll it over until it has turned past 100 deg
+            if world.body_pose(host)[2, 2] < -0.2:
+                break
             world.data.xfrc_applied[box, :3] = [0.0, 0.0, 0.8 * mass * 9.81]
-            world.data.xfrc_applied[box, 3:] = [0.0, -1.0, 0.0]
+            world.data.xfrc_applied[box, 3:] = [0.0, -0.6, 0.0]
             world.step()
         world.data.xfrc_applied[:] = 0.0
         world.step(1000)
