@@ -202,22 +202,6 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
             damping=1500.0 if kind == mujoco.mjtJoint.mjJNT_SLIDE else 250.0,
             armature=1.0,
         )
-    # Leg collision capsules on the base (hidden: group 3), so walking into a toy or a box
-    # pushes it. They do not sink when the body sits, and they skip the floor and walls
-    # (the base is kinematic in the plane; the body box meets the walls).
-    for sx in (1, -1):
-        for sy in (1, -1):
-            x, y = sx * (BODY_SIZE_M[0] / 2 - 0.12), sy * (BODY_SIZE_M[1] / 2 + 0.04)
-            leg = _collision_geom(
-                base,
-                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                size=[0.04, 0.0, 0.0],
-                fromto=[x, y, 0.05, x, y, STAND_BODY_HEIGHT_M - 0.1],
-                rgba=(0.0, 0.0, 0.0, 0.0),
-                mass=1.0,
-            )
-            leg.group = 3
-    spec.add_exclude(bodyname1=BASE_BODY, bodyname2="world")
     _position_actuator(spec, BASE_JOINTS[0], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[1], 10000.0, None, 1000.0)
     _position_actuator(spec, BASE_JOINTS[2], 2500.0, None, 400.0)
@@ -297,6 +281,27 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
         rgba=_GREY,
     )
     return body
+
+
+def _add_leg_collisions(spec: mujoco.MjSpec, base: mujoco.MjsBody) -> None:
+    """Leg capsules on the base (hidden: group 3), so walking into a toy or a box pushes it.
+
+    They do not sink when the body sits, and they skip the floor and walls (the base is
+    kinematic in the plane; the body box meets the walls).
+    """
+    for sx in (1, -1):
+        for sy in (1, -1):
+            x, y = sx * (BODY_SIZE_M[0] / 2 - 0.12), sy * (BODY_SIZE_M[1] / 2 + 0.04)
+            leg = _collision_geom(
+                base,
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[0.04, 0.0, 0.0],
+                fromto=[x, y, 0.05, x, y, STAND_BODY_HEIGHT_M - 0.1],
+                rgba=(0.0, 0.0, 0.0, 0.0),
+                mass=1.0,
+            )
+            leg.group = 3
+    spec.add_exclude(bodyname1=BASE_BODY, bodyname2="world")
 
 
 def _add_arm(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
@@ -437,13 +442,22 @@ def _add_gripper(spec: mujoco.MjSpec, gripper: mujoco.MjsBody) -> None:
     )
 
 
-def add_robot(spec: mujoco.MjSpec, start: SE2Pose, graspable_bodies: list[str]) -> None:
+def add_robot(
+    spec: mujoco.MjSpec,
+    start: SE2Pose,
+    graspable_bodies: list[str],
+    leg_collisions: bool = False,
+) -> None:
     """Add the mobile manipulator at `start` (and one inactive grasp weld per graspable body).
 
     Call after the room and objects exist (the welds name their bodies). Everything added is
-    named `robot/...`.
+    named `robot/...`. `leg_collisions` gives the (otherwise visual) legs collision capsules,
+    so the robot pushes what it walks into instead of straddling it; off by default for now
+    because it changes what the built-in scenes' physics tests see.
     """
     body = _add_base_and_body(spec, start)
+    if leg_collisions:
+        _add_leg_collisions(spec, spec.body(BASE_BODY))
     _add_arm(spec, body)
     for name in graspable_bodies:
         spec.add_equality(

@@ -159,11 +159,17 @@ def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     assert 1e-4 < error < 0.15
 
 
-def test_legs_push_what_the_robot_walks_into():
-    from curiousbot.sim import load_scene
-    from curiousbot.sim.world import SimWorld
+def test_legs_push_what_the_robot_walks_into(monkeypatch):
+    import functools
 
-    with SimWorld.from_scene(load_scene(SCENES / "box.yaml", seed=0)) as world:
+    import curiousbot.sim.world as world_module
+    from curiousbot.sim import load_scene
+    from curiousbot.sim.robot_model import add_robot
+
+    monkeypatch.setattr(
+        world_module, "add_robot", functools.partial(add_robot, leg_collisions=True)
+    )
+    with world_module.SimWorld.from_scene(load_scene(SCENES / "box.yaml", seed=0)) as world:
         robot = noiseless_robot(world, width=32, height=24)
         before = world.body_pose("box")[:3, 3].copy()
         # The box (0.22 m tall) passes under the body; the left legs walk into it.
