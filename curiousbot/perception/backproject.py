@@ -90,20 +90,20 @@ def mask_pixels(
     depth = depth_m[y0:y1, x0:x1]
     with np.errstate(invalid="ignore"):
         usable = crop & (depth > config.min_depth_m) & (depth <= config.max_depth_m)
+    # Sub-sample so that about two pixels fall on each voxel side at the median depth
+    # (estimated on every fourth pixel): fewer points, the same voxels.
+    coarse = depth[::4, ::4][usable[::4, ::4]]
+    if coarse.size:
+        pixel_m = float(np.median(coarse)) / intrinsics.fx
+        stride = int(np.clip(np.floor(config.voxel_size_m / (2.0 * pixel_m)), 1,
+                             config.max_pixel_stride))
+        if stride > 1 and np.count_nonzero(usable[::stride, ::stride]) >= config.min_points:
+            rows, cols = np.nonzero(usable[::stride, ::stride])
+            rows *= stride
+            cols *= stride
+            return rows + y0, cols + x0, depth[rows, cols].astype(np.float64)
     rows, cols = np.nonzero(usable)
-    if rows.size == 0:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty, np.zeros(0)
-    z = depth[rows, cols].astype(np.float64)
-    # Sub-sample so that about two pixels fall on each voxel side at the median depth.
-    pixel_m = float(np.median(z)) / intrinsics.fx
-    stride = int(np.clip(np.floor(config.voxel_size_m / (2.0 * pixel_m)), 1,
-                         config.max_pixel_stride))
-    if stride > 1:
-        pick = (rows % stride == 0) & (cols % stride == 0)
-        if np.count_nonzero(pick) >= config.min_points:
-            rows, cols, z = rows[pick], cols[pick], z[pick]
-    return rows + y0, cols + x0, z
+    return rows + y0, cols + x0, depth[rows, cols].astype(np.float64)
 
 
 def backproject(
