@@ -147,6 +147,8 @@ def ground_truth(scene: Scene) -> ObjectGraph:
             graph.add_node(node)
         if not obj.hidden:
             _add_parts(graph, obj)
+    for reveal in reveals(scene).values():  # what acting on a host would show
+        graph.node(reveal.host).attributes["reveals_with"] = reveal.skill
     return graph
 
 

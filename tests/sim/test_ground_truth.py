@@ -68,6 +68,11 @@ def test_reveals_name_the_skill_for_every_hidden_object(name, skills):
     scene = load_scene(name, seed=2)
     found = reveals(scene)
     assert {r.skill for r in found.values()} == skills
+    graph = ground_truth(scene)
+    for reveal in found.values():
+        assert graph.node(reveal.host).attributes["reveals_with"] == reveal.skill
+        for hidden in reveal.hidden:
+            assert graph.relation(reveal.host, hidden) is not None
     revealed = sorted(h for r in found.values() for h in r.hidden)
     assert revealed == sorted(o.name for o in scene.hidden_objects)
     assert [skill for skill, _ in required_skills(scene)] == sorted(

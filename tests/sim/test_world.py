@@ -78,3 +78,13 @@ def test_segments_separate_parts_from_their_object():
         dresser = world.objects["dresser"]
         ids = set(dresser.segment_ids.values())
         assert len(ids) == 1 + 2 * 3  # the unit, three drawers, three handles
+
+
+def test_same_seed_renders_the_same_view_and_another_seed_does_not():
+    views = []
+    for seed in (4, 4, 5):
+        with SimWorld.from_scene(load_scene("flip_boxes", seed=seed)) as world:
+            views.append(world.render(FRONT_CAMERA, W, H))
+    assert np.array_equal(views[0].rgb, views[1].rgb)
+    assert np.array_equal(views[0].segmentation, views[1].segmentation)
+    assert not np.array_equal(views[0].segmentation, views[2].segmentation)
