@@ -29,17 +29,19 @@ class OdometryConfig(BaseModel):
 def compose(a: SE2Pose, b: SE2Pose) -> SE2Pose:
     """a * b: the pose b (expressed in a's frame) in a's parent frame."""
     c, s = math.cos(a.yaw), math.sin(a.yaw)
-    return SE2Pose(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrap_angle(a.yaw + b.yaw))
+    return SE2Pose(
+        float(a.x + c * b.x - s * b.y), float(a.y + s * b.x + c * b.y), wrap_angle(a.yaw + b.yaw)
+    )
 
 
 def inverse(a: SE2Pose) -> SE2Pose:
     c, s = math.cos(a.yaw), math.sin(a.yaw)
-    return SE2Pose(-(c * a.x + s * a.y), -(-s * a.x + c * a.y), wrap_angle(-a.yaw))
+    return SE2Pose(float(-(c * a.x + s * a.y)), float(-(-s * a.x + c * a.y)), wrap_angle(-a.yaw))
 
 
 def wrap_angle(angle_rad: float) -> float:
     """The angle in [-pi, pi)."""
-    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+    return float((angle_rad + math.pi) % (2.0 * math.pi) - math.pi)
 
 
 class OdometryDrift:
