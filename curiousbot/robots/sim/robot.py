@@ -223,10 +223,6 @@ class SimRobot:
     def _world_T_tcp(self) -> Matrix4:
         return _pose(self._data.site_xpos[self._tcp_id], self._data.site_xmat[self._tcp_id])
 
-    def _run_ticks(self, duration_s: float) -> None:
-        for _ in range(max(1, math.ceil(duration_s / self._dt))):
-            self._tick()
-
     # -- Robot protocol: sensing ---------------------------------------------------------
     def cameras(self) -> list[str]:
         return ["front", "hand"] if self.config.hand_camera else ["front"]
