@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from curiousbot.sim.objects.cloth import grasp_body
+from curiousbot.sim.reveal_state import host_states
 from curiousbot.sim.scene import load_scene
 from curiousbot.sim.world import FRONT_CAMERA, SimWorld
 
@@ -46,6 +47,10 @@ def drive_to(
     world.data.xfrc_applied[:] = 0.0
 
 
+def revealed(world: SimWorld, host: str) -> bool:
+    return host_states(world)[host].revealed
+
+
 def test_drawer_stays_shut_then_slides_out_when_its_handle_is_pulled():
     with SimWorld.from_scene(load_scene("open_drawers", seed=0)) as world:
         host = world.scene.object("book").host  # the dresser drawer holding the book
@@ -54,6 +59,7 @@ def test_drawer_stays_shut_then_slides_out_when_its_handle_is_pulled():
         world.step(500)
         assert abs(world.data.qpos[address]) < 1e-3
         assert pixels(world, "book") == 0
+        assert not revealed(world, host)
         handle = body_id(world, f"{host}/handle")
         outward = world.body_pose("dresser")[:3, 0]
         world.data.xfrc_applied[handle, :3] = 40.0 * outward
@@ -62,6 +68,7 @@ def test_drawer_stays_shut_then_slides_out_when_its_handle_is_pulled():
         world.step(100)
         upper = slide.range[1]
         assert world.data.qpos[address] > 0.9 * upper
+        assert revealed(world, host)
         assert np.linalg.norm(world.body_pose("book")[:3, 3] - world.body_pose(host)[:3, 3]) < 0.3
 
 
@@ -69,6 +76,7 @@ def test_box_flipped_over_shows_what_was_inside():
     with SimWorld.from_scene(load_scene("flip_boxes", seed=0)) as world:
         host = world.scene.object("toy").host
         assert pixels(world, "toy") == 0
+        assert not revealed(world, host)
         box = body_id(world, host)
         mass = world.model.body_subtreemass[box]
         for _ in range(1000):  # lift one side and roll it over until it has turned past 100 deg
@@ -80,6 +88,7 @@ def test_box_flipped_over_shows_what_was_inside():
         world.data.xfrc_applied[:] = 0.0
         world.step(1000)
         assert world.body_pose(host)[2, 2] < 0.5  # no longer upside down
+        assert revealed(world, host)
         assert pixels(world, "toy") > 10
 
 
@@ -87,18 +96,21 @@ def test_lifting_the_cloth_shows_what_was_under_it():
     with SimWorld.from_scene(load_scene("lift_cloth", seed=0)) as world:
         host = world.scene.object("toy").host
         assert pixels(world, "toy") == 0 and pixels(world, host) > 100
+        assert not revealed(world, host)
         grasp = body_id(world, grasp_body(host))
         start = world.data.xpos[grasp].copy()
         drive_to(world, grasp, start + np.array([0.0, 0.0, 0.7]), 500, gain=20.0, damping=0.4)
         drive_to(world, grasp, start + np.array([0.0, 0.6, 0.7]), 1000, gain=20.0, damping=0.4)
         assert world.data.xpos[grasp][2] > 0.5
         assert np.isfinite(world.data.qacc).all()
+        assert revealed(world, host)
         assert pixels(world, "toy") > 10
 
 
 def test_pushed_chair_moves_and_reveals_what_was_behind():
     with SimWorld.from_scene(load_scene("push_boxes", seed=0)) as world:
         assert pixels(world, "toy") == 0
+        assert not revealed(world, "chair")
         chair = body_id(world, "chair")
         start = world.data.xpos[chair].copy()
         camera = world.camera_pose(FRONT_CAMERA)[:3, 3]
@@ -109,6 +121,8 @@ def test_pushed_chair_moves_and_reveals_what_was_behind():
         moved = world.data.xpos[chair] - start
         assert np.linalg.norm(moved[:2]) > 0.4
         assert abs(moved[2]) < 0.05  # slid on the floor, not thrown
+        assert revealed(world, "chair")
+        assert not revealed(world, world.scene.object("shoe").host)  # the carton stayed
         assert pixels(world, "toy") > 10
 
 
@@ -121,6 +135,26 @@ def test_sitting_lowers_the_camera_so_the_object_under_the_table_shows():
         )
         standing_z = world.camera_pose(FRONT_CAMERA)[2, 3]
         assert pixels(world, "ball") == 0
+        assert not revealed(world, "table")
         assert robot.sit().success
         assert world.camera_pose(FRONT_CAMERA)[2, 3] < standing_z - 0.2
+        assert revealed(world, "table")
         assert pixels(world, "ball") > 10
+
+
+def test_cabinet_door_stays_shut_then_swings_open_when_its_handle_is_pulled():
+    with SimWorld.from_scene(load_scene("cabinet_corner", seed=0)) as world:
+        world.step(500)
+        assert not revealed(world, "cabinet") and pixels(world, "bottle") == 0
+        handle = body_id(world, "cabinet/door/handle")
+        hinge = world.body_pose("cabinet/door")[:3, 3]
+        for _ in range(750):  # pull along the arc: tangent to the circle about the hinge
+            radial = world.data.xpos[handle] - hinge
+            tangent = np.cross([0.0, 0.0, -1.0], radial)  # the hinge axis is -z
+            world.data.xfrc_applied[handle, :3] = 15.0 * tangent / np.linalg.norm(tangent)
+            world.step()
+        world.data.xfrc_applied[:] = 0.0
+        world.step(250)
+        state = host_states(world)["cabinet"]
+        assert state.revealed and state.measure < 2.0 + 1e-3  # within the joint limit
+        assert pixels(world, "bottle") > 10

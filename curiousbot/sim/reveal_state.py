@@ -1,0 +1,104 @@
+"""Has a host been acted on enough to reveal what it hides? Read from the physics state.
+
+For evaluation only (it reads simulator ground truth): a cabinet door swung open, a drawer
+pulled out, a box turned over, a cloth no longer over what it covered, a chair or carton
+pushed away, the camera lowered below a table top. Each check reports its measure and the
+threshold so a report can say by how much a skill fell short.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from curiousbot import categories as cat
+from curiousbot.sim.ground_truth import reveals
+from curiousbot.sim.objects.cloth import VERTICES_PER_SIDE
+from curiousbot.sim.objects.furniture import table_top_z
+from curiousbot.sim.world import FRONT_CAMERA, SimWorld
+
+
+class RevealConfig(BaseModel):
+    """Thresholds of the reveal checks."""
+
+    model_config = ConfigDict(extra="forbid")
+    door_open_rad: float = 0.8  # about 45 degrees
+    drawer_open_fraction: float = 0.5  # of the slide's travel
+    box_turned_cos: float = 0.3  # box up-axis . world z below this: on its side or over
+    cloth_clear_m: float = 0.05  # no cloth vertex within this of the hidden footprint
+    pushed_m: float = 0.3  # displacement of a chair or carton
+    below_top_m: float = 0.1  # camera this far below a table top
+
+
+@dataclass(frozen=True)
+class HostState:
+    host: str
+    skill: str
+    revealed: bool
+    measure: float  # rad, m, fraction or cosine (see `unit`)
+    threshold: float
+    unit: str
+
+
+def _joint_value(world: SimWorld, joint: str) -> float:
+    return float(world.data.qpos[world.model.joint(joint).qposadr[0]])
+
+
+def host_states(world: SimWorld, config: RevealConfig | None = None) -> dict[str, HostState]:
+    """The reveal state of every host that hides something in `world.scene`."""
+    config = config or RevealConfig()
+    out: dict[str, HostState] = {}
+    for host, reveal in reveals(world.scene).items():
+        label = reveal.host_label
+        if label == cat.CABINET:
+            angle = _joint_value(world, f"{host}/door/hinge")
+            state = (angle, config.door_open_rad, "rad")
+        elif label == cat.DRAWER:
+            joint = world.model.joint(f"{host}/slide")
+            travel = _joint_value(world, f"{host}/slide") / float(joint.range[1])
+            state = (travel, config.drawer_open_fraction, "fraction")
+        elif label == cat.BOX:
+            up_cos = float(world.body_pose(host)[2, 2])
+            # measured as 1 - cos so that larger means more revealed, like the others
+            state = (1.0 - up_cos, 1.0 - config.box_turned_cos, "1-cos")
+        elif label == cat.CLOTH:
+            state = (_cloth_clearance(world, host, reveal.hidden), config.cloth_clear_m, "m")
+        elif label in (cat.CHAIR, cat.LARGE_BOX):
+            placed = world.scene.object(host).pose
+            now = world.body_pose(host)[:2, 3]
+            state = (math.hypot(now[0] - placed.x, now[1] - placed.y), config.pushed_m, "m")
+        elif label == cat.TABLE:
+            top = table_top_z(world.scene.object(host))
+            below = top - float(world.camera_pose(FRONT_CAMERA)[2, 3])
+            state = (below, config.below_top_m, "m")
+        else:  # pragma: no cover - reveals() only yields the labels above
+            continue
+        measure, threshold, unit = state
+        out[host] = HostState(host, reveal.skill, measure >= threshold, measure, threshold, unit)
+    return out
+
+
+def _cloth_clearance(world: SimWorld, cloth: str, hidden: tuple[str, ...]) -> float:
+    """Smallest horizontal gap between a cloth vertex (low enough to cover) and a hidden
+    object's footprint circle; negative while the cloth still lies over it."""
+    ids = [
+        mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, f"{cloth}/mesh_{i}")
+        for i in range(VERTICES_PER_SIDE * VERTICES_PER_SIDE)
+    ]
+    vertices = world.data.xpos[ids]
+    gaps = []
+    for name in hidden:
+        obj = world.scene.object(name)
+        centre = world.body_pose(name)[:3, 3]
+        radius = 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
+        low = vertices[:, 2] < centre[2] + obj.size_m[2] + 0.15
+        if not low.any():
+            gaps.append(np.inf)
+            continue
+        distance = np.linalg.norm(vertices[low, :2] - centre[:2], axis=1) - radius
+        gaps.append(float(distance.min()))
+    return min(gaps)
