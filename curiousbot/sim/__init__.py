@@ -1,7 +1,17 @@
 """The MuJoCo world: scene files, object categories, built-in scenes, rendering, ground truth.
 
-Importing this package picks a headless OpenGL backend (EGL, then OSMesa) before anything
-imports `mujoco`.
+Modules, in the order data flows through them:
+- `scene`: the YAML schema (pydantic), `load_scene(name_or_path, seed)`, `list_scenes()`
+- `layout`: the seeded draws that turn a scene file into a concrete `Scene`
+- `objects/`: one procedural MjSpec builder per category family, with category defaults
+- `world`: `SimWorld` (compile once, step, render RGB / depth / segmentation, cameras)
+- `gl`: picks the headless OpenGL backend (EGL, then OSMesa) before `mujoco` is imported
+- `ground_truth`: the true object graph and which skill reveals what (evaluation)
+- `reveal_state`: whether a host has been acted on enough, read from physics (evaluation)
+- `snapshot`: image files of a view (`curiousbot render`)
+- `robot_model`: the mobile manipulator (robot backend's half of the simulator)
+
+Importing this package picks the GL backend first.
 """
 
 from curiousbot.sim.gl import configure_gl
