@@ -387,6 +387,8 @@ class SimRobot:
             and position_error < cfg.arm_tolerance_m
             and angle_error < cfg.arm_orientation_tolerance_rad
         )
+        if not success:  # hold where the arm got to instead of pressing on
+            data.ctrl[self._arm_act] = data.qpos[self._arm_q]
         message = (
             "reached"
             if success
