@@ -4,7 +4,8 @@ Built with `mujoco.MjSpec` so a world adds it to its own spec and compiles once.
 holonomic (planar slide x, slide y, hinge yaw, all position-actuated), the body rides on a
 vertical slide (`sit` lowers it), the arm follows Spot's joint layout (sh0 yaw, sh1 pitch,
 el0 pitch, el1 roll, wr0 pitch, wr1 roll) and ends in a parallel gripper. Legs are visual
-only: the base is kinematic in the plane, so walking is not simulated, pushing is.
+(optionally with collision capsules): the base is kinematic in the plane, so walking is not
+simulated, pushing is.
 
 Every robot body is gravity-compensated, so the position actuators only track setpoints.
 Robot geoms collide with the world but never with each other (contype 2, conaffinity 1
