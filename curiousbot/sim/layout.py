@@ -139,12 +139,22 @@ def _place_distractors(
     return out
 
 
+def _rectangle(x: float, y: float, yaw: float, length_m: float, width_m: float) -> np.ndarray:
+    """The 4 floor corners (x, y) of a rectangle centred at (x, y), long side along yaw."""
+    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * [length_m / 2.0, width_m / 2.0]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return local @ np.array([[c, s], [-s, c]]) + [x, y]
+
+
 def _corners(obj: PlacedObject, shrink_m: float = 0.0) -> np.ndarray:
-    """The 4 floor corners (x, y) of an object's footprint rectangle."""
-    half = np.array([obj.size_m[1] / 2.0, obj.size_m[0] / 2.0]) - shrink_m  # local x, y
-    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * half
-    c, s = math.cos(obj.pose.yaw), math.sin(obj.pose.yaw)
-    return local @ np.array([[c, s], [-s, c]]) + [obj.pose.x, obj.pose.y]
+    """The footprint corners of an object (its depth runs along local x)."""
+    return _rectangle(
+        obj.pose.x,
+        obj.pose.y,
+        obj.pose.yaw,
+        obj.size_m[1] - 2 * shrink_m,
+        obj.size_m[0] - 2 * shrink_m,
+    )
 
 
 def _rectangles_overlap(a: np.ndarray, b: np.ndarray) -> bool:
@@ -159,29 +169,90 @@ def _rectangles_overlap(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-def _check_placement(scene_file: SceneFile, placed: dict[str, PlacedObject], seed: int) -> None:
-    """Floor objects must lie inside the room and must not overlap (physics would eject them)."""
-    sx, sy = scene_file.room.size_m
+def _inside_room(corners: np.ndarray, size_m: tuple[float, float]) -> bool:
+    return bool(
+        corners.min() >= -1e-6
+        and (corners[:, 0] <= size_m[0] + 1e-6).all()
+        and (corners[:, 1] <= size_m[1] + 1e-6).all()
+    )
+
+
+def _partitions(scene_file: SceneFile) -> list[tuple[str, np.ndarray]]:
+    out = []
+    for index, wall in enumerate(scene_file.room.partitions):
+        (x0, y0), (x1, y1) = wall.start, wall.end
+        corners = _rectangle(
+            (x0 + x1) / 2.0,
+            (y0 + y1) / 2.0,
+            math.atan2(y1 - y0, x1 - x0),
+            math.hypot(x1 - x0, y1 - y0),
+            wall.thickness_m,
+        )
+        out.append((f"room.partitions[{index}]", corners))
+    return out
+
+
+def _robot_footprint(start: Pose2) -> np.ndarray:
+    try:
+        from curiousbot.sim.robot_model import BODY_SIZE_M
+
+        length_m, width_m = BODY_SIZE_M[0] + 0.1, BODY_SIZE_M[1] + 0.1
+    except ImportError:  # pragma: no cover - only before the robot model exists
+        length_m, width_m = 1.2, 0.6
+    return _rectangle(start.x, start.y, start.yaw, length_m, width_m)
+
+
+def _check_placement(
+    scene_file: SceneFile, placed: dict[str, PlacedObject], robot_start: Pose2, seed: int
+) -> None:
+    """Floor objects and the robot must lie inside the room, clear of the partitions and of
+    each other (physics would eject overlapping bodies); the error names both parties."""
+    where = f"scene {scene_file.name!r} (seed {seed})"
+    size = scene_file.room.size_m
+    walls = _partitions(scene_file)
     floor = [o for o in placed.values() if o.on is None]
-    for obj in floor:
-        corners = _corners(obj)
-        if (
-            corners.min() < -1e-6
-            or (corners[:, 0] > sx + 1e-6).any()
-            or (corners[:, 1] > sy + 1e-6).any()
-        ):
-            raise SceneError(
-                f"scene {scene_file.name!r} (seed {seed}): object {obj.name!r} reaches through a"
-                " wall; move it into the room or reduce its jitter"
-            )
     solid = [o for o in floor if o.category not in (cat.CLOTH, cat.BLANKET)]
-    for i, a in enumerate(solid):
-        for b in solid[i + 1 :]:
-            if _rectangles_overlap(_corners(a, 0.005), _corners(b, 0.005)):
+    robot = _robot_footprint(robot_start)
+    if not _inside_room(robot, size):
+        raise SceneError(f"{where}: robot.start puts the robot through a wall")
+    for obj in floor:
+        if not _inside_room(_corners(obj), size):
+            raise SceneError(
+                f"{where}: object {obj.name!r} reaches through a wall; move it into the room"
+                " or reduce its jitter"
+            )
+    shapes = [(f"object {o.name!r}", _corners(o, 0.005)) for o in solid]
+    shapes += [(f"wall {name}", corners) for name, corners in walls]
+    shapes.append(("the robot at robot.start", robot))
+    for i, (name_a, a) in enumerate(shapes):
+        for name_b, b in shapes[i + 1 :]:
+            if name_a.startswith("wall") and name_b.startswith("wall"):
+                continue
+            if _rectangles_overlap(a, b):
                 raise SceneError(
-                    f"scene {scene_file.name!r} (seed {seed}): objects {a.name!r} and {b.name!r}"
-                    " overlap; move them apart or reduce their jitter"
+                    f"{where}: {name_a} and {name_b} overlap; move them apart or reduce the jitter"
                 )
+
+
+def _check_hidden_room(
+    scene_file: SceneFile, item: PlacedObject, placed: dict[str, PlacedObject], seed: int
+) -> None:
+    """An object hidden behind something must land on free floor inside the room."""
+    if item.relation != "behind":
+        return
+    corners = _corners(item)
+    blocked = not _inside_room(corners, scene_file.room.size_m)
+    blocked = blocked or any(_rectangles_overlap(corners, c) for _, c in _partitions(scene_file))
+    blocked = blocked or any(
+        _rectangles_overlap(corners, _corners(o, 0.005))
+        for o in placed.values()
+        if o.on is None and o.category not in (cat.CLOTH, cat.BLANKET)
+    )
+    if blocked:
+        raise SceneError(
+            f"scene {scene_file.name!r} (seed {seed}): no free floor behind {item.host!r} for"
+            f" {item.name!r}; move the host away from walls and furniture"
+        )
 
 
 def _check_fits(item: PlacedObject, placed: dict[str, PlacedObject]) -> None:
@@ -240,8 +311,8 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
             skirt_m=spec.skirt_m,
         )
         supports[spec.name] = (spec.pose, pose)
-    _check_placement(scene_file, placed, seed)
     robot_start = _jittered(scene_file.robot.start, scene_file.robot.jitter, rng)
+    _check_placement(scene_file, placed, robot_start, seed)
     chosen = [(h, str(rng.choice(h.host_choices))) for h in scene_file.hidden]
     per_host: dict[str, int] = {}
     for _, host in chosen:
@@ -254,6 +325,7 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
         hidden.append(_place_hidden(spec, host, placed, slot, per_host[host], robot_start, rng))
     for item in hidden:
         _check_fits(item, placed)
+        _check_hidden_room(scene_file, item, placed, seed)
     for name, obj in placed.items():
         if obj.category == cat.CLOTH:  # drop the cloth from just above what it covers
             covered = [h.z_m + h.size_m[2] for h in hidden if h.host == name]

@@ -85,10 +85,38 @@ def test_overlapping_or_outside_objects_are_rejected(tmp_path):
         "{name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
         "{name: box1, category: box, pose: {x: 2.5, y: 1.9}}",
     )
-    with pytest.raises(SceneError, match="objects 'box1' and 'box2' overlap"):
+    with pytest.raises(SceneError, match="object 'box1' and object 'box2' overlap"):
         load_scene(write(tmp_path, text))
     text = GOOD.replace("pose: {x: 3.5, y: 1.5, yaw: 3.14}", "pose: {x: 3.9, y: 1.5, yaw: 3.14}")
     with pytest.raises(SceneError, match="'cab' reaches through a wall"):
+        load_scene(write(tmp_path, text))
+
+
+def test_robot_and_partitions_must_not_collide_with_objects(tmp_path):
+    text = GOOD.replace("robot: {start: {x: 1.0, y: 1.5}}", "robot: {start: {x: 2.2, y: 1.0}}")
+    with pytest.raises(SceneError, match=r"object 'box1' and the robot at robot\.start overlap"):
+        load_scene(write(tmp_path, text))
+    text = GOOD.replace("robot: {start: {x: 1.0, y: 1.5}}", "robot: {start: {x: 0.3, y: 1.5}}")
+    with pytest.raises(SceneError, match="puts the robot through a wall"):
+        load_scene(write(tmp_path, text))
+    text = GOOD.replace(
+        "room: {size_m: [4.0, 3.0]}",
+        "room: {size_m: [4.0, 3.0], partitions: [{start: [2.5, 0.0], end: [2.5, 1.2]}]}",
+    )
+    with pytest.raises(SceneError, match=r"object 'box1' and wall room.partitions\[0\] overlap"):
+        load_scene(write(tmp_path, text))
+
+
+def test_no_room_behind_a_host_against_the_wall(tmp_path):
+    text = GOOD.replace(
+        "  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+        "  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}\n"
+        "  - {name: crate, category: large_box, pose: {x: 3.6, y: 2.5}}",
+    ).replace(
+        "{name: toy, category: toy, inside: [box1, box2]}",
+        "{name: toy, category: toy, behind: crate}",
+    )
+    with pytest.raises(SceneError, match="no free floor behind 'crate' for 'toy'"):
         load_scene(write(tmp_path, text))
 
 
