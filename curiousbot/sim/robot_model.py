@@ -75,7 +75,7 @@ ARM_MOUNT_M = (0.29, 0.0, BODY_SIZE_M[2] / 2 + 0.08)  # shoulder, in the body fr
 UPPER_ARM_M = 0.34
 FOREARM_M = 0.41
 WRIST_TO_TCP_M = 0.20
-FINGER_MAX_M = 0.045  # per finger, so the widest gap is 0.09 m
+FINGER_MAX_M = 0.075  # per finger: a 0.15 m gap takes a ball, a toy or a shoe across
 FRONT_CAMERA_POS_M = (BODY_SIZE_M[0] / 2 + 0.02, 0.0, 0.03)  # in the body frame
 FRONT_CAMERA_PITCH_RAD = math.radians(20.0)  # looking down
 D455_HFOV_RAD = math.radians(87.0)
@@ -387,7 +387,7 @@ def _add_gripper(spec: mujoco.MjSpec, gripper: mujoco.MjsBody) -> None:
     _collision_geom(
         gripper,
         type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=[0.04, 0.06, 0.03],
+        size=[0.04, 0.09, 0.03],
         pos=[0.07, 0, 0],
         rgba=_DARK,
         mass=0.5,

@@ -156,3 +156,28 @@ def test_sitting_lowers_the_camera_so_the_ball_under_the_table_shows(world_for):
     assert _pixels(robot, "ball") > 20
     assert robot.stand().success
     assert _pixels(robot, "ball") == 0
+
+
+def test_a_toy_picked_from_the_floor_can_be_placed_on_the_blanket(world_for):
+    world = world_for("pick")
+    robot = noiseless_robot(world)
+    assert robot.move_base(SE2Pose(1.4, 1.5, 0.0)).success
+    toy = world.body_pose("toy")
+    height = world.scene.object("toy").size_m[2]
+    grasp = approach_pose(toy[:3, 3] + [0.0, 0.0, 0.6 * height], np.array([0, 0, -1.0]), toy[:3, 0])
+    assert _grasp(robot, grasp, back_m=0.15).holding
+    lifted = grasp.copy()
+    lifted[:3, 3] += [0.0, 0.0, 0.3]
+    assert robot.move_arm(lifted).success
+    assert world.body_pose("toy")[2, 3] > 0.25  # it came along
+    assert robot.move_base(SE2Pose(1.4, 2.2, 0.0)).success  # carry it
+    blanket = world.body_pose("blanket")[:3, 3]
+    above = approach_pose(
+        np.array([blanket[0], blanket[1], 0.3]), np.array([0, 0, -1.0]), toy[:3, 0]
+    )
+    assert robot.move_arm(above).success
+    robot.open_gripper()
+    assert robot.stow_arm().success
+    placed = world.body_pose("toy")[:3, 3]
+    assert np.linalg.norm(placed[:2] - blanket[:2]) < 0.2
+    assert placed[2] < 0.05  # it fell onto the blanket and rests there
