@@ -64,8 +64,11 @@ class BuildContext:
             return name
         tex = self.spec.add_texture()
         tex.name = name
-        tex.type = mujoco.mjtTexture.mjTEXTURE_2D
-        tex.width = tex.height = 256
+        # planes take 2D textures; boxes map a cube texture per face (2D ones streak)
+        cube = mujoco.mjtTexture.mjTEXTURE_CUBE
+        tex.type = mujoco.mjtTexture.mjTEXTURE_2D if kind == "floor" else cube
+        # a cube texture stretches over each face: coarse texels keep furniture marks visible
+        tex.width = tex.height = 256 if kind in ("floor", "wall") else 64
         if kind == "floor":
             tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_CHECKER
             tex.rgb1 = [0.95, 0.95, 0.95]
@@ -75,7 +78,7 @@ class BuildContext:
             tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
             tex.rgb1 = [1.0, 1.0, 1.0]
             tex.rgb2 = [1.0, 1.0, 1.0]
-            tex.random = 0.015 if kind == "wall" else 0.02
+            tex.random = 0.015 if kind == "wall" else 0.06
         tex.mark = mujoco.mjtMark.mjMARK_RANDOM
         tex.markrgb = [0.35, 0.35, 0.35]
         self._textures.add(name)
@@ -97,7 +100,7 @@ class BuildContext:
             textures = [""] * 10
             textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = self._texture(kind)
             mat.textures = textures
-            mat.texuniform = True
+            mat.texuniform = kind == "floor"
             mat.texrepeat = [repeat, repeat]
         self._materials[key] = name
         return name
