@@ -5,7 +5,8 @@ and its camera-z compared with the depth measured there:
 
     z < d - band           -> FREE     (the ray passed through it)
     d - band <= z <= d + band -> UNKNOWN (the surface itself: occupied, not free)
-    z > d + band           -> UNKNOWN if it was UNEXPLORED (occluded), else unchanged
+    d + band < z <= d + unknown_depth -> UNKNOWN if it was UNEXPLORED (occluded)
+    farther behind          -> unchanged (too far behind the surface to say)
 Voxels behind the camera, off the image, at pixels with invalid depth (0, NaN, inf, beyond
 `max_depth_m`) and OUTSIDE voxels are left as they are.
 
@@ -19,12 +20,20 @@ two give identical labels (tested).
 from __future__ import annotations
 
 import math
+import os
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.mapping.labels import VoxelLabel
+
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    # OpenMP workers spin while they wait: on a 2-core laptop that also renders and steps
+    # physics, the 2-thread kernel ran 3x slower than 1 thread (benchmarks/perception.py).
+    # The workqueue layer sleeps instead. It is not meant for parallel kernels launched
+    # from several Python threads at once; set NUMBA_THREADING_LAYER to choose another.
+    numba.config.THREADING_LAYER = "workqueue"
 
 _UNEXPLORED = np.uint8(VoxelLabel.UNEXPLORED)
 _FREE = np.uint8(VoxelLabel.FREE)
@@ -72,6 +81,7 @@ def depth_test_numpy(
     depth_m: NDArray[np.float32],
     max_depth_m: float,
     band_m: float,
+    unknown_depth_m: float = math.inf,
 ) -> None:
     """Update `labels` in place for the voxels of `box` (reference implementation)."""
     (i0, j0, k0), (i1, j1, k1) = box
@@ -98,7 +108,7 @@ def depth_test_numpy(
     valid &= block != _OUTSIDE
     free = valid & (zc < d - band_m)
     surface = valid & ~free & (zc <= d + band_m)
-    behind = valid & ~free & ~surface & (block == _UNEXPLORED)
+    behind = valid & ~free & ~surface & (zc <= d + unknown_depth_m) & (block == _UNEXPLORED)
     block[free] = _FREE
     block[surface | behind] = _UNKNOWN
 
@@ -106,33 +116,38 @@ def depth_test_numpy(
 @numba.njit(parallel=True, cache=True, nogil=True)
 def _tile_bounds(
     depth_m: NDArray[np.float32], max_depth_m: float, tile: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # pragma: no cover - compiled
-    """Per tile of `tile` x `tile` pixels: min and max depth; -1 and +inf if any is invalid."""
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:  # pragma: no cover
+    """Per tile of `tile` x `tile` pixels: min and max depth (-1 and +inf if any pixel is
+    invalid), and whether any pixel is valid."""
     height, width = depth_m.shape
     rows, cols = (height + tile - 1) // tile, (width + tile - 1) // tile
     tile_min = np.empty((rows, cols))
     tile_max = np.empty((rows, cols))
+    tile_any = np.zeros((rows, cols), dtype=np.bool_)
     for tv in numba.prange(rows):
         for tu in range(cols):
             lo, hi = np.inf, -np.inf
+            some = False
             for v in range(tv * tile, min((tv + 1) * tile, height)):
                 for u in range(tu * tile, min((tu + 1) * tile, width)):
                     d = np.float64(depth_m[v, u])
                     if d > 0.0 and d <= max_depth_m:
                         lo = min(lo, d)
                         hi = max(hi, d)
+                        some = True
                     else:
                         lo, hi = -1.0, np.inf
             tile_min[tv, tu] = lo
             tile_max[tv, tu] = hi
-    return tile_min, tile_max
+            tile_any[tv, tu] = some
+    return tile_min, tile_max, tile_any
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _test_voxel(
     labels: NDArray[np.uint8], i: int, j: int, k: int, zc: float, xc: float, yc: float,
     fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
-    max_depth_m: float, band_m: float,
+    max_depth_m: float, band_m: float, unknown_depth_m: float,
 ) -> None:  # pragma: no cover - compiled
     height, width = depth_m.shape
     if zc <= _MIN_Z_M:
@@ -151,8 +166,116 @@ def _test_voxel(
         return
     if zc < d - band_m:
         labels[i, j, k] = 1  # FREE
-    elif zc <= d + band_m or label == 0:
+    elif zc <= d + band_m or (label == 0 and zc <= d + unknown_depth_m):
         labels[i, j, k] = 2  # UNKNOWN: the surface, or occluded and never seen
+
+
+_UNDECIDED, _SKIP, _ALL_FREE, _ALL_BEHIND = 0, 1, 2, 3
+
+
+@numba.njit(cache=True, nogil=True)
+def _classify_block(
+    a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
+    ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
+    fx: float, fy: float, cx: float, cy: float, width: int, height: int,
+    band_m: float, unknown_depth_m: float, tile_min: NDArray[np.float64],
+    tile_max: NDArray[np.float64], tile_any: NDArray[np.bool_], tile: int,
+) -> int:  # pragma: no cover - compiled
+    """How every voxel of the block [a0, a1) x [b0, b1) x [c0, c1) would be tested.
+
+    Speed only: the voxel centres form a box, so their camera z and projections stay
+    within those of the 8 corner centres. A block wholly off the image (or behind the
+    camera) is skipped; one whose centres all project onto valid pixels and lie wholly in
+    front of (behind) every depth in the 8 x 8 pixel tiles they cover is all FREE (all
+    behind); the per-voxel test would decide each voxel the same way.
+    """
+    behind_camera = 0
+    zmin, zmax = np.inf, -np.inf
+    umin, umax, vmin, vmax = np.inf, -np.inf, np.inf, -np.inf
+    for ci in (a0, a1 - 1):
+        x = ox + (ci + 0.5) * voxel_size_m
+        for cj in (b0, b1 - 1):
+            y = oy + (cj + 0.5) * voxel_size_m
+            for ck in (c0, c1 - 1):
+                z = oz + (ck + 0.5) * voxel_size_m
+                zc = r[2, 0] * x + r[2, 1] * y + r[2, 2] * z + r[2, 3]
+                if zc <= _MIN_Z_M:
+                    behind_camera += 1
+                    continue
+                xc = r[0, 0] * x + r[0, 1] * y + r[0, 2] * z + r[0, 3]
+                yc = r[1, 0] * x + r[1, 1] * y + r[1, 2] * z + r[1, 3]
+                u = fx * xc / zc + cx
+                v = fy * yc / zc + cy
+                zmin, zmax = min(zmin, zc), max(zmax, zc)
+                umin, umax = min(umin, u), max(umax, u)
+                vmin, vmax = min(vmin, v), max(vmax, v)
+    if behind_camera == 8:
+        return _SKIP
+    if behind_camera:
+        return _UNDECIDED
+    pu0 = math.floor(umin + 0.5) - 1
+    pu1 = math.floor(umax + 0.5) + 1
+    pv0 = math.floor(vmin + 0.5) - 1
+    pv1 = math.floor(vmax + 0.5) + 1
+    if pu1 < 0 or pv1 < 0 or pu0 >= width or pv0 >= height:
+        return _SKIP
+    some_valid = False
+    for tv in range(max(int(pv0), 0) // tile, min(int(pv1), height - 1) // tile + 1):
+        for tu in range(max(int(pu0), 0) // tile, min(int(pu1), width - 1) // tile + 1):
+            some_valid |= tile_any[tv, tu]
+    if not some_valid:
+        return _SKIP  # every pixel it can reach has no depth: nothing to update
+    if pu0 < 0 or pv0 < 0 or pu1 >= width or pv1 >= height:
+        return _UNDECIDED
+    dmin, dmax = np.inf, -np.inf
+    for tv in range(int(pv0) // tile, int(pv1) // tile + 1):
+        for tu in range(int(pu0) // tile, int(pu1) // tile + 1):
+            dmin = min(dmin, tile_min[tv, tu])
+            dmax = max(dmax, tile_max[tv, tu])
+    if zmax + 1e-6 < dmin - band_m:
+        return _ALL_FREE
+    if zmin - 1e-6 > dmax + unknown_depth_m:
+        return _SKIP  # too far behind every surface it can meet
+    if zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m:
+        return _ALL_BEHIND
+    return _UNDECIDED
+
+
+@numba.njit(cache=True, nogil=True)
+def _fill_block(
+    labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int, kind: int
+) -> None:  # pragma: no cover - compiled
+    for i in range(a0, a1):
+        for j in range(b0, b1):
+            for k in range(c0, c1):
+                label = labels[i, j, k]
+                if kind == _ALL_FREE and label != 3:
+                    labels[i, j, k] = 1
+                elif kind == _ALL_BEHIND and label == 0:
+                    labels[i, j, k] = 2
+
+
+@numba.njit(cache=True, nogil=True)
+def _test_block_voxels(
+    labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
+    ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
+    fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
+    max_depth_m: float, band_m: float, unknown_depth_m: float,
+) -> None:  # pragma: no cover - compiled
+    for i in range(a0, a1):
+        x = ox + (i + 0.5) * voxel_size_m
+        for j in range(b0, b1):
+            y = oy + (j + 0.5) * voxel_size_m
+            ax = r[0, 0] * x + r[0, 1] * y
+            ay = r[1, 0] * x + r[1, 1] * y
+            az = r[2, 0] * x + r[2, 1] * y
+            for k in range(c0, c1):
+                z = oz + (k + 0.5) * voxel_size_m
+                zc = az + r[2, 2] * z + r[2, 3]
+                xc = ax + r[0, 2] * z + r[0, 3]
+                yc = ay + r[1, 2] * z + r[1, 3]
+                _test_voxel(labels, i, j, k, zc, xc, yc, fx, fy, cx, cy, depth_m,
+                            max_depth_m, band_m, unknown_depth_m)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -176,96 +299,60 @@ def _depth_test_kernel(
     depth_m: NDArray[np.float32],
     max_depth_m: float,
     band_m: float,
+    unknown_depth_m: float,
     tile_min: NDArray[np.float64],
     tile_max: NDArray[np.float64],
+    tile_any: NDArray[np.bool_],
     tile: int,
     block: int,
+    levels: int,
 ) -> None:  # pragma: no cover - compiled
+    """Two levels of blocks: super-blocks of (block * levels)^3, then blocks, then voxels."""
     height, width = depth_m.shape
-    nbi = (i1 - i0 + block - 1) // block
-    nbj = (j1 - j0 + block - 1) // block
-    nbk = (k1 - k0 + block - 1) // block
-    for bi in numba.prange(nbi):
-        a0 = i0 + bi * block
-        a1 = min(a0 + block, i1)
-        for bj in range(nbj):
-            b0 = j0 + bj * block
-            b1 = min(b0 + block, j1)
-            for bk in range(nbk):
-                c0 = k0 + bk * block
-                c1 = min(c0 + block, k1)
-                # Speed only: a block whose voxel centres all project onto valid pixels
-                # and lie wholly in front of (or behind) every depth they can meet is
-                # decided at once, exactly as the per-voxel test would (centres are a
-                # box, so their projections and camera z stay within the corners').
-                in_front = True
-                zmin, zmax = np.inf, -np.inf
-                umin, umax, vmin, vmax = np.inf, -np.inf, np.inf, -np.inf
-                for ci in (a0, a1 - 1):
-                    x = ox + (ci + 0.5) * voxel_size_m
-                    for cj in (b0, b1 - 1):
-                        y = oy + (cj + 0.5) * voxel_size_m
-                        for ck in (c0, c1 - 1):
-                            z = oz + (ck + 0.5) * voxel_size_m
-                            zc = r[2, 0] * x + r[2, 1] * y + r[2, 2] * z + r[2, 3]
-                            if zc <= _MIN_Z_M:
-                                in_front = False
-                                continue
-                            xc = r[0, 0] * x + r[0, 1] * y + r[0, 2] * z + r[0, 3]
-                            yc = r[1, 0] * x + r[1, 1] * y + r[1, 2] * z + r[1, 3]
-                            u = fx * xc / zc + cx
-                            v = fy * yc / zc + cy
-                            zmin, zmax = min(zmin, zc), max(zmax, zc)
-                            umin, umax = min(umin, u), max(umax, u)
-                            vmin, vmax = min(vmin, v), max(vmax, v)
-                decided = False
-                if in_front:
-                    pu0 = math.floor(umin + 0.5) - 1
-                    pu1 = math.floor(umax + 0.5) + 1
-                    pv0 = math.floor(vmin + 0.5) - 1
-                    pv1 = math.floor(vmax + 0.5) + 1
-                    if pu1 < 0 or pv1 < 0 or pu0 >= width or pv0 >= height:
-                        decided = True  # wholly off the image: nothing to update
-                    elif pu0 >= 0 and pv0 >= 0 and pu1 < width and pv1 < height:
-                        dmin, dmax = np.inf, -np.inf
-                        for tv in range(int(pv0) // tile, int(pv1) // tile + 1):
-                            for tu in range(int(pu0) // tile, int(pu1) // tile + 1):
-                                dmin = min(dmin, tile_min[tv, tu])
-                                dmax = max(dmax, tile_max[tv, tu])
-                        if zmax + 1e-6 < dmin - band_m:
-                            for i in range(a0, a1):
-                                for j in range(b0, b1):
-                                    for k in range(c0, c1):
-                                        if labels[i, j, k] != 3:
-                                            labels[i, j, k] = 1
-                            decided = True
-                        elif zmin - 1e-6 > dmax + band_m:
-                            for i in range(a0, a1):
-                                for j in range(b0, b1):
-                                    for k in range(c0, c1):
-                                        if labels[i, j, k] == 0:
-                                            labels[i, j, k] = 2
-                            decided = True
-                if decided:
-                    continue
-                for i in range(a0, a1):
-                    x = ox + (i + 0.5) * voxel_size_m
-                    for j in range(b0, b1):
-                        y = oy + (j + 0.5) * voxel_size_m
-                        ax = r[0, 0] * x + r[0, 1] * y
-                        ay = r[1, 0] * x + r[1, 1] * y
-                        az = r[2, 0] * x + r[2, 1] * y
-                        for k in range(c0, c1):
-                            z = oz + (k + 0.5) * voxel_size_m
-                            zc = az + r[2, 2] * z + r[2, 3]
-                            xc = ax + r[0, 2] * z + r[0, 3]
-                            yc = ay + r[1, 2] * z + r[1, 3]
-                            _test_voxel(labels, i, j, k, zc, xc, yc, fx, fy, cx, cy, depth_m,
-                                        max_depth_m, band_m)
+    big = block * levels
+    nbi = (i1 - i0 + big - 1) // big
+    nbj = (j1 - j0 + big - 1) // big
+    nbk = (k1 - k0 + big - 1) // big
+    for flat in numba.prange(nbi * nbj):
+        bi, bj = flat // nbj, flat % nbj
+        a0 = i0 + bi * big
+        a1 = min(a0 + big, i1)
+        b0 = j0 + bj * big
+        b1 = min(b0 + big, j1)
+        for bk in range(nbk):
+            c0 = k0 + bk * big
+            c1 = min(c0 + big, k1)
+            kind = _classify_block(a0, a1, b0, b1, c0, c1, ox, oy, oz, voxel_size_m, r,
+                                   fx, fy, cx, cy, width, height, band_m,
+                                   unknown_depth_m, tile_min, tile_max, tile_any, tile)
+            if kind == _SKIP:
+                continue
+            if kind != _UNDECIDED:
+                _fill_block(labels, a0, a1, b0, b1, c0, c1, kind)
+                continue
+            for sa in range(a0, a1, block):
+                sa1 = min(sa + block, a1)
+                for sb in range(b0, b1, block):
+                    sb1 = min(sb + block, b1)
+                    for sc in range(c0, c1, block):
+                        sc1 = min(sc + block, c1)
+                        sub = _classify_block(sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
+                                              voxel_size_m, r, fx, fy, cx, cy, width,
+                                              height, band_m, unknown_depth_m, tile_min,
+                                              tile_max, tile_any, tile)
+                        if sub == _SKIP:
+                            continue
+                        if sub != _UNDECIDED:
+                            _fill_block(labels, sa, sa1, sb, sb1, sc, sc1, sub)
+                            continue
+                        _test_block_voxels(labels, sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
+                                           voxel_size_m, r, fx, fy, cx, cy, depth_m,
+                                           max_depth_m, band_m, unknown_depth_m)
 
 
 _TILE_PX = 8
 _BLOCK_VOXELS = 4
+_BLOCK_LEVELS = 4  # super-blocks of 16^3 voxels
 
 
 def depth_test_numba(
@@ -278,16 +365,18 @@ def depth_test_numba(
     depth_m: NDArray[np.float32],
     max_depth_m: float,
     band_m: float,
+    unknown_depth_m: float = math.inf,
 ) -> None:
     """Update `labels` in place for the voxels of `box` (compiled, parallel over x).
 
-    Blocks of 4^3 voxels that lie wholly in front of (or behind) the depth in the 8 x 8
-    pixel tiles they project to are decided at once; the rest are tested voxel by voxel.
+    Blocks of 16^3, then 4^3 voxels that are off the image, or wholly in front of (or
+    behind) the depth in the 8 x 8 pixel tiles they project to, are decided at once; the
+    rest are tested voxel by voxel.
     """
     (i0, j0, k0), (i1, j1, k1) = box
     fx, fy, cx, cy = intrinsics
     depth = np.ascontiguousarray(depth_m, dtype=np.float32)
-    tile_min, tile_max = _tile_bounds(depth, float(max_depth_m), _TILE_PX)
+    tile_min, tile_max, tile_any = _tile_bounds(depth, float(max_depth_m), _TILE_PX)
     _depth_test_kernel(
         labels,
         float(origin_m[0]),
@@ -308,8 +397,11 @@ def depth_test_numba(
         depth,
         float(max_depth_m),
         float(band_m),
+        float(unknown_depth_m),
         tile_min,
         tile_max,
+        tile_any,
         _TILE_PX,
         _BLOCK_VOXELS,
+        _BLOCK_LEVELS,
     )

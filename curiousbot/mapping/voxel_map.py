@@ -51,6 +51,7 @@ class VoxelMapConfig(BaseModel):
     room_max_m: Vector3 | None = None
     max_depth_m: float = Field(6.0, gt=0.0)  # depth beyond this is treated as invalid
     surface_band_m: float | None = Field(None, ge=0.0)  # None: one voxel
+    unknown_depth_m: float = Field(1.0, gt=0.0)  # how far behind a surface is "unknown"
     fill_dropouts: bool = True  # isolated invalid pixels take their neighbours' nearest depth
     backend: Literal["numba", "numpy"] = "numba"
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
@@ -156,6 +157,7 @@ class VoxelMap:
             depth,
             self.config.max_depth_m,
             self._band_m,
+            max(self.config.unknown_depth_m, self._band_m),
         )
         return IntegrationResult(box, count)
 

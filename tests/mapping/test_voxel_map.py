@@ -221,7 +221,7 @@ def test_fast_path_equals_reference_on_structured_views_with_dropouts():
         pose = look_at(eye, target)
         depth = cabinet_front_depth(eye[1], face_y, 3.6, intrinsics, pose, (1.2, 1.8), (0.4, 1.0))
         depth[rng.random(depth.shape) < 0.02] = 0.0  # sensor dropouts
-        depth[:5] = np.nan
+        depth[:20] = np.nan  # a band without depth (no ceiling): whole tiles invalid
         for vmap in maps:
             vmap.integrate(depth, intrinsics, pose)
         np.testing.assert_array_equal(maps[0].labels, maps[1].labels)
