@@ -48,6 +48,9 @@ class WorldConfig(BaseModel):
     settle_s: float = Field(0.5, ge=0.0, le=5.0)  # let cloth drape and objects rest
     shadows: bool = False  # shadows cost most of the render time on a CPU
     reflections: bool = False
+    # Multisampling costs about 40 % of the frame on a CPU, and it blends the id colours of
+    # the segmentation pass at object edges into ids of other geoms; off by default.
+    multisamples: int = Field(0, ge=0, le=8)
     wall_thickness_m: float = Field(0.1, gt=0.0)
 
 
@@ -152,6 +155,7 @@ def build_spec(
     spec.option.timestep = config.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.visual.quality.shadowsize = 0 if not config.shadows else 2048
+    spec.visual.quality.offsamples = config.multisamples
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
     spec.visual.map.znear = 0.01
