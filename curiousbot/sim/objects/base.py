@@ -85,7 +85,7 @@ class BuildContext:
         return name
 
     def material(self, rgb: Vec3, kind: str = "wood", repeat: float = 4.0) -> str:
-        """A textured material tinted `rgb`; `kind` is floor, wall, wood or plain."""
+        """A textured material tinted `rgb`; `kind` is floor, wall, wood, fabric or plain."""
         key = (kind, tuple(round(float(c), 3) for c in rgb))
         if key in self._materials:
             return self._materials[key]

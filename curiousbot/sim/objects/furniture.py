@@ -70,7 +70,7 @@ def build_chair(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         (0.0, 0.0, foot_h + base_h),
         obj.rgb,
         mass_kg=0.6 * mass,
-        kind="wall",
+        kind="fabric",
     )
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
@@ -91,7 +91,7 @@ def build_chair(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         (-hx + 0.05, 0.0, seat_z + back_h),
         tuple(0.85 * c for c in obj.rgb),
         mass_kg=0.32 * mass,
-        kind="wall",
+        kind="fabric",
     )
     return _single(obj, joint, graspable=True)
 
@@ -106,7 +106,7 @@ def build_large_box(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         (0.0, 0.0, height / 2.0),
         obj.rgb,
         mass_kg=obj.mass_kg,
-        kind="wall",
+        kind="fabric",
         friction=0.5,
     )
     return _single(obj, joint, graspable=True)
@@ -117,12 +117,12 @@ def build_sofa(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     body, _ = object_body(ctx, obj, obj.z_m)
     hx, hy = depth / 2.0, width / 2.0
     seat_h = 0.42
-    add_box(body, ctx, (hx, hy, seat_h / 2.0), (0.0, 0.0, seat_h / 2.0), obj.rgb, kind="wall")
+    add_box(body, ctx, (hx, hy, seat_h / 2.0), (0.0, 0.0, seat_h / 2.0), obj.rgb, kind="fabric")
     add_box(
-        body, ctx, (0.1, hy, height / 2.0), (-hx + 0.1, 0.0, height / 2.0), obj.rgb, kind="wall"
+        body, ctx, (0.1, hy, height / 2.0), (-hx + 0.1, 0.0, height / 2.0), obj.rgb, kind="fabric"
     )
     for sign in (-1.0, 1.0):
-        add_box(body, ctx, (hx, 0.1, 0.31), (0.0, sign * (hy - 0.1), 0.31), obj.rgb, kind="wall")
+        add_box(body, ctx, (hx, 0.1, 0.31), (0.0, sign * (hy - 0.1), 0.31), obj.rgb, kind="fabric")
     return _single(obj)
 
 
@@ -145,7 +145,7 @@ def build_blanket(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     width, depth, _ = obj.size_m
     body, _ = object_body(ctx, obj, obj.z_m)
     geom = add_box(
-        body, ctx, (depth / 2.0, width / 2.0, 0.004), (0.0, 0.0, 0.004), obj.rgb, kind="wall"
+        body, ctx, (depth / 2.0, width / 2.0, 0.004), (0.0, 0.0, 0.004), obj.rgb, kind="fabric"
     )
     geom.friction = [1.2, 0.005, 0.0001]
     return _single(obj)

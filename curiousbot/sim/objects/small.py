@@ -96,7 +96,7 @@ def build_small(ctx: BuildContext, obj: PlacedObject) -> SimObject:
             (0, 0, height / 2.0),
             rgb,
             mass_kg=m,
-            kind="wall",
+            kind="fabric",
         )
     else:  # toy: a little figure, body and head
         body_h = 0.6 * height
