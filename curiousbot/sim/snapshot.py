@@ -2,7 +2,8 @@
 
 Files: `rgb.png`, `depth.png` (colour-mapped, near = warm), `depth.npy` (float32 metres),
 `segmentation.png` (one colour per segment, black for none), `segments.json` (id -> label,
-name) and `overview.png` (the room from a corner, for humans).
+name), `overview.png` (the room from a corner, for humans), and with `render_first_view`
+also `scene.json` (the concrete scene the seed drew) and `gt.json` (its true object graph).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from curiousbot.graph.io import save_graph
 from curiousbot.sim.world import FRONT_CAMERA, OVERVIEW_CAMERA, RenderedView, SimWorld
 
 # Anchor colours of a perceptual colour map (dark blue -> cyan -> yellow -> red); matplotlib
@@ -76,4 +78,7 @@ def render_first_view(
     overview = world.render(OVERVIEW_CAMERA, width, height)
     paths.append(out_dir / "overview.png")
     Image.fromarray(overview.rgb).save(paths[-1])
+    paths.append(out_dir / "scene.json")
+    paths[-1].write_text(world.scene.model_dump_json(indent=1) + "\n", encoding="utf-8")
+    paths.append(save_graph(world.ground_truth(), out_dir / "gt.json"))
     return paths

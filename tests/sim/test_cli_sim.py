@@ -10,7 +10,8 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from curiousbot.cli import app
-from curiousbot.sim.scene import list_scenes
+from curiousbot.graph.io import load_graph
+from curiousbot.sim.scene import Scene, list_scenes, load_scene
 
 runner = CliRunner()
 
@@ -53,6 +54,9 @@ def test_render_writes_rgb_depth_and_segmentation(tmp_path):
     segments = json.loads((out / "segments.json").read_text())
     labels = {segments["segments"][str(i)]["label"] for i in segments["visible"]}
     assert {"drawer_unit", "drawer", "handle"} <= labels
+    scene = Scene.model_validate_json((out / "scene.json").read_text())
+    assert scene == load_scene("open_drawers", seed=2)
+    assert len(load_graph(out / "gt.json")) == 1 + len(segments["segments"])
 
 
 def test_render_of_an_unknown_scene_fails_cleanly(tmp_path):
