@@ -42,24 +42,38 @@ def _can_load(*names: str) -> bool:
     return False
 
 
+def missing_packages(backend: str) -> list[str]:
+    """The apt packages `backend` needs whose libraries do not load here (empty: usable)."""
+    if backend == "egl":
+        checks = [
+            ("libegl1", _can_load("EGL")),
+            ("libegl-mesa0", _can_load("EGL_mesa")),
+            ("libgl1-mesa-dri", any(glob.glob(pattern) for pattern in _DRI_GLOBS)),
+            ("libopengl0", _can_load("OpenGL", "GL")),
+        ]
+    elif backend == "osmesa":
+        checks = [("libosmesa6", _can_load("OSMesa"))]
+    else:
+        raise ValueError(f"unknown GL backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    return [package for package, ok in checks if not ok]
+
+
 def backend_available(backend: str) -> bool:
     """Whether the shared libraries `backend` needs can be loaded on this machine."""
-    if backend == "egl":
-        has_driver = any(glob.glob(pattern) for pattern in _DRI_GLOBS)
-        return _can_load("EGL") and _can_load("OpenGL", "GL") and has_driver
-    if backend == "osmesa":
-        return _can_load("OSMesa")
-    raise ValueError(f"unknown GL backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    return not missing_packages(backend)
 
 
 def missing_backend_error(tried: str = "") -> MissingDependencyError:
-    """The error raised when no headless OpenGL backend works."""
+    """The error raised when no headless OpenGL backend works; it names what is missing."""
+    missing = {backend: missing_packages(backend) for backend in BACKENDS}
+    found = "; ".join(
+        f"{backend}: missing {' '.join(pkgs)}" if pkgs else f"{backend}: libraries present"
+        for backend, pkgs in missing.items()
+    )
     hint = (
-        "install the apt packages for EGL ("
-        + APT_PACKAGES["egl"]
-        + ") or, as a fallback, OSMesa ("
-        + APT_PACKAGES["osmesa"]
-        + ") and set MUJOCO_GL=egl or MUJOCO_GL=osmesa"
+        f"{found}. Install the apt packages for EGL ({APT_PACKAGES['egl']}) or, as a"
+        f" fallback, OSMesa ({APT_PACKAGES['osmesa']}) and set MUJOCO_GL=egl or"
+        " MUJOCO_GL=osmesa"
     )
     if tried:
         hint = f"{tried}; {hint}"

@@ -16,6 +16,15 @@ def test_error_names_the_apt_packages_of_both_backends():
     assert "creating a renderer failed" in str(error)
 
 
+def test_missing_packages_are_named_per_backend(monkeypatch):
+    monkeypatch.setattr(gl, "_can_load", lambda *names: "OSMesa" not in names)
+    assert gl.missing_packages("osmesa") == ["libosmesa6"]
+    assert not gl.backend_available("osmesa")
+    assert "osmesa: missing libosmesa6" in str(gl.missing_backend_error())
+    monkeypatch.setattr(gl, "_can_load", lambda *names: "EGL" not in names)
+    assert gl.missing_packages("egl") == ["libegl1"]
+
+
 def test_backend_probe_answers_for_known_backends_and_rejects_others():
     assert isinstance(gl.backend_available("egl"), bool)
     assert isinstance(gl.backend_available("osmesa"), bool)
