@@ -8,7 +8,9 @@ timed. Each scene's frames run through a fresh `GraphConstructor` with a voxel m
 over the scene's room (its walls, 2 m high: 3.5 x 3 m to 7 x 5 m, so at least as many
 voxels in view as the 3 x 4 x 2 m target room). The same frames are then integrated into
 a 10 x 10 x 3 m "house" grid holding the room, and into OctoMap (`pyoctomap`, a
-benchmark-only dependency) at the same resolution. The last line is machine-readable:
+benchmark-only dependency) at the same resolution. Each frame counts with the fastest of
+`--repeats` runs (the machine is shared with other work); tables give the median, 90th
+percentile and mean over frames. The last line is machine-readable:
 
     graph_update_hz=<N> voxel_ms=<N> octomap_ratio=<N> house_vs_room=<N>
 """
@@ -75,8 +77,10 @@ def grid_config(room_xy: tuple[float, float], size_m: tuple[float, float, float]
 
 
 def time_constructor(scenes, repeats: int) -> dict[str, list[float]]:
-    per_stage: dict[str, list[float]] = {stage: [] for stage in (*STAGES, "total")}
+    """Per frame and stage, the fastest of `repeats` runs (the machine is shared)."""
+    runs: list[dict[str, list[float]]] = []
     for _ in range(repeats):
+        per_stage: dict[str, list[float]] = {stage: [] for stage in (*STAGES, "total")}
         for _, room, frames in scenes:
             constructor = GraphConstructor(space_map=VoxelMap(grid_config(room, None)))
             for frame, pose, detections in frames:
@@ -84,21 +88,29 @@ def time_constructor(scenes, repeats: int) -> dict[str, list[float]]:
                 for stage in STAGES:
                     per_stage[stage].append(stats.timings_ms[stage])
                 per_stage["total"].append(stats.total_ms)
-    return per_stage
+        runs.append(per_stage)
+    return {stage: np.min([run[stage] for run in runs], axis=0).tolist() for stage in runs[0]}
 
 
-def time_voxels(scenes, size_m: tuple[float, float, float] | None, repeats: int
-                ) -> list[float]:
-    out = []
+def time_voxels(scenes, sizes_m: list[tuple[float, float, float] | None], repeats: int
+                ) -> list[list[float]]:
+    """Per grid size and frame, the fastest of `repeats` voxel updates (ms).
+
+    The grids take turns on each frame, so they see the same load on the machine.
+    """
+    runs = []
     for _ in range(repeats):
+        out: list[list[float]] = [[] for _ in sizes_m]
         for _, room, frames in scenes:
-            vmap = VoxelMap(grid_config(room, size_m))
+            vmaps = [VoxelMap(grid_config(room, size)) for size in sizes_m]
             for frame, pose, _ in frames:
                 depth = frame.sanitized().depth_m
-                start = time.perf_counter()
-                vmap.integrate(depth, frame.intrinsics, pose)
-                out.append((time.perf_counter() - start) * 1e3)
-    return out
+                for index, vmap in enumerate(vmaps):
+                    start = time.perf_counter()
+                    vmap.integrate(depth, frame.intrinsics, pose)
+                    out[index].append((time.perf_counter() - start) * 1e3)
+        runs.append(out)
+    return np.min(runs, axis=0).tolist()
 
 
 def time_octomap(scenes, count: int, max_range_m: float) -> list[float]:
@@ -122,7 +134,7 @@ def time_octomap(scenes, count: int, max_range_m: float) -> list[float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--octomap-frames", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
@@ -137,7 +149,8 @@ def main() -> None:
     time_constructor(scenes[:1], 1)
 
     stages = time_constructor(scenes, args.repeats)
-    table = Table(title="graph update, 640x480, room grids at 2 cm (detector excluded)")
+    table = Table(title="graph update, 640x480, room grids at 2 cm (detector excluded); "
+                        "per frame the fastest of the repeats")
     for column in ("stage", "median ms", "p90 ms", "mean ms"):
         table.add_column(column, justify="right" if column != "stage" else "left")
     for stage, values in stages.items():
@@ -145,8 +158,7 @@ def main() -> None:
                       f"{np.percentile(values, 90):.2f}", f"{statistics.mean(values):.2f}")
     console.print(table)
 
-    room = time_voxels(scenes, None, args.repeats)
-    house = time_voxels(scenes, (10.0, 10.0, 3.0), args.repeats)
+    room, house = time_voxels(scenes, [None, (10.0, 10.0, 3.0)], args.repeats)
     octomap = time_octomap(scenes, args.octomap_frames, max_range_m=6.0)
     room_ms = statistics.median(room)
     house_ms = statistics.median(house)
@@ -163,8 +175,9 @@ def main() -> None:
 
     total_ms = statistics.median(stages["total"])
     voxel_ms = statistics.median(stages["voxel"])
+    house_vs_room = float(np.median(np.array(house) / np.array(room)))  # frame by frame
     print(f"graph_update_hz={1000.0 / total_ms:.1f} voxel_ms={voxel_ms:.2f} "
-          f"octomap_ratio={octo_ms / room_ms:.1f} house_vs_room={house_ms / room_ms:.2f}")
+          f"octomap_ratio={octo_ms / room_ms:.1f} house_vs_room={house_vs_room:.2f}")
 
 
 if __name__ == "__main__":

@@ -245,14 +245,18 @@ def _classify_block(
 def _fill_block(
     labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int, kind: int
 ) -> None:  # pragma: no cover - compiled
-    for i in range(a0, a1):
-        for j in range(b0, b1):
-            for k in range(c0, c1):
-                label = labels[i, j, k]
-                if kind == _ALL_FREE and label != 3:
-                    labels[i, j, k] = 1
-                elif kind == _ALL_BEHIND and label == 0:
-                    labels[i, j, k] = 2
+    if kind == _ALL_FREE:  # everything but OUTSIDE becomes FREE
+        for i in range(a0, a1):
+            for j in range(b0, b1):
+                row = labels[i, j]
+                for k in range(c0, c1):
+                    row[k] = np.uint8(3) if row[k] == 3 else np.uint8(1)
+    else:  # UNEXPLORED becomes UNKNOWN, the rest stays
+        for i in range(a0, a1):
+            for j in range(b0, b1):
+                row = labels[i, j]
+                for k in range(c0, c1):
+                    row[k] = np.uint8(2) if row[k] == 0 else row[k]
 
 
 @numba.njit(cache=True, nogil=True)

@@ -7,6 +7,7 @@ are touched, so the cost of an update depends on the view, not on the size of th
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
@@ -51,7 +52,9 @@ class VoxelMapConfig(BaseModel):
     room_max_m: Vector3 | None = None
     max_depth_m: float = Field(6.0, gt=0.0)  # depth beyond this is treated as invalid
     surface_band_m: float | None = Field(None, ge=0.0)  # None: one voxel
-    unknown_depth_m: float = Field(1.0, gt=0.0)  # how far behind a surface is "unknown"
+    # How far behind a measured surface voxels may be called unknown (None: as far as the
+    # frustum reaches). A limit leaves far-occluded space unexplored; it saves no time.
+    unknown_depth_m: float | None = Field(None, gt=0.0)
     fill_dropouts: bool = True  # isolated invalid pixels take their neighbours' nearest depth
     backend: Literal["numba", "numpy"] = "numba"
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
@@ -145,6 +148,7 @@ class VoxelMap:
             return IntegrationResult(None, count)
         if self.config.fill_dropouts:
             depth = fill_dropouts(depth, self.config.max_depth_m)
+        cfg_unknown = self.config.unknown_depth_m
         camera_T_world = np.linalg.inv(pose)
         kernel = depth_test_numba if self.config.backend == "numba" else depth_test_numpy
         kernel(
@@ -157,7 +161,7 @@ class VoxelMap:
             depth,
             self.config.max_depth_m,
             self._band_m,
-            max(self.config.unknown_depth_m, self._band_m),
+            math.inf if cfg_unknown is None else max(cfg_unknown, self._band_m),
         )
         return IntegrationResult(box, count)
 
