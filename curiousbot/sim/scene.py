@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 import numpy as np
 import yaml
@@ -24,19 +24,9 @@ from curiousbot.errors import SceneError
 
 SCENES_DIR = Path(__file__).parent / "scenes"
 
-CATEGORIES = (
-    cat.CABINET,
-    cat.DRAWER_UNIT,
-    cat.BOX,
-    cat.CLOTH,
-    cat.CHAIR,
-    cat.TABLE,
-    cat.LARGE_BOX,
-    cat.BLANKET,
-    cat.SOFA,
-    cat.SHELF,
-    *cat.SMALL_OBJECTS,
-)
+# Literal types so that pydantic lists the valid choices in its errors; kept equal to the
+# shared vocabulary in curiousbot.categories (a test checks it).
+SmallCategory = Literal["toy", "cup", "ball", "shoe", "book", "bottle"]
 Category = Literal[
     "cabinet",
     "drawer_unit",
@@ -55,14 +45,7 @@ Category = Literal[
     "book",
     "bottle",
 ]
-HiddenRelation = Literal["inside", "under", "behind"]
-# Which host categories may hide something, and how.
-HOSTS: dict[str, tuple[str, ...]] = {
-    "inside": (cat.CABINET, cat.DRAWER_UNIT, cat.BOX),
-    "under": (cat.CLOTH, cat.TABLE),
-    "behind": (cat.CHAIR, cat.LARGE_BOX),
-}
-TASKS = (
+Task = Literal[
     "flip_boxes",
     "open_drawers",
     "check_underneath",
@@ -70,10 +53,17 @@ TASKS = (
     "lift_cloth",
     "household",
     "custom",
-)
+]
+CATEGORIES: tuple[str, ...] = get_args(Category)
+TASKS: tuple[str, ...] = get_args(Task)
+# Which host categories may hide something, and how.
+HOSTS: dict[str, tuple[str, ...]] = {
+    "inside": (cat.CABINET, cat.DRAWER_UNIT, cat.BOX),
+    "under": (cat.CLOTH, cat.TABLE),
+    "behind": (cat.CHAIR, cat.LARGE_BOX),
+}
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 Vec3 = tuple[float, float, float]
-Range = tuple[float, float]
 
 
 class _Model(BaseModel):
@@ -168,7 +158,7 @@ class HiddenSpec(_Model):
     """
 
     name: str
-    category: Literal["toy", "cup", "ball", "shoe", "book", "bottle"]
+    category: SmallCategory
     inside: str | list[str] | None = None
     under: str | list[str] | None = None
     behind: str | list[str] | None = None
@@ -205,9 +195,7 @@ class Distractors(_Model):
     """Small objects scattered on the free floor; `count` is drawn in [min, max]."""
 
     count: tuple[int, int] = (0, 0)
-    categories: list[Literal["toy", "cup", "ball", "shoe", "book", "bottle"]] = Field(
-        default_factory=lambda: list(cat.SMALL_OBJECTS)
-    )
+    categories: list[SmallCategory] = Field(default_factory=lambda: list(cat.SMALL_OBJECTS))
 
     @field_validator("count")
     @classmethod
@@ -221,15 +209,7 @@ class SceneFile(_Model):
     """The document a scene YAML holds (before randomisation)."""
 
     name: str
-    task: Literal[
-        "flip_boxes",
-        "open_drawers",
-        "check_underneath",
-        "push_boxes",
-        "lift_cloth",
-        "household",
-        "custom",
-    ] = "custom"
+    task: Task = "custom"
     description: str = ""
     room: Room
     robot: RobotStart

@@ -168,3 +168,12 @@ def test_builtin_scene_draws_valid_layouts(name):
         assert scene.hidden_objects, "every built-in scene hides something"
         for obj in scene.objects:
             assert 0.0 < obj.pose.x < sx and 0.0 < obj.pose.y < sy, obj.name
+
+
+def test_schema_vocabulary_matches_the_shared_labels():
+    from curiousbot import categories as cat
+    from curiousbot.sim.scene import CATEGORIES, SmallCategory
+
+    assert set(CATEGORIES) == set(cat.FURNITURE) | set(cat.SMALL_OBJECTS)
+    assert set(SmallCategory.__args__) == set(cat.SMALL_OBJECTS)
+    assert set(CATEGORY_DEFAULTS) == set(CATEGORIES)
