@@ -80,6 +80,7 @@ class GraphConstructorConfig(BaseModel):
     carve_margin_fraction: float = Field(0.02, ge=0.0)  # ... plus this fraction of depth
     min_node_points: int = Field(5, ge=0)  # fewer after carving: the node is gone
     min_kept_fraction: float = Field(0.2, ge=0.0, le=1.0)  # ... or fewer than this share
+    explored_clears_obstruction: bool = True  # paper: after its skill a node is no obstruction
     moved_search_radius_m: float = Field(1.5, gt=0.0)
     moved_window_updates: int = Field(10, ge=1)
     backprojection: BackprojectionConfig = Field(default_factory=BackprojectionConfig)
@@ -245,6 +246,12 @@ class GraphConstructor:
             now = time.perf_counter()
             timings["voxel"], start = (now - start) * 1e3, now
             self.space_map.update_obstructions(self.graph, pose[:3, 3])
+            if self.config.explored_clears_obstruction:
+                # The paper: once a skill explored a node it is no longer an obstruction,
+                # even if some of its hidden space stays unseen (score and volume stay).
+                for node in self.graph.non_root_nodes():
+                    if node.explored:
+                        node.obstruction = False
             now = time.perf_counter()
             timings["obstruction"], start = (now - start) * 1e3, now
 

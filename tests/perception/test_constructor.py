@@ -116,6 +116,7 @@ def test_opening_the_cabinet_reveals_a_toy_inside_and_clears_the_obstruction():
     door = by_label["door"][0]
     handle = next(h for h in by_label["handle"] if parent_of(constructor.graph, h.id)[0] == "door")
     assert cabinet.obstruction and "toy" not in by_label
+    hidden_before = cabinet.unknown_volume_m3
     closed_door_y = door.centroid[1]
 
     constructor.notify_action("open", handle.id)
@@ -133,6 +134,7 @@ def test_opening_the_cabinet_reveals_a_toy_inside_and_clears_the_obstruction():
     assert by_label["door"][0].centroid[1] < closed_door_y - 0.3
     assert len(by_label["handle"]) == 2
     assert not graph.node(cabinet.id).obstruction
+    assert graph.node(cabinet.id).unknown_volume_m3 < 0.3 * hidden_before  # inside seen
     assert graph.node(cabinet.id).explored and graph.node(handle.id).explored
 
 

@@ -70,6 +70,7 @@ def test_cabinet_seen_from_three_poses_then_opened():
     assert parent(graph, door) == ("cabinet", Relation.OF)
     assert parent(graph, handle) == ("door", Relation.OF)
     assert cabinet.obstruction and cabinet.unknown_volume_m3 > 0.03
+    hidden_before = cabinet.unknown_volume_m3
     assert not any(n.label == "bottle" for n in graph.non_root_nodes())
 
     # Scripted open: the hinge to near its limit (what the `open` skill would achieve).
@@ -87,6 +88,7 @@ def test_cabinet_seen_from_three_poses_then_opened():
     assert only(graph, "door").id == door.id  # moved, not duplicated
     assert only(graph, "cabinet").id == cabinet.id
     assert not graph.node(cabinet.id).obstruction
+    assert graph.node(cabinet.id).unknown_volume_m3 < 0.3 * hidden_before  # inside seen
 
 
 def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
@@ -97,6 +99,7 @@ def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
     assert parent(graph, only(graph, "cup")) == ("table", Relation.ON)
     assert parent(graph, only(graph, "book")) == ("table", Relation.ON)
     assert table.obstruction and table.attributes["obstruction_region"] == "under"
+    hidden_before = table.unknown_volume_m3
     assert not any(n.label == "ball" for n in graph.non_root_nodes())
 
     constructor.notify_action("sit", table.id)
@@ -105,7 +108,8 @@ def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
     look(robot, constructor)
     ball = only(graph, "ball")
     assert parent(graph, ball) == ("table", Relation.UNDER)
-    assert table.unknown_volume_m3 < 0.5 * table.attributes.get("_", 1.0) or not table.obstruction
+    assert table.unknown_volume_m3 < 0.9 * hidden_before  # part of it seen from low down
+    assert table.explored and not table.obstruction  # paper: explored, no obstruction
 
 
 def test_bad_depth_on_a_rendered_frame_changes_nothing():
