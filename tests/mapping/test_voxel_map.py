@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from curiousbot.graph import ObjectGraph, ObjectNode
 from curiousbot.mapping import VoxelLabel, VoxelMap, VoxelMapConfig, VoxelMapError
@@ -240,3 +242,34 @@ def test_isolated_dropouts_take_the_nearest_neighbour_depth():
     assert filled[2, 2] == 1.5
     assert np.isnan(filled[4, 5]) and filled[2, 4] == 0.0 and filled[3, 4] == 0.0
     assert depth[2, 2] == 0.0  # the input is not modified
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    eye=st.tuples(st.floats(0.2, 2.8), st.floats(0.2, 3.8), st.floats(0.2, 1.8)),
+    target=st.tuples(st.floats(0.0, 3.0), st.floats(0.0, 4.0), st.floats(0.0, 2.0)),
+    wall_m=st.floats(0.3, 5.0),
+    seed=st.integers(0, 2**16),
+)
+def test_property_fast_labels_equal_reference(eye, target, wall_m, seed):
+    """For any view: a smooth surface with a box and dropouts, both kernels agree."""
+    if np.linalg.norm(np.subtract(target, eye)) < 0.2 or abs(target[2] - eye[2]) > 0.95 * (
+        np.linalg.norm(np.subtract(target, eye))
+    ):
+        return  # degenerate look-at (too short or straight up/down)
+    rng = np.random.default_rng(seed)
+    intrinsics = CameraIntrinsics.from_fov(48, 36, np.deg2rad(75))
+    depth = np.full((36, 48), wall_m, dtype=np.float32)
+    depth[10:25, 12:30] = wall_m * rng.uniform(0.3, 0.9)
+    depth[rng.random(depth.shape) < 0.03] = 0.0
+    pose = look_at(eye, target)
+    maps = [small_map(b, room_min_m=(0.1, 0.1, 0.0), room_max_m=(2.9, 3.9, 1.9))
+            for b in ("numba", "numpy")]
+    outside = maps[0].labels == VoxelLabel.OUTSIDE
+    start = rng.integers(0, 3, size=outside.shape).astype(np.uint8)  # some history
+    start[outside] = VoxelLabel.OUTSIDE
+    for vmap in maps:
+        vmap.labels[:] = start
+        vmap.integrate(depth, intrinsics, pose)
+    np.testing.assert_array_equal(maps[0].labels, maps[1].labels)
+    assert not np.array_equal(maps[0].labels, start)  # the view did change the map
