@@ -44,6 +44,8 @@ _DEFAULT_REGIONS: dict[str, tuple[Region, ...]] = {
     "large_box": ("behind",),
     "handle": (),
     "blanket": (),
+    "sofa": (),  # furniture the robot does not act on
+    "shelf": (),
 }
 
 
