@@ -200,7 +200,8 @@ class GraphConstructor:
         timings: dict[str, float] = dict.fromkeys(STAGES, 0.0)
         pose = np.asarray(world_T_camera, dtype=np.float64)
         if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-            raise PerceptionError(f"world_T_camera must be a finite 4x4 matrix, got {pose!r}")
+            what = f"shape {pose.shape}" if pose.shape != (4, 4) else "non-finite values"
+            raise PerceptionError(f"world_T_camera must be a finite 4x4 matrix, got {what}")
         frame = frame.sanitized()
         intrinsics = frame.intrinsics
         check_masks(detections, intrinsics.height, intrinsics.width)
@@ -316,6 +317,8 @@ class GraphConstructor:
             return owner_id, "fused"
         moved_id = self._moved_candidate(detection.label, points)
         if moved_id is not None:
+            assert self._pending is not None
+            self._pending.moving.discard(moved_id)  # once: later views fuse as usual
             node = self.graph.node(moved_id)
             node.set_points(points)
             self._refresh(node, pose, detection.score)
