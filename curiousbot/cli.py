@@ -194,3 +194,54 @@ def plan(
         )
     )
     _dump(result)
+
+
+@app.command()
+def perceive(
+    scene: Annotated[str, typer.Argument(help="Built-in scene name or path to a scene YAML.")],
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the noise.")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/perceive"),
+    views: Annotated[int, typer.Option("--views", min=1, max=12, help="Headings to look.")] = 3,
+    noise: Annotated[bool, typer.Option("--noise/--no-noise", help="Detector noise.")] = True,
+) -> None:
+    """Look around from the robot's start and build the object graph from rendered frames.
+
+    Writes graph.json and graph.txt in OUT and prints the DFS text. Poses come from the
+    robot's odometry (no SLAM); detections from the simulated detector.
+    """
+    from curiousbot.sim.gl import configure_gl
+
+    configure_gl()  # the headless GL backend, before anything imports mujoco
+
+    import numpy as np
+
+    from curiousbot.graph.io import save_graph
+    from curiousbot.graph.serialize import serialize as serialize_graph
+    from curiousbot.mapping import VoxelMap, VoxelMapConfig
+    from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
+    from curiousbot.robots.base import SE2Pose
+    from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
+    from curiousbot.sim.scene import load_scene
+    from curiousbot.sim.world import SimWorld
+
+    def run() -> str:
+        loaded = load_scene(scene, seed=seed)
+        room = loaded.room
+        vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
+        constructor = GraphConstructor(space_map=vmap)
+        detector = SimDetector(SimDetectorConfig(noise=noise), np.random.default_rng(seed))
+        with SimWorld.from_scene(loaded) as world:
+            robot = SimRobot(world, SimRobotConfig(hand_camera=False), np.random.default_rng(seed))
+            start = robot.odometry()
+            for index in range(views):
+                yaw = start.yaw + (index - (views - 1) / 2.0) * 0.35
+                robot.move_base(SE2Pose(start.x, start.y, yaw))
+                frame = robot.observe()
+                detections = detector.detect(frame.rgb, frame)
+                constructor.update(frame, frame.world_T_camera_odom, detections)
+        text = serialize_graph(constructor.graph)
+        save_graph(constructor.graph, out / "graph.json")
+        (out / "graph.txt").write_text(text, encoding="utf-8")
+        return text
+
+    typer.echo(run_or_exit(run), nl=False)

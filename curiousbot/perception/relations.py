@@ -48,6 +48,11 @@ class RelationConfig(BaseModel):
     on_max_gap_m: float = Field(0.06, ge=0.0)  # |child bottom - parent top|
     on_min_xy_overlap: float = Field(0.5, ge=0.0, le=1.0)  # of the child's footprint
     on_excluded_parents: tuple[str, ...] = ("handle", "door")
+    # An object well above the floor must stand on something: then a support seen only in
+    # part (its far half hidden) may be up to this far off in xy.
+    floor_z_m: float = 0.0
+    elevated_clearance_m: float = Field(0.1, ge=0.0)
+    elevated_max_xy_gap_m: float = Field(0.15, ge=0.0)
     # Acting on a handle or a door acts on what owns it: climb `of` edges through these.
     climb_part_labels: tuple[str, ...] = ("handle", "door")
     interaction_window_updates: int = Field(5, ge=1)  # updates after a skill that count
@@ -109,21 +114,30 @@ def find_part_owner(table: BoxTable, i: int, config: RelationConfig) -> NodeId |
 
 
 def find_support(table: BoxTable, i: int, config: RelationConfig) -> NodeId | None:
-    """The node box i stands `on`: its bottom near the parent's top, footprint over it."""
+    """The node box i stands `on`: its bottom near the parent's top, footprint over it.
+
+    The highest such support wins. An object well above the floor with no such support
+    takes the nearest (in xy) box whose top is at its bottom.
+    """
     label = table.labels[i]
     if label in config.part_parents:
         return None
     area = table.footprint_m2()
     excluded = np.isin(table.labels, [*config.on_excluded_parents, *config.part_parents])
-    ok = (
-        ~excluded
-        & (area > area[i])
-        & (np.abs(table.lo[i, 2] - table.hi[:, 2]) <= config.on_max_gap_m)
-        & (table.xy_overlap_fraction(i) >= config.on_min_xy_overlap)
-    )
-    ok[i] = False
+    level = (~excluded & (area > area[i])
+             & (np.abs(table.lo[i, 2] - table.hi[:, 2]) <= config.on_max_gap_m))
+    level[i] = False
+    ok = level & (table.xy_overlap_fraction(i) >= config.on_min_xy_overlap)
     candidates = np.flatnonzero(ok)
+    if candidates.size:
+        best = candidates[np.argmax(table.hi[candidates, 2])]  # the highest supporting top
+        return table.ids[int(best)]
+    if table.lo[i, 2] - config.floor_z_m < config.elevated_clearance_m:
+        return None
+    gap = np.maximum(0.0, np.maximum(table.lo[i, :2] - table.hi[:, :2],
+                                     table.lo[:, :2] - table.hi[i, :2]))
+    xy_gap = np.linalg.norm(gap, axis=1)
+    candidates = np.flatnonzero(level & (xy_gap <= config.elevated_max_xy_gap_m))
     if candidates.size == 0:
         return None
-    best = candidates[np.argmax(table.hi[candidates, 2])]  # the highest supporting top
-    return table.ids[int(best)]
+    return table.ids[int(candidates[np.argmin(xy_gap[candidates])])]
