@@ -35,7 +35,7 @@ Region = Literal["inside", "behind", "under"]
 _DEFAULT_REGIONS: dict[str, tuple[Region, ...]] = {
     "cabinet": ("inside", "behind"),
     "drawer_unit": ("inside", "behind"),
-    "drawer": ("inside",),
+    "drawer": ("inside", "behind"),  # a closed drawer shows its front only
     "door": ("behind",),
     "box": ("inside", "under"),
     "cloth": ("under",),

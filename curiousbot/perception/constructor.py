@@ -83,6 +83,7 @@ class GraphConstructorConfig(BaseModel):
     explored_clears_obstruction: bool = True  # paper: after its skill a node is no obstruction
     moved_search_radius_m: float = Field(1.5, gt=0.0)
     moved_window_updates: int = Field(10, ge=1)
+    moved_fuse_gap_m: float = Field(0.3, ge=0.0)  # later partial views of a moved node
     backprojection: BackprojectionConfig = Field(default_factory=BackprojectionConfig)
     relations: RelationConfig = Field(default_factory=RelationConfig)
 
@@ -133,6 +134,7 @@ class _PendingAction:
     anchor_min: NDArray[np.float64] | None
     anchor_max: NDArray[np.float64] | None
     moving: set[NodeId] = field(default_factory=set)
+    moved: set[NodeId] = field(default_factory=set)  # already re-placed once
     edge_updates_left: int = 0
     move_updates_left: int = 0
 
@@ -152,6 +154,7 @@ class GraphConstructor:
         self.update_count = 0
         self._tracks: dict[NodeId, _Track] = {}
         self._interaction_parent: dict[NodeId, tuple[NodeId, Relation]] = {}
+        self._part_owner: dict[NodeId, NodeId] = {}  # parts keep their owner when moved
         self._pending: _PendingAction | None = None
         for node in self.graph.non_root_nodes():
             self._tracks[node.id] = _Track(self._keys(node.points), 0, 0)
@@ -315,10 +318,14 @@ class GraphConstructor:
         if owner_id is not None:
             self._fuse_into(owner_id, points, detection, pose)
             return owner_id, "fused"
-        moved_id = self._moved_candidate(detection.label, points)
-        if moved_id is not None:
+        moved = self._moved_candidate(detection.label, points)
+        if moved is not None:
+            moved_id, replace = moved
+            if not replace:
+                self._fuse_into(moved_id, points, detection, pose)
+                return moved_id, "fused"
             assert self._pending is not None
-            self._pending.moving.discard(moved_id)  # once: later views fuse as usual
+            self._pending.moved.add(moved_id)
             node = self.graph.node(moved_id)
             node.set_points(points)
             self._refresh(node, pose, detection.score)
@@ -442,29 +449,49 @@ class GraphConstructor:
             normal = -normal
         return normal
 
-    def _moved_candidate(self, label: str, points: NDArray[np.float32]) -> NodeId | None:
+    def _moved_candidate(
+        self, label: str, points: NDArray[np.float32]
+    ) -> tuple[NodeId, bool] | None:
+        """A node the last skill may have moved that should take this detection.
+
+        (node id, replace): the first sighting after the skill replaces the node's
+        geometry (within `moved_search_radius_m` of where it was); later partial views
+        within `moved_fuse_gap_m` of its new box fuse into it.
+        """
         pending = self._pending
         if pending is None or pending.move_updates_left <= 0:
             return None
         centre = points.mean(axis=0)
-        best: tuple[float, NodeId] | None = None
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        best: tuple[float, NodeId, bool] | None = None
         for node_id in pending.moving:
             if node_id not in self.graph:
                 continue
             node = self.graph.node(node_id)
             if node.label != label:
                 continue
-            reference = node.centroid
-            if reference is None:
-                reference = self._track(node_id).last_centroid
-            if reference is None:
-                continue
-            distance = float(np.linalg.norm(np.asarray(reference) - centre))
-            if distance > self.config.moved_search_radius_m:
-                continue
-            if best is None or distance < best[0]:
-                best = (distance, node_id)
-        return None if best is None else best[1]
+            if node_id in pending.moved:
+                if not node.has_bounds:
+                    continue
+                assert node.bounds_min is not None and node.bounds_max is not None
+                gap = np.maximum(0.0, np.maximum(lo - node.bounds_max, node.bounds_min - hi))
+                distance = float(np.linalg.norm(gap))
+                if distance > self.config.moved_fuse_gap_m:
+                    continue
+                candidate = (distance, node_id, False)
+            else:
+                reference = node.centroid
+                if reference is None:
+                    reference = self._track(node_id).last_centroid
+                if reference is None:
+                    continue
+                distance = float(np.linalg.norm(np.asarray(reference) - centre))
+                if distance > self.config.moved_search_radius_m:
+                    continue
+                candidate = (distance, node_id, True)
+            if best is None or candidate[0] < best[0]:
+                best = candidate
+        return None if best is None else (best[1], best[2])
 
     def _containment(self, small: ObjectNode, big: ObjectNode) -> float:
         """Share of `small`'s points inside `big`'s box padded by one association voxel."""
@@ -521,6 +548,10 @@ class GraphConstructor:
         for child, (parent, relation) in list(self._interaction_parent.items()):
             if parent == gone:
                 self._interaction_parent[child] = (keep, relation)
+        self._part_owner.pop(gone, None)
+        for part, owner in list(self._part_owner.items()):
+            if owner == gone:
+                self._part_owner[part] = keep
         if self._pending is not None:
             if gone in self._pending.moving:
                 self._pending.moving.add(keep)
@@ -650,7 +681,11 @@ class GraphConstructor:
             index = table.index.get(node.id)
             if node.label in config.part_parents:
                 owner = None if index is None else find_part_owner(table, index, config)
+                if owner is None:  # an opened drawer or door moved off its owner's box
+                    owner = self._part_owner.get(node.id)
+                    owner = owner if owner in graph else None
                 if owner is not None:
+                    self._part_owner[node.id] = owner
                     desired = (owner, Relation.OF)
             if desired is None and node.id in self._interaction_parent:
                 parent, relation = self._interaction_parent[node.id]

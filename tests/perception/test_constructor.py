@@ -13,6 +13,7 @@ from synthetic import (
     HANDLE,
     TABLE,
     VIEW_POSES,
+    Box,
     BoxScene,
     look_at,
     standard_scene,
@@ -248,3 +249,61 @@ def test_config_carries_the_paper_values():
     config = GraphConstructorConfig()
     assert config.min_score == 0.1 and config.new_node_iou == 0.15
     assert {TABLE, CUP, BOOK, CABINET, HANDLE} <= set(standard_scene().labels)
+
+
+def test_opened_drawer_stays_one_part_of_its_unit_and_reveals_a_cup_inside():
+    def dresser(out_m: float) -> BoxScene:
+        scene = BoxScene()
+        scene.add(1, "drawer_unit", (1.0, 3.5, 0.0), (2.0, 4.0, 0.8))  # against the wall
+        x0 = 1.1
+        front_y = 3.5 - out_m
+        scene.add(2, "drawer", (x0, front_y - 0.02, 0.3), (1.9, front_y, 0.46))
+        scene.add(3, "handle", (1.4, front_y - 0.06, 0.37), (1.6, front_y - 0.02, 0.41))
+        if out_m > 0:  # the pulled-out box: bottom and sides, with a cup in it
+            scene.boxes.append(Box(2, (x0, front_y, 0.30), (1.9, 3.5, 0.32)))
+            scene.boxes.append(Box(2, (x0, front_y, 0.30), (x0 + 0.02, 3.5, 0.5)))
+            scene.boxes.append(Box(2, (1.88, front_y, 0.30), (1.9, 3.5, 0.5)))
+            scene.add(4, "cup", (1.45, front_y + 0.1, 0.32), (1.53, front_y + 0.18, 0.42))
+        return scene
+
+    constructor = GraphConstructor()
+    far = look_at([1.5, 1.5, 1.2], [1.5, 3.6, 0.4])
+    frame = dresser(0.0).render(far, K)
+    constructor.update(frame, far, EXACT.detect(frame.rgb, frame))
+    graph = constructor.graph
+    drawer = nodes_by_label(graph)["drawer"][0]
+    handle = nodes_by_label(graph)["handle"][0]
+    assert parent_of(graph, drawer.id) == ("drawer_unit", Relation.OF)
+
+    constructor.notify_action("open", handle.id)
+    opened = dresser(0.35)
+    for pose in (far, look_at([1.5, 2.4, 1.1], [1.5, 3.3, 0.3])):
+        frame = opened.render(pose, K)
+        constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+        assert parent_of(graph, drawer.id) == ("drawer_unit", Relation.OF)
+    by_label = nodes_by_label(graph)
+    assert [d.id for d in by_label["drawer"]] == [drawer.id]  # moved, then views fused
+    assert parent_of(graph, drawer.id) == ("drawer_unit", Relation.OF)  # off its box now
+    assert parent_of(graph, handle.id) == ("drawer", Relation.OF)
+    assert parent_of(graph, by_label["cup"][0].id) == ("drawer", Relation.INSIDE)
+
+
+def test_a_part_moved_off_its_owner_keeps_its_owner():
+    def unit(front_y: float) -> BoxScene:
+        scene = BoxScene()
+        scene.add(1, "drawer_unit", (1.0, 3.5, 0.0), (2.0, 4.0, 0.8))
+        scene.add(2, "drawer", (1.1, front_y - 0.02, 0.3), (1.9, front_y, 0.46))
+        return scene
+
+    pose = look_at([1.5, 1.5, 1.0], [1.5, 3.6, 0.4])
+    constructor = GraphConstructor()
+    frame = unit(3.5).render(pose, K)
+    constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    drawer = nodes_by_label(constructor.graph)["drawer"][0]
+    assert parent_of(constructor.graph, drawer.id) == ("drawer_unit", Relation.OF)
+    constructor.notify_action("open", drawer.id)
+    frame = unit(3.1).render(pose, K)  # only the front is seen, 0.4 m off the unit
+    stats = constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    assert stats.moved == (drawer.id,)
+    assert drawer.bounds_max[1] < 3.2
+    assert parent_of(constructor.graph, drawer.id) == ("drawer_unit", Relation.OF)
