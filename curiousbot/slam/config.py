@@ -28,15 +28,22 @@ class RegistrationConfig(_Strict):
     depth_max_m: float = Field(4.0, gt=0)
     # iterations per pyramid level, finest first (Open3D's order)
     iterations: tuple[int, ...] = (6, 8, 12)
+    # stop a level early when rmse and fitness change less than this (relative)
+    convergence_relative: float = Field(1e-3, gt=0)
     depth_outlier_trunc_m: float = Field(0.07, gt=0)
     depth_huber_delta_m: float = Field(0.05, gt=0)
     intensity_huber_delta: float = Field(0.1, gt=0)
     # reliability gates: below / above these the result is rejected and odometry used
     min_valid_depth_fraction: float = Field(0.05, ge=0, le=1)
-    min_fitness: float = Field(0.15, ge=0, le=1)
+    # fitness = inlier pixels / all pixels; overlap = fitness / the smaller valid-depth
+    # fraction of the two frames (a close obstacle without depth does not count against it)
+    min_fitness: float = Field(0.04, ge=0, le=1)
+    min_overlap: float = Field(0.25, ge=0, le=1)
     max_inlier_rmse_m: float = Field(0.04, gt=0)
-    max_odometry_disagreement_m: float = Field(0.15, gt=0)
-    max_odometry_disagreement_rad: float = Field(math.radians(8.0), gt=0)
+    # odometry is precise over the short way from a keyframe: a result further from the
+    # odometry increment than this is a false match (e.g. sliding along a wall)
+    max_odometry_disagreement_m: float = Field(0.04, gt=0)
+    max_odometry_disagreement_rad: float = Field(math.radians(2.0), gt=0)
     # smallest eigenvalue ratio of the (normalised) registration Hessian; smaller means a
     # degenerate view (a blank wall: nothing pins the motion along it)
     min_constraint_ratio: float = Field(0.003, ge=0)
@@ -47,7 +54,10 @@ class KeyframeConfig(_Strict):
 
     translation_m: float = Field(0.25, gt=0)
     rotation_rad: float = Field(math.radians(12.0), gt=0)
-    min_fitness: float = Field(0.35, ge=0, le=1)  # overlap with the keyframe got too small
+    min_overlap: float = Field(0.45, ge=0, le=1)  # overlap with the keyframe got too small
+    # a keyframe is the reference of the next frames: it needs depth in much of the view
+    # (not a close obstacle filling it)
+    min_valid_depth_fraction: float = Field(0.4, ge=0, le=1)
     # frames whose odometry moved less than this since the previous frame are not
     # registered: they reuse the previous correction
     still_translation_m: float = Field(0.002, ge=0)
@@ -64,9 +74,17 @@ class LoopClosureConfig(_Strict):
     skip_recent: int = Field(5, ge=1)  # the last keyframes are linked (or nearly) already
     # a loop closure may correct the current estimate by at most this much: tracking
     # drifts slowly, so a larger jump is a false match (e.g. sliding along a blank wall)
-    max_correction_m: float = Field(0.05, gt=0)
-    max_correction_rad: float = Field(math.radians(3.0), gt=0)
-    min_fitness: float = Field(0.3, ge=0, le=1)
+    max_correction_m: float = Field(0.03, gt=0)
+    max_correction_rad: float = Field(math.radians(1.0), gt=0)
+    min_overlap: float = Field(0.35, ge=0, le=1)
+    # A loop closure must be confirmed by a second registration with another method,
+    # started from the first one's result: over larger viewpoint changes the hybrid
+    # method now and then settles a few cm off (the photometric term, with lighting that
+    # changes with the view), and point-to-plane does on other views; they rarely agree
+    # on a wrong answer.
+    verify_method: Literal["hybrid", "point_to_plane", "intensity", "none"] = "point_to_plane"
+    verify_tolerance_m: float = Field(0.01, gt=0)
+    verify_tolerance_rad: float = Field(math.radians(0.5), gt=0)
 
 
 class PoseGraphConfig(_Strict):

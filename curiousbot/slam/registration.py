@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import open3d as o3d
@@ -39,6 +40,15 @@ class PreparedFrame:
     gray: NDArray[np.float32]  # HxW intensity in [0, 1]
     k_matrix: NDArray[np.float64]
     valid_depth_fraction: float
+    config: RegistrationConfig
+
+    @cached_property
+    def hessian(self) -> NDArray[np.float64] | None:
+        return registration_hessian(self)
+
+    @cached_property
+    def constraint_ratio(self) -> float:
+        return constraint_ratio(self)
 
 
 @dataclass(frozen=True)
@@ -47,6 +57,7 @@ class RegistrationResult:
 
     target_T_source: NDArray[np.float64]
     fitness: float
+    overlap: float
     inlier_rmse_m: float
     constraint_ratio: float
     reliable: bool
@@ -111,20 +122,20 @@ def prepare(frame: Frame, config: RegistrationConfig) -> PreparedFrame:
         gray=color @ (_GRAY_WEIGHTS * 255.0),
         k_matrix=k_matrix,
         valid_depth_fraction=float(np.mean(depth > 0)),
+        config=config,
     )
 
 
-def constraint_ratio(
-    frame: PreparedFrame, config: RegistrationConfig, stride: int = 2
-) -> float:
-    """How well the view pins all six motion directions: min/max eigenvalue of the Hessian.
+def registration_hessian(frame: PreparedFrame, stride: int = 2) -> NDArray[np.float64] | None:
+    """Gauss-Newton Hessian J^T J of aligning this frame (6x6, rotation first, SI units).
 
-    Open3D does not expose the Hessian of its odometry, so we build the same kind of one
-    here (vectorised): point-to-plane rows [p x n, n] per depth pixel, and for the hybrid
-    and intensity methods photometric rows [p x w, w] with w = (d pi / d p)^T grad I.
-    Rotations are scaled by the median depth so both halves are in metres. A blank wall
-    (flat, no texture) gives a ratio near 0: sliding along it changes nothing.
+    Open3D does not expose the Hessian of its odometry, so we build the same kind here
+    (vectorised): point-to-plane rows [p x n, n] / depth_huber_delta per depth pixel and,
+    for the hybrid and intensity methods, photometric rows [p x w, w] / intensity_delta with
+    w = (d pi / d p)^T grad I. Perturbations act on the frame's points in its own camera
+    axes, as Open3D's pose-graph residual does. None when too few pixels have depth.
     """
+    config = frame.config
     depth = frame.depth_m[::stride, ::stride].astype(np.float64)
     gray = frame.gray[::stride, ::stride].astype(np.float64)
     h, w = depth.shape
@@ -134,34 +145,43 @@ def constraint_ratio(
     points = np.stack([(u - cx) / fx * depth, (v - cy) / fy * depth, depth], axis=-1)
     du = points[1:-1, 2:] - points[1:-1, :-2]
     dv = points[2:, 1:-1] - points[:-2, 1:-1]
-    normals = np.cross(du, dv)
     center = points[1:-1, 1:-1]
-    z = center[..., 2]
     valid = (
-        (z > 0)
+        (center[..., 2] > 0)
         & (depth[1:-1, 2:] > 0) & (depth[1:-1, :-2] > 0)
         & (depth[2:, 1:-1] > 0) & (depth[:-2, 1:-1] > 0)
     )
     if valid.sum() < 50:
-        return 0.0
+        return None
     p = center[valid]
-    n = normals[valid]
+    n = np.cross(du[valid], dv[valid])
     n /= np.linalg.norm(n, axis=1, keepdims=True) + 1e-12
-    scale = float(np.median(p[:, 2]))
-    rows = [np.hstack([np.cross(p, n) / scale, n]) / config.depth_huber_delta_m]
+    blocks = []
+    if config.method != "intensity":
+        blocks.append(np.hstack([np.cross(p, n), n]) / config.depth_huber_delta_m)
     if config.method != "point_to_plane":
         gu = (gray[1:-1, 2:] - gray[1:-1, :-2])[valid] / 2.0
         gv = (gray[2:, 1:-1] - gray[:-2, 1:-1])[valid] / 2.0
-        x, y, zz = p[:, 0], p[:, 1], p[:, 2]
+        x, y, z = p[:, 0], p[:, 1], p[:, 2]
         # w = (d pi / d p)^T grad I, with d pi / d p = [[fx/z, 0, -fx x/z^2], [0, fy/z, ...]]
-        wv = np.stack(
-            [gu * fx / zz, gv * fy / zz, -(gu * fx * x + gv * fy * y) / zz**2], axis=1
-        )
-        rows.append(np.hstack([np.cross(p, wv) / scale, wv]) / config.intensity_huber_delta)
-        if config.method == "intensity":
-            rows = rows[1:]
-    jacobian = np.vstack(rows)
-    eigenvalues = np.linalg.eigvalsh(jacobian.T @ jacobian)
+        wv = np.stack([gu * fx / z, gv * fy / z, -(gu * fx * x + gv * fy * y) / z**2], axis=1)
+        blocks.append(np.hstack([np.cross(p, wv), wv]) / config.intensity_huber_delta)
+    jacobian = np.vstack(blocks)
+    return jacobian.T @ jacobian
+
+
+def constraint_ratio(frame: PreparedFrame) -> float:
+    """How well the view pins all six motion directions: min/max eigenvalue of the Hessian.
+
+    Rotations are scaled by the median depth so both halves are in metres. A blank wall
+    (flat, no texture) gives a ratio near 0: sliding along it changes nothing.
+    """
+    hessian = frame.hessian
+    if hessian is None:
+        return 0.0
+    depth = frame.depth_m[frame.depth_m > 0]
+    scale = np.diag([1.0 / float(np.median(depth))] * 3 + [1.0] * 3)
+    eigenvalues = np.linalg.eigvalsh(scale @ hessian @ scale)
     return float(max(eigenvalues[0], 0.0) / max(eigenvalues[-1], 1e-12))
 
 
@@ -175,8 +195,10 @@ def register(
     """Align `source` to `target` and grade it; never raises on a bad view."""
     init = np.asarray(init_target_T_source, dtype=np.float64)
 
-    def rejected(reason: str, fitness: float = 0.0, rmse: float = math.inf) -> RegistrationResult:
-        return RegistrationResult(init, fitness, rmse, 0.0, False, reason)
+    def rejected(
+        reason: str, fitness: float = 0.0, overlap: float = 0.0, rmse: float = math.inf
+    ) -> RegistrationResult:
+        return RegistrationResult(init, fitness, overlap, rmse, 0.0, False, reason)
 
     for name, frame in (("source", source), ("target", target)):
         if frame.valid_depth_fraction < config.min_valid_depth_fraction:
@@ -185,7 +207,11 @@ def register(
                 f"(< {config.min_valid_depth_fraction:.1%})"
             )
     criteria = [
-        o3d.t.pipelines.odometry.OdometryConvergenceCriteria(max_iteration=n)
+        o3d.t.pipelines.odometry.OdometryConvergenceCriteria(
+            max_iteration=n,
+            relative_rmse=config.convergence_relative,
+            relative_fitness=config.convergence_relative,
+        )
         for n in config.iterations
     ]
     params = o3d.t.pipelines.odometry.OdometryLossParams(
@@ -209,12 +235,16 @@ def register(
         return rejected(f"Open3D odometry failed: {exc}")
     target_T_source = se3.orthonormalize(result.transformation.numpy())
     fitness, rmse = float(result.fitness), float(result.inlier_rmse)
+    overlap = fitness / min(source.valid_depth_fraction, target.valid_depth_fraction)
     if not np.all(np.isfinite(target_T_source)):
-        return rejected("registration diverged (non-finite transform)", fitness, rmse)
-    if fitness < config.min_fitness:
-        return rejected(f"fitness {fitness:.2f} < {config.min_fitness:.2f}", fitness, rmse)
+        return rejected("registration diverged (non-finite transform)", fitness, overlap, rmse)
+    if fitness < config.min_fitness or overlap < config.min_overlap:
+        return rejected(
+            f"fitness {fitness:.2f} (min {config.min_fitness:.2f}), overlap {overlap:.2f} "
+            f"(min {config.min_overlap:.2f})", fitness, overlap, rmse,
+        )
     if rmse > config.max_inlier_rmse_m:
-        return rejected(f"inlier rmse {rmse * 100:.1f} cm too large", fitness, rmse)
+        return rejected(f"inlier rmse {rmse * 100:.1f} cm too large", fitness, overlap, rmse)
     disagreement = se3.relative(odometry_target_T_source, target_T_source)
     if (
         se3.translation_m(disagreement) > config.max_odometry_disagreement_m
@@ -224,31 +254,23 @@ def register(
             f"disagrees with odometry by {se3.translation_m(disagreement) * 100:.1f} cm / "
             f"{math.degrees(se3.rotation_rad(disagreement)):.1f} deg",
             fitness,
+            overlap,
             rmse,
         )
-    ratio = constraint_ratio(source, config)
+    ratio = source.constraint_ratio
     if ratio < config.min_constraint_ratio:
         return RegistrationResult(
-            init, fitness, rmse, ratio, False,
+            init, fitness, overlap, rmse, ratio, False,
             f"degenerate view (constraint ratio {ratio:.3f} < {config.min_constraint_ratio})",
         )
-    return RegistrationResult(target_T_source, fitness, rmse, ratio, True)
+    return RegistrationResult(target_T_source, fitness, overlap, rmse, ratio, True)
 
 
-def information_matrix(
-    source: PreparedFrame,
-    target: PreparedFrame,
-    target_T_source: NDArray[np.float64],
-    config: RegistrationConfig,
-) -> NDArray[np.float64]:
-    """Open3D's 6x6 information of an aligned pair (rotation first, then translation)."""
-    info = o3d.t.pipelines.odometry.compute_odometry_information_matrix(
-        source.depth,
-        target.depth,
-        target.intrinsics,
-        o3d.core.Tensor(np.asarray(target_T_source, dtype=np.float64)),
-        config.depth_outlier_trunc_m,
-        depth_scale=1.0,
-        depth_max=config.depth_max_m,
-    )
-    return info.numpy().astype(np.float64)
+def information_matrix(source: PreparedFrame) -> NDArray[np.float64]:
+    """The information of a registration of `source` (its Hessian; scale set by the graph).
+
+    Not Open3D's `compute_odometry_information_matrix`: that one counts point-to-point
+    correspondences, which rates sliding along a wall as well observed as anything else.
+    """
+    hessian = source.hessian
+    return np.zeros((6, 6)) if hessian is None else hessian

@@ -29,7 +29,6 @@ from curiousbot.slam.pose_graph import KeyframeGraph
 from curiousbot.slam.registration import (
     PreparedFrame,
     RegistrationResult,
-    constraint_ratio,
     information_matrix,
     prepare,
     register,
@@ -173,15 +172,17 @@ class RgbdSlam:
             se3.translation_m(keyframe_T_cur) > kf.translation_m
             or se3.rotation_rad(keyframe_T_cur) > kf.rotation_rad
         )
-        little_overlap = result.reliable and result.fitness < kf.min_fitness
+        little_overlap = result.reliable and result.overlap < kf.min_overlap
         if not (moved or little_overlap):
+            return False
+        if prepared.valid_depth_fraction < kf.min_valid_depth_fraction:
             return False
         if result.reliable:
             return True
         # a frame without depth or structure would be a useless reference for the next ones
         return (
             prepared.valid_depth_fraction >= reg.min_valid_depth_fraction
-            and constraint_ratio(prepared, reg) >= reg.min_constraint_ratio
+            and prepared.constraint_ratio >= reg.min_constraint_ratio
         )
 
     def _add_keyframe(
@@ -196,9 +197,8 @@ class RgbdSlam:
         world_T_cur = self.graph.pose(previous.node) @ previous_T_cur
         node = self.graph.add_node(world_T_cur)
         self.graph.add_odometry_edge(node, previous.node, odom_previous_T_cur)
-        reg = self.config.registration
         if result.reliable:
-            info = information_matrix(prepared, previous.prepared, previous_T_cur, reg)
+            info = information_matrix(prepared)
             self.graph.add_registration_edge(
                 node, previous.node, previous_T_cur, info, loop_closure=False
             )
@@ -235,7 +235,7 @@ class RgbdSlam:
             init = se3.relative(world_T_kf, world_T_cur)
             result = register(prepared, keyframe.prepared, init, init, reg)
             correction = se3.relative(init, result.target_T_source)
-            if not result.reliable or result.fitness < lc.min_fitness:
+            if not result.reliable or result.overlap < lc.min_overlap:
                 logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
                 continue
             if (
@@ -248,10 +248,34 @@ class RgbdSlam:
                     math.degrees(se3.rotation_rad(correction)),
                 )
                 continue
-            info = information_matrix(prepared, keyframe.prepared, result.target_T_source, reg)
+            if not self._verified(prepared, keyframe.prepared, result.target_T_source, init):
+                logger.debug("loop closure %d->%d rejected: not confirmed", node, keyframe.node)
+                continue
+            info = information_matrix(prepared)
             self.graph.add_registration_edge(
                 node, keyframe.node, result.target_T_source, info, loop_closure=True
             )
             accepted += 1
         self.stats.loop_closures += accepted
         return accepted
+
+    def _verified(
+        self,
+        source: PreparedFrame,
+        target: PreparedFrame,
+        target_T_source: NDArray[np.float64],
+        init: NDArray[np.float64],
+    ) -> bool:
+        """Whether a second method, started from the first result, lands on the same pose."""
+        lc = self.config.loop_closure
+        if lc.verify_method == "none":
+            return True
+        config = self.config.registration.model_copy(update={"method": lc.verify_method})
+        check = register(source, target, target_T_source, init, config)
+        if not check.reliable:
+            return False
+        difference = se3.relative(target_T_source, check.target_T_source)
+        return (
+            se3.translation_m(difference) <= lc.verify_tolerance_m
+            and se3.rotation_rad(difference) <= lc.verify_tolerance_rad
+        )
