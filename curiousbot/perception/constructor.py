@@ -65,6 +65,8 @@ class GraphConstructorConfig(BaseModel):
     new_node_iou: float = Field(0.15, ge=0.0, le=1.0)  # paper: below 0.15 -> new node
     association_voxel_m: float = Field(0.05, gt=0.0)  # voxels the 3-D IoU is taken over
     merge_overlap: float = Field(0.5, ge=0.0, le=1.0)  # |A & B| / min(|A|, |B|) -> one node
+    merge_footprint: float = Field(0.8, ge=0.0, le=1.0)  # share over the other's footprint
+    merge_min_z_overlap_m: float = Field(0.05, ge=0.0)  # ... at overlapping heights
     relabel_iou: float | None = Field(0.5, ge=0.0, le=1.0)  # other label votes; None: off
     # Categories a detector mixes up: a detection lying inside a node of a similar label
     # (`similar_containment` of its points in the node's box) is a label vote too.
@@ -73,7 +75,7 @@ class GraphConstructorConfig(BaseModel):
         ("door", "drawer"), ("shoe", "toy"),
     )
     similar_containment: float = Field(0.8, ge=0.0, le=1.0)
-    min_detection_points: int = Field(8, ge=1)
+    min_detection_points: int = Field(5, ge=1)
     max_points_per_node: int = Field(40_000, ge=100)
     carve_stale_points: bool = True
     carve_margin_m: float = Field(0.05, ge=0.0)  # seen-through by more than this -> stale
@@ -501,11 +503,27 @@ class GraphConstructor:
                         & (small.points <= big.bounds_max + pad), axis=1)
         return float(np.mean(inside)) if len(inside) else 0.0
 
-    def _merge_duplicates(self, touched: Iterable[NodeId]) -> list[NodeId]:
-        """Fuse same-label nodes that overlap: shared voxels or one inside the other's box.
+    def _footprint_containment(self, small: ObjectNode, big: ObjectNode) -> float:
+        """Share of `small`'s points over `big`'s padded xy footprint, 0 unless their
+        heights overlap by `merge_min_z_overlap_m` (stacked boxes only touch)."""
+        assert small.bounds_min is not None and small.bounds_max is not None
+        assert big.bounds_min is not None and big.bounds_max is not None
+        z_overlap = min(small.bounds_max[2], big.bounds_max[2]) - max(
+            small.bounds_min[2], big.bounds_min[2])
+        if z_overlap < self.config.merge_min_z_overlap_m:
+            return 0.0
+        pad = self.config.association_voxel_m
+        xy = small.points[:, :2]
+        inside = np.all((xy >= big.bounds_min[:2] - pad) & (xy <= big.bounds_max[:2] + pad),
+                        axis=1)
+        return float(np.mean(inside)) if len(inside) else 0.0
 
-        Partial views of one object (its front, later its top) can share too few voxels
-        for the IoU test yet lie inside each other's bounds.
+    def _merge_duplicates(self, touched: Iterable[NodeId]) -> list[NodeId]:
+        """Fuse same-label nodes that overlap: shared voxels, one inside the other's box,
+        or one standing within the other's footprint at the same height.
+
+        Partial views of one object (its front, later its top, the lower half of a sofa)
+        can share too few voxels for the IoU test; two objects cannot share floor space.
         """
         merged: list[NodeId] = []
         for node_id in sorted(set(touched), key=self._age_rank):
@@ -522,7 +540,9 @@ class GraphConstructor:
                 smaller = min(keys.size, other_keys.size)
                 overlap = inter / smaller if smaller else 0.0
                 small, big = (node, other) if keys.size <= other_keys.size else (other, node)
-                if max(overlap, self._containment(small, big)) < self.config.merge_overlap:
+                if max(overlap, self._containment(small, big)) < self.config.merge_overlap and (
+                    self._footprint_containment(small, big) < self.config.merge_footprint
+                ):
                     continue
                 keep, gone = sorted([node_id, other.id], key=self._age_rank)
                 self._fuse_nodes(keep, gone)

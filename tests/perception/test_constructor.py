@@ -307,3 +307,25 @@ def test_a_part_moved_off_its_owner_keeps_its_owner():
     assert stats.moved == (drawer.id,)
     assert drawer.bounds_max[1] < 3.2
     assert parent_of(constructor.graph, drawer.id) == ("drawer_unit", Relation.OF)
+
+
+def test_partial_views_within_one_footprint_merge_but_stacked_boxes_stay_apart():
+    pose = look_at([1.5, 0.6, 1.2], [1.5, 2.3, 0.3])
+    upper = BoxScene().add(1, "sofa", (1.0, 2.0, 0.35), (2.0, 2.8, 0.85))
+    lower = BoxScene().add(1, "sofa", (1.6, 2.0, 0.0), (1.9, 2.2, 0.6))  # its front leg
+    constructor = GraphConstructor(GraphConstructorConfig(carve_stale_points=False))
+    for scene in (upper, lower):
+        frame = scene.render(pose, K)
+        constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    assert [n.label for n in constructor.graph.non_root_nodes()] == ["sofa"]
+
+    stacked = BoxScene()
+    stacked.add(1, "box", (1.2, 2.0, 0.0), (1.7, 2.5, 0.3))
+    stacked.add(2, "box", (1.3, 2.1, 0.3), (1.6, 2.4, 0.55))
+    constructor = GraphConstructor()
+    frame = stacked.render(pose, K)
+    constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    boxes = constructor.graph.non_root_nodes()
+    assert len(boxes) == 2
+    top = max(boxes, key=lambda n: n.bounds_max[2])
+    assert parent_of(constructor.graph, top.id) == ("box", Relation.ON)
