@@ -312,7 +312,7 @@ def test_a_part_moved_off_its_owner_keeps_its_owner():
 def test_partial_views_within_one_footprint_merge_but_stacked_boxes_stay_apart():
     pose = look_at([1.5, 0.6, 1.2], [1.5, 2.3, 0.3])
     upper = BoxScene().add(1, "sofa", (1.0, 2.0, 0.35), (2.0, 2.8, 0.85))
-    lower = BoxScene().add(1, "sofa", (1.6, 2.0, 0.0), (1.9, 2.2, 0.6))  # its front leg
+    lower = BoxScene().add(1, "sofa", (1.6, 2.0, 0.0), (1.9, 2.2, 0.45))  # its front leg
     constructor = GraphConstructor(GraphConstructorConfig(carve_stale_points=False))
     for scene in (upper, lower):
         frame = scene.render(pose, K)
