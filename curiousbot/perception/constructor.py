@@ -552,6 +552,9 @@ class GraphConstructor:
         return merged
 
     def _fuse_nodes(self, keep: NodeId, gone: NodeId) -> None:
+        kept_votes = self.graph.node(keep).attributes.setdefault("label_votes", {})
+        for label, votes in self.graph.node(gone).attributes.get("label_votes", {}).items():
+            kept_votes[label] = round(kept_votes.get(label, 0.0) + votes, 4)
         try:
             self.graph.fuse(keep, gone)
         except GraphError as exc:  # a cycle through the two: keep the older, drop the other
