@@ -552,7 +552,9 @@ class GraphConstructor:
         return merged
 
     def _fuse_nodes(self, keep: NodeId, gone: NodeId) -> None:
-        kept_votes = self.graph.node(keep).attributes.setdefault("label_votes", {})
+        kept_node = self.graph.node(keep)
+        kept_votes = kept_node.attributes.setdefault(
+            "label_votes", {kept_node.label: float(kept_node.score)})
         for label, votes in self.graph.node(gone).attributes.get("label_votes", {}).items():
             kept_votes[label] = round(kept_votes.get(label, 0.0) + votes, 4)
         try:
