@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.categories import ALL_LABELS
@@ -101,9 +102,11 @@ def detections_from_arrays(
         c1, r1 = int(np.clip(np.ceil(x1), 0, width)), int(np.clip(np.ceil(y1), 0, height))
         if masks is not None:
             mask = np.asarray(masks[index])
-            if mask.shape != (height, width):
-                raise PerceptionError(f"mask {index} is {mask.shape}, image is {(height, width)}")
+            if mask.ndim != 2:
+                raise PerceptionError(f"mask {index} must be 2-D, got shape {mask.shape}")
             mask = mask > 0.5 if mask.dtype != np.bool_ else mask
+            if mask.shape != (height, width):  # a model working at its own resolution
+                mask = _resize_mask(mask, height, width)
         else:
             mask = np.zeros((height, width), dtype=bool)
             mask[r0:r1, c0:c1] = True
@@ -111,6 +114,12 @@ def detections_from_arrays(
             continue
         out.append(Detection(labels[class_id], min(max(score, 0.0), 1.0), mask))
     return out
+
+
+def _resize_mask(mask: NDArray[np.bool_], height: int, width: int) -> NDArray[np.bool_]:
+    """Nearest-neighbour resize of a boolean mask to the image size."""
+    image = Image.fromarray(mask.astype(np.uint8) * 255)
+    return np.asarray(image.resize((width, height), Image.Resampling.NEAREST)) > 127
 
 
 def _require_file(path: Path | None, what: str, option: str) -> Path:

@@ -138,6 +138,10 @@ def test_detections_from_model_arrays():
     assert boxes_only[0].num_pixels == 18
     with pytest.raises(PerceptionError, match="outside the vocabulary"):
         detections_from_arrays(boxes[:1], [5], [0.9], None, ["cup"], (20, 30))
+    small = np.zeros((1, 10, 15), dtype=bool)  # a model working at half resolution
+    small[0, 1:3, 2:5] = True
+    resized = detections_from_arrays(boxes[:1], [0], [0.9], small, ["cup"], (20, 30))
+    assert resized[0].mask.shape == (20, 30) and resized[0].box_xyxy == (4, 2, 10, 6)
     with pytest.raises(PerceptionError, match="masks"):
         detections_from_arrays(boxes, [0, 0, 0], [0.9] * 3, masks[:1], ["cup"], (20, 30))
 
