@@ -137,3 +137,21 @@ def test_noisy_detector_still_builds_one_cabinet():
     labels = [n.label for n in constructor.graph.non_root_nodes()]
     assert labels.count("cabinet") + labels.count("drawer_unit") == 1
     assert labels.count("door") + labels.count("drawer") == 1
+
+
+def test_dressers_give_one_node_per_drawer_and_handle():
+    scene, _, robot, constructor = make("open_drawers")
+    tour(scene, robot, constructor)
+    graph = constructor.graph
+    by_label: dict[str, list] = {}
+    for node in graph.non_root_nodes():
+        by_label.setdefault(node.label, []).append(node)
+    drawers_in_scene = sum(obj.drawers for obj in scene.objects if obj.category == "drawer_unit")
+    assert len(by_label["drawer_unit"]) == 2
+    assert len(by_label["drawer"]) == drawers_in_scene
+    assert len(by_label["handle"]) == drawers_in_scene
+    assert all(parent(graph, d) == ("drawer_unit", Relation.OF) for d in by_label["drawer"])
+    assert all(parent(graph, h) == ("drawer", Relation.OF) for h in by_label["handle"])
+    # Every drawer carries exactly one handle.
+    assert sorted(len(graph.children(d.id)) for d in by_label["drawer"]) == [1] * len(
+        by_label["drawer"])
