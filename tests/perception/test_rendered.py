@@ -155,3 +155,33 @@ def test_dressers_give_one_node_per_drawer_and_handle():
     # Every drawer carries exactly one handle.
     assert sorted(len(graph.children(d.id)) for d in by_label["drawer"]) == [1] * len(
         by_label["drawer"])
+
+
+def test_pushed_chair_moves_in_memory_and_reveals_the_toy_behind_it():
+    import math
+
+    import mujoco
+
+    scene, world, robot, constructor = make("push_boxes")
+    start = scene.robot_start
+    chair_xy = next(o.pose for o in scene.objects if o.name == "chair")
+    facing = math.atan2(chair_xy.y - start.y, chair_xy.x - start.x)
+    for yaw in (facing, facing - 0.3):
+        robot.move_base(SE2Pose(start.x, start.y, yaw))
+        look(robot, constructor)
+    graph = constructor.graph
+    chair = only(graph, "chair")
+    assert chair.obstruction and not any(n.label == "toy" for n in graph.non_root_nodes())
+    before_y = chair.centroid[1]
+
+    constructor.notify_action("push", chair.id)
+    joint = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_JOINT,
+                              world.objects["chair"].free_joint)
+    world.data.qpos[world.model.jnt_qposadr[joint] + 1] += 0.8  # scripted push along +y
+    mujoco.mj_forward(world.model, world.data)
+    world.settle(0.3)
+    robot.move_base(SE2Pose(start.x, start.y, facing))
+    stats = look(robot, constructor)
+    assert stats.moved == (chair.id,)
+    assert only(graph, "chair").id == chair.id and chair.centroid[1] > before_y + 0.5
+    assert parent(graph, only(graph, "toy")) == ("chair", Relation.BEHIND)
