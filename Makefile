@@ -11,7 +11,7 @@ setup:
 	bash scripts/setup.sh
 
 demo: setup
-	$(VENV)/bin/curiousbot demo --out runs/demo
+	$(VENV)/bin/curiousbot survey household --seed 0 --out runs/demo
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -122,16 +122,24 @@ def scenes(
     for name in list_scenes():
         scene = run_or_exit(lambda name=name: load_scene(name, seed=0))
         skills = ", ".join(f"{skill} {host}" for skill, host in required_skills(scene))
-        rows.append({"scene": name, "task": scene.task, "layout": scene.room.layout,
-                     "objects": len(scene.objects), "skills_seed0": skills,
-                     "description": scene.description.strip()})
+        rows.append(
+            {
+                "scene": name,
+                "task": scene.task,
+                "layout": scene.room.layout,
+                "objects": len(scene.objects),
+                "skills_seed0": skills,
+                "description": scene.description.strip(),
+            }
+        )
     if as_json:
         _dump(rows)
         return
     table = Table("scene", "task", "layout", "objects", "skills (seed 0)")
     for row in rows:
-        table.add_row(row["scene"], row["task"], row["layout"], str(row["objects"]),
-                      row["skills_seed0"])
+        table.add_row(
+            row["scene"], row["task"], row["layout"], str(row["objects"]), row["skills_seed0"]
+        )
     Console().print(table)
 
 
@@ -245,3 +253,43 @@ def perceive(
         return text
 
     typer.echo(run_or_exit(run), nl=False)
+
+
+@app.command()
+def survey(
+    scene: Annotated[str, typer.Argument(help="Built-in scene name or path to a scene YAML.")],
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the noise.")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/survey"),
+    planner: Annotated[str, typer.Option("--planner", help="rule|llm|heuristic|memoryless")] = (
+        "rule"
+    ),
+    estimator: Annotated[str, typer.Option("--slam", help="odometry|rgbd|ground_truth")] = "rgbd",
+    headings: Annotated[int, typer.Option("--headings", min=1, max=36, help="Views.")] = 5,
+) -> None:
+    """Look around in a simulated scene with SLAM, build the graph, plan, and score it.
+
+    Writes graph.json, graph.txt, gt.json, plan.json, metrics.json and view_<i>.png in OUT.
+    """
+    from rich.progress import Progress
+
+    from curiousbot.agent import SurveyConfig
+    from curiousbot.eval.survey import run_survey
+
+    def run() -> dict[str, object]:
+        with Progress(console=err_console, transient=True) as progress:
+            task = progress.add_task(f"surveying {scene}", total=headings)
+            result = run_survey(
+                scene,
+                out,
+                seed=seed,
+                planner=planner,
+                estimator=estimator,
+                survey=SurveyConfig(headings=headings),
+                on_view=lambda index, step: progress.advance(task),
+            )
+        return result.metrics
+
+    metrics = run_or_exit(run)
+    typer.echo((out / "graph.txt").read_text(encoding="utf-8"), nl=False)
+    _dump(metrics)
+    typer.echo(f"Wrote {out}/graph.json, graph.txt, gt.json, plan.json, metrics.json, views")

@@ -1,0 +1,109 @@
+"""The exploration loop's perception half: observe, localise, detect, update, plan.
+
+`Explorer` gets a `Robot` (never a concrete backend), a detector, a pose estimator, a
+graph constructor and a planner. This module holds what runs today: one perception step
+(`perceive`), a look-around from where the robot stands (`survey`) and the choice of the
+next step (`plan`). Executing that step with the skills closes the loop once the skill
+library lands.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.serialize import serialize
+from curiousbot.perception.constructor import GraphConstructor, UpdateStats
+from curiousbot.perception.detection import Detector
+from curiousbot.planning.base import ExecutedStep, PlanContext, Planner, PlanStep
+from curiousbot.robots.base import Frame, Robot, SE2Pose
+from curiousbot.slam.base import PoseEstimator
+
+log = logging.getLogger(__name__)
+
+
+class SurveyConfig(BaseModel):
+    """How the robot looks around from where it stands before it plans."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    headings: int = Field(5, ge=1, le=36)  # views, centred on the current heading
+    step_rad: float = Field(0.35, gt=0.0, le=math.pi)  # turn between views (~20 degrees)
+    return_to_start: bool = True
+
+
+@dataclass
+class PerceptionStep:
+    """What one `perceive` call saw and changed."""
+
+    frame: Frame
+    stats: UpdateStats
+
+
+@dataclass
+class Explorer:
+    """Wires robot, detector, SLAM, graph constructor and planner into one loop."""
+
+    robot: Robot
+    detector: Detector
+    pose_estimator: PoseEstimator
+    constructor: GraphConstructor
+    planner: Planner
+    history: list[ExecutedStep] = field(default_factory=list)
+    frames_seen: int = 0
+
+    @property
+    def graph(self) -> ObjectGraph:
+        return self.constructor.graph
+
+    def perceive(self) -> PerceptionStep:
+        """Observe once, estimate the camera pose, detect and fuse into the graph."""
+        frame = self.robot.observe()
+        world_T_camera = self.pose_estimator.estimate(frame)
+        detections = self.detector.detect(frame.rgb, frame)
+        stats = self.constructor.update(frame, world_T_camera, detections)
+        self.frames_seen += 1
+        log.info(
+            "frame %d: %d detections, %d new nodes, %.1f ms",
+            self.frames_seen,
+            stats.num_detections,
+            len(stats.created),
+            stats.total_ms,
+        )
+        return PerceptionStep(frame, stats)
+
+    def survey(
+        self,
+        config: SurveyConfig | None = None,
+        on_view: Callable[[int, PerceptionStep], None] | None = None,
+    ) -> list[PerceptionStep]:
+        """Turn in place through `headings` views and perceive at each.
+
+        A failed turn is logged and the view is taken from wherever the robot stopped.
+        """
+        config = config or SurveyConfig()
+        start = self.robot.odometry()
+        steps: list[PerceptionStep] = []
+        for index in range(config.headings):
+            offset = (index - (config.headings - 1) / 2.0) * config.step_rad
+            result = self.robot.move_base(SE2Pose(start.x, start.y, start.yaw + offset))
+            if not result.success:
+                log.warning("survey turn %d failed: %s", index, result.message)
+            step = self.perceive()
+            steps.append(step)
+            if on_view is not None:
+                on_view(index, step)
+        if config.return_to_start and config.headings > 1:
+            self.robot.move_base(start)
+        return steps
+
+    def plan(self, task: str = "explore") -> PlanStep:
+        """The planner's next step on the current graph, nearest-first from the robot."""
+        pose = self.robot.odometry()
+        context = PlanContext(robot_xy_m=(pose.x, pose.y), task=task)  # type: ignore[arg-type]
+        return self.planner.plan(self.graph, serialize(self.graph), self.history, context)

@@ -1,0 +1,1 @@
+"""Evaluation: runs in the simulator scored against its ground truth."""
