@@ -27,7 +27,7 @@ def scene_graph(units: int, rng: np.random.Generator, noisy: bool) -> ObjectGrap
         entries = [entries[i] for i in rng.permutation(len(entries))]
     next_id = 1
     unit_ids: dict[int, int] = {}
-    for u, d, small in entries:
+    for u, _drawer, small in entries:
         if u not in unit_ids:
             unit_ids[u] = next_id
             g.add_node(ObjectNode(next_id, "drawer_unit"))
