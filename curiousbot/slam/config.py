@@ -72,6 +72,9 @@ class LoopClosureConfig(_Strict):
     max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
     max_candidates: int = Field(2, ge=0)
     skip_recent: int = Field(5, ge=1)  # the last keyframes are linked (or nearly) already
+    # after an accepted loop closure, skip this many keyframes before trying again (the
+    # graph is anchored for a while; each attempt costs two registrations)
+    cooldown_keyframes: int = Field(2, ge=0)
     # a loop closure may correct the current estimate by at most this much: tracking
     # drifts slowly, so a larger jump is a false match (e.g. sliding along a blank wall)
     max_correction_m: float = Field(0.03, gt=0)

@@ -219,20 +219,29 @@ def register(
         depth_huber_delta=config.depth_huber_delta_m,
         intensity_huber_delta=config.intensity_huber_delta,
     )
-    try:
-        result = o3d.t.pipelines.odometry.rgbd_odometry_multi_scale(
-            source.rgbd,
-            target.rgbd,
-            target.intrinsics,
-            o3d.core.Tensor(init),
-            depth_scale=1.0,
-            depth_max=config.depth_max_m,
-            criteria_list=criteria,
-            method=_METHODS[config.method],
-            params=params,
-        )
-    except RuntimeError as exc:  # Open3D raises on a singular system
-        return rejected(f"Open3D odometry failed: {exc}")
+    result = None
+    # A pyramid level with too few valid pixels makes Open3D's 6x6 system singular: retry
+    # without the coarsest levels before giving up.
+    for levels in range(len(criteria), 0, -1):
+        try:
+            result = o3d.t.pipelines.odometry.rgbd_odometry_multi_scale(
+                source.rgbd,
+                target.rgbd,
+                target.intrinsics,
+                o3d.core.Tensor(init),
+                depth_scale=1.0,
+                depth_max=config.depth_max_m,
+                criteria_list=criteria[:levels],
+                method=_METHODS[config.method],
+                params=params,
+            )
+            break
+        except RuntimeError as exc:
+            message = str(exc)
+            if "Singular" not in message:
+                return rejected(f"Open3D odometry failed: {message.splitlines()[-1][-120:]}")
+    if result is None:
+        return rejected("Open3D odometry failed: singular system at every pyramid level")
     target_T_source = se3.orthonormalize(result.transformation.numpy())
     fitness, rmse = float(result.fitness), float(result.inlier_rmse)
     overlap = fitness / min(source.valid_depth_fraction, target.valid_depth_fraction)

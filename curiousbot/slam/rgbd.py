@@ -75,6 +75,7 @@ class RgbdSlam:
         self._intrinsics: CameraIntrinsics | None = None
         self._last_odom = np.eye(4)
         self._keyframe_T_last = np.eye(4)  # last estimate, relative to the current keyframe
+        self._last_loop_keyframe = -(10**9)  # keyframe count at the last loop closure
 
     # ------------------------------------------------------------------ public
     def estimate(self, frame: Frame) -> NDArray[np.float64]:
@@ -219,6 +220,8 @@ class RgbdSlam:
         lc = self.config.loop_closure
         if not lc.enabled or lc.max_candidates == 0:
             return 0
+        if len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes:
+            return 0
         older = self._keyframes[: max(0, len(self._keyframes) - lc.skip_recent + 1)]
         candidates = []
         view_cur = world_T_cur[:3, 2]
@@ -257,6 +260,8 @@ class RgbdSlam:
             )
             accepted += 1
         self.stats.loop_closures += accepted
+        if accepted:
+            self._last_loop_keyframe = len(self._keyframes)
         return accepted
 
     def _verified(
