@@ -17,10 +17,16 @@ from dataclasses import dataclass, field
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.graph.serialize import serialize
+from curiousbot.perception.backproject import backproject
 from curiousbot.perception.constructor import GraphConstructor, UpdateStats
-from curiousbot.perception.detection import Detector
-from curiousbot.planning.base import ExecutedStep, PlanContext, Planner, PlanStep
+from curiousbot.perception.detection import Detection, Detector, keep_confident
+from curiousbot.planning.base import (
+    ExecutedStep,
+    FrameDetection,
+    PlanContext,
+    Planner,
+    PlanStep,
+)
 from curiousbot.robots.base import Frame, Robot, SE2Pose
 from curiousbot.slam.base import PoseEstimator
 
@@ -43,6 +49,7 @@ class PerceptionStep:
 
     frame: Frame
     stats: UpdateStats
+    detections: list[FrameDetection] = field(default_factory=list)  # this frame's, 3D
 
 
 @dataclass
@@ -56,6 +63,7 @@ class Explorer:
     planner: Planner
     history: list[ExecutedStep] = field(default_factory=list)
     frames_seen: int = 0
+    last_step: PerceptionStep | None = None
 
     @property
     def graph(self) -> ObjectGraph:
@@ -68,6 +76,9 @@ class Explorer:
         detections = self.detector.detect(frame.rgb, frame)
         stats = self.constructor.update(frame, world_T_camera, detections)
         self.frames_seen += 1
+        self.last_step = PerceptionStep(
+            frame, stats, self._frame_detections(frame, world_T_camera, detections)
+        )
         log.info(
             "frame %d: %d detections, %d new nodes, %.1f ms",
             self.frames_seen,
@@ -75,7 +86,38 @@ class Explorer:
             len(stats.created),
             stats.total_ms,
         )
-        return PerceptionStep(frame, stats)
+        return self.last_step
+
+    def _frame_detections(
+        self, frame: Frame, world_T_camera: object, detections: list[Detection]
+    ) -> list[FrameDetection]:
+        """This frame's detections in 3D, without graph memory (for memoryless planners)."""
+        config = self.constructor.config
+        frame = frame.sanitized()
+        result = []
+        for detection in keep_confident(detections, config.min_score):
+            assert detection.box_xyxy is not None  # filled from the mask on construction
+            points = backproject(
+                detection.mask,
+                detection.box_xyxy,
+                frame.depth_m,
+                frame.intrinsics,
+                world_T_camera,  # type: ignore[arg-type]
+                config.backprojection,
+            )
+            if len(points) < config.min_detection_points:
+                continue
+            low, high = points.min(axis=0), points.max(axis=0)
+            result.append(
+                FrameDetection(
+                    label=detection.label,
+                    score=float(detection.score),
+                    centroid_m=tuple(float(v) for v in points.mean(axis=0)),  # type: ignore[arg-type]
+                    bounds_min_m=tuple(float(v) for v in low),  # type: ignore[arg-type]
+                    bounds_max_m=tuple(float(v) for v in high),  # type: ignore[arg-type]
+                )
+            )
+        return result
 
     def survey(
         self,
@@ -103,7 +145,17 @@ class Explorer:
         return steps
 
     def plan(self, task: str = "explore") -> PlanStep:
-        """The planner's next step on the current graph, nearest-first from the robot."""
+        """The planner's next step on the current graph, nearest-first from the robot.
+
+        The planner renders the graph text itself; the last frame's image and 3D
+        detections go along for the baselines that plan from the current view only.
+        """
         pose = self.robot.odometry()
-        context = PlanContext(robot_xy_m=(pose.x, pose.y), task=task)  # type: ignore[arg-type]
-        return self.planner.plan(self.graph, serialize(self.graph), self.history, context)
+        last = self.last_step
+        context = PlanContext(
+            robot_xy_m=(pose.x, pose.y),
+            task=task,  # type: ignore[arg-type]
+            rgb=None if last is None else last.frame.rgb,
+            detections=None if last is None else last.detections,
+        )
+        return self.planner.plan(self.graph, None, self.history, context)

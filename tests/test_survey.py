@@ -35,3 +35,23 @@ def test_bad_names_fail_before_the_world_is_built(tmp_path) -> None:
     with pytest.raises(CuriousbotError, match="unknown scene 'nope'"):
         run_survey("nope", tmp_path / "b")
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_memoryless_planner_gets_this_frames_detections_in_3d(tmp_path) -> None:
+    seen = []
+    result = run_survey(
+        "check_underneath",
+        tmp_path,
+        planner="memoryless",
+        survey=SurveyConfig(headings=1),
+        on_view=lambda index, step: seen.append(step),
+    )
+    detections = seen[0].detections
+    assert detections, "the frame's detections reach the planner"
+    labels = {d.label for d in detections}
+    assert "table" in labels
+    for d in detections:
+        box = zip(d.bounds_min_m, d.centroid_m, d.bounds_max_m, strict=True)
+        assert all(lo <= c <= hi for lo, c, hi in box)
+    step = result.metrics["next_step"]
+    assert step["planner"] == "memoryless" and step["skill"] == "sit"

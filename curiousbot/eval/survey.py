@@ -114,7 +114,11 @@ def run_survey(
     save_graph(graph, out_dir / "graph.json")
     save_graph(gt, out_dir / "gt.json")
     (out_dir / "graph.txt").write_text(serialize(graph), encoding="utf-8")
-    (out_dir / "plan.json").write_text(json.dumps(step.to_dict(), indent=2) + "\n")
+    plan_file: dict[str, Any] = step.to_dict()
+    record = getattr(chosen_planner, "last_record", None)  # LLM turns: attempts, fallback
+    if record is not None:
+        plan_file["record"] = record.to_dict()
+    (out_dir / "plan.json").write_text(json.dumps(plan_file, indent=2) + "\n")
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     return SurveyResult(metrics, out_dir)
 
