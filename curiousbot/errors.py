@@ -26,6 +26,10 @@ class RobotError(CuriousbotError):
     """A robot backend failed or was asked something it cannot do."""
 
 
+class FrameError(RobotError, ValueError):
+    """A `Frame` whose arrays do not have the promised shapes, types or values."""
+
+
 class PlannerReplyError(CuriousbotError):
     """A planner (usually an LLM) replied with something that is not a valid step."""
 

@@ -15,6 +15,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from curiousbot.errors import FrameError
+
 Matrix4 = NDArray[np.float64]
 
 
@@ -83,11 +85,24 @@ class Frame:
     def __post_init__(self) -> None:
         h, w = self.intrinsics.height, self.intrinsics.width
         if self.rgb.shape != (h, w, 3) or self.rgb.dtype != np.uint8:
-            raise ValueError(f"rgb must be uint8 {h}x{w}x3, got {self.rgb.dtype} {self.rgb.shape}")
-        if self.depth_m.shape != (h, w):
-            raise ValueError(f"depth must be {h}x{w}, got {self.depth_m.shape}")
-        if np.asarray(self.world_T_camera_odom).shape != (4, 4):
-            raise ValueError("world_T_camera_odom must be a 4x4 matrix")
+            raise FrameError(f"rgb must be uint8 {h}x{w}x3, got {self.rgb.dtype} {self.rgb.shape}")
+        if self.depth_m.shape != (h, w) or self.depth_m.dtype != np.float32:
+            raise FrameError(
+                f"depth_m must be float32 {h}x{w} (metres, 0 invalid), "
+                f"got {self.depth_m.dtype} {self.depth_m.shape}"
+            )
+        for name in ("world_T_camera_odom", "world_T_camera_true"):
+            pose = getattr(self, name)
+            if pose is not None and np.asarray(pose).shape != (4, 4):
+                raise FrameError(f"{name} must be a 4x4 matrix, got shape {np.shape(pose)}")
+        if self.segmentation is not None and (
+            self.segmentation.shape != (h, w)
+            or not np.issubdtype(self.segmentation.dtype, np.integer)
+        ):
+            raise FrameError(
+                f"segmentation must be integer {h}x{w}, got "
+                f"{self.segmentation.dtype} {self.segmentation.shape}"
+            )
 
     def sanitized(self) -> Frame:
         """A copy whose depth has NaN, inf and negative values replaced by 0 (invalid)."""
