@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from curiousbot.categories import SIMILAR_LABELS
 from curiousbot.errors import GraphError
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
@@ -70,10 +71,8 @@ class GraphConstructorConfig(BaseModel):
     relabel_iou: float | None = Field(0.5, ge=0.0, le=1.0)  # other label votes; None: off
     # Categories a detector mixes up: a detection lying inside a node of a similar label
     # (`similar_containment` of its points in the node's box) is a label vote too.
-    similar_labels: tuple[tuple[str, ...], ...] = (
-        ("cabinet", "drawer_unit"), ("cup", "bottle"), ("toy", "ball"), ("box", "large_box"),
-        ("door", "drawer"), ("shoe", "toy"),
-    )
+    # The detector's confusion table, shared with SimDetector (categories.SIMILAR_LABELS).
+    similar_labels: tuple[tuple[str, ...], ...] = SIMILAR_LABELS
     similar_containment: float = Field(0.8, ge=0.0, le=1.0)
     min_detection_points: int = Field(5, ge=1)
     max_points_per_node: int = Field(40_000, ge=100)

@@ -5,8 +5,9 @@ drew), never the simulator's object list. The noise model mimics an open-vocabul
 detector (YOLO-World + SAM); default rates, per object per frame:
 
 - missed: 5 %, and 30 % for masks under 150 pixels (small or far objects);
-- label confused with a similar category (cup/bottle, toy/ball, box/large_box,
-  cabinet/drawer_unit, door/drawer, shoe/toy, book/box): 5 %, at a lower score;
+- label confused with a similar category (`curiousbot.categories.SIMILAR_LABELS`:
+  cup/bottle, toy/ball, box/large_box, cabinet/drawer_unit, door/drawer, shoe/toy,
+  book/box): 5 %, at a lower score;
 - mask boundary grown or shrunk by 1-2 pixels: 50 % of masks;
 - false positives: 3 % of frames carry one blob on the background (floor or wall) with a
   small-object label and a low score (0.1-0.3);
@@ -22,25 +23,16 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
-from curiousbot.categories import ALL_LABELS, SMALL_OBJECTS
+from curiousbot.categories import ALL_LABELS, SIMILAR_LABELS, SMALL_OBJECTS
 from curiousbot.perception.detection import Detection
 from curiousbot.perception.errors import PerceptionError
 from curiousbot.robots.base import Frame
 
-_CONFUSABLE = (
-    ("cup", "bottle"),
-    ("toy", "ball"),
-    ("box", "large_box"),
-    ("cabinet", "drawer_unit"),
-    ("door", "drawer"),
-    ("shoe", "toy"),
-    ("book", "box"),
-)
-
 
 def _default_confusions() -> dict[str, tuple[str, ...]]:
+    """label -> the labels it may be confused with, from `categories.SIMILAR_LABELS`."""
     table: dict[str, list[str]] = {}
-    for a, b in _CONFUSABLE:
+    for a, b in SIMILAR_LABELS:
         table.setdefault(a, []).append(b)
         table.setdefault(b, []).append(a)
     return {label: tuple(others) for label, others in table.items()}

@@ -329,3 +329,31 @@ def test_partial_views_within_one_footprint_merge_but_stacked_boxes_stay_apart()
     assert len(boxes) == 2
     top = max(boxes, key=lambda n: n.bounds_max[2])
     assert parent_of(constructor.graph, top.id) == ("box", Relation.ON)
+
+
+def test_detector_confusions_are_label_votes_in_the_constructor():
+    """Every pair SimDetector confuses is one the constructor treats as similar."""
+    similar = GraphConstructorConfig().similar_labels
+    for label, others in SimDetectorConfig().confusions.items():
+        for other in others:
+            assert any(label in group and other in group for group in similar), (label, other)
+
+
+def test_a_book_detected_as_box_is_a_vote_not_a_ghost_node():
+    scene = standard_scene()
+    pose = VIEW_POSES[0]
+    frame = scene.render(pose, K)
+    constructor = GraphConstructor()
+    constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
+    book = nodes_by_label(constructor.graph)["book"][0]
+    before = len(constructor.graph)
+    # A partial view of the book under the confused label: too little overlap for the IoU
+    # vote, but wholly inside the book's box.
+    mask = frame.segmentation == BOOK
+    cols = np.nonzero(mask.any(axis=0))[0]
+    mask[:, : (cols[0] + cols[-1]) // 2] = False
+    stats = constructor.update(frame, pose, [Detection("box", 0.35, mask)])
+    assert stats.created == () and stats.fused == (book.id,)
+    assert len(constructor.graph) == before
+    assert constructor.graph.node(book.id).label == "book"
+    assert constructor.graph.node(book.id).attributes["label_votes"]["box"] == 0.35
