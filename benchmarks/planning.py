@@ -120,10 +120,14 @@ def synthetic_graph(objects: int) -> ObjectGraph:
         label = ("cabinet", "cloth", "chair", "box")[i % 4]
         graph.add_node(ObjectNode(id=next_id, label=label, centroid=(x, y, 0.3), obstruction=True))
         if label == "cabinet":
-            graph.add_node(ObjectNode(id=next_id + 1, label="door", centroid=(x, y, 0.3)),
-                           next_id, Relation.OF)
-            graph.add_node(ObjectNode(id=next_id + 2, label="handle", centroid=(x, y, 0.4)),
-                           next_id + 1, Relation.OF)
+            graph.add_node(
+                ObjectNode(id=next_id + 1, label="door", centroid=(x, y, 0.3)), next_id, Relation.OF
+            )
+            graph.add_node(
+                ObjectNode(id=next_id + 2, label="handle", centroid=(x, y, 0.4)),
+                next_id + 1,
+                Relation.OF,
+            )
             next_id += 2
         next_id += 1
     return graph
@@ -135,8 +139,14 @@ def main() -> None:
     args = parser.parse_args()
     console = Console()
 
-    table = Table("scene", "planner", "success", "steps (mean)", "extra steps (mean)",
-                  title=f"Decisions on ground truth ({args.seeds} seeds)")
+    table = Table(
+        "scene",
+        "planner",
+        "success",
+        "steps (mean)",
+        "extra steps (mean)",
+        title=f"Decisions on ground truth ({args.seeds} seeds)",
+    )
     totals: dict[str, list[bool]] = {p: [] for p in PLANNERS}
     times: dict[str, list[float]] = {p: [] for p in PLANNERS}
     for name in list_scenes():
@@ -170,8 +180,13 @@ def main() -> None:
         speed.add_row("rule", f"synthetic, {len(graph)} nodes", f"{statistics.median(samples):.2f}")
     console.print(speed)
 
-    prompt = Table("examples", "messages", "characters", "~tokens (chars/4)",
-                   title="LLM prompt size (household scene query)")
+    prompt = Table(
+        "examples",
+        "messages",
+        "characters",
+        "~tokens (chars/4)",
+        title="LLM prompt size (household scene query)",
+    )
     household = observed(load_scene("household", seed=0))
     for k in (7, 5, 3, 1, 0):
         messages = build_messages(household, None, (), PlanContext(), Affordances(), examples=k)

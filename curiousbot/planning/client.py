@@ -6,10 +6,15 @@ Settings come from the config, else from the environment:
 backoff on 429, 5xx, timeouts and dropped connections are the `openai` client's own
 (`max_retries`, honouring `Retry-After`). The key is held as a `SecretStr`, is never
 logged or recorded, and is scrubbed from error messages before they travel further.
+
+Servers differ in what they send back: the reply content may be a string, a list of
+content parts or something else entirely, and a 200 response may carry a broken body.
+`complete` always returns text or None, and every failure is an `EndpointError`.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import time
@@ -17,7 +22,7 @@ from collections.abc import Mapping
 from typing import Any
 from urllib.parse import urlsplit, urlunsplit
 
-from pydantic import BaseModel, ConfigDict, Field, SecretStr
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError
 
 from curiousbot.errors import CuriousbotError, MissingDependencyError
 
@@ -28,6 +33,9 @@ ENV_MODEL = ("CURIOUSBOT_LLM_MODEL",)
 ENV_API_KEY = ("CURIOUSBOT_LLM_API_KEY", "OPENAI_API_KEY")
 DEFAULT_MODEL = "gpt-4o"  # the paper's planner model
 NO_KEY = "no-key"  # local servers (vLLM, Ollama, llama.cpp) accept any key
+MIN_REDACTED_KEY_CHARS = 8
+"""Shorter keys (`k`, `EMPTY`: placeholders of local servers) are not secrets, and
+replacing every occurrence of them would garble replies and errors."""
 
 
 class EndpointError(CuriousbotError):
@@ -57,6 +65,28 @@ def _first_env(env: Mapping[str, str], names: tuple[str, ...]) -> str | None:
         if value:
             return value
     return None
+
+
+def content_text(content: Any) -> str | None:
+    """The text of a reply's `content`: a string as is; of a list of content parts, the
+    text parts joined (image, audio or reasoning parts left out); None for anything else
+    (a number, an object, no content)."""
+    if isinstance(content, str):
+        return content
+    if not isinstance(content, list):
+        return None
+    texts: list[str] = []
+    for part in content:
+        if isinstance(part, str):
+            texts.append(part)
+            continue
+        if isinstance(part, Mapping):
+            kind, text = part.get("type"), part.get("text")
+        else:
+            kind, text = getattr(part, "type", None), getattr(part, "text", None)
+        if kind in (None, "text", "output_text") and isinstance(text, str):
+            texts.append(text)
+    return "".join(texts) if texts else None
 
 
 def safe_url(url: str | None) -> str | None:
@@ -109,14 +139,18 @@ class ChatEndpoint:
         return {"base_url": safe_url(self.base_url), "model": self.model}
 
     def redact(self, text: str) -> str:
-        """The text with the key replaced by `***`."""
+        """The text with the key replaced by `***` (keys shorter than 8 characters are
+        placeholders, left as they are)."""
         key = self._api_key.get_secret_value()
-        return text.replace(key, "***") if key and key != NO_KEY else text
+        if key == NO_KEY or len(key) < MIN_REDACTED_KEY_CHARS:
+            return text
+        return text.replace(key, "***")
 
     def complete(self, messages: list[dict[str, Any]]) -> str | None:
         """The reply text of one chat completion (None when the reply had no text).
 
-        Raises `EndpointError` when the request still fails after the client's retries.
+        Raises `EndpointError` when the request still fails after the client's retries,
+        or when the server's answer cannot be read as a chat completion.
         """
         options: dict[str, Any] = {"temperature": self.config.temperature}
         if self.config.max_tokens is not None:
@@ -133,8 +167,20 @@ class ChatEndpoint:
             message = self.redact(str(exc))[:300]
             log.warning("LLM request to %s failed: %s: %s", safe_url(self.base_url), kind, message)
             raise EndpointError(f"{kind}: {message}") from None
+        except (json.JSONDecodeError, ValidationError, UnicodeDecodeError) as exc:
+            # A 200 response whose body is not a chat completion: the openai client
+            # raises these, not an OpenAIError.
+            kind = type(exc).__name__
+            message = self.redact(str(exc))[:300]
+            where = safe_url(self.base_url)
+            log.warning("LLM reply from %s unreadable: %s: %s", where, kind, message)
+            raise EndpointError(f"unreadable response ({kind}: {message})") from None
         log.debug("LLM reply in %.2f s", time.perf_counter() - start)
-        choices = getattr(completion, "choices", None) or []
-        if not choices or choices[0].message is None:
+        choices = getattr(completion, "choices", None)
+        if not isinstance(choices, list):
+            kind = type(completion).__name__
+            raise EndpointError(f"unreadable response: a JSON {kind}, not a chat completion")
+        if not choices:
             return None
-        return choices[0].message.content
+        message = getattr(choices[0], "message", None)
+        return content_text(getattr(message, "content", None))

@@ -85,9 +85,7 @@ def _example_from_dict(name: str, data: Any) -> PromptExample:
 def load_examples() -> tuple[PromptExample, ...]:
     """Every worked example shipped in `prompts/examples/`, in file-name order."""
     folder = resources.files(PROMPTS_PACKAGE).joinpath("examples")
-    files = sorted(
-        (f for f in folder.iterdir() if f.name.endswith(".yaml")), key=lambda f: f.name
-    )
+    files = sorted((f for f in folder.iterdir() if f.name.endswith(".yaml")), key=lambda f: f.name)
     return tuple(
         _example_from_dict(f.name, yaml.safe_load(f.read_text(encoding="utf-8"))) for f in files
     )

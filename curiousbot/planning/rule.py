@@ -67,9 +67,7 @@ class RulePlanner:
 
     def __init__(self, config: RulePlannerConfig | None = None) -> None:
         self.config = config or RulePlannerConfig()
-        self.affordances = Affordances(
-            self.config.extra_synonyms, self.config.extra_affordances
-        )
+        self.affordances = Affordances(self.config.extra_synonyms, self.config.extra_affordances)
 
     # -- the Planner protocol ---------------------------------------------------------
     def plan(
@@ -163,6 +161,7 @@ class RulePlanner:
             for node_id in candidates
             if not (self._ancestors(graph, node_id) & candidates.keys())
         ]
+
         # Distance to what the skill acts on: for `open`, the handle the robot walks to.
         def key(node: ObjectNode) -> tuple[float, float, tuple[int, int, str]]:
             target = graph.node(candidates[node.id][1])

@@ -86,9 +86,7 @@ class VLMPlanner(ChatPlanner):
         )
         detail = self.vlm_config.image_detail
         image = {"type": "image_url", "image_url": {"url": url, "detail": detail}}
-        messages.append(
-            {"role": "user", "content": [{"type": "text", "text": query_text}, image]}
-        )
+        messages.append({"role": "user", "content": [{"type": "text", "text": query_text}, image]})
         return messages
 
     def resolve(

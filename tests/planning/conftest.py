@@ -39,7 +39,5 @@ def endpoint_for(server: FakeLLMServer, timeout_s: float = 2.0, retries: int = 1
 
 
 def llm_planner(server: FakeLLMServer, **overrides) -> LLMPlanner:
-    endpoint = endpoint_for(
-        server, overrides.pop("timeout_s", 2.0), overrides.pop("retries", 1)
-    )
+    endpoint = endpoint_for(server, overrides.pop("timeout_s", 2.0), overrides.pop("retries", 1))
     return LLMPlanner(LLMPlannerConfig(endpoint=endpoint, **overrides))

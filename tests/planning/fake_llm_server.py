@@ -1,8 +1,9 @@
 """A tiny OpenAI-compatible chat server that answers from a script (for the LLM tests).
 
-Each request to `/v1/chat/completions` pops the next scripted `Turn`: a reply text, an
-HTTP status, an empty choice list or a delay. Requests are kept for assertions. It runs
-`http.server` in a thread on 127.0.0.1 at a free port.
+Each request to `/v1/chat/completions` pops the next scripted `Turn`: a reply content
+(text, or any JSON value such as a list of parts or a number), an HTTP status (with or
+without a retry header), an empty choice list, a raw (broken) body or a delay. Requests
+are kept for assertions. It runs `http.server` in a thread on 127.0.0.1 at a free port.
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ from typing import Any
 
 @dataclass(frozen=True)
 class Turn:
-    content: str | None = None
+    content: Any = None
     status: int = 200
     delay_s: float = 0.0
     no_choices: bool = False
+    retry_after: bool = True  # send `retry-after-ms: 10` with an error status
+    raw_body: bytes | None = None  # sent as is with status 200 (e.g. broken JSON)
 
 
 class FakeLLMServer:
@@ -46,15 +49,23 @@ class FakeLLMServer:
                     time.sleep(turn.delay_s)
                 if turn.status != 200:
                     payload = {"error": {"message": f"scripted {turn.status}", "type": "server"}}
-                    self._send(turn.status, payload, {"retry-after-ms": "10"})
+                    headers = {"retry-after-ms": "10"} if turn.retry_after else {}
+                    self._send(turn.status, payload, headers)
                     return
-                choices = [] if turn.no_choices else [
-                    {
-                        "index": 0,
-                        "message": {"role": "assistant", "content": turn.content},
-                        "finish_reason": "stop",
-                    }
-                ]
+                if turn.raw_body is not None:
+                    self._send(200, turn.raw_body, {})
+                    return
+                choices = (
+                    []
+                    if turn.no_choices
+                    else [
+                        {
+                            "index": 0,
+                            "message": {"role": "assistant", "content": turn.content},
+                            "finish_reason": "stop",
+                        }
+                    ]
+                )
                 payload = {
                     "id": "chatcmpl-test",
                     "object": "chat.completion",
@@ -65,8 +76,10 @@ class FakeLLMServer:
                 }
                 self._send(200, payload, {})
 
-            def _send(self, status: int, payload: dict[str, Any], headers: dict[str, str]) -> None:
-                data = json.dumps(payload).encode()
+            def _send(
+                self, status: int, payload: dict[str, Any] | bytes, headers: dict[str, str]
+            ) -> None:
+                data = payload if isinstance(payload, bytes) else json.dumps(payload).encode()
                 try:
                     self.send_response(status)
                     self.send_header("content-type", "application/json")

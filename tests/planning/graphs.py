@@ -52,10 +52,24 @@ def open_drawers() -> ObjectGraph:
     ]
     for i, z in enumerate((0.2, 0.45, 0.7)):
         drawer, handle = 2 + 2 * i, 3 + 2 * i
-        entries.append({"id": drawer, "label": "drawer", "xyz": (1.6, 0.0, z), "parent": 1,
-                        "relation": Relation.OF})
-        entries.append({"id": handle, "label": "handle", "xyz": (1.55, 0.05 * i, z),
-                        "parent": drawer, "relation": Relation.OF})
+        entries.append(
+            {
+                "id": drawer,
+                "label": "drawer",
+                "xyz": (1.6, 0.0, z),
+                "parent": 1,
+                "relation": Relation.OF,
+            }
+        )
+        entries.append(
+            {
+                "id": handle,
+                "label": "handle",
+                "xyz": (1.55, 0.05 * i, z),
+                "parent": drawer,
+                "relation": Relation.OF,
+            }
+        )
     return build(entries)
 
 
@@ -96,16 +110,42 @@ def household() -> ObjectGraph:
             {"id": 3, "label": "table", "xyz": (0.9, 1.2, 0.35), "obstruction": True},
             {"id": 4, "label": "cup", "xyz": (0.9, 1.2, 0.75), "parent": 3},
             {"id": 5, "label": "chair", "xyz": (1.0, -0.6, 0.45), "obstruction": True},
-            {"id": 6, "label": "cabinet", "xyz": (1.9, -0.6, 0.45), "obstruction": True,
-             "parent": 5, "relation": Relation.BEHIND},
-            {"id": 7, "label": "door", "xyz": (1.7, -0.8, 0.45), "parent": 6,
-             "relation": Relation.OF},
-            {"id": 8, "label": "handle", "xyz": (1.68, -0.65, 0.6), "parent": 7,
-             "relation": Relation.OF},
-            {"id": 9, "label": "door", "xyz": (1.7, -0.4, 0.45), "parent": 6,
-             "relation": Relation.OF},
-            {"id": 10, "label": "handle", "xyz": (1.68, -0.55, 0.6), "parent": 9,
-             "relation": Relation.OF},
+            {
+                "id": 6,
+                "label": "cabinet",
+                "xyz": (1.9, -0.6, 0.45),
+                "obstruction": True,
+                "parent": 5,
+                "relation": Relation.BEHIND,
+            },
+            {
+                "id": 7,
+                "label": "door",
+                "xyz": (1.7, -0.8, 0.45),
+                "parent": 6,
+                "relation": Relation.OF,
+            },
+            {
+                "id": 8,
+                "label": "handle",
+                "xyz": (1.68, -0.65, 0.6),
+                "parent": 7,
+                "relation": Relation.OF,
+            },
+            {
+                "id": 9,
+                "label": "door",
+                "xyz": (1.7, -0.4, 0.45),
+                "parent": 6,
+                "relation": Relation.OF,
+            },
+            {
+                "id": 10,
+                "label": "handle",
+                "xyz": (1.68, -0.55, 0.6),
+                "parent": 9,
+                "relation": Relation.OF,
+            },
             {"id": 11, "label": "cloth", "xyz": (-0.3, -1.8, 0.02), "obstruction": True},
         ]
     )

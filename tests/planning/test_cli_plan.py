@@ -32,8 +32,18 @@ def test_plan_with_llm_prints_step_and_record(tmp_path, llm_server, monkeypatch)
     server = llm_server([Turn('{"skill": "sit", "node_id": 3, "reason": "table"}')])
     monkeypatch.setenv("CURIOUSBOT_LLM_API_KEY", SECRET_KEY)
     path = save_graph(graphs.household(), tmp_path / "g.json")
-    args = ["plan", str(path), "--planner", "llm", "--base-url", server.base_url,
-            "--model", "m", "--examples", "2"]
+    args = [
+        "plan",
+        str(path),
+        "--planner",
+        "llm",
+        "--base-url",
+        server.base_url,
+        "--model",
+        "m",
+        "--examples",
+        "2",
+    ]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
@@ -44,8 +54,12 @@ def test_plan_with_llm_prints_step_and_record(tmp_path, llm_server, monkeypatch)
 
 
 def test_plan_bad_input_is_a_one_line_error(tmp_path, monkeypatch) -> None:
-    for name in ("CURIOUSBOT_LLM_BASE_URL", "OPENAI_BASE_URL", "CURIOUSBOT_LLM_API_KEY",
-                 "OPENAI_API_KEY"):
+    for name in (
+        "CURIOUSBOT_LLM_BASE_URL",
+        "OPENAI_BASE_URL",
+        "CURIOUSBOT_LLM_API_KEY",
+        "OPENAI_API_KEY",
+    ):
         monkeypatch.delenv(name, raising=False)
     path = save_graph(graphs.household(), tmp_path / "g.json")
     cases = [
@@ -53,8 +67,10 @@ def test_plan_bad_input_is_a_one_line_error(tmp_path, monkeypatch) -> None:
         (["--robot-xy", "near"], "is not 'X,Y'"),
         (["--task", "clean"], "unknown task 'clean'"),
         (["--planner", "llm"], "CURIOUSBOT_LLM_API_KEY"),
-        (["--planner", "llm", "--base-url", "http://127.0.0.1:9/v1", "--examples", "9"],
-         "examples=9 is out of range"),
+        (
+            ["--planner", "llm", "--base-url", "http://127.0.0.1:9/v1", "--examples", "9"],
+            "examples=9 is out of range",
+        ),
     ]
     for extra, message in cases:
         result = runner.invoke(app, ["plan", str(path), *extra])

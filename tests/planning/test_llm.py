@@ -111,7 +111,76 @@ def test_http_500_then_success_is_retried_by_the_client(llm_server) -> None:
 
 def test_rate_limit_then_success_is_retried(llm_server) -> None:
     server = llm_server([Turn(status=429), Turn(GOOD)])
-    assert llm_planner(server, retries=1).plan(graphs.lift_cloth()).planner == "llm"
+    planner = llm_planner(server, retries=1)
+    assert planner.plan(graphs.lift_cloth()).planner == "llm"
+    assert len(server.requests) == 2 and planner.last_record.outcome == "ok"
+    assert len(planner.last_record.attempts) == 1  # the retry is the client's, not a repair
+
+
+def test_rate_limit_without_retry_after_backs_off_and_succeeds(llm_server) -> None:
+    server = llm_server([Turn(status=429, retry_after=False), Turn(GOOD)])
+    planner = llm_planner(server, retries=1, timeout_s=2.0)
+    step = planner.plan(graphs.lift_cloth())
+    assert (step.skill, step.planner) == ("lift", "llm")
+    assert len(server.requests) == 2
+    assert planner.last_record.elapsed_s < 2.0  # the client's own backoff, about 0.5 s
+
+
+@pytest.mark.parametrize(
+    ("content", "step"),
+    [
+        (
+            [
+                {"type": "text", "text": '{"skill": "lift", '},
+                {"type": "text", "text": '"node_id": 2}'},
+            ],
+            ("lift", 2),
+        ),
+        (
+            [{"type": "image_url", "image_url": {"url": "x"}}, {"type": "text", "text": GOOD}],
+            ("lift", 1),
+        ),
+    ],
+)
+def test_reply_content_as_a_list_of_parts_is_joined(llm_server, content, step) -> None:
+    server = llm_server([Turn(content)])
+    planner = llm_planner(server)
+    decided = planner.plan(graphs.lift_cloth())
+    assert (decided.skill, decided.node_id, decided.planner) == (*step, "llm")
+    assert planner.last_record.attempts[0].error is None
+
+
+@pytest.mark.parametrize("content", [42, 3.5, {"skill": "lift"}, [{"type": "image_url"}], True])
+def test_reply_content_that_is_not_text_counts_as_empty(llm_server, content) -> None:
+    server = llm_server([Turn(content), Turn(GOOD)])
+    planner = llm_planner(server)
+    step = planner.plan(graphs.lift_cloth())
+    assert (step.skill, step.node_id, step.planner) == ("lift", 1, "llm")
+    record = planner.last_record
+    assert record.outcome == "repaired" and "empty" in record.attempts[0].error
+
+
+@pytest.mark.parametrize(
+    "body", [b'{"id": "x", "choices": [', b"not json at all", b"\xff\xfe", b'"just a string"']
+)
+def test_broken_200_body_is_an_endpoint_failure_and_falls_back(llm_server, body) -> None:
+    server = llm_server([Turn(raw_body=body)])
+    planner = llm_planner(server, retries=0)
+    step = planner.plan(graphs.lift_cloth())
+    assert step.planner == "llm>rule" and step.skill == "lift"
+    assert planner.last_record.outcome == "fallback"
+    assert "endpoint failed" in planner.last_record.failure
+    assert len(server.requests) == 1
+
+
+def test_short_placeholder_keys_are_not_redacted(llm_server) -> None:
+    server = llm_server([])
+    for short in ("k", "EMPTY", "1234567"):
+        endpoint = ChatEndpoint(EndpointConfig(base_url=server.base_url, api_key=short), env={})
+        text = f"Keep {short} and the word kEMPTY1234567 as they are"
+        assert endpoint.redact(text) == text
+    endpoint = ChatEndpoint(EndpointConfig(base_url=server.base_url, api_key="12345678"), env={})
+    assert endpoint.redact("key 12345678 twice 12345678") == "key *** twice ***"
 
 
 def test_persistent_500_falls_back(llm_server) -> None:

@@ -70,7 +70,7 @@ def test_validation_checks_skill_node_and_fit() -> None:
         validate_step(graph, parse_reply('{"skill": "push", "node_id": 77}'), affordances)
     with pytest.raises(PlannerReplyError, match="not an object"):
         validate_step(graph, parse_reply('{"skill": "push", "node_id": "root"}'), affordances)
-    with pytest.raises(PlannerReplyError, match="needs a \"node_id\""):
+    with pytest.raises(PlannerReplyError, match='needs a "node_id"'):
         validate_step(graph, parse_reply('{"skill": "push"}'), affordances)
     with pytest.raises(PlannerReplyError, match="sofa affords no skill"):
         validate_step(graph, parse_reply('{"skill": "push", "node_id": 1}'), affordances)

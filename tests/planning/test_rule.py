@@ -150,8 +150,13 @@ def test_open_without_handles_targets_the_part_itself() -> None:
     graph = graphs.build(
         [
             {"id": 1, "label": "cabinet", "xyz": (1.0, 0.0, 0.4), "obstruction": True},
-            {"id": 2, "label": "door", "xyz": (0.8, 0.0, 0.4), "parent": 1,
-             "relation": Relation.OF},
+            {
+                "id": 2,
+                "label": "door",
+                "xyz": (0.8, 0.0, 0.4),
+                "parent": 1,
+                "relation": Relation.OF,
+            },
         ]
     )
     assert planner_step(graph, []) == ("open", 1)
