@@ -266,13 +266,15 @@ class SceneFile(_Model):
                         f" {relation} it; valid categories: {', '.join(HOSTS[relation])}"
                     )
                 if "/" in host:
+                    if category != cat.DRAWER_UNIT:
+                        raise ValueError(
+                            f"{where}: {host!r} names a drawer of {base!r}, but a {category}"
+                            f" has no drawers; write {relation}: {base} (only a drawer_unit's"
+                            " drawers can be named)"
+                        )
                     match = re.fullmatch(r"drawer_(\d+)", host.split("/", 1)[1])
                     unit = next(o for o in self.objects if o.name == base)
-                    if (
-                        category != cat.DRAWER_UNIT
-                        or match is None
-                        or int(match[1]) >= unit.drawers
-                    ):
+                    if match is None or int(match[1]) >= unit.drawers:
                         valid = [f"{base}/drawer_{i}" for i in range(unit.drawers)]
                         raise ValueError(f"{where}: no part named {host!r}; valid: {valid}")
         return self
@@ -335,7 +337,7 @@ def _field_path(loc: tuple[Any, ...]) -> str:
             continue
         else:
             path += f".{part}" if path else str(part)
-    return path or "<top level>"
+    return path  # empty for a model-level error, whose message names its own field
 
 
 def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
@@ -364,7 +366,8 @@ def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
             message = "unknown field"
         elif first["type"] == "missing":
             message = "required field missing"
-        raise SceneError(f"{source}: {where}: {message}") from None
+        location = f"{where}: " if where else ""
+        raise SceneError(f"{source}: {location}{message}") from None
 
 
 def list_scenes() -> list[str]:

@@ -120,6 +120,25 @@ def test_no_room_behind_a_host_against_the_wall(tmp_path):
         load_scene(write(tmp_path, text))
 
 
+def test_scene_level_errors_carry_no_empty_location(tmp_path):
+    path = write(tmp_path, GOOD.replace("inside: [box1, box2]", "inside: boxx"))
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert str(info.value) == (
+        f"{path}: hidden[0].inside: no object named 'boxx'; valid hosts: ['cab', 'box1', 'box2']"
+    )
+
+
+def test_a_drawer_of_a_cabinet_is_rejected_without_listing_drawers(tmp_path):
+    path = write(tmp_path, GOOD.replace("inside: [box1, box2]", "inside: cab/drawer_0"))
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert str(info.value) == (
+        f"{path}: hidden[0].inside: 'cab/drawer_0' names a drawer of 'cab', but a cabinet has"
+        " no drawers; write inside: cab (only a drawer_unit's drawers can be named)"
+    )
+
+
 def test_hidden_object_too_tall_for_its_host(tmp_path):
     text = GOOD.replace("{name: toy, category: toy,", "{name: toy, category: bottle,")
     with pytest.raises(SceneError, match=r"'toy' .* does not fit inside 'box"):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -45,7 +47,13 @@ def test_depth_back_projects_onto_the_floor_and_walls():
         rotation = world_T_camera[:3, :3]
         assert np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
         assert np.isclose(np.linalg.det(rotation), 1.0)
-        assert rotation[2, 2] < 0.0 or rotation[2, 2] < 0.5  # optical axis points forward/down
+        # the optical axis looks along the robot's heading, pitched 20 degrees down
+        optical_axis = rotation[:, 2]
+        assert np.isclose(optical_axis[2], -math.sin(math.radians(20.0)), atol=0.02)
+        start = world.scene.robot_start
+        heading = math.atan2(optical_axis[1], optical_axis[0])
+        assert abs(math.remainder(heading - start.yaw, math.tau)) < 0.02
+        assert rotation[2, 1] < 0.0  # image rows run downwards in the world
         v, u = np.nonzero((view.segmentation < 0) & (view.depth_m > 0))
         z = view.depth_m[v, u].astype(np.float64)
         camera_points = np.stack([(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z])
