@@ -1,13 +1,17 @@
 """Reading a model's reply: find the JSON step in it, then check it against the graph.
 
-Models wrap their answer in code fences or prose, spell ids as strings, or use other key
-names; `parse_reply` accepts all of that. `validate_step` then checks that the skill
+Models wrap their answer in code fences or prose, think aloud first (`<think>...</think>`,
+drafts), spell ids as strings, use other key names or Python dict syntax; `parse_reply`
+accepts all of that. The answer is the last step a reply states: thinking blocks are
+dropped, an object in a code fence wins over bare ones, and among bare objects the last
+one counts (a final answer follows its drafts). `validate_step` then checks that the skill
 exists, the node exists and the skill fits the node. Every problem raises
 `PlannerReplyError` with a message that can be sent back to the model as is.
 """
 
 from __future__ import annotations
 
+import ast
 import json
 import re
 from dataclasses import dataclass
@@ -19,7 +23,10 @@ from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.planning.affordances import Affordances
 from curiousbot.planning.base import DONE, SKILLS
 
-_FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
+_FENCE = re.compile(r"```(?:json|JSON|python)?\s*(.*?)```", re.DOTALL)
+_THINK = re.compile(r"<think(?:ing)?>.*?</think(?:ing)?>", re.DOTALL | re.IGNORECASE)
+_THINK_END = re.compile(r"</think(?:ing)?>", re.IGNORECASE)
+_LITERAL_MAX_CHARS = 2000  # Python-literal fallback only on reply-sized snippets
 _SKILL_KEYS = ("skill", "action", "skill_name")
 _NODE_KEYS = ("node_id", "node", "target", "target_id", "id", "object_id", "target_node")
 _OBJECT_KEYS = ("object", "label", "target_label", "object_name")
@@ -35,20 +42,76 @@ class ParsedReply:
     object_label: str | None = None
 
 
-def _json_objects(text: str) -> list[dict[str, Any]]:
-    """Every JSON object in the text, fenced blocks first, then in order of appearance."""
+def strip_thinking(text: str) -> str:
+    """The reply without reasoning: closed `<think>` blocks removed, and everything up to
+    a lone `</think>` (servers that drop the opening tag) cut off."""
+    text = _THINK.sub(" ", text)
+    ends = list(_THINK_END.finditer(text))
+    return text[ends[-1].end() :] if ends else text
+
+
+def _top_level_json(source: str) -> list[dict[str, Any]]:
+    """The JSON objects of a text in order of appearance, nested ones left inside."""
     decoder = json.JSONDecoder()
     found: list[dict[str, Any]] = []
-    sources = [m.group(1) for m in _FENCE.finditer(text)] + [text]
-    for source in sources:
-        for start in (i for i, ch in enumerate(source) if ch == "{"):
-            try:
-                value, _end = decoder.raw_decode(source, start)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(value, dict):
-                found.append(value)
+    index = source.find("{")
+    while index != -1:
+        try:
+            value, end = decoder.raw_decode(source, index)
+        except json.JSONDecodeError:
+            index = source.find("{", index + 1)
+            continue
+        if isinstance(value, dict):
+            found.append(value)
+        index = source.find("{", end)
     return found
+
+
+def _python_dicts(source: str) -> list[dict[str, Any]]:
+    """Brace-balanced snippets that are Python dict literals (`{'skill': 'open'}`)."""
+    found: list[dict[str, Any]] = []
+    start, depth = -1, 0
+    for i, ch in enumerate(source):
+        if ch == "{":
+            start, depth = (i, 1) if depth == 0 else (start, depth + 1)
+        elif ch == "}" and depth:
+            depth -= 1
+            if depth == 0 and i - start < _LITERAL_MAX_CHARS:
+                snippet = source[start : i + 1]
+                for attempt in (snippet, _jsonish_to_python(snippet)):
+                    try:
+                        value = ast.literal_eval(attempt)
+                    except Exception:  # literal_eval raises many kinds; a bad snippet is skipped
+                        continue
+                    if isinstance(value, dict):
+                        found.append(value)
+                        break
+    return found
+
+
+def _jsonish_to_python(snippet: str) -> str:
+    return re.sub(
+        r"\b(null|true|false)\b",
+        lambda m: {"null": "None", "true": "True", "false": "False"}[m.group(1)],
+        snippet,
+    )
+
+
+def _candidates(text: str) -> list[dict[str, Any]]:
+    """Objects that may hold the step, most likely first: fenced (last fence first), then
+    bare JSON (last first), then Python dict literals (last first)."""
+    text = strip_thinking(text)
+    fenced = [m.group(1) for m in _FENCE.finditer(text)]
+    found: list[dict[str, Any]] = []
+    for block in reversed(fenced):
+        found += reversed(_top_level_json(block))
+    found += reversed(_top_level_json(_FENCE.sub(" ", text)))
+    if not found:
+        for block in [*reversed(fenced), text]:
+            found += reversed(_python_dicts(block))
+    # One level down as well: {"step": {"skill": ...}} or {"answer": {...}}.
+    nested = [v for data in found for v in data.values() if isinstance(v, dict)]
+    return found + nested
 
 
 def _first(data: dict[str, Any], keys: tuple[str, ...]) -> Any:
@@ -63,7 +126,7 @@ def parse_reply(text: str | None) -> ParsedReply:
     """The step a reply names; raises `PlannerReplyError` when there is none."""
     if text is None or not text.strip():
         raise PlannerReplyError("the reply was empty; answer with one JSON object")
-    candidates = _json_objects(text)
+    candidates = _candidates(text)
     for data in candidates:
         if data.get("done") is True:
             return ParsedReply(DONE, None, str(data.get("reason", "")))

@@ -33,6 +33,54 @@ def test_replies_in_many_shapes_are_parsed(text, skill, node) -> None:
 
 
 @pytest.mark.parametrize(
+    ("text", "skill", "node"),
+    [
+        # thinking with a draft step, then the final answer
+        (
+            '<think>maybe {"skill": "flip", "node_id": 2}</think> {"skill": "lift", "node_id": 1}',
+            "lift",
+            1,
+        ),
+        (
+            '<think>\n{"skill": "flip", "node_id": 2}\nno wait\n</think>\n```json\n'
+            '{"skill": "open", "node_id": 3}\n```',
+            "open",
+            3,
+        ),
+        # a server that dropped the opening tag
+        ('draft {"skill": "flip", "node_id": 2} </think> {"skill": "sit", "node_id": 5}', "sit", 5),
+        # a fenced object wins over bare ones before and after it
+        (
+            'Not {"skill": "flip", "node_id": 2}.\n```json\n{"skill": "lift", "node_id": 1}\n```\n'
+            'e.g. {"skill": "push", "node_id": 4}',
+            "lift",
+            1,
+        ),
+        # without a fence the last step stated is the answer
+        (
+            'First idea: {"skill": "flip", "node_id": 2}. Final: {"skill": "lift", "node_id": 1}',
+            "lift",
+            1,
+        ),
+        ('{"skill": "lift", "node_id": 1} {"reason": "an afterthought"}', "lift", 1),
+        # nested step objects
+        ('{"answer": {"skill": "push", "node_id": 4}}', "push", 4),
+        # Python dict syntax, as a last resort
+        ("{'skill': 'open', 'node_id': 3, 'reason': None}", "open", 3),
+        ("Answer: {'skill': 'done', 'node_id': null}", "done", None),
+    ],
+)
+def test_the_final_answer_is_taken_not_a_draft(text, skill, node) -> None:
+    parsed = parse_reply(text)
+    assert (parsed.skill, parsed.node_id) == (skill, node)
+
+
+def test_a_reply_that_only_thinks_has_no_step() -> None:
+    with pytest.raises(PlannerReplyError, match="no JSON object"):
+        parse_reply('<think>{"skill": "flip", "node_id": 2}</think> I am not sure.')
+
+
+@pytest.mark.parametrize(
     ("text", "message"),
     [
         ("", "empty"),
