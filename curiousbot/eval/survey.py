@@ -64,7 +64,8 @@ def run_survey(
     room = scene.room
     voxel_map = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
     rng = np.random.default_rng(seed)
-    estimated, truth = [], []
+    estimated: list[np.ndarray] = []
+    truth: list[np.ndarray] = []
 
     def record(index: int, step: PerceptionStep) -> None:
         Image.fromarray(step.frame.rgb).save(out_dir / f"view_{index}.png")
@@ -115,9 +116,9 @@ def run_survey(
     save_graph(gt, out_dir / "gt.json")
     (out_dir / "graph.txt").write_text(serialize(graph), encoding="utf-8")
     plan_file: dict[str, Any] = step.to_dict()
-    record = getattr(chosen_planner, "last_record", None)  # LLM turns: attempts, fallback
-    if record is not None:
-        plan_file["record"] = record.to_dict()
+    plan_record = getattr(chosen_planner, "last_record", None)  # LLM turns: attempts, fallback
+    if plan_record is not None:
+        plan_file["record"] = plan_record.to_dict()
     (out_dir / "plan.json").write_text(json.dumps(plan_file, indent=2) + "\n")
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     return SurveyResult(metrics, out_dir)

@@ -99,6 +99,10 @@ def _decode_points(model: _PointsModel | list[Vector3] | None, where: str) -> np
     return np.frombuffer(raw, dtype="<f4").reshape(rows, 3).astype(np.float32)
 
 
+def _array(value: Vector3 | None) -> np.ndarray | None:
+    return None if value is None else np.asarray(value, dtype=np.float64)
+
+
 def _vector(value: Any) -> list[float] | None:
     return None if value is None else [float(v) for v in value]
 
@@ -178,10 +182,10 @@ def graph_from_dict(data: Any) -> ObjectGraph:
                 label=m.label,
                 score=m.score,
                 points=_decode_points(m.points, where),
-                bounds_min=m.bounds_min,
-                bounds_max=m.bounds_max,
-                centroid=m.centroid,
-                normal=m.normal,
+                bounds_min=_array(m.bounds_min),
+                bounds_max=_array(m.bounds_max),
+                centroid=_array(m.centroid),
+                normal=_array(m.normal),
                 obstruction=m.obstruction,
                 obstruction_score=m.obstruction_score,
                 unknown_volume_m3=m.unknown_volume_m3,
