@@ -52,6 +52,7 @@ class Run:
     ate_deg: float
     max_cm: float
     ms_per_frame: float
+    cpu_ms_per_frame: float
     detail: str = ""
 
 
@@ -103,15 +104,17 @@ class Explorer:
         }
         self.poses: dict[str, list[np.ndarray]] = {name: [] for name in ESTIMATORS}
         self.seconds: dict[str, float] = dict.fromkeys(ESTIMATORS, 0.0)
+        self.cpu_seconds: dict[str, float] = dict.fromkeys(ESTIMATORS, 0.0)
         self.truth: list[np.ndarray] = []
 
     def observe(self) -> None:
         frame = self.robot.observe("front")
         self.truth.append(frame.world_T_camera_true)
         for name, estimator in self.estimators.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             self.poses[name].append(estimator.estimate(frame))
             self.seconds[name] += time.perf_counter() - t0
+            self.cpu_seconds[name] += time.process_time() - c0  # all threads
 
     def _go(self, goal: SE2Pose) -> None:
         self.robot.move_base(goal, timeout_s=5.0)
@@ -203,6 +206,7 @@ def run_scene(
                 ate_deg=math.degrees(error.rmse_rad),
                 max_cm=100 * error.max_m,
                 ms_per_frame=1000 * explorer.seconds[estimator_name] / error.frames,
+                cpu_ms_per_frame=1000 * explorer.cpu_seconds[estimator_name] / error.frames,
                 detail=detail,
             )
         )
@@ -232,7 +236,7 @@ def main() -> None:
     scenes = args.scenes or (list(QUICK_SCENES) if args.quick else list_scenes())
     duration = args.duration or (40.0 if args.quick else 120.0)
 
-    console = Console(width=110)
+    console = Console(width=120)
     runs: list[Run] = []
     for name in scenes:
         t0 = time.perf_counter()
@@ -240,12 +244,13 @@ def main() -> None:
         console.log(f"{name}: {time.perf_counter() - t0:.0f} s wall")
 
     table = Table(title=f"SLAM: ATE RMSE without alignment, {duration:.0f} s drives")
-    for column in ("scene", "estimator", "frames", "ATE cm", "ATE deg", "max cm", "ms/frame", ""):
+    columns = ("scene", "estimator", "frames", "ATE cm", "ATE deg", "max cm", "ms/frame", "cpu ms")
+    for column in (*columns, ""):
         table.add_column(column, justify="left" if column in ("scene", "estimator") else "right")
     for r in runs:
         table.add_row(
             r.scene, r.estimator, str(r.frames), f"{r.ate_cm:.2f}", f"{r.ate_deg:.2f}",
-            f"{r.max_cm:.2f}", f"{r.ms_per_frame:.1f}", r.detail,
+            f"{r.max_cm:.2f}", f"{r.ms_per_frame:.1f}", f"{r.cpu_ms_per_frame:.1f}", r.detail,
         )
     console.print(table)
 

@@ -26,8 +26,9 @@ class RegistrationConfig(_Strict):
     downsample: int = Field(2, ge=1, le=8)  # register at 1/downsample resolution
     depth_min_m: float = Field(0.2, gt=0)
     depth_max_m: float = Field(4.0, gt=0)
-    # iterations per pyramid level, finest first (Open3D's order)
-    iterations: tuple[int, ...] = (6, 8, 12)
+    # iterations per pyramid level, finest first (Open3D's order). Two levels: the odometry
+    # guess is close, and a coarse 80x60 level now and then slid a few cm off
+    iterations: tuple[int, ...] = (6, 8)
     # stop a level early when rmse and fitness change less than this (relative)
     convergence_relative: float = Field(1e-3, gt=0)
     depth_outlier_trunc_m: float = Field(0.07, gt=0)
@@ -42,8 +43,8 @@ class RegistrationConfig(_Strict):
     max_inlier_rmse_m: float = Field(0.04, gt=0)
     # odometry is precise over the short way from a keyframe: a result further from the
     # odometry increment than this is a false match (e.g. sliding along a wall)
-    max_odometry_disagreement_m: float = Field(0.04, gt=0)
-    max_odometry_disagreement_rad: float = Field(math.radians(2.0), gt=0)
+    max_odometry_disagreement_m: float = Field(0.025, gt=0)
+    max_odometry_disagreement_rad: float = Field(math.radians(1.5), gt=0)
     # smallest eigenvalue ratio of the (normalised) registration Hessian; smaller means a
     # degenerate view (a blank wall: nothing pins the motion along it)
     min_constraint_ratio: float = Field(0.003, ge=0)
