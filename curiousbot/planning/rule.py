@@ -2,10 +2,12 @@
 
 Needs nothing external, so it is the default and the fallback of the LLM planner. Order:
 an obstruction hidden under/inside/behind another obstruction waits for that one (push
-the chair before opening the cabinet behind it); among the rest the nearest to the robot
-goes first. Parts resolve to what opens: a cabinet is opened through its handle. With
-`task="collect"`, small objects are gathered onto the blanket once nothing is left to
-explore (an object counts as collected when it hangs on the blanket or is explored).
+the chair before opening the cabinet behind it); resting `on` an obstruction or being a
+part `of` one does not make a node wait (a box on a table is flipped without sitting
+first). Among the rest the nearest to the robot goes first. Parts resolve to what
+opens: a cabinet is opened through its handle. With `task="collect"`, small objects are
+gathered onto the blanket once nothing is left to explore (an object counts as
+collected when it hangs on the blanket or is explored).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.graph.relation import Relation
 from curiousbot.planning.affordances import (
     Affordances,
     nearest_first,
@@ -34,6 +37,9 @@ from curiousbot.planning.base import (
 )
 
 log = logging.getLogger(__name__)
+
+HIDING_RELATIONS = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
+"""Relations by which a parent hides its child from view."""
 
 _SKILL_PHRASES = {
     "open": "open it",
@@ -139,15 +145,29 @@ class RulePlanner:
             found[node.id] = (skill, target_id)
         return found
 
-    def _ancestors(self, graph: ObjectGraph, node_id: NodeId) -> set[NodeId]:
-        seen: set[NodeId] = set()
-        stack = [node_id]
+    def _hiders(self, graph: ObjectGraph, node_id: NodeId) -> set[NodeId]:
+        """The nodes that hide this one and must be resolved first.
+
+        A parent by inside/under/behind hides its child, and so does the whole that
+        parent is part of (a toy inside a drawer waits for the closed drawer unit). What
+        hides a node also hides what rests on it or is part of it, so the walk goes up
+        every edge, but an `on` or `of` parent is not a hider by itself.
+        """
+        hiders: set[NodeId] = set()
+        seen: set[tuple[NodeId, bool]] = set()
+        stack: list[tuple[NodeId, bool]] = [(node_id, False)]
         while stack:
-            for parent, _relation in graph.parents(stack.pop()):
-                if parent not in seen and parent != graph.root_id:
-                    seen.add(parent)
-                    stack.append(parent)
-        return seen
+            current, current_hides = stack.pop()
+            for parent, relation in graph.parents(current):
+                if parent == graph.root_id:
+                    continue
+                hides = relation in HIDING_RELATIONS or (current_hides and relation is Relation.OF)
+                if hides:
+                    hiders.add(parent)
+                if (parent, hides) not in seen:
+                    seen.add((parent, hides))
+                    stack.append((parent, hides))
+        return hiders
 
     def _next_exploration(
         self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
@@ -159,7 +179,7 @@ class RulePlanner:
         free = [
             graph.node(node_id)
             for node_id in candidates
-            if not (self._ancestors(graph, node_id) & candidates.keys())
+            if not (self._hiders(graph, node_id) & candidates.keys())
         ]
 
         # Distance to what the skill acts on: for `open`, the handle the robot walks to.

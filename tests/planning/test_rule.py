@@ -82,6 +82,62 @@ def test_cabinet_wait_is_independent_of_distance() -> None:
     assert "wait behind" in step.reason
 
 
+def test_a_box_on_an_obstructing_table_does_not_wait_for_sit() -> None:
+    graph = graphs.build(
+        [
+            {"id": 1, "label": "table", "xyz": (1.5, 0.0, 0.35), "obstruction": True},
+            {"id": 2, "label": "box", "xyz": (1.0, 0.0, 0.8), "parent": 1, "obstruction": True},
+        ]
+    )
+    step = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(0.0, 0.0)))
+    assert (step.skill, step.node_id) == ("flip", 2)  # nearer, and `on` hides nothing
+    assert "wait behind" not in step.reason
+    # the same box under the table waits for the table although it is nearer
+    graph = graphs.build(
+        [
+            {"id": 1, "label": "table", "xyz": (1.5, 0.0, 0.35), "obstruction": True},
+            {
+                "id": 2,
+                "label": "box",
+                "xyz": (1.0, 0.0, 0.1),
+                "parent": 1,
+                "relation": Relation.UNDER,
+                "obstruction": True,
+            },
+        ]
+    )
+    assert planner_step(graph, []) == ("sit", 1)
+
+
+def test_a_drawer_that_is_an_obstruction_does_not_wait_for_its_unit() -> None:
+    graph = graphs.open_drawers()  # unit 1 and drawer 2 both flagged; drawer 2 `of` unit 1
+    graph.node(2).obstruction = True
+    step = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.55, 0.0)))
+    assert "wait behind" not in step.reason
+
+
+def test_hidden_things_wait_for_what_hides_them_and_its_whole() -> None:
+    # box inside drawer 2 of closed unit 1: the drawer is not flagged, the unit is
+    graph = graphs.open_drawers()
+    graph.add_node(
+        ObjectNode(id=20, label="box", centroid=(1.5, 0.0, 0.2), obstruction=True),
+        2,
+        Relation.INSIDE,
+    )
+    # cloth on a table behind a chair: the chair hides the table and what lies on it
+    graph.add_node(ObjectNode(id=30, label="chair", centroid=(3.0, 0.0, 0.4), obstruction=True))
+    graph.add_node(ObjectNode(id=31, label="table", centroid=(3.6, 0.0, 0.35)), 30, Relation.BEHIND)
+    graph.add_node(
+        ObjectNode(id=32, label="cloth", centroid=(3.6, 0.0, 0.8), obstruction=True),
+        31,
+        Relation.ON,
+    )
+    steps = run_to_done(graph, RulePlanner(), PlanContext(robot_xy_m=(1.5, 0.0)))
+    order = [(s.skill, s.node_id) for s in steps]
+    assert order.index(("open", 3)) < order.index(("flip", 20))
+    assert order.index(("push", 30)) < order.index(("lift", 32))
+
+
 def test_nearest_first_follows_the_robot_position() -> None:
     graph = graphs.lift_cloth()
     step = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.0, -1.0)))
