@@ -14,13 +14,22 @@ import numpy as np
 from curiousbot import categories as cat
 from curiousbot.errors import SceneError
 from curiousbot.sim.objects import CATEGORY_DEFAULTS
+from curiousbot.sim.objects.box import WALL_M as BOX_WALL_M
+from curiousbot.sim.objects.cabinet import PANEL_M as CABINET_PANEL_M
 from curiousbot.sim.objects.cabinet import interior_floor_z
 from curiousbot.sim.objects.cloth import DROP_CLEARANCE_M
-from curiousbot.sim.objects.drawer_unit import drawer_floor_z, slot_height
-from curiousbot.sim.objects.furniture import table_top_z
+from curiousbot.sim.objects.drawer_unit import CLEARANCE_M, drawer_floor_z, slot_height
+from curiousbot.sim.objects.drawer_unit import PANEL_M as DRAWER_PANEL_M
+from curiousbot.sim.objects.furniture import LEG_M, table_top_z
 from curiousbot.sim.scene import HiddenSpec, Jitter, PlacedObject, Pose2, Scene, SceneFile
 
 BEHIND_GAP_M = 0.08  # clearance between a host and what hides behind it
+SLOT_GAP_M = 0.02  # between objects hidden side by side in one host
+# A cloth hides only what it drapes over with room to spare: objects up to this tall, and
+# this much cloth beyond the hidden objects' footprint on every side (a taller, narrow
+# object lets the coarse grid slide off its top; measured with a 0.24 m bottle).
+CLOTH_MAX_COVER_HEIGHT_M = 0.15
+CLOTH_SKIRT_M = 0.12
 MAX_TRIES = 300
 
 
@@ -38,21 +47,36 @@ def _footprint_radius(obj: PlacedObject) -> float:
     return 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
 
 
+def _diagonal(category: str) -> float:
+    """Floor extent of a small object in any direction whatever its (random) yaw."""
+    width, depth, _ = CATEGORY_DEFAULTS[category].size_m
+    return math.hypot(width, depth)
+
+
+def _row_offsets(categories: list[str]) -> list[float]:
+    """Centres of objects lined up side by side (SLOT_GAP_M apart), the row centred on 0."""
+    diagonals = [_diagonal(c) for c in categories]
+    span = sum(diagonals) + SLOT_GAP_M * (len(diagonals) - 1)
+    offsets, edge = [], -span / 2.0
+    for diagonal in diagonals:
+        offsets.append(edge + diagonal / 2.0)
+        edge += diagonal + SLOT_GAP_M
+    return offsets
+
+
 def _place_hidden(
     spec: HiddenSpec,
     host_name: str,
     placed: dict[str, PlacedObject],
-    slot: int,
-    slots: int,
+    offset: float,
     robot_start: Pose2,
     rng: np.random.Generator,
 ) -> PlacedObject:
+    """Place `spec` in/under/behind its host, `offset` metres along the host's width."""
     defaults = CATEGORY_DEFAULTS[spec.category]
     base_name = host_name.split("/")[0]
     host = placed[base_name]
     size = defaults.size_m
-    spacing = max(size[0], size[1]) + 0.04
-    offset = (slot - (slots - 1) / 2.0) * spacing  # side by side along the host's width
     yaw = float(rng.uniform(-math.pi, math.pi))
     z_m = host.z_m
     host_part = host_name
@@ -255,25 +279,67 @@ def _check_hidden_room(
         )
 
 
-def _check_fits(item: PlacedObject, placed: dict[str, PlacedObject]) -> None:
-    """A hidden object must fit inside/under its host; the error names both."""
-    assert item.host is not None
-    host = placed[item.host.split("/")[0]]
-    height = item.size_m[2]
+def _inner_floor_m(host: PlacedObject) -> tuple[float, float] | None:
+    """Free floor (width, depth) inside or under a host, None where there is no bound."""
+    width, depth, _ = host.size_m
     if host.category == cat.BOX:
-        room = host.size_m[2] - 0.02
-    elif host.category == cat.CABINET:
-        room = host.size_m[2] - 0.05
-    elif host.category == cat.DRAWER_UNIT:
-        room = slot_height(host) - 0.05
-    elif host.category == cat.TABLE:
-        room = host.size_m[2] - 0.06
-    else:
+        return width - 2 * BOX_WALL_M, depth - 2 * BOX_WALL_M
+    if host.category == cat.CABINET:  # objects stand 0.05 m back from the centre
+        return width - 2 * CABINET_PANEL_M, depth - 2 * CABINET_PANEL_M - 0.1
+    if host.category == cat.DRAWER_UNIT:  # the tray between its side walls
+        return width - 4 * DRAWER_PANEL_M - 2 * CLEARANCE_M, depth - 2 * DRAWER_PANEL_M
+    if host.category == cat.TABLE:  # between the legs
+        return width - 2 * LEG_M, depth - 2 * LEG_M
+    if host.category == cat.CLOTH:
+        return width - 2 * CLOTH_SKIRT_M, depth - 2 * CLOTH_SKIRT_M
+    return None
+
+
+def _headroom_m(host: PlacedObject) -> float | None:
+    """Height free inside or under a host, None where there is no bound."""
+    if host.category == cat.BOX:
+        return host.size_m[2] - 0.02
+    if host.category == cat.CABINET:
+        return host.size_m[2] - 0.05
+    if host.category == cat.DRAWER_UNIT:
+        return slot_height(host) - 0.05
+    if host.category == cat.TABLE:
+        return host.size_m[2] - 0.06
+    if host.category == cat.CLOTH:
+        return CLOTH_MAX_COVER_HEIGHT_M
+    return None
+
+
+def _check_fits(host_name: str, items: list[PlacedObject], placed: dict[str, PlacedObject]) -> None:
+    """Objects hidden in/under one host must fit it: each its height, all of them side by
+    side its inner width, each its inner depth (yaw is random, so an object takes its
+    diagonal). The error names the host and the objects."""
+    host = placed[host_name.split("/")[0]]
+    relation = items[0].relation
+    headroom = _headroom_m(host)
+    for item in items:
+        height = item.size_m[2]
+        if headroom is not None and height > headroom:
+            raise SceneError(
+                f"hidden object {item.name!r} ({item.category}, {height:.2f} m tall) does not"
+                f" fit {relation} {host_name!r} ({host.category}, {headroom:.2f} m of room);"
+                " use a larger host size_m or a smaller object"
+            )
+    inner = _inner_floor_m(host)
+    if inner is None:
         return
-    if height > room:
+    inner_width, inner_depth = inner
+    diagonals = [_diagonal(item.category) for item in items]
+    row_m = sum(diagonals) + SLOT_GAP_M * (len(items) - 1)
+    names = ", ".join(f"{item.name!r} ({item.category})" for item in items[:3])
+    if len(items) > 3:
+        names += f" and {len(items) - 3} more"
+    if row_m > inner_width or max(diagonals) > inner_depth:
         raise SceneError(
-            f"hidden object {item.name!r} ({item.category}, {height:.2f} m tall) does not fit"
-            f" {item.relation} {item.host!r} ({room:.2f} m of room); use a larger host size_m"
+            f"{len(items)} hidden object(s) {names} do not fit {relation} {host_name!r}"
+            f" ({host.category}): side by side they need {row_m:.2f} m x {max(diagonals):.2f} m"
+            f" of floor, it has {max(inner_width, 0.0):.2f} m x {max(inner_depth, 0.0):.2f} m;"
+            " hide fewer objects there or use a larger host size_m"
         )
 
 
@@ -314,17 +380,19 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
     robot_start = _jittered(scene_file.robot.start, scene_file.robot.jitter, rng)
     _check_placement(scene_file, placed, robot_start, seed)
     chosen = [(h, str(rng.choice(h.host_choices))) for h in scene_file.hidden]
-    per_host: dict[str, int] = {}
-    for _, host in chosen:
-        per_host[host] = per_host.get(host, 0) + 1
+    by_host: dict[str, list[str]] = {}
+    for spec, host in chosen:
+        by_host.setdefault(host, []).append(spec.category)
+    offsets = {host: _row_offsets(categories) for host, categories in by_host.items()}
     used: dict[str, int] = {}
     hidden = []
     for spec, host in chosen:
         slot = used.get(host, 0)
         used[host] = slot + 1
-        hidden.append(_place_hidden(spec, host, placed, slot, per_host[host], robot_start, rng))
+        hidden.append(_place_hidden(spec, host, placed, offsets[host][slot], robot_start, rng))
+    for host in dict.fromkeys(str(h.host) for h in hidden):  # a drawer, not its unit
+        _check_fits(host, [h for h in hidden if h.host == host], placed)
     for item in hidden:
-        _check_fits(item, placed)
         _check_hidden_room(scene_file, item, placed, seed)
     for name, obj in placed.items():
         if obj.category == cat.CLOTH:  # drop the cloth from just above what it covers

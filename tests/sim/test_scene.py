@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+import math
 import textwrap
 from pathlib import Path
 
@@ -196,3 +198,30 @@ def test_schema_vocabulary_matches_the_shared_labels():
     assert set(CATEGORIES) == set(cat.FURNITURE) | set(cat.SMALL_OBJECTS)
     assert set(SmallCategory.__args__) == set(cat.SMALL_OBJECTS)
     assert set(CATEGORY_DEFAULTS) == set(CATEGORIES)
+
+
+def _hiding(tmp_path: Path, host: str, count: int, category: str = "toy") -> Path:
+    lines = "\n".join(
+        f"  - {{name: t{i}, category: {category}, inside: {host}}}" for i in range(count)
+    )
+    text = GOOD.split("hidden:")[0] + "hidden:\n" + lines + "\n"
+    return write(tmp_path, text)
+
+
+def test_hidden_objects_must_fit_their_host_side_by_side(tmp_path):
+    load_scene(_hiding(tmp_path, "box1", 1))
+    with pytest.raises(SceneError, match=r"'t0' \(toy\), 't1' \(toy\) do not fit inside 'box1'"):
+        load_scene(_hiding(tmp_path, "box1", 2))
+    assert len(load_scene(_hiding(tmp_path, "cab", 3)).hidden_objects) == 3
+    with pytest.raises(SceneError, match=r"and 37 more do not fit inside 'cab' \(cabinet\)"):
+        load_scene(_hiding(tmp_path, "cab", 40))
+    with pytest.raises(SceneError, match="do not fit inside 'cab'"):
+        load_scene(_hiding(tmp_path, "cab", 4))
+
+
+def test_hidden_objects_side_by_side_do_not_overlap(tmp_path):
+    scene = load_scene(_hiding(tmp_path, "cab", 3))
+    toys = scene.hidden_objects
+    radius = 0.5 * math.hypot(*CATEGORY_DEFAULTS["toy"].size_m[:2])
+    for a, b in itertools.pairwise(toys):
+        assert math.hypot(a.pose.x - b.pose.x, a.pose.y - b.pose.y) >= 2 * radius
