@@ -4,7 +4,9 @@
 scene name, label = category or part), parts `of` their object, objects `on` the floor
 (root) or `on` the table they stand on, hidden objects `inside` / `under` / `behind` their
 host. Node bounds are axis-aligned world boxes computed from poses and sizes (approximate
-for parts). `reveals(scene)` says, per host, which skill reveals what it hides.
+for parts; a cloth is as tall as what it drapes over). Every node's bounds match the
+settled simulated geometry within 5 cm (tests/sim/test_ground_truth.py).
+`reveals(scene)` says, per host, which skill reveals what it hides.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from curiousbot import categories as cat
 from curiousbot.graph import ObjectGraph, ObjectNode, Relation
 from curiousbot.sim.objects.cabinet import DOOR_M
+from curiousbot.sim.objects.cloth import VERTEX_RADIUS_M
 from curiousbot.sim.objects.drawer_unit import PLINTH_M, slot_height
 from curiousbot.sim.scene import PlacedObject, Scene
 
@@ -60,6 +63,16 @@ def _local_box_bounds(
 def _object_bounds(obj: PlacedObject) -> tuple[np.ndarray, np.ndarray]:
     width, depth, height = obj.size_m
     return _local_box_bounds(obj, (-depth / 2, -width / 2, 0.0), (depth / 2, width / 2, height))
+
+
+def _cloth_bounds(cloth: PlacedObject, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """A cloth drapes over what it covers: as tall as the tallest hidden object plus the
+    cloth's vertex radius, not the flat sheet its size_m describes."""
+    lo, hi = _object_bounds(cloth)
+    covered = [h.z_m + h.size_m[2] for h in scene.hidden_objects if h.host == cloth.name]
+    if covered:  # its z_m is the height it was dropped from, not where it lies
+        lo[2], hi[2] = 0.0, max(covered) + VERTEX_RADIUS_M
+    return lo, hi
 
 
 def _node(
@@ -137,7 +150,8 @@ def ground_truth(scene: Scene) -> ObjectGraph:
     # supports first, so `on` edges always find their parent
     ordered = sorted(visible, key=lambda o: o.on is not None)
     for obj in [*ordered, *scene.hidden_objects]:
-        node = _node(obj.name, obj.category, _object_bounds(obj), hidden=obj.hidden)
+        bounds = _cloth_bounds(obj, scene) if obj.category == cat.CLOTH else _object_bounds(obj)
+        node = _node(obj.name, obj.category, bounds, hidden=obj.hidden)
         if obj.hidden:
             assert obj.host is not None and obj.relation is not None
             graph.add_node(node, parent=obj.host, relation=Relation.parse(obj.relation))

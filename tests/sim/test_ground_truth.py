@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import mujoco
+import numpy as np
 import pytest
 
 from curiousbot import categories as cat
 from curiousbot.graph import Relation
 from curiousbot.sim.ground_truth import ground_truth, required_skills, reveals
 from curiousbot.sim.scene import list_scenes, load_scene
+from curiousbot.sim.world import SimWorld
 
 
 @pytest.mark.parametrize("name", list_scenes())
@@ -78,3 +81,40 @@ def test_reveals_name_the_skill_for_every_hidden_object(name, skills):
     assert [skill for skill, _ in required_skills(scene)] == sorted(
         r.skill for r in sorted(found.values(), key=lambda r: (r.skill, r.host))
     )
+
+
+def _simulated_bounds(world, segment_id: int, flexes: list[str]) -> np.ndarray | None:
+    """Corners of every geom (its local AABB moved to the world) and cloth vertex of a
+    segment, as settled in the simulator."""
+    model, data = world.model, world.data
+    points = []
+    for geom in np.flatnonzero(world._geom_segment[:-1] == segment_id):
+        centre, half = model.geom_aabb[geom][:3], model.geom_aabb[geom][3:]
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        local = centre + signs * half
+        points.append(local @ data.geom_xmat[geom].reshape(3, 3).T + data.geom_xpos[geom])
+    for name in flexes:
+        flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, name)
+        start, count = model.flex_vertadr[flex], model.flex_vertnum[flex]
+        points.append(data.flexvert_xpos[start : start + count])
+    return np.concatenate(points) if points else None
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("name", list_scenes())
+def test_ground_truth_bounds_match_the_simulated_geometry(name):
+    for seed in (0, 3):
+        with SimWorld.from_scene(load_scene(name, seed=seed)) as world:
+            graph = world.ground_truth()
+            for obj in world.objects.values():
+                for segment in obj.segments:
+                    points = _simulated_bounds(
+                        world, obj.segment_ids[segment.name], segment.flexes
+                    )
+                    assert points is not None, segment.name
+                    node = graph.node(segment.name)
+                    error = max(
+                        np.abs(points.min(axis=0) - node.bounds_min).max(),
+                        np.abs(points.max(axis=0) - node.bounds_max).max(),
+                    )
+                    assert error < 0.05, (name, seed, segment.name, error)
