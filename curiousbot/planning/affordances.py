@@ -1,11 +1,14 @@
 """Which skill fits which object: the affordance table, label synonyms, part resolution.
 
 Labels come from any detector, so a label is first mapped to a known category
-(`resolve_category`): exact name, then a normalised form (case, spaces, plurals), then
-the synonym table, then the last word of a multi-word label ("office chair" -> chair),
-then a close spelling (difflib). Extend the vocabulary by passing `extra_synonyms`
-(label -> known category) or `extra_affordances` (category -> skill) through
-`Affordances(...)` or the planners' configs; see docs/planning.md.
+(`Affordances.category`): exact name, then a normalised form (case, spaces, plurals,
+irregular ones too: "shelves" -> shelf), then the synonym table, then the last word of a
+multi-word label ("office chair" -> chair), then a close spelling (difflib). Words that
+also name something else ("can", "glass") are in `EXACT_SYNONYMS`: they count only as the
+whole label, so "trash can" is not a bottle and "glasses" not a cup. Extend the
+vocabulary by passing `extra_synonyms` (label -> known category) or `extra_affordances`
+(category -> skill) through `Affordances(...)` or the planners' configs; see
+docs/planning.md.
 """
 
 from __future__ import annotations
@@ -55,18 +58,19 @@ SYNONYMS: dict[str, str] = {
     "drawers": cat.DRAWER_UNIT,
     "cabinet_door": cat.DOOR,
     "knob": cat.HANDLE,
-    "pull": cat.HANDLE,
     "door_handle": cat.HANDLE,
     "drawer_handle": cat.HANDLE,
     # things to flip, lift, push, sit at
     "crate": cat.BOX,
-    "bin": cat.BOX,
+    "storage_bin": cat.BOX,
     "basket": cat.BOX,
     "tray": cat.BOX,
     "small_box": cat.BOX,
     "cardboard_box": cat.BOX,
     "towel": cat.CLOTH,
-    "sheet": cat.CLOTH,
+    "bed_sheet": cat.CLOTH,
+    "bedsheet": cat.CLOTH,
+    "clothes": cat.CLOTH,
     "fabric": cat.CLOTH,
     "rag": cat.CLOTH,
     "tablecloth": cat.CLOTH,
@@ -94,14 +98,44 @@ SYNONYMS: dict[str, str] = {
     "plush": "toy",
     "stuffed_animal": "toy",
     "mug": "cup",
-    "glass": "cup",
+    "tumbler": "cup",
+    "drinking_glass": "cup",
+    "wine_glass": "cup",
+    "water_glass": "cup",
     "sneaker": "shoe",
     "boot": "shoe",
     "notebook": "book",
-    "can": "bottle",
+    "soda_can": "bottle",
+    "drink_can": "bottle",
+    "tin_can": "bottle",
     "tennis_ball": "ball",
 }
 """Label -> known category (keys in normalised form: lower case, `_` between words)."""
+
+EXACT_SYNONYMS: dict[str, str] = {
+    "can": "bottle",  # not "trash can"
+    "glass": "cup",  # not "glasses", "magnifying glass"
+    "pull": cat.HANDLE,  # not "pull-up bar"
+    "sheet": cat.CLOTH,  # not "baking sheet"
+    "bin": cat.BOX,  # not "trash bin"
+}
+"""Ambiguous words: they stand for the category only as the whole label, never as the
+last word of a longer one, a plural or a close spelling."""
+
+IRREGULAR_PLURALS: dict[str, str] = {
+    "shelves": cat.SHELF,
+    "bookshelves": "bookshelf",
+    "clothes": "clothes",  # a synonym of cloth itself
+    "glasses": "glasses",  # eyeglasses; not two drinking glasses
+    "knives": "knife",
+    "leaves": "leaf",
+    "teeth": "tooth",
+    "feet": "foot",
+    "mice": "mouse",
+    "people": "person",
+    "children": "child",
+}
+"""Plural words the suffix rules get wrong (word -> its singular)."""
 
 _CLOSE_MATCH_CUTOFF = 0.85
 
@@ -112,6 +146,8 @@ def normalise_label(label: str) -> str:
 
 
 def _singular(word: str) -> str:
+    if word in IRREGULAR_PLURALS:
+        return IRREGULAR_PLURALS[word]
     if word.endswith("ies") and len(word) > 4:
         return word[:-3] + "y"
     if word.endswith(("ches", "shes", "xes", "sses")):
@@ -143,6 +179,7 @@ class Affordances:
             self.affordances[key] = skill
         self.known: set[str] = set(cat.ALL_LABELS) | set(self.affordances)
         self.synonyms: dict[str, str] = dict(SYNONYMS)
+        self.exact_synonyms: dict[str, str] = dict(EXACT_SYNONYMS)
         for label, category in (extra_synonyms or {}).items():
             key, target = normalise_label(label), normalise_label(category)
             if target not in self.known:
@@ -151,6 +188,7 @@ class Affordances:
                     "known: " + ", ".join(sorted(self.known))
                 )
             self.synonyms[key] = target
+            self.exact_synonyms.pop(key, None)  # the user's entry is not ambiguous
         self._cache: dict[str, str | None] = {}
 
     def category(self, label: str) -> str | None:
@@ -163,6 +201,12 @@ class Affordances:
 
     def _resolve(self, label: str) -> str | None:
         key = normalise_label(label)
+        if key in self.exact_synonyms:
+            return self.exact_synonyms[key]
+        return self._resolve_key(key)
+
+    def _resolve_key(self, key: str) -> str | None:
+        """Resolution without the exact-only synonyms (used for parts of a label too)."""
         for candidate in (key, "_".join(_singular(w) for w in key.split("_"))):
             if candidate in self.known:
                 return candidate
@@ -171,7 +215,7 @@ class Affordances:
         words = key.split("_")
         if len(words) > 1:
             # The head noun of an English compound is its last word ("wooden cabinet").
-            head = self._resolve(words[-1])
+            head = self._resolve_key(words[-1])
             if head is not None:
                 return head
         vocabulary = sorted(self.known | set(self.synonyms))
