@@ -10,6 +10,7 @@ K files in name order (the paper's ablation: 7/5/3/1).
 from __future__ import annotations
 
 import json
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -25,6 +26,8 @@ from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.serialize import serialize
 from curiousbot.planning.affordances import Affordances, xy_distance_m
 from curiousbot.planning.base import ExecutedStep, PlanContext, PlanStep, Task
+
+log = logging.getLogger(__name__)
 
 PROMPTS_PACKAGE = "curiousbot.planning.prompts"
 
@@ -125,6 +128,21 @@ def _format_distances(graph: ObjectGraph, robot_xy_m: tuple[float, float] | None
     return ", ".join(entries) if entries else "none known"
 
 
+def graph_text(graph: ObjectGraph, text: str | None, affordances: Affordances) -> str:
+    """The serialized graph for the query, always with `actions:` annotations.
+
+    The system prompt and the worked examples rely on the `actions:` lists, so a caller's
+    `text` is used only when it already carries them; otherwise (e.g. plain
+    `serialize(graph)`) the graph is serialized again with the affordance actions. The
+    result ends with a newline.
+    """
+    if text is None or "actions:" not in text:
+        if text is not None:
+            log.debug("serialized graph without actions: serializing it again with them")
+        text = serialize(graph, actions=affordances.actions)
+    return text if text.endswith("\n") else text + "\n"
+
+
 def render_query(
     graph: ObjectGraph,
     text: str | None,
@@ -132,14 +150,13 @@ def render_query(
     context: PlanContext,
     affordances: Affordances,
 ) -> str:
-    """The user message for one planning turn."""
-    graph_text = text if text is not None else serialize(graph, actions=affordances.actions)
+    """The user message for one planning turn (`text`: see `graph_text`)."""
     return (
         f"Task: {context.task}\n"
         f"Executed steps:\n{format_history(history)}\n"
         f"Distances from the robot to obstructions (m): "
         f"{_format_distances(graph, context.robot_xy_m)}\n"
-        f"Object graph:\n{graph_text}"
+        f"Object graph:\n{graph_text(graph, text, affordances)}"
         "What is the next step? Reply with one JSON object."
     )
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from curiousbot.graph import Relation
+from curiousbot.graph.serialize import serialize
 from curiousbot.planning import (
     SKILLS,
     Affordances,
@@ -51,6 +52,22 @@ def test_query_holds_task_history_distances_and_graph() -> None:
     assert "1. lift node 1: success" in query
     assert "chair (id=5): 1.17" in query
     assert "[1] chair (id=5) on room(id=root) [obstruction] unexplored actions: push" in query
-    messages = build_messages(graph, "GIVEN TEXT\n", (), PlanContext(), Affordances(), 0)
+    messages = build_messages(graph, None, (), PlanContext(), Affordances(), 0)
     assert [m["role"] for m in messages] == ["system", "user"]
-    assert "GIVEN TEXT" in messages[-1]["content"]
+
+
+def test_caller_text_without_actions_is_serialized_again_with_them() -> None:
+    graph = graphs.household()
+    plain = serialize(graph)  # what the agent passes: no `actions:` annotations
+    assert "actions:" not in plain
+    query = render_query(graph, plain, (), PlanContext(), Affordances())
+    assert "[1] chair (id=5) on room(id=root) [obstruction] unexplored actions: push" in query
+    assert query == render_query(graph, None, (), PlanContext(), Affordances())
+
+
+def test_caller_text_with_actions_is_kept_and_ends_with_a_newline() -> None:
+    graph = graphs.household()
+    given = serialize(graph, actions=lambda node: ["push"]).rstrip("\n")
+    query = render_query(graph, given, (), PlanContext(), Affordances())
+    assert given + "\nWhat is the next step?" in query
+    assert "[1] sofa (id=1) on room(id=root) [obstruction] unexplored actions: push" in query
