@@ -77,6 +77,13 @@ class ExecutedStep:
     target_xyz_m: tuple[float, float, float] | None = None
 
 
+def failure_count(history: Sequence[ExecutedStep], skill: str, node_id: NodeId | None) -> int:
+    """How often `skill` failed on `node_id` in the history (planners give up at a limit)."""
+    return sum(
+        1 for h in history if not h.success and h.step.skill == skill and h.step.node_id == node_id
+    )
+
+
 @dataclass(frozen=True)
 class FrameDetection:
     """One object detected in the current frame only (input of the memoryless baseline).

@@ -21,7 +21,14 @@ from curiousbot.errors import PlannerReplyError
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.planning.affordances import OPENABLE, Affordances, open_target
-from curiousbot.planning.base import ExecutedStep, PlanContext, Planner, PlanStep
+from curiousbot.planning.base import (
+    DONE,
+    ExecutedStep,
+    PlanContext,
+    Planner,
+    PlanStep,
+    failure_count,
+)
 from curiousbot.planning.client import ChatEndpoint, EndpointConfig, EndpointError
 from curiousbot.planning.prompt import PromptError, build_messages, load_examples
 from curiousbot.planning.reply import ParsedReply, match_node_id, parse_reply, validate_step
@@ -146,16 +153,34 @@ class ChatPlanner:
         context: PlanContext,
     ) -> tuple[str, NodeId | None]:
         """Validated (skill, node id); `open` on a cabinet or door goes to a handle not
-        opened yet."""
+        opened or given up yet. A target that failed `rules.max_failures_per_node` times
+        is given up: the reply is rejected, so the model moves on."""
         skill, node_id = validate_step(graph, reply, self.affordances)
-        if skill == "open" and node_id is not None:
-            category = self.affordances.category(graph.node(node_id).label)
-            if category in OPENABLE:
-                opened = {h.step.node_id for h in history if h.success and h.step.skill == "open"}
-                handle = open_target(
-                    graph, node_id, self.affordances, context.robot_xy_m, skip=opened
+        if node_id is None:
+            return skill, node_id
+        limit = self.config.rules.max_failures_per_node
+        named = graph.node(node_id)
+        if skill == "open" and self.affordances.category(named.label) in OPENABLE:
+            spent = {
+                h.step.node_id
+                for h in history
+                if h.step.skill == "open"
+                and (h.success or failure_count(history, "open", h.step.node_id) >= limit)
+            }
+            handle = open_target(graph, node_id, self.affordances, context.robot_xy_m, skip=spent)
+            if handle is None:
+                raise PlannerReplyError(
+                    f"every handle of {named.label} {node_id!r} was opened or given up; "
+                    f"choose another node or answer {DONE!r}"
                 )
-                node_id = node_id if handle is None else handle
+            node_id = handle
+        failed = failure_count(history, skill, node_id)
+        if failed >= limit:
+            target = graph.node(node_id)
+            raise PlannerReplyError(
+                f"{skill} on node {node_id!r} ({target.label}) failed {failed} times and is "
+                f"given up; choose another node or answer {DONE!r}"
+            )
         return skill, node_id
 
     # -- the Planner protocol -----------------------------------------------------------

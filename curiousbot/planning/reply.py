@@ -6,7 +6,8 @@ accepts all of that. The answer is the last step a reply states: thinking blocks
 dropped, an object in a code fence wins over bare ones, and among bare objects the last
 one counts (a final answer follows its drafts). `validate_step` then checks that the skill
 exists, the node exists and the skill fits the node. Every problem raises
-`PlannerReplyError` with a message that can be sent back to the model as is.
+`PlannerReplyError` with a message that can be sent back to the model as is. A node the
+robot already acted on (`explored`) is rejected too: the model would loop on it.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 from curiousbot.errors import PlannerReplyError
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
-from curiousbot.planning.affordances import Affordances
+from curiousbot.planning.affordances import Affordances, part_descendants
 from curiousbot.planning.base import DONE, SKILLS
 
 _FENCE = re.compile(r"```(?:json|JSON|python)?\s*(.*?)```", re.DOTALL)
@@ -168,7 +169,10 @@ def match_node_id(graph: ObjectGraph, raw: Any) -> NodeId | None:
 def validate_step(
     graph: ObjectGraph, reply: ParsedReply, affordances: Affordances
 ) -> tuple[str, NodeId | None]:
-    """Check a parsed reply against the graph; returns (skill, node id)."""
+    """Check a parsed reply against the graph; returns (skill, node id).
+
+    The node must exist, be unexplored and afford the skill.
+    """
     if reply.skill == DONE:
         return DONE, None
     if reply.skill not in SKILLS:
@@ -192,4 +196,26 @@ def validate_step(
         raise PlannerReplyError(
             f"skill {reply.skill!r} does not fit node {node_id!r} ({node.label}): {hint}"
         )
+    if node.explored:
+        raise PlannerReplyError(
+            f"node {node_id!r} ({node.label}) is explored already (the robot acted on it)"
+            f"{_unexplored_parts_hint(graph, node_id, reply.skill, affordances)}; "
+            f"choose an unexplored node or answer {DONE!r}"
+        )
     return reply.skill, node_id
+
+
+def _unexplored_parts_hint(
+    graph: ObjectGraph, node_id: NodeId, skill: str, affordances: Affordances
+) -> str:
+    """The innermost unexplored parts taking `skill` (a second door's handle), as a hint."""
+
+    def fitting_parts(of: NodeId) -> list[Any]:
+        return [p for p in part_descendants(graph, of) if affordances.fits(skill, p)]
+
+    leaves = [
+        repr(part.id)
+        for part in fitting_parts(node_id)
+        if not part.explored and not fitting_parts(part.id)
+    ]
+    return f"; its unexplored parts that take {skill!r}: {', '.join(leaves)}" if leaves else ""

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import logging
 import math
-from collections import Counter
 from collections.abc import Sequence
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -34,6 +33,7 @@ from curiousbot.planning.base import (
     ExecutedStep,
     PlanContext,
     PlanStep,
+    failure_count,
 )
 
 log = logging.getLogger(__name__)
@@ -101,10 +101,7 @@ class RulePlanner:
         self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
     ) -> bool:
         """True when `skill` already succeeded on `node`, or failed too often on it."""
-        failures = Counter(
-            h.step.node_id for h in history if not h.success and h.step.skill == skill
-        )
-        if failures[node.id] >= self.config.max_failures_per_node:
+        if failure_count(history, skill, node.id) >= self.config.max_failures_per_node:
             return True
         return any(
             h.success and h.step.skill == skill and h.step.node_id == node.id for h in history

@@ -15,6 +15,7 @@ from curiousbot.planning import (
     LLMPlanner,
     LLMPlannerConfig,
     PlanContext,
+    PlanStep,
     PromptError,
 )
 from curiousbot.planning.client import safe_url
@@ -24,6 +25,7 @@ from .conftest import SECRET_KEY, llm_planner
 from .fake_llm_server import Turn
 
 GOOD = '{"skill": "lift", "node_id": 1, "reason": "cloth 1 hides space"}'
+GOOD_DONE = '{"skill": "done", "node_id": null, "reason": "nothing left"}'
 
 
 def test_good_reply_is_the_step(llm_server) -> None:
@@ -306,3 +308,53 @@ def test_recorded_urls_drop_credentials_and_queries() -> None:
         "https://api.example.com:8443/v1"
     )
     assert safe_url(None) is None
+
+
+def test_acting_again_on_an_explored_node_is_rejected(llm_server) -> None:
+    graph = graphs.lift_cloth()
+    graph.node(1).explored = True
+    server = llm_server([Turn(GOOD), Turn('{"skill": "lift", "node_id": 2}')])
+    planner = llm_planner(server)
+    step = planner.plan(graph)
+    assert (step.skill, step.node_id, step.planner) == ("lift", 2, "llm")
+    error = planner.last_record.attempts[0].error
+    assert "node 1 (cloth) is explored already" in error
+    assert "is explored already" in server.requests[1]["messages"][-1]["content"]
+
+
+def test_an_explored_cabinet_names_its_unexplored_handles(llm_server) -> None:
+    graph = graphs.household()
+    graph.node(6).explored = graph.node(8).explored = True
+    reply = '{"skill": "open", "node_id": 6}'
+    server = llm_server([Turn(reply), Turn('{"skill": "open", "node_id": 10}')])
+    planner = llm_planner(server)
+    assert planner.plan(graph).node_id == 10
+    error = planner.last_record.attempts[0].error
+    assert "6 (cabinet) is explored already (the robot acted on it)" in error
+    assert "its unexplored parts that take 'open': 10;" in error
+
+
+def test_a_target_that_failed_too_often_is_given_up(llm_server) -> None:
+    fail = ExecutedStep(PlanStep("lift", 1), success=False)
+    server = llm_server([Turn(GOOD), Turn(GOOD), Turn('{"skill": "lift", "node_id": 2}')])
+    planner = llm_planner(server)  # rules.max_failures_per_node = 2
+    assert planner.plan(graphs.lift_cloth(), history=[fail]).node_id == 1  # one failure: retry
+    step = planner.plan(graphs.lift_cloth(), history=[fail, fail])
+    assert (step.node_id, step.planner) == (2, "llm")
+    error = planner.last_record.attempts[0].error
+    assert "lift on node 1 (cloth) failed 2 times and is given up" in error
+
+
+def test_open_on_a_cabinet_skips_given_up_handles_then_gives_up(llm_server) -> None:
+    graph = graphs.household()
+    fail10 = ExecutedStep(PlanStep("open", 10), success=False)
+    server = llm_server([Turn('{"skill": "open", "node_id": 6}')] * 2 + [Turn(GOOD_DONE)])
+    planner = llm_planner(server, max_repairs=1)
+    step = planner.plan(graph, history=[fail10, fail10], context=PlanContext(robot_xy_m=(0, 0)))
+    assert (step.skill, step.node_id) == ("open", 8)  # handle 10 is nearer but given up
+    opened8 = ExecutedStep(PlanStep("open", 8), success=True)
+    step = planner.plan(graph, history=[fail10, fail10, opened8])
+    assert (
+        "every handle of cabinet 6 was opened or given up" in planner.last_record.attempts[0].error
+    )
+    assert step.done and planner.last_record.outcome == "repaired"
