@@ -94,14 +94,6 @@ def _text_of(message: dict[str, Any]) -> str:
     return "\n".join(part.get("text", "") for part in content if part.get("type") == "text")
 
 
-def _repair_message(error: str) -> str:
-    return (
-        f"Your reply was not a valid step: {error}. Reply again with exactly one JSON "
-        'object like {"skill": "open", "node_id": 4, "reason": "..."}, using a skill '
-        "from the library and a node id from the graph."
-    )
-
-
 class ChatPlanner:
     """Shared loop of the LLM and VLM planners: ask, validate, repair, fall back."""
 
@@ -134,6 +126,18 @@ class ChatPlanner:
         return self.records[-1] if self.records else None
 
     # -- hooks for subclasses -----------------------------------------------------------
+    def repair_message(self, error: str) -> str:
+        """What is sent back after an invalid reply."""
+        return (
+            f"Your reply was not a valid step: {error}. Reply again with exactly one JSON "
+            'object like {"skill": "open", "node_id": 4, "reason": "..."}, using a skill '
+            "from the library and a node id from the graph."
+        )
+
+    def named_node(self, graph: ObjectGraph, reply: ParsedReply) -> NodeId | None:
+        """The graph node the reply itself named (for the step's reason)."""
+        return match_node_id(graph, reply.node_id)
+
     def messages(
         self,
         graph: ObjectGraph,
@@ -219,14 +223,14 @@ class ChatPlanner:
                 messages = [
                     *messages,
                     {"role": "assistant", "content": reply or ""},
-                    {"role": "user", "content": _repair_message(error)},
+                    {"role": "user", "content": self.repair_message(error)},
                 ]
                 failure = f"invalid reply after {attempt_index + 1} attempt(s): {error}"
                 continue
             record.attempts.append(PlanAttempt(reply=kept))
             record.outcome = "ok" if attempt_index == 0 else "repaired"
             reason = parsed.reason
-            named = match_node_id(graph, parsed.node_id)
+            named = self.named_node(graph, parsed)
             if named is not None and named != node_id:
                 label = graph.node(named).label
                 reason += f" [{skill} {label} {named!r} goes through node {node_id!r}]"

@@ -47,6 +47,8 @@ class PromptExample:
     task: Task = "explore"
     robot_xy_m: tuple[float, float] | None = None
     history: tuple[ExecutedStep, ...] = field(default_factory=tuple)
+    object_reason: str | None = None
+    """The answer's reason without node ids, for planners that see no graph (VLM)."""
 
     @property
     def context(self) -> PlanContext:
@@ -79,6 +81,7 @@ def _example_from_dict(name: str, data: Any) -> PromptExample:
             task=data.get("task", "explore"),
             robot_xy_m=None if xy is None else (float(xy[0]), float(xy[1])),
             history=history,
+            object_reason=None if "object_reason" not in answer else str(answer["object_reason"]),
         )
     except (KeyError, TypeError, ValueError, CuriousbotError) as exc:
         raise PromptError(f"prompt example {name}: malformed ({exc!r})") from None

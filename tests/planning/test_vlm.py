@@ -4,12 +4,20 @@ from __future__ import annotations
 
 import base64
 import io
+import json
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from curiousbot.planning import PlanContext, PlannerError, VLMPlanner, VLMPlannerConfig
+from curiousbot.planning import (
+    ExecutedStep,
+    PlanContext,
+    PlannerError,
+    PlanStep,
+    VLMPlanner,
+    VLMPlannerConfig,
+)
 
 from . import graphs
 from .conftest import endpoint_for
@@ -54,3 +62,49 @@ def test_vlm_needs_an_image(llm_server) -> None:
         planner.plan(graphs.lift_cloth())
     with pytest.raises(PlannerError, match="HxWx3 uint8"):
         planner.plan(graphs.lift_cloth(), context=PlanContext(rgb=np.zeros((4, 4))))
+
+
+def test_vlm_ignores_a_node_id_and_resolves_the_named_object(llm_server) -> None:
+    # node 5 exists (a chair) but the model never saw ids: the label decides
+    reply = '{"skill": "lift", "object": "cloth", "node_id": 5, "reason": "cloth"}'
+    server = llm_server([Turn(reply)])
+    step = vlm(server).plan(graphs.household(), context=PlanContext(rgb=image()))
+    assert (step.skill, step.node_id, step.planner) == ("lift", 11, "vlm")
+    assert "goes through" not in step.reason
+
+
+def test_vlm_without_an_object_is_repaired_even_with_a_valid_node_id(llm_server) -> None:
+    server = llm_server(
+        [Turn('{"skill": "push", "node_id": 5}'), Turn('{"skill": "push", "object": "chair"}')]
+    )
+    planner = vlm(server)
+    step = planner.plan(graphs.household(), context=PlanContext(rgb=image()))
+    assert (step.skill, step.node_id) == ("push", 5)
+    assert 'needs the "object"' in planner.last_record.attempts[0].error
+    assert '"object": "cloth"' in server.requests[1]["messages"][-1]["content"]
+
+
+def test_vlm_examples_and_history_are_in_object_form(llm_server) -> None:
+    server = llm_server([Turn('{"skill": "done", "object": null}')])
+    planner = vlm(server, examples=7)
+    lifted = ExecutedStep(PlanStep("lift", 11), success=True)
+    planner.plan(graphs.household(), history=[lifted], context=PlanContext(rgb=image()))
+    messages = server.requests[0]["messages"]
+    answers = [json.loads(m["content"]) for m in messages if m["role"] == "assistant"]
+    assert len(answers) == 7
+    assert all("node_id" not in a and "object" in a for a in answers)
+    assert [a["object"] for a in answers][:3] == ["handle", "box", "cloth"]
+    texts = [m["content"] for m in messages[1:-1]] + [messages[-1]["content"][0]["text"]]
+    assert not any("(id=" in t or "node " in t for t in texts)  # no graph, no ids
+    assert "1. lift cloth: success" in messages[-1]["content"][0]["text"]
+    assert "The image (described in words): cabinet (hides unseen space)" in messages[1]["content"]
+    assert '"object"' in messages[0]["content"] and "no object graph" in messages[0]["content"]
+
+
+def test_vlm_skips_objects_given_up_after_failures(llm_server) -> None:
+    server = llm_server([Turn('{"skill": "lift", "object": "cloth"}')])
+    fail = ExecutedStep(PlanStep("lift", 1), success=False)
+    step = vlm(server).plan(
+        graphs.lift_cloth(), history=[fail, fail], context=PlanContext(rgb=image())
+    )
+    assert step.node_id == 2  # cloth 1 is nearer but was given up

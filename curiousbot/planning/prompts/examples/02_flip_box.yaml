@@ -10,3 +10,4 @@ answer:
   skill: flip
   node_id: 2
   reason: Box 2 is the nearest unexplored obstruction and a box is opened by flipping it.
+  object_reason: The box on the table is the nearest unexplored obstruction and a box is opened by flipping it.

@@ -11,3 +11,4 @@ answer:
   skill: lift
   node_id: 3
   reason: Cloth 1 is explored (a toy was under it); cloth 3 is still an obstruction.
+  object_reason: One cloth was lifted already (a toy was under it); the other cloth is still an obstruction.
