@@ -124,8 +124,12 @@ _YELLOW = (0.95, 0.78, 0.05, 1.0)
 _DARK = (0.15, 0.15, 0.17, 1.0)
 _GREY = (0.45, 0.45, 0.48, 1.0)
 
-# Robot geoms: collide with the world (contype 1) but not with each other.
+# Collision bits (MuJoCo collides a pair when contype of one & conaffinity of the other):
+# world and objects 1/1; robot geoms 2/1 touch the world, not each other; the legs 4/1
+# touch the world but neither the robot nor cloth, which is 8/3 (objects and the
+# gripper, not the legs: a walking robot steps over a cloth rather than sweeping it).
 _CONTYPE, _CONAFFINITY = 2, 1
+_LEG_CONTYPE = 4
 
 
 def _angle(spec: mujoco.MjSpec, angle_rad: float) -> float:
@@ -284,24 +288,43 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
     return body
 
 
-def _add_leg_collisions(spec: mujoco.MjSpec, base: mujoco.MjsBody) -> None:
-    """Leg capsules on the base (hidden: group 3), so walking into a toy or a box pushes it.
+LEG_SWEEP_BOTTOM_M = 0.05  # what is lower than this (a book, a cloth) passes under the legs
 
-    They do not sink when the body sits, and they skip the floor and walls (the base is
-    kinematic in the plane; the body box meets the walls).
+
+def _add_leg_collisions(spec: mujoco.MjSpec, base: mujoco.MjsBody) -> None:
+    """Leg capsules on the base and the volume the legs sweep between them (hidden: group 3),
+    so walking into a toy or a box pushes it or stops the robot.
+
+    Walking itself is not simulated, so a real Spot's stepping legs, which would kick
+    anything low standing between them, are stood in for by one box from hip to hip under
+    the body. They do not sink when the body sits, and they skip the floor and walls (the
+    base is kinematic in the plane; the body box meets the walls).
     """
+    top = STAND_BODY_HEIGHT_M - 0.1
+    hip_x, hip_y = BODY_SIZE_M[0] / 2 - 0.12, BODY_SIZE_M[1] / 2 + 0.04
     for sx in (1, -1):
         for sy in (1, -1):
-            x, y = sx * (BODY_SIZE_M[0] / 2 - 0.12), sy * (BODY_SIZE_M[1] / 2 + 0.04)
+            x, y = sx * hip_x, sy * hip_y
             leg = _collision_geom(
                 base,
+                name=f"robot/leg_{'f' if sx > 0 else 'r'}{'l' if sy > 0 else 'r'}",
                 type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                 size=[0.04, 0.0, 0.0],
-                fromto=[x, y, 0.05, x, y, STAND_BODY_HEIGHT_M - 0.1],
+                fromto=[x, y, LEG_SWEEP_BOTTOM_M, x, y, top],
                 rgba=(0.0, 0.0, 0.0, 0.0),
                 mass=1.0,
             )
-            leg.group = 3
+            leg.group, leg.contype = 3, _LEG_CONTYPE
+    sweep = _collision_geom(
+        base,
+        name="robot/leg_sweep",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[hip_x, hip_y, (top - LEG_SWEEP_BOTTOM_M) / 2],
+        pos=[0.0, 0.0, (top + LEG_SWEEP_BOTTOM_M) / 2],
+        rgba=(0.0, 0.0, 0.0, 0.0),
+        mass=1.0,
+    )
+    sweep.group, sweep.contype = 3, _LEG_CONTYPE
     spec.add_exclude(bodyname1=BASE_BODY, bodyname2="world")
 
 
@@ -447,14 +470,13 @@ def add_robot(
     spec: mujoco.MjSpec,
     start: SE2Pose,
     graspable_bodies: list[str],
-    leg_collisions: bool = False,
+    leg_collisions: bool = True,
 ) -> None:
     """Add the mobile manipulator at `start` (and one inactive grasp weld per graspable body).
 
     Call after the room and objects exist (the welds name their bodies). Everything added is
-    named `robot/...`. `leg_collisions` gives the (otherwise visual) legs collision capsules,
-    so the robot pushes what it walks into instead of straddling it; off by default for now
-    because it changes what the built-in scenes' physics tests see.
+    named `robot/...`. `leg_collisions` gives the (otherwise visual) legs collision geoms,
+    so the robot pushes what it walks into, or is stopped by it, instead of straddling it.
     """
     body = _add_base_and_body(spec, start)
     if leg_collisions:

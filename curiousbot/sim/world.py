@@ -52,6 +52,9 @@ class WorldConfig(BaseModel):
     # the segmentation pass at object edges into ids of other geoms; off by default.
     multisamples: int = Field(0, ge=0, le=8)
     wall_thickness_m: float = Field(0.1, gt=0.0)
+    # The robot's legs collide (push or stop at what it walks into); off lets it straddle
+    # low objects as if they were not there.
+    leg_collisions: bool = True
 
 
 @dataclass(frozen=True)
@@ -168,7 +171,7 @@ def build_spec(
     start = SE2Pose(scene.robot_start.x, scene.robot_start.y, scene.robot_start.yaw)
     graspable = [body for obj in objects.values() for body in obj.graspable]
     if add_robot is not None:
-        add_robot(spec, start, graspable)
+        add_robot(spec, start, graspable, leg_collisions=config.leg_collisions)
     else:
         log.warning("curiousbot.sim.robot_model not found: building the world with a bare camera")
         _add_bare_camera(spec, start)

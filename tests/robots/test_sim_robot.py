@@ -159,20 +159,23 @@ def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     assert 1e-4 < error < 0.15
 
 
-def test_legs_push_what_the_robot_walks_into(monkeypatch):
-    import functools
-
-    import curiousbot.sim.world as world_module
+@pytest.mark.parametrize("lateral_m", [0.0, 0.29])  # centred between the legs, in line
+def test_driving_into_a_box_pushes_it(lateral_m):
     from curiousbot.sim import load_scene
-    from curiousbot.sim.robot_model import add_robot
+    from curiousbot.sim.world import SimWorld, WorldConfig
 
-    monkeypatch.setattr(
-        world_module, "add_robot", functools.partial(add_robot, leg_collisions=True)
-    )
-    with world_module.SimWorld.from_scene(load_scene(SCENES / "box.yaml", seed=0)) as world:
+    scene = load_scene(SCENES / "box.yaml", seed=0)
+    with SimWorld.from_scene(scene) as world:  # leg collisions are on by default
         robot = noiseless_robot(world, width=32, height=24)
         before = world.body_pose("box")[:3, 3].copy()
-        # The box (0.22 m tall) passes under the body; the left legs walk into it.
-        assert robot.move_base(SE2Pose(1.0, 1.21, 0.0)).success
-        assert robot.move_base(SE2Pose(2.4, 1.21, 0.0)).success
-        assert world.body_pose("box")[0, 3] - before[0] > 0.3
+        assert robot.move_base(SE2Pose(1.0, 1.5 + lateral_m, 0.0)).success
+        result = robot.move_base(SE2Pose(2.4, 1.5 + lateral_m, 0.0))
+        pushed = world.body_pose("box")[0, 3] - before[0]
+        # the box (0.22 m tall, under the body) was pushed ahead: a 0.6 kg box slides
+        assert result.success and pushed > 0.3
+    config = WorldConfig(leg_collisions=False)
+    with SimWorld.from_scene(scene, config) as world:  # the switch: straddles the box
+        robot = noiseless_robot(world, width=32, height=24)
+        before = world.body_pose("box")[:3, 3].copy()
+        assert robot.move_base(SE2Pose(2.4, 1.5 + lateral_m, 0.0)).success
+        assert np.linalg.norm(world.body_pose("box")[:2, 3] - before[:2]) < 0.05

@@ -72,18 +72,24 @@ def test_drawer_stays_shut_then_slides_out_when_its_handle_is_pulled():
         assert np.linalg.norm(world.body_pose("book")[:3, 3] - world.body_pose(host)[:3, 3]) < 0.3
 
 
-def test_box_flipped_over_shows_what_was_inside():
-    with SimWorld.from_scene(load_scene("flip_boxes", seed=0)) as world:
+@pytest.mark.parametrize("seed", [0, 1])
+def test_box_flipped_over_shows_what_was_inside(seed):
+    with SimWorld.from_scene(load_scene("flip_boxes", seed=seed)) as world:
+        assert world.config.leg_collisions  # the robot's legs are solid
         host = world.scene.object("toy").host
         assert pixels(world, "toy") == 0
         assert not revealed(world, host)
         box = body_id(world, host)
         mass = world.model.body_subtreemass[box]
+        # roll it over away from the robot (top towards the far side), not into its legs
+        away = world.body_pose(host)[:2, 3] - world.camera_pose(FRONT_CAMERA)[:2, 3]
+        away /= np.linalg.norm(away)
+        roll_axis = np.cross([0.0, 0.0, 1.0], [away[0], away[1], 0.0])
         for _ in range(1000):  # lift one side and roll it over until it has turned past 100 deg
             if world.body_pose(host)[2, 2] < -0.2:
                 break
             world.data.xfrc_applied[box, :3] = [0.0, 0.0, 0.8 * mass * 9.81]
-            world.data.xfrc_applied[box, 3:] = [0.0, -0.6, 0.0]
+            world.data.xfrc_applied[box, 3:] = 0.6 * roll_axis
             world.step()
         world.data.xfrc_applied[:] = 0.0
         world.step(1000)

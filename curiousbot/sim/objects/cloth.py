@@ -16,11 +16,15 @@ from curiousbot.sim.scene import PlacedObject
 VERTICES_PER_SIDE = 9  # odd, so one vertex sits at the centre (the grasp point)
 VERTEX_RADIUS_M = 0.015
 DROP_CLEARANCE_M = 0.05  # the cloth starts this far above what it covers
+# Touches objects, the floor and the robot's gripper and body, but not the robot's legs
+# (see the collision bits in curiousbot/sim/robot_model.py).
+CLOTH_CONTYPE, CLOTH_CONAFFINITY = 8, 3
 
 _TEMPLATE = """<mujoco><worldbody>
   <flexcomp name="mesh" type="grid" count="{n} {n} 1" spacing="{sx} {sy} 0.05"
       radius="{radius}" dim="2" mass="{mass}" rgba="{rgba}">
-    <contact condim="3" selfcollide="none" solref="0.01 1" friction="0.8"/>
+    <contact condim="3" selfcollide="none" solref="0.01 1" friction="0.8"
+        contype="{contype}" conaffinity="{conaffinity}"/>
     <edge equality="true" damping="0.01"/>
   </flexcomp>
 </worldbody></mujoco>"""
@@ -42,6 +46,8 @@ def build_cloth(ctx: BuildContext, obj: PlacedObject, drop_z_m: float = 0.0) -> 
         sy=width / (n - 1),
         radius=VERTEX_RADIUS_M,
         mass=obj.mass_kg,
+        contype=CLOTH_CONTYPE,
+        conaffinity=CLOTH_CONAFFINITY,
         rgba=rgba,
     )
     child = mujoco.MjSpec.from_string(xml)
