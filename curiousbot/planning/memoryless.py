@@ -5,10 +5,10 @@ frames, no explored flags and no part structure beyond what one frame shows. It 
 only the positions it already acted on (as a VLM keeps its chat history), so it does not
 repeat itself forever.
 
-Input: `context.detections` (a list of `FrameDetection`). The graph argument is then
-ignored; returned node ids index the detections from 1 (`detections[node_id - 1]`).
-Without detections, the graph passed in is taken as a one-frame graph and its explored
-flags are ignored.
+Input: `context.detections` (a list of `FrameDetection`), required. The graph argument
+is ignored; returned node ids index the detections from 1 (`detections[node_id - 1]`).
+Without detections it raises `PlannerError`: planning from the graph would be planning
+from memory (its relations, parts and obstructions gathered over many frames).
 """
 
 from __future__ import annotations
@@ -21,7 +21,13 @@ from pydantic import Field
 from curiousbot.graph.node import ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.planning.affordances import node_centre
-from curiousbot.planning.base import ExecutedStep, FrameDetection, PlanContext, PlanStep
+from curiousbot.planning.base import (
+    ExecutedStep,
+    FrameDetection,
+    PlanContext,
+    PlannerError,
+    PlanStep,
+)
 from curiousbot.planning.rule import RulePlanner, RulePlannerConfig
 
 
@@ -82,12 +88,13 @@ class MemorylessPlanner(RulePlanner):
         context: PlanContext | None = None,
     ) -> PlanStep:
         context = context or PlanContext()
-        if context.detections is not None:
-            frame = graph_from_detections(context.detections, self.memoryless_config.min_score)
-        else:
-            frame = graph.copy()
-            for node in frame.non_root_nodes():
-                node.explored = False
+        if context.detections is None:
+            raise PlannerError(
+                "the memoryless planner plans from the current frame only: pass "
+                "context.detections (a list of FrameDetection, possibly empty); it does not "
+                "plan from a graph, which holds the memory of every frame"
+            )
+        frame = graph_from_detections(context.detections, self.memoryless_config.min_score)
         self.last_frame = frame
         return super().plan(frame, None, history, context)
 

@@ -81,12 +81,15 @@ def test_memoryless_remembers_acted_positions_not_ids() -> None:
     assert planner.plan(graphs.household(), history=[elsewhere], context=context).node_id == 1
 
 
-def test_memoryless_ignores_explored_flags_of_a_one_frame_graph() -> None:
-    frame = graphs.lift_cloth()
-    frame.node(1).explored = True
-    frame.node(1).obstruction = True
-    assert RulePlanner().plan(frame).node_id == 2
-    assert MemorylessPlanner().plan(frame).node_id == 1
+def test_memoryless_without_detections_refuses_to_plan_from_the_graph() -> None:
+    planner = MemorylessPlanner()
+    with pytest.raises(PlannerError, match=r"pass context\.detections"):
+        planner.plan(graphs.household())
+    with pytest.raises(PlannerError, match="memoryless"):
+        planner.plan(graphs.household(), context=PlanContext(robot_xy_m=(0.0, 0.0)))
+    assert planner.last_frame is None
+    # an empty frame is a frame: nothing seen, nothing to do
+    assert planner.plan(graphs.household(), context=PlanContext(detections=[])).done
 
 
 def test_graph_from_detections_is_flat_and_thresholded() -> None:
