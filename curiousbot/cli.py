@@ -168,7 +168,7 @@ def render(
 def plan(
     graph_file: Annotated[Path, typer.Argument(help="Graph JSON file.")],
     planner: Annotated[
-        str, typer.Option("--planner", help="rule, llm, heuristic, memoryless or vlm.")
+        str, typer.Option("--planner", help="rule, llm, heuristic or vlm (with --image).")
     ] = "rule",
     robot_xy: Annotated[
         str | None, typer.Option("--robot-xy", help="Robot position 'X,Y' in metres (world).")
@@ -181,11 +181,15 @@ def plan(
         str | None, typer.Option("--base-url", help="LLM: OpenAI-compatible base URL.")
     ] = None,
     model: Annotated[str | None, typer.Option("--model", help="LLM: model name.")] = None,
+    image: Annotated[
+        Path | None, typer.Option("--image", help="VLM: the camera image (PNG or JPEG).")
+    ] = None,
 ) -> None:
     """Print the next step (skill and target node) for a graph file as JSON.
 
     The LLM key is read from CURIOUSBOT_LLM_API_KEY or OPENAI_API_KEY, never from the
-    command line.
+    command line. `--planner vlm` needs `--image`; `memoryless` plans from one frame's
+    detections, so it is not offered here.
     """
     from curiousbot.graph.io import load_graph
     from curiousbot.planning.factory import plan_once
@@ -199,6 +203,7 @@ def plan(
             examples=examples,
             base_url=base_url,
             model=model,
+            image=image,
         )
     )
     _dump(result)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Literal, cast, get_args
 
+import numpy as np
+from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.object_graph import ObjectGraph
@@ -63,6 +66,21 @@ def _parse_xy(text: str) -> tuple[float, float]:
         ) from None
 
 
+def load_rgb(path: str | Path) -> NDArray[np.uint8]:
+    """An image file (PNG, JPEG, anything Pillow reads) as an HxWx3 uint8 RGB array."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGB"), dtype=np.uint8)
+    except FileNotFoundError:
+        raise PlannerError(f"image {str(path)!r}: file not found") from None
+    except (UnidentifiedImageError, OSError) as exc:
+        raise PlannerError(
+            f"image {str(path)!r} cannot be read as a PNG or JPEG image ({exc})"
+        ) from None
+
+
 def plan_once(
     graph: ObjectGraph,
     planner: str = "rule",
@@ -71,11 +89,23 @@ def plan_once(
     examples: int | None = None,
     base_url: str | None = None,
     model: str | None = None,
+    image: str | Path | None = None,
 ) -> dict[str, Any]:
     """One planning turn with options as the CLI gives them; the step (and record) as a dict."""
     if task not in get_args(Task):
         raise PlannerError(f"unknown task {task!r}; valid: {', '.join(get_args(Task))}")
     xy = _parse_xy(robot_xy) if isinstance(robot_xy, str) else robot_xy
+    chosen_name = planner.strip().lower()
+    if chosen_name == "vlm" and image is None:
+        raise PlannerError(
+            "the vlm planner sees only the camera image: pass --image PATH (PNG/JPEG)"
+        )
+    if chosen_name == "memoryless":
+        raise PlannerError(
+            "the memoryless planner plans from one frame's detections, not from a graph "
+            f"file; use one of: {', '.join(n for n in PLANNER_NAMES if n != 'memoryless')}"
+        )
+    rgb = None if image is None else load_rgb(image)
     config = PlanningConfig()
     for chat in (config.llm, config.vlm):
         if examples is not None:
@@ -85,7 +115,7 @@ def plan_once(
         if model is not None:
             chat.endpoint.model = model
     chosen = make_planner(planner, config)
-    context = PlanContext(robot_xy_m=xy, task=cast(Task, task))
+    context = PlanContext(robot_xy_m=xy, task=cast(Task, task), rgb=rgb)
     step = chosen.plan(graph, None, (), context)
     result: dict[str, Any] = step.to_dict()
     record = getattr(chosen, "last_record", None)

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import base64
+import io
 import json
 
+import numpy as np
+from PIL import Image
 from typer.testing import CliRunner
 
 from curiousbot.cli import app
@@ -78,3 +82,46 @@ def test_plan_bad_input_is_a_one_line_error(tmp_path, monkeypatch) -> None:
         assert message in result.output.replace("\n", " ")
     result = runner.invoke(app, ["plan", str(tmp_path / "missing.json")])
     assert result.exit_code == 2 and "file not found" in result.output
+
+
+def test_plan_with_vlm_sends_the_image_file(tmp_path, llm_server, monkeypatch) -> None:
+    server = llm_server([Turn('{"skill": "lift", "object": "cloth", "reason": "cloth"}')])
+    monkeypatch.setenv("CURIOUSBOT_LLM_API_KEY", SECRET_KEY)
+    path = save_graph(graphs.household(), tmp_path / "g.json")
+    picture = tmp_path / "view.jpg"
+    Image.fromarray(np.full((60, 80, 3), (200, 30, 30), dtype=np.uint8)).save(picture)
+    args = [
+        "plan",
+        str(path),
+        "--planner",
+        "vlm",
+        "--image",
+        str(picture),
+        "--base-url",
+        server.base_url,
+        "--examples",
+        "1",
+    ]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.stdout)
+    assert (out["skill"], out["node_id"], out["planner"]) == ("lift", 11, "vlm")
+    url = server.requests[0]["messages"][-1]["content"][1]["image_url"]["url"]
+    sent = Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1])))
+    assert sent.size == (80, 60) and sent.getpixel((5, 5))[0] > 150  # the file's red image
+
+
+def test_plan_vlm_and_memoryless_need_what_a_graph_file_lacks(tmp_path) -> None:
+    path = save_graph(graphs.household(), tmp_path / "g.json")
+    not_an_image = tmp_path / "notes.png"
+    not_an_image.write_text("not an image")
+    cases = [
+        (["--planner", "vlm"], "pass --image PATH"),
+        (["--planner", "vlm", "--image", str(tmp_path / "none.png")], "file not found"),
+        (["--planner", "vlm", "--image", str(not_an_image)], "cannot be read as a PNG or JPEG"),
+        (["--planner", "memoryless"], "plans from one frame's detections"),
+    ]
+    for extra, message in cases:
+        result = runner.invoke(app, ["plan", str(path), *extra])
+        assert result.exit_code == 2, (extra, result.output)
+        assert message in result.output.replace("\n", " ")
