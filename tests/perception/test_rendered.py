@@ -185,3 +185,74 @@ def test_pushed_chair_moves_in_memory_and_reveals_the_toy_behind_it():
     assert stats.moved == (chair.id,)
     assert only(graph, "chair").id == chair.id and chair.centroid[1] > before_y + 0.5
     assert parent(graph, only(graph, "toy")) == ("chair", Relation.BEHIND)
+
+
+
+def confusion_group(label: str) -> str:
+    """The labels a detector mixes up (categories.SIMILAR_LABELS), joined transitively,
+    named by their first label in sorted order."""
+    from curiousbot.categories import SIMILAR_LABELS
+
+    group = {label}
+    while True:
+        grown = group | {x for pair in SIMILAR_LABELS if group & set(pair) for x in pair}
+        if grown == group:
+            return min(group)
+        group = grown
+
+
+@pytest.mark.parametrize("scene_name", sim.list_scenes())
+def test_noisy_detector_gives_one_node_per_visible_object_in_every_scene(scene_name):
+    """Detector noise on (misses, confusions, ragged masks, false positives), small images.
+
+    Per group of confusable labels the graph holds at most one node per segment the
+    detector could see (30 pixels) plus the false positives it emitted (no duplicates),
+    and at least one per segment seen well: 150 pixels or more in two frames after a
+    3-pixel erosion (the detector's worst mask shrink, 2 pixels, then back-projection's
+    1 pixel: thin slivers may leave no points).
+    """
+    from collections import Counter
+
+    from scipy import ndimage
+
+    from curiousbot.sim.world import SimWorld
+
+    scene = sim.load_scene(scene_name, seed=0)
+    world = SimWorld.from_scene(scene)
+    config = robot_module.SimRobotConfig(width=320, height=240, hand_camera=False)
+    robot = robot_module.SimRobot(world, config, np.random.default_rng(0))
+    size = scene.room.size_m
+    vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(size[0], size[1], scene.room.wall_height_m)))
+    constructor = GraphConstructor(space_map=vmap)
+    noisy = SimDetector(rng=np.random.default_rng(3))
+    raw: dict[int, list[int]] = {}
+    eroded: dict[int, list[int]] = {}
+    labels: dict[int, str] = {}
+    false_positives: Counter[str] = Counter()
+    start = scene.robot_start
+    try:
+        for dy, dyaw in ((0.0, 0.0), (-0.3, 0.25), (0.3, -0.25), (0.0, 0.5), (0.0, -0.5)):
+            robot.move_base(SE2Pose(start.x, start.y + dy, start.yaw + dyaw))
+            frame = robot.observe()
+            for segment, label in frame.segment_labels.items():
+                mask = frame.segmentation == segment
+                if mask.any():
+                    labels[segment] = label
+                    raw.setdefault(segment, []).append(int(mask.sum()))
+                    eroded.setdefault(segment, []).append(
+                        int(ndimage.binary_erosion(mask, iterations=3).sum()))
+            detections = noisy.detect(frame.rgb, frame)
+            for detection in detections:
+                if not (detection.mask & (frame.segmentation >= 0)).any():
+                    false_positives[confusion_group(detection.label)] += 1
+            constructor.update(frame, frame.world_T_camera_true, detections)
+    finally:
+        world.close()
+    nodes = Counter(confusion_group(n.label) for n in constructor.graph.non_root_nodes())
+    possible = Counter(confusion_group(labels[s]) for s, px in raw.items() if max(px) >= 30)
+    seen_well = Counter(confusion_group(labels[s]) for s, px in eroded.items()
+                        if sum(count >= 150 for count in px) >= 2)
+    assert seen_well, "nothing seen well: the test would check nothing"
+    for group in set(nodes) | set(possible):
+        assert seen_well[group] <= nodes[group] <= possible[group] + false_positives[group], (
+            group, dict(nodes), dict(possible), dict(seen_well), dict(false_positives))
