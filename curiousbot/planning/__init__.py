@@ -5,7 +5,7 @@ graph + worked examples to any OpenAI-compatible endpoint), and the benchmark
 baselines `HeuristicPlanner`, `MemorylessPlanner` and `VLMPlanner`.
 """
 
-from curiousbot.planning.affordances import AFFORDANCES, SYNONYMS, Affordances
+from curiousbot.planning.affordances import AFFORDANCES, EXACT_SYNONYMS, SYNONYMS, Affordances
 from curiousbot.planning.base import (
     DONE,
     EXPLORATION_SKILLS,
@@ -16,6 +16,7 @@ from curiousbot.planning.base import (
     Planner,
     PlannerError,
     PlanStep,
+    failure_count,
 )
 from curiousbot.planning.client import ChatEndpoint, EndpointConfig, EndpointError
 from curiousbot.planning.factory import PLANNER_NAMES, PlanningConfig, make_planner
@@ -34,6 +35,7 @@ from curiousbot.planning.vlm import VLMPlanner, VLMPlannerConfig
 __all__ = [
     "AFFORDANCES",
     "DONE",
+    "EXACT_SYNONYMS",
     "EXPLORATION_SKILLS",
     "PLANNER_NAMES",
     "SKILLS",
@@ -62,6 +64,7 @@ __all__ = [
     "VLMPlanner",
     "VLMPlannerConfig",
     "build_messages",
+    "failure_count",
     "graph_from_detections",
     "load_examples",
     "make_planner",

@@ -8,6 +8,7 @@ import logging
 import pytest
 
 from curiousbot.errors import MissingDependencyError
+from curiousbot.graph.serialize import serialize
 from curiousbot.planning import (
     ChatEndpoint,
     EndpointConfig,
@@ -358,3 +359,12 @@ def test_open_on_a_cabinet_skips_given_up_handles_then_gives_up(llm_server) -> N
         "every handle of cabinet 6 was opened or given up" in planner.last_record.attempts[0].error
     )
     assert step.done and planner.last_record.outcome == "repaired"
+
+
+def test_plain_serialized_text_from_the_agent_gets_the_actions(llm_server) -> None:
+    server = llm_server([Turn(GOOD)])
+    graph = graphs.lift_cloth()
+    llm_planner(server, examples=0).plan(graph, serialize(graph))  # as the agent passes it
+    query = server.requests[0]["messages"][-1]["content"]
+    assert "cloth (id=1) on room(id=root) [obstruction] unexplored actions: lift\n" in query
+    assert query.endswith("unexplored\nWhat is the next step? Reply with one JSON object.")

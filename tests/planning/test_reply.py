@@ -142,3 +142,12 @@ def test_a_json_step_survives_any_prose_around_it(skill: str, node: int, prose: 
     step = json.dumps({"skill": skill, "node_id": node})
     parsed = parse_reply(f"{prose.replace('{', '(')}\n{step}\n")
     assert (parsed.skill, parsed.node_id) == (skill, node)
+
+
+def test_validation_rejects_explored_nodes() -> None:
+    graph = graphs.lift_cloth()
+    graph.node(2).explored = True
+    affordances = Affordances()
+    assert validate_step(graph, parse_reply('{"skill": "lift", "node_id": 1}'), affordances)
+    with pytest.raises(PlannerReplyError, match=r"node 2 \(cloth\) is explored already"):
+        validate_step(graph, parse_reply('{"skill": "lift", "node_id": 2}'), affordances)
