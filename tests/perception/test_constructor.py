@@ -108,7 +108,9 @@ def test_closed_containers_and_table_are_obstructions(explored):
 
 def test_opening_the_cabinet_reveals_a_toy_inside_and_clears_the_obstruction():
     scene = standard_scene()
-    constructor = GraphConstructor(space_map=VoxelMap())
+    # The map alone must clear the obstruction: explored nodes are not cleared here.
+    config = GraphConstructorConfig(explored_clears_obstruction=False)
+    constructor = GraphConstructor(config, space_map=VoxelMap())
     for pose in VIEW_POSES[:2]:
         frame = scene.render(pose, K)
         constructor.update(frame, pose, EXACT.detect(frame.rgb, frame))
@@ -357,3 +359,18 @@ def test_a_book_detected_as_box_is_a_vote_not_a_ghost_node():
     assert len(constructor.graph) == before
     assert constructor.graph.node(book.id).label == "book"
     assert constructor.graph.node(book.id).attributes["label_votes"]["box"] == 0.35
+
+
+@pytest.mark.parametrize("clears", [True, False])
+def test_explored_nodes_are_no_obstruction_only_when_configured(clears: bool):
+    scene = standard_scene()
+    config = GraphConstructorConfig(explored_clears_obstruction=clears)
+    constructor = GraphConstructor(config, space_map=VoxelMap())
+    frame = scene.render(VIEW_POSES[0], K)
+    constructor.update(frame, VIEW_POSES[0], EXACT.detect(frame.rgb, frame))
+    table = nodes_by_label(constructor.graph)["table"][0]
+    assert table.obstruction
+    constructor.notify_action("sit", table.id)
+    constructor.update(frame, VIEW_POSES[0], EXACT.detect(frame.rgb, frame))  # same view
+    assert table.explored and table.unknown_volume_m3 > 0.01  # nothing new was seen
+    assert table.obstruction is not clears

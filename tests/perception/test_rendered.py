@@ -13,7 +13,12 @@ import pytest
 
 from curiousbot.graph import Relation
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
-from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
+from curiousbot.perception import (
+    GraphConstructor,
+    GraphConstructorConfig,
+    SimDetector,
+    SimDetectorConfig,
+)
 from curiousbot.robots.base import SE2Pose
 
 pytestmark = pytest.mark.sim
@@ -24,16 +29,16 @@ robot_module = pytest.importorskip("curiousbot.robots.sim.robot")
 EXACT = SimDetector(SimDetectorConfig(noise=False))
 
 
-def make(scene_name: str, seed: int = 0):
+def make(scene_name: str, seed: int = 0, config: GraphConstructorConfig | None = None):
     from curiousbot.sim.world import SimWorld
 
     scene = sim.load_scene(scene_name, seed=seed)
     world = SimWorld.from_scene(scene)
-    config = robot_module.SimRobotConfig.noiseless(hand_camera=False)
-    robot = robot_module.SimRobot(world, config, np.random.default_rng(seed))
+    robot_config = robot_module.SimRobotConfig.noiseless(hand_camera=False)
+    robot = robot_module.SimRobot(world, robot_config, np.random.default_rng(seed))
     size = scene.room.size_m
     vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(size[0], size[1], scene.room.wall_height_m)))
-    return scene, world, robot, GraphConstructor(space_map=vmap)
+    return scene, world, robot, GraphConstructor(config, space_map=vmap)
 
 
 def look(robot, constructor, detector=EXACT):
@@ -63,7 +68,9 @@ def parent(graph, node):
 def test_cabinet_seen_from_three_poses_then_opened():
     import mujoco
 
-    scene, world, robot, constructor = make("cabinet_corner")
+    # The voxel map alone must clear the obstruction: explored nodes are not cleared here.
+    config = GraphConstructorConfig(explored_clears_obstruction=False)
+    scene, world, robot, constructor = make("cabinet_corner", config=config)
     tour(scene, robot, constructor)
     graph = constructor.graph
     cabinet, door, handle = (only(graph, label) for label in ("cabinet", "door", "handle"))
@@ -87,8 +94,9 @@ def test_cabinet_seen_from_three_poses_then_opened():
     assert parent(graph, bottle) == ("cabinet", Relation.INSIDE)
     assert only(graph, "door").id == door.id  # moved, not duplicated
     assert only(graph, "cabinet").id == cabinet.id
-    assert not graph.node(cabinet.id).obstruction
-    assert graph.node(cabinet.id).unknown_volume_m3 < 0.3 * hidden_before  # inside seen
+    assert graph.node(cabinet.id).explored
+    assert not graph.node(cabinet.id).obstruction  # from the map: the inside was seen
+    assert graph.node(cabinet.id).unknown_volume_m3 < 0.3 * hidden_before
 
 
 def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
@@ -99,7 +107,7 @@ def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
     assert parent(graph, only(graph, "cup")) == ("table", Relation.ON)
     assert parent(graph, only(graph, "book")) == ("table", Relation.ON)
     assert table.obstruction and table.attributes["obstruction_region"] == "under"
-    hidden_before = table.unknown_volume_m3
+    hidden_before, score_before = table.unknown_volume_m3, table.obstruction_score
     assert not any(n.label == "ball" for n in graph.non_root_nodes())
 
     constructor.notify_action("sit", table.id)
@@ -108,8 +116,11 @@ def test_table_objects_on_it_and_a_ball_revealed_by_sitting():
     look(robot, constructor)
     ball = only(graph, "ball")
     assert parent(graph, ball) == ("table", Relation.UNDER)
-    assert table.unknown_volume_m3 < 0.9 * hidden_before  # part of it seen from low down
-    assert table.explored and not table.obstruction  # paper: explored, no obstruction
+    # Part of the space under it was seen from low down: the map's evidence dropped ...
+    assert table.unknown_volume_m3 < 0.9 * hidden_before
+    assert table.obstruction_score < score_before
+    # ... and the paper's rule clears it: explored nodes are no obstruction.
+    assert table.explored and not table.obstruction
 
 
 def test_bad_depth_on_a_rendered_frame_changes_nothing():
