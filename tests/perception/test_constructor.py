@@ -374,3 +374,37 @@ def test_explored_nodes_are_no_obstruction_only_when_configured(clears: bool):
     constructor.update(frame, VIEW_POSES[0], EXACT.detect(frame.rgb, frame))  # same view
     assert table.explored and table.unknown_volume_m3 > 0.01  # nothing new was seen
     assert table.obstruction is not clears
+
+
+@pytest.mark.parametrize(
+    ("skill", "cover", "hidden", "relation"),
+    [("flip", "box", "toy", Relation.INSIDE), ("lift", "cloth", "ball", Relation.UNDER)],
+)
+def test_objects_revealed_by_flip_and_lift_get_their_interaction_edges(
+    skill: str, cover: str, hidden: str, relation: Relation
+):
+    def room(cover_x: float) -> BoxScene:
+        scene = BoxScene()
+        height = 0.3 if cover == "box" else 0.2
+        scene.add(1, cover, (cover_x, 2.0, 0.0), (cover_x + 0.4, 2.4, height))
+        scene.add(2, hidden, (1.3, 2.1, 0.0), (1.5, 2.3, 0.15))  # inside the cover's box
+        return scene
+
+    pose = look_at([1.4, 0.6, 1.2], [1.4, 2.6, 0.0])
+    constructor = GraphConstructor(space_map=VoxelMap())
+    before = room(1.2).render(pose, K)
+    constructor.update(before, pose, EXACT.detect(before.rgb, before))
+    graph = constructor.graph
+    (cover_node,) = nodes_by_label(graph)[cover]
+    assert hidden not in nodes_by_label(graph)
+    assert parent_of(graph, cover_node.id) == ("room", Relation.ON)
+
+    constructor.notify_action(skill, cover_node.id)
+    after = room(1.9).render(pose, K)  # flipped / lifted, put down beside
+    stats = constructor.update(after, pose, EXACT.detect(after.rgb, after))
+    by_label = nodes_by_label(graph)
+    assert [n.id for n in by_label[cover]] == [cover_node.id] and cover_node.id in stats.moved
+    (hidden_node,) = by_label[hidden]
+    assert parent_of(graph, hidden_node.id) == (cover, relation)
+    assert constructor.interaction_parent(hidden_node.id) == (cover_node.id, relation)
+    assert graph.node(cover_node.id).explored
