@@ -3,6 +3,7 @@ apron hides what is under it from a standing robot (seen in the segmentation).""
 
 from __future__ import annotations
 
+import math
 import textwrap
 from pathlib import Path
 
@@ -71,3 +72,40 @@ def test_nothing_under_a_cloth_shows_from_the_start_view(tmp_path):
             assert (view.segmentation == by_name[f"cloth_{index}"]).sum() > 200, category
             assert (view.segmentation == by_name[f"hidden_{category}"]).sum() == 0, category
         assert np.isfinite(world.data.qacc).all()
+
+
+def _toy_pixels(robot, world, toy: str) -> int:
+    frame = robot.observe()
+    ids = [i for i, name in world.segment_names.items() if name == toy]
+    return int(np.isin(frame.segmentation, ids).sum())
+
+
+def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
+    """Standing 1.3-2.2 m from it (camera to toy) at three headings, the apron hides the toy;
+    sitting 1.6 m away the robot sees it under the apron."""
+    from curiousbot.robots.base import SE2Pose
+    from curiousbot.robots.sim import SimRobot, SimRobotConfig
+    from curiousbot.sim.robot_model import FRONT_CAMERA_POS_M
+
+    scene = load_scene("household", seed=0)
+    toy = scene.object("toy")
+    start = scene.robot_start
+    towards_start = math.atan2(start.y - toy.pose.y, start.x - toy.pose.x)
+    with SimWorld.from_scene(scene) as world:
+        config = SimRobotConfig.noiseless(width=320, height=240, hand_camera=False)
+        robot = SimRobot(world, config, np.random.default_rng(0))
+        for offset_rad in (-0.5, 0.0, 0.5):
+            side = towards_start + offset_rad
+            for distance_m in (2.2, 1.9, 1.6, 1.3):
+                reach = distance_m + FRONT_CAMERA_POS_M[0]  # camera ahead of the base centre
+                goal = SE2Pose(
+                    toy.pose.x + reach * math.cos(side),
+                    toy.pose.y + reach * math.sin(side),
+                    side + math.pi,  # facing the toy
+                )
+                assert robot.move_base(goal).success, (offset_rad, distance_m)
+                assert _toy_pixels(robot, world, "toy") == 0, (offset_rad, distance_m)
+                if distance_m == 1.6:
+                    assert robot.sit().success
+                    assert _toy_pixels(robot, world, "toy") > 20, offset_rad
+                    assert robot.stand().success

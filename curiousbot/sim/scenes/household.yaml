@@ -21,7 +21,7 @@ objects:
     pose: {x: 2.2, y: 2.85}
     jitter: {x_m: 0.1, y_m: 0.05}
     size_m: [1.0, 0.7, 0.45]
-    skirt_m: 0.25
+    skirt_m: 0.31  # 0.10 m gap: hidden standing (up to 2.2 m away), seen sitting 1.3-1.6 m
   - name: cabinet
     category: cabinet
     pose: {x: 4.7, y: 2.0, yaw: 3.14159}
