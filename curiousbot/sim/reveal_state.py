@@ -2,8 +2,9 @@
 
 For evaluation only (it reads simulator ground truth): a cabinet door swung open, a drawer
 pulled out, a box turned over, a cloth no longer over what it covered, a chair or carton
-pushed away, the camera lowered below a table top. Each check reports its measure and the
-threshold so a report can say by how much a skill fell short.
+pushed away, the camera lowered below a table top near what it hides and facing it. Each
+check reports its measure and the threshold so a report can say by how much a skill fell
+short (and a note when the measure passes but the robot sits too far or looks away).
 """
 
 from __future__ import annotations
@@ -32,6 +33,9 @@ class RevealConfig(BaseModel):
     cloth_clear_m: float = 0.05  # no cloth vertex within this of the hidden footprint
     pushed_m: float = 0.3  # displacement of a chair or carton
     below_top_m: float = 0.1  # camera this far below a table top
+    # ... and near the hidden objects, facing them: sitting elsewhere reveals nothing
+    sit_within_m: float = 2.0  # camera to hidden object, horizontally
+    sit_facing_rad: float = 0.6  # optical axis to hidden object, horizontally (HFOV/2 = 0.76)
 
 
 @dataclass(frozen=True)
@@ -42,6 +46,7 @@ class HostState:
     measure: float  # rad, m, fraction or cosine (see `unit`)
     threshold: float
     unit: str
+    note: str = ""  # why it is not revealed although the measure passes
 
 
 def _joint_value(world: SimWorld, joint: str) -> float:
@@ -54,6 +59,7 @@ def host_states(world: SimWorld, config: RevealConfig | None = None) -> dict[str
     out: dict[str, HostState] = {}
     for host, reveal in reveals(world.scene).items():
         label = reveal.host_label
+        note = ""
         if label == cat.CABINET:
             angle = _joint_value(world, f"{host}/door/hinge")
             state = (angle, config.door_open_rad, "rad")
@@ -75,11 +81,30 @@ def host_states(world: SimWorld, config: RevealConfig | None = None) -> dict[str
             top = table_top_z(world.scene.object(host))
             below = top - float(world.camera_pose(FRONT_CAMERA)[2, 3])
             state = (below, config.below_top_m, "m")
+            note = _sitting_note(world, reveal.hidden, config)
         else:  # pragma: no cover - reveals() only yields the labels above
             continue
         measure, threshold, unit = state
-        out[host] = HostState(host, reveal.skill, measure >= threshold, measure, threshold, unit)
+        revealed = measure >= threshold and not note
+        out[host] = HostState(host, reveal.skill, revealed, measure, threshold, unit, note)
     return out
+
+
+def _sitting_note(world: SimWorld, hidden: tuple[str, ...], config: RevealConfig) -> str:
+    """Empty if the front camera is near and faces every object hidden under the table,
+    else what is wrong: a low camera shows what is under a table only from close by."""
+    camera = world.camera_pose(FRONT_CAMERA)
+    axis = camera[:2, 2]
+    heading = math.atan2(axis[1], axis[0])
+    for name in hidden:
+        offset = world.body_pose(name)[:2, 3] - camera[:2, 3]
+        distance = float(np.linalg.norm(offset))
+        if distance > config.sit_within_m:
+            return f"camera {distance:.2f} m from {name!r} (> {config.sit_within_m} m)"
+        bearing = abs(math.remainder(math.atan2(offset[1], offset[0]) - heading, math.tau))
+        if bearing > config.sit_facing_rad:
+            return f"camera turned {bearing:.2f} rad away from {name!r} (> {config.sit_facing_rad})"
+    return ""
 
 
 def _cloth_clearance(world: SimWorld, cloth: str, hidden: tuple[str, ...]) -> float:

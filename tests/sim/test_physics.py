@@ -7,6 +7,8 @@ grasping is tested in tests/robots.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
@@ -146,6 +148,30 @@ def test_sitting_lowers_the_camera_so_the_object_under_the_table_shows():
         assert world.camera_pose(FRONT_CAMERA)[2, 3] < standing_z - 0.2
         assert revealed(world, "table")
         assert pixels(world, "ball") > 10
+
+
+def test_sitting_reveals_the_table_only_near_it_and_facing_it():
+    from curiousbot.robots.base import SE2Pose
+    from curiousbot.robots.sim import SimRobot, SimRobotConfig
+    from curiousbot.sim.reveal_state import RevealConfig
+
+    with SimWorld.from_scene(load_scene("check_underneath", seed=0)) as world:
+        robot = SimRobot(
+            world, SimRobotConfig.noiseless(width=W, height=H), np.random.default_rng(0)
+        )
+        start = robot.odometry()
+        assert robot.sit().success
+        assert revealed(world, "table")
+        far = host_states(world, RevealConfig(sit_within_m=0.5))["table"]
+        assert not far.revealed and far.measure >= far.threshold and "m from 'ball'" in far.note
+        assert robot.stand().success
+        assert robot.move_base(SE2Pose(start.x, start.y, start.yaw + math.pi)).success
+        assert robot.sit().success  # low, near, but looking away from the table
+        assert not revealed(world, "table")
+        state = host_states(world, RevealConfig(sit_within_m=5.0))["table"]
+        assert state.measure >= state.threshold
+        assert not state.revealed and "rad away from 'ball'" in state.note
+        assert pixels(world, "ball") == 0
 
 
 def test_cabinet_door_stays_shut_then_swings_open_when_its_handle_is_pulled():
