@@ -1,8 +1,19 @@
 """The paper's detector: YOLO-World boxes from a text vocabulary, masks from SAM.
 
 Runs through the `ultralytics` package (extra `curiousbot[yolo]`) with weight files the
-user gives (e.g. `yolov8s-worldv2.pt`, `sam_b.pt`); nothing is downloaded here. Without
-the package or the files a `MissingDependencyError` says what to install or pass.
+user gives (e.g. `yolov8s-worldv2.pt`, `sam_b.pt`). YOLO-World needs its vocabulary as
+CLIP text embeddings, and ultralytics' `set_classes` gets them by pip-installing the
+`clip` package and downloading the ViT-B/32 weights (about 340 MB) when they are missing.
+We never let it do that unasked; one of these must hold:
+
+- `classes_in_checkpoint=True`: the YOLO-World file was saved after `set_classes` (it
+  carries the embeddings and class names); no text encoder is loaded;
+- `text_encoder=<path to ViT-B-32.pt>` (the OpenAI CLIP checkpoint) with the `clip`
+  module installed (`clip-anytorch` on PyPI): the prompts are encoded from that file;
+- `allow_download=True`: ultralytics may install and download what it needs.
+
+Otherwise, or when any of these steps fails, a `MissingDependencyError` says what to
+install or pass.
 """
 
 from __future__ import annotations
@@ -42,6 +53,10 @@ class UltralyticsDetectorConfig(BaseModel):
 
     yolo_weights: Path | None = None  # YOLO-World checkpoint (required)
     sam_weights: Path | None = None  # SAM checkpoint (required)
+    # How the vocabulary's CLIP text embeddings are made (see the module docstring).
+    classes_in_checkpoint: bool = False  # yolo_weights saved after set_classes: use its names
+    text_encoder: Path | None = None  # local CLIP ViT-B/32 checkpoint (ViT-B-32.pt)
+    allow_download: bool = False  # let ultralytics pip-install clip and download ViT-B/32
     vocabulary: tuple[str, ...] = ALL_LABELS
     prompts: dict[str, str] = Field(default_factory=lambda: dict(DEFAULT_PROMPTS))
     min_score: float = Field(0.1, ge=0.0, le=1.0)  # paper: confidence > 0.1
@@ -122,6 +137,28 @@ def _resize_mask(mask: NDArray[np.bool_], height: int, width: int) -> NDArray[np
     return np.asarray(image.resize((width, height), Image.Resampling.NEAREST)) > 127
 
 
+_CLIP_HINT = (
+    "install the clip module (pip install clip-anytorch) and pass "
+    "text_encoder=<path to the OpenAI CLIP ViT-B-32.pt>, or pass a YOLO-World checkpoint "
+    "saved after set_classes with classes_in_checkpoint=True, or allow_download=True to "
+    "let ultralytics install clip and download ViT-B/32"
+)
+
+
+def labels_from_class_names(names: Mapping[int, str] | Sequence[str],
+                            prompts: Mapping[str, str]) -> list[str]:
+    """Our labels for a checkpoint's class names (index order): a name that is one of the
+    prompts maps back to its label, any other name becomes a label itself."""
+    ordered = [names[i] for i in sorted(names)] if isinstance(names, Mapping) else list(names)
+    if not ordered:
+        raise PerceptionError(
+            "the YOLO-World checkpoint holds no class names; save it after set_classes, "
+            "or set classes_in_checkpoint=False"
+        )
+    by_prompt = {text: label for label, text in prompts.items()}
+    return [by_prompt.get(str(name), str(name).strip().replace(" ", "_")) for name in ordered]
+
+
 def _require_file(path: Path | None, what: str, option: str) -> Path:
     if path is None:
         raise MissingDependencyError(what, f"pass {option}=<path to the checkpoint file>")
@@ -143,11 +180,37 @@ class UltralyticsDetector:
             ) from None
         yolo_path = _require_file(config.yolo_weights, "YOLO-World weights", "yolo_weights")
         sam_path = _require_file(config.sam_weights, "SAM weights", "sam_weights")
-        self.labels, texts = build_vocabulary(config.vocabulary, config.prompts)
+        encoder_path = None
+        if not config.classes_in_checkpoint:
+            if config.text_encoder is not None:
+                encoder_path = _require_file(
+                    config.text_encoder, "the CLIP text encoder", "text_encoder"
+                )
+            elif not config.allow_download:
+                raise MissingDependencyError("the CLIP text encoder YOLO-World needs", _CLIP_HINT)
         self._yolo = ultralytics.YOLOWorld(str(yolo_path))
-        self._yolo.set_classes(texts)
+        if config.classes_in_checkpoint:
+            self.labels = labels_from_class_names(self._yolo.names, config.prompts)
+        else:
+            self.labels, texts = build_vocabulary(config.vocabulary, config.prompts)
+            self._set_classes(texts, encoder_path)
         self._sam = ultralytics.SAM(str(sam_path))
-        log.info("YOLO-World %s + SAM %s, %d classes", yolo_path, sam_path, len(texts))
+        log.info("YOLO-World %s + SAM %s, %d classes", yolo_path, sam_path, len(self.labels))
+
+    def _set_classes(self, texts: list[str], encoder_path: Path | None) -> None:
+        """Text embeddings of the prompts; from `encoder_path` when given (no download)."""
+        try:
+            if encoder_path is not None:
+                # WorldModel.get_text_pe uses a cached `clip_model` when one is set; CLIP
+                # (clip.load) takes a checkpoint path as well as a model name.
+                from ultralytics.nn.text_model import CLIP
+
+                self._yolo.model.clip_model = CLIP(str(encoder_path), self.config.device)
+            self._yolo.set_classes(texts)
+        except Exception as exc:  # pip, network, a wrong file: all mean "no text encoder"
+            raise MissingDependencyError(
+                "the CLIP text encoder YOLO-World needs", f"{_CLIP_HINT} (failed: {exc})"
+            ) from exc
 
     def detect(self, rgb: NDArray[np.uint8], frame: Frame | None = None) -> list[Detection]:
         if rgb.ndim != 3 or rgb.shape[2] != 3:

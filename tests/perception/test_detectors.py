@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-import importlib.util
+import sys
+import types
 from dataclasses import replace
 
 import numpy as np
@@ -146,15 +147,151 @@ def test_detections_from_model_arrays():
         detections_from_arrays(boxes, [0, 0, 0], [0.9] * 3, masks[:1], ["cup"], (20, 30))
 
 
-@pytest.mark.skipif(importlib.util.find_spec("ultralytics") is not None,
-                    reason="ultralytics is installed")
-def test_missing_ultralytics_says_what_to_install(tmp_path):
+def test_missing_ultralytics_says_what_to_install(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ultralytics", None)  # import fails as if not installed
     with pytest.raises(MissingDependencyError, match=r"curiousbot\[yolo\]"):
         UltralyticsDetector(UltralyticsDetectorConfig(yolo_weights=tmp_path / "w.pt"))
 
 
-@pytest.mark.skipif(importlib.util.find_spec("ultralytics") is None,
-                    reason="ultralytics is not installed")
-def test_missing_weights_say_what_to_pass(tmp_path):  # pragma: no cover - needs the extra
+class FakeArray:
+    """What ultralytics results hold: tensors with .cpu().numpy()."""
+
+    def __init__(self, values) -> None:
+        self.values = np.asarray(values)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def cpu(self) -> FakeArray:
+        return self
+
+    def numpy(self) -> np.ndarray:
+        return self.values
+
+
+class FakeUltralytics(types.ModuleType):
+    """A stand-in `ultralytics` module: YOLO-World finds a cup and a table, SAM masks them.
+
+    It records what the detector asked of it; `set_classes` fails the way the real one
+    does offline when `fail_set_classes` is set.
+    """
+
+    def __init__(self) -> None:
+        super().__init__("ultralytics")
+        self.calls: list[tuple] = []
+        self.fail_set_classes: Exception | None = None
+        self.checkpoint_names: dict[int, str] = {}
+        fake = self
+
+        class YOLOWorld:
+            def __init__(self, path: str) -> None:
+                fake.calls.append(("yolo", path))
+                self.model = types.SimpleNamespace(clip_model=None)
+                self.names = dict(fake.checkpoint_names)
+
+            def set_classes(self, texts) -> None:
+                fake.calls.append(("set_classes", list(texts), self.model.clip_model))
+                if fake.fail_set_classes is not None:
+                    raise fake.fail_set_classes
+                self.names = dict(enumerate(texts))
+
+            def predict(self, bgr, conf, imgsz, device, verbose):
+                fake.calls.append(("predict", bgr.copy(), conf))
+                boxes = types.SimpleNamespace(
+                    xyxy=FakeArray([[2, 1, 6, 4], [0, 5, 8, 8], [1, 1, 2, 2]]),
+                    cls=FakeArray([0.0, 1.0, 0.0]), conf=FakeArray([0.9, 0.4, 0.05]))
+                return [types.SimpleNamespace(boxes=boxes)]
+
+        class SAM:
+            def __init__(self, path: str) -> None:
+                fake.calls.append(("sam", path))
+
+            def __call__(self, bgr, bboxes, device, verbose):
+                masks = np.zeros((len(bboxes), 8, 10), dtype=np.float32)
+                for index, (x0, y0, x1, y1) in enumerate(np.asarray(bboxes, int)):
+                    masks[index, y0:y1, x0:x1] = 1.0
+                return [types.SimpleNamespace(masks=types.SimpleNamespace(data=FakeArray(masks)))]
+
+        self.YOLOWorld = YOLOWorld
+        self.SAM = SAM
+
+
+@pytest.fixture
+def fake_ultralytics(monkeypatch, tmp_path):
+    module = FakeUltralytics()
+    text_model = types.ModuleType("ultralytics.nn.text_model")
+
+    class CLIP:
+        def __init__(self, size: str, device) -> None:
+            module.calls.append(("clip", size, device))
+            self.size = size
+
+    text_model.CLIP = CLIP
+    monkeypatch.setitem(sys.modules, "ultralytics", module)
+    monkeypatch.setitem(sys.modules, "ultralytics.nn", types.ModuleType("ultralytics.nn"))
+    monkeypatch.setitem(sys.modules, "ultralytics.nn.text_model", text_model)
+    for name in ("world.pt", "sam.pt", "ViT-B-32.pt"):
+        (tmp_path / name).write_bytes(b"weights")
+    return module, tmp_path
+
+
+def test_missing_weights_say_what_to_pass(fake_ultralytics):
+    _, folder = fake_ultralytics
     with pytest.raises(MissingDependencyError, match="yolo_weights"):
-        UltralyticsDetector(UltralyticsDetectorConfig(yolo_weights=tmp_path / "none.pt"))
+        UltralyticsDetector(UltralyticsDetectorConfig(yolo_weights=folder / "none.pt"))
+    with pytest.raises(MissingDependencyError, match="sam_weights"):
+        UltralyticsDetector(UltralyticsDetectorConfig(yolo_weights=folder / "world.pt"))
+    with pytest.raises(MissingDependencyError, match="text_encoder"):
+        UltralyticsDetector(UltralyticsDetectorConfig(
+            yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
+            text_encoder=folder / "missing.pt"))
+
+
+def test_no_text_encoder_is_downloaded_unless_allowed(fake_ultralytics):
+    fake, folder = fake_ultralytics
+    weights = {"yolo_weights": folder / "world.pt", "sam_weights": folder / "sam.pt"}
+    with pytest.raises(MissingDependencyError, match=r"clip-anytorch.*classes_in_checkpoint"):
+        UltralyticsDetector(UltralyticsDetectorConfig(**weights))
+    assert fake.calls == []  # refused before loading anything
+    fake.fail_set_classes = ConnectionError("no route to the CLIP weights")
+    with pytest.raises(MissingDependencyError, match="no route to the CLIP weights"):
+        UltralyticsDetector(UltralyticsDetectorConfig(**weights, allow_download=True))
+
+
+def test_detect_through_ultralytics_with_a_local_text_encoder(fake_ultralytics):
+    fake, folder = fake_ultralytics
+    config = UltralyticsDetectorConfig(
+        yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
+        text_encoder=folder / "ViT-B-32.pt", vocabulary=("cup", "drawer_unit"))
+    detector = UltralyticsDetector(config)
+    assert isinstance(detector, Detector)
+    clip_call, set_call = fake.calls[1], fake.calls[2]
+    assert clip_call == ("clip", str(folder / "ViT-B-32.pt"), "cpu")
+    assert set_call[0] == "set_classes" and set_call[1] == ["cup", "chest of drawers"]
+    assert set_call[2].size == str(folder / "ViT-B-32.pt")  # encoded with the given file
+    rgb = np.zeros((8, 10, 3), dtype=np.uint8)
+    rgb[..., 0] = 200  # red
+    detections = detector.detect(rgb)
+    predict = next(call for call in fake.calls if call[0] == "predict")
+    assert predict[1][0, 0].tolist() == [0, 0, 200]  # ultralytics got BGR
+    assert [(d.label, d.score) for d in detections] == [("cup", 0.9), ("drawer_unit", 0.4)]
+    assert detections[0].box_xyxy == (2, 1, 6, 4) and detections[0].num_pixels == 12
+    with pytest.raises(PerceptionError, match="HxWx3"):
+        detector.detect(rgb[..., 0])
+
+
+def test_a_checkpoint_with_its_classes_needs_no_text_encoder(fake_ultralytics):
+    fake, folder = fake_ultralytics
+    fake.checkpoint_names = {0: "mug", 1: "chest of drawers"}
+    detector = UltralyticsDetector(UltralyticsDetectorConfig(
+        yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
+        classes_in_checkpoint=True))
+    assert not any(call[0] in ("set_classes", "clip") for call in fake.calls)
+    assert detector.labels == ["mug", "drawer_unit"]
+    assert [d.label for d in detector.detect(np.zeros((8, 10, 3), np.uint8))] == [
+        "mug", "drawer_unit"]
+    fake.checkpoint_names = {}
+    with pytest.raises(PerceptionError, match="no class names"):
+        UltralyticsDetector(UltralyticsDetectorConfig(
+            yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
+            classes_in_checkpoint=True))
