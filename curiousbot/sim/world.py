@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -295,8 +296,9 @@ class SimWorld:
             try:
                 renderer = mujoco.Renderer(self.model, height=height, width=width)
             except Exception as exc:  # GL errors come as several types
+                backend = os.environ.get("MUJOCO_GL", "") or "unset"
                 raise missing_backend_error(
-                    f"creating a {width}x{height} renderer failed ({exc})"
+                    f"creating a {width}x{height} renderer with MUJOCO_GL={backend} failed ({exc})"
                 ) from None
             flags = renderer.scene.flags
             flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.config.shadows
