@@ -2,8 +2,10 @@
 
 MjSpec has no flexcomp builder, so the grid is written as a tiny MJCF document, parsed
 into its own spec and attached at the cloth's pose (the compiler expands it into one body
-per vertex plus the flex). Flex contacts happen at the vertices only, so the vertex radius
-must be large enough that nothing pokes through (0.015 m, see NOTES.md).
+per vertex plus the flex). Geoms collide with the flex's triangles inflated by the vertex
+radius; with 0.005 m objects still poked through the deforming sheet, 0.015 m fixed it
+(measured; see "Cloth" in docs/scenes.md). Objects taller than 0.15 m are not covered
+(curiousbot.sim.layout rejects them): the coarse grid slides off a narrow top.
 """
 
 from __future__ import annotations
