@@ -5,8 +5,10 @@ and its camera-z compared with the depth measured there:
 
     z < d - band           -> FREE     (the ray passed through it)
     d - band <= z <= d + band -> UNKNOWN (the surface itself: occupied, not free)
-    d + band < z <= d + unknown_depth -> UNKNOWN if it was UNEXPLORED (occluded)
+    d + band < z <= min(d + unknown_depth, far) -> UNKNOWN if it was UNEXPLORED (occluded)
     farther behind          -> unchanged (too far behind the surface to say)
+`far` is the frustum's far cut (the farthest valid depth in the image plus one band): no
+voxel beyond it changes, so the index box may be any box holding the frustum.
 Voxels behind the camera, off the image, at pixels with invalid depth (0, NaN, inf, beyond
 `max_depth_m`) and OUTSIDE voxels are left as they are.
 
@@ -82,6 +84,7 @@ def depth_test_numpy(
     max_depth_m: float,
     band_m: float,
     unknown_depth_m: float = math.inf,
+    far_m: float = math.inf,
 ) -> None:
     """Update `labels` in place for the voxels of `box` (reference implementation)."""
     (i0, j0, k0), (i1, j1, k1) = box
@@ -108,7 +111,8 @@ def depth_test_numpy(
     valid &= block != _OUTSIDE
     free = valid & (zc < d - band_m)
     surface = valid & ~free & (zc <= d + band_m)
-    behind = valid & ~free & ~surface & (zc <= d + unknown_depth_m) & (block == _UNEXPLORED)
+    behind = (valid & ~free & ~surface & (zc <= d + unknown_depth_m) & (zc <= far_m)
+              & (block == _UNEXPLORED))
     block[free] = _FREE
     block[surface | behind] = _UNKNOWN
 
@@ -147,7 +151,7 @@ def _tile_bounds(
 def _test_voxel(
     labels: NDArray[np.uint8], i: int, j: int, k: int, zc: float, xc: float, yc: float,
     fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
-    max_depth_m: float, band_m: float, unknown_depth_m: float,
+    max_depth_m: float, band_m: float, unknown_depth_m: float, far_m: float,
 ) -> None:  # pragma: no cover - compiled
     height, width = depth_m.shape
     if zc <= _MIN_Z_M:
@@ -166,7 +170,7 @@ def _test_voxel(
         return
     if zc < d - band_m:
         labels[i, j, k] = 1  # FREE
-    elif zc <= d + band_m or (label == 0 and zc <= d + unknown_depth_m):
+    elif zc <= d + band_m or (label == 0 and zc <= d + unknown_depth_m and zc <= far_m):
         labels[i, j, k] = 2  # UNKNOWN: the surface, or occluded and never seen
 
 
@@ -178,7 +182,7 @@ def _classify_block(
     a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
     ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
     fx: float, fy: float, cx: float, cy: float, width: int, height: int,
-    band_m: float, unknown_depth_m: float, tile_min: NDArray[np.float64],
+    band_m: float, unknown_depth_m: float, far_m: float, tile_min: NDArray[np.float64],
     tile_max: NDArray[np.float64], tile_any: NDArray[np.bool_], tile: int,
 ) -> int:  # pragma: no cover - compiled
     """How every voxel of the block [a0, a1) x [b0, b1) x [c0, c1) would be tested.
@@ -213,6 +217,8 @@ def _classify_block(
         return _SKIP
     if behind_camera:
         return _UNDECIDED
+    if zmin - 1e-6 > far_m:
+        return _SKIP  # beyond the frustum's far cut: no voxel of it is updated
     pu0 = math.floor(umin + 0.5) - 1
     pu1 = math.floor(umax + 0.5) + 1
     pv0 = math.floor(vmin + 0.5) - 1
@@ -236,7 +242,8 @@ def _classify_block(
         return _ALL_FREE
     if zmin - 1e-6 > dmax + unknown_depth_m:
         return _SKIP  # too far behind every surface it can meet
-    if zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m:
+    if (zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m
+            and zmax + 1e-6 < far_m):
         return _ALL_BEHIND
     return _UNDECIDED
 
@@ -264,7 +271,7 @@ def _test_block_voxels(
     labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
     ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
     fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
-    max_depth_m: float, band_m: float, unknown_depth_m: float,
+    max_depth_m: float, band_m: float, unknown_depth_m: float, far_m: float,
 ) -> None:  # pragma: no cover - compiled
     for i in range(a0, a1):
         x = ox + (i + 0.5) * voxel_size_m
@@ -279,7 +286,7 @@ def _test_block_voxels(
                 xc = ax + r[0, 2] * z + r[0, 3]
                 yc = ay + r[1, 2] * z + r[1, 3]
                 _test_voxel(labels, i, j, k, zc, xc, yc, fx, fy, cx, cy, depth_m,
-                            max_depth_m, band_m, unknown_depth_m)
+                            max_depth_m, band_m, unknown_depth_m, far_m)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -304,6 +311,7 @@ def _depth_test_kernel(
     max_depth_m: float,
     band_m: float,
     unknown_depth_m: float,
+    far_m: float,
     tile_min: NDArray[np.float64],
     tile_max: NDArray[np.float64],
     tile_any: NDArray[np.bool_],
@@ -328,7 +336,8 @@ def _depth_test_kernel(
             c1 = min(c0 + big, k1)
             kind = _classify_block(a0, a1, b0, b1, c0, c1, ox, oy, oz, voxel_size_m, r,
                                    fx, fy, cx, cy, width, height, band_m,
-                                   unknown_depth_m, tile_min, tile_max, tile_any, tile)
+                                   unknown_depth_m, far_m, tile_min, tile_max, tile_any,
+                                   tile)
             if kind == _SKIP:
                 continue
             if kind != _UNDECIDED:
@@ -342,7 +351,7 @@ def _depth_test_kernel(
                         sc1 = min(sc + block, c1)
                         sub = _classify_block(sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
                                               voxel_size_m, r, fx, fy, cx, cy, width,
-                                              height, band_m, unknown_depth_m, tile_min,
+                                              height, band_m, unknown_depth_m, far_m, tile_min,
                                               tile_max, tile_any, tile)
                         if sub == _SKIP:
                             continue
@@ -351,7 +360,7 @@ def _depth_test_kernel(
                             continue
                         _test_block_voxels(labels, sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
                                            voxel_size_m, r, fx, fy, cx, cy, depth_m,
-                                           max_depth_m, band_m, unknown_depth_m)
+                                           max_depth_m, band_m, unknown_depth_m, far_m)
 
 
 _TILE_PX = 8
@@ -370,6 +379,7 @@ def depth_test_numba(
     max_depth_m: float,
     band_m: float,
     unknown_depth_m: float = math.inf,
+    far_m: float = math.inf,
 ) -> None:
     """Update `labels` in place for the voxels of `box` (compiled, parallel over x).
 
@@ -402,6 +412,7 @@ def depth_test_numba(
         float(max_depth_m),
         float(band_m),
         float(unknown_depth_m),
+        float(far_m),
         tile_min,
         tile_max,
         tile_any,

@@ -1,7 +1,12 @@
 """The 4-label voxel map: a fixed grid over the workspace, updated by depth testing.
 
-Only the voxels in the bounding box of the camera frustum (cut at the farthest valid depth)
-are touched, so the cost of an update depends on the view, not on the size of the map.
+Only voxels inside the camera frustum, cut at the farthest valid depth, change; the
+kernels visit the grid's voxels in the frustum's bounding box (clipped to the grid) and
+skip whole blocks off the image or beyond the cut. The cost of an update therefore grows
+with the grid's voxels *in view*, not with the map's total size: a 10 x 10 x 3 m grid
+holding a 5 x 7 m room costs about twice the room's own grid per frame
+(benchmarks/perception.py), because its frustum is no longer clipped at the room's walls
+and ceiling height, and the occluded space behind the walls is labelled too.
 """
 
 from __future__ import annotations
@@ -104,12 +109,9 @@ class VoxelMap:
         self, depth_m: NDArray[np.float32], intrinsics: CameraIntrinsics, world_T_camera: ArrayLike
     ) -> tuple[IndexBox | None, int]:
         """Index box of the frustum cut at the farthest valid depth, and the valid pixel count."""
-        with np.errstate(invalid="ignore"):
-            valid = (depth_m > 0) & (depth_m <= self.config.max_depth_m)
-        count = int(np.count_nonzero(valid))
-        if count == 0:
+        far, count = self._far_cut(depth_m)
+        if far is None:
             return None, 0
-        far = float(depth_m[valid].max()) + self._band_m
         w, h = intrinsics.width, intrinsics.height
         us = np.array([-0.5, w - 0.5, -0.5, w - 0.5])
         vs = np.array([-0.5, -0.5, h - 0.5, h - 0.5])
@@ -121,6 +123,16 @@ class VoxelMap:
         pad = self.grid.voxel_size_m
         box = self.grid.index_box(corners_world.min(axis=0) - pad, corners_world.max(axis=0) + pad)
         return box, count
+
+    def _far_cut(self, depth_m: NDArray[np.float32]) -> tuple[float | None, int]:
+        """The frustum's far cut (farthest valid depth plus one band, metres; None: no valid
+        depth) and the valid pixel count. No voxel beyond the cut changes."""
+        with np.errstate(invalid="ignore"):
+            valid = (depth_m > 0) & (depth_m <= self.config.max_depth_m)
+        count = int(np.count_nonzero(valid))
+        if count == 0:
+            return None, 0
+        return float(depth_m[valid].max()) + self._band_m, count
 
     def integrate(
         self,
@@ -142,6 +154,7 @@ class VoxelMap:
         if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
             raise VoxelMapError(f"world_T_camera must be a finite 4x4 matrix, got {pose.shape}")
         box, count = self.frustum_box(depth, intrinsics, pose)
+        far, _ = self._far_cut(depth)
         self._last_box = box
         if box is None:
             log.debug("no valid depth in view; voxel map unchanged")
@@ -162,6 +175,7 @@ class VoxelMap:
             self.config.max_depth_m,
             self._band_m,
             math.inf if cfg_unknown is None else max(cfg_unknown, self._band_m),
+            math.inf if far is None else far,
         )
         return IntegrationResult(box, count)
 

@@ -273,3 +273,30 @@ def test_property_fast_labels_equal_reference(eye, target, wall_m, seed):
         vmap.integrate(depth, intrinsics, pose)
     np.testing.assert_array_equal(maps[0].labels, maps[1].labels)
     assert not np.array_equal(maps[0].labels, start)  # the view did change the map
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_nothing_beyond_the_far_cut_changes_though_the_index_box_holds_it(backend: str):
+    """An oblique view: the index box (axis-aligned) reaches past the farthest depth."""
+    vmap = small_map(backend)
+    pose = look_at([0.3, 0.3, 1.0], [2.0, 2.0, 0.8])
+    depth = np.full((K_SMALL.height, K_SMALL.width), 1.5, dtype=np.float32)
+    result = vmap.integrate(depth, K_SMALL, pose)
+    far_m = 1.5 + vmap.grid.voxel_size_m
+    (i0, j0, k0), (i1, j1, k1) = result.box
+    index = np.stack(np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), np.arange(k0, k1),
+                                 indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = vmap.grid.centres(index)
+    camera_T_world = np.linalg.inv(pose)
+    cam = centres @ camera_T_world[:3, :3].T + camera_T_world[:3, 3]
+    z = cam[:, 2]
+    u = K_SMALL.fx * cam[:, 0] / np.maximum(z, 1e-6) + K_SMALL.cx
+    v = K_SMALL.fy * cam[:, 1] / np.maximum(z, 1e-6) + K_SMALL.cy
+    on_image = (z > 0) & (u >= 0) & (u < K_SMALL.width - 1) & (v >= 0) & (v < K_SMALL.height - 1)
+    labels = vmap.labels[index[:, 0], index[:, 1], index[:, 2]]
+    beyond = on_image & (z > far_m + 1e-6)
+    near_behind = on_image & (z > 1.5 + 2 * vmap.grid.voxel_size_m) & (z < far_m)
+    assert beyond.sum() > 100  # the box does hold voxels past the cut
+    assert np.all(labels[beyond] == VoxelLabel.UNEXPLORED)
+    assert np.all(labels[on_image & (z < 1.5 - 0.1)] == VoxelLabel.FREE)
+    assert not near_behind.any() or np.all(labels[near_behind] == VoxelLabel.UNKNOWN)
