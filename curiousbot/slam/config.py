@@ -69,7 +69,7 @@ class LoopClosureConfig(_Strict):
     """Registration of a new keyframe against older keyframes that see the same place."""
 
     enabled: bool = True
-    radius_m: float = Field(1.0, gt=0)  # camera centres closer than this are candidates
+    radius_m: float = Field(1.5, gt=0)  # camera centres closer than this are candidates
     max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
     max_candidates: int = Field(2, ge=0)
     skip_recent: int = Field(5, ge=1)  # the last keyframes are linked (or nearly) already

@@ -22,6 +22,35 @@ logger = logging.getLogger(__name__)
 _registration = o3d.pipelines.registration
 
 
+def odometry_information(
+    target_T_source: NDArray[np.float64], config: PoseGraphConfig
+) -> NDArray[np.float64]:
+    """6x6 information (rotation first) of an odometry increment: sigma grows with motion."""
+    distance_m = se3.translation_m(target_T_source)
+    angle_rad = se3.rotation_rad(target_T_source)
+    sigma_m = config.odometry_sigma_m + config.odometry_sigma_m_per_m * distance_m
+    sigma_rad = (
+        config.odometry_sigma_rad
+        + config.odometry_sigma_rad_per_rad * angle_rad
+        + config.odometry_sigma_rad_per_m * distance_m
+    )
+    return np.diag([sigma_rad**-2] * 3 + [sigma_m**-2] * 3)
+
+
+def registration_information(
+    information: NDArray[np.float64], config: PoseGraphConfig
+) -> NDArray[np.float64] | None:
+    """A registration Hessian rescaled so its mean translational sigma is the configured one.
+
+    The Hessian's scale is a pixel count (far too confident for correlated pixels); its
+    shape is kept, so weakly observed directions stay weak. None when it is empty.
+    """
+    trace_t = float(np.trace(information[3:, 3:])) / 3.0
+    if not np.isfinite(trace_t) or trace_t <= 0:
+        return None
+    return information * (config.registration_sigma_m**-2 / trace_t)
+
+
 class KeyframeGraph:
     """Keyframe poses and the factors between them; `optimize` updates the poses."""
 
@@ -48,16 +77,7 @@ class KeyframeGraph:
         self, source: int, target: int, target_T_source: NDArray[np.float64]
     ) -> None:
         """An odometry factor whose uncertainty grows with the distance and turn travelled."""
-        c = self.config
-        distance_m = se3.translation_m(target_T_source)
-        angle_rad = se3.rotation_rad(target_T_source)
-        sigma_m = c.odometry_sigma_m + c.odometry_sigma_m_per_m * distance_m
-        sigma_rad = (
-            c.odometry_sigma_rad
-            + c.odometry_sigma_rad_per_rad * angle_rad
-            + c.odometry_sigma_rad_per_m * distance_m
-        )
-        information = np.diag([sigma_rad**-2] * 3 + [sigma_m**-2] * 3)
+        information = odometry_information(target_T_source, self.config)
         self._add_edge(source, target, target_T_source, information, uncertain=False)
 
     def add_registration_edge(
@@ -74,11 +94,10 @@ class KeyframeGraph:
         far too confident for correlated pixels); we keep its shape, so weakly observed
         directions stay weak, and set its translational scale to `registration_sigma_m`.
         """
-        trace_t = float(np.trace(information[3:, 3:])) / 3.0
-        if not np.isfinite(trace_t) or trace_t <= 0:
+        scaled = registration_information(information, self.config)
+        if scaled is None:
             logger.warning("registration edge %d->%d has no information; skipped", source, target)
             return
-        scaled = information * (self.config.registration_sigma_m**-2 / trace_t)
         self._add_edge(source, target, target_T_source, scaled, uncertain=loop_closure)
         if loop_closure:
             self.loop_closures += 1
