@@ -48,8 +48,14 @@ from curiousbot.perception import GraphConstructor, SimDetector
 from curiousbot.perception.constructor import STAGES
 from curiousbot.robots.base import SE2Pose
 
-SCENES = ("cabinet_corner", "check_underneath", "household", "open_drawers", "push_boxes",
-          "flip_boxes")
+SCENES = (
+    "cabinet_corner",
+    "check_underneath",
+    "household",
+    "open_drawers",
+    "push_boxes",
+    "flip_boxes",
+)
 HEADINGS_RAD = (0.0, 0.3, -0.3)
 TOUR_SCENE = "household"
 TOUR_POSITIONS_XY = ((1.6, 1.0), (2.6, 1.6), (1.2, 1.9))
@@ -109,16 +115,23 @@ def render_tour(width: int, height: int, seed: int):
     return TOUR_SCENE, room, frames
 
 
-def grid_config(room_xy: tuple[float, float], size_m: tuple[float, float, float] | None
-                ) -> VoxelMapConfig:
+def grid_config(
+    room_xy: tuple[float, float], size_m: tuple[float, float, float] | None
+) -> VoxelMapConfig:
     """The room's own grid, 2 m high (size None), or a grid of `size_m` centred on the room."""
     if size_m is None:
-        return VoxelMapConfig(voxel_size_m=VOXEL_M, workspace_min_m=(0.0, 0.0, 0.0),
-                              workspace_max_m=(room_xy[0], room_xy[1], 2.0))
+        return VoxelMapConfig(
+            voxel_size_m=VOXEL_M,
+            workspace_min_m=(0.0, 0.0, 0.0),
+            workspace_max_m=(room_xy[0], room_xy[1], 2.0),
+        )
     centre = np.array(room_xy) / 2.0
     half = np.array(size_m[:2]) / 2.0
-    return VoxelMapConfig(voxel_size_m=VOXEL_M, workspace_min_m=(*(centre - half), 0.0),
-                          workspace_max_m=(*(centre + half), size_m[2]))
+    return VoxelMapConfig(
+        voxel_size_m=VOXEL_M,
+        workspace_min_m=(*(centre - half), 0.0),
+        workspace_max_m=(*(centre + half), size_m[2]),
+    )
 
 
 def time_constructor(sequences) -> tuple[dict[str, list[float]], list[GraphConstructor]]:
@@ -150,8 +163,9 @@ def time_voxels(scenes, sizes_m: list[tuple[float, float, float] | None]) -> lis
     return out
 
 
-def time_octomap_and_ours(scenes, count: int, max_range_m: float
-                          ) -> tuple[list[float], list[float]]:
+def time_octomap_and_ours(
+    scenes, count: int, max_range_m: float
+) -> tuple[list[float], list[float]]:
     """OctoMap insertPointCloud and our room-grid update on the same frames (ms each).
 
     Both start empty for each frame: OctoMap a new tree, ours a new grid.
@@ -179,8 +193,13 @@ def time_octomap_and_ours(scenes, count: int, max_range_m: float
 
 
 def _row(table: Table, name: str, values: list[float], *extra: str) -> None:
-    table.add_row(name, f"{statistics.mean(values):.2f}", f"{statistics.median(values):.2f}",
-                  f"{np.percentile(values, 90):.2f}", *extra)
+    table.add_row(
+        name,
+        f"{statistics.mean(values):.2f}",
+        f"{statistics.median(values):.2f}",
+        f"{np.percentile(values, 90):.2f}",
+        *extra,
+    )
 
 
 def main() -> None:
@@ -203,17 +222,23 @@ def main() -> None:
 
     scene_stages, _ = time_constructor(scenes)
     tour_stages, (tour_constructor,) = time_constructor([tour])
-    table = Table(title="graph update, 640x480, voxel map over the scene's room at 2 cm "
-                        "(detector excluded), one pass per frame")
+    table = Table(
+        title="graph update, 640x480, voxel map over the scene's room at 2 cm "
+        "(detector excluded), one pass per frame"
+    )
     for column in ("stage", "mean ms", "median ms", "p90 ms"):
         table.add_column(column, justify="right" if column != "stage" else "left")
     for stage, values in scene_stages.items():
-        _row(table, f"{stage} (scenes, {len(values)} frames)" if stage == "total" else stage,
-             values)
+        _row(
+            table, f"{stage} (scenes, {len(values)} frames)" if stage == "total" else stage, values
+        )
     nodes = len(tour_constructor.graph.non_root_nodes())
     for stage in ("associate", "voxel", "total"):
-        _row(table, f"{stage}, household tour ({len(tour_stages[stage])} frames, "
-                    f"{nodes} nodes at the end)", tour_stages[stage])
+        _row(
+            table,
+            f"{stage}, household tour ({len(tour_stages[stage])} frames, {nodes} nodes at the end)",
+            tour_stages[stage],
+        )
     console.print(table)
 
     sizes = [None, TARGET_ROOM_M, HOUSE_M]
@@ -222,8 +247,9 @@ def main() -> None:
     maps = Table(title=f"voxel update only, the {len(room)} scene frames, 2 cm")
     for column in ("map", "mean ms", "median ms", "p90 ms", "voxels"):
         maps.add_column(column, justify="right" if column != "map" else "left")
-    room_voxels = statistics.mean(VoxelMap(grid_config(r, None)).grid.num_voxels
-                                  for _, r, _ in scenes)
+    room_voxels = statistics.mean(
+        VoxelMap(grid_config(r, None)).grid.num_voxels for _, r, _ in scenes
+    )
     target_voxels = VoxelMap(grid_config((3.0, 4.0), TARGET_ROOM_M)).grid.num_voxels
     house_voxels = VoxelMap(grid_config((3.0, 4.0), HOUSE_M)).grid.num_voxels
     _row(maps, "ours, the scene's room x 2 m", room, f"{room_voxels:,.0f} (mean)")
@@ -236,9 +262,11 @@ def main() -> None:
     every_total = scene_stages["total"] + tour_stages["total"]
     octomap_ratio = float(np.median(np.array(octomap) / np.array(ours_same)))
     house_vs_room = float(np.median(np.array(house) / np.array(room)))  # frame by frame
-    print(f"graph_update_hz={1000.0 / statistics.mean(every_total):.1f} "
-          f"voxel_ms={statistics.mean(target):.2f} octomap_ratio={octomap_ratio:.1f} "
-          f"house_vs_room={house_vs_room:.2f}")
+    print(
+        f"graph_update_hz={1000.0 / statistics.mean(every_total):.1f} "
+        f"voxel_ms={statistics.mean(target):.2f} octomap_ratio={octomap_ratio:.1f} "
+        f"house_vs_room={house_vs_room:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -67,8 +67,10 @@ def fill_dropouts(depth_m: NDArray[np.float32], max_depth_m: float) -> NDArray[n
     rows, cols = np.nonzero(inner)
     rows += 1
     cols += 1
-    nearest = np.minimum(np.minimum(depth[rows - 1, cols], depth[rows + 1, cols]),
-                         np.minimum(depth[rows, cols - 1], depth[rows, cols + 1]))
+    nearest = np.minimum(
+        np.minimum(depth[rows - 1, cols], depth[rows + 1, cols]),
+        np.minimum(depth[rows, cols - 1], depth[rows, cols + 1]),
+    )
     filled = depth.copy()
     filled[rows, cols] = nearest
     return filled
@@ -112,8 +114,14 @@ def depth_test_numpy(
     valid &= block != _OUTSIDE
     free = valid & (zc < d - band_m)
     surface = valid & ~free & (zc <= d + band_m)
-    behind = (valid & ~free & ~surface & (zc <= d + unknown_depth_m) & (zc <= far_m)
-              & (block == _UNEXPLORED))
+    behind = (
+        valid
+        & ~free
+        & ~surface
+        & (zc <= d + unknown_depth_m)
+        & (zc <= far_m)
+        & (block == _UNEXPLORED)
+    )
     block[free] = _FREE
     block[surface | behind] = _UNKNOWN
 
@@ -150,9 +158,22 @@ def _tile_bounds(
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _test_voxel(
-    labels: NDArray[np.uint8], i: int, j: int, k: int, zc: float, xc: float, yc: float,
-    fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
-    max_depth_m: float, band_m: float, unknown_depth_m: float, far_m: float,
+    labels: NDArray[np.uint8],
+    i: int,
+    j: int,
+    k: int,
+    zc: float,
+    xc: float,
+    yc: float,
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    depth_m: NDArray[np.float32],
+    max_depth_m: float,
+    band_m: float,
+    unknown_depth_m: float,
+    far_m: float,
 ) -> None:  # pragma: no cover - compiled
     height, width = depth_m.shape
     if zc <= _MIN_Z_M:
@@ -180,11 +201,30 @@ _UNDECIDED, _SKIP, _ALL_FREE, _ALL_BEHIND = 0, 1, 2, 3
 
 @numba.njit(cache=True, nogil=True)
 def _classify_block(
-    a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
-    ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
-    fx: float, fy: float, cx: float, cy: float, width: int, height: int,
-    band_m: float, unknown_depth_m: float, far_m: float, tile_min: NDArray[np.float64],
-    tile_max: NDArray[np.float64], tile_any: NDArray[np.bool_], tile: int,
+    a0: int,
+    a1: int,
+    b0: int,
+    b1: int,
+    c0: int,
+    c1: int,
+    ox: float,
+    oy: float,
+    oz: float,
+    voxel_size_m: float,
+    r: NDArray[np.float64],
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    width: int,
+    height: int,
+    band_m: float,
+    unknown_depth_m: float,
+    far_m: float,
+    tile_min: NDArray[np.float64],
+    tile_max: NDArray[np.float64],
+    tile_any: NDArray[np.bool_],
+    tile: int,
 ) -> int:  # pragma: no cover - compiled
     """How every voxel of the block [a0, a1) x [b0, b1) x [c0, c1) would be tested.
 
@@ -243,8 +283,7 @@ def _classify_block(
         return _ALL_FREE
     if zmin - 1e-6 > dmax + unknown_depth_m:
         return _SKIP  # too far behind every surface it can meet
-    if (zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m
-            and zmax + 1e-6 < far_m):
+    if zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m and zmax + 1e-6 < far_m:
         return _ALL_BEHIND
     return _UNDECIDED
 
@@ -269,10 +308,27 @@ def _fill_block(
 
 @numba.njit(cache=True, nogil=True)
 def _test_block_voxels(
-    labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int,
-    ox: float, oy: float, oz: float, voxel_size_m: float, r: NDArray[np.float64],
-    fx: float, fy: float, cx: float, cy: float, depth_m: NDArray[np.float32],
-    max_depth_m: float, band_m: float, unknown_depth_m: float, far_m: float,
+    labels: NDArray[np.uint8],
+    a0: int,
+    a1: int,
+    b0: int,
+    b1: int,
+    c0: int,
+    c1: int,
+    ox: float,
+    oy: float,
+    oz: float,
+    voxel_size_m: float,
+    r: NDArray[np.float64],
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    depth_m: NDArray[np.float32],
+    max_depth_m: float,
+    band_m: float,
+    unknown_depth_m: float,
+    far_m: float,
 ) -> None:  # pragma: no cover - compiled
     for i in range(a0, a1):
         x = ox + (i + 0.5) * voxel_size_m
@@ -286,8 +342,24 @@ def _test_block_voxels(
                 zc = az + r[2, 2] * z + r[2, 3]
                 xc = ax + r[0, 2] * z + r[0, 3]
                 yc = ay + r[1, 2] * z + r[1, 3]
-                _test_voxel(labels, i, j, k, zc, xc, yc, fx, fy, cx, cy, depth_m,
-                            max_depth_m, band_m, unknown_depth_m, far_m)
+                _test_voxel(
+                    labels,
+                    i,
+                    j,
+                    k,
+                    zc,
+                    xc,
+                    yc,
+                    fx,
+                    fy,
+                    cx,
+                    cy,
+                    depth_m,
+                    max_depth_m,
+                    band_m,
+                    unknown_depth_m,
+                    far_m,
+                )
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -335,10 +407,32 @@ def _depth_test_kernel(
         for bk in range(nbk):
             c0 = k0 + bk * big
             c1 = min(c0 + big, k1)
-            kind = _classify_block(a0, a1, b0, b1, c0, c1, ox, oy, oz, voxel_size_m, r,
-                                   fx, fy, cx, cy, width, height, band_m,
-                                   unknown_depth_m, far_m, tile_min, tile_max, tile_any,
-                                   tile)
+            kind = _classify_block(
+                a0,
+                a1,
+                b0,
+                b1,
+                c0,
+                c1,
+                ox,
+                oy,
+                oz,
+                voxel_size_m,
+                r,
+                fx,
+                fy,
+                cx,
+                cy,
+                width,
+                height,
+                band_m,
+                unknown_depth_m,
+                far_m,
+                tile_min,
+                tile_max,
+                tile_any,
+                tile,
+            )
             if kind == _SKIP:
                 continue
             if kind != _UNDECIDED:
@@ -350,18 +444,60 @@ def _depth_test_kernel(
                     sb1 = min(sb + block, b1)
                     for sc in range(c0, c1, block):
                         sc1 = min(sc + block, c1)
-                        sub = _classify_block(sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
-                                              voxel_size_m, r, fx, fy, cx, cy, width,
-                                              height, band_m, unknown_depth_m, far_m, tile_min,
-                                              tile_max, tile_any, tile)
+                        sub = _classify_block(
+                            sa,
+                            sa1,
+                            sb,
+                            sb1,
+                            sc,
+                            sc1,
+                            ox,
+                            oy,
+                            oz,
+                            voxel_size_m,
+                            r,
+                            fx,
+                            fy,
+                            cx,
+                            cy,
+                            width,
+                            height,
+                            band_m,
+                            unknown_depth_m,
+                            far_m,
+                            tile_min,
+                            tile_max,
+                            tile_any,
+                            tile,
+                        )
                         if sub == _SKIP:
                             continue
                         if sub != _UNDECIDED:
                             _fill_block(labels, sa, sa1, sb, sb1, sc, sc1, sub)
                             continue
-                        _test_block_voxels(labels, sa, sa1, sb, sb1, sc, sc1, ox, oy, oz,
-                                           voxel_size_m, r, fx, fy, cx, cy, depth_m,
-                                           max_depth_m, band_m, unknown_depth_m, far_m)
+                        _test_block_voxels(
+                            labels,
+                            sa,
+                            sa1,
+                            sb,
+                            sb1,
+                            sc,
+                            sc1,
+                            ox,
+                            oy,
+                            oz,
+                            voxel_size_m,
+                            r,
+                            fx,
+                            fy,
+                            cx,
+                            cy,
+                            depth_m,
+                            max_depth_m,
+                            band_m,
+                            unknown_depth_m,
+                            far_m,
+                        )
 
 
 _TILE_PX = 8

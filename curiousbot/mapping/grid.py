@@ -24,9 +24,7 @@ class VoxelGrid:
     shape: tuple[int, int, int]
 
     @classmethod
-    def from_bounds(
-        cls, min_m: ArrayLike, max_m: ArrayLike, voxel_size_m: float
-    ) -> VoxelGrid:
+    def from_bounds(cls, min_m: ArrayLike, max_m: ArrayLike, voxel_size_m: float) -> VoxelGrid:
         """The smallest grid of `voxel_size_m` cubes covering the box [min_m, max_m]."""
         lo = np.asarray(min_m, dtype=np.float64).reshape(-1)
         hi = np.asarray(max_m, dtype=np.float64).reshape(-1)

@@ -108,8 +108,12 @@ def _count_behind(
     forward = view / norm
     side = np.array([-forward[1], forward[0]])
     corners = np.array(
-        [[node_min[0], node_min[1]], [node_min[0], node_max[1]],
-         [node_max[0], node_min[1]], [node_max[0], node_max[1]]]
+        [
+            [node_min[0], node_min[1]],
+            [node_min[0], node_max[1]],
+            [node_max[0], node_min[1]],
+            [node_max[0], node_max[1]],
+        ]
     )
     along = (corners - centre[:2]) @ forward
     across = (corners - centre[:2]) @ side

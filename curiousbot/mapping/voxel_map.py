@@ -115,8 +115,14 @@ class VoxelMap:
         w, h = intrinsics.width, intrinsics.height
         us = np.array([-0.5, w - 0.5, -0.5, w - 0.5])
         vs = np.array([-0.5, -0.5, h - 0.5, h - 0.5])
-        rays = np.stack([(us - intrinsics.cx) / intrinsics.fx, (vs - intrinsics.cy) / intrinsics.fy,
-                         np.ones(4)], axis=1)
+        rays = np.stack(
+            [
+                (us - intrinsics.cx) / intrinsics.fx,
+                (vs - intrinsics.cy) / intrinsics.fy,
+                np.ones(4),
+            ],
+            axis=1,
+        )
         corners_camera = np.vstack([np.zeros(3), rays * far])
         pose = np.asarray(world_T_camera, dtype=np.float64)
         corners_world = corners_camera @ pose[:3, :3].T + pose[:3, 3]
@@ -206,12 +212,17 @@ class VoxelMap:
         return all(a0[d] < b1[d] and b0[d] < a1[d] for d in range(3))
 
     # -- obstruction ---------------------------------------------------------------------
-    def score(self, graph: ObjectGraph, node_id: NodeId, camera_position_world: ArrayLike
-              ) -> ObstructionResult:
+    def score(
+        self, graph: ObjectGraph, node_id: NodeId, camera_position_world: ArrayLike
+    ) -> ObstructionResult:
         """Score one node without changing it."""
-        return score_node(graph.node(node_id), self.labels, self.grid,
-                          np.asarray(camera_position_world, dtype=np.float64),
-                          self.config.obstruction)
+        return score_node(
+            graph.node(node_id),
+            self.labels,
+            self.grid,
+            np.asarray(camera_position_world, dtype=np.float64),
+            self.config.obstruction,
+        )
 
     def update_obstructions(
         self,
@@ -228,8 +239,11 @@ class VoxelMap:
         camera = np.asarray(camera_position_world, dtype=np.float64).reshape(3)
         ids = [n.id for n in graph.non_root_nodes()] if node_ids is None else list(node_ids)
         reach = max(
-            [self.config.obstruction.behind_depth_m, self.config.obstruction.under_depth_m,
-             *self.config.obstruction.behind_depth_by_label_m.values()]
+            [
+                self.config.obstruction.behind_depth_m,
+                self.config.obstruction.under_depth_m,
+                *self.config.obstruction.behind_depth_by_label_m.values(),
+            ]
         )
         results: dict[NodeId, ObstructionResult] = {}
         for node_id in ids:

@@ -57,8 +57,9 @@ def voxel_downsample(points: NDArray[np.floating], voxel_size_m: float) -> Point
     return (sums / counts[:, None]).astype(np.float32)
 
 
-def _largest_depth_clusters(depth: NDArray[np.float64], config: BackprojectionConfig
-                            ) -> NDArray[np.bool_]:
+def _largest_depth_clusters(
+    depth: NDArray[np.float64], config: BackprojectionConfig
+) -> NDArray[np.bool_]:
     order = np.argsort(depth, kind="stable")
     sorted_depth = depth[order]
     gaps = np.diff(sorted_depth)
@@ -95,8 +96,9 @@ def mask_pixels(
     coarse = depth[::4, ::4][usable[::4, ::4]]
     if coarse.size:
         pixel_m = float(np.median(coarse)) / intrinsics.fx
-        stride = int(np.clip(np.floor(config.voxel_size_m / (2.0 * pixel_m)), 1,
-                             config.max_pixel_stride))
+        stride = int(
+            np.clip(np.floor(config.voxel_size_m / (2.0 * pixel_m)), 1, config.max_pixel_stride)
+        )
         if stride > 1 and np.count_nonzero(usable[::stride, ::stride]) >= config.min_points:
             rows, cols = np.nonzero(usable[::stride, ::stride])
             rows *= stride

@@ -217,8 +217,14 @@ class GraphConstructor:
         observations: list[tuple[Detection, NDArray[np.float32]]] = []
         for detection in confident:
             assert detection.box_xyxy is not None
-            points = backproject(detection.mask, detection.box_xyxy, depth, intrinsics, pose,
-                                 self.config.backprojection)
+            points = backproject(
+                detection.mask,
+                detection.box_xyxy,
+                depth,
+                intrinsics,
+                pose,
+                self.config.backprojection,
+            )
             if len(points) >= self.config.min_detection_points:
                 observations.append((detection, points))
         now = time.perf_counter()
@@ -310,8 +316,9 @@ class GraphConstructor:
         keys = self._keys(points)
         lo, hi = points.min(axis=0).astype(np.float64), points.max(axis=0).astype(np.float64)
         row = self._iou_row(detection.label, keys, lo, hi)
-        best_iou, best_id = max(row, key=lambda item: (item[0], -self._age_rank(item[1])),
-                                default=(0.0, None))
+        best_iou, best_id = max(
+            row, key=lambda item: (item[0], -self._age_rank(item[1])), default=(0.0, None)
+        )
         if best_id is not None and best_iou >= self.config.new_node_iou:
             self._fuse_into(best_id, points, detection, pose)
             return best_id, "fused"
@@ -343,8 +350,9 @@ class GraphConstructor:
                 self._fuse_into(other_id, points, detection, pose)
                 return other_id, "fused"
         node_id = self.graph.next_id()
-        node = ObjectNode(id=node_id, label=detection.label, score=float(detection.score),
-                          points=points)
+        node = ObjectNode(
+            id=node_id, label=detection.label, score=float(detection.score), points=points
+        )
         node.attributes["label_votes"] = {detection.label: round(float(detection.score), 4)}
         node.normal = self._normal(points, pose[:3, 3])
         self.graph.add_node(node)
@@ -353,8 +361,13 @@ class GraphConstructor:
 
     def _similar_container(self, label: str, points: NDArray[np.float32]) -> NodeId | None:
         """The node of a similar label whose box holds the detection's points, if one."""
-        similar = {other for group in self.config.similar_labels if label in group
-                   for other in group if other != label}
+        similar = {
+            other
+            for group in self.config.similar_labels
+            if label in group
+            for other in group
+            if other != label
+        }
         if not similar:
             return None
         pad = self.config.association_voxel_m
@@ -363,8 +376,9 @@ class GraphConstructor:
             if node.label not in similar or not node.has_bounds:
                 continue
             assert node.bounds_min is not None and node.bounds_max is not None
-            inside = np.all((points >= node.bounds_min - pad)
-                            & (points <= node.bounds_max + pad), axis=1)
+            inside = np.all(
+                (points >= node.bounds_min - pad) & (points <= node.bounds_max + pad), axis=1
+            )
             if float(np.mean(inside)) >= self.config.similar_containment:
                 found.append(node.id)
         return found[0] if len(found) == 1 else None
@@ -438,8 +452,9 @@ class GraphConstructor:
             track.last_seen_update = self.update_count
 
     @staticmethod
-    def _normal(points: NDArray[np.float32], camera_world: NDArray[np.float64]
-                ) -> NDArray[np.float64] | None:
+    def _normal(
+        points: NDArray[np.float32], camera_world: NDArray[np.float64]
+    ) -> NDArray[np.float64] | None:
         """Direction of least spread of the points (a face's normal), towards the camera."""
         if len(points) < 3:
             return None
@@ -498,8 +513,9 @@ class GraphConstructor:
         """Share of `small`'s points inside `big`'s box padded by one association voxel."""
         assert big.bounds_min is not None and big.bounds_max is not None
         pad = self.config.association_voxel_m
-        inside = np.all((small.points >= big.bounds_min - pad)
-                        & (small.points <= big.bounds_max + pad), axis=1)
+        inside = np.all(
+            (small.points >= big.bounds_min - pad) & (small.points <= big.bounds_max + pad), axis=1
+        )
         return float(np.mean(inside)) if len(inside) else 0.0
 
     def _footprint_containment(self, small: ObjectNode, big: ObjectNode) -> float:
@@ -508,13 +524,13 @@ class GraphConstructor:
         assert small.bounds_min is not None and small.bounds_max is not None
         assert big.bounds_min is not None and big.bounds_max is not None
         z_overlap = min(small.bounds_max[2], big.bounds_max[2]) - max(
-            small.bounds_min[2], big.bounds_min[2])
+            small.bounds_min[2], big.bounds_min[2]
+        )
         if z_overlap < self.config.merge_min_z_overlap_m:
             return 0.0
         pad = self.config.association_voxel_m
         xy = small.points[:, :2]
-        inside = np.all((xy >= big.bounds_min[:2] - pad) & (xy <= big.bounds_max[:2] + pad),
-                        axis=1)
+        inside = np.all((xy >= big.bounds_min[:2] - pad) & (xy <= big.bounds_max[:2] + pad), axis=1)
         return float(np.mean(inside)) if len(inside) else 0.0
 
     def _merge_duplicates(self, touched: Iterable[NodeId]) -> list[NodeId]:
@@ -553,7 +569,8 @@ class GraphConstructor:
     def _fuse_nodes(self, keep: NodeId, gone: NodeId) -> None:
         kept_node = self.graph.node(keep)
         kept_votes = kept_node.attributes.setdefault(
-            "label_votes", {kept_node.label: float(kept_node.score)})
+            "label_votes", {kept_node.label: float(kept_node.score)}
+        )
         for label, votes in self.graph.node(gone).attributes.get("label_votes", {}).items():
             kept_votes[label] = round(kept_votes.get(label, 0.0) + votes, 4)
         try:
@@ -631,8 +648,9 @@ class GraphConstructor:
             track.keys = self._keys(node.points)
             # Points right on the floor or a wall survive carving (the surface behind them
             # is within the margin): losing most points at once also means "gone".
-            too_few = len(node.points) < max(self.config.min_node_points,
-                                             self.config.min_kept_fraction * before)
+            too_few = len(node.points) < max(
+                self.config.min_node_points, self.config.min_kept_fraction * before
+            )
             if too_few and node.id not in moving:
                 log.info("node %r (%s) seen through everywhere: removed", node.id, node.label)
                 self.graph.remove_node(node.id)
@@ -680,12 +698,22 @@ class GraphConstructor:
             if node.label in self.config.relations.part_parents or not node.has_bounds:
                 continue
             assert node.bounds_min is not None and node.bounds_max is not None
-            gap = np.maximum(0.0, np.maximum(node.bounds_min - pending.anchor_max,
-                                             pending.anchor_min - node.bounds_max))
+            gap = np.maximum(
+                0.0,
+                np.maximum(
+                    node.bounds_min - pending.anchor_max, pending.anchor_min - node.bounds_max
+                ),
+            )
             if float(np.linalg.norm(gap)) <= radius:
                 self._interaction_parent[node_id] = (pending.target, pending.relation)
-                log.info("node %r (%s) revealed by %s: %s %r", node_id, node.label,
-                         pending.skill, pending.relation.value, pending.target)
+                log.info(
+                    "node %r (%s) revealed by %s: %s %r",
+                    node_id,
+                    node.label,
+                    pending.skill,
+                    pending.relation.value,
+                    pending.target,
+                )
 
     def _tick_pending(self) -> None:
         pending = self._pending

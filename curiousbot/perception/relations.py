@@ -60,8 +60,10 @@ class RelationConfig(BaseModel):
 
 
 def box_gap_m(
-    a_min: NDArray[np.float64], a_max: NDArray[np.float64],
-    b_min: NDArray[np.float64], b_max: NDArray[np.float64],
+    a_min: NDArray[np.float64],
+    a_max: NDArray[np.float64],
+    b_min: NDArray[np.float64],
+    b_max: NDArray[np.float64],
 ) -> float:
     """Euclidean distance between two axis-aligned boxes (0 when they touch or overlap)."""
     gap = np.maximum(0.0, np.maximum(a_min - b_max, b_min - a_max))
@@ -124,8 +126,11 @@ def find_support(table: BoxTable, i: int, config: RelationConfig) -> NodeId | No
         return None
     area = table.footprint_m2()
     excluded = np.isin(table.labels, [*config.on_excluded_parents, *config.part_parents])
-    level = (~excluded & (area > area[i])
-             & (np.abs(table.lo[i, 2] - table.hi[:, 2]) <= config.on_max_gap_m))
+    level = (
+        ~excluded
+        & (area > area[i])
+        & (np.abs(table.lo[i, 2] - table.hi[:, 2]) <= config.on_max_gap_m)
+    )
     level[i] = False
     ok = level & (table.xy_overlap_fraction(i) >= config.on_min_xy_overlap)
     candidates = np.flatnonzero(ok)
@@ -134,8 +139,9 @@ def find_support(table: BoxTable, i: int, config: RelationConfig) -> NodeId | No
         return table.ids[int(best)]
     if table.lo[i, 2] - config.floor_z_m < config.elevated_clearance_m:
         return None
-    gap = np.maximum(0.0, np.maximum(table.lo[i, :2] - table.hi[:, :2],
-                                     table.lo[:, :2] - table.hi[i, :2]))
+    gap = np.maximum(
+        0.0, np.maximum(table.lo[i, :2] - table.hi[:, :2], table.lo[:, :2] - table.hi[i, :2])
+    )
     xy_gap = np.linalg.norm(gap, axis=1)
     candidates = np.flatnonzero(level & (xy_gap <= config.elevated_max_xy_gap_m))
     if candidates.size == 0:

@@ -79,9 +79,7 @@ class SimDetector:
             )
         segmentation = np.asarray(frame.segmentation)
         if segmentation.shape != rgb.shape[:2]:
-            raise PerceptionError(
-                f"segmentation is {segmentation.shape}, rgb is {rgb.shape[:2]}"
-            )
+            raise PerceptionError(f"segmentation is {segmentation.shape}, rgb is {rgb.shape[:2]}")
         cfg = self.config
         detections: list[Detection] = []
         # find_objects wants labels >= 1: shift ids so that -1 (nothing) becomes 0.

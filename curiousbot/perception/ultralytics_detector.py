@@ -145,8 +145,9 @@ _CLIP_HINT = (
 )
 
 
-def labels_from_class_names(names: Mapping[int, str] | Sequence[str],
-                            prompts: Mapping[str, str]) -> list[str]:
+def labels_from_class_names(
+    names: Mapping[int, str] | Sequence[str], prompts: Mapping[str, str]
+) -> list[str]:
     """Our labels for a checkpoint's class names (index order): a name that is one of the
     prompts maps back to its label, any other name becomes a label itself."""
     ordered = [names[i] for i in sorted(names)] if isinstance(names, Mapping) else list(names)
@@ -217,8 +218,9 @@ class UltralyticsDetector:
             raise PerceptionError(f"rgb must be HxWx3, got {rgb.shape}")
         bgr = np.ascontiguousarray(rgb[:, :, ::-1])  # ultralytics reads arrays as BGR
         cfg = self.config
-        found = self._yolo.predict(bgr, conf=cfg.min_score, imgsz=cfg.image_size,
-                                   device=cfg.device, verbose=False)[0]
+        found = self._yolo.predict(
+            bgr, conf=cfg.min_score, imgsz=cfg.image_size, device=cfg.device, verbose=False
+        )[0]
         boxes = found.boxes.xyxy.cpu().numpy()
         if len(boxes) == 0:
             return []
@@ -226,5 +228,6 @@ class UltralyticsDetector:
         scores = found.boxes.conf.cpu().numpy()
         segmented = self._sam(bgr, bboxes=boxes, device=cfg.device, verbose=False)[0]
         masks = None if segmented.masks is None else segmented.masks.data.cpu().numpy()
-        return detections_from_arrays(boxes, classes, scores, masks, self.labels,
-                                      rgb.shape[:2], cfg.min_score)
+        return detections_from_arrays(
+            boxes, classes, scores, masks, self.labels, rgb.shape[:2], cfg.min_score
+        )

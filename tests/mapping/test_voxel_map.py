@@ -52,8 +52,12 @@ def test_wall_seen_head_on_gives_free_then_surface_then_unexplored_behind_camera
     vmap.integrate(wall_depth(0.5, 2.5, K_SMALL), K_SMALL, pose)
     labels = vmap.labels_at([[1.5, 1.5, 1.0], [1.5, 2.5, 1.0], [1.5, 3.0, 1.0], [1.5, 0.2, 1.0]])
     # Beyond the farthest measured surface the frustum is cut: still unexplored.
-    assert labels.tolist() == [VoxelLabel.FREE, VoxelLabel.UNKNOWN, VoxelLabel.UNEXPLORED,
-                               VoxelLabel.UNEXPLORED]
+    assert labels.tolist() == [
+        VoxelLabel.FREE,
+        VoxelLabel.UNKNOWN,
+        VoxelLabel.UNEXPLORED,
+        VoxelLabel.UNEXPLORED,
+    ]
     # Far off to the side of the frustum stays unexplored.
     assert vmap.labels_at([[0.05, 1.0, 1.0]])[0] == VoxelLabel.UNEXPLORED
 
@@ -130,8 +134,16 @@ def test_kernels_agree_on_a_fine_grid_with_random_labels():
     depth = rng.uniform(0.2, 1.5, size=(30, 40)).astype(np.float32)
     box = ((0, 0, 0), (40, 50, 30))
     a, b = labels.copy(), labels.copy()
-    args = (origin, 0.02, box, np.linalg.inv(pose), (intrinsics.fx, intrinsics.fy,
-            intrinsics.cx, intrinsics.cy), depth, 6.0, 0.02)
+    args = (
+        origin,
+        0.02,
+        box,
+        np.linalg.inv(pose),
+        (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy),
+        depth,
+        6.0,
+        0.02,
+    )
     depth_test_numpy(a, *args)
     depth_test_numba(b, *args)
     np.testing.assert_array_equal(a, b)
@@ -158,9 +170,15 @@ def test_bad_configuration_and_input_raise_clear_errors():
         vmap.integrate(np.ones((60, 80), np.float32), K_SMALL, np.eye(3))
 
 
-def cabinet_front_depth(eye_y: float, face_y: float, wall_y: float, intrinsics: CameraIntrinsics,
-                        pose: np.ndarray, face_x: tuple[float, float], face_z: tuple[float, float]
-                        ) -> np.ndarray:
+def cabinet_front_depth(
+    eye_y: float,
+    face_y: float,
+    wall_y: float,
+    intrinsics: CameraIntrinsics,
+    pose: np.ndarray,
+    face_x: tuple[float, float],
+    face_z: tuple[float, float],
+) -> np.ndarray:
     """Depth of a wall with a rectangle (a cabinet's front) standing in front of it."""
     depth = wall_depth(eye_y, wall_y, intrinsics)
     camera_T_world = np.linalg.inv(pose)
@@ -215,11 +233,15 @@ def test_fast_path_equals_reference_on_structured_views_with_dropouts():
     """Smooth surfaces let the fast path decide whole blocks; labels must still match."""
     rng = np.random.default_rng(11)
     intrinsics = CameraIntrinsics.from_fov(160, 120, np.deg2rad(80))
-    maps = [VoxelMap(VoxelMapConfig(voxel_size_m=0.02, backend=b, room_max_m=(3.0, 3.9, 2.0)))
-            for b in ("numba", "numpy")]
-    for eye, target, face_y in (([1.5, 0.3, 1.0], [1.5, 3.0, 1.0], 1.5),
-                                ([1.0, 0.4, 1.3], [1.8, 3.0, 0.6], 1.9),
-                                ([2.2, 0.3, 0.6], [1.2, 3.5, 1.0], 2.4)):
+    maps = [
+        VoxelMap(VoxelMapConfig(voxel_size_m=0.02, backend=b, room_max_m=(3.0, 3.9, 2.0)))
+        for b in ("numba", "numpy")
+    ]
+    for eye, target, face_y in (
+        ([1.5, 0.3, 1.0], [1.5, 3.0, 1.0], 1.5),
+        ([1.0, 0.4, 1.3], [1.8, 3.0, 0.6], 1.9),
+        ([2.2, 0.3, 0.6], [1.2, 3.5, 1.0], 2.4),
+    ):
         pose = look_at(eye, target)
         depth = cabinet_front_depth(eye[1], face_y, 3.6, intrinsics, pose, (1.2, 1.8), (0.4, 1.0))
         depth[rng.random(depth.shape) < 0.02] = 0.0  # sensor dropouts
@@ -263,8 +285,10 @@ def test_property_fast_labels_equal_reference(eye, target, wall_m, seed):
     depth[10:25, 12:30] = wall_m * rng.uniform(0.3, 0.9)
     depth[rng.random(depth.shape) < 0.03] = 0.0
     pose = look_at(eye, target)
-    maps = [small_map(b, room_min_m=(0.1, 0.1, 0.0), room_max_m=(2.9, 3.9, 1.9))
-            for b in ("numba", "numpy")]
+    maps = [
+        small_map(b, room_min_m=(0.1, 0.1, 0.0), room_max_m=(2.9, 3.9, 1.9))
+        for b in ("numba", "numpy")
+    ]
     outside = maps[0].labels == VoxelLabel.OUTSIDE
     start = rng.integers(0, 3, size=outside.shape).astype(np.uint8)  # some history
     start[outside] = VoxelLabel.OUTSIDE
@@ -284,8 +308,9 @@ def test_nothing_beyond_the_far_cut_changes_though_the_index_box_holds_it(backen
     result = vmap.integrate(depth, K_SMALL, pose)
     far_m = 1.5 + vmap.grid.voxel_size_m
     (i0, j0, k0), (i1, j1, k1) = result.box
-    index = np.stack(np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), np.arange(k0, k1),
-                                 indexing="ij"), axis=-1).reshape(-1, 3)
+    index = np.stack(
+        np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), np.arange(k0, k1), indexing="ij"), axis=-1
+    ).reshape(-1, 3)
     centres = vmap.grid.centres(index)
     camera_T_world = np.linalg.inv(pose)
     cam = centres @ camera_T_world[:3, :3].T + camera_T_world[:3, 3]

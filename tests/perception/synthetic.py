@@ -63,12 +63,19 @@ class BoxScene:
             Box(-1, (-t, y, 0.0), (x + t, y + t, z)),
         ]
 
-    def render(self, world_T_camera: np.ndarray, intrinsics: CameraIntrinsics, t: float = 0.0
-               ) -> Frame:
+    def render(
+        self, world_T_camera: np.ndarray, intrinsics: CameraIntrinsics, t: float = 0.0
+    ) -> Frame:
         h, w = intrinsics.height, intrinsics.width
         u, v = np.meshgrid(np.arange(w), np.arange(h))
-        rays_cam = np.stack([(u - intrinsics.cx) / intrinsics.fx,
-                             (v - intrinsics.cy) / intrinsics.fy, np.ones_like(u, float)], -1)
+        rays_cam = np.stack(
+            [
+                (u - intrinsics.cx) / intrinsics.fx,
+                (v - intrinsics.cy) / intrinsics.fy,
+                np.ones_like(u, float),
+            ],
+            -1,
+        )
         rays = rays_cam.reshape(-1, 3) @ world_T_camera[:3, :3].T
         origin = world_T_camera[:3, 3]
         best = np.full(len(rays), np.inf)
@@ -89,9 +96,16 @@ class BoxScene:
         rgb = np.zeros((h, w, 3), dtype=np.uint8)
         rgb[..., 0] = (seg * 37) % 255
         rgb[..., 1] = np.clip(depth * 60, 0, 255).astype(np.uint8)
-        return Frame(rgb=rgb, depth_m=depth, intrinsics=intrinsics, t=t,
-                     world_T_camera_odom=world_T_camera, segmentation=seg,
-                     segment_labels=dict(self.labels), world_T_camera_true=world_T_camera)
+        return Frame(
+            rgb=rgb,
+            depth_m=depth,
+            intrinsics=intrinsics,
+            t=t,
+            world_T_camera_odom=world_T_camera,
+            segmentation=seg,
+            segment_labels=dict(self.labels),
+            world_T_camera_true=world_T_camera,
+        )
 
 
 # Segment ids of the standard test scene.
@@ -111,8 +125,12 @@ def standard_scene(door_open: bool = False) -> BoxScene:
     # Cabinet against the far wall y = 4: open-front shell 0.8 wide, 0.5 deep, 0.9 high.
     x0, x1, y0, y1, z1 = 1.8, 2.6, 3.5, 4.0, 0.9
     scene.add(CABINET, "cabinet", (x0, y1 - 0.02, 0.0), (x1, y1, z1))  # back
-    for box in (((x0, y0, 0.0), (x0 + 0.02, y1, z1)), ((x1 - 0.02, y0, 0.0), (x1, y1, z1)),
-                ((x0, y0, z1 - 0.02), (x1, y1, z1)), ((x0, y0, 0.0), (x1, y1, 0.02))):
+    for box in (
+        ((x0, y0, 0.0), (x0 + 0.02, y1, z1)),
+        ((x1 - 0.02, y0, 0.0), (x1, y1, z1)),
+        ((x0, y0, z1 - 0.02), (x1, y1, z1)),
+        ((x0, y0, 0.0), (x1, y1, 0.02)),
+    ):
         scene.boxes.append(Box(CABINET, *box))
     if door_open:  # swung 90 degrees about the hinge at x0: now a slab along y
         scene.add(DOOR, "door", (x0 - 0.02, y0 - 0.78, 0.02), (x0, y0, z1 - 0.02))

@@ -13,8 +13,8 @@ pytestmark = pytest.mark.sim
 
 def test_perceive_writes_the_graph_and_prints_it(tmp_path):
     result = CliRunner().invoke(
-        app, ["perceive", "check_underneath", "--out", str(tmp_path), "--views", "2",
-              "--no-noise"])
+        app, ["perceive", "check_underneath", "--out", str(tmp_path), "--views", "2", "--no-noise"]
+    )
     assert result.exit_code == 0, result.output
     graph = load_graph(tmp_path / "graph.json")
     labels = sorted(n.label for n in graph.non_root_nodes())

@@ -198,7 +198,11 @@ def test_iou_association_threshold_and_labels():
     paper.update(frame, pose, detections)
     paper.update(frame, pose, relabelled)
     assert sorted(n.label for n in paper.graph.non_root_nodes()) == [
-        "bottle", "bottle", "cup", "cup"]  # paper: other label, C = 0, new nodes
+        "bottle",
+        "bottle",
+        "cup",
+        "cup",
+    ]  # paper: other label, C = 0, new nodes
     constructor.update(frame, pose, relabelled)  # default: a vote (2 cup vs 1 bottle)
     assert sorted(n.label for n in constructor.graph.non_root_nodes()) == ["cup", "cup"]
     constructor.update(frame, pose, relabelled)

@@ -44,8 +44,11 @@ def test_exact_detections_reproduce_the_segmentation(frame):
             by_segment[segment_id] = (label, mask)
     assert len(detections) == len(by_segment)
     for detection in detections:
-        matches = [sid for sid, (label, mask) in by_segment.items()
-                   if label == detection.label and np.array_equal(mask, detection.mask)]
+        matches = [
+            sid
+            for sid, (label, mask) in by_segment.items()
+            if label == detection.label and np.array_equal(mask, detection.mask)
+        ]
         assert len(matches) == 1
         assert detection.score == 1.0
         assert detection.box_xyxy == mask_box(detection.mask)
@@ -83,8 +86,10 @@ def test_noise_is_seeded_and_close_to_the_documented_rates(frame):
 
 
 def test_false_positives_land_on_the_background(frame):
-    detector = SimDetector(SimDetectorConfig(false_positive_rate=1.0, miss_rate=0.0,
-                                             small_miss_rate=0.0), np.random.default_rng(1))
+    detector = SimDetector(
+        SimDetectorConfig(false_positive_rate=1.0, miss_rate=0.0, small_miss_rate=0.0),
+        np.random.default_rng(1),
+    )
     ghosts = 0
     for _ in range(20):
         for detection in detector.detect(frame.rgb, frame):
@@ -128,9 +133,15 @@ def test_detections_from_model_arrays():
     masks[1, 10:15, 10:20] = 0.9
     masks[2, 0:3, 0:3] = 1.0
     boxes = np.array([[3, 2, 9, 5], [10, 10, 20, 15], [0, 0, 3, 3]], dtype=np.float32)
-    detections = detections_from_arrays(boxes, np.array([0.0, 1.0, 0.0]),
-                                        np.array([0.8, 0.5, 0.05]), masks, ["cup", "table"],
-                                        (20, 30), min_score=0.1)
+    detections = detections_from_arrays(
+        boxes,
+        np.array([0.0, 1.0, 0.0]),
+        np.array([0.8, 0.5, 0.05]),
+        masks,
+        ["cup", "table"],
+        (20, 30),
+        min_score=0.1,
+    )
     assert [(d.label, d.score) for d in detections] == [("cup", 0.8), ("table", 0.5)]
     assert detections[0].box_xyxy == (3, 2, 9, 5)
     assert detections[1].num_pixels == 50
@@ -199,7 +210,9 @@ class FakeUltralytics(types.ModuleType):
                 fake.calls.append(("predict", bgr.copy(), conf))
                 boxes = types.SimpleNamespace(
                     xyxy=FakeArray([[2, 1, 6, 4], [0, 5, 8, 8], [1, 1, 2, 2]]),
-                    cls=FakeArray([0.0, 1.0, 0.0]), conf=FakeArray([0.9, 0.4, 0.05]))
+                    cls=FakeArray([0.0, 1.0, 0.0]),
+                    conf=FakeArray([0.9, 0.4, 0.05]),
+                )
                 return [types.SimpleNamespace(boxes=boxes)]
 
         class SAM:
@@ -242,9 +255,13 @@ def test_missing_weights_say_what_to_pass(fake_ultralytics):
     with pytest.raises(MissingDependencyError, match="sam_weights"):
         UltralyticsDetector(UltralyticsDetectorConfig(yolo_weights=folder / "world.pt"))
     with pytest.raises(MissingDependencyError, match="text_encoder"):
-        UltralyticsDetector(UltralyticsDetectorConfig(
-            yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
-            text_encoder=folder / "missing.pt"))
+        UltralyticsDetector(
+            UltralyticsDetectorConfig(
+                yolo_weights=folder / "world.pt",
+                sam_weights=folder / "sam.pt",
+                text_encoder=folder / "missing.pt",
+            )
+        )
 
 
 def test_no_text_encoder_is_downloaded_unless_allowed(fake_ultralytics):
@@ -261,8 +278,11 @@ def test_no_text_encoder_is_downloaded_unless_allowed(fake_ultralytics):
 def test_detect_through_ultralytics_with_a_local_text_encoder(fake_ultralytics):
     fake, folder = fake_ultralytics
     config = UltralyticsDetectorConfig(
-        yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
-        text_encoder=folder / "ViT-B-32.pt", vocabulary=("cup", "drawer_unit"))
+        yolo_weights=folder / "world.pt",
+        sam_weights=folder / "sam.pt",
+        text_encoder=folder / "ViT-B-32.pt",
+        vocabulary=("cup", "drawer_unit"),
+    )
     detector = UltralyticsDetector(config)
     assert isinstance(detector, Detector)
     clip_call, set_call = fake.calls[1], fake.calls[2]
@@ -283,15 +303,25 @@ def test_detect_through_ultralytics_with_a_local_text_encoder(fake_ultralytics):
 def test_a_checkpoint_with_its_classes_needs_no_text_encoder(fake_ultralytics):
     fake, folder = fake_ultralytics
     fake.checkpoint_names = {0: "mug", 1: "chest of drawers"}
-    detector = UltralyticsDetector(UltralyticsDetectorConfig(
-        yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
-        classes_in_checkpoint=True))
+    detector = UltralyticsDetector(
+        UltralyticsDetectorConfig(
+            yolo_weights=folder / "world.pt",
+            sam_weights=folder / "sam.pt",
+            classes_in_checkpoint=True,
+        )
+    )
     assert not any(call[0] in ("set_classes", "clip") for call in fake.calls)
     assert detector.labels == ["mug", "drawer_unit"]
     assert [d.label for d in detector.detect(np.zeros((8, 10, 3), np.uint8))] == [
-        "mug", "drawer_unit"]
+        "mug",
+        "drawer_unit",
+    ]
     fake.checkpoint_names = {}
     with pytest.raises(PerceptionError, match="no class names"):
-        UltralyticsDetector(UltralyticsDetectorConfig(
-            yolo_weights=folder / "world.pt", sam_weights=folder / "sam.pt",
-            classes_in_checkpoint=True))
+        UltralyticsDetector(
+            UltralyticsDetectorConfig(
+                yolo_weights=folder / "world.pt",
+                sam_weights=folder / "sam.pt",
+                classes_in_checkpoint=True,
+            )
+        )

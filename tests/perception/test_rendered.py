@@ -61,7 +61,7 @@ def only(graph, label):
 
 
 def parent(graph, node):
-    (parent_id, relation), = graph.parents(node.id)
+    ((parent_id, relation),) = graph.parents(node.id)
     return graph.node(parent_id).label, relation
 
 
@@ -165,7 +165,8 @@ def test_dressers_give_one_node_per_drawer_and_handle():
     assert all(parent(graph, h) == ("drawer", Relation.OF) for h in by_label["handle"])
     # Every drawer carries exactly one handle.
     assert sorted(len(graph.children(d.id)) for d in by_label["drawer"]) == [1] * len(
-        by_label["drawer"])
+        by_label["drawer"]
+    )
 
 
 def test_pushed_chair_moves_in_memory_and_reveals_the_toy_behind_it():
@@ -186,8 +187,9 @@ def test_pushed_chair_moves_in_memory_and_reveals_the_toy_behind_it():
     before_y = chair.centroid[1]
 
     constructor.notify_action("push", chair.id)
-    joint = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_JOINT,
-                              world.objects["chair"].free_joint)
+    joint = mujoco.mj_name2id(
+        world.model, mujoco.mjtObj.mjOBJ_JOINT, world.objects["chair"].free_joint
+    )
     world.data.qpos[world.model.jnt_qposadr[joint] + 1] += 0.8  # scripted push along +y
     mujoco.mj_forward(world.model, world.data)
     world.settle(0.3)
@@ -196,7 +198,6 @@ def test_pushed_chair_moves_in_memory_and_reveals_the_toy_behind_it():
     assert stats.moved == (chair.id,)
     assert only(graph, "chair").id == chair.id and chair.centroid[1] > before_y + 0.5
     assert parent(graph, only(graph, "toy")) == ("chair", Relation.BEHIND)
-
 
 
 def confusion_group(label: str) -> str:
@@ -251,7 +252,8 @@ def test_noisy_detector_gives_one_node_per_visible_object_in_every_scene(scene_n
                     labels[segment] = label
                     raw.setdefault(segment, []).append(int(mask.sum()))
                     eroded.setdefault(segment, []).append(
-                        int(ndimage.binary_erosion(mask, iterations=3).sum()))
+                        int(ndimage.binary_erosion(mask, iterations=3).sum())
+                    )
             detections = noisy.detect(frame.rgb, frame)
             for detection in detections:
                 if not (detection.mask & (frame.segmentation >= 0)).any():
@@ -261,9 +263,17 @@ def test_noisy_detector_gives_one_node_per_visible_object_in_every_scene(scene_n
         world.close()
     nodes = Counter(confusion_group(n.label) for n in constructor.graph.non_root_nodes())
     possible = Counter(confusion_group(labels[s]) for s, px in raw.items() if max(px) >= 30)
-    seen_well = Counter(confusion_group(labels[s]) for s, px in eroded.items()
-                        if sum(count >= 150 for count in px) >= 2)
+    seen_well = Counter(
+        confusion_group(labels[s])
+        for s, px in eroded.items()
+        if sum(count >= 150 for count in px) >= 2
+    )
     assert seen_well, "nothing seen well: the test would check nothing"
     for group in set(nodes) | set(possible):
         assert seen_well[group] <= nodes[group] <= possible[group] + false_positives[group], (
-            group, dict(nodes), dict(possible), dict(seen_well), dict(false_positives))
+            group,
+            dict(nodes),
+            dict(possible),
+            dict(seen_well),
+            dict(false_positives),
+        )
