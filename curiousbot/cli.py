@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Annotated, TypeVar
 
@@ -118,16 +119,16 @@ def scenes(
     from curiousbot.sim.ground_truth import required_skills
     from curiousbot.sim.scene import list_scenes, load_scene
 
-    rows = []
+    rows: list[dict[str, str]] = []
     for name in list_scenes():
-        scene = run_or_exit(lambda name=name: load_scene(name, seed=0))
+        scene = run_or_exit(partial(load_scene, name, seed=0))
         skills = ", ".join(f"{skill} {host}" for skill, host in required_skills(scene))
         rows.append(
             {
                 "scene": name,
                 "task": scene.task,
                 "layout": scene.room.layout,
-                "objects": len(scene.objects),
+                "objects": str(len(scene.objects)),
                 "skills_seed0": skills,
                 "description": scene.description.strip(),
             }
@@ -137,9 +138,7 @@ def scenes(
         return
     table = Table("scene", "task", "layout", "objects", "skills (seed 0)")
     for row in rows:
-        table.add_row(
-            row["scene"], row["task"], row["layout"], str(row["objects"]), row["skills_seed0"]
-        )
+        table.add_row(row["scene"], row["task"], row["layout"], row["objects"], row["skills_seed0"])
     Console().print(table)
 
 

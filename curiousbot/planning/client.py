@@ -160,7 +160,9 @@ class ChatEndpoint:
         start = time.perf_counter()
         try:
             completion = self._client.chat.completions.create(
-                model=self.model, messages=messages, **options
+                model=self.model,
+                messages=messages,  # type: ignore[arg-type]  # plain dicts, as the API takes
+                **options,
             )
         except self._openai.OpenAIError as exc:
             kind = type(exc).__name__
@@ -182,5 +184,5 @@ class ChatEndpoint:
             raise EndpointError(f"unreadable response: a JSON {kind}, not a chat completion")
         if not choices:
             return None
-        message = getattr(choices[0], "message", None)
-        return content_text(getattr(message, "content", None))
+        first = getattr(choices[0], "message", None)
+        return content_text(getattr(first, "content", None))

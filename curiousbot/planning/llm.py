@@ -169,6 +169,7 @@ class ChatPlanner:
                 h.step.node_id
                 for h in history
                 if h.step.skill == "open"
+                and h.step.node_id is not None
                 and (h.success or failure_count(history, "open", h.step.node_id) >= limit)
             }
             handle = open_target(graph, node_id, self.affordances, context.robot_xy_m, skip=spent)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
 from pydantic import Field
 
 from curiousbot.graph.node import ObjectNode
@@ -60,9 +61,9 @@ def graph_from_detections(
                 id=index,
                 label=detection.label,
                 score=detection.score,
-                centroid=detection.centroid_m,
-                bounds_min=detection.bounds_min_m,
-                bounds_max=detection.bounds_max_m,
+                centroid=_vector(detection.centroid_m),
+                bounds_min=_vector(detection.bounds_min_m),
+                bounds_max=_vector(detection.bounds_max_m),
                 obstruction=True if detection.obstruction is None else detection.obstruction,
             )
         )
@@ -116,3 +117,7 @@ class MemorylessPlanner(RulePlanner):
                 return True
             failures += 1
         return failures >= self.config.max_failures_per_node
+
+
+def _vector(value: tuple[float, float, float] | None) -> np.ndarray | None:
+    return None if value is None else np.asarray(value, dtype=np.float64)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -150,9 +151,8 @@ def check_robot(robot: Robot) -> list[str]:
         "cameras() must list camera names",
     ):
         for camera in cameras:
-            _check_frame(
-                p, _call(p, f"observe({camera!r})", lambda c=camera: robot.observe(c)), camera
-            )
+            observed = _call(p, f"observe({camera!r})", partial(robot.observe, camera))
+            _check_frame(p, observed, camera)
         ran.append("observe")
     try:
         robot.observe("no-such-camera")

@@ -381,15 +381,17 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
     _check_placement(scene_file, placed, robot_start, seed)
     chosen = [(h, str(rng.choice(h.host_choices))) for h in scene_file.hidden]
     by_host: dict[str, list[str]] = {}
-    for spec, host in chosen:
-        by_host.setdefault(host, []).append(spec.category)
+    for hidden_spec, host in chosen:
+        by_host.setdefault(host, []).append(hidden_spec.category)
     offsets = {host: _row_offsets(categories) for host, categories in by_host.items()}
     used: dict[str, int] = {}
     hidden = []
-    for spec, host in chosen:
+    for hidden_spec, host in chosen:
         slot = used.get(host, 0)
         used[host] = slot + 1
-        hidden.append(_place_hidden(spec, host, placed, offsets[host][slot], robot_start, rng))
+        hidden.append(
+            _place_hidden(hidden_spec, host, placed, offsets[host][slot], robot_start, rng)
+        )
     for host in dict.fromkeys(str(h.host) for h in hidden):  # a drawer, not its unit
         _check_fits(host, [h for h in hidden if h.host == host], placed)
     for item in hidden:

@@ -275,7 +275,7 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
     body.add_camera(
         name=FRONT_CAMERA,
         pos=list(FRONT_CAMERA_POS_M),
-        quat=_mat_quat([(0.0, -1.0, 0.0), up, tuple(-f for f in forward)]),
+        quat=_mat_quat([(0.0, -1.0, 0.0), up, (-forward[0], -forward[1], -forward[2])]),
         fovy=_camera_fovy_deg(D455_HFOV_RAD, *D455_SIZE_PX),
     )
     _visual_geom(

@@ -102,7 +102,7 @@ class Room(_Model):
     ]
     wall_height_m: float = Field(2.2, gt=0.2, le=4.0)
     walls: list[Literal["north", "south", "east", "west"]] = Field(
-        default_factory=lambda: ["north", "south", "east", "west"]
+        default_factory=lambda: ["north", "south", "east", "west"]  # type: ignore[arg-type]
     )
     partitions: list[Wall] = Field(default_factory=list)
     floor_rgb: Vec3 = (0.55, 0.45, 0.35)
@@ -195,7 +195,9 @@ class Distractors(_Model):
     """Small objects scattered on the free floor; `count` is drawn in [min, max]."""
 
     count: tuple[int, int] = (0, 0)
-    categories: list[SmallCategory] = Field(default_factory=lambda: list(cat.SMALL_OBJECTS))
+    categories: list[SmallCategory] = Field(
+        default_factory=lambda: list(cat.SMALL_OBJECTS)  # type: ignore[arg-type]
+    )
 
     @field_validator("count")
     @classmethod

@@ -23,6 +23,7 @@ from curiousbot.robots.base import CameraIntrinsics, SE2Pose
 from curiousbot.sim.gl import missing_backend_error
 from curiousbot.sim.objects import build_object
 from curiousbot.sim.objects.base import BuildContext, SimObject
+from curiousbot.sim.robot_model import FRONT_CAMERA, add_robot
 from curiousbot.sim.scene import Scene
 
 if TYPE_CHECKING:
@@ -30,11 +31,6 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-try:  # the robot engineer's model; the world still builds (with a bare camera) without it
-    from curiousbot.sim.robot_model import FRONT_CAMERA, add_robot
-except ImportError:  # pragma: no cover - only before the robot model exists
-    FRONT_CAMERA = "robot/front"
-    add_robot = None
 
 OVERVIEW_CAMERA = "world/overview"
 # MuJoCo cameras look along -z with y up; OpenCV looks along +z with y down.
@@ -133,21 +129,6 @@ def _add_room(ctx: BuildContext, scene: Scene, config: WorldConfig) -> None:
     camera.fovy = 70.0
 
 
-def _add_bare_camera(spec: mujoco.MjSpec, start: SE2Pose) -> None:
-    """A stand-in front camera where the robot's would be (used only without a robot model)."""
-    body = spec.worldbody.add_body()
-    body.name = "robot/base"
-    body.pos = [start.x, start.y, 0.0]
-    body.quat = [math.cos(start.yaw / 2.0), 0.0, 0.0, math.sin(start.yaw / 2.0)]
-    camera = body.add_camera()
-    camera.name = FRONT_CAMERA
-    camera.pos = [0.45, 0.0, 0.6]
-    # look along body +x, tilted 15 degrees down
-    tilt = math.radians(15.0)
-    camera.quat = _look_at_quat(np.zeros(3), np.array([math.cos(tilt), 0.0, -math.sin(tilt)]))
-    camera.fovy = 2.0 * math.degrees(math.atan(240.0 / 320.0 * math.tan(math.radians(87.0) / 2.0)))
-
-
 def build_spec(
     scene: Scene, config: WorldConfig | None = None
 ) -> tuple[mujoco.MjSpec, dict[str, SimObject]]:
@@ -171,11 +152,7 @@ def build_spec(
         objects[placed.name] = build_object(ctx, placed)
     start = SE2Pose(scene.robot_start.x, scene.robot_start.y, scene.robot_start.yaw)
     graspable = [body for obj in objects.values() for body in obj.graspable]
-    if add_robot is not None:
-        add_robot(spec, start, graspable, leg_collisions=config.leg_collisions)
-    else:
-        log.warning("curiousbot.sim.robot_model not found: building the world with a bare camera")
-        _add_bare_camera(spec, start)
+    add_robot(spec, start, graspable, leg_collisions=config.leg_collisions)
     return spec, objects
 
 

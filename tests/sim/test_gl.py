@@ -37,9 +37,7 @@ def test_missing_packages_are_named_per_backend(monkeypatch, fresh_probes):
     assert gl.missing_packages("egl") == ["libegl1"]
 
 
-def test_a_failed_context_is_named_with_its_reason_and_probes_are_cached(
-    monkeypatch, fresh_probes
-):
+def test_a_failed_context_is_named_with_its_reason_and_probes_are_cached(monkeypatch, fresh_probes):
     monkeypatch.setattr(gl, "_can_load", lambda *names: True)
     monkeypatch.setattr(gl.glob, "glob", lambda pattern: [pattern])
     calls = []

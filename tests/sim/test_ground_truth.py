@@ -108,9 +108,7 @@ def test_ground_truth_bounds_match_the_simulated_geometry(name):
             graph = world.ground_truth()
             for obj in world.objects.values():
                 for segment in obj.segments:
-                    points = _simulated_bounds(
-                        world, obj.segment_ids[segment.name], segment.flexes
-                    )
+                    points = _simulated_bounds(world, obj.segment_ids[segment.name], segment.flexes)
                     assert points is not None, segment.name
                     node = graph.node(segment.name)
                     error = max(

@@ -106,6 +106,12 @@ class BuildContext:
         return name
 
 
+def scaled_rgb(rgb: Vec3, factor: float) -> Vec3:
+    """A lighter (factor > 1) or darker shade of a colour, clipped to [0, 1]."""
+    r, g, b = (min(1.0, max(0.0, c * factor)) for c in rgb)
+    return (r, g, b)
+
+
 def yaw_quat(yaw: float) -> list[float]:
     """Unit quaternion (w, x, y, z) of a rotation by `yaw` radians about +z."""
     return [math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0)]

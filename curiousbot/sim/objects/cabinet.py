@@ -8,7 +8,14 @@ from __future__ import annotations
 
 import mujoco
 
-from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
+from curiousbot.sim.objects.base import (
+    BuildContext,
+    Segment,
+    SimObject,
+    add_box,
+    object_body,
+    scaled_rgb,
+)
 from curiousbot.sim.scene import PlacedObject
 
 PANEL_M = 0.02  # carcass panel thickness
@@ -83,7 +90,7 @@ def build_cabinet(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     hinge.damping = [HINGE_DAMPING_NMS, 0.0, 0.0]  # polynomial damping: linear term
     hinge.frictionloss = HINGE_FRICTION_NM
     hinge.armature = 0.01
-    door_rgb = tuple(min(1.0, c * 1.15) for c in rgb)
+    door_rgb = scaled_rgb(rgb, 1.15)
     add_box(
         door,
         ctx,

@@ -7,7 +7,14 @@ from __future__ import annotations
 
 import mujoco
 
-from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
+from curiousbot.sim.objects.base import (
+    BuildContext,
+    Segment,
+    SimObject,
+    add_box,
+    object_body,
+    scaled_rgb,
+)
 from curiousbot.sim.objects.cabinet import add_bar_handle
 from curiousbot.sim.scene import PlacedObject
 
@@ -48,7 +55,7 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     tray_back_x, tray_front_x = -hx + PANEL_M + CLEARANCE_M, hx + CLEARANCE_M
     tray_hx, tray_cx = (tray_front_x - tray_back_x) / 2.0, (tray_front_x + tray_back_x) / 2.0
     wall_h = slot - 2 * CLEARANCE_M - 0.03  # tray side height
-    front_rgb = tuple(min(1.0, c * 1.1) for c in rgb)
+    front_rgb = scaled_rgb(rgb, 1.1)
     for index in range(obj.drawers):
         name = f"{obj.name}/drawer_{index}"
         drawer = body.add_body()

@@ -6,7 +6,14 @@ welded to the world (the robot never moves it in the paper's tasks).
 
 from __future__ import annotations
 
-from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
+from curiousbot.sim.objects.base import (
+    BuildContext,
+    Segment,
+    SimObject,
+    add_box,
+    object_body,
+    scaled_rgb,
+)
 from curiousbot.sim.scene import PlacedObject
 
 TABLE_TOP_M = 0.04
@@ -47,7 +54,7 @@ def build_table(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     skirt = min(obj.skirt_m, height - TABLE_TOP_M - 0.03)
     if skirt > 0.0:  # an apron all round: only a low camera sees beneath the table
         z = height - TABLE_TOP_M - skirt / 2.0
-        rgb = tuple(0.85 * c for c in obj.rgb)
+        rgb = scaled_rgb(obj.rgb, 0.85)
         for sign in (-1.0, 1.0):
             add_box(body, ctx, (0.01, hy, skirt / 2.0), (sign * (hx - 0.01), 0.0, z), rgb)
             add_box(body, ctx, (hx, 0.01, skirt / 2.0), (0.0, sign * (hy - 0.01), z), rgb)
@@ -89,7 +96,7 @@ def build_chair(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         ctx,
         (0.05, hy, back_h),
         (-hx + 0.05, 0.0, seat_z + back_h),
-        tuple(0.85 * c for c in obj.rgb),
+        scaled_rgb(obj.rgb, 0.85),
         mass_kg=0.32 * mass,
         kind="fabric",
     )
