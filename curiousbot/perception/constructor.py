@@ -335,8 +335,7 @@ class GraphConstructor:
             assert self._pending is not None
             self._pending.moved.add(moved_id)
             node = self.graph.node(moved_id)
-            node.set_points(points)
-            self._refresh(node, pose, detection.score)
+            self._refresh(node, pose, detection.score, points)
             return moved_id, "moved"
         # Beyond the paper: a detection lying where a node of another label is (IoU over
         # `relabel_iou`) is a vote on that node's label, not a second object; the label
@@ -425,7 +424,7 @@ class GraphConstructor:
         pose: NDArray[np.float64],
     ) -> None:
         node = self.graph.node(node_id)
-        node.merge_points(points)
+        combined = np.concatenate([node.points, np.asarray(points, dtype=node.points.dtype)])
         votes = node.attributes.setdefault("label_votes", {node.label: float(node.score)})
         votes[detection.label] = round(votes.get(detection.label, 0.0) + detection.score, 4)
         node.label = max(votes, key=lambda label: (votes[label], label == node.label))
@@ -433,11 +432,21 @@ class GraphConstructor:
             node.num_observations + 1
         )
         node.num_observations += 1
-        self._refresh(node, pose, None)
+        self._refresh(node, pose, None, combined)
 
-    def _refresh(self, node: ObjectNode, pose: NDArray[np.float64], score: float | None) -> None:
-        """Re-voxelise the node's points, update normal and association keys."""
-        points = voxel_downsample(node.points, self.config.backprojection.voxel_size_m)
+    def _refresh(
+        self,
+        node: ObjectNode,
+        pose: NDArray[np.float64],
+        score: float | None,
+        raw_points: NDArray[np.floating],
+    ) -> None:
+        """Set the node's points to `raw_points` re-voxelised; update normal and keys.
+
+        One geometry update per fusion (the node's box, centroid and keys are recomputed
+        once, from the downsampled points).
+        """
+        points = voxel_downsample(raw_points, self.config.backprojection.voxel_size_m)
         if len(points) > self.config.max_points_per_node:
             points = points[:: int(np.ceil(len(points) / self.config.max_points_per_node))]
         node.set_points(points, normal=self._normal(points, pose[:3, 3]))
