@@ -99,3 +99,11 @@ def test_se3_inverse_relative_and_angles() -> None:
     turn[:3, 3] = [0.0, 3.0, 4.0]
     assert se3.rotation_rad(turn) == pytest.approx(0.3)
     assert se3.translation_m(turn) == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("name", ["odometry", "rgbd"])
+def test_non_finite_odometry_pose_is_a_clear_error(name: str) -> None:
+    bad = np.eye(4)
+    bad[0, 3] = np.nan
+    with pytest.raises(SlamError, match="world_T_camera_odom must be a finite 4x4"):
+        make_pose_estimator(name).estimate(make_frame(bad))
