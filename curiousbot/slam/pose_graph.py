@@ -112,7 +112,10 @@ class KeyframeGraph:
     ) -> None:
         self._graph.edges.append(
             _registration.PoseGraphEdge(
-                source, target, np.array(target_T_source), np.array(information),
+                source,
+                target,
+                np.array(target_T_source),
+                np.array(information),
                 uncertain=uncertain,
             )
         )

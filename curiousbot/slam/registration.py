@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 import open3d as o3d
@@ -64,7 +65,7 @@ class RegistrationResult:
     reason: str = ""
 
 
-def _blocks(image: NDArray[np.float32], factor: int) -> list[NDArray[np.float32]]:
+def _blocks(image: NDArray[Any], factor: int) -> list[NDArray[Any]]:
     """The factor**2 strided sub-images whose element-wise stack is each factor x factor block.
 
     Strided slices instead of a reshape-and-reduce: several times faster on 640x480.
@@ -77,7 +78,7 @@ def _blocks(image: NDArray[np.float32], factor: int) -> list[NDArray[np.float32]
     ]
 
 
-def _block_mean(image: NDArray[np.float32], factor: int) -> NDArray[np.float32]:
+def _block_mean(image: NDArray[np.float32] | NDArray[np.uint8], factor: int) -> NDArray[np.float32]:
     parts = _blocks(image, factor)
     total = parts[0].astype(np.float32)
     for part in parts[1:]:
@@ -148,8 +149,10 @@ def registration_hessian(frame: PreparedFrame, stride: int = 2) -> NDArray[np.fl
     center = points[1:-1, 1:-1]
     valid = (
         (center[..., 2] > 0)
-        & (depth[1:-1, 2:] > 0) & (depth[1:-1, :-2] > 0)
-        & (depth[2:, 1:-1] > 0) & (depth[:-2, 1:-1] > 0)
+        & (depth[1:-1, 2:] > 0)
+        & (depth[1:-1, :-2] > 0)
+        & (depth[2:, 1:-1] > 0)
+        & (depth[:-2, 1:-1] > 0)
     )
     if valid.sum() < 50:
         return None
@@ -250,7 +253,10 @@ def register(
     if fitness < config.min_fitness or overlap < config.min_overlap:
         return rejected(
             f"fitness {fitness:.2f} (min {config.min_fitness:.2f}), overlap {overlap:.2f} "
-            f"(min {config.min_overlap:.2f})", fitness, overlap, rmse,
+            f"(min {config.min_overlap:.2f})",
+            fitness,
+            overlap,
+            rmse,
         )
     if rmse > config.max_inlier_rmse_m:
         return rejected(f"inlier rmse {rmse * 100:.1f} cm too large", fitness, overlap, rmse)
@@ -269,7 +275,12 @@ def register(
     ratio = source.constraint_ratio
     if ratio < config.min_constraint_ratio:
         return RegistrationResult(
-            init, fitness, overlap, rmse, ratio, False,
+            init,
+            fitness,
+            overlap,
+            rmse,
+            ratio,
+            False,
             f"degenerate view (constraint ratio {ratio:.3f} < {config.min_constraint_ratio})",
         )
     return RegistrationResult(target_T_source, fitness, overlap, rmse, ratio, True)

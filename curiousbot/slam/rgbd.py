@@ -117,7 +117,8 @@ class RgbdSlam:
             self.stats.fallbacks += 1
             keyframe_T_cur = predicted
             logger.warning(
-                "frame t=%.2fs: registration unreliable (%s); using odometry", frame.t,
+                "frame t=%.2fs: registration unreliable (%s); using odometry",
+                frame.t,
                 result.reason,
             )
         if self._needs_keyframe(keyframe_T_cur, result, prepared):
@@ -246,8 +247,10 @@ class RgbdSlam:
                 or se3.rotation_rad(correction) > lc.max_correction_rad
             ):
                 logger.debug(
-                    "loop closure %d->%d rejected: corrects %.1f cm / %.1f deg", node,
-                    keyframe.node, 100 * se3.translation_m(correction),
+                    "loop closure %d->%d rejected: corrects %.1f cm / %.1f deg",
+                    node,
+                    keyframe.node,
+                    100 * se3.translation_m(correction),
                     math.degrees(se3.rotation_rad(correction)),
                 )
                 continue
