@@ -220,8 +220,9 @@ def main() -> None:
     parser.add_argument("--duration", type=float, help="simulated seconds per scene")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--registration", default="{}",
-        help='JSON overrides of RegistrationConfig, e.g. \'{"downsample": 3}\'',
+        "--registration",
+        default="{}",
+        help="JSON overrides of RegistrationConfig, e.g. '{\"downsample\": 3}'",
     )
     args = parser.parse_args()
     defaults = SlamConfig()
@@ -249,8 +250,15 @@ def main() -> None:
         table.add_column(column, justify="left" if column in ("scene", "estimator") else "right")
     for r in runs:
         table.add_row(
-            r.scene, r.estimator, str(r.frames), f"{r.ate_cm:.2f}", f"{r.ate_deg:.2f}",
-            f"{r.max_cm:.2f}", f"{r.ms_per_frame:.1f}", f"{r.cpu_ms_per_frame:.1f}", r.detail,
+            r.scene,
+            r.estimator,
+            str(r.frames),
+            f"{r.ate_cm:.2f}",
+            f"{r.ate_deg:.2f}",
+            f"{r.max_cm:.2f}",
+            f"{r.ms_per_frame:.1f}",
+            f"{r.cpu_ms_per_frame:.1f}",
+            r.detail,
         )
     console.print(table)
 

@@ -138,8 +138,18 @@ def exploration_path(n_frames: int, step_m: float = 0.04) -> list[SE2Pose]:
     """Base poses like an exploring robot: drive, turn on the spot, look around, come back."""
     poses = [SE2Pose(0.0, 0.0, 0.0)]
     # segments of (forward metres, turn radians)
-    pattern = [(0.8, 0.0), (0.0, math.pi / 2), (0.6, 0.0), (0.0, math.pi / 2), (1.2, 0.0),
-               (0.0, math.pi / 2), (0.6, 0.0), (0.0, math.pi / 2), (0.4, 0.0), (0.0, -0.8)]
+    pattern = [
+        (0.8, 0.0),
+        (0.0, math.pi / 2),
+        (0.6, 0.0),
+        (0.0, math.pi / 2),
+        (1.2, 0.0),
+        (0.0, math.pi / 2),
+        (0.6, 0.0),
+        (0.0, math.pi / 2),
+        (0.4, 0.0),
+        (0.0, -0.8),
+    ]
     turn_step = step_m / 0.25  # rad per frame while turning (about 9 degrees)
     while len(poses) < n_frames:
         for forward, turn in pattern:
@@ -180,8 +190,12 @@ def drifted_odometry(
 
 
 def frames(
-    room: SyntheticRoom, n_frames: int, seed: int = 0, drift: DriftModel | None = None,
-    depth_noise_m_at_1m: float = 0.002, dt_s: float = 0.2,
+    room: SyntheticRoom,
+    n_frames: int,
+    seed: int = 0,
+    drift: DriftModel | None = None,
+    depth_noise_m_at_1m: float = 0.002,
+    dt_s: float = 0.2,
 ) -> Iterator[Frame]:
     """Yield frames along an exploration path, with drifting odometry and noisy depth."""
     rng = np.random.default_rng(seed)
@@ -195,7 +209,10 @@ def frames(
         noise = rng.normal(0.0, 1.0, size=depth.shape) * depth_noise_m_at_1m * depth**2
         depth = np.where(valid, depth + noise, 0.0).astype(np.float32)
         yield Frame(
-            rgb=rgb, depth_m=depth, intrinsics=room.intrinsics, t=i * dt_s,
+            rgb=rgb,
+            depth_m=depth,
+            intrinsics=room.intrinsics,
+            t=i * dt_s,
             world_T_camera_odom=odom_base.matrix() @ base_T_camera,
             world_T_camera_true=true_base.matrix() @ base_T_camera,
         )

@@ -32,8 +32,12 @@ def random_pose(rng: np.random.Generator) -> np.ndarray:
 
 def make_frame(odom: np.ndarray, true: np.ndarray | None = None) -> Frame:
     return Frame(
-        rgb=np.zeros((48, 64, 3), np.uint8), depth_m=np.ones((48, 64), np.float32),
-        intrinsics=K, t=0.0, world_T_camera_odom=odom, world_T_camera_true=true,
+        rgb=np.zeros((48, 64, 3), np.uint8),
+        depth_m=np.ones((48, 64), np.float32),
+        intrinsics=K,
+        t=0.0,
+        world_T_camera_odom=odom,
+        world_T_camera_true=true,
     )
 
 

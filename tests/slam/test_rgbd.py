@@ -72,9 +72,7 @@ def test_bad_frames_fall_back_to_odometry(
     for i in bad:  # each bad frame: previous estimate + the odometry increment
         increment = se3.relative(frames[i - 1].world_T_camera_odom, frames[i].world_T_camera_odom)
         np.testing.assert_allclose(poses[i], poses[i - 1] @ increment, atol=1e-9)
-    odometry = absolute_trajectory_error(
-        [f.world_T_camera_odom for f in frames], truth(frames)
-    )
+    odometry = absolute_trajectory_error([f.world_T_camera_odom for f in frames], truth(frames))
     rgbd = absolute_trajectory_error(poses, truth(frames))
     assert rgbd.rmse_m < odometry.rmse_m / 2  # tracking recovers after the bad frames
 
