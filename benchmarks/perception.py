@@ -1,6 +1,6 @@
 """Graph-constructor speed on rendered frames: ms per stage, OctoMap side by side.
 
-    MUJOCO_GL=egl .venv/bin/python benchmarks/perception.py [--octomap-frames 6]
+    MUJOCO_GL=egl .venv/bin/python benchmarks/perception.py [--octomap-frames 6] [--repeats 5]
 
 Frames (640x480, simulated D455 depth noise) are rendered beforehand, so neither the
 renderer nor the detector (`SimDetector`, run beforehand) is timed:
@@ -26,7 +26,9 @@ The last line is machine-readable:
 graph_update_hz: 1000 / mean per-frame update time over every timed frame (scenes and
 tour); voxel_ms: mean voxel update in the 3 x 4 x 2 m room; octomap_ratio: median over
 frames of OctoMap's time / ours (scene's room grid); house_vs_room: median over frames of
-house grid / scene's room grid.
+house grid / scene's room grid, each frame's time there the fastest of `--repeats`
+interleaved passes (a ratio of the work, not of the machine's load at that moment; the
+voxel table gives the first, single pass).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+from numpy.typing import NDArray
 from rich.console import Console
 from rich.table import Table
 
@@ -149,18 +152,24 @@ def time_constructor(sequences) -> tuple[dict[str, list[float]], list[GraphConst
     return per_stage, constructors
 
 
-def time_voxels(scenes, sizes_m: list[tuple[float, float, float] | None]) -> list[list[float]]:
-    """Per grid size and frame, the time of one voxel update (ms); grids take turns."""
-    out: list[list[float]] = [[] for _ in sizes_m]
-    for _, room, frames in scenes:
-        vmaps = [VoxelMap(grid_config(room, size)) for size in sizes_m]
-        for frame, pose, _ in frames:
-            depth = frame.sanitized().depth_m
-            for index, vmap in enumerate(vmaps):
-                start = time.perf_counter()
-                vmap.integrate(depth, frame.intrinsics, pose)
-                out[index].append((time.perf_counter() - start) * 1e3)
-    return out
+def time_voxels(
+    scenes, sizes_m: list[tuple[float, float, float] | None], repeats: int = 1
+) -> list[NDArray[np.float64]]:
+    """Per grid size: ms of each voxel update, shape (repeats, frames); grids take turns
+    on each frame, and every repeat starts from empty grids."""
+    runs = []
+    for _ in range(repeats):
+        out: list[list[float]] = [[] for _ in sizes_m]
+        for _, room, frames in scenes:
+            vmaps = [VoxelMap(grid_config(room, size)) for size in sizes_m]
+            for frame, pose, _ in frames:
+                depth = frame.sanitized().depth_m
+                for index, vmap in enumerate(vmaps):
+                    start = time.perf_counter()
+                    vmap.integrate(depth, frame.intrinsics, pose)
+                    out[index].append((time.perf_counter() - start) * 1e3)
+        runs.append(out)
+    return [np.array([run[index] for run in runs]) for index in range(len(sizes_m))]
 
 
 def time_octomap_and_ours(
@@ -205,6 +214,7 @@ def _row(table: Table, name: str, values: list[float], *extra: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--octomap-frames", type=int, default=6)
+    parser.add_argument("--repeats", type=int, default=5, help="passes for house_vs_room")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     console = Console()
@@ -242,7 +252,8 @@ def main() -> None:
     console.print(table)
 
     sizes = [None, TARGET_ROOM_M, HOUSE_M]
-    room, target, house = time_voxels(scenes, sizes)
+    room_runs, target_runs, house_runs = time_voxels(scenes, sizes, max(args.repeats, 1))
+    room, target, house = (runs[0].tolist() for runs in (room_runs, target_runs, house_runs))
     octomap, ours_same = time_octomap_and_ours(scenes, args.octomap_frames, max_range_m=6.0)
     maps = Table(title=f"voxel update only, the {len(room)} scene frames, 2 cm")
     for column in ("map", "mean ms", "median ms", "p90 ms", "voxels"):
@@ -261,7 +272,8 @@ def main() -> None:
 
     every_total = scene_stages["total"] + tour_stages["total"]
     octomap_ratio = float(np.median(np.array(octomap) / np.array(ours_same)))
-    house_vs_room = float(np.median(np.array(house) / np.array(room)))  # frame by frame
+    # Frame by frame, each grid's fastest pass: the ratio of the work done.
+    house_vs_room = float(np.median(house_runs.min(axis=0) / room_runs.min(axis=0)))
     print(
         f"graph_update_hz={1000.0 / statistics.mean(every_total):.1f} "
         f"voxel_ms={statistics.mean(target):.2f} octomap_ratio={octomap_ratio:.1f} "

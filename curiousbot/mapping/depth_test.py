@@ -13,7 +13,7 @@ Voxels behind the camera, off the image, at pixels with invalid depth (0, NaN, i
 `max_depth_m`) and OUTSIDE voxels are left as they are.
 
 Why our own kernel: OctoMap and Open3D ray-cast every pixel (OctoMap's insertPointCloud
-took about 1.4 s per 640x480 frame at 2 cm here, about 50 x this kernel on the same
+took 0.9-1.4 s per 640x480 frame at 2 cm here, about 50 x this kernel on the same
 frames: docs/mapping.md, benchmarks/perception.py) and have no "unknown behind the
 surface" label; projecting voxels is one pass over the frustum's voxels.
 `depth_test_numpy` is the readable reference; `depth_test_numba` is the fast path with

@@ -4,7 +4,7 @@ Only voxels inside the camera frustum, cut at the farthest valid depth, change; 
 kernels visit the grid's voxels in the frustum's bounding box (clipped to the grid) and
 skip whole blocks off the image or beyond the cut. The cost of an update therefore grows
 with the grid's voxels *in view*, not with the map's total size: a 10 x 10 x 3 m grid
-holding a 5 x 7 m room costs about twice the room's own grid per frame
+holding a scene's room costs about 1.5-2 x the room's own grid per frame
 (benchmarks/perception.py), because its frustum is no longer clipped at the room's walls
 and ceiling height, and the occluded space behind the walls is labelled too.
 """
