@@ -36,7 +36,7 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     # physics, the 2-thread kernel ran 3x slower than 1 thread (benchmarks/perception.py).
     # The workqueue layer sleeps instead. It is not meant for parallel kernels launched
     # from several Python threads at once; set NUMBA_THREADING_LAYER to choose another.
-    numba.config.THREADING_LAYER = "workqueue"
+    numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
 
 _UNEXPLORED = np.uint8(VoxelLabel.UNEXPLORED)
 _FREE = np.uint8(VoxelLabel.FREE)

@@ -168,7 +168,7 @@ class VoxelMap:
         if self.config.fill_dropouts:
             depth = fill_dropouts(depth, self.config.max_depth_m)
         cfg_unknown = self.config.unknown_depth_m
-        camera_T_world = np.linalg.inv(pose)
+        camera_T_world = np.linalg.inv(pose).astype(np.float64)
         kernel = depth_test_numba if self.config.backend == "numba" else depth_test_numpy
         kernel(
             self.labels,
@@ -250,7 +250,7 @@ class VoxelMap:
             if node_id not in graph or node_id == graph.root_id:
                 continue
             node = graph.node(node_id)
-            if not node.has_bounds:
+            if node.bounds_min is None or node.bounds_max is None:
                 continue
             if only_in_view and not self.box_touched(node.bounds_min, node.bounds_max, reach):
                 continue

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numpy.typing import ArrayLike
 
 from curiousbot.graph import ObjectGraph, ObjectNode
 from curiousbot.mapping import VoxelLabel, VoxelMap, VoxelMapConfig, VoxelMapError
@@ -13,7 +14,7 @@ from curiousbot.mapping.depth_test import depth_test_numba, depth_test_numpy
 from curiousbot.robots.base import CameraIntrinsics
 
 
-def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+def look_at(eye: ArrayLike, target: ArrayLike) -> np.ndarray:
     """world_T_camera for an OpenCV camera at `eye` looking at `target`, world z up."""
     eye, target = np.asarray(eye, float), np.asarray(target, float)
     forward = target - eye
@@ -307,6 +308,7 @@ def test_nothing_beyond_the_far_cut_changes_though_the_index_box_holds_it(backen
     depth = np.full((K_SMALL.height, K_SMALL.width), 1.5, dtype=np.float32)
     result = vmap.integrate(depth, K_SMALL, pose)
     far_m = 1.5 + vmap.grid.voxel_size_m
+    assert result.box is not None
     (i0, j0, k0), (i1, j1, k1) = result.box
     index = np.stack(
         np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), np.arange(k0, k1), indexing="ij"), axis=-1
