@@ -2,8 +2,7 @@
 # .venv, pip) through scripts/setup.sh, which is idempotent.
 SHELL := /bin/bash
 VENV := .venv
-export MUJOCO_GL ?= egl
-export PYOPENGL_PLATFORM ?= egl
+# MUJOCO_GL is left to curiousbot.sim.gl, which probes EGL then OSMesa (set it to force one).
 
 .PHONY: setup demo test lint
 
@@ -15,7 +14,8 @@ demo: setup
 
 lint: setup
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy curiousbot
 
-test: setup
-	$(VENV)/bin/ruff check .
+test: lint
 	$(VENV)/bin/python -m pytest

@@ -1,6 +1,8 @@
-"""Shared test set-up: headless rendering defaults before anything imports MuJoCo."""
+"""Shared test set-up: pick a working headless GL backend before anything imports MuJoCo.
 
-import os
+`configure_gl` keeps a `MUJOCO_GL` the user set; otherwise it probes EGL, then OSMesa.
+"""
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+from curiousbot.sim.gl import configure_gl
+
+configure_gl()
