@@ -91,10 +91,12 @@ def run_survey(
     graph, gt = explorer.graph, ground_truth(scene)
     comparison = compare_graphs(graph, gt)
     ate = absolute_trajectory_error(estimated, truth) if len(truth) == len(estimated) else None
-    stage_ms: dict[str, float] = {}
-    for s in steps:
-        for stage, ms in s.stats.timings_ms.items():
-            stage_ms[stage] = stage_ms.get(stage, 0.0) + ms / len(steps)
+    # Median over frames: the first frame also pays numba's one-off compilation.
+    stages = {stage for s in steps for stage in s.stats.timings_ms}
+    stage_ms = {
+        stage: float(np.median([s.stats.timings_ms.get(stage, 0.0) for s in steps]))
+        for stage in sorted(stages)
+    }
     metrics = {
         "scene": scene_name,
         "seed": seed,
