@@ -215,11 +215,12 @@ def perceive(
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/perceive"),
     views: Annotated[int, typer.Option("--views", min=1, max=12, help="Headings to look.")] = 3,
     noise: Annotated[bool, typer.Option("--noise/--no-noise", help="Detector noise.")] = True,
+    estimator: Annotated[str, typer.Option("--slam", help="odometry|rgbd|ground_truth")] = "rgbd",
 ) -> None:
     """Look around from the robot's start and build the object graph from rendered frames.
 
-    Writes graph.json and graph.txt in OUT and prints the DFS text. Poses come from the
-    robot's odometry (no SLAM); detections from the simulated detector.
+    Writes graph.json and graph.txt in OUT and prints the DFS text. Camera poses come from
+    the configured pose estimator (`--slam`); detections from the simulated detector.
     """
     from curiousbot.sim.gl import configure_gl
 
@@ -235,8 +236,10 @@ def perceive(
     from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
     from curiousbot.sim.scene import load_scene
     from curiousbot.sim.world import SimWorld
+    from curiousbot.slam import make_pose_estimator
 
     def run() -> str:
+        pose_estimator = make_pose_estimator(estimator)
         loaded = load_scene(scene, seed=seed)
         room = loaded.room
         vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
@@ -250,7 +253,7 @@ def perceive(
                 robot.move_base(SE2Pose(start.x, start.y, yaw))
                 frame = robot.observe()
                 detections = detector.detect(frame.rgb, frame)
-                constructor.update(frame, frame.world_T_camera_odom, detections)
+                constructor.update(frame, pose_estimator.estimate(frame), detections)
         text = serialize_graph(constructor.graph)
         save_graph(constructor.graph, out / "graph.json")
         (out / "graph.txt").write_text(text, encoding="utf-8")

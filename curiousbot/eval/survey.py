@@ -26,7 +26,7 @@ from curiousbot.graph.serialize import serialize
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
 from curiousbot.planning import make_planner
-from curiousbot.slam import absolute_trajectory_error, make_pose_estimator
+from curiousbot.slam import SlamConfig, absolute_trajectory_error, make_pose_estimator
 
 log = logging.getLogger(__name__)
 
@@ -42,7 +42,7 @@ def run_survey(
     out_dir: Path,
     seed: int = 0,
     planner: str = "rule",
-    estimator: str = "rgbd",
+    estimator: str | SlamConfig = "rgbd",
     survey: SurveyConfig | None = None,
     detector_noise: bool = True,
     on_view: Callable[[int, PerceptionStep], None] | None = None,
@@ -101,7 +101,7 @@ def run_survey(
         "scene": scene_name,
         "seed": seed,
         "planner": planner,
-        "pose_estimator": estimator,
+        "pose_estimator": pose_estimator.name,
         "frames": len(steps),
         "nodes": len(graph) - 1,
         "gt_nodes": len(gt) - 1,
