@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from curiousbot.errors import MissingDependencyError
 from curiousbot.slam.base import PoseEstimator, SlamError
 from curiousbot.slam.config import ESTIMATOR_NAMES, SlamConfig
 
@@ -24,6 +25,14 @@ def make_pose_estimator(config: SlamConfig | str | None = None) -> PoseEstimator
         from curiousbot.slam.ground_truth import GroundTruthEstimator
 
         return GroundTruthEstimator()
-    from curiousbot.slam.rgbd import RgbdSlam  # imports Open3D only when needed
-
+    try:
+        from curiousbot.slam.rgbd import RgbdSlam  # imports Open3D only when needed
+    except (ImportError, OSError) as exc:
+        # Open3D missing, or its shared library cannot load libusb (OSError on dlopen)
+        raise MissingDependencyError(
+            "the 'rgbd' pose estimator (Open3D)",
+            f"{type(exc).__name__}: {exc}. Install Open3D with `pip install open3d-cpu` and "
+            "its system library with `apt install libusb-1.0-0` (scripts/setup.sh does "
+            "both), or use the 'odometry' estimator instead",
+        ) from exc
     return RgbdSlam(config)

@@ -111,3 +111,30 @@ def test_non_finite_odometry_pose_is_a_clear_error(name: str) -> None:
     bad[0, 3] = np.nan
     with pytest.raises(SlamError, match="world_T_camera_odom must be a finite 4x4"):
         make_pose_estimator(name).estimate(make_frame(bad))
+
+
+def test_missing_open3d_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No Open3D (ImportError) or no libusb (OSError from dlopen): say what to install."""
+    import builtins
+    import sys
+
+    from curiousbot.errors import MissingDependencyError
+
+    monkeypatch.setitem(sys.modules, "curiousbot.slam.rgbd", None)  # import fails
+    with pytest.raises(MissingDependencyError, match="open3d-cpu") as info:
+        make_pose_estimator("rgbd")
+    for hint in ("libusb-1.0-0", "'odometry'"):
+        assert hint in str(info.value)
+
+    real_import = builtins.__import__
+
+    def no_libusb(name: str, *args: object, **kwargs: object) -> object:
+        if name == "curiousbot.slam.rgbd":
+            raise OSError("libusb-1.0.so.0: cannot open shared object file")
+        return real_import(name, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.delitem(sys.modules, "curiousbot.slam.rgbd")
+    monkeypatch.setattr(builtins, "__import__", no_libusb)
+    with pytest.raises(MissingDependencyError, match=r"libusb-1\.0\.so\.0"):
+        make_pose_estimator(SlamConfig(estimator="rgbd"))
+    assert isinstance(make_pose_estimator("odometry"), PoseEstimator)  # the alternative works
