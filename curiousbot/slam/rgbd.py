@@ -76,6 +76,8 @@ class RgbdSlam:
         self._last_odom = np.eye(4)
         self._keyframe_T_last = np.eye(4)  # last estimate, relative to the current keyframe
         self._last_loop_keyframe = -(10**9)  # keyframe count at the last loop closure
+        self._fallback_run = 0  # consecutive fallback frames (for one warning per stretch)
+        self._fallback_run_start_t = 0.0
 
     # ------------------------------------------------------------------ public
     def estimate(self, frame: Frame) -> NDArray[np.float64]:
@@ -113,14 +115,11 @@ class RgbdSlam:
         self.stats.registrations += 1
         if result.reliable:
             keyframe_T_cur = result.target_T_source
+            self._log_recovery(frame.t)
         else:
             self.stats.fallbacks += 1
             keyframe_T_cur = predicted
-            logger.warning(
-                "frame t=%.2fs: registration unreliable (%s); using odometry",
-                frame.t,
-                result.reason,
-            )
+            self._log_fallback(frame.t, result.reason)
         if self._needs_keyframe(keyframe_T_cur, result, prepared):
             world_T_cur = self._add_keyframe(
                 prepared, odom, keyframe, keyframe_T_cur, odom_keyframe_T_cur, result
@@ -147,6 +146,25 @@ class RgbdSlam:
         if prepared.valid_depth_fraction < self.config.registration.min_valid_depth_fraction:
             logger.warning("first frame has little valid depth; tracking may fall back")
         return odom.copy()
+
+    def _log_fallback(self, t: float, reason: str) -> None:
+        """The first fallback of a stretch is a warning, the rest debug (no log flood)."""
+        if self._fallback_run == 0:
+            self._fallback_run_start_t = t
+            logger.warning("frame t=%.2fs: registration unreliable (%s); using odometry", t, reason)
+        else:
+            logger.debug("frame t=%.2fs: registration unreliable (%s); using odometry", t, reason)
+        self._fallback_run += 1
+
+    def _log_recovery(self, t: float) -> None:
+        if self._fallback_run > 0:
+            logger.info(
+                "frame t=%.2fs: tracking resumed after %d frames on odometry (from t=%.2fs)",
+                t,
+                self._fallback_run,
+                self._fallback_run_start_t,
+            )
+        self._fallback_run = 0
 
     def _accept(
         self, keyframe: _Keyframe, odom: NDArray[np.float64], keyframe_T_cur: NDArray[np.float64]

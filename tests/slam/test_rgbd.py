@@ -65,10 +65,16 @@ def test_bad_frames_fall_back_to_odometry(
     bad = {30: no_depth, 31: no_depth, 32: no_depth, 50: blank_wall, 51: blank_wall}
     frames = [bad[i](f) if i in bad else f for i, f in enumerate(room_sequence)]
     slam = RgbdSlam()
-    with caplog.at_level(logging.WARNING, logger="curiousbot.slam"):
+    with caplog.at_level(logging.DEBUG, logger="curiousbot.slam"):
         poses = run(slam, frames)
     assert slam.stats.fallbacks >= len(bad)
-    assert sum("using odometry" in r.getMessage() for r in caplog.records) >= len(bad)
+    fallbacks = [r for r in caplog.records if "using odometry" in r.getMessage()]
+    assert len(fallbacks) == slam.stats.fallbacks  # every one logged ...
+    warnings = [r.getMessage() for r in fallbacks if r.levelno == logging.WARNING]
+    assert len(warnings) == 2  # ... but one warning per stretch (30-32, 50-51)
+    assert any("t=6.00s" in w for w in warnings) and any("t=10.00s" in w for w in warnings)
+    resumed = [r.getMessage() for r in caplog.records if "tracking resumed" in r.getMessage()]
+    assert any("after 3 frames" in m for m in resumed), resumed
     for i in bad:  # each bad frame: previous estimate + the odometry increment
         increment = se3.relative(frames[i - 1].world_T_camera_odom, frames[i].world_T_camera_odom)
         np.testing.assert_allclose(poses[i], poses[i - 1] @ increment, atol=1e-9)
