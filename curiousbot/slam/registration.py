@@ -87,16 +87,28 @@ def _block_mean(image: NDArray[np.float32] | NDArray[np.uint8], factor: int) -> 
 
 
 def _downsample_depth(depth_m: NDArray[np.float32], factor: int) -> NDArray[np.float32]:
-    """Block mean where the whole block is valid and flat; 0 elsewhere (no edge blur)."""
+    """Mean of the valid pixels of each block where those are flat; 0 elsewhere.
+
+    Missing pixels (0) are left out rather than voiding the block: stereo depth has
+    scattered holes, and dropping a block for one of them loses most of the image at a
+    few percent of holes. The flatness test (no mixing of depths across an edge) looks at
+    the valid pixels only; a block with no valid pixel stays 0.
+    """
     if factor == 1:
         return depth_m
     parts = _blocks(depth_m, factor)
-    lo, hi = parts[0].copy(), parts[0].copy()
-    for part in parts[1:]:
-        np.minimum(lo, part, out=lo)
+    total = np.zeros_like(parts[0], dtype=np.float32)
+    count = np.zeros_like(parts[0], dtype=np.float32)
+    lo = np.full_like(parts[0], np.inf, dtype=np.float32)
+    hi = np.zeros_like(parts[0], dtype=np.float32)
+    for part in parts:
+        valid = part > 0
+        total += part * valid  # depth is 0 where invalid: the sum skips it anyway
+        count += valid
+        np.minimum(lo, np.where(valid, part, np.float32(np.inf)), out=lo)
         np.maximum(hi, part, out=hi)
-    mean = _block_mean(depth_m, factor)
-    ok = (lo > 0) & (hi - lo < 0.05 * hi)
+    ok = (count > 0) & (hi - lo < 0.05 * hi)
+    mean = total / np.maximum(count, np.float32(1.0))
     return np.where(ok, mean, np.float32(0.0)).astype(np.float32)
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from curiousbot.robots.base import Frame
 from curiousbot.slam import RegistrationConfig, se3
-from curiousbot.slam.registration import constraint_ratio, prepare, register
+from curiousbot.slam.registration import _downsample_depth, constraint_ratio, prepare, register
 
 pytestmark = pytest.mark.sim
 CONFIG = RegistrationConfig()
@@ -76,3 +76,32 @@ def test_downsampling_keeps_the_pinhole_geometry(room_sequence: list[Frame]) -> 
     u_half = (k_half @ point)[:2] / point[2]
     np.testing.assert_allclose(u_half, (u_full - 0.5) / 2.0, atol=1e-9)
     assert prepared.depth_m.shape == (frame.intrinsics.height // 2, frame.intrinsics.width // 2)
+
+
+def with_holes(frame: Frame, fraction: float, seed: int) -> Frame:
+    """Depth missing at random pixels, like the scattered dropouts of a stereo sensor."""
+    rng = np.random.default_rng(seed)
+    holes = rng.random(frame.depth_m.shape) < fraction
+    return replace(frame, depth_m=np.where(holes, 0.0, frame.depth_m).astype(np.float32))
+
+
+def test_scattered_missing_depth_keeps_registration(room_sequence: list[Frame]) -> None:
+    """5 % of the depth pixels missing: blocks average their valid pixels, nothing is lost."""
+    clean = prepare(room_sequence[12], CONFIG)
+    source = prepare(with_holes(room_sequence[12], 0.05, seed=1), CONFIG)
+    target = prepare(with_holes(room_sequence[8], 0.05, seed=2), CONFIG)
+    assert source.valid_depth_fraction > clean.valid_depth_fraction - 0.01
+    true, odometry = pair(room_sequence, 12, 8)
+    result = register(source, target, odometry, odometry, CONFIG)
+    assert result.reliable, result.reason
+    assert result.overlap > 0.5
+    error = se3.relative(true, result.target_T_source)
+    assert se3.translation_m(error) < 0.003
+    assert se3.rotation_rad(error) < np.radians(0.2)
+
+
+def test_downsampling_does_not_mix_depths_across_an_edge() -> None:
+    """A block straddling a depth edge is dropped; one with a hole averages the rest."""
+    depth = np.array([[1.0, 1.0, 1.0, 2.0], [1.0, 0.0, 1.0, 2.0]], dtype=np.float32)
+    np.testing.assert_allclose(_downsample_depth(depth, 2), [[1.0, 0.0]])
+    assert _downsample_depth(np.zeros((2, 2), np.float32), 2)[0, 0] == 0.0
