@@ -81,6 +81,14 @@ class LoopClosureConfig(_Strict):
     max_correction_m: float = Field(0.03, gt=0)
     max_correction_rad: float = Field(math.radians(1.0), gt=0)
     min_overlap: float = Field(0.35, ge=0, le=1)
+    # Re-anchoring: after a stretch of this many consecutive fallback frames (odometry
+    # only, e.g. turning in front of a close obstacle) the estimate may be off by more than
+    # tracking drifts (a degree of heading from the turn, growing into cm while driving).
+    # Until a loop closure ties the new keyframes to those from before the stretch, such
+    # loop closures may correct up to these bounds (still verified by the second method).
+    reanchor_after_fallbacks: int = Field(3, ge=1)
+    reanchor_max_correction_m: float = Field(0.15, gt=0)
+    reanchor_max_correction_rad: float = Field(math.radians(5.0), gt=0)
     # A loop closure must be confirmed by a second registration with another method,
     # started from the first one's result: over larger viewpoint changes the hybrid
     # method now and then settles a few cm off (the photometric term, with lighting that

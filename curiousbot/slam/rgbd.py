@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from curiousbot.robots.base import CameraIntrinsics, Frame
 from curiousbot.slam import se3
 from curiousbot.slam.base import SlamError, check_pose
-from curiousbot.slam.config import SlamConfig
+from curiousbot.slam.config import RegistrationConfig, SlamConfig
 from curiousbot.slam.pose_graph import KeyframeGraph
 from curiousbot.slam.registration import (
     PreparedFrame,
@@ -56,6 +56,7 @@ class _Keyframe:
     node: int
     prepared: PreparedFrame
     world_T_camera_odom: NDArray[np.float64]
+    epoch: int = 0  # long fallback stretches before this keyframe (see re-anchoring)
 
 
 class RgbdSlam:
@@ -78,6 +79,10 @@ class RgbdSlam:
         self._last_loop_keyframe = -(10**9)  # keyframe count at the last loop closure
         self._fallback_run = 0  # consecutive fallback frames (for one warning per stretch)
         self._fallback_run_start_t = 0.0
+        # re-anchoring: a long fallback stretch starts a new epoch; keyframes of older
+        # epochs may then be loop-closed with larger corrections, until one is (tied)
+        self._epoch = 0
+        self._tied = True
 
     # ------------------------------------------------------------------ public
     def estimate(self, frame: Frame) -> NDArray[np.float64]:
@@ -155,6 +160,9 @@ class RgbdSlam:
         else:
             logger.debug("frame t=%.2fs: registration unreliable (%s); using odometry", t, reason)
         self._fallback_run += 1
+        if self._fallback_run == self.config.loop_closure.reanchor_after_fallbacks:
+            self._epoch += 1
+            self._tied = False
 
     def _log_recovery(self, t: float) -> None:
         if self._fallback_run > 0:
@@ -227,7 +235,7 @@ class RgbdSlam:
             self.graph.optimize()
             self.stats.optimizations += 1
             world_T_cur = self.graph.pose(node)
-        self._keyframes.append(_Keyframe(node, prepared, odom.copy()))
+        self._keyframes.append(_Keyframe(node, prepared, odom.copy(), self._epoch))
         self.stats.keyframes += 1
         self._keyframe_T_last = np.eye(4)
         return world_T_cur
@@ -239,9 +247,12 @@ class RgbdSlam:
         lc = self.config.loop_closure
         if not lc.enabled or lc.max_candidates == 0:
             return 0
-        if len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes:
+        cooling = len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes
+        if cooling and self._tied:
             return 0
         older = self._keyframes[: max(0, len(self._keyframes) - lc.skip_recent + 1)]
+        if cooling:  # untied: only re-anchoring on keyframes from before the stretch
+            older = [k for k in older if k.epoch < self._epoch]
         candidates = []
         view_cur = world_T_cur[:3, 2]
         for keyframe in older:
@@ -255,15 +266,25 @@ class RgbdSlam:
         reg = self.config.registration
         for _, keyframe, world_T_kf in candidates[: lc.max_candidates]:
             init = se3.relative(world_T_kf, world_T_cur)
-            result = register(prepared, keyframe.prepared, init, init, reg)
+            reanchor = not self._tied and keyframe.epoch < self._epoch
+            max_m, max_rad = lc.max_correction_m, lc.max_correction_rad
+            config = reg
+            if reanchor:
+                max_m, max_rad = lc.reanchor_max_correction_m, lc.reanchor_max_correction_rad
+                config = reg.model_copy(
+                    update={
+                        "max_odometry_disagreement_m": max(reg.max_odometry_disagreement_m, max_m),
+                        "max_odometry_disagreement_rad": max(
+                            reg.max_odometry_disagreement_rad, max_rad
+                        ),
+                    }
+                )
+            result = register(prepared, keyframe.prepared, init, init, config)
             correction = se3.relative(init, result.target_T_source)
             if not result.reliable or result.overlap < lc.min_overlap:
                 logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
                 continue
-            if (
-                se3.translation_m(correction) > lc.max_correction_m
-                or se3.rotation_rad(correction) > lc.max_correction_rad
-            ):
+            if se3.translation_m(correction) > max_m or se3.rotation_rad(correction) > max_rad:
                 logger.debug(
                     "loop closure %d->%d rejected: corrects %.1f cm / %.1f deg",
                     node,
@@ -272,12 +293,26 @@ class RgbdSlam:
                     math.degrees(se3.rotation_rad(correction)),
                 )
                 continue
-            if not self._verified(prepared, keyframe.prepared, result.target_T_source, init):
+            confirmed = self._confirmed(
+                prepared, keyframe.prepared, result.target_T_source, init, config, reanchor
+            )
+            if confirmed is None:
                 logger.debug("loop closure %d->%d rejected: not confirmed", node, keyframe.node)
                 continue
+            correction = se3.relative(init, confirmed)
+            if se3.translation_m(correction) > max_m or se3.rotation_rad(correction) > max_rad:
+                continue
+            if reanchor:
+                self._tied = True
+                logger.info(
+                    "re-anchored on keyframe %d: corrected %.1f cm / %.2f deg",
+                    keyframe.node,
+                    100 * se3.translation_m(correction),
+                    math.degrees(se3.rotation_rad(correction)),
+                )
             info = information_matrix(prepared)
             self.graph.add_registration_edge(
-                node, keyframe.node, result.target_T_source, info, loop_closure=True
+                node, keyframe.node, confirmed, info, loop_closure=True
             )
             accepted += 1
         self.stats.loop_closures += accepted
@@ -285,22 +320,40 @@ class RgbdSlam:
             self._last_loop_keyframe = len(self._keyframes)
         return accepted
 
-    def _verified(
+    def _confirmed(
         self,
         source: PreparedFrame,
         target: PreparedFrame,
         target_T_source: NDArray[np.float64],
         init: NDArray[np.float64],
-    ) -> bool:
-        """Whether a second method, started from the first result, lands on the same pose."""
+        registration: RegistrationConfig,
+        retry: bool,
+    ) -> NDArray[np.float64] | None:
+        """The loop-closure transform if a second method, started from it, lands on it.
+
+        With `retry` (re-anchoring, corrections of several cm) a disagreement gets one more
+        chance: the first method, restarted from the second's answer, must land there too
+        (the hybrid method tends to stop short of a large correction).
+        """
         lc = self.config.loop_closure
         if lc.verify_method == "none":
-            return True
-        config = self.config.registration.model_copy(update={"method": lc.verify_method})
+            return target_T_source
+        config = registration.model_copy(update={"method": lc.verify_method})
         check = register(source, target, target_T_source, init, config)
         if not check.reliable:
-            return False
-        difference = se3.relative(target_T_source, check.target_T_source)
+            return None
+        if self._agree(target_T_source, check.target_T_source):
+            return target_T_source
+        if not retry:
+            return None
+        again = register(source, target, check.target_T_source, init, registration)
+        if again.reliable and self._agree(again.target_T_source, check.target_T_source):
+            return again.target_T_source
+        return None
+
+    def _agree(self, a_T: NDArray[np.float64], b_T: NDArray[np.float64]) -> bool:
+        lc = self.config.loop_closure
+        difference = se3.relative(a_T, b_T)
         return (
             se3.translation_m(difference) <= lc.verify_tolerance_m
             and se3.rotation_rad(difference) <= lc.verify_tolerance_rad

@@ -7,9 +7,17 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from curiousbot.robots.base import CameraIntrinsics, Frame
-from curiousbot.slam import SlamError, absolute_trajectory_error, make_pose_estimator, se3
+from curiousbot.slam import (
+    LoopClosureConfig,
+    SlamConfig,
+    SlamError,
+    absolute_trajectory_error,
+    make_pose_estimator,
+    se3,
+)
 from curiousbot.slam.rgbd import RgbdSlam
 
 pytestmark = pytest.mark.sim
@@ -119,3 +127,46 @@ def test_changed_intrinsics_are_refused(room_sequence: list[Frame]) -> None:
     )
     with pytest.raises(SlamError, match="one estimator per camera stream"):
         slam.estimate(other)
+
+
+@pytest.fixture(scope="module")
+def lap_with_a_blind_turn() -> list[Frame]:
+    """A lap back to the start and on (130 frames); the first turn is blind and odometry
+    picks up 2 degrees of heading error during it (like turning at a close obstacle)."""
+    from synthetic_room import SyntheticRoom, frames
+
+    room = SyntheticRoom(seed=0, width=320, height=240)
+    try:
+        lap = list(frames(room, n_frames=130, seed=0))
+    finally:
+        room.close()
+    pivot = lap[23].world_T_camera_odom[:3, 3]
+    error = np.eye(4)
+    error[:3, :3] = Rotation.from_euler("z", 2.0, degrees=True).as_matrix()
+    error[:3, 3] = pivot - error[:3, :3] @ pivot  # rotate about the camera at the turn
+    out = []
+    for i, f in enumerate(lap):
+        if i >= 24:
+            f = replace(f, world_T_camera_odom=error @ f.world_T_camera_odom)
+        if 21 <= i <= 26:
+            f = no_depth(f)
+        out.append(f)
+    return out
+
+
+def test_loop_closure_ties_a_drifted_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
+    """Back at the start, loop closure corrects what the blind turn left (off: it stays)."""
+    frames = lap_with_a_blind_turn
+    errors = {}
+    for enabled in (True, False):
+        config = SlamConfig().model_copy(
+            update={"loop_closure": LoopClosureConfig(enabled=enabled)}
+        )
+        slam = RgbdSlam(config)
+        poses = run(slam, frames)
+        errors[enabled] = absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m
+        if enabled:
+            assert slam.stats.loop_closures >= 1
+    assert errors[False] > 0.02  # the heading error is real and tracking keeps it
+    assert errors[True] < errors[False] / 3
+    assert errors[True] < 0.015
