@@ -6,11 +6,13 @@ steps, looks around and sometimes sits down to look low, taking a front-camera f
 every step. Every estimator sees the same frames online. ATE RMSE is computed without any
 alignment (the start pose is known), against the simulator's true camera pose.
 
-    .venv/bin/python benchmarks/slam.py            # all built-in scenes, 2 minutes each
-    .venv/bin/python benchmarks/slam.py --quick    # 3 scenes, 40 s each
+    .venv/bin/python benchmarks/slam.py                # all built-in scenes, 2 min, seeds 0 1
+    .venv/bin/python benchmarks/slam.py --quick        # 3 scenes, 40 s each, seeds 0 1
+    .venv/bin/python benchmarks/slam.py --seeds 0 1 2  # more seeds (about 4.5 min each)
 
-The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N>` for the
-scene with the worst rgbd ATE.
+The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N> min_ratio=<N>`:
+the worst rgbd ATE over scenes x seeds with the odometry ATE of that same run, the slowest
+run's ms per frame, and the smallest odometry/rgbd ATE ratio of any run.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ QUICK_SCENES = ("household", "push_boxes", "open_drawers")
 @dataclass
 class Run:
     scene: str
+    seed: int
     estimator: str
     frames: int
     ate_cm: float
@@ -109,6 +112,7 @@ class Explorer:
 
     def observe(self) -> None:
         frame = self.robot.observe("front")
+        assert frame.world_T_camera_true is not None  # the sim robot always knows it
         self.truth.append(frame.world_T_camera_true)
         for name, estimator in self.estimators.items():
             t0, c0 = time.perf_counter(), time.process_time()
@@ -200,6 +204,7 @@ def run_scene(
         runs.append(
             Run(
                 scene=name,
+                seed=seed,
                 estimator=estimator_name,
                 frames=error.frames,
                 ate_cm=100 * error.rmse_m,
@@ -218,7 +223,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="3 scenes, 40 s each")
     parser.add_argument("--scenes", nargs="*", help="scene names (default: all built-in)")
     parser.add_argument("--duration", type=float, help="simulated seconds per scene")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[0, 1], help="scene and drive seeds (default 0 1)"
+    )
     parser.add_argument(
         "--registration",
         default="{}",
@@ -239,23 +246,48 @@ def main() -> None:
 
     console = Console(width=120)
     runs: list[Run] = []
-    for name in scenes:
-        t0 = time.perf_counter()
-        runs += run_scene(name, duration, args.seed, config)
-        console.log(f"{name}: {time.perf_counter() - t0:.0f} s wall")
+    for seed in args.seeds:
+        for name in scenes:
+            t0 = time.perf_counter()
+            runs += run_scene(name, duration, seed, config)
+            console.log(f"{name} seed {seed}: {time.perf_counter() - t0:.0f} s wall")
+
+    def odometry_of(run: Run) -> Run:
+        return next(
+            r
+            for r in runs
+            if r.estimator == "odometry" and r.scene == run.scene and r.seed == run.seed
+        )
+
+    def ratio(run: Run) -> float:
+        """How many times lower than odometry this run's ATE is."""
+        return odometry_of(run).ate_cm / max(run.ate_cm, 1e-9)
 
     table = Table(title=f"SLAM: ATE RMSE without alignment, {duration:.0f} s drives")
-    columns = ("scene", "estimator", "frames", "ATE cm", "ATE deg", "max cm", "ms/frame", "cpu ms")
+    columns = (
+        "scene",
+        "seed",
+        "estimator",
+        "frames",
+        "ATE cm",
+        "ATE deg",
+        "max cm",
+        "ratio",
+        "ms/frame",
+        "cpu ms",
+    )
     for column in (*columns, ""):
         table.add_column(column, justify="left" if column in ("scene", "estimator") else "right")
     for r in runs:
         table.add_row(
             r.scene,
+            str(r.seed),
             r.estimator,
             str(r.frames),
             f"{r.ate_cm:.2f}",
             f"{r.ate_deg:.2f}",
             f"{r.max_cm:.2f}",
+            f"{ratio(r):.1f}x" if r.estimator == "rgbd" else "",
             f"{r.ms_per_frame:.1f}",
             f"{r.cpu_ms_per_frame:.1f}",
             r.detail,
@@ -264,10 +296,10 @@ def main() -> None:
 
     rgbd = [r for r in runs if r.estimator == "rgbd"]
     worst = max(rgbd, key=lambda r: r.ate_cm)
-    odometry = next(r for r in runs if r.estimator == "odometry" and r.scene == worst.scene)
     print(
-        f"ate_rgbd_cm={worst.ate_cm:.2f} ate_odometry_cm={odometry.ate_cm:.2f} "
-        f"rgbd_ms_per_frame={max(r.ms_per_frame for r in rgbd):.1f}"
+        f"ate_rgbd_cm={worst.ate_cm:.2f} ate_odometry_cm={odometry_of(worst).ate_cm:.2f} "
+        f"rgbd_ms_per_frame={max(r.ms_per_frame for r in rgbd):.1f} "
+        f"min_ratio={min(ratio(r) for r in rgbd):.1f}"
     )
 
 
