@@ -72,7 +72,9 @@ class LoopClosureConfig(_Strict):
     radius_m: float = Field(1.5, gt=0)  # camera centres closer than this are candidates
     max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
     max_candidates: int = Field(2, ge=0)
-    skip_recent: int = Field(5, ge=1)  # the last keyframes are linked (or nearly) already
+    # the new keyframe and the skip_recent - 1 before it are not candidates: they are
+    # linked (or nearly) already
+    skip_recent: int = Field(5, ge=1)
     # after an accepted loop closure, skip this many keyframes before trying again (the
     # graph is anchored for a while; each attempt costs two registrations)
     cooldown_keyframes: int = Field(2, ge=0)

@@ -250,6 +250,7 @@ class RgbdSlam:
         cooling = len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes
         if cooling and self._tied:
             return 0
+        # skip_recent counts the new keyframe (not yet appended): skip the ones just before it
         older = self._keyframes[: max(0, len(self._keyframes) - lc.skip_recent + 1)]
         if cooling:  # untied: only re-anchoring on keyframes from before the stretch
             older = [k for k in older if k.epoch < self._epoch]
