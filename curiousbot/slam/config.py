@@ -91,6 +91,10 @@ class LoopClosureConfig(_Strict):
     reanchor_after_fallbacks: int = Field(3, ge=1)
     reanchor_max_correction_m: float = Field(0.15, gt=0)
     reanchor_max_correction_rad: float = Field(math.radians(5.0), gt=0)
+    # ... and only from a keyframe that was itself registered reliably, with depth in most
+    # of the view (a keyframe made from a fallback frame next to an obstacle re-anchored
+    # 5 cm off: both methods slid into the same wrong minimum)
+    reanchor_min_valid_depth_fraction: float = Field(0.8, ge=0, le=1)
     # A loop closure must be confirmed by a second registration with another method,
     # started from the first one's result: over larger viewpoint changes the hybrid
     # method now and then settles a few cm off (the photometric term, with lighting that

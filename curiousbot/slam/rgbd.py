@@ -230,7 +230,7 @@ class RgbdSlam:
             self.graph.add_registration_edge(
                 node, previous.node, previous_T_cur, info, loop_closure=False
             )
-        closed = self._close_loops(node, prepared, world_T_cur)
+        closed = self._close_loops(node, prepared, world_T_cur, result.reliable)
         if closed:
             self.graph.optimize()
             self.stats.optimizations += 1
@@ -241,14 +241,26 @@ class RgbdSlam:
         return world_T_cur
 
     def _close_loops(
-        self, node: int, prepared: PreparedFrame, world_T_cur: NDArray[np.float64]
+        self,
+        node: int,
+        prepared: PreparedFrame,
+        world_T_cur: NDArray[np.float64],
+        tracked: bool,
     ) -> int:
-        """Register the new keyframe to older ones that see the same place; count successes."""
+        """Register the new keyframe to older ones that see the same place; count successes.
+
+        `tracked`: the keyframe's own registration was reliable (needed to re-anchor).
+        """
         lc = self.config.loop_closure
         if not lc.enabled or lc.max_candidates == 0:
             return 0
+        may_reanchor = (
+            not self._tied
+            and tracked
+            and prepared.valid_depth_fraction >= lc.reanchor_min_valid_depth_fraction
+        )
         cooling = len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes
-        if cooling and self._tied:
+        if cooling and not may_reanchor:
             return 0
         # skip_recent counts the new keyframe (not yet appended): skip the ones just before it
         older = self._keyframes[: max(0, len(self._keyframes) - lc.skip_recent + 1)]
@@ -267,7 +279,7 @@ class RgbdSlam:
         reg = self.config.registration
         for _, keyframe, world_T_kf in candidates[: lc.max_candidates]:
             init = se3.relative(world_T_kf, world_T_cur)
-            reanchor = not self._tied and keyframe.epoch < self._epoch
+            reanchor = may_reanchor and not self._tied and keyframe.epoch < self._epoch
             max_m, max_rad = lc.max_correction_m, lc.max_correction_rad
             config = reg
             if reanchor:
