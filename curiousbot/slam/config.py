@@ -56,9 +56,11 @@ class KeyframeConfig(_Strict):
     translation_m: float = Field(0.25, gt=0)
     rotation_rad: float = Field(math.radians(12.0), gt=0)
     min_overlap: float = Field(0.45, ge=0, le=1)  # overlap with the keyframe got too small
-    # a keyframe is the reference of the next frames: it needs depth in much of the view
-    # (not a close obstacle filling it)
-    min_valid_depth_fraction: float = Field(0.4, ge=0, le=1)
+    # a keyframe is the reference of the next frames: it needs depth in a good part of the
+    # view (not a close obstacle filling it). Not much more: turning by a low cabinet with
+    # 30-40 % depth, a 0.4 floor kept a 45-degree-old keyframe until registration slid
+    # 2 degrees off
+    min_valid_depth_fraction: float = Field(0.25, ge=0, le=1)
     # frames whose odometry moved less than this since the previous frame are not
     # registered: they reuse the previous correction
     still_translation_m: float = Field(0.002, ge=0)
@@ -105,6 +107,34 @@ class LoopClosureConfig(_Strict):
     verify_tolerance_rad: float = Field(math.radians(0.5), gt=0)
 
 
+class RelocalisationConfig(_Strict):
+    """Point-to-plane ICP of a keyframe against the points of the keyframes from before a
+    fallback stretch (see relocalisation.py): re-anchoring from any viewpoint."""
+
+    enabled: bool = True
+    voxel_m: float = Field(0.03, gt=0)  # map and keyframe points: one per voxel
+    # coarse to fine: the first distance must cover the heading error of a blind turn
+    # (a degree or two at a few metres)
+    max_correspondence_m: tuple[float, ...] = (0.10, 0.04)
+    iterations: int = Field(30, ge=1)
+    min_points: int = Field(500, ge=10)
+    min_fitness: float = Field(0.4, ge=0, le=1)  # keyframe points with a map point near
+    # of the matches within the last correspondence distance: D455 noise at 2-3 m and
+    # 3 cm voxels leave about 1.5 cm on a correct alignment
+    max_inlier_rmse_m: float = Field(0.025, gt=0)
+    max_correction_m: float = Field(0.15, gt=0)
+    max_correction_rad: float = Field(math.radians(5.0), gt=0)
+    # smallest/largest eigenvalue of the matched points' point-to-plane Hessian (x, y, yaw
+    # with planar motion): below this the match can slide (one wall and the floor)
+    min_constraint_ratio: float = Field(0.05, ge=0)
+    # two restarts this far to either side (yaw) must land within the tolerance
+    verify_offset_rad: float = Field(math.radians(2.0), gt=0)
+    verify_tolerance_m: float = Field(0.005, gt=0)
+    verify_tolerance_rad: float = Field(math.radians(0.2), gt=0)
+    # at most this many tries per fallback stretch (each costs three ICP runs)
+    max_attempts: int = Field(8, ge=0)
+
+
 class PoseGraphConfig(_Strict):
     """Factors of the keyframe pose graph (Open3D global optimisation)."""
 
@@ -125,7 +155,18 @@ class SlamConfig(_Strict):
     """Which pose estimator the graph constructor uses, and its settings."""
 
     estimator: EstimatorName = "rgbd"
+    # a ground robot on a flat floor: only x, y, yaw of the odometry drift are estimated;
+    # height, roll and pitch come from odometry (RTAB-Map's Reg/Force3DoF; see planar.py).
+    # Turn off for stairs and ramps.
+    planar_motion: bool = True
+    # CPU threads Open3D may use while the rgbd estimator runs; 0 = all cores. One thread
+    # makes runs reproducible: Open3D's parallel sums come out in a different order each
+    # run, and those last-digit differences flipped keyframe and loop-closure decisions
+    # (the same 2-minute drive ended between 0.5 and 3.3 cm ATE). On 2 cores one thread
+    # costs about a third more wall time per frame and leaves a core to the rest.
+    threads: int = Field(1, ge=0)
     registration: RegistrationConfig = RegistrationConfig()
     keyframes: KeyframeConfig = KeyframeConfig()
     loop_closure: LoopClosureConfig = LoopClosureConfig()
+    relocalisation: RelocalisationConfig = RelocalisationConfig()
     pose_graph: PoseGraphConfig = PoseGraphConfig()

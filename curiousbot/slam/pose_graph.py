@@ -73,6 +73,9 @@ class KeyframeGraph:
     def pose(self, node: int) -> NDArray[np.float64]:
         return np.array(self._graph.nodes[node].pose)
 
+    def set_pose(self, node: int, world_T_node: NDArray[np.float64]) -> None:
+        self._graph.nodes[node].pose = np.array(world_T_node)
+
     def add_odometry_edge(
         self, source: int, target: int, target_T_source: NDArray[np.float64]
     ) -> None:

@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+import open3d as o3d
 from numpy.typing import NDArray
 
 from curiousbot.robots.base import CameraIntrinsics, Frame
-from curiousbot.slam import se3
+from curiousbot.slam import planar, se3
 from curiousbot.slam.base import SlamError, check_pose
 from curiousbot.slam.config import RegistrationConfig, SlamConfig
 from curiousbot.slam.pose_graph import KeyframeGraph
@@ -33,8 +36,23 @@ from curiousbot.slam.registration import (
     prepare,
     register,
 )
+from curiousbot.slam.relocalisation import PointMap, build_map, camera_points, relocalise
 
 logger = logging.getLogger(__name__)
+
+
+@contextmanager
+def open3d_threads(threads: int) -> Iterator[None]:
+    """Limit Open3D (oneTBB: no OMP_NUM_THREADS) to `threads` CPU threads; 0 = no limit."""
+    if threads <= 0:
+        yield
+        return
+    previous = o3d.utility.get_max_threads()
+    o3d.utility.set_max_threads(threads)
+    try:
+        yield
+    finally:
+        o3d.utility.set_max_threads(previous)
 
 
 @dataclass
@@ -48,6 +66,7 @@ class SlamStats:
     keyframes: int = 0
     loop_closures: int = 0  # loop-closure factors accepted
     optimizations: int = 0
+    relocalisations: int = 0  # re-anchored by ICP against the older keyframes' points
     other_camera_frames: int = 0
 
 
@@ -83,9 +102,16 @@ class RgbdSlam:
         # epochs may then be loop-closed with larger corrections, until one is (tied)
         self._epoch = 0
         self._tied = True
+        self._relocalisation_attempts = 0  # in the current epoch
+        self._points: dict[int, NDArray[np.float64]] = {}  # keyframe node -> camera points
+        self._map: tuple[tuple[int, int], PointMap | None] | None = None  # cache key, map
 
     # ------------------------------------------------------------------ public
     def estimate(self, frame: Frame) -> NDArray[np.float64]:
+        with open3d_threads(self.config.threads):
+            return self._estimate(frame)
+
+    def _estimate(self, frame: Frame) -> NDArray[np.float64]:
         odom = check_pose("world_T_camera_odom", frame.world_T_camera_odom)
         if self._camera is not None and frame.camera != self._camera:
             self.stats.other_camera_frames += 1
@@ -119,7 +145,9 @@ class RgbdSlam:
         )
         self.stats.registrations += 1
         if result.reliable:
-            keyframe_T_cur = result.target_T_source
+            keyframe_T_cur = self._planar(
+                result.target_T_source, keyframe.world_T_camera_odom, odom
+            )
             self._log_recovery(frame.t)
         else:
             self.stats.fallbacks += 1
@@ -163,6 +191,7 @@ class RgbdSlam:
         if self._fallback_run == self.config.loop_closure.reanchor_after_fallbacks:
             self._epoch += 1
             self._tied = False
+            self._relocalisation_attempts = 0
 
     def _log_recovery(self, t: float) -> None:
         if self._fallback_run > 0:
@@ -230,10 +259,14 @@ class RgbdSlam:
             self.graph.add_registration_edge(
                 node, previous.node, previous_T_cur, info, loop_closure=False
             )
-        closed = self._close_loops(node, prepared, world_T_cur, result.reliable)
+        closed = self._close_loops(node, prepared, world_T_cur, odom, result.reliable)
+        if not self._tied and self._may_reanchor(prepared, result.reliable):
+            closed += self._relocalise(node, prepared, world_T_cur, odom)
         if closed:
             self.graph.optimize()
             self.stats.optimizations += 1
+            if self.config.planar_motion:
+                self._project_graph(node, odom)
             world_T_cur = self.graph.pose(node)
         self._keyframes.append(_Keyframe(node, prepared, odom.copy(), self._epoch))
         self.stats.keyframes += 1
@@ -245,6 +278,7 @@ class RgbdSlam:
         node: int,
         prepared: PreparedFrame,
         world_T_cur: NDArray[np.float64],
+        world_T_cur_odom: NDArray[np.float64],
         tracked: bool,
     ) -> int:
         """Register the new keyframe to older ones that see the same place; count successes.
@@ -254,11 +288,7 @@ class RgbdSlam:
         lc = self.config.loop_closure
         if not lc.enabled or lc.max_candidates == 0:
             return 0
-        may_reanchor = (
-            not self._tied
-            and tracked
-            and prepared.valid_depth_fraction >= lc.reanchor_min_valid_depth_fraction
-        )
+        may_reanchor = not self._tied and self._may_reanchor(prepared, tracked)
         cooling = len(self._keyframes) - self._last_loop_keyframe <= lc.cooldown_keyframes
         if cooling and not may_reanchor:
             return 0
@@ -293,7 +323,10 @@ class RgbdSlam:
                     }
                 )
             result = register(prepared, keyframe.prepared, init, init, config)
-            correction = se3.relative(init, result.target_T_source)
+            measured = self._planar(
+                result.target_T_source, keyframe.world_T_camera_odom, world_T_cur_odom
+            )
+            correction = se3.relative(init, measured)
             if not result.reliable or result.overlap < lc.min_overlap:
                 logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
                 continue
@@ -312,6 +345,7 @@ class RgbdSlam:
             if confirmed is None:
                 logger.debug("loop closure %d->%d rejected: not confirmed", node, keyframe.node)
                 continue
+            confirmed = self._planar(confirmed, keyframe.world_T_camera_odom, world_T_cur_odom)
             correction = se3.relative(init, confirmed)
             if se3.translation_m(correction) > max_m or se3.rotation_rad(correction) > max_rad:
                 continue
@@ -363,6 +397,92 @@ class RgbdSlam:
         if again.reliable and self._agree(again.target_T_source, check.target_T_source):
             return again.target_T_source
         return None
+
+    def _may_reanchor(self, prepared: PreparedFrame, tracked: bool) -> bool:
+        """A keyframe fit to re-anchor on: registered reliably, depth in most of the view."""
+        return (
+            tracked
+            and prepared.valid_depth_fraction
+            >= self.config.loop_closure.reanchor_min_valid_depth_fraction
+        )
+
+    def _relocalise(
+        self,
+        node: int,
+        prepared: PreparedFrame,
+        world_T_cur: NDArray[np.float64],
+        odom: NDArray[np.float64],
+    ) -> int:
+        """ICP of the new keyframe against the keyframes from before the stretch (0 or 1)."""
+        rc = self.config.relocalisation
+        if not rc.enabled or self._relocalisation_attempts >= rc.max_attempts:
+            return 0
+        self._relocalisation_attempts += 1
+        point_map = self._map_before_epoch()
+        if point_map is None:
+            return 0
+        points = camera_points(prepared, rc.voxel_m)
+        self._points[node] = points
+        result = relocalise(points, point_map, world_T_cur, rc, self.config.planar_motion)
+        if not result.reliable:
+            logger.debug("relocalisation of keyframe %d rejected: %s", node, result.reason)
+            return 0
+        corrected = result.world_T_camera
+        if self.config.planar_motion:
+            corrected = planar.project_pose(corrected, odom)
+        anchor = self._keyframes[result.anchor]
+        measured = se3.relative(self.graph.pose(anchor.node), corrected)
+        self.graph.add_registration_edge(
+            node, anchor.node, measured, information_matrix(prepared), loop_closure=True
+        )
+        self._tied = True
+        self.stats.relocalisations += 1
+        correction = se3.relative(world_T_cur, corrected)
+        logger.info(
+            "relocalised keyframe %d on the map (anchor keyframe %d, fitness %.2f): "
+            "corrected %.1f cm / %.2f deg",
+            node,
+            anchor.node,
+            result.fitness,
+            100 * se3.translation_m(correction),
+            math.degrees(se3.rotation_rad(correction)),
+        )
+        return 1
+
+    def _map_before_epoch(self) -> PointMap | None:
+        """The fused points of the keyframes from before the current epoch (cached)."""
+        key = (self._epoch, self.stats.optimizations)
+        if self._map is not None and self._map[0] == key:
+            return self._map[1]
+        rc = self.config.relocalisation
+        clouds = []
+        for index, keyframe in enumerate(self._keyframes):
+            if keyframe.epoch >= self._epoch:
+                continue
+            if keyframe.node not in self._points:
+                self._points[keyframe.node] = camera_points(keyframe.prepared, rc.voxel_m)
+            clouds.append((index, self.graph.pose(keyframe.node), self._points[keyframe.node]))
+        point_map = build_map(clouds, rc)
+        self._map = (key, point_map)
+        return point_map
+
+    def _planar(
+        self,
+        target_T_source: NDArray[np.float64],
+        odom_target: NDArray[np.float64],
+        odom_source: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """A registration result with the odometry's height, roll and pitch (see planar.py)."""
+        if not self.config.planar_motion:
+            return target_T_source
+        return planar.project_relative(target_T_source, odom_target, odom_source)
+
+    def _project_graph(self, new_node: int, new_odom: NDArray[np.float64]) -> None:
+        """Optimised keyframe poses back onto planar drift (the optimiser works in 6-DoF)."""
+        odometry = {k.node: k.world_T_camera_odom for k in self._keyframes}
+        odometry[new_node] = new_odom
+        for node, odom in odometry.items():
+            self.graph.set_pose(node, planar.project_pose(self.graph.pose(node), odom))
 
     def _agree(self, a_T: NDArray[np.float64], b_T: NDArray[np.float64]) -> bool:
         lc = self.config.loop_closure
