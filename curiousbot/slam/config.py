@@ -113,6 +113,10 @@ class RelocalisationConfig(_Strict):
 
     enabled: bool = True
     voxel_m: float = Field(0.03, gt=0)  # map and keyframe points: one per voxel
+    # points further than this are left out: stereo depth noise grows with the square of
+    # the distance, and a far wall seen 4-5 m away (a few cm of noise and bias) made ICP
+    # settle 12 cm along the one near wall of the view
+    max_depth_m: float = Field(3.0, gt=0)
     # coarse to fine: the first distance must cover the heading error of a blind turn
     # (a degree or two at a few metres)
     max_correspondence_m: tuple[float, ...] = (0.10, 0.04)
@@ -125,14 +129,18 @@ class RelocalisationConfig(_Strict):
     max_correction_m: float = Field(0.15, gt=0)
     max_correction_rad: float = Field(math.radians(5.0), gt=0)
     # smallest/largest eigenvalue of the matched points' point-to-plane Hessian (x, y, yaw
-    # with planar motion): below this the match can slide (one wall and the floor)
-    min_constraint_ratio: float = Field(0.05, ge=0)
-    # two restarts this far to either side (yaw) must land within the tolerance
+    # with planar motion): below this the match can slide (one wall and the floor: about
+    # 0.001; a correct match in the built-in scenes 0.04-0.1)
+    min_constraint_ratio: float = Field(0.01, ge=0)
+    # restarts this far to either side (yaw), and this far both ways along the least
+    # constrained direction, must land within the tolerance
     verify_offset_rad: float = Field(math.radians(2.0), gt=0)
+    verify_offset_m: float = Field(0.05, gt=0)
     verify_tolerance_m: float = Field(0.005, gt=0)
     verify_tolerance_rad: float = Field(math.radians(0.2), gt=0)
-    # at most this many tries per fallback stretch (each costs three ICP runs)
-    max_attempts: int = Field(8, ge=0)
+    # at most this many ICP tries per fallback stretch (each costs five ICP runs); a try
+    # is made only when enough of the map lies in the keyframe's view (min_fitness)
+    max_attempts: int = Field(10, ge=0)
 
 
 class PoseGraphConfig(_Strict):

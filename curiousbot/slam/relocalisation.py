@@ -9,9 +9,12 @@ ICP of the new keyframe's points against the fused points of the keyframes from 
 the stretch finds the correction as soon as the robot sees any part of the room it saw
 before, from wherever.
 
-A result is kept only if most of the keyframe's points land on the map, tightly, and two
-more ICP runs started a few degrees to either side of the first guess converge to the same
-pose (a wide basin: a wall or a floor alone lets ICP slide and the restarts scatter).
+A result is kept only if enough of the keyframe's points land on the map, tightly, the
+matched points pin every motion direction (their point-to-plane Hessian is well
+conditioned), and four more ICP runs converge to the same pose: started a few degrees to
+either side of the first guess, and a few centimetres both ways along the least
+constrained direction (a corridor-like view lets ICP slide along it: a restart there stays
+where it started).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from typing import Any
 import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 from curiousbot.slam import se3
 from curiousbot.slam.config import RelocalisationConfig
@@ -31,9 +35,12 @@ from curiousbot.slam.registration import PreparedFrame
 _registration = o3d.pipelines.registration
 
 
-def camera_points(frame: PreparedFrame, voxel_m: float, stride: int = 2) -> NDArray[np.float64]:
-    """The frame's depth as 3D points in its camera axes, one per `voxel_m` voxel."""
+def camera_points(
+    frame: PreparedFrame, voxel_m: float, max_depth_m: float, stride: int = 2
+) -> NDArray[np.float64]:
+    """The frame's depth up to `max_depth_m` as camera-axes points, one per `voxel_m` voxel."""
     depth = frame.depth_m[::stride, ::stride].astype(np.float64)
+    depth = np.where(depth <= max_depth_m, depth, 0.0)
     k = frame.k_matrix
     h, w = depth.shape
     u, v = np.meshgrid(np.arange(w) * stride, np.arange(h) * stride)
@@ -64,8 +71,35 @@ class PointMap:
     """Fused world points of some keyframes, with normals, and which keyframe gave each."""
 
     cloud: o3d.geometry.PointCloud
+    points: NDArray[np.float64]  # the cloud's points (N x 3, world)
     owner: NDArray[np.intp]  # keyframe index (the caller's) of each point
     size: int
+
+    def seen_fraction(
+        self,
+        frame: PreparedFrame,
+        world_T_camera: NDArray[np.float64],
+        n_frame_points: int,
+        tolerance_m: float,
+    ) -> float:
+        """Map points the frame sees at their place, per frame point (cheap: no ICP).
+
+        A map point counts when it projects into the image onto a pixel whose depth is
+        within `tolerance_m` of its own: it is on a surface this view shows, not behind it.
+        Tells whether ICP can find anything before paying for it.
+        """
+        camera = (self.points - world_T_camera[:3, 3]) @ world_T_camera[:3, :3]
+        z = camera[:, 2]
+        ahead = z > 0.05
+        camera, z = camera[ahead], z[ahead]
+        k = frame.k_matrix
+        u = np.rint(k[0, 0] * camera[:, 0] / z + k[0, 2]).astype(np.intp)
+        v = np.rint(k[1, 1] * camera[:, 1] / z + k[1, 2]).astype(np.intp)
+        h, w = frame.depth_m.shape
+        inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        depth = frame.depth_m[v[inside], u[inside]]
+        seen = (depth > 0) & (np.abs(depth - z[inside]) < tolerance_m)
+        return float(np.count_nonzero(seen)) / max(n_frame_points, 1)
 
 
 def build_map(
@@ -84,7 +118,7 @@ def build_map(
     cloud.estimate_normals(
         o3d.geometry.KDTreeSearchParamHybrid(radius=4.0 * config.voxel_m, max_nn=20)
     )
-    return PointMap(cloud, np.concatenate(owners)[kept], len(points))
+    return PointMap(cloud, points, np.concatenate(owners)[kept], len(points))
 
 
 @dataclass(frozen=True)
@@ -123,6 +157,28 @@ def _icp(
     return result
 
 
+def point_to_plane_hessian(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    centre: NDArray[np.float64],
+    planar: bool,
+) -> tuple[NDArray[np.float64], float]:
+    """J^T J of matched points for motions about `centre` (the camera), and the lever scale.
+
+    Rotations are scaled by the points' median distance (the returned scale) so that all
+    directions are in metres. With `planar`, the parameters are x, y and yaw only.
+    """
+    lever = points - centre
+    scale = float(np.median(np.linalg.norm(lever, axis=1))) if len(points) else 1.0
+    scale = scale or 1.0
+    if planar:
+        yaw = lever[:, 0] * normals[:, 1] - lever[:, 1] * normals[:, 0]  # n . (z x lever)
+        jacobian = np.column_stack([normals[:, 0], normals[:, 1], yaw / scale])
+    else:
+        jacobian = np.hstack([np.cross(lever, normals) / scale, normals])
+    return jacobian.T @ jacobian, scale
+
+
 def constraint_ratio(
     points: NDArray[np.float64],
     normals: NDArray[np.float64],
@@ -131,22 +187,29 @@ def constraint_ratio(
 ) -> float:
     """How well matched points pin the pose: min/max eigenvalue of the point-to-plane Hessian.
 
-    Rows are the residual's derivatives for motions about `centre` (the camera), rotations
-    scaled by the points' median distance so all are in metres. With `planar`, only x, y and
-    yaw count: the floor, seen in every view, pins none of them, and a single wall leaves
-    the slide along it free (ratio near 0).
+    With `planar`, only x, y and yaw count: the floor, seen in every view, pins none of
+    them, and a single wall leaves the slide along it free (ratio near 0).
     """
     if len(points) < 10:
         return 0.0
-    lever = points - centre
-    scale = float(np.median(np.linalg.norm(lever, axis=1))) or 1.0
-    if planar:
-        yaw = lever[:, 0] * normals[:, 1] - lever[:, 1] * normals[:, 0]  # n . (z x lever)
-        jacobian = np.column_stack([normals[:, 0], normals[:, 1], yaw / scale])
-    else:
-        jacobian = np.hstack([np.cross(lever, normals) / scale, normals])
-    eigenvalues = np.linalg.eigvalsh(jacobian.T @ jacobian)
+    eigenvalues = np.linalg.eigvalsh(point_to_plane_hessian(points, normals, centre, planar)[0])
     return float(max(eigenvalues[0], 0.0) / max(eigenvalues[-1], 1e-12))
+
+
+def _moved(
+    world_T_camera: NDArray[np.float64], direction: NDArray[np.float64], scale: float
+) -> NDArray[np.float64]:
+    """The pose moved by a Hessian-parameter step about its own camera centre."""
+    if len(direction) == 3:  # planar: x, y, yaw * scale
+        rotation = Rotation.from_rotvec([0.0, 0.0, direction[2] / scale]).as_matrix()
+        translation = np.array([direction[0], direction[1], 0.0])
+    else:  # rotation * scale, translation
+        rotation = Rotation.from_rotvec(direction[:3] / scale).as_matrix()
+        translation = direction[3:]
+    out = np.array(world_T_camera)
+    out[:3, :3] = rotation @ out[:3, :3]
+    out[:3, 3] += translation
+    return out
 
 
 def _yawed(world_T_camera: NDArray[np.float64], angle_rad: float) -> NDArray[np.float64]:
@@ -207,8 +270,14 @@ def relocalise(
             fitness,
             rmse,
         )
-    for side in (-1.0, 1.0):
-        restart = _icp(source, point_map, _yawed(init, side * config.verify_offset_rad), config)
+    # restarts: turned to either side, and pushed both ways along the least constrained
+    # direction (where a match that can slide would stay put)
+    hessian, scale = point_to_plane_hessian(world, normals, pose[:3, 3], planar)
+    weakest = np.linalg.eigh(hessian)[1][:, 0]
+    restarts = [_yawed(init, side * config.verify_offset_rad) for side in (-1.0, 1.0)]
+    restarts += [_moved(init, side * config.verify_offset_m * weakest, scale) for side in (-1, 1)]
+    for start in restarts:
+        restart = _icp(source, point_map, start, config)
         difference = se3.relative(pose, np.asarray(restart.transformation))
         if (
             se3.translation_m(difference) > config.verify_tolerance_m

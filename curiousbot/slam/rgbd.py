@@ -417,12 +417,17 @@ class RgbdSlam:
         rc = self.config.relocalisation
         if not rc.enabled or self._relocalisation_attempts >= rc.max_attempts:
             return 0
-        self._relocalisation_attempts += 1
         point_map = self._map_before_epoch()
         if point_map is None:
             return 0
-        points = camera_points(prepared, rc.voxel_m)
+        points = camera_points(prepared, rc.voxel_m, rc.max_depth_m)
         self._points[node] = points
+        seen = point_map.seen_fraction(
+            prepared, world_T_cur, len(points), rc.max_correspondence_m[0]
+        )
+        if seen < rc.min_fitness:  # looking at what the older keyframes never saw
+            return 0
+        self._relocalisation_attempts += 1
         result = relocalise(points, point_map, world_T_cur, rc, self.config.planar_motion)
         if not result.reliable:
             logger.debug("relocalisation of keyframe %d rejected: %s", node, result.reason)
@@ -460,7 +465,9 @@ class RgbdSlam:
             if keyframe.epoch >= self._epoch:
                 continue
             if keyframe.node not in self._points:
-                self._points[keyframe.node] = camera_points(keyframe.prepared, rc.voxel_m)
+                self._points[keyframe.node] = camera_points(
+                    keyframe.prepared, rc.voxel_m, rc.max_depth_m
+                )
             clouds.append((index, self.graph.pose(keyframe.node), self._points[keyframe.node]))
         point_map = build_map(clouds, rc)
         self._map = (key, point_map)

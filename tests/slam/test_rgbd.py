@@ -18,7 +18,8 @@ from curiousbot.slam import (
     make_pose_estimator,
     se3,
 )
-from curiousbot.slam.rgbd import RgbdSlam
+from curiousbot.slam.config import RelocalisationConfig
+from curiousbot.slam.rgbd import RgbdSlam, open3d_threads
 
 pytestmark = pytest.mark.sim
 
@@ -160,7 +161,10 @@ def test_loop_closure_ties_a_drifted_estimate_back(lap_with_a_blind_turn: list[F
     errors = {}
     for enabled in (True, False):
         config = SlamConfig().model_copy(
-            update={"loop_closure": LoopClosureConfig(enabled=enabled)}
+            update={
+                "loop_closure": LoopClosureConfig(enabled=enabled),
+                "relocalisation": RelocalisationConfig(enabled=False),
+            }
         )
         slam = RgbdSlam(config)
         poses = run(slam, frames)
@@ -170,3 +174,55 @@ def test_loop_closure_ties_a_drifted_estimate_back(lap_with_a_blind_turn: list[F
     assert errors[False] > 0.02  # the heading error is real and tracking keeps it
     assert errors[True] < errors[False] / 3
     assert errors[True] < 0.015
+
+
+def test_relocalisation_alone_ties_the_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
+    """Keyframe loop closure off: ICP against the older keyframes' points re-anchors."""
+    frames = lap_with_a_blind_turn
+    errors = {}
+    for enabled in (True, False):
+        config = SlamConfig().model_copy(
+            update={
+                "loop_closure": LoopClosureConfig(enabled=False),
+                "relocalisation": RelocalisationConfig(enabled=enabled),
+            }
+        )
+        slam = RgbdSlam(config)
+        poses = run(slam, frames)
+        errors[enabled] = absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m
+        assert slam.stats.relocalisations == (1 if enabled else 0)
+    assert errors[False] > 0.02
+    assert errors[True] < 0.01
+
+
+def test_planar_motion_keeps_the_odometry_height_and_tilt(room_sequence: list[Frame]) -> None:
+    """On: every estimate differs from odometry by a rotation about z and a shift in x, y."""
+    deviations = {}
+    for planar in (True, False):
+        slam = RgbdSlam(SlamConfig(planar_motion=planar))
+        drifts = [
+            pose @ se3.inverse(f.world_T_camera_odom)
+            for pose, f in zip(run(slam, room_sequence), room_sequence, strict=True)
+        ]
+        deviations[planar] = max(
+            max(abs(d[2, 3]), float(np.linalg.norm(d[2, :3] - [0.0, 0.0, 1.0]))) for d in drifts
+        )
+    assert deviations[True] < 1e-9
+    assert deviations[False] > 1e-4  # 6-DoF registration does tilt the estimates
+
+
+def test_runs_are_reproducible(room_sequence: list[Frame]) -> None:
+    """With one Open3D thread (the default) the same frames give bit-identical poses."""
+    first = run(RgbdSlam(), room_sequence)
+    second = run(RgbdSlam(), room_sequence)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_open3d_thread_limit_is_restored() -> None:
+    import open3d as o3d
+
+    before = o3d.utility.get_max_threads()
+    with open3d_threads(1):
+        assert o3d.utility.get_max_threads() == 1
+    assert o3d.utility.get_max_threads() == before

@@ -1,0 +1,145 @@
+"""Relocalisation: ICP of a keyframe against the points of older keyframes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curiousbot.robots.base import Frame
+from curiousbot.slam import SlamConfig, se3
+from curiousbot.slam.config import RelocalisationConfig
+from curiousbot.slam.registration import prepare
+from curiousbot.slam.relocalisation import (
+    build_map,
+    camera_points,
+    constraint_ratio,
+    relocalise,
+    voxel_downsample,
+)
+
+CONFIG = RelocalisationConfig()
+
+
+def yawed(world_T_camera: np.ndarray, degrees: float, dx_m: float = 0.0) -> np.ndarray:
+    """Turned about the vertical through the camera centre, and shifted along world x."""
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    out = np.array(world_T_camera)
+    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ out[:3, :3]
+    out[0, 3] += dx_m
+    return out
+
+
+def test_voxel_downsample_keeps_one_point_per_voxel() -> None:
+    rng = np.random.default_rng(0)
+    points = rng.uniform(0.0, 0.3, size=(5000, 3))
+    kept, index = voxel_downsample(points, 0.1)
+    assert len(kept) == 27  # 3 x 3 x 3 voxels, all occupied
+    np.testing.assert_array_equal(points[index], kept)
+    assert len(np.unique(np.floor(kept / 0.1), axis=0)) == 27
+
+
+def plane(origin, u, v, n_side: int = 60, size_m: float = 3.0) -> np.ndarray:
+    s = np.linspace(0.0, size_m, n_side)
+    a, b = np.meshgrid(s, s)
+    return np.asarray(origin) + a.reshape(-1, 1) * np.asarray(u) + b.reshape(-1, 1) * np.asarray(v)
+
+
+FLOOR = plane([-1.5, -1.5, 0.0], [1, 0, 0], [0, 1, 0])
+WALL_X = plane([2.0, -1.5, 0.0], [0, 1, 0], [0, 0, 1])  # faces -x: pins x only
+WALL_Y = plane([-1.5, 2.0, 0.0], [1, 0, 0], [0, 0, 1])  # faces -y: pins y
+
+
+def normals_of(*parts: tuple[np.ndarray, list[float]]) -> tuple[np.ndarray, np.ndarray]:
+    points = np.vstack([p for p, _ in parts])
+    normals = np.vstack([np.tile(n, (len(p), 1)) for p, n in parts])
+    return points, normals.astype(float)
+
+
+def test_constraint_ratio_tells_a_corner_from_a_single_wall() -> None:
+    centre = np.array([0.0, 0.0, 0.5])
+    wall = normals_of((FLOOR, [0, 0, 1]), (WALL_X, [-1, 0, 0]))
+    corner = normals_of((FLOOR, [0, 0, 1]), (WALL_X, [-1, 0, 0]), (WALL_Y, [0, -1, 0]))
+    assert constraint_ratio(*wall, centre, planar=True) < 1e-3  # slides along y freely
+    assert constraint_ratio(*corner, centre, planar=True) > CONFIG.min_constraint_ratio
+    # in 6-DoF the floor pins z, roll, pitch; the slide along the wall stays free
+    assert constraint_ratio(*wall, centre, planar=False) < 1e-3
+
+
+def test_a_match_that_can_slide_is_refused() -> None:
+    """Floor and one wall: ICP 'succeeds' wherever along the wall it starts; refused."""
+    world = np.vstack([FLOOR, WALL_X])
+    point_map = build_map([(0, np.eye(4), world)], CONFIG)
+    assert point_map is not None
+    points = world[::3] + np.array([0.0, 0.04, 0.0])  # off by 4 cm along the wall
+    result = relocalise(points, point_map, np.eye(4), CONFIG)
+    assert not result.reliable
+    assert "degenerate" in result.reason
+
+
+@pytest.fixture(scope="module")
+def prepared(room_sequence: list[Frame]):
+    config = SlamConfig()
+    frames = [prepare(f, config.registration) for f in room_sequence]
+    return frames, [camera_points(f, CONFIG.voxel_m, CONFIG.max_depth_m) for f in frames]
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("source", [25, 45, 65])
+def test_relocalises_from_a_different_viewpoint(
+    room_sequence: list[Frame], prepared, source: int
+) -> None:
+    """The map holds no frame within 12 of the source: still found, 2 degrees and 3 cm off."""
+    _, points = prepared
+    clouds = [
+        (i, f.world_T_camera_true, points[i])
+        for i, f in enumerate(room_sequence)
+        if abs(i - source) > 12
+    ]
+    point_map = build_map(clouds, CONFIG)
+    assert point_map is not None
+    true = room_sequence[source].world_T_camera_true
+    result = relocalise(points[source], point_map, yawed(true, 2.0, 0.03), CONFIG)
+    assert result.reliable, result.reason
+    error = se3.relative(true, result.world_T_camera)
+    assert se3.translation_m(error) < 0.005
+    assert se3.rotation_rad(error) < math.radians(0.2)
+    assert abs(result.anchor - source) > 12  # an existing map keyframe supports it
+
+
+@pytest.mark.sim
+def test_corrections_beyond_the_bounds_are_refused(room_sequence: list[Frame], prepared) -> None:
+    _, points = prepared
+    clouds = [(i, f.world_T_camera_true, points[i]) for i, f in enumerate(room_sequence)]
+    point_map = build_map(clouds, CONFIG)
+    assert point_map is not None
+    true = room_sequence[40].world_T_camera_true
+    tight = CONFIG.model_copy(update={"max_correction_rad": math.radians(1.0)})
+    result = relocalise(points[40], point_map, yawed(true, 2.0), tight)
+    assert not result.reliable
+    assert "corrects" in result.reason
+
+
+@pytest.mark.sim
+def test_seen_fraction_tells_whether_the_map_is_in_view(
+    room_sequence: list[Frame], prepared
+) -> None:
+    frames, points = prepared
+    point_map = build_map([(0, room_sequence[0].world_T_camera_true, points[0])], CONFIG)
+    assert point_map is not None
+    same = point_map.seen_fraction(
+        frames[0], room_sequence[0].world_T_camera_true, len(points[0]), 0.1
+    )
+    behind = yawed(room_sequence[0].world_T_camera_true, 180.0)
+    away = point_map.seen_fraction(frames[0], behind, len(points[0]), 0.1)
+    assert same > 0.9
+    assert away == 0.0
+
+
+def test_too_few_points_are_refused() -> None:
+    point_map = build_map([(0, np.eye(4), np.vstack([FLOOR, WALL_X, WALL_Y]))], CONFIG)
+    assert point_map is not None
+    result = relocalise(FLOOR[:100], point_map, np.eye(4), CONFIG)
+    assert not result.reliable
+    assert "points" in result.reason
