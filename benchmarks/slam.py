@@ -8,7 +8,7 @@ alignment (the start pose is known), against the simulator's true camera pose.
 
     .venv/bin/python benchmarks/slam.py                # all built-in scenes, 2 min, seeds 0 1
     .venv/bin/python benchmarks/slam.py --quick        # 3 scenes, 40 s each, seeds 0 1
-    .venv/bin/python benchmarks/slam.py --seeds 0 1 2  # more seeds (about 4.5 min each)
+    .venv/bin/python benchmarks/slam.py --seeds 0 1 2  # more seeds (about 4 min each)
 
 The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N> min_ratio=<N>`:
 the worst rgbd ATE over scenes x seeds with the odometry ATE of that same run, the slowest
@@ -197,7 +197,8 @@ def run_scene(
         error = absolute_trajectory_error(poses, explorer.truth)
         stats = getattr(explorer.estimators[estimator_name], "stats", None)
         detail = (
-            f"kf={stats.keyframes} lc={stats.loop_closures} fb={stats.fallbacks}"
+            f"kf={stats.keyframes} lc={stats.loop_closures} rl={stats.relocalisations} "
+            f"fb={stats.fallbacks}"
             if stats is not None
             else ""
         )

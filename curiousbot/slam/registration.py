@@ -273,16 +273,11 @@ def register(
     if rmse > config.max_inlier_rmse_m:
         return rejected(f"inlier rmse {rmse * 100:.1f} cm too large", fitness, overlap, rmse)
     disagreement = se3.relative(odometry_target_T_source, target_T_source)
-    if (
-        se3.translation_m(disagreement) > config.max_odometry_disagreement_m
-        or se3.rotation_rad(disagreement) > config.max_odometry_disagreement_rad
+    if se3.exceeds(
+        disagreement, config.max_odometry_disagreement_m, config.max_odometry_disagreement_rad
     ):
         return rejected(
-            f"disagrees with odometry by {se3.translation_m(disagreement) * 100:.1f} cm / "
-            f"{math.degrees(se3.rotation_rad(disagreement)):.1f} deg",
-            fitness,
-            overlap,
-            rmse,
+            f"disagrees with odometry by {se3.describe(disagreement)}", fitness, overlap, rmse
         )
     ratio = source.constraint_ratio
     if ratio < config.min_constraint_ratio:

@@ -212,16 +212,6 @@ def _moved(
     return out
 
 
-def _yawed(world_T_camera: NDArray[np.float64], angle_rad: float) -> NDArray[np.float64]:
-    """The pose turned about the vertical axis through its own camera centre."""
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    turn = np.eye(4)
-    turn[:2, :2] = [[c, -s], [s, c]]
-    out = np.array(world_T_camera)
-    out[:3, :3] = turn[:3, :3] @ out[:3, :3]
-    return out
-
-
 def relocalise(
     points: NDArray[np.float64],
     point_map: PointMap,
@@ -260,29 +250,19 @@ def relocalise(
             rmse,
         )
     correction = se3.relative(init, pose)
-    if (
-        se3.translation_m(correction) > config.max_correction_m
-        or se3.rotation_rad(correction) > config.max_correction_rad
-    ):
-        return rejected(
-            f"corrects {100 * se3.translation_m(correction):.1f} cm / "
-            f"{math.degrees(se3.rotation_rad(correction)):.1f} deg",
-            fitness,
-            rmse,
-        )
+    if se3.exceeds(correction, config.max_correction_m, config.max_correction_rad):
+        return rejected(f"corrects {se3.describe(correction)}", fitness, rmse)
     # restarts: turned to either side, and pushed both ways along the least constrained
     # direction (where a match that can slide would stay put)
     hessian, scale = point_to_plane_hessian(world, normals, pose[:3, 3], planar)
     weakest = np.linalg.eigh(hessian)[1][:, 0]
-    restarts = [_yawed(init, side * config.verify_offset_rad) for side in (-1.0, 1.0)]
+    turn = np.array([0.0, 0.0, config.verify_offset_rad])  # yaw step at unit lever scale
+    restarts = [_moved(init, side * turn, 1.0) for side in (-1, 1)]
     restarts += [_moved(init, side * config.verify_offset_m * weakest, scale) for side in (-1, 1)]
     for start in restarts:
         restart = _icp(source, point_map, start, config)
         difference = se3.relative(pose, np.asarray(restart.transformation))
-        if (
-            se3.translation_m(difference) > config.verify_tolerance_m
-            or se3.rotation_rad(difference) > config.verify_tolerance_rad
-        ):
+        if se3.exceeds(difference, config.verify_tolerance_m, config.verify_tolerance_rad):
             return rejected("restarts do not converge to the same pose", fitness, rmse)
     anchor = int(np.bincount(point_map.owner[matches[:, 1]]).argmax())
     return RelocalisationResult(pose, anchor, fitness, rmse, True)

@@ -330,13 +330,12 @@ class RgbdSlam:
             if not result.reliable or result.overlap < lc.min_overlap:
                 logger.debug("loop closure %d->%d rejected: %s", node, keyframe.node, result.reason)
                 continue
-            if se3.translation_m(correction) > max_m or se3.rotation_rad(correction) > max_rad:
+            if se3.exceeds(correction, max_m, max_rad):
                 logger.debug(
-                    "loop closure %d->%d rejected: corrects %.1f cm / %.1f deg",
+                    "loop closure %d->%d rejected: corrects %s",
                     node,
                     keyframe.node,
-                    100 * se3.translation_m(correction),
-                    math.degrees(se3.rotation_rad(correction)),
+                    se3.describe(correction),
                 )
                 continue
             confirmed = self._confirmed(
@@ -347,15 +346,14 @@ class RgbdSlam:
                 continue
             confirmed = self._planar(confirmed, keyframe.world_T_camera_odom, world_T_cur_odom)
             correction = se3.relative(init, confirmed)
-            if se3.translation_m(correction) > max_m or se3.rotation_rad(correction) > max_rad:
+            if se3.exceeds(correction, max_m, max_rad):
                 continue
             if reanchor:
                 self._tied = True
                 logger.info(
-                    "re-anchored on keyframe %d: corrected %.1f cm / %.2f deg",
+                    "re-anchored on keyframe %d: corrected %s",
                     keyframe.node,
-                    100 * se3.translation_m(correction),
-                    math.degrees(se3.rotation_rad(correction)),
+                    se3.describe(correction),
                 )
             info = information_matrix(prepared)
             self.graph.add_registration_edge(
@@ -444,13 +442,11 @@ class RgbdSlam:
         self.stats.relocalisations += 1
         correction = se3.relative(world_T_cur, corrected)
         logger.info(
-            "relocalised keyframe %d on the map (anchor keyframe %d, fitness %.2f): "
-            "corrected %.1f cm / %.2f deg",
+            "relocalised keyframe %d on the map (anchor keyframe %d, fitness %.2f): corrected %s",
             node,
             anchor.node,
             result.fitness,
-            100 * se3.translation_m(correction),
-            math.degrees(se3.rotation_rad(correction)),
+            se3.describe(correction),
         )
         return 1
 
@@ -494,7 +490,4 @@ class RgbdSlam:
     def _agree(self, a_T: NDArray[np.float64], b_T: NDArray[np.float64]) -> bool:
         lc = self.config.loop_closure
         difference = se3.relative(a_T, b_T)
-        return (
-            se3.translation_m(difference) <= lc.verify_tolerance_m
-            and se3.rotation_rad(difference) <= lc.verify_tolerance_rad
-        )
+        return not se3.exceeds(difference, lc.verify_tolerance_m, lc.verify_tolerance_rad)

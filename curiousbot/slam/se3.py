@@ -33,6 +33,16 @@ def rotation_rad(a_T_b: Matrix4) -> float:
     return float(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
+def exceeds(a_T_b: Matrix4, max_m: float, max_rad: float) -> bool:
+    """The motion is longer than `max_m` or turns more than `max_rad`."""
+    return translation_m(a_T_b) > max_m or rotation_rad(a_T_b) > max_rad
+
+
+def describe(a_T_b: Matrix4) -> str:
+    """'1.2 cm / 0.30 deg': the size of a motion, for logs and reasons."""
+    return f"{100 * translation_m(a_T_b):.1f} cm / {np.degrees(rotation_rad(a_T_b)):.2f} deg"
+
+
 def orthonormalize(a_T_b: Matrix4) -> Matrix4:
     """The nearest rigid transform (rotation re-projected onto SO(3))."""
     out = np.array(a_T_b, dtype=np.float64)

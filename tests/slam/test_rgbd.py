@@ -155,44 +155,37 @@ def lap_with_a_blind_turn() -> list[Frame]:
     return out
 
 
+def lap_error(frames: list[Frame], loop_closure: bool, relocalisation: bool):
+    """ATE of the lap's last 10 frames, and the estimator (for its stats)."""
+    config = SlamConfig().model_copy(
+        update={
+            "loop_closure": LoopClosureConfig(enabled=loop_closure),
+            "relocalisation": RelocalisationConfig(enabled=relocalisation),
+        }
+    )
+    slam = RgbdSlam(config)
+    poses = run(slam, frames)
+    return absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m, slam
+
+
 def test_loop_closure_ties_a_drifted_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
     """Back at the start, loop closure corrects what the blind turn left (off: it stays)."""
-    frames = lap_with_a_blind_turn
-    errors = {}
-    for enabled in (True, False):
-        config = SlamConfig().model_copy(
-            update={
-                "loop_closure": LoopClosureConfig(enabled=enabled),
-                "relocalisation": RelocalisationConfig(enabled=False),
-            }
-        )
-        slam = RgbdSlam(config)
-        poses = run(slam, frames)
-        errors[enabled] = absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m
-        if enabled:
-            assert slam.stats.loop_closures >= 1
-    assert errors[False] > 0.02  # the heading error is real and tracking keeps it
-    assert errors[True] < errors[False] / 3
-    assert errors[True] < 0.015
+    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=True, relocalisation=False)
+    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=False)
+    assert slam.stats.loop_closures >= 1
+    assert off > 0.02  # the heading error is real and tracking keeps it
+    assert on < off / 3
+    assert on < 0.015
 
 
 def test_relocalisation_alone_ties_the_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
     """Keyframe loop closure off: ICP against the older keyframes' points re-anchors."""
-    frames = lap_with_a_blind_turn
-    errors = {}
-    for enabled in (True, False):
-        config = SlamConfig().model_copy(
-            update={
-                "loop_closure": LoopClosureConfig(enabled=False),
-                "relocalisation": RelocalisationConfig(enabled=enabled),
-            }
-        )
-        slam = RgbdSlam(config)
-        poses = run(slam, frames)
-        errors[enabled] = absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m
-        assert slam.stats.relocalisations == (1 if enabled else 0)
-    assert errors[False] > 0.02
-    assert errors[True] < 0.01
+    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
+    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=False)
+    assert slam.stats.relocalisations == 1
+    assert slam.stats.loop_closures == 0
+    assert off > 0.02
+    assert on < 0.01
 
 
 def test_planar_motion_keeps_the_odometry_height_and_tilt(room_sequence: list[Frame]) -> None:
