@@ -10,9 +10,11 @@ alignment (the start pose is known), against the simulator's true camera pose.
     .venv/bin/python benchmarks/slam.py --quick        # 3 scenes, 40 s each, seeds 0 1
     .venv/bin/python benchmarks/slam.py --seeds 0 1 2  # more seeds (about 4 min each)
 
-The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N> min_ratio=<N>`:
+The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N> min_ratio=<N>
+    rgbd_max_ms=<N>` (one line):
 the worst rgbd ATE over scenes x seeds with the odometry ATE of that same run, the slowest
-run's ms per frame, and the smallest odometry/rgbd ATE ratio of any run.
+run's ms per frame, the smallest odometry/rgbd ATE ratio of any run, and the slowest
+single rgbd frame of all runs (a keyframe with loop closures or relocalisation).
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ class Run:
     ate_deg: float
     max_cm: float
     ms_per_frame: float
+    max_ms: float  # the slowest frame (keyframes with loop closure or relocalisation)
     cpu_ms_per_frame: float
     detail: str = ""
 
@@ -107,6 +110,7 @@ class Explorer:
         }
         self.poses: dict[str, list[np.ndarray]] = {name: [] for name in ESTIMATORS}
         self.seconds: dict[str, float] = dict.fromkeys(ESTIMATORS, 0.0)
+        self.max_seconds: dict[str, float] = dict.fromkeys(ESTIMATORS, 0.0)
         self.cpu_seconds: dict[str, float] = dict.fromkeys(ESTIMATORS, 0.0)
         self.truth: list[np.ndarray] = []
 
@@ -117,7 +121,9 @@ class Explorer:
         for name, estimator in self.estimators.items():
             t0, c0 = time.perf_counter(), time.process_time()
             self.poses[name].append(estimator.estimate(frame))
-            self.seconds[name] += time.perf_counter() - t0
+            elapsed = time.perf_counter() - t0
+            self.seconds[name] += elapsed
+            self.max_seconds[name] = max(self.max_seconds[name], elapsed)
             self.cpu_seconds[name] += time.process_time() - c0  # all threads
 
     def _go(self, goal: SE2Pose) -> None:
@@ -212,6 +218,7 @@ def run_scene(
                 ate_deg=math.degrees(error.rmse_rad),
                 max_cm=100 * error.max_m,
                 ms_per_frame=1000 * explorer.seconds[estimator_name] / error.frames,
+                max_ms=1000 * explorer.max_seconds[estimator_name],
                 cpu_ms_per_frame=1000 * explorer.cpu_seconds[estimator_name] / error.frames,
                 detail=detail,
             )
@@ -275,6 +282,7 @@ def main() -> None:
         "max cm",
         "ratio",
         "ms/frame",
+        "max ms",
         "cpu ms",
     )
     for column in (*columns, ""):
@@ -290,6 +298,7 @@ def main() -> None:
             f"{r.max_cm:.2f}",
             f"{ratio(r):.1f}x" if r.estimator == "rgbd" else "",
             f"{r.ms_per_frame:.1f}",
+            f"{r.max_ms:.0f}",
             f"{r.cpu_ms_per_frame:.1f}",
             r.detail,
         )
@@ -300,7 +309,8 @@ def main() -> None:
     print(
         f"ate_rgbd_cm={worst.ate_cm:.2f} ate_odometry_cm={odometry_of(worst).ate_cm:.2f} "
         f"rgbd_ms_per_frame={max(r.ms_per_frame for r in rgbd):.1f} "
-        f"min_ratio={min(ratio(r) for r in rgbd):.1f}"
+        f"min_ratio={min(ratio(r) for r in rgbd):.1f} "
+        f"rgbd_max_ms={max(r.max_ms for r in rgbd):.0f}"
     )
 
 

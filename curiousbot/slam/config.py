@@ -167,7 +167,8 @@ class SlamConfig(_Strict):
     # height, roll and pitch come from odometry (RTAB-Map's Reg/Force3DoF; see planar.py).
     # Turn off for stairs and ramps.
     planar_motion: bool = True
-    # CPU threads Open3D may use while the rgbd estimator runs; 0 = all cores. One thread
+    # CPU threads Open3D may use while the rgbd estimator runs; 0 leaves Open3D's own
+    # setting (all cores unless limited elsewhere) and gives up reproducibility. One thread
     # makes runs reproducible: Open3D's parallel sums come out in a different order each
     # run, and those last-digit differences flipped keyframe and loop-closure decisions
     # (the same 2-minute drive ended between 0.5 and 3.3 cm ATE). On 2 cores one thread

@@ -58,6 +58,7 @@ class KeyframeGraph:
         self.config = config
         self._graph = _registration.PoseGraph()
         self.loop_closures = 0
+        self.revision = 0  # bumped whenever node poses change (optimize, set_pose)
 
     def __len__(self) -> int:
         return len(self._graph.nodes)
@@ -75,6 +76,13 @@ class KeyframeGraph:
 
     def set_pose(self, node: int, world_T_node: NDArray[np.float64]) -> None:
         self._graph.nodes[node].pose = np.array(world_T_node)
+        self.revision += 1
+
+    def has_edge(self, source: int, target: int) -> bool:
+        """Whether an edge source -> target is (still) in the graph."""
+        return any(
+            e.source_node_id == source and e.target_node_id == target for e in self._graph.edges
+        )
 
     def add_odometry_edge(
         self, source: int, target: int, target_T_source: NDArray[np.float64]
@@ -134,6 +142,7 @@ class KeyframeGraph:
             preference_loop_closure=c.preference_loop_closure,
             reference_node=0,
         )
+        self.revision += 1
         with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
             _registration.global_optimization(
                 self._graph,

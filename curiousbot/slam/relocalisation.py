@@ -20,7 +20,7 @@ where it started).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -28,6 +28,7 @@ import open3d as o3d
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from curiousbot.slam import planar as planar_motion
 from curiousbot.slam import se3
 from curiousbot.slam.config import RelocalisationConfig
 from curiousbot.slam.registration import PreparedFrame
@@ -81,16 +82,18 @@ class PointMap:
         world_T_camera: NDArray[np.float64],
         n_frame_points: int,
         tolerance_m: float,
+        max_depth_m: float,
     ) -> float:
         """Map points the frame sees at their place, per frame point (cheap: no ICP).
 
-        A map point counts when it projects into the image onto a pixel whose depth is
-        within `tolerance_m` of its own: it is on a surface this view shows, not behind it.
-        Tells whether ICP can find anything before paying for it.
+        A map point counts when it is at most `max_depth_m` ahead (as the frame's own
+        points are) and projects onto a pixel whose depth is within `tolerance_m` of its
+        own: it is on a surface this view shows, not behind it. Tells whether ICP can find
+        anything before paying for it.
         """
         camera = (self.points - world_T_camera[:3, 3]) @ world_T_camera[:3, :3]
         z = camera[:, 2]
-        ahead = z > 0.05
+        ahead = (z > 0.05) & (z <= max_depth_m)
         camera, z = camera[ahead], z[ahead]
         k = frame.k_matrix
         u = np.rint(k[0, 0] * camera[:, 0] / z + k[0, 2]).astype(np.intp)
@@ -101,14 +104,30 @@ class PointMap:
         seen = (depth > 0) & (np.abs(depth - z[inside]) < tolerance_m)
         return float(np.count_nonzero(seen)) / max(n_frame_points, 1)
 
+    def near(self, centre: NDArray[np.float64], radius_m: float) -> PointMap:
+        """The part of the map within `radius_m` of a point (what one view can match).
+
+        ICP builds a KD-tree of its target on every call: cropping first keeps a
+        relocalisation attempt at the cost of one room, however large the map grew.
+        """
+        index = np.flatnonzero(np.linalg.norm(self.points - centre, axis=1) <= radius_m)
+        cloud = self.cloud.select_by_index(index)
+        return PointMap(cloud, self.points[index], self.owner[index], len(index))
+
 
 def build_map(
     clouds: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]],
     config: RelocalisationConfig,
 ) -> PointMap | None:
-    """Fuse (owner, world_T_camera, camera points) into one voxelised map with normals."""
+    """Fuse (owner, world_T_camera, camera points) into one voxelised map with normals.
+
+    Give the clouds oldest first: a voxel seen by several keyframes goes to the newest
+    one (voxel_downsample keeps the first point met, so they are fused newest first),
+    which anchors a relocalisation on the keyframe nearest in time, not on the oldest.
+    """
     if not clouds:
         return None
+    clouds = clouds[::-1]
     world = [points @ pose[:3, :3].T + pose[:3, 3] for _, pose, points in clouds]
     owners = [np.full(len(points), owner, dtype=np.intp) for owner, _, points in clouds]
     points, kept = voxel_downsample(np.concatenate(world), config.voxel_m)
@@ -131,6 +150,9 @@ class RelocalisationResult:
     inlier_rmse_m: float
     reliable: bool
     reason: str = ""
+    # 6x6 point-to-plane Hessian of the matched points (rotation first, camera axes, about
+    # the camera centre: the pose-graph edge information); zeros when not reliable
+    information: NDArray[np.float64] = field(default_factory=lambda: np.zeros((6, 6)))
 
 
 def _icp(
@@ -217,32 +239,46 @@ def relocalise(
     point_map: PointMap,
     init_world_T_camera: NDArray[np.float64],
     config: RelocalisationConfig,
-    planar: bool = True,
+    world_T_camera_odom: NDArray[np.float64] | None = None,
 ) -> RelocalisationResult:
     """Align camera-frame `points` to the map from `init`; grade as the module says.
 
-    `planar`: the motion is x, y, yaw only (see planar.py); the degeneracy test then looks
-    at those three directions.
+    With `world_T_camera_odom` the motion is planar (see planar.py): every ICP pose is
+    projected onto the odometry's height, roll and pitch before it is compared or
+    returned. The degeneracy test always looks at x, y and yaw, the directions a room
+    lets a match slide in (the floor pins the others in every view, and a 6-DoF ratio
+    would rate a good match by its weakest of six directions).
     """
     init = np.asarray(init_world_T_camera, dtype=np.float64)
 
     def rejected(reason: str, fitness: float = 0.0, rmse: float = math.inf) -> RelocalisationResult:
         return RelocalisationResult(init, -1, fitness, rmse, False, reason)
 
+    def settle(start: NDArray[np.float64]) -> tuple[NDArray[np.float64], Any]:
+        result = _icp(source, local, start, config)
+        pose = se3.orthonormalize(np.asarray(result.transformation))
+        if world_T_camera_odom is not None:
+            pose = planar_motion.project_pose(pose, world_T_camera_odom)
+        return pose, result
+
     if len(points) < config.min_points:
         return rejected(f"{len(points)} points (< {config.min_points})")
+    local = point_map.near(init[:3, 3], config.max_depth_m + config.max_correction_m)
+    if local.size < config.min_points:
+        return rejected(f"{local.size} map points near the camera (< {config.min_points})")
     source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
-    result = _icp(source, point_map, init, config)
-    pose = se3.orthonormalize(np.asarray(result.transformation))
+    pose, result = settle(init)
     fitness, rmse = float(result.fitness), float(result.inlier_rmse)
-    if fitness < config.min_fitness:
+    matches = np.asarray(result.correspondence_set).reshape(-1, 2)
+    if fitness < config.min_fitness or len(matches) < config.min_points // 10:
         return rejected(f"fitness {fitness:.2f} (min {config.min_fitness:.2f})", fitness, rmse)
     if rmse > config.max_inlier_rmse_m:
         return rejected(f"inlier rmse {100 * rmse:.1f} cm too large", fitness, rmse)
-    matches = np.asarray(result.correspondence_set)
-    world = points[matches[:, 0]] @ pose[:3, :3].T + pose[:3, 3]
-    normals = np.asarray(point_map.cloud.normals)[matches[:, 1]]
-    ratio = constraint_ratio(world, normals, pose[:3, 3], planar)
+    # ICP's correspondences belong to its own (unprojected) result
+    icp_pose = np.asarray(result.transformation)
+    world = points[matches[:, 0]] @ icp_pose[:3, :3].T + icp_pose[:3, 3]
+    normals = np.asarray(local.cloud.normals)[matches[:, 1]]
+    ratio = constraint_ratio(world, normals, icp_pose[:3, 3], planar=True)
     if ratio < config.min_constraint_ratio:
         return rejected(
             f"degenerate match (constraint ratio {ratio:.3f} < {config.min_constraint_ratio})",
@@ -254,15 +290,32 @@ def relocalise(
         return rejected(f"corrects {se3.describe(correction)}", fitness, rmse)
     # restarts: turned to either side, and pushed both ways along the least constrained
     # direction (where a match that can slide would stay put)
-    hessian, scale = point_to_plane_hessian(world, normals, pose[:3, 3], planar)
+    planar = world_T_camera_odom is not None
+    hessian, scale = point_to_plane_hessian(world, normals, icp_pose[:3, 3], planar)
     weakest = np.linalg.eigh(hessian)[1][:, 0]
     turn = np.array([0.0, 0.0, config.verify_offset_rad])  # yaw step at unit lever scale
     restarts = [_moved(init, side * turn, 1.0) for side in (-1, 1)]
     restarts += [_moved(init, side * config.verify_offset_m * weakest, scale) for side in (-1, 1)]
     for start in restarts:
-        restart = _icp(source, point_map, start, config)
-        difference = se3.relative(pose, np.asarray(restart.transformation))
+        difference = se3.relative(pose, settle(start)[0])
         if se3.exceeds(difference, config.verify_tolerance_m, config.verify_tolerance_rad):
             return rejected("restarts do not converge to the same pose", fitness, rmse)
-    anchor = int(np.bincount(point_map.owner[matches[:, 1]]).argmax())
-    return RelocalisationResult(pose, anchor, fitness, rmse, True)
+    anchor = int(np.bincount(local.owner[matches[:, 1]]).argmax())
+    information = _edge_information(world, normals, icp_pose)
+    return RelocalisationResult(pose, anchor, fitness, rmse, True, information=information)
+
+
+def _edge_information(
+    world: NDArray[np.float64], normals: NDArray[np.float64], world_T_camera: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """J^T J of the matched points in camera axes, rotation first (Open3D's edge order).
+
+    Perturbations act on the keyframe's points in its own camera axes, as for the
+    registration edges (registration_hessian), so the pose graph weighs directions the
+    match pins strongly and leaves weak ones weak.
+    """
+    rotation = world_T_camera[:3, :3]
+    points = (world - world_T_camera[:3, 3]) @ rotation  # back into camera axes
+    normals_camera = normals @ rotation
+    jacobian = np.hstack([np.cross(points, normals_camera), normals_camera])
+    return jacobian.T @ jacobian

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import open3d as o3d
@@ -41,18 +42,26 @@ from curiousbot.slam.relocalisation import PointMap, build_map, camera_points, r
 logger = logging.getLogger(__name__)
 
 
+# Open3D's thread limit is one setting for the whole process: estimators on several Python
+# threads take turns, or one would restore the limit while another still relies on it.
+_OPEN3D_THREADS_LOCK = threading.RLock()
+
+
 @contextmanager
 def open3d_threads(threads: int) -> Iterator[None]:
-    """Limit Open3D (oneTBB: no OMP_NUM_THREADS) to `threads` CPU threads; 0 = no limit."""
+    """Limit Open3D (oneTBB: no OMP_NUM_THREADS) to `threads` CPU threads, then restore the
+    previous limit; 0 leaves Open3D's setting alone (all cores unless limited elsewhere).
+    Holds a process-wide lock meanwhile (see _OPEN3D_THREADS_LOCK)."""
     if threads <= 0:
         yield
         return
-    previous = o3d.utility.get_max_threads()
-    o3d.utility.set_max_threads(threads)
-    try:
-        yield
-    finally:
-        o3d.utility.set_max_threads(previous)
+    with _OPEN3D_THREADS_LOCK:
+        previous = o3d.utility.get_max_threads()
+        o3d.utility.set_max_threads(threads)
+        try:
+            yield
+        finally:
+            o3d.utility.set_max_threads(previous)
 
 
 @dataclass
@@ -66,7 +75,8 @@ class SlamStats:
     keyframes: int = 0
     loop_closures: int = 0  # loop-closure factors accepted
     optimizations: int = 0
-    relocalisations: int = 0  # re-anchored by ICP against the older keyframes' points
+    relocalisation_attempts: int = 0  # ICP runs against the older keyframes' points ...
+    relocalisations: int = 0  # ... that re-anchored the estimate
     other_camera_frames: int = 0
 
 
@@ -103,6 +113,9 @@ class RgbdSlam:
         self._epoch = 0
         self._tied = True
         self._relocalisation_attempts = 0  # in the current epoch
+        self._stretch_first_keyframe = 0  # keyframe count when the fallback stretch began
+        # (source, target) edges whose survival of the next optimisation ties the epoch
+        self._tying_edges: list[tuple[int, int]] = []
         self._points: dict[int, NDArray[np.float64]] = {}  # keyframe node -> camera points
         self._map: tuple[tuple[int, int], PointMap | None] | None = None  # cache key, map
 
@@ -184,12 +197,21 @@ class RgbdSlam:
         """The first fallback of a stretch is a warning, the rest debug (no log flood)."""
         if self._fallback_run == 0:
             self._fallback_run_start_t = t
+            self._stretch_first_keyframe = len(self._keyframes)
             logger.warning("frame t=%.2fs: registration unreliable (%s); using odometry", t, reason)
         else:
             logger.debug("frame t=%.2fs: registration unreliable (%s); using odometry", t, reason)
         self._fallback_run += 1
         if self._fallback_run == self.config.loop_closure.reanchor_after_fallbacks:
-            self._epoch += 1
+            if self._tied:
+                # a new epoch; keyframes made since the stretch began belong to it. While
+                # untied from an earlier stretch, the epoch stays: its keyframes carry that
+                # stretch's error and must not become references
+                self._epoch += 1
+                first = self._stretch_first_keyframe
+                self._keyframes[first:] = [
+                    replace(k, epoch=self._epoch) for k in self._keyframes[first:]
+                ]
             self._tied = False
             self._relocalisation_attempts = 0
 
@@ -268,6 +290,7 @@ class RgbdSlam:
             if self.config.planar_motion:
                 self._project_graph(node, odom)
             world_T_cur = self.graph.pose(node)
+        self._settle_tie()
         self._keyframes.append(_Keyframe(node, prepared, odom.copy(), self._epoch))
         self.stats.keyframes += 1
         self._keyframe_T_last = np.eye(4)
@@ -349,7 +372,7 @@ class RgbdSlam:
             if se3.exceeds(correction, max_m, max_rad):
                 continue
             if reanchor:
-                self._tied = True
+                self._tie(node, keyframe.node)
                 logger.info(
                     "re-anchored on keyframe %d: corrected %s",
                     keyframe.node,
@@ -415,30 +438,33 @@ class RgbdSlam:
         rc = self.config.relocalisation
         if not rc.enabled or self._relocalisation_attempts >= rc.max_attempts:
             return 0
+        points = camera_points(prepared, rc.voxel_m, rc.max_depth_m)
+        self._points[node] = points
+        if len(points) < rc.min_points:
+            return 0
         point_map = self._map_before_epoch()
         if point_map is None:
             return 0
-        points = camera_points(prepared, rc.voxel_m, rc.max_depth_m)
-        self._points[node] = points
         seen = point_map.seen_fraction(
-            prepared, world_T_cur, len(points), rc.max_correspondence_m[0]
+            prepared, world_T_cur, len(points), rc.max_correspondence_m[0], rc.max_depth_m
         )
         if seen < rc.min_fitness:  # looking at what the older keyframes never saw
             return 0
         self._relocalisation_attempts += 1
-        result = relocalise(points, point_map, world_T_cur, rc, self.config.planar_motion)
+        self.stats.relocalisation_attempts += 1
+        result = relocalise(
+            points, point_map, world_T_cur, rc, odom if self.config.planar_motion else None
+        )
         if not result.reliable:
             logger.debug("relocalisation of keyframe %d rejected: %s", node, result.reason)
             return 0
         corrected = result.world_T_camera
-        if self.config.planar_motion:
-            corrected = planar.project_pose(corrected, odom)
         anchor = self._keyframes[result.anchor]
         measured = se3.relative(self.graph.pose(anchor.node), corrected)
         self.graph.add_registration_edge(
-            node, anchor.node, measured, information_matrix(prepared), loop_closure=True
+            node, anchor.node, measured, result.information, loop_closure=True
         )
-        self._tied = True
+        self._tie(node, anchor.node)
         self.stats.relocalisations += 1
         correction = se3.relative(world_T_cur, corrected)
         logger.info(
@@ -450,9 +476,23 @@ class RgbdSlam:
         )
         return 1
 
+    def _tie(self, node: int, reference: int) -> None:
+        """An edge to a keyframe from before the stretch re-anchors the estimate ..."""
+        self._tied = True
+        self._tying_edges.append((node, reference))
+
+    def _settle_tie(self) -> None:
+        """... if the optimiser kept it: its line process may prune uncertain edges."""
+        if self._tying_edges and not any(self.graph.has_edge(*e) for e in self._tying_edges):
+            logger.info("re-anchoring edge pruned by the pose-graph optimisation; still untied")
+            self._tied = False
+        if self._tied:
+            self._map = None  # not needed until the next stretch
+        self._tying_edges = []
+
     def _map_before_epoch(self) -> PointMap | None:
         """The fused points of the keyframes from before the current epoch (cached)."""
-        key = (self._epoch, self.stats.optimizations)
+        key = (self._epoch, self.graph.revision)
         if self._map is not None and self._map[0] == key:
             return self._map[1]
         rc = self.config.relocalisation

@@ -92,3 +92,19 @@ def test_relative_projection_makes_planar_consistent_measurements(
     drift = odom_target @ projected @ se3.inverse(odom_source)
     np.testing.assert_allclose(drift[2, :3], [0.0, 0.0, 1.0], atol=1e-9)
     assert drift[2, 3] == pytest.approx(0.0, abs=1e-9)
+
+
+@settings(max_examples=50)
+@given(kf=st.tuples(metres, metres, angles), cur=st.tuples(metres, metres, angles), dz=small)
+def test_relative_projection_composes_with_the_keyframe_pose(
+    kf: tuple[float, float, float], cur: tuple[float, float, float], dz: float
+) -> None:
+    """What the estimator relies on: keyframe pose @ projected relative pose is the
+    projected absolute pose, and the current camera keeps the measured x, y."""
+    odom_kf, odom_cur = planar(*kf) @ CAMERA, planar(*cur) @ CAMERA
+    world_kf = planar(0.05, -0.02, 0.03) @ odom_kf  # a planar-corrected keyframe
+    measured = se3.relative(world_kf, planar(0.01, 0.02, -0.01) @ odom_cur)
+    measured = measured @ pose(0.0, 0.0, dz, dz, -dz, 0.0)  # with a tilt and height error
+    composed = world_kf @ project_relative(measured, odom_kf, odom_cur)
+    np.testing.assert_allclose(composed, project_pose(world_kf @ measured, odom_cur), atol=1e-9)
+    np.testing.assert_allclose(composed[:2, 3], (world_kf @ measured)[:2, 3], atol=1e-9)

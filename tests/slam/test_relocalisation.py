@@ -78,6 +78,35 @@ def test_a_match_that_can_slide_is_refused() -> None:
     assert "degenerate" in result.reason
 
 
+def test_a_slide_is_also_caught_by_the_restarts() -> None:
+    """With the Hessian test off, restarts along the free direction stay where they start."""
+    world = np.vstack([FLOOR, WALL_X])
+    point_map = build_map([(0, np.eye(4), world)], CONFIG)
+    assert point_map is not None
+    points = world[::3] + np.array([0.0, 0.04, 0.0])
+    no_hessian = CONFIG.model_copy(update={"min_constraint_ratio": 0.0})
+    result = relocalise(points, point_map, np.eye(4), no_hessian)
+    assert not result.reliable
+    assert "restarts" in result.reason
+
+
+def test_a_voxel_seen_twice_belongs_to_the_newest_keyframe() -> None:
+    both = np.vstack([FLOOR, WALL_X])
+    point_map = build_map([(0, np.eye(4), both), (1, np.eye(4), both)], CONFIG)
+    assert point_map is not None
+    assert set(point_map.owner.tolist()) == {1}
+
+
+def test_the_map_is_cropped_around_the_camera() -> None:
+    point_map = build_map([(0, np.eye(4), np.vstack([FLOOR, WALL_X, WALL_Y]))], CONFIG)
+    assert point_map is not None
+    near = point_map.near(np.array([-1.5, -1.5, 0.0]), 1.0)
+    assert 0 < near.size < point_map.size
+    assert np.all(np.linalg.norm(near.points - [-1.5, -1.5, 0.0], axis=1) <= 1.0)
+    assert len(near.cloud.points) == near.size == len(near.owner)
+    assert near.cloud.has_normals()
+
+
 @pytest.fixture(scope="module")
 def prepared(room_sequence: list[Frame]):
     config = SlamConfig()
@@ -85,36 +114,51 @@ def prepared(room_sequence: list[Frame]):
     return frames, [camera_points(f, CONFIG.voxel_m, CONFIG.max_depth_m) for f in frames]
 
 
+def pose_of(frame: Frame, which: str) -> np.ndarray:
+    pose = getattr(frame, which)
+    assert pose is not None
+    return pose
+
+
 @pytest.mark.sim
+@pytest.mark.parametrize("planar", [True, False])
 @pytest.mark.parametrize("source", [25, 45, 65])
 def test_relocalises_from_a_different_viewpoint(
-    room_sequence: list[Frame], prepared, source: int
+    room_sequence: list[Frame], prepared, source: int, planar: bool
 ) -> None:
     """The map holds no frame within 12 of the source: still found, 2 degrees and 3 cm off."""
     _, points = prepared
     clouds = [
-        (i, f.world_T_camera_true, points[i])
+        (i, pose_of(f, "world_T_camera_true"), points[i])
         for i, f in enumerate(room_sequence)
         if abs(i - source) > 12
     ]
     point_map = build_map(clouds, CONFIG)
     assert point_map is not None
-    true = room_sequence[source].world_T_camera_true
-    result = relocalise(points[source], point_map, yawed(true, 2.0, 0.03), CONFIG)
+    frame = room_sequence[source]
+    true = pose_of(frame, "world_T_camera_true")
+    odom = pose_of(frame, "world_T_camera_odom") if planar else None
+    result = relocalise(points[source], point_map, yawed(true, 2.0, 0.03), CONFIG, odom)
     assert result.reliable, result.reason
     error = se3.relative(true, result.world_T_camera)
     assert se3.translation_m(error) < 0.005
     assert se3.rotation_rad(error) < math.radians(0.2)
     assert abs(result.anchor - source) > 12  # an existing map keyframe supports it
+    if planar:  # height, roll and pitch are the odometry's
+        np.testing.assert_allclose(result.world_T_camera[2, :], odom[2, :], atol=1e-9)
+    eigenvalues = np.linalg.eigvalsh(result.information)
+    assert eigenvalues[0] > 0  # the match pins every direction of the edge
 
 
 @pytest.mark.sim
 def test_corrections_beyond_the_bounds_are_refused(room_sequence: list[Frame], prepared) -> None:
     _, points = prepared
-    clouds = [(i, f.world_T_camera_true, points[i]) for i, f in enumerate(room_sequence)]
+    clouds = [
+        (i, pose_of(f, "world_T_camera_true"), points[i]) for i, f in enumerate(room_sequence)
+    ]
     point_map = build_map(clouds, CONFIG)
     assert point_map is not None
-    true = room_sequence[40].world_T_camera_true
+    true = pose_of(room_sequence[40], "world_T_camera_true")
     tight = CONFIG.model_copy(update={"max_correction_rad": math.radians(1.0)})
     result = relocalise(points[40], point_map, yawed(true, 2.0), tight)
     assert not result.reliable
@@ -126,15 +170,14 @@ def test_seen_fraction_tells_whether_the_map_is_in_view(
     room_sequence: list[Frame], prepared
 ) -> None:
     frames, points = prepared
-    point_map = build_map([(0, room_sequence[0].world_T_camera_true, points[0])], CONFIG)
+    first = pose_of(room_sequence[0], "world_T_camera_true")
+    point_map = build_map([(0, first, points[0])], CONFIG)
     assert point_map is not None
-    same = point_map.seen_fraction(
-        frames[0], room_sequence[0].world_T_camera_true, len(points[0]), 0.1
-    )
-    behind = yawed(room_sequence[0].world_T_camera_true, 180.0)
-    away = point_map.seen_fraction(frames[0], behind, len(points[0]), 0.1)
-    assert same > 0.9
-    assert away == 0.0
+    n = len(points[0])
+    assert point_map.seen_fraction(frames[0], first, n, 0.1, CONFIG.max_depth_m) > 0.9
+    assert point_map.seen_fraction(frames[0], yawed(first, 180.0), n, 0.1, 3.0) == 0.0
+    # points beyond the depth limit are not counted (the frame's own points are not either)
+    assert point_map.seen_fraction(frames[0], first, n, 0.1, 0.3) == 0.0
 
 
 def test_too_few_points_are_refused() -> None:

@@ -114,8 +114,7 @@ def test_reset_reproduces_the_run(room_sequence: list[Frame]) -> None:
     first = run(slam, room_sequence[:25])
     slam.reset()
     second = run(slam, room_sequence[:25])
-    # Open3D's multi-threaded reductions sum in varying order: equal to well under 1 mm
-    np.testing.assert_allclose(np.array(first), np.array(second), atol=1e-3)
+    np.testing.assert_array_equal(np.array(first), np.array(second))  # one Open3D thread
 
 
 def test_changed_intrinsics_are_refused(room_sequence: list[Frame]) -> None:
@@ -184,8 +183,33 @@ def test_relocalisation_alone_ties_the_estimate_back(lap_with_a_blind_turn: list
     off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=False)
     assert slam.stats.relocalisations == 1
     assert slam.stats.loop_closures == 0
+    # ICP ran only where the view overlaps the older keyframes' points, not on every
+    # keyframe after the stretch (most look at parts of the room not seen before it)
+    assert 1 <= slam.stats.relocalisation_attempts < slam.stats.keyframes // 2
     assert off > 0.02
     assert on < 0.01
+
+
+def test_a_second_stretch_before_the_tie_keeps_the_old_references(
+    lap_with_a_blind_turn: list[Frame],
+) -> None:
+    """Blind again before re-anchoring: the keyframes between the two stretches carry the
+    first one's error, so they must not become references (the epoch stays)."""
+    frames = [no_depth(f) if 40 <= i <= 44 else f for i, f in enumerate(lap_with_a_blind_turn)]
+    config = SlamConfig().model_copy(update={"loop_closure": LoopClosureConfig(enabled=False)})
+    slam = RgbdSlam(config)
+    poses = run(slam, frames)
+    epochs = [k.epoch for k in slam._keyframes]
+    assert max(epochs) == 1  # both stretches in one epoch
+    assert slam.stats.relocalisations == 1
+    assert absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m < 0.01
+
+
+def test_runs_with_relocalisation_are_reproducible(lap_with_a_blind_turn: list[Frame]) -> None:
+    first, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
+    second, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
+    assert slam.stats.relocalisations == 1
+    assert first == second
 
 
 def test_planar_motion_keeps_the_odometry_height_and_tilt(room_sequence: list[Frame]) -> None:
