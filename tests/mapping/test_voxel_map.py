@@ -4,29 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from camera_poses import look_at
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from numpy.typing import ArrayLike
 
 from curiousbot.graph import ObjectGraph, ObjectNode
 from curiousbot.mapping import VoxelLabel, VoxelMap, VoxelMapConfig, VoxelMapError
 from curiousbot.mapping.depth_test import depth_test_numba, depth_test_numpy
 from curiousbot.robots.base import CameraIntrinsics
-
-
-def look_at(eye: ArrayLike, target: ArrayLike) -> np.ndarray:
-    """world_T_camera for an OpenCV camera at `eye` looking at `target`, world z up."""
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    forward = target - eye
-    forward /= np.linalg.norm(forward)
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    down = np.cross(forward, right)
-    pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([right, down, forward])
-    pose[:3, 3] = eye
-    return pose
-
 
 K_SMALL = CameraIntrinsics.from_fov(80, 60, np.deg2rad(70))
 
