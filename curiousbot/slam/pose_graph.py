@@ -78,10 +78,15 @@ class KeyframeGraph:
         self._graph.nodes[node].pose = np.array(world_T_node)
         self.revision += 1
 
-    def has_edge(self, source: int, target: int) -> bool:
-        """Whether an edge source -> target is (still) in the graph."""
+    def has_loop_closure(self, source: int, target: int) -> bool:
+        """Whether a loop-closure (uncertain) edge source -> target is still in the graph.
+
+        Only uncertain edges count: the odometry and chain registration edges between a
+        keyframe and the previous one are never pruned and would hide a pruned closure.
+        """
         return any(
-            e.source_node_id == source and e.target_node_id == target for e in self._graph.edges
+            e.uncertain and e.source_node_id == source and e.target_node_id == target
+            for e in self._graph.edges
         )
 
     def add_odometry_edge(
@@ -98,8 +103,9 @@ class KeyframeGraph:
         target_T_source: NDArray[np.float64],
         information: NDArray[np.float64],
         loop_closure: bool,
-    ) -> None:
+    ) -> bool:
         """A registration factor; Open3D's information rescaled to the configured sigma.
+        False (and no edge) when the information is empty.
 
         Open3D's information is a sum over correspondences (its scale is the pixel count,
         far too confident for correlated pixels); we keep its shape, so weakly observed
@@ -108,10 +114,11 @@ class KeyframeGraph:
         scaled = registration_information(information, self.config)
         if scaled is None:
             logger.warning("registration edge %d->%d has no information; skipped", source, target)
-            return
+            return False
         self._add_edge(source, target, target_T_source, scaled, uncertain=loop_closure)
         if loop_closure:
             self.loop_closures += 1
+        return True
 
     def _add_edge(
         self,

@@ -263,21 +263,29 @@ def relocalise(
 
     if len(points) < config.min_points:
         return rejected(f"{len(points)} points (< {config.min_points})")
-    local = point_map.near(init[:3, 3], config.max_depth_m + config.max_correction_m)
+    # every map point a source point could reach: the farthest source point (off-axis
+    # points lie beyond their depth) plus the largest move ICP and the restarts may make
+    reach = float(np.linalg.norm(points, axis=1).max()) + config.max_correction_m
+    reach += max(config.max_correspondence_m) + config.verify_offset_m
+    local = point_map.near(init[:3, 3], reach)
     if local.size < config.min_points:
         return rejected(f"{local.size} map points near the camera (< {config.min_points})")
     source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     pose, result = settle(init)
     fitness, rmse = float(result.fitness), float(result.inlier_rmse)
     matches = np.asarray(result.correspondence_set).reshape(-1, 2)
-    if fitness < config.min_fitness or len(matches) < config.min_points // 10:
+    if fitness < config.min_fitness:
         return rejected(f"fitness {fitness:.2f} (min {config.min_fitness:.2f})", fitness, rmse)
+    if len(matches) < 10:  # possible only with min_fitness near 0
+        return rejected(f"{len(matches)} matches", fitness, rmse)
     if rmse > config.max_inlier_rmse_m:
         return rejected(f"inlier rmse {100 * rmse:.1f} cm too large", fitness, rmse)
     # ICP's correspondences belong to its own (unprojected) result
     icp_pose = np.asarray(result.transformation)
     world = points[matches[:, 0]] @ icp_pose[:3, :3].T + icp_pose[:3, 3]
     normals = np.asarray(local.cloud.normals)[matches[:, 1]]
+    # x, y, yaw only, also in 6-DoF mode (on stairs the restarts and the edge information
+    # still cover height, roll and pitch)
     ratio = constraint_ratio(world, normals, icp_pose[:3, 3], planar=True)
     if ratio < config.min_constraint_ratio:
         return rejected(

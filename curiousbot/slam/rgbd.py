@@ -371,6 +371,11 @@ class RgbdSlam:
             correction = se3.relative(init, confirmed)
             if se3.exceeds(correction, max_m, max_rad):
                 continue
+            info = information_matrix(prepared)
+            if not self.graph.add_registration_edge(
+                node, keyframe.node, confirmed, info, loop_closure=True
+            ):
+                continue
             if reanchor:
                 self._tie(node, keyframe.node)
                 logger.info(
@@ -378,10 +383,6 @@ class RgbdSlam:
                     keyframe.node,
                     se3.describe(correction),
                 )
-            info = information_matrix(prepared)
-            self.graph.add_registration_edge(
-                node, keyframe.node, confirmed, info, loop_closure=True
-            )
             accepted += 1
         self.stats.loop_closures += accepted
         if accepted:
@@ -461,9 +462,10 @@ class RgbdSlam:
         corrected = result.world_T_camera
         anchor = self._keyframes[result.anchor]
         measured = se3.relative(self.graph.pose(anchor.node), corrected)
-        self.graph.add_registration_edge(
+        if not self.graph.add_registration_edge(
             node, anchor.node, measured, result.information, loop_closure=True
-        )
+        ):
+            return 0
         self._tie(node, anchor.node)
         self.stats.relocalisations += 1
         correction = se3.relative(world_T_cur, corrected)
@@ -482,8 +484,14 @@ class RgbdSlam:
         self._tying_edges.append((node, reference))
 
     def _settle_tie(self) -> None:
-        """... if the optimiser kept it: its line process may prune uncertain edges."""
-        if self._tying_edges and not any(self.graph.has_edge(*e) for e in self._tying_edges):
+        """... if the optimiser kept it: its line process may prune uncertain edges.
+
+        Checked once, after the optimisation that follows the tie; a later optimisation
+        pruning the edge leaves the estimate tied (its keyframes are then anchored by the
+        rest of the graph)."""
+        if self._tying_edges and not any(
+            self.graph.has_loop_closure(*e) for e in self._tying_edges
+        ):
             logger.info("re-anchoring edge pruned by the pose-graph optimisation; still untied")
             self._tied = False
         if self._tied:

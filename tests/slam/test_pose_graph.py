@@ -57,3 +57,38 @@ def test_registration_edge_without_information_is_skipped() -> None:
     graph.add_node(np.eye(4))
     graph.add_registration_edge(1, 0, np.eye(4), np.zeros((6, 6)), loop_closure=False)
     assert graph.n_edges == 0
+
+
+def test_only_loop_closures_count_as_ties() -> None:
+    """The chain edges between consecutive keyframes must not hide a pruned loop closure."""
+    graph = KeyframeGraph(PoseGraphConfig())
+    graph.add_node(np.eye(4))
+    graph.add_node(np.eye(4))
+    graph.add_odometry_edge(1, 0, np.eye(4))
+    assert graph.add_registration_edge(1, 0, np.eye(4), np.eye(6), loop_closure=False)
+    assert not graph.has_loop_closure(1, 0)
+    assert graph.add_registration_edge(1, 0, np.eye(4), np.eye(6), loop_closure=True)
+    assert graph.has_loop_closure(1, 0)
+    assert not graph.has_loop_closure(0, 1)  # direction matters
+
+
+def test_an_edge_without_information_is_not_added() -> None:
+    graph = KeyframeGraph(PoseGraphConfig())
+    graph.add_node(np.eye(4))
+    graph.add_node(np.eye(4))
+    assert not graph.add_registration_edge(1, 0, np.eye(4), np.zeros((6, 6)), loop_closure=True)
+    assert graph.n_edges == 0
+    assert graph.loop_closures == 0
+
+
+def test_revision_counts_pose_changes() -> None:
+    graph = KeyframeGraph(PoseGraphConfig())
+    graph.add_node(np.eye(4))
+    moved = np.eye(4)
+    moved[0, 3] = 1.0
+    graph.add_node(moved)
+    graph.add_odometry_edge(1, 0, moved)
+    before = graph.revision
+    graph.set_pose(1, moved)
+    graph.optimize()
+    assert graph.revision == before + 2

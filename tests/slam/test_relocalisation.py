@@ -6,12 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from curiousbot.robots.base import Frame
 from curiousbot.slam import SlamConfig, se3
 from curiousbot.slam.config import RelocalisationConfig
 from curiousbot.slam.registration import prepare
 from curiousbot.slam.relocalisation import (
+    _edge_information,
     build_map,
     camera_points,
     constraint_ratio,
@@ -88,6 +90,49 @@ def test_a_slide_is_also_caught_by_the_restarts() -> None:
     result = relocalise(points, point_map, np.eye(4), no_hessian)
     assert not result.reliable
     assert "restarts" in result.reason
+
+
+def test_restarts_catch_a_slide_in_planar_mode_too() -> None:
+    world = np.vstack([FLOOR, WALL_X])
+    point_map = build_map([(0, np.eye(4), world)], CONFIG)
+    assert point_map is not None
+    no_hessian = CONFIG.model_copy(update={"min_constraint_ratio": 0.0})
+    points = world[::3] + np.array([0.0, 0.04, 0.0])
+    result = relocalise(points, point_map, np.eye(4), no_hessian, world_T_camera_odom=np.eye(4))
+    assert not result.reliable
+    assert "restarts" in result.reason
+
+
+def test_edge_information_is_the_hessian_of_a_motion_in_camera_axes() -> None:
+    """J^T J against finite differences of n . (W exp(xi) p - q), xi = (rotation, shift)
+    applied to the keyframe's points in its own camera axes (Open3D's edge convention)."""
+    rng = np.random.default_rng(3)
+    world_T_camera = np.eye(4)
+    world_T_camera[:3, :3] = Rotation.from_euler("xyz", [-100, 5, 30], degrees=True).as_matrix()
+    world_T_camera[:3, 3] = [1.0, 2.0, 0.5]
+    camera = rng.uniform([-1, -1, 1], [1, 1, 3], size=(40, 3))
+    world = camera @ world_T_camera[:3, :3].T + world_T_camera[:3, 3]
+    normals = rng.normal(size=(40, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+
+    def residuals(xi: np.ndarray) -> np.ndarray:
+        motion = np.eye(4)
+        motion[:3, :3] = Rotation.from_rotvec(xi[:3]).as_matrix()
+        motion[:3, 3] = xi[3:]
+        moved = camera @ motion[:3, :3].T + motion[:3, 3]
+        moved = moved @ world_T_camera[:3, :3].T + world_T_camera[:3, 3]
+        return np.sum(normals * (moved - world), axis=1)
+
+    step = 1e-6
+    jacobian = np.column_stack(
+        [(residuals(step * e) - residuals(-step * e)) / (2 * step) for e in np.eye(6)]
+    )
+    np.testing.assert_allclose(
+        _edge_information(world, normals, world_T_camera),
+        jacobian.T @ jacobian,
+        rtol=1e-5,
+        atol=1e-6,
+    )
 
 
 def test_a_voxel_seen_twice_belongs_to_the_newest_keyframe() -> None:

@@ -243,3 +243,19 @@ def test_open3d_thread_limit_is_restored() -> None:
     with open3d_threads(1):
         assert o3d.utility.get_max_threads() == 1
     assert o3d.utility.get_max_threads() == before
+
+
+def test_keyframes_made_early_in_a_stretch_join_its_epoch() -> None:
+    """The epoch starts at the 3rd fallback frame; keyframes from the 1st and 2nd belong
+    to the stretch too (they carry its error), not to the references before it."""
+    from curiousbot.slam.rgbd import _Keyframe
+
+    slam = RgbdSlam()
+    slam._keyframes = [_Keyframe(0, None, np.eye(4)), _Keyframe(1, None, np.eye(4))]
+    slam._log_fallback(1.0, "test")  # the stretch starts
+    slam._keyframes.append(_Keyframe(2, None, np.eye(4)))  # made from a fallback frame
+    slam._log_fallback(1.2, "test")
+    assert [k.epoch for k in slam._keyframes] == [0, 0, 0]
+    slam._log_fallback(1.4, "test")  # reanchor_after_fallbacks = 3: a new epoch
+    assert [k.epoch for k in slam._keyframes] == [0, 0, 1]
+    assert not slam._tied
