@@ -122,7 +122,7 @@ class SkillContext:
 
     def to_odom(self, world_T_x: NDArray[np.float64]) -> Matrix4:
         """A world-frame pose (4x4) in the robot's odometry frame."""
-        odom_T_world: Matrix4 = np.linalg.inv(self.world_T_odom())
+        odom_T_world = np.linalg.inv(self.world_T_odom()).astype(np.float64)
         return odom_T_world @ np.asarray(world_T_x, dtype=np.float64)
 
     def to_world(self, odom_T_x: NDArray[np.float64]) -> Matrix4:
