@@ -14,7 +14,7 @@ The last line reads `ate_rgbd_cm=<N> ate_odometry_cm=<N> rgbd_ms_per_frame=<N> m
     rgbd_max_ms=<N>` (one line):
 the worst rgbd ATE over scenes x seeds with the odometry ATE of that same run, the slowest
 run's ms per frame, the smallest odometry/rgbd ATE ratio of any run, and the slowest
-single rgbd frame of all runs (a keyframe with loop closures or relocalisation).
+single rgbd frame of all runs (a keyframe with loop closures or relocalization).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class Run:
     ate_deg: float
     max_cm: float
     ms_per_frame: float
-    max_ms: float  # the slowest frame (keyframes with loop closure or relocalisation)
+    max_ms: float  # the slowest frame (keyframes with loop closure or relocalization)
     cpu_ms_per_frame: float
     detail: str = ""
 
@@ -203,7 +203,7 @@ def run_scene(
         error = absolute_trajectory_error(poses, explorer.truth)
         stats = getattr(explorer.estimators[estimator_name], "stats", None)
         detail = (
-            f"kf={stats.keyframes} lc={stats.loop_closures} rl={stats.relocalisations} "
+            f"kf={stats.keyframes} lc={stats.loop_closures} rl={stats.relocalizations} "
             f"fb={stats.fallbacks}"
             if stats is not None
             else ""

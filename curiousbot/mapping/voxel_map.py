@@ -3,10 +3,10 @@
 Only voxels inside the camera frustum, cut at the farthest valid depth, change; the
 kernels visit the grid's voxels in the frustum's bounding box (clipped to the grid) and
 skip whole blocks off the image or beyond the cut. The cost of an update therefore grows
-with the grid's voxels *in view*, not with the map's total size: a 10 x 10 x 3 m grid
-holding a scene's room costs about 1.5-2 x the room's own grid per frame
-(benchmarks/perception.py), because its frustum is no longer clipped at the room's walls
-and ceiling height, and the occluded space behind the walls is labelled too.
+with the grid's voxels *in view*, not with the map's total size; a grid larger than the
+room still costs more per frame, because its frustum is no longer clipped at the room's
+walls and ceiling height and the occluded space behind the walls is labeled too (figures
+in docs/mapping.md).
 """
 
 from __future__ import annotations
@@ -21,9 +21,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from curiousbot.geometry import finite_pose, unproject
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.mapping.depth_test import (
+from curiousbot.mapping.depth_labeling import (
     IndexBox,
     depth_test_numba,
     depth_test_numpy,
@@ -115,15 +116,10 @@ class VoxelMap:
         w, h = intrinsics.width, intrinsics.height
         us = np.array([-0.5, w - 0.5, -0.5, w - 0.5])
         vs = np.array([-0.5, -0.5, h - 0.5, h - 0.5])
-        rays = np.stack(
-            [
-                (us - intrinsics.cx) / intrinsics.fx,
-                (vs - intrinsics.cy) / intrinsics.fy,
-                np.ones(4),
-            ],
-            axis=1,
+        far_z = np.full(4, far)
+        corners_camera = np.vstack(
+            [np.zeros(3), np.stack([*unproject(intrinsics.pinhole, us, vs, far_z), far_z], axis=1)]
         )
-        corners_camera = np.vstack([np.zeros(3), rays * far])
         pose = np.asarray(world_T_camera, dtype=np.float64)
         corners_world = corners_camera @ pose[:3, :3].T + pose[:3, 3]
         pad = self.grid.voxel_size_m
@@ -156,9 +152,7 @@ class VoxelMap:
                 f"depth image is {depth.shape}, "
                 f"intrinsics say {intrinsics.height}x{intrinsics.width}"
             )
-        pose = np.asarray(world_T_camera, dtype=np.float64)
-        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-            raise VoxelMapError(f"world_T_camera must be a finite 4x4 matrix, got {pose.shape}")
+        pose = finite_pose(world_T_camera, "world_T_camera", VoxelMapError)
         box, count = self.frustum_box(depth, intrinsics, pose)
         far, _ = self._far_cut(depth)
         self._last_box = box

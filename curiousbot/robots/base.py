@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.errors import FrameError
+from curiousbot.geometry import Pinhole
 
 Matrix4 = NDArray[np.float64]
 
@@ -35,6 +36,11 @@ class CameraIntrinsics:
     def matrix(self) -> NDArray[np.float64]:
         """The 3x3 matrix K."""
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    @property
+    def pinhole(self) -> Pinhole:
+        """Focal lengths and principal point, for `curiousbot.geometry.project`."""
+        return Pinhole(self.fx, self.fy, self.cx, self.cy)
 
     @classmethod
     def from_fov(cls, width: int, height: int, hfov_rad: float) -> CameraIntrinsics:

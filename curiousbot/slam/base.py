@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.errors import CuriousbotError
+from curiousbot.geometry import finite_pose
 from curiousbot.robots.base import Frame
 
 
@@ -36,7 +37,4 @@ class PoseEstimator(Protocol):
 
 def check_pose(name: str, world_T_camera: NDArray[np.float64]) -> NDArray[np.float64]:
     """A 4x4 rigid transform as float64, or `SlamError` naming what is wrong."""
-    pose = np.asarray(world_T_camera, dtype=np.float64)
-    if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-        raise SlamError(f"{name} must be a finite 4x4 matrix, got shape {pose.shape}")
-    return pose
+    return finite_pose(world_T_camera, name, SlamError)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AliasChoices, BaseModel, ConfigDict, Field
 
 EstimatorName = Literal["odometry", "rgbd", "ground_truth"]
 ESTIMATOR_NAMES: tuple[str, ...] = ("odometry", "rgbd", "ground_truth")
@@ -36,9 +36,12 @@ class RegistrationConfig(_Strict):
     intensity_huber_delta: float = Field(0.1, gt=0)
     # reliability gates: below / above these the result is rejected and odometry used
     min_valid_depth_fraction: float = Field(0.05, ge=0, le=1)
-    # fitness = inlier pixels / all pixels; overlap = fitness / the smaller valid-depth
-    # fraction of the two frames (a close obstacle without depth does not count against it)
-    min_fitness: float = Field(0.04, ge=0, le=1)
+    # Open3D's fitness = inlier pixels / all pixels; overlap = that / the smaller
+    # valid-depth fraction of the two frames (a close obstacle without depth does not count
+    # against it). `min_fitness` is the key's old name.
+    min_inlier_pixel_fraction: float = Field(
+        0.04, ge=0, le=1, validation_alias=AliasChoices("min_inlier_pixel_fraction", "min_fitness")
+    )
     min_overlap: float = Field(0.25, ge=0, le=1)
     max_inlier_rmse_m: float = Field(0.04, gt=0)
     # odometry is precise over the short way from a keyframe: a result further from the
@@ -107,9 +110,9 @@ class LoopClosureConfig(_Strict):
     verify_tolerance_rad: float = Field(math.radians(0.5), gt=0)
 
 
-class RelocalisationConfig(_Strict):
+class RelocalizationConfig(_Strict):
     """Point-to-plane ICP of a keyframe against the points of the keyframes from before a
-    fallback stretch (see relocalisation.py): re-anchoring from any viewpoint."""
+    fallback stretch (see relocalization.py): re-anchoring from any viewpoint."""
 
     enabled: bool = True
     voxel_m: float = Field(0.03, gt=0)  # map and keyframe points: one per voxel
@@ -122,7 +125,11 @@ class RelocalisationConfig(_Strict):
     max_correspondence_m: tuple[float, ...] = (0.10, 0.04)
     iterations: int = Field(30, ge=1)
     min_points: int = Field(500, ge=10)
-    min_fitness: float = Field(0.4, ge=0, le=1)  # keyframe points with a map point near
+    # ICP's fitness: the share of keyframe points with a map point near (`min_fitness` is
+    # the key's old name)
+    min_matched_point_fraction: float = Field(
+        0.4, ge=0, le=1, validation_alias=AliasChoices("min_matched_point_fraction", "min_fitness")
+    )
     # of the matches within the last correspondence distance: D455 noise at 2-3 m and
     # 3 cm voxels leave about 1.5 cm on a correct alignment
     max_inlier_rmse_m: float = Field(0.025, gt=0)
@@ -139,7 +146,8 @@ class RelocalisationConfig(_Strict):
     verify_tolerance_m: float = Field(0.005, gt=0)
     verify_tolerance_rad: float = Field(math.radians(0.2), gt=0)
     # at most this many ICP tries per fallback stretch (each costs five ICP runs); a try
-    # is made only when enough of the map lies in the keyframe's view (min_fitness)
+    # is made only when enough of the map lies in the keyframe's view
+    # (min_matched_point_fraction)
     max_attempts: int = Field(10, ge=0)
 
 
@@ -177,5 +185,8 @@ class SlamConfig(_Strict):
     registration: RegistrationConfig = RegistrationConfig()
     keyframes: KeyframeConfig = KeyframeConfig()
     loop_closure: LoopClosureConfig = LoopClosureConfig()
-    relocalisation: RelocalisationConfig = RelocalisationConfig()
+    relocalization: RelocalizationConfig = Field(
+        RelocalizationConfig(),
+        validation_alias=AliasChoices("relocalization", "relocalisation"),  # old spelling
+    )
     pose_graph: PoseGraphConfig = PoseGraphConfig()

@@ -18,6 +18,7 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 
+from curiousbot.geometry import Pinhole, unproject
 from curiousbot.robots.base import Frame
 from curiousbot.slam import se3
 from curiousbot.slam.config import RegistrationConfig
@@ -42,6 +43,11 @@ class PreparedFrame:
     k_matrix: NDArray[np.float64]
     valid_depth_fraction: float
     config: RegistrationConfig
+
+    @property
+    def pinhole(self) -> Pinhole:
+        """The camera at registration resolution (from `k_matrix`)."""
+        return Pinhole.from_matrix(self.k_matrix)
 
     @cached_property
     def hessian(self) -> NDArray[np.float64] | None:
@@ -152,10 +158,9 @@ def registration_hessian(frame: PreparedFrame, stride: int = 2) -> NDArray[np.fl
     depth = frame.depth_m[::stride, ::stride].astype(np.float64)
     gray = frame.gray[::stride, ::stride].astype(np.float64)
     h, w = depth.shape
-    k = frame.k_matrix
-    fx, fy, cx, cy = k[0, 0] / stride, k[1, 1] / stride, k[0, 2] / stride, k[1, 2] / stride
+    fx, fy, cx, cy = (value / stride for value in frame.pinhole)
     u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
-    points = np.stack([(u - cx) / fx * depth, (v - cy) / fy * depth, depth], axis=-1)
+    points = np.stack([*unproject(Pinhole(fx, fy, cx, cy), u, v, depth), depth], axis=-1)
     du = points[1:-1, 2:] - points[1:-1, :-2]
     dv = points[2:, 1:-1] - points[:-2, 1:-1]
     center = points[1:-1, 1:-1]
@@ -262,10 +267,10 @@ def register(
     overlap = fitness / min(source.valid_depth_fraction, target.valid_depth_fraction)
     if not np.all(np.isfinite(target_T_source)):
         return rejected("registration diverged (non-finite transform)", fitness, overlap, rmse)
-    if fitness < config.min_fitness or overlap < config.min_overlap:
+    if fitness < config.min_inlier_pixel_fraction or overlap < config.min_overlap:
         return rejected(
-            f"fitness {fitness:.2f} (min {config.min_fitness:.2f}), overlap {overlap:.2f} "
-            f"(min {config.min_overlap:.2f})",
+            f"fitness {fitness:.2f} (min {config.min_inlier_pixel_fraction:.2f}), "
+            f"overlap {overlap:.2f} (min {config.min_overlap:.2f})",
             fitness,
             overlap,
             rmse,

@@ -37,7 +37,7 @@ from curiousbot.slam.registration import (
     prepare,
     register,
 )
-from curiousbot.slam.relocalisation import PointMap, build_map, camera_points, relocalise
+from curiousbot.slam.relocalization import PointMap, build_map, camera_points, relocalize
 
 logger = logging.getLogger(__name__)
 
@@ -75,8 +75,8 @@ class SlamStats:
     keyframes: int = 0
     loop_closures: int = 0  # loop-closure factors accepted
     optimizations: int = 0
-    relocalisation_attempts: int = 0  # ICP runs against the older keyframes' points ...
-    relocalisations: int = 0  # ... that re-anchored the estimate
+    relocalization_attempts: int = 0  # ICP runs against the older keyframes' points ...
+    relocalizations: int = 0  # ... that re-anchored the estimate
     other_camera_frames: int = 0
 
 
@@ -112,7 +112,7 @@ class RgbdSlam:
         # epochs may then be loop-closed with larger corrections, until one is (tied)
         self._epoch = 0
         self._tied = True
-        self._relocalisation_attempts = 0  # in the current epoch
+        self._relocalization_attempts = 0  # in the current epoch
         self._stretch_first_keyframe = 0  # keyframe count when the fallback stretch began
         # (source, target) edges whose survival of the next optimisation ties the epoch
         self._tying_edges: list[tuple[int, int]] = []
@@ -213,7 +213,7 @@ class RgbdSlam:
                     replace(k, epoch=self._epoch) for k in self._keyframes[first:]
                 ]
             self._tied = False
-            self._relocalisation_attempts = 0
+            self._relocalization_attempts = 0
 
     def _log_recovery(self, t: float) -> None:
         if self._fallback_run > 0:
@@ -283,7 +283,7 @@ class RgbdSlam:
             )
         closed = self._close_loops(node, prepared, world_T_cur, odom, result.reliable)
         if not self._tied and self._may_reanchor(prepared, result.reliable):
-            closed += self._relocalise(node, prepared, world_T_cur, odom)
+            closed += self._relocalize(node, prepared, world_T_cur, odom)
         if closed:
             self.graph.optimize()
             self.stats.optimizations += 1
@@ -428,7 +428,7 @@ class RgbdSlam:
             >= self.config.loop_closure.reanchor_min_valid_depth_fraction
         )
 
-    def _relocalise(
+    def _relocalize(
         self,
         node: int,
         prepared: PreparedFrame,
@@ -436,8 +436,8 @@ class RgbdSlam:
         odom: NDArray[np.float64],
     ) -> int:
         """ICP of the new keyframe against the keyframes from before the stretch (0 or 1)."""
-        rc = self.config.relocalisation
-        if not rc.enabled or self._relocalisation_attempts >= rc.max_attempts:
+        rc = self.config.relocalization
+        if not rc.enabled or self._relocalization_attempts >= rc.max_attempts:
             return 0
         points = camera_points(prepared, rc.voxel_m, rc.max_depth_m)
         self._points[node] = points
@@ -449,15 +449,15 @@ class RgbdSlam:
         seen = point_map.seen_fraction(
             prepared, world_T_cur, len(points), rc.max_correspondence_m[0], rc.max_depth_m
         )
-        if seen < rc.min_fitness:  # looking at what the older keyframes never saw
+        if seen < rc.min_matched_point_fraction:  # looking at what the older keyframes never saw
             return 0
-        self._relocalisation_attempts += 1
-        self.stats.relocalisation_attempts += 1
-        result = relocalise(
+        self._relocalization_attempts += 1
+        self.stats.relocalization_attempts += 1
+        result = relocalize(
             points, point_map, world_T_cur, rc, odom if self.config.planar_motion else None
         )
         if not result.reliable:
-            logger.debug("relocalisation of keyframe %d rejected: %s", node, result.reason)
+            logger.debug("relocalization of keyframe %d rejected: %s", node, result.reason)
             return 0
         corrected = result.world_T_camera
         anchor = self._keyframes[result.anchor]
@@ -467,10 +467,10 @@ class RgbdSlam:
         ):
             return 0
         self._tie(node, anchor.node)
-        self.stats.relocalisations += 1
+        self.stats.relocalizations += 1
         correction = se3.relative(world_T_cur, corrected)
         logger.info(
-            "relocalised keyframe %d on the map (anchor keyframe %d, fitness %.2f): corrected %s",
+            "relocalized keyframe %d on the map (anchor keyframe %d, fitness %.2f): corrected %s",
             node,
             anchor.node,
             result.fitness,
@@ -503,7 +503,7 @@ class RgbdSlam:
         key = (self._epoch, self.graph.revision)
         if self._map is not None and self._map[0] == key:
             return self._map[1]
-        rc = self.config.relocalisation
+        rc = self.config.relocalization
         clouds = []
         for index, keyframe in enumerate(self._keyframes):
             if keyframe.epoch >= self._epoch:

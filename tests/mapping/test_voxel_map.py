@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from curiousbot.graph import ObjectGraph, ObjectNode
 from curiousbot.mapping import VoxelLabel, VoxelMap, VoxelMapConfig, VoxelMapError
-from curiousbot.mapping.depth_test import depth_test_numba, depth_test_numpy
+from curiousbot.mapping.depth_labeling import depth_test_numba, depth_test_numpy
 from curiousbot.robots.base import CameraIntrinsics
 
 K_SMALL = CameraIntrinsics.from_fov(80, 60, np.deg2rad(70))
@@ -239,7 +239,7 @@ def test_fast_path_equals_reference_on_structured_views_with_dropouts():
 
 
 def test_isolated_dropouts_take_the_nearest_neighbour_depth():
-    from curiousbot.mapping.depth_test import fill_dropouts
+    from curiousbot.mapping.depth_labeling import fill_dropouts
 
     depth = np.full((5, 6), 2.0, dtype=np.float32)
     depth[2, 2] = 0.0  # isolated: filled with the nearest of its four neighbours

@@ -18,7 +18,7 @@ from curiousbot.slam import (
     make_pose_estimator,
     se3,
 )
-from curiousbot.slam.config import RelocalisationConfig
+from curiousbot.slam.config import RelocalizationConfig
 from curiousbot.slam.rgbd import RgbdSlam, open3d_threads
 
 pytestmark = pytest.mark.sim
@@ -154,12 +154,12 @@ def lap_with_a_blind_turn() -> list[Frame]:
     return out
 
 
-def lap_error(frames: list[Frame], loop_closure: bool, relocalisation: bool):
+def lap_error(frames: list[Frame], loop_closure: bool, relocalization: bool):
     """ATE of the lap's last 10 frames, and the estimator (for its stats)."""
     config = SlamConfig().model_copy(
         update={
             "loop_closure": LoopClosureConfig(enabled=loop_closure),
-            "relocalisation": RelocalisationConfig(enabled=relocalisation),
+            "relocalization": RelocalizationConfig(enabled=relocalization),
         }
     )
     slam = RgbdSlam(config)
@@ -169,23 +169,23 @@ def lap_error(frames: list[Frame], loop_closure: bool, relocalisation: bool):
 
 def test_loop_closure_ties_a_drifted_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
     """Back at the start, loop closure corrects what the blind turn left (off: it stays)."""
-    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=True, relocalisation=False)
-    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=False)
+    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=True, relocalization=False)
+    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalization=False)
     assert slam.stats.loop_closures >= 1
     assert off > 0.02  # the heading error is real and tracking keeps it
     assert on < off / 3
     assert on < 0.015
 
 
-def test_relocalisation_alone_ties_the_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
+def test_relocalization_alone_ties_the_estimate_back(lap_with_a_blind_turn: list[Frame]) -> None:
     """Keyframe loop closure off: ICP against the older keyframes' points re-anchors."""
-    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
-    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=False)
-    assert slam.stats.relocalisations == 1
+    on, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalization=True)
+    off, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalization=False)
+    assert slam.stats.relocalizations == 1
     assert slam.stats.loop_closures == 0
     # ICP ran only where the view overlaps the older keyframes' points, not on every
     # keyframe after the stretch (most look at parts of the room not seen before it)
-    assert 1 <= slam.stats.relocalisation_attempts < slam.stats.keyframes // 2
+    assert 1 <= slam.stats.relocalization_attempts < slam.stats.keyframes // 2
     assert off > 0.02
     assert on < 0.01
 
@@ -201,14 +201,14 @@ def test_a_second_stretch_before_the_tie_keeps_the_old_references(
     poses = run(slam, frames)
     epochs = [k.epoch for k in slam._keyframes]
     assert max(epochs) == 1  # both stretches in one epoch
-    assert slam.stats.relocalisations == 1
+    assert slam.stats.relocalizations == 1
     assert absolute_trajectory_error(poses[-10:], truth(frames)[-10:]).rmse_m < 0.01
 
 
-def test_runs_with_relocalisation_are_reproducible(lap_with_a_blind_turn: list[Frame]) -> None:
-    first, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
-    second, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalisation=True)
-    assert slam.stats.relocalisations == 1
+def test_runs_with_relocalization_are_reproducible(lap_with_a_blind_turn: list[Frame]) -> None:
+    first, slam = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalization=True)
+    second, _ = lap_error(lap_with_a_blind_turn, loop_closure=False, relocalization=True)
+    assert slam.stats.relocalizations == 1
     assert first == second
 
 

@@ -12,28 +12,32 @@ voxel beyond it changes, so the index box may be any box holding the frustum.
 Voxels behind the camera, off the image, at pixels with invalid depth (0, NaN, inf, beyond
 `max_depth_m`) and OUTSIDE voxels are left as they are.
 
-Why our own kernel: OctoMap and Open3D ray-cast every pixel (OctoMap's insertPointCloud
-took 0.9-1.4 s per 640x480 frame at 2 cm here, about 50 x this kernel on the same
-frames: docs/mapping.md, benchmarks/perception.py) and have no "unknown behind the
-surface" label; projecting voxels is one pass over the frustum's voxels.
-`depth_test_numpy` is the readable reference; `depth_test_numba` is the fast path with
-the same arithmetic in the same order, so the two give identical labels (tested).
+Why our own kernel: OctoMap and Open3D ray-cast every pixel and have no "unknown behind
+the surface" label; projecting voxels is one pass over the frustum's voxels (the
+comparison is in docs/mapping.md). `depth_test_numpy` is the readable reference;
+`depth_test_numba` is the fast path with the same arithmetic in the same order (the
+projection is `curiousbot.geometry.project` in both), so the two give identical labels
+(tested). The compiled kernels take their settings as named tuples: `DepthBands` (the
+thresholds above), the grid's placement, the pixel tiles and the camera's `Pinhole`.
 """
 
 from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
+from typing import NamedTuple, cast
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from curiousbot.geometry import Pinhole, project
 from curiousbot.mapping.labels import VoxelLabel
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     # OpenMP workers spin while they wait: on a 2-core laptop that also renders and steps
-    # physics, the 2-thread kernel ran 3x slower than 1 thread (benchmarks/perception.py).
+    # physics, the 2-thread kernel ran several times slower than 1 thread (docs/mapping.md).
     # The workqueue layer sleeps instead. It is not meant for parallel kernels launched
     # from several Python threads at once; set NUMBA_THREADING_LAYER to choose another.
     numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
@@ -46,9 +50,44 @@ _MIN_Z_M = 1e-6
 
 IndexBox = tuple[tuple[int, int, int], tuple[int, int, int]]
 
+# The one projection formula, compiled for the kernels below.
+_project = cast(
+    Callable[[Pinhole, float, float, float], tuple[float, float]],
+    numba.njit(cache=True, nogil=True, inline="always")(project),
+)
+
+
+class DepthBands(NamedTuple):
+    """The depth test's thresholds, metres (see the module docstring)."""
+
+    max_depth_m: float  # deeper pixels are invalid
+    band_m: float  # half-thickness of the measured surface
+    unknown_depth_m: float  # how far behind the surface occluded voxels become UNKNOWN
+    far_m: float  # the frustum's far cut
+
+
+class _GridPlacement(NamedTuple):
+    """Where the grid lies: voxel (i, j, k) has its centre at origin + (index + 0.5) * size."""
+
+    x_m: float
+    y_m: float
+    z_m: float
+    voxel_size_m: float
+
+
+class _Tiles(NamedTuple):
+    """Depth bounds per `size_px` x `size_px` pixel tile (see `_tile_bounds`)."""
+
+    min_m: NDArray[np.float64]
+    max_m: NDArray[np.float64]
+    any_valid: NDArray[np.bool_]
+    size_px: int
+    height_px: int
+    width_px: int
+
 
 def fill_dropouts(depth_m: NDArray[np.float32], max_depth_m: float) -> NDArray[np.float32]:
-    """Depth with isolated dropouts filled: an invalid pixel whose four neighbours are all
+    """Depth with isolated dropouts filled: an invalid pixel whose four neighbors are all
     valid takes their minimum (the nearest, so no space is called free that might not be).
 
     RGB-D sensors drop single pixels at random; left as they are, they would stop the fast
@@ -60,8 +99,8 @@ def fill_dropouts(depth_m: NDArray[np.float32], max_depth_m: float) -> NDArray[n
     if valid.all() or not valid.any():
         return depth
     inner = ~valid[1:-1, 1:-1]
-    for neighbour in (valid[:-2, 1:-1], valid[2:, 1:-1], valid[1:-1, :-2], valid[1:-1, 2:]):
-        inner &= neighbour
+    for neighbor in (valid[:-2, 1:-1], valid[2:, 1:-1], valid[1:-1, :-2], valid[1:-1, 2:]):
+        inner &= neighbor
     if not inner.any():
         return depth
     rows, cols = np.nonzero(inner)
@@ -89,9 +128,12 @@ def depth_test_numpy(
     unknown_depth_m: float = math.inf,
     far_m: float = math.inf,
 ) -> None:
-    """Update `labels` in place for the voxels of `box` (reference implementation)."""
+    """Update `labels` in place for the voxels of `box` (reference implementation).
+
+    `intrinsics` is (fx, fy, cx, cy), e.g. a `Pinhole`.
+    """
     (i0, j0, k0), (i1, j1, k1) = box
-    fx, fy, cx, cy = intrinsics
+    pinhole = Pinhole(*intrinsics)
     height, width = depth_m.shape
     r = camera_T_world
     x = (origin_m[0] + (np.arange(i0, i1, dtype=np.float64) + 0.5) * voxel_size_m)[:, None, None]
@@ -101,9 +143,9 @@ def depth_test_numpy(
     yc = r[1, 0] * x + r[1, 1] * y + r[1, 2] * z + r[1, 3]
     zc = r[2, 0] * x + r[2, 1] * y + r[2, 2] * z + r[2, 3]
     in_front = zc > _MIN_Z_M
-    safe_z = np.where(in_front, zc, 1.0)
-    u = np.floor(fx * xc / safe_z + cx + 0.5)
-    v = np.floor(fy * yc / safe_z + cy + 0.5)
+    u, v = project(pinhole, xc, yc, np.where(in_front, zc, 1.0))
+    u = np.floor(u + 0.5)
+    v = np.floor(v + 0.5)
     on_image = in_front & (u >= 0) & (u < width) & (v >= 0) & (v < height)
     ui = np.where(on_image, u, 0).astype(np.int64)
     vi = np.where(on_image, v, 0).astype(np.int64)
@@ -162,38 +204,35 @@ def _test_voxel(
     i: int,
     j: int,
     k: int,
-    zc: float,
-    xc: float,
-    yc: float,
-    fx: float,
-    fy: float,
-    cx: float,
-    cy: float,
+    camera_m: tuple[float, float, float],
+    pinhole: Pinhole,
     depth_m: NDArray[np.float32],
-    max_depth_m: float,
-    band_m: float,
-    unknown_depth_m: float,
-    far_m: float,
+    bands: DepthBands,
 ) -> None:  # pragma: no cover - compiled
+    """The depth test of voxel (i, j, k), whose centre is at `camera_m` in the camera."""
+    xc, yc, zc = camera_m
     height, width = depth_m.shape
     if zc <= _MIN_Z_M:
         return
-    u = math.floor(fx * xc / zc + cx + 0.5)
-    if u < 0 or u >= width:
+    u, v = _project(pinhole, xc, yc, zc)
+    col = math.floor(u + 0.5)
+    if col < 0 or col >= width:
         return
-    v = math.floor(fy * yc / zc + cy + 0.5)
-    if v < 0 or v >= height:
+    row = math.floor(v + 0.5)
+    if row < 0 or row >= height:
         return
-    d = np.float64(depth_m[int(v), int(u)])
-    if not (d > 0.0 and d <= max_depth_m):
+    d = np.float64(depth_m[int(row), int(col)])
+    if not (d > 0.0 and d <= bands.max_depth_m):
         return
     label = labels[i, j, k]
-    if label == 3:  # OUTSIDE
+    if label == _OUTSIDE:
         return
-    if zc < d - band_m:
-        labels[i, j, k] = 1  # FREE
-    elif zc <= d + band_m or (label == 0 and zc <= d + unknown_depth_m and zc <= far_m):
-        labels[i, j, k] = 2  # UNKNOWN: the surface, or occluded and never seen
+    if zc < d - bands.band_m:
+        labels[i, j, k] = _FREE
+    elif zc <= d + bands.band_m or (
+        label == _UNEXPLORED and zc <= d + bands.unknown_depth_m and zc <= bands.far_m
+    ):
+        labels[i, j, k] = _UNKNOWN  # the surface, or occluded and never seen
 
 
 _UNDECIDED, _SKIP, _ALL_FREE, _ALL_BEHIND = 0, 1, 2, 3
@@ -201,30 +240,12 @@ _UNDECIDED, _SKIP, _ALL_FREE, _ALL_BEHIND = 0, 1, 2, 3
 
 @numba.njit(cache=True, nogil=True)
 def _classify_block(
-    a0: int,
-    a1: int,
-    b0: int,
-    b1: int,
-    c0: int,
-    c1: int,
-    ox: float,
-    oy: float,
-    oz: float,
-    voxel_size_m: float,
+    block: IndexBox,
+    grid: _GridPlacement,
     r: NDArray[np.float64],
-    fx: float,
-    fy: float,
-    cx: float,
-    cy: float,
-    width: int,
-    height: int,
-    band_m: float,
-    unknown_depth_m: float,
-    far_m: float,
-    tile_min: NDArray[np.float64],
-    tile_max: NDArray[np.float64],
-    tile_any: NDArray[np.bool_],
-    tile: int,
+    pinhole: Pinhole,
+    bands: DepthBands,
+    tiles: _Tiles,
 ) -> int:  # pragma: no cover - compiled
     """How every voxel of the block [a0, a1) x [b0, b1) x [c0, c1) would be tested.
 
@@ -234,23 +255,25 @@ def _classify_block(
     front of (behind) every depth in the 8 x 8 pixel tiles they cover is all FREE (all
     behind); the per-voxel test would decide each voxel the same way.
     """
+    (a0, b0, c0), (a1, b1, c1) = block
+    size = grid.voxel_size_m
+    width, height, tile = tiles.width_px, tiles.height_px, tiles.size_px
     behind_camera = 0
     zmin, zmax = np.inf, -np.inf
     umin, umax, vmin, vmax = np.inf, -np.inf, np.inf, -np.inf
     for ci in (a0, a1 - 1):
-        x = ox + (ci + 0.5) * voxel_size_m
+        x = grid.x_m + (ci + 0.5) * size
         for cj in (b0, b1 - 1):
-            y = oy + (cj + 0.5) * voxel_size_m
+            y = grid.y_m + (cj + 0.5) * size
             for ck in (c0, c1 - 1):
-                z = oz + (ck + 0.5) * voxel_size_m
+                z = grid.z_m + (ck + 0.5) * size
                 zc = r[2, 0] * x + r[2, 1] * y + r[2, 2] * z + r[2, 3]
                 if zc <= _MIN_Z_M:
                     behind_camera += 1
                     continue
                 xc = r[0, 0] * x + r[0, 1] * y + r[0, 2] * z + r[0, 3]
                 yc = r[1, 0] * x + r[1, 1] * y + r[1, 2] * z + r[1, 3]
-                u = fx * xc / zc + cx
-                v = fy * yc / zc + cy
+                u, v = _project(pinhole, xc, yc, zc)
                 zmin, zmax = min(zmin, zc), max(zmax, zc)
                 umin, umax = min(umin, u), max(umax, u)
                 vmin, vmax = min(vmin, v), max(vmax, v)
@@ -258,7 +281,7 @@ def _classify_block(
         return _SKIP
     if behind_camera:
         return _UNDECIDED
-    if zmin - 1e-6 > far_m:
+    if zmin - 1e-6 > bands.far_m:
         return _SKIP  # beyond the frustum's far cut: no voxel of it is updated
     pu0 = math.floor(umin + 0.5) - 1
     pu1 = math.floor(umax + 0.5) + 1
@@ -269,7 +292,7 @@ def _classify_block(
     some_valid = False
     for tv in range(max(int(pv0), 0) // tile, min(int(pv1), height - 1) // tile + 1):
         for tu in range(max(int(pu0), 0) // tile, min(int(pu1), width - 1) // tile + 1):
-            some_valid |= tile_any[tv, tu]
+            some_valid |= tiles.any_valid[tv, tu]
     if not some_valid:
         return _SKIP  # every pixel it can reach has no depth: nothing to update
     if pu0 < 0 or pv0 < 0 or pu1 >= width or pv1 >= height:
@@ -277,123 +300,80 @@ def _classify_block(
     dmin, dmax = np.inf, -np.inf
     for tv in range(int(pv0) // tile, int(pv1) // tile + 1):
         for tu in range(int(pu0) // tile, int(pu1) // tile + 1):
-            dmin = min(dmin, tile_min[tv, tu])
-            dmax = max(dmax, tile_max[tv, tu])
-    if zmax + 1e-6 < dmin - band_m:
+            dmin = min(dmin, tiles.min_m[tv, tu])
+            dmax = max(dmax, tiles.max_m[tv, tu])
+    if zmax + 1e-6 < dmin - bands.band_m:
         return _ALL_FREE
-    if zmin - 1e-6 > dmax + unknown_depth_m:
+    if zmin - 1e-6 > dmax + bands.unknown_depth_m:
         return _SKIP  # too far behind every surface it can meet
-    if zmin - 1e-6 > dmax + band_m and zmax + 1e-6 < dmin + unknown_depth_m and zmax + 1e-6 < far_m:
+    if (
+        zmin - 1e-6 > dmax + bands.band_m
+        and zmax + 1e-6 < dmin + bands.unknown_depth_m
+        and zmax + 1e-6 < bands.far_m
+    ):
         return _ALL_BEHIND
     return _UNDECIDED
 
 
 @numba.njit(cache=True, nogil=True)
-def _fill_block(
-    labels: NDArray[np.uint8], a0: int, a1: int, b0: int, b1: int, c0: int, c1: int, kind: int
-) -> None:  # pragma: no cover - compiled
+def _fill_block(labels: NDArray[np.uint8], block: IndexBox, kind: int) -> None:  # pragma: no cover
+    (a0, b0, c0), (a1, b1, c1) = block
     if kind == _ALL_FREE:  # everything but OUTSIDE becomes FREE
         for i in range(a0, a1):
             for j in range(b0, b1):
                 row = labels[i, j]
                 for k in range(c0, c1):
-                    row[k] = np.uint8(3) if row[k] == 3 else np.uint8(1)
+                    row[k] = _OUTSIDE if row[k] == _OUTSIDE else _FREE
     else:  # UNEXPLORED becomes UNKNOWN, the rest stays
         for i in range(a0, a1):
             for j in range(b0, b1):
                 row = labels[i, j]
                 for k in range(c0, c1):
-                    row[k] = np.uint8(2) if row[k] == 0 else row[k]
+                    row[k] = _UNKNOWN if row[k] == _UNEXPLORED else row[k]
 
 
 @numba.njit(cache=True, nogil=True)
 def _test_block_voxels(
     labels: NDArray[np.uint8],
-    a0: int,
-    a1: int,
-    b0: int,
-    b1: int,
-    c0: int,
-    c1: int,
-    ox: float,
-    oy: float,
-    oz: float,
-    voxel_size_m: float,
+    block: IndexBox,
+    grid: _GridPlacement,
     r: NDArray[np.float64],
-    fx: float,
-    fy: float,
-    cx: float,
-    cy: float,
+    pinhole: Pinhole,
     depth_m: NDArray[np.float32],
-    max_depth_m: float,
-    band_m: float,
-    unknown_depth_m: float,
-    far_m: float,
+    bands: DepthBands,
 ) -> None:  # pragma: no cover - compiled
+    (a0, b0, c0), (a1, b1, c1) = block
+    size = grid.voxel_size_m
     for i in range(a0, a1):
-        x = ox + (i + 0.5) * voxel_size_m
+        x = grid.x_m + (i + 0.5) * size
         for j in range(b0, b1):
-            y = oy + (j + 0.5) * voxel_size_m
+            y = grid.y_m + (j + 0.5) * size
             ax = r[0, 0] * x + r[0, 1] * y
             ay = r[1, 0] * x + r[1, 1] * y
             az = r[2, 0] * x + r[2, 1] * y
             for k in range(c0, c1):
-                z = oz + (k + 0.5) * voxel_size_m
+                z = grid.z_m + (k + 0.5) * size
                 zc = az + r[2, 2] * z + r[2, 3]
                 xc = ax + r[0, 2] * z + r[0, 3]
                 yc = ay + r[1, 2] * z + r[1, 3]
-                _test_voxel(
-                    labels,
-                    i,
-                    j,
-                    k,
-                    zc,
-                    xc,
-                    yc,
-                    fx,
-                    fy,
-                    cx,
-                    cy,
-                    depth_m,
-                    max_depth_m,
-                    band_m,
-                    unknown_depth_m,
-                    far_m,
-                )
+                _test_voxel(labels, i, j, k, (xc, yc, zc), pinhole, depth_m, bands)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
 def _depth_test_kernel(
     labels: NDArray[np.uint8],
-    ox: float,
-    oy: float,
-    oz: float,
-    voxel_size_m: float,
-    i0: int,
-    i1: int,
-    j0: int,
-    j1: int,
-    k0: int,
-    k1: int,
+    box: IndexBox,
+    grid: _GridPlacement,
     r: NDArray[np.float64],
-    fx: float,
-    fy: float,
-    cx: float,
-    cy: float,
+    pinhole: Pinhole,
     depth_m: NDArray[np.float32],
-    max_depth_m: float,
-    band_m: float,
-    unknown_depth_m: float,
-    far_m: float,
-    tile_min: NDArray[np.float64],
-    tile_max: NDArray[np.float64],
-    tile_any: NDArray[np.bool_],
-    tile: int,
+    bands: DepthBands,
+    tiles: _Tiles,
     block: int,
     levels: int,
 ) -> None:  # pragma: no cover - compiled
     """Two levels of blocks: super-blocks of (block * levels)^3, then blocks, then voxels."""
-    height, width = depth_m.shape
+    (i0, j0, k0), (i1, j1, k1) = box
     big = block * levels
     nbi = (i1 - i0 + big - 1) // big
     nbj = (j1 - j0 + big - 1) // big
@@ -407,36 +387,12 @@ def _depth_test_kernel(
         for bk in range(nbk):
             c0 = k0 + bk * big
             c1 = min(c0 + big, k1)
-            kind = _classify_block(
-                a0,
-                a1,
-                b0,
-                b1,
-                c0,
-                c1,
-                ox,
-                oy,
-                oz,
-                voxel_size_m,
-                r,
-                fx,
-                fy,
-                cx,
-                cy,
-                width,
-                height,
-                band_m,
-                unknown_depth_m,
-                far_m,
-                tile_min,
-                tile_max,
-                tile_any,
-                tile,
-            )
+            outer = ((a0, b0, c0), (a1, b1, c1))
+            kind = _classify_block(outer, grid, r, pinhole, bands, tiles)
             if kind == _SKIP:
                 continue
             if kind != _UNDECIDED:
-                _fill_block(labels, a0, a1, b0, b1, c0, c1, kind)
+                _fill_block(labels, outer, kind)
                 continue
             for sa in range(a0, a1, block):
                 sa1 = min(sa + block, a1)
@@ -444,60 +400,14 @@ def _depth_test_kernel(
                     sb1 = min(sb + block, b1)
                     for sc in range(c0, c1, block):
                         sc1 = min(sc + block, c1)
-                        sub = _classify_block(
-                            sa,
-                            sa1,
-                            sb,
-                            sb1,
-                            sc,
-                            sc1,
-                            ox,
-                            oy,
-                            oz,
-                            voxel_size_m,
-                            r,
-                            fx,
-                            fy,
-                            cx,
-                            cy,
-                            width,
-                            height,
-                            band_m,
-                            unknown_depth_m,
-                            far_m,
-                            tile_min,
-                            tile_max,
-                            tile_any,
-                            tile,
-                        )
+                        inner = ((sa, sb, sc), (sa1, sb1, sc1))
+                        sub = _classify_block(inner, grid, r, pinhole, bands, tiles)
                         if sub == _SKIP:
                             continue
                         if sub != _UNDECIDED:
-                            _fill_block(labels, sa, sa1, sb, sb1, sc, sc1, sub)
+                            _fill_block(labels, inner, sub)
                             continue
-                        _test_block_voxels(
-                            labels,
-                            sa,
-                            sa1,
-                            sb,
-                            sb1,
-                            sc,
-                            sc1,
-                            ox,
-                            oy,
-                            oz,
-                            voxel_size_m,
-                            r,
-                            fx,
-                            fy,
-                            cx,
-                            cy,
-                            depth_m,
-                            max_depth_m,
-                            band_m,
-                            unknown_depth_m,
-                            far_m,
-                        )
+                        _test_block_voxels(labels, inner, grid, r, pinhole, depth_m, bands)
 
 
 _TILE_PX = 8
@@ -522,38 +432,23 @@ def depth_test_numba(
 
     Blocks of 16^3, then 4^3 voxels that are off the image, or wholly in front of (or
     behind) the depth in the 8 x 8 pixel tiles they project to, are decided at once; the
-    rest are tested voxel by voxel.
+    rest are tested voxel by voxel. Arguments as for `depth_test_numpy`.
     """
     (i0, j0, k0), (i1, j1, k1) = box
-    fx, fy, cx, cy = intrinsics
     depth = np.ascontiguousarray(depth_m, dtype=np.float32)
-    tile_min, tile_max, tile_any = _tile_bounds(depth, float(max_depth_m), _TILE_PX)
+    height, width = depth.shape
+    tiles = _Tiles(*_tile_bounds(depth, float(max_depth_m), _TILE_PX), _TILE_PX, height, width)
     _depth_test_kernel(
         labels,
-        float(origin_m[0]),
-        float(origin_m[1]),
-        float(origin_m[2]),
-        float(voxel_size_m),
-        i0,
-        i1,
-        j0,
-        j1,
-        k0,
-        k1,
+        ((int(i0), int(j0), int(k0)), (int(i1), int(j1), int(k1))),
+        _GridPlacement(
+            float(origin_m[0]), float(origin_m[1]), float(origin_m[2]), float(voxel_size_m)
+        ),
         np.ascontiguousarray(camera_T_world, dtype=np.float64),
-        float(fx),
-        float(fy),
-        float(cx),
-        float(cy),
+        Pinhole(*(float(value) for value in intrinsics)),
         depth,
-        float(max_depth_m),
-        float(band_m),
-        float(unknown_depth_m),
-        float(far_m),
-        tile_min,
-        tile_max,
-        tile_any,
-        _TILE_PX,
+        DepthBands(float(max_depth_m), float(band_m), float(unknown_depth_m), float(far_m)),
+        tiles,
         _BLOCK_VOXELS,
         _BLOCK_LEVELS,
     )

@@ -1,4 +1,4 @@
-"""Relocalisation: ICP of a keyframe against the points of older keyframes."""
+"""Relocalization: ICP of a keyframe against the points of older keyframes."""
 
 from __future__ import annotations
 
@@ -8,20 +8,20 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from curiousbot.geometry import voxel_first_points
 from curiousbot.robots.base import Frame
 from curiousbot.slam import SlamConfig, se3
-from curiousbot.slam.config import RelocalisationConfig
+from curiousbot.slam.config import RelocalizationConfig
 from curiousbot.slam.registration import prepare
-from curiousbot.slam.relocalisation import (
+from curiousbot.slam.relocalization import (
     _edge_information,
     build_map,
     camera_points,
     constraint_ratio,
-    relocalise,
-    voxel_downsample,
+    relocalize,
 )
 
-CONFIG = RelocalisationConfig()
+CONFIG = RelocalizationConfig()
 
 
 def yawed(world_T_camera: np.ndarray, degrees: float, dx_m: float = 0.0) -> np.ndarray:
@@ -33,10 +33,10 @@ def yawed(world_T_camera: np.ndarray, degrees: float, dx_m: float = 0.0) -> np.n
     return out
 
 
-def test_voxel_downsample_keeps_one_point_per_voxel() -> None:
+def test_voxel_first_points_keeps_one_point_per_voxel() -> None:
     rng = np.random.default_rng(0)
     points = rng.uniform(0.0, 0.3, size=(5000, 3))
-    kept, index = voxel_downsample(points, 0.1)
+    kept, index = voxel_first_points(points, 0.1)
     assert len(kept) == 27  # 3 x 3 x 3 voxels, all occupied
     np.testing.assert_array_equal(points[index], kept)
     assert len(np.unique(np.floor(kept / 0.1), axis=0)) == 27
@@ -75,7 +75,7 @@ def test_a_match_that_can_slide_is_refused() -> None:
     point_map = build_map([(0, np.eye(4), world)], CONFIG)
     assert point_map is not None
     points = world[::3] + np.array([0.0, 0.04, 0.0])  # off by 4 cm along the wall
-    result = relocalise(points, point_map, np.eye(4), CONFIG)
+    result = relocalize(points, point_map, np.eye(4), CONFIG)
     assert not result.reliable
     assert "degenerate" in result.reason
 
@@ -87,7 +87,7 @@ def test_a_slide_is_also_caught_by_the_restarts() -> None:
     assert point_map is not None
     points = world[::3] + np.array([0.0, 0.04, 0.0])
     no_hessian = CONFIG.model_copy(update={"min_constraint_ratio": 0.0})
-    result = relocalise(points, point_map, np.eye(4), no_hessian)
+    result = relocalize(points, point_map, np.eye(4), no_hessian)
     assert not result.reliable
     assert "restarts" in result.reason
 
@@ -98,7 +98,7 @@ def test_restarts_catch_a_slide_in_planar_mode_too() -> None:
     assert point_map is not None
     no_hessian = CONFIG.model_copy(update={"min_constraint_ratio": 0.0})
     points = world[::3] + np.array([0.0, 0.04, 0.0])
-    result = relocalise(points, point_map, np.eye(4), no_hessian, world_T_camera_odom=np.eye(4))
+    result = relocalize(points, point_map, np.eye(4), no_hessian, world_T_camera_odom=np.eye(4))
     assert not result.reliable
     assert "restarts" in result.reason
 
@@ -168,7 +168,7 @@ def pose_of(frame: Frame, which: str) -> np.ndarray:
 @pytest.mark.sim
 @pytest.mark.parametrize("planar", [True, False])
 @pytest.mark.parametrize("source", [25, 45, 65])
-def test_relocalises_from_a_different_viewpoint(
+def test_relocalizes_from_a_different_viewpoint(
     room_sequence: list[Frame], prepared, source: int, planar: bool
 ) -> None:
     """The map holds no frame within 12 of the source: still found, 2 degrees and 3 cm off."""
@@ -183,7 +183,7 @@ def test_relocalises_from_a_different_viewpoint(
     frame = room_sequence[source]
     true = pose_of(frame, "world_T_camera_true")
     odom = pose_of(frame, "world_T_camera_odom") if planar else None
-    result = relocalise(points[source], point_map, yawed(true, 2.0, 0.03), CONFIG, odom)
+    result = relocalize(points[source], point_map, yawed(true, 2.0, 0.03), CONFIG, odom)
     assert result.reliable, result.reason
     error = se3.relative(true, result.world_T_camera)
     assert se3.translation_m(error) < 0.005
@@ -205,7 +205,7 @@ def test_corrections_beyond_the_bounds_are_refused(room_sequence: list[Frame], p
     assert point_map is not None
     true = pose_of(room_sequence[40], "world_T_camera_true")
     tight = CONFIG.model_copy(update={"max_correction_rad": math.radians(1.0)})
-    result = relocalise(points[40], point_map, yawed(true, 2.0), tight)
+    result = relocalize(points[40], point_map, yawed(true, 2.0), tight)
     assert not result.reliable
     assert "corrects" in result.reason
 
@@ -228,6 +228,6 @@ def test_seen_fraction_tells_whether_the_map_is_in_view(
 def test_too_few_points_are_refused() -> None:
     point_map = build_map([(0, np.eye(4), np.vstack([FLOOR, WALL_X, WALL_Y]))], CONFIG)
     assert point_map is not None
-    result = relocalise(FLOOR[:100], point_map, np.eye(4), CONFIG)
+    result = relocalize(FLOOR[:100], point_map, np.eye(4), CONFIG)
     assert not result.reliable
     assert "points" in result.reason

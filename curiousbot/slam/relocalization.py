@@ -1,4 +1,4 @@
-"""Relocalisation: align a keyframe to the point map of older keyframes (Open3D ICP).
+"""Relocalization: align a keyframe to the point map of older keyframes (Open3D ICP).
 
 After a stretch of odometry-only frames (turning blind in front of an obstacle nearer than
 the depth camera's minimum range) the estimate carries the odometry's heading error, and
@@ -28,9 +28,10 @@ import open3d as o3d
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from curiousbot.geometry import project, unproject, voxel_first_points
 from curiousbot.slam import planar as planar_motion
 from curiousbot.slam import se3
-from curiousbot.slam.config import RelocalisationConfig
+from curiousbot.slam.config import RelocalizationConfig
 from curiousbot.slam.registration import PreparedFrame
 
 _registration = o3d.pipelines.registration
@@ -42,29 +43,12 @@ def camera_points(
     """The frame's depth up to `max_depth_m` as camera-axes points, one per `voxel_m` voxel."""
     depth = frame.depth_m[::stride, ::stride].astype(np.float64)
     depth = np.where(depth <= max_depth_m, depth, 0.0)
-    k = frame.k_matrix
     h, w = depth.shape
     u, v = np.meshgrid(np.arange(w) * stride, np.arange(h) * stride)
     valid = depth > 0
     z = depth[valid]
-    points = np.stack(
-        [(u[valid] - k[0, 2]) / k[0, 0] * z, (v[valid] - k[1, 2]) / k[1, 1] * z, z], axis=1
-    )
-    return voxel_downsample(points, voxel_m)[0]
-
-
-def voxel_downsample(
-    points: NDArray[np.float64], voxel_m: float
-) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
-    """One point per occupied voxel (the first one met) and the indices of those kept."""
-    if len(points) == 0:
-        return points.reshape(0, 3), np.zeros(0, dtype=np.intp)
-    keys = np.floor(points / voxel_m).astype(np.int64)
-    keys -= keys.min(axis=0)
-    span = keys.max(axis=0) + 1
-    flat = (keys[:, 0] * span[1] + keys[:, 1]) * span[2] + keys[:, 2]
-    _, first = np.unique(flat, return_index=True)
-    return points[first], first
+    x, y = unproject(frame.pinhole, u[valid], v[valid], z)
+    return voxel_first_points(np.stack([x, y, z], axis=1), voxel_m)[0]
 
 
 @dataclass(frozen=True)
@@ -95,9 +79,8 @@ class PointMap:
         z = camera[:, 2]
         ahead = (z > 0.05) & (z <= max_depth_m)
         camera, z = camera[ahead], z[ahead]
-        k = frame.k_matrix
-        u = np.rint(k[0, 0] * camera[:, 0] / z + k[0, 2]).astype(np.intp)
-        v = np.rint(k[1, 1] * camera[:, 1] / z + k[1, 2]).astype(np.intp)
+        u_px, v_px = project(frame.pinhole, camera[:, 0], camera[:, 1], z)
+        u, v = np.rint(u_px).astype(np.intp), np.rint(v_px).astype(np.intp)
         h, w = frame.depth_m.shape
         inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
         depth = frame.depth_m[v[inside], u[inside]]
@@ -108,7 +91,7 @@ class PointMap:
         """The part of the map within `radius_m` of a point (what one view can match).
 
         ICP builds a KD-tree of its target on every call: cropping first keeps a
-        relocalisation attempt at the cost of one room, however large the map grew.
+        relocalization attempt at the cost of one room, however large the map grew.
         """
         index = np.flatnonzero(np.linalg.norm(self.points - centre, axis=1) <= radius_m)
         cloud = self.cloud.select_by_index(index)
@@ -117,20 +100,20 @@ class PointMap:
 
 def build_map(
     clouds: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]],
-    config: RelocalisationConfig,
+    config: RelocalizationConfig,
 ) -> PointMap | None:
     """Fuse (owner, world_T_camera, camera points) into one voxelised map with normals.
 
     Give the clouds oldest first: a voxel seen by several keyframes goes to the newest
-    one (voxel_downsample keeps the first point met, so they are fused newest first),
-    which anchors a relocalisation on the keyframe nearest in time, not on the oldest.
+    one (voxel_first_points keeps the first point met, so they are fused newest first),
+    which anchors a relocalization on the keyframe nearest in time, not on the oldest.
     """
     if not clouds:
         return None
     clouds = clouds[::-1]
     world = [points @ pose[:3, :3].T + pose[:3, 3] for _, pose, points in clouds]
     owners = [np.full(len(points), owner, dtype=np.intp) for owner, _, points in clouds]
-    points, kept = voxel_downsample(np.concatenate(world), config.voxel_m)
+    points, kept = voxel_first_points(np.concatenate(world), config.voxel_m)
     if len(points) < config.min_points:
         return None
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
@@ -141,7 +124,7 @@ def build_map(
 
 
 @dataclass(frozen=True)
-class RelocalisationResult:
+class RelocalizationResult:
     """The corrected `world_T_camera`, the map keyframe that supports it most, and grades."""
 
     world_T_camera: NDArray[np.float64]
@@ -159,7 +142,7 @@ def _icp(
     source: o3d.geometry.PointCloud,
     point_map: PointMap,
     init: NDArray[np.float64],
-    config: RelocalisationConfig,
+    config: RelocalizationConfig,
 ) -> Any:
     """Coarse-to-fine point-to-plane ICP (correspondence distances shrink)."""
     estimation = _registration.TransformationEstimationPointToPlane()
@@ -234,13 +217,13 @@ def _moved(
     return out
 
 
-def relocalise(
+def relocalize(
     points: NDArray[np.float64],
     point_map: PointMap,
     init_world_T_camera: NDArray[np.float64],
-    config: RelocalisationConfig,
+    config: RelocalizationConfig,
     world_T_camera_odom: NDArray[np.float64] | None = None,
-) -> RelocalisationResult:
+) -> RelocalizationResult:
     """Align camera-frame `points` to the map from `init`; grade as the module says.
 
     With `world_T_camera_odom` the motion is planar (see planar.py): every ICP pose is
@@ -251,8 +234,8 @@ def relocalise(
     """
     init = np.asarray(init_world_T_camera, dtype=np.float64)
 
-    def rejected(reason: str, fitness: float = 0.0, rmse: float = math.inf) -> RelocalisationResult:
-        return RelocalisationResult(init, -1, fitness, rmse, False, reason)
+    def rejected(reason: str, fitness: float = 0.0, rmse: float = math.inf) -> RelocalizationResult:
+        return RelocalizationResult(init, -1, fitness, rmse, False, reason)
 
     def settle(start: NDArray[np.float64]) -> tuple[NDArray[np.float64], Any]:
         result = _icp(source, local, start, config)
@@ -274,9 +257,10 @@ def relocalise(
     pose, result = settle(init)
     fitness, rmse = float(result.fitness), float(result.inlier_rmse)
     matches = np.asarray(result.correspondence_set).reshape(-1, 2)
-    if fitness < config.min_fitness:
-        return rejected(f"fitness {fitness:.2f} (min {config.min_fitness:.2f})", fitness, rmse)
-    if len(matches) < 10:  # possible only with min_fitness near 0
+    if fitness < config.min_matched_point_fraction:
+        minimum = config.min_matched_point_fraction
+        return rejected(f"fitness {fitness:.2f} (min {minimum:.2f})", fitness, rmse)
+    if len(matches) < 10:  # possible only with min_matched_point_fraction near 0
         return rejected(f"{len(matches)} matches", fitness, rmse)
     if rmse > config.max_inlier_rmse_m:
         return rejected(f"inlier rmse {100 * rmse:.1f} cm too large", fitness, rmse)
@@ -310,7 +294,7 @@ def relocalise(
             return rejected("restarts do not converge to the same pose", fitness, rmse)
     anchor = int(np.bincount(local.owner[matches[:, 1]]).argmax())
     information = _edge_information(world, normals, icp_pose)
-    return RelocalisationResult(pose, anchor, fitness, rmse, True, information=information)
+    return RelocalizationResult(pose, anchor, fitness, rmse, True, information=information)
 
 
 def _edge_information(
