@@ -14,12 +14,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from numpy.typing import ArrayLike
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.perception.backproject import backproject
 from curiousbot.perception.constructor import GraphConstructor, UpdateStats
-from curiousbot.perception.detection import Detection, Detector, keep_confident
+from curiousbot.perception.detection import Detection, Detector
 from curiousbot.planning.base import (
     ExecutedStep,
     FrameDetection,
@@ -89,30 +89,17 @@ class Explorer:
         return self.last_step
 
     def _frame_detections(
-        self, frame: Frame, world_T_camera: object, detections: list[Detection]
+        self, frame: Frame, world_T_camera: ArrayLike, detections: list[Detection]
     ) -> list[FrameDetection]:
         """This frame's detections in 3D, without graph memory (for memoryless planners)."""
-        config = self.constructor.config
-        frame = frame.sanitized()
         result = []
-        for detection in keep_confident(detections, config.min_score):
-            assert detection.box_xyxy is not None  # filled from the mask on construction
-            points = backproject(
-                detection.mask,
-                detection.box_xyxy,
-                frame.depth_m,
-                frame.intrinsics,
-                world_T_camera,  # type: ignore[arg-type]
-                config.backprojection,
-            )
-            if len(points) < config.min_detection_points:
-                continue
-            low, high = points.min(axis=0), points.max(axis=0)
+        for observation in self.constructor.observe(frame, world_T_camera, detections):
+            low, high = observation.bounds_m
             result.append(
                 FrameDetection(
-                    label=detection.label,
-                    score=float(detection.score),
-                    centroid_m=tuple(float(v) for v in points.mean(axis=0)),  # type: ignore[arg-type]
+                    label=observation.label,
+                    score=float(observation.detection.score),
+                    centroid_m=tuple(float(v) for v in observation.center_m),  # type: ignore[arg-type]
                     bounds_min_m=tuple(float(v) for v in low),  # type: ignore[arg-type]
                     bounds_max_m=tuple(float(v) for v in high),  # type: ignore[arg-type]
                 )

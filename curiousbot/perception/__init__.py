@@ -1,6 +1,7 @@
 """Perception and graph construction: detections -> 3-D object nodes -> relations."""
 
-from curiousbot.perception.backproject import BackprojectionConfig, backproject, voxel_downsample
+from curiousbot.geometry import voxel_downsample
+from curiousbot.perception.backproject import BackprojectionConfig, backproject
 from curiousbot.perception.constructor import (
     GraphConstructor,
     GraphConstructorConfig,
@@ -9,6 +10,7 @@ from curiousbot.perception.constructor import (
 )
 from curiousbot.perception.detection import Detection, Detector, keep_confident, mask_box
 from curiousbot.perception.errors import PerceptionError
+from curiousbot.perception.observation import Observation
 from curiousbot.perception.relations import SKILL_RELATIONS, RelationConfig
 from curiousbot.perception.sim_detector import SimDetector, SimDetectorConfig
 from curiousbot.perception.ultralytics_detector import (
@@ -23,6 +25,7 @@ __all__ = [
     "Detector",
     "GraphConstructor",
     "GraphConstructorConfig",
+    "Observation",
     "PerceptionError",
     "RelationConfig",
     "SimDetector",

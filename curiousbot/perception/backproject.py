@@ -13,12 +13,11 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
+from curiousbot.geometry import unproject, voxel_downsample
 from curiousbot.perception.detection import BoxXYXY
 from curiousbot.robots.base import CameraIntrinsics
 
 Points = NDArray[np.float32]
-
-_KEY_OFFSET = 1 << 20  # voxel indices in [-2^20, 2^20) pack into 21 bits each
 
 
 class BackprojectionConfig(BaseModel):
@@ -35,26 +34,6 @@ class BackprojectionConfig(BaseModel):
     min_cluster_fraction: float = Field(0.15, ge=0.0, le=1.0)  # other clusters kept if bigger
     max_pixel_stride: int = Field(4, ge=1)  # sample ~2 pixels per voxel, at most this stride
     min_points: int = Field(3, ge=1)
-
-
-def voxel_keys(points: NDArray[np.floating], voxel_size_m: float) -> NDArray[np.int64]:
-    """One int64 key per point: its voxel index packed into 3 x 21 bits."""
-    index = np.floor(np.asarray(points, dtype=np.float64) / voxel_size_m).astype(np.int64)
-    index += _KEY_OFFSET
-    return (index[:, 0] << 42) | (index[:, 1] << 21) | index[:, 2]
-
-
-def voxel_downsample(points: NDArray[np.floating], voxel_size_m: float) -> Points:
-    """The mean of the points in each occupied voxel (float32, N x 3)."""
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if len(points) == 0:
-        return np.zeros((0, 3), dtype=np.float32)
-    keys = voxel_keys(points, voxel_size_m)
-    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
-    sums = np.stack(
-        [np.bincount(inverse, points[:, axis], len(counts)) for axis in range(3)], axis=1
-    )
-    return (sums / counts[:, None]).astype(np.float32)
 
 
 def _largest_depth_clusters(
@@ -122,8 +101,7 @@ def backproject(
         return np.zeros((0, 3), dtype=np.float32)
     keep = _largest_depth_clusters(z, config)
     rows, cols, z = rows[keep], cols[keep], z[keep]
-    x = (cols - intrinsics.cx) / intrinsics.fx * z
-    y = (rows - intrinsics.cy) / intrinsics.fy * z
+    x, y = unproject(intrinsics.pinhole, cols, rows, z)
     camera_points = np.stack([x, y, z], axis=1)
     world = camera_points @ world_T_camera[:3, :3].T + world_T_camera[:3, 3]
     points = voxel_downsample(world, config.voxel_size_m)

@@ -5,7 +5,8 @@ All geometry is axis-aligned boxes in the world frame (z up), metres.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,19 +14,13 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
 
-# Which relation a newly revealed object gets to the node the last skill acted on
-# (paper, Sec. III-B): open/flip -> inside, lift/sit (check the bottom) -> under,
-# push -> behind. `collect` moves an object and reveals nothing.
-SKILL_RELATIONS: dict[str, Relation | None] = {
-    "open": Relation.INSIDE,
-    "flip": Relation.INSIDE,
-    "lift": Relation.UNDER,
-    "sit": Relation.UNDER,
-    "check_bottom": Relation.UNDER,
-    "push": Relation.BEHIND,
-    "collect": None,
-}
+# Which relation a newly revealed object gets to the node the last skill acted on (paper,
+# Sec. III-B): the `Skill` vocabulary's own `reveals` (`collect` reveals nothing).
+SKILL_RELATIONS: Mapping[Skill, Relation | None] = MappingProxyType(
+    {skill: skill.reveals for skill in Skill}
+)
 
 
 def _default_part_parents() -> dict[str, tuple[str, ...]]:
@@ -59,19 +54,8 @@ class RelationConfig(BaseModel):
     interaction_radius_m: float = Field(0.6, ge=0.0)  # from the acted-on node's box
 
 
-def box_gap_m(
-    a_min: NDArray[np.float64],
-    a_max: NDArray[np.float64],
-    b_min: NDArray[np.float64],
-    b_max: NDArray[np.float64],
-) -> float:
-    """Euclidean distance between two axis-aligned boxes (0 when they touch or overlap)."""
-    gap = np.maximum(0.0, np.maximum(a_min - b_max, b_min - a_max))
-    return float(np.linalg.norm(gap))
-
-
 class BoxTable:
-    """Axis-aligned boxes of many nodes as arrays, for vectorised relation tests."""
+    """Axis-aligned boxes of many nodes as arrays, for vectorized relation tests."""
 
     def __init__(self, nodes: Sequence[ObjectNode]) -> None:
         placed = [n for n in nodes if n.has_bounds]
@@ -103,14 +87,14 @@ def find_part_owner(table: BoxTable, i: int, config: RelationConfig) -> NodeId |
     if not owners:
         return None
     gaps = table.gaps_m(i)
-    centres = 0.5 * (table.lo + table.hi)
-    centre_distance = np.linalg.norm(centres - centres[i], axis=1)
+    centers = 0.5 * (table.lo + table.hi)
+    center_distance = np.linalg.norm(centers - centers[i], axis=1)
     for owner_label in owners:
         candidates = np.flatnonzero((table.labels == owner_label) & (gaps <= config.of_max_gap_m))
         candidates = candidates[candidates != i]
         if candidates.size:
-            # Nearest box first; among touching owners, the closest centre.
-            best = candidates[np.lexsort((centre_distance[candidates], gaps[candidates]))[0]]
+            # Nearest box first; among touching owners, the closest center.
+            best = candidates[np.lexsort((center_distance[candidates], gaps[candidates]))[0]]
             return table.ids[int(best)]
     return None
 
