@@ -14,7 +14,7 @@ renderer nor the detector (`SimDetector`, run beforehand) is timed:
 Each frame is timed once (single pass) and tables give the mean, median and 90th
 percentile over frames. The voxel update alone is then timed on the scenes' frames in
 three grids at 2 cm, taking turns on each frame so that they see the same machine load:
-the scene's room, the 3 x 4 x 2 m room of the target (placed at the room's centre) and a
+the scene's room, the 3 x 4 x 2 m room of the target (placed at the room's center) and a
 10 x 10 x 3 m "house" holding the room. OctoMap (`pyoctomap`, a benchmark-only
 dependency) integrates the first frame of each scene at 2 cm, and our room grid the same
 frame right after it: the ratio is taken frame by frame.
@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from rich.console import Console
 from rich.table import Table
 
+from curiousbot.geometry import unproject
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import GraphConstructor, SimDetector
 from curiousbot.perception.constructor import STAGES
@@ -121,19 +122,19 @@ def render_tour(width: int, height: int, seed: int):
 def grid_config(
     room_xy: tuple[float, float], size_m: tuple[float, float, float] | None
 ) -> VoxelMapConfig:
-    """The room's own grid, 2 m high (size None), or a grid of `size_m` centred on the room."""
+    """The room's own grid, 2 m high (size None), or a grid of `size_m` centered on the room."""
     if size_m is None:
         return VoxelMapConfig(
             voxel_size_m=VOXEL_M,
             workspace_min_m=(0.0, 0.0, 0.0),
             workspace_max_m=(room_xy[0], room_xy[1], 2.0),
         )
-    centre = np.array(room_xy) / 2.0
+    center = np.array(room_xy) / 2.0
     half = np.array(size_m[:2]) / 2.0
     return VoxelMapConfig(
         voxel_size_m=VOXEL_M,
-        workspace_min_m=(*(centre - half), 0.0),
-        workspace_max_m=(*(centre + half), size_m[2]),
+        workspace_min_m=(*(center - half), 0.0),
+        workspace_max_m=(*(center + half), size_m[2]),
     )
 
 
@@ -188,7 +189,7 @@ def time_octomap_and_ours(
         k = frame.intrinsics
         v, u = np.nonzero(depth > 0)
         z = depth[v, u].astype(np.float64)
-        camera = np.stack([(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z], axis=1)
+        camera = np.stack([*unproject(k.pinhole, u, v, z), z], axis=1)
         world = camera @ pose[:3, :3].T + pose[:3, 3]
         tree = pyoctomap.OcTree(VOXEL_M)
         start = time.perf_counter()
@@ -264,7 +265,7 @@ def main() -> None:
     target_voxels = VoxelMap(grid_config((3.0, 4.0), TARGET_ROOM_M)).grid.num_voxels
     house_voxels = VoxelMap(grid_config((3.0, 4.0), HOUSE_M)).grid.num_voxels
     _row(maps, "ours, the scene's room x 2 m", room, f"{room_voxels:,.0f} (mean)")
-    _row(maps, "ours, 3 x 4 x 2 m room at the room's centre", target, f"{target_voxels:,}")
+    _row(maps, "ours, 3 x 4 x 2 m room at the room's center", target, f"{target_voxels:,}")
     _row(maps, "ours, house 10 x 10 x 3 m", house, f"{house_voxels:,}")
     _row(maps, f"OctoMap insertPointCloud ({len(octomap)} frames)", octomap, "sparse")
     _row(maps, "ours on those frames (scene's room)", ours_same, f"{room_voxels:,.0f} (mean)")

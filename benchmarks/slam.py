@@ -63,7 +63,7 @@ class Run:
 
 
 class FreeSpace:
-    """Where the robot centre may be: inside the room, clear of object footprints."""
+    """Where the robot center may be: inside the room, clear of object footprints."""
 
     def __init__(self, scene: Scene) -> None:
         self.size = scene.room.size_m

@@ -2,7 +2,7 @@
 down-sampling, and the check that a pose is a finite 4x4 matrix.
 
 Camera axes are OpenCV's (x right, y down, z forward); pixels are (u, v) = (column, row)
-with the centre of pixel (0, 0) at (0, 0); lengths are metres. The projection functions
+with the center of pixel (0, 0) at (0, 0); lengths are metres. The projection functions
 are plain arithmetic, so they take floats or numpy arrays alike, and numba compiles them
 unchanged (`curiousbot.mapping.depth_labeling` does): one formula for every caller.
 """

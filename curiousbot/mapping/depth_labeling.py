@@ -1,4 +1,4 @@
-"""Depth testing of voxel centres against one depth image: the voxel map's label update.
+"""Depth testing of voxel centers against one depth image: the voxel map's label update.
 
 Each voxel in an index box is transformed into the camera, projected to its nearest pixel
 and its camera-z compared with the depth measured there:
@@ -67,7 +67,7 @@ class DepthBands(NamedTuple):
 
 
 class _GridPlacement(NamedTuple):
-    """Where the grid lies: voxel (i, j, k) has its centre at origin + (index + 0.5) * size."""
+    """Where the grid lies: voxel (i, j, k) has its center at origin + (index + 0.5) * size."""
 
     x_m: float
     y_m: float
@@ -209,7 +209,7 @@ def _test_voxel(
     depth_m: NDArray[np.float32],
     bands: DepthBands,
 ) -> None:  # pragma: no cover - compiled
-    """The depth test of voxel (i, j, k), whose centre is at `camera_m` in the camera."""
+    """The depth test of voxel (i, j, k), whose center is at `camera_m` in the camera."""
     xc, yc, zc = camera_m
     height, width = depth_m.shape
     if zc <= _MIN_Z_M:
@@ -249,9 +249,9 @@ def _classify_block(
 ) -> int:  # pragma: no cover - compiled
     """How every voxel of the block [a0, a1) x [b0, b1) x [c0, c1) would be tested.
 
-    Speed only: the voxel centres form a box, so their camera z and projections stay
-    within those of the 8 corner centres. A block wholly off the image (or behind the
-    camera) is skipped; one whose centres all project onto valid pixels and lie wholly in
+    Speed only: the voxel centers form a box, so their camera z and projections stay
+    within those of the 8 corner centers. A block wholly off the image (or behind the
+    camera) is skipped; one whose centers all project onto valid pixels and lie wholly in
     front of (behind) every depth in the 8 x 8 pixel tiles they cover is all FREE (all
     behind); the per-voxel test would decide each voxel the same way.
     """

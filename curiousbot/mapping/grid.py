@@ -16,7 +16,7 @@ class VoxelGrid:
     """A grid of `shape` cubes of side `voxel_size_m` whose minimum corner is `origin_m`.
 
     Voxel (i, j, k) covers [origin + (i, j, k) * size, origin + (i + 1, j + 1, k + 1) * size)
-    and its centre is origin + (index + 0.5) * size (world frame, metres).
+    and its center is origin + (index + 0.5) * size (world frame, metres).
     """
 
     origin_m: tuple[float, float, float]
@@ -67,14 +67,14 @@ class VoxelGrid:
         shape = np.asarray(self.shape, dtype=np.int64)
         return np.all((index >= 0) & (index < shape), axis=1)
 
-    def centres(self, index: NDArray[np.int64]) -> NDArray[np.float64]:
-        """World coordinates (N x 3) of voxel centres."""
+    def centers(self, index: NDArray[np.int64]) -> NDArray[np.float64]:
+        """World coordinates (N x 3) of voxel centers."""
         return self.origin + (np.asarray(index, dtype=np.float64) + 0.5) * self.voxel_size_m
 
     def index_box(
         self, min_m: ArrayLike, max_m: ArrayLike
     ) -> tuple[tuple[int, int, int], tuple[int, int, int]] | None:
-        """Half-open index range [lo, hi) of voxels whose centres lie in the box, clipped.
+        """Half-open index range [lo, hi) of voxels whose centers lie in the box, clipped.
 
         None when the box misses the grid.
         """

@@ -100,8 +100,8 @@ def _count_behind(
     camera_position_world: NDArray[np.float64],
     depth_m: float,
 ) -> tuple[int, int]:
-    centre = 0.5 * (node_min + node_max)
-    view = centre[:2] - camera_position_world[:2]
+    center = 0.5 * (node_min + node_max)
+    view = center[:2] - camera_position_world[:2]
     norm = float(np.linalg.norm(view))
     if norm < 1e-6:
         return 0, 0
@@ -115,13 +115,13 @@ def _count_behind(
             [node_max[0], node_max[1]],
         ]
     )
-    along = (corners - centre[:2]) @ forward
-    across = (corners - centre[:2]) @ side
+    along = (corners - center[:2]) @ forward
+    across = (corners - center[:2]) @ side
     near, far = float(along.min()), float(along.min()) + depth_m
     half_width = float(np.abs(across).max())
     # Axis-aligned bounds of the oriented region, then an exact mask per voxel column.
     region_corners = np.array(
-        [centre[:2] + a * forward + s * half_width * side for a in (near, far) for s in (-1, 1)]
+        [center[:2] + a * forward + s * half_width * side for a in (near, far) for s in (-1, 1)]
     )
     box = grid.index_box(
         np.array([*region_corners.min(axis=0), node_min[2]]),
@@ -133,8 +133,8 @@ def _count_behind(
     size = grid.voxel_size_m
     xs = grid.origin_m[0] + (np.arange(i0, i1) + 0.5) * size
     ys = grid.origin_m[1] + (np.arange(j0, j1) + 0.5) * size
-    dx = xs[:, None] - centre[0]
-    dy = ys[None, :] - centre[1]
+    dx = xs[:, None] - center[0]
+    dy = ys[None, :] - center[1]
     a = dx * forward[0] + dy * forward[1]
     s = dx * side[0] + dy * side[1]
     columns = (a >= near) & (a <= far) & (np.abs(s) <= half_width)

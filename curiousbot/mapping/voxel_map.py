@@ -61,7 +61,7 @@ class VoxelMapConfig(BaseModel):
     # How far behind a measured surface voxels may be called unknown (None: as far as the
     # frustum reaches). A limit leaves far-occluded space unexplored; it saves no time.
     unknown_depth_m: float | None = Field(None, gt=0.0)
-    fill_dropouts: bool = True  # isolated invalid pixels take their neighbours' nearest depth
+    fill_dropouts: bool = True  # isolated invalid pixels take their neighbors' nearest depth
     backend: Literal["numba", "numpy"] = "numba"
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
 
@@ -98,8 +98,8 @@ class VoxelMap:
         inside = np.ones(self.grid.shape, dtype=bool)
         size, origin = self.grid.voxel_size_m, self.grid.origin
         for axis in range(3):
-            centres = origin[axis] + (np.arange(self.grid.shape[axis]) + 0.5) * size
-            keep = (centres >= lo[axis]) & (centres <= hi[axis])
+            centers = origin[axis] + (np.arange(self.grid.shape[axis]) + 0.5) * size
+            keep = (centers >= lo[axis]) & (centers <= hi[axis])
             shape = [1, 1, 1]
             shape[axis] = -1
             inside &= keep.reshape(shape)
@@ -170,7 +170,7 @@ class VoxelMap:
             self.grid.voxel_size_m,
             box,
             camera_T_world,
-            (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy),
+            intrinsics.pinhole,
             depth,
             self.config.max_depth_m,
             self._band_m,

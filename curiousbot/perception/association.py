@@ -60,17 +60,17 @@ class Association:
     keys: NDArray[np.int64]
 
 
+@dataclass(frozen=True, eq=False)
 class Associator:
     """Decides, for one observation at a time, against the current graph."""
 
-    def __init__(self, graph: ObjectGraph, tracks: Tracks, config: GraphConstructorConfig) -> None:
-        self._graph = graph
-        self._tracks = tracks
-        self._config = config
+    graph: ObjectGraph
+    tracks: Tracks
+    config: GraphConstructorConfig
 
     def associate(self, observation: Observation, pending: PendingAction | None) -> Association:
         label = observation.label
-        keys = self._tracks.keys_of(observation.points_m)
+        keys = self.tracks.keys_of(observation.points_m)
         lo, hi = observation.bounds_m
 
         def fuse(node_id: NodeId, rule: AssociationRule) -> Association:
@@ -78,10 +78,10 @@ class Associator:
 
         best_iou, best_id = max(
             self._iou_row(label, keys, lo, hi),
-            key=lambda item: (item[0], -self._tracks.age_rank(item[1])),
+            key=lambda item: (item[0], -self.tracks.age_rank(item[1])),
             default=(0.0, None),
         )
-        if best_id is not None and best_iou >= self._config.new_node_iou:
+        if best_id is not None and best_iou >= self.config.new_node_iou:
             return fuse(best_id, AssociationRule.IOU)
         owner_id = self._owner_by_parts(label, lo, hi)
         if owner_id is not None:
@@ -95,7 +95,7 @@ class Associator:
         # Beyond the paper: a detection lying where a node of another label is (IoU over
         # `relabel_iou`) is a vote on that node's label, not a second object; the label
         # with the most score wins. Detectors confuse similar categories now and then.
-        relabel = self._config.relabel_iou
+        relabel = self.config.relabel_iou
         if relabel is not None:
             other_iou, other_id = max(self._iou_row(None, keys, lo, hi), default=(0.0, None))
             if other_id is None or other_iou < relabel:
@@ -112,15 +112,15 @@ class Associator:
         hi: NDArray[np.float64],
     ) -> list[tuple[float, NodeId]]:
         """C[i, :] for one detection: IoU with every node of the same label (any: None)."""
-        pad = self._config.association_voxel_m
+        pad = self.config.association_voxel_m
         row: list[tuple[float, NodeId]] = []
-        for node in self._graph.non_root_nodes():
+        for node in self.graph.non_root_nodes():
             if (label is not None and node.label != label) or not node.has_bounds:
                 continue
             assert node.bounds_min is not None and node.bounds_max is not None
             if np.any(node.bounds_min - pad > hi) or np.any(lo > node.bounds_max + pad):
                 continue
-            node_keys = self._tracks[node.id].keys
+            node_keys = self.tracks[node.id].keys
             inter = np.intersect1d(keys, node_keys, assume_unique=True).size
             union = keys.size + node_keys.size - inter
             if inter:
@@ -135,13 +135,13 @@ class Associator:
         A partial view (the thin side edge of a cabinet whose door hides the rest) shares
         no voxels with the node, but it touches that cabinet's door.
         """
-        reach = self._config.relations.of_max_gap_m
+        reach = self.config.relations.of_max_gap_m
         owners: set[NodeId] = set()
-        for node in self._graph.non_root_nodes():
+        for node in self.graph.non_root_nodes():
             if node.label != label:
                 continue
-            for part_id, relation in self._graph.children(node.id):
-                part = self._graph.node(part_id)
+            for part_id, relation in self.graph.children(node.id):
+                part = self.graph.node(part_id)
                 if relation != Relation.OF or not part.has_bounds:
                     continue
                 assert part.bounds_min is not None and part.bounds_max is not None
@@ -164,9 +164,9 @@ class Associator:
         lo, hi = observation.bounds_m
         best: tuple[float, NodeId, bool] | None = None
         for node_id in pending.moving:
-            if node_id not in self._graph:
+            if node_id not in self.graph:
                 continue
-            node = self._graph.node(node_id)
+            node = self.graph.node(node_id)
             if node.label != observation.label:
                 continue
             if node_id in pending.moved:
@@ -174,17 +174,17 @@ class Associator:
                     continue
                 assert node.bounds_min is not None and node.bounds_max is not None
                 distance = box_gap_m(lo, hi, node.bounds_min, node.bounds_max)
-                if distance > self._config.moved_fuse_gap_m:
+                if distance > self.config.moved_fuse_gap_m:
                     continue
                 candidate = (distance, node_id, False)
             else:
                 reference = node.centroid
                 if reference is None:
-                    reference = self._tracks[node_id].last_centroid
+                    reference = self.tracks[node_id].last_centroid
                 if reference is None:
                     continue
                 distance = float(np.linalg.norm(np.asarray(reference) - center))
-                if distance > self._config.moved_search_radius_m:
+                if distance > self.config.moved_search_radius_m:
                     continue
                 candidate = (distance, node_id, True)
             if best is None or candidate[0] < best[0]:
@@ -195,20 +195,20 @@ class Associator:
         """The node of a similar label whose box holds the detection's points, if one."""
         similar = {
             other
-            for group in self._config.similar_labels
+            for group in self.config.similar_labels
             if label in group
             for other in group
             if other != label
         }
         if not similar:
             return None
-        pad = self._config.association_voxel_m
+        pad = self.config.association_voxel_m
         found: list[NodeId] = []
-        for node in self._graph.non_root_nodes():
+        for node in self.graph.non_root_nodes():
             if node.label not in similar or not node.has_bounds:
                 continue
             assert node.bounds_min is not None and node.bounds_max is not None
             inside = share_in_box(points, node.bounds_min, node.bounds_max, pad)
-            if inside >= self._config.similar_containment:
+            if inside >= self.config.similar_containment:
                 found.append(node.id)
         return found[0] if len(found) == 1 else None

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Collection
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,13 +28,13 @@ log = logging.getLogger(__name__)
 _MIN_Z_M = 0.05  # points nearer the camera plane are left alone
 
 
+@dataclass(frozen=True, eq=False)
 class Carver:
     """Removes what the current depth sees through from the graph's nodes."""
 
-    def __init__(self, graph: ObjectGraph, tracks: Tracks, config: GraphConstructorConfig) -> None:
-        self._graph = graph
-        self._tracks = tracks
-        self._config = config
+    graph: ObjectGraph
+    tracks: Tracks
+    config: GraphConstructorConfig
 
     def carve(
         self,
@@ -46,10 +47,10 @@ class Carver:
 
         Nodes in `protected` lose stale points but are never removed.
         """
-        nodes = [n for n in self._graph.non_root_nodes() if len(n.points)]
+        nodes = [n for n in self.graph.non_root_nodes() if len(n.points)]
         if not nodes:
             return []
-        config = self._config
+        config = self.config
         camera_T_world = np.linalg.inv(world_T_camera)
         rotation, translation = camera_T_world[:3, :3], camera_T_world[:3, 3]
         height, width = depth_m.shape
@@ -71,12 +72,12 @@ class Carver:
             stale = seen & (d > 0) & (z < d - margin)
             if not stale.any():
                 continue
-            track = self._tracks[node.id]
+            track = self.tracks[node.id]
             if node.centroid is not None:
                 track.last_centroid = node.centroid.copy()
             before = len(node.points)
             node.set_points(node.points[~stale])
-            track.keys = self._tracks.keys_of(node.points)
+            track.keys = self.tracks.keys_of(node.points)
             # Points right on the floor or a wall survive carving (the surface behind them
             # is within the margin): losing most points at once also means "gone".
             too_few = len(node.points) < max(
@@ -84,8 +85,8 @@ class Carver:
             )
             if too_few and node.id not in protected:
                 log.info("node %r (%s) seen through everywhere: removed", node.id, node.label)
-                self._graph.remove_node(node.id)
-                self._tracks.drop(node.id)
+                self.graph.remove_node(node.id)
+                self.tracks.drop(node.id)
                 removed.append(node.id)
         return removed
 

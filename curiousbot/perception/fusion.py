@@ -39,13 +39,13 @@ class Merge:
     gone: NodeId
 
 
+@dataclass(frozen=True, eq=False)
 class Fusion:
     """Writes observations into the graph's nodes and their tracks."""
 
-    def __init__(self, graph: ObjectGraph, tracks: Tracks, config: GraphConstructorConfig) -> None:
-        self._graph = graph
-        self._tracks = tracks
-        self._config = config
+    graph: ObjectGraph
+    tracks: Tracks
+    config: GraphConstructorConfig
 
     def apply(
         self,
@@ -60,7 +60,7 @@ class Fusion:
         if association.kind is AssociationKind.NEW:
             return self._create(observation, association.keys, camera_world, update)
         assert association.node_id is not None
-        node = self._graph.node(association.node_id)
+        node = self.graph.node(association.node_id)
         if association.kind is AssociationKind.FUSE:
             self._fuse_into(node, observation, camera_world, update)
         else:  # REPLACE: the first sighting of a moved node
@@ -76,14 +76,14 @@ class Fusion:
         update: int,
     ) -> NodeId:
         detection, points = observation.detection, observation.points_m
-        node_id = self._graph.next_id()
+        node_id = self.graph.next_id()
         node = ObjectNode(
             id=node_id, label=detection.label, score=float(detection.score), points=points
         )
         LabelVotes.start(node, detection.label, detection.score)
         node.normal = _normal(points, camera_world)
-        self._graph.add_node(node)
-        self._tracks.start(node_id, keys, update)
+        self.graph.add_node(node)
+        self.tracks.start(node_id, keys, update)
         return node_id
 
     def _fuse_into(
@@ -118,13 +118,13 @@ class Fusion:
         One geometry update per fusion (the node's box, centroid and keys are recomputed
         once, from the downsampled points).
         """
-        points = voxel_downsample(raw_points, self._config.backprojection.voxel_size_m)
-        if len(points) > self._config.max_points_per_node:
-            points = points[:: int(np.ceil(len(points) / self._config.max_points_per_node))]
+        points = voxel_downsample(raw_points, self.config.backprojection.voxel_size_m)
+        if len(points) > self.config.max_points_per_node:
+            points = points[:: int(np.ceil(len(points) / self.config.max_points_per_node))]
         node.set_points(points, normal=_normal(points, camera_world))
         if score is not None:
             node.score = float(score)
-        self._tracks.seen(node.id, self._tracks.keys_of(points), update)
+        self.tracks.seen(node.id, self.tracks.keys_of(points), update)
 
     # -- merging -------------------------------------------------------------------------
     def merge_duplicates(self, touched: Iterable[NodeId]) -> list[Merge]:
@@ -133,17 +133,17 @@ class Fusion:
         tried oldest first; the older node of a pair is kept."""
         merges: list[Merge] = []
         gone_ids: set[NodeId] = set()
-        config = self._config
-        for node_id in sorted(set(touched), key=self._tracks.age_rank):
-            if node_id not in self._graph or node_id in gone_ids:
+        config = self.config
+        for node_id in sorted(set(touched), key=self.tracks.age_rank):
+            if node_id not in self.graph or node_id in gone_ids:
                 continue
-            for other in self._graph.non_root_nodes():
-                node = self._graph.node(node_id)
+            for other in self.graph.non_root_nodes():
+                node = self.graph.node(node_id)
                 if other.id == node_id or other.label != node.label:
                     continue
                 if not (node.has_bounds and other.has_bounds):
                     continue
-                keys, other_keys = self._tracks[node_id].keys, self._tracks[other.id].keys
+                keys, other_keys = self.tracks[node_id].keys, self.tracks[other.id].keys
                 inter = np.intersect1d(keys, other_keys, assume_unique=True).size
                 smaller = min(keys.size, other_keys.size)
                 overlap = inter / smaller if smaller else 0.0
@@ -152,7 +152,7 @@ class Fusion:
                     self._footprint_containment(small, big) < config.merge_footprint
                 ):
                     continue
-                kept, gone = sorted([node_id, other.id], key=self._tracks.age_rank)
+                kept, gone = sorted([node_id, other.id], key=self.tracks.age_rank)
                 self._fuse_nodes(kept, gone)
                 merges.append(Merge(kept, gone))
                 gone_ids.add(gone)
@@ -163,7 +163,7 @@ class Fusion:
     def _containment(self, small: ObjectNode, big: ObjectNode) -> float:
         """Share of `small`'s points inside `big`'s box padded by one association voxel."""
         assert big.bounds_min is not None and big.bounds_max is not None
-        pad = self._config.association_voxel_m
+        pad = self.config.association_voxel_m
         return share_in_box(small.points, big.bounds_min, big.bounds_max, pad)
 
     def _footprint_containment(self, small: ObjectNode, big: ObjectNode) -> float:
@@ -174,23 +174,23 @@ class Fusion:
         z_overlap = min(small.bounds_max[2], big.bounds_max[2]) - max(
             small.bounds_min[2], big.bounds_min[2]
         )
-        if z_overlap < self._config.merge_min_z_overlap_m:
+        if z_overlap < self.config.merge_min_z_overlap_m:
             return 0.0
-        pad = self._config.association_voxel_m
+        pad = self.config.association_voxel_m
         return share_in_box(small.points[:, :2], big.bounds_min[:2], big.bounds_max[:2], pad)
 
     def _fuse_nodes(self, kept: NodeId, gone: NodeId) -> None:
-        LabelVotes(self._graph.node(kept)).absorb(self._graph.node(gone))
+        LabelVotes(self.graph.node(kept)).absorb(self.graph.node(gone))
         try:
-            self._graph.fuse(kept, gone)
+            self.graph.fuse(kept, gone)
         except GraphError as exc:  # a cycle through the two: keep the older, drop the other
             log.warning("fusing %r into %r failed (%s); dropping %r", gone, kept, exc, gone)
-            self._graph.remove_node(gone)
-        node = self._graph.node(kept)
-        points = voxel_downsample(node.points, self._config.backprojection.voxel_size_m)
+            self.graph.remove_node(gone)
+        node = self.graph.node(kept)
+        points = voxel_downsample(node.points, self.config.backprojection.voxel_size_m)
         node.set_points(points)
-        self._tracks[kept].keys = self._tracks.keys_of(points)
-        self._tracks.drop(gone)
+        self.tracks[kept].keys = self.tracks.keys_of(points)
+        self.tracks.drop(gone)
 
 
 def _normal(

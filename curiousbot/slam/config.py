@@ -48,7 +48,7 @@ class RegistrationConfig(_Strict):
     # odometry increment than this is a false match (e.g. sliding along a wall)
     max_odometry_disagreement_m: float = Field(0.025, gt=0)
     max_odometry_disagreement_rad: float = Field(math.radians(1.5), gt=0)
-    # smallest eigenvalue ratio of the (normalised) registration Hessian; smaller means a
+    # smallest eigenvalue ratio of the (normalized) registration Hessian; smaller means a
     # degenerate view (a blank wall: nothing pins the motion along it)
     min_constraint_ratio: float = Field(0.003, ge=0)
 
@@ -74,7 +74,7 @@ class LoopClosureConfig(_Strict):
     """Registration of a new keyframe against older keyframes that see the same place."""
 
     enabled: bool = True
-    radius_m: float = Field(1.5, gt=0)  # camera centres closer than this are candidates
+    radius_m: float = Field(1.5, gt=0)  # camera centers closer than this are candidates
     max_angle_rad: float = Field(math.radians(35.0), gt=0)  # viewing directions closer
     max_candidates: int = Field(2, ge=0)
     # the new keyframe and the skip_recent - 1 before it are not candidates: they are
@@ -152,7 +152,7 @@ class RelocalizationConfig(_Strict):
 
 
 class PoseGraphConfig(_Strict):
-    """Factors of the keyframe pose graph (Open3D global optimisation)."""
+    """Factors of the keyframe pose graph (Open3D global optimization)."""
 
     # odometry edge standard deviation: floor + growth per metre / radian travelled
     odometry_sigma_m: float = Field(0.005, gt=0)

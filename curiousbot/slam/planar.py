@@ -32,7 +32,7 @@ def project_drift(drift: Matrix4, camera_in_odom: NDArray[np.float64]) -> Matrix
     """The planar transform nearest `drift` that puts the camera at the same x, y.
 
     `drift` maps odometry coordinates to corrected ones; `camera_in_odom` is the camera
-    centre in odometry coordinates. Keeping the corrected camera x, y (rather than the
+    center in odometry coordinates. Keeping the corrected camera x, y (rather than the
     drift's own translation) means a tilt error removed here does not move the camera
     sideways by the lever arm between it and the odometry origin.
     """

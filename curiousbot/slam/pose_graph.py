@@ -4,7 +4,7 @@ Nodes are keyframe poses `world_T_keyframe`; an edge (s, t) holds `t_T_s`, Open3
 convention. Every consecutive pair gets an odometry factor (always there, so the graph is
 connected even when registration fails) and, when registration was reliable, a
 registration factor. Loop closures are marked uncertain: Open3D's line process weighs
-them down and prunes those that disagree with the rest after optimisation.
+them down and prunes those that disagree with the rest after optimization.
 """
 
 from __future__ import annotations

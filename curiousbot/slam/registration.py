@@ -119,7 +119,7 @@ def _downsample_depth(depth_m: NDArray[np.float32], factor: int) -> NDArray[np.f
 
 
 def prepare(frame: Frame, config: RegistrationConfig) -> PreparedFrame:
-    """Reduce resolution (block means: the centre of block k sits at pixel f*k + (f-1)/2)."""
+    """Reduce resolution (block means: the center of block k sits at pixel f*k + (f-1)/2)."""
     f = config.downsample
     depth = np.asarray(frame.depth_m, dtype=np.float32)
     depth = np.where((depth >= config.depth_min_m) & (depth <= config.depth_max_m), depth, 0.0)
@@ -149,7 +149,7 @@ def registration_hessian(frame: PreparedFrame, stride: int = 2) -> NDArray[np.fl
     """Gauss-Newton Hessian J^T J of aligning this frame (6x6, rotation first, SI units).
 
     Open3D does not expose the Hessian of its odometry, so we build the same kind here
-    (vectorised): point-to-plane rows [p x n, n] / depth_huber_delta per depth pixel and,
+    (vectorized): point-to-plane rows [p x n, n] / depth_huber_delta per depth pixel and,
     for the hybrid and intensity methods, photometric rows [p x w, w] / intensity_delta with
     w = (d pi / d p)^T grad I. Perturbations act on the frame's points in its own camera
     axes, as Open3D's pose-graph residual does. None when too few pixels have depth.

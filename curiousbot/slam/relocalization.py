@@ -87,13 +87,13 @@ class PointMap:
         seen = (depth > 0) & (np.abs(depth - z[inside]) < tolerance_m)
         return float(np.count_nonzero(seen)) / max(n_frame_points, 1)
 
-    def near(self, centre: NDArray[np.float64], radius_m: float) -> PointMap:
+    def near(self, center: NDArray[np.float64], radius_m: float) -> PointMap:
         """The part of the map within `radius_m` of a point (what one view can match).
 
         ICP builds a KD-tree of its target on every call: cropping first keeps a
         relocalization attempt at the cost of one room, however large the map grew.
         """
-        index = np.flatnonzero(np.linalg.norm(self.points - centre, axis=1) <= radius_m)
+        index = np.flatnonzero(np.linalg.norm(self.points - center, axis=1) <= radius_m)
         cloud = self.cloud.select_by_index(index)
         return PointMap(cloud, self.points[index], self.owner[index], len(index))
 
@@ -102,7 +102,7 @@ def build_map(
     clouds: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]],
     config: RelocalizationConfig,
 ) -> PointMap | None:
-    """Fuse (owner, world_T_camera, camera points) into one voxelised map with normals.
+    """Fuse (owner, world_T_camera, camera points) into one voxelized map with normals.
 
     Give the clouds oldest first: a voxel seen by several keyframes goes to the newest
     one (voxel_first_points keeps the first point met, so they are fused newest first),
@@ -134,7 +134,7 @@ class RelocalizationResult:
     reliable: bool
     reason: str = ""
     # 6x6 point-to-plane Hessian of the matched points (rotation first, camera axes, about
-    # the camera centre: the pose-graph edge information); zeros when not reliable
+    # the camera center: the pose-graph edge information); zeros when not reliable
     information: NDArray[np.float64] = field(default_factory=lambda: np.zeros((6, 6)))
 
 
@@ -165,15 +165,15 @@ def _icp(
 def point_to_plane_hessian(
     points: NDArray[np.float64],
     normals: NDArray[np.float64],
-    centre: NDArray[np.float64],
+    center: NDArray[np.float64],
     planar: bool,
 ) -> tuple[NDArray[np.float64], float]:
-    """J^T J of matched points for motions about `centre` (the camera), and the lever scale.
+    """J^T J of matched points for motions about `center` (the camera), and the lever scale.
 
     Rotations are scaled by the points' median distance (the returned scale) so that all
     directions are in metres. With `planar`, the parameters are x, y and yaw only.
     """
-    lever = points - centre
+    lever = points - center
     scale = float(np.median(np.linalg.norm(lever, axis=1))) if len(points) else 1.0
     scale = scale or 1.0
     if planar:
@@ -187,7 +187,7 @@ def point_to_plane_hessian(
 def constraint_ratio(
     points: NDArray[np.float64],
     normals: NDArray[np.float64],
-    centre: NDArray[np.float64],
+    center: NDArray[np.float64],
     planar: bool,
 ) -> float:
     """How well matched points pin the pose: min/max eigenvalue of the point-to-plane Hessian.
@@ -197,14 +197,14 @@ def constraint_ratio(
     """
     if len(points) < 10:
         return 0.0
-    eigenvalues = np.linalg.eigvalsh(point_to_plane_hessian(points, normals, centre, planar)[0])
+    eigenvalues = np.linalg.eigvalsh(point_to_plane_hessian(points, normals, center, planar)[0])
     return float(max(eigenvalues[0], 0.0) / max(eigenvalues[-1], 1e-12))
 
 
 def _moved(
     world_T_camera: NDArray[np.float64], direction: NDArray[np.float64], scale: float
 ) -> NDArray[np.float64]:
-    """The pose moved by a Hessian-parameter step about its own camera centre."""
+    """The pose moved by a Hessian-parameter step about its own camera center."""
     if len(direction) == 3:  # planar: x, y, yaw * scale
         rotation = Rotation.from_rotvec([0.0, 0.0, direction[2] / scale]).as_matrix()
         translation = np.array([direction[0], direction[1], 0.0])

@@ -6,7 +6,7 @@ prediction (half resolution by default) and keep the result if it passes the gat
 fall back to the prediction (and log why). A frame that moved far enough from its keyframe,
 or overlaps it too little, becomes the next keyframe: it is linked to the previous one by an
 odometry factor and (when reliable) a registration factor, and registered to older
-keyframes that look at the same place; a loop closure triggers a pose-graph optimisation.
+keyframes that look at the same place; a loop closure triggers a pose-graph optimization.
 
 One estimator follows one camera stream (the first frame's camera). Frames from another
 camera of the same robot get that stream's latest odometry correction.
@@ -114,7 +114,7 @@ class RgbdSlam:
         self._tied = True
         self._relocalization_attempts = 0  # in the current epoch
         self._stretch_first_keyframe = 0  # keyframe count when the fallback stretch began
-        # (source, target) edges whose survival of the next optimisation ties the epoch
+        # (source, target) edges whose survival of the next optimization ties the epoch
         self._tying_edges: list[tuple[int, int]] = []
         self._points: dict[int, NDArray[np.float64]] = {}  # keyframe node -> camera points
         self._map: tuple[tuple[int, int], PointMap | None] | None = None  # cache key, map
@@ -175,7 +175,7 @@ class RgbdSlam:
         return self._accept(keyframe, odom, keyframe_T_cur)
 
     def keyframe_poses(self) -> list[NDArray[np.float64]]:
-        """The current (optimised) world_T_camera of every keyframe, oldest first."""
+        """The current (optimized) world_T_camera of every keyframe, oldest first."""
         return [self.graph.pose(k.node) for k in self._keyframes]
 
     # ------------------------------------------------------------------ steps
@@ -484,15 +484,15 @@ class RgbdSlam:
         self._tying_edges.append((node, reference))
 
     def _settle_tie(self) -> None:
-        """... if the optimiser kept it: its line process may prune uncertain edges.
+        """... if the optimizer kept it: its line process may prune uncertain edges.
 
-        Checked once, after the optimisation that follows the tie; a later optimisation
+        Checked once, after the optimization that follows the tie; a later optimization
         pruning the edge leaves the estimate tied (its keyframes are then anchored by the
         rest of the graph)."""
         if self._tying_edges and not any(
             self.graph.has_loop_closure(*e) for e in self._tying_edges
         ):
-            logger.info("re-anchoring edge pruned by the pose-graph optimisation; still untied")
+            logger.info("re-anchoring edge pruned by the pose-graph optimization; still untied")
             self._tied = False
         if self._tied:
             self._map = None  # not needed until the next stretch
@@ -529,7 +529,7 @@ class RgbdSlam:
         return planar.project_relative(target_T_source, odom_target, odom_source)
 
     def _project_graph(self, new_node: int, new_odom: NDArray[np.float64]) -> None:
-        """Optimised keyframe poses back onto planar drift (the optimiser works in 6-DoF)."""
+        """Optimized keyframe poses back onto planar drift (the optimizer works in 6-DoF)."""
         odometry = {k.node: k.world_T_camera_odom for k in self._keyframes}
         odometry[new_node] = new_odom
         for node, odom in odometry.items():
