@@ -179,8 +179,7 @@ class SlamConfig(_Strict):
     # setting (all cores unless limited elsewhere) and gives up reproducibility. One thread
     # makes runs reproducible: Open3D's parallel sums come out in a different order each
     # run, and those last-digit differences flipped keyframe and loop-closure decisions
-    # (the same 2-minute drive ended between 0.5 and 3.3 cm ATE). On 2 cores one thread
-    # costs about a third more wall time per frame and leaves a core to the rest.
+    # (docs/slam.md). One thread is slower per frame and leaves the other cores to the rest.
     threads: int = Field(1, ge=0)
     registration: RegistrationConfig = RegistrationConfig()
     keyframes: KeyframeConfig = KeyframeConfig()
