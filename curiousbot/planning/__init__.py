@@ -5,10 +5,10 @@ graph + worked examples to any OpenAI-compatible endpoint), and the benchmark
 baselines `HeuristicPlanner`, `MemorylessPlanner` and `VLMPlanner`.
 """
 
+from curiousbot.graph.skill import EXPLORATION_SKILLS, Skill
 from curiousbot.planning.affordances import AFFORDANCES, EXACT_SYNONYMS, SYNONYMS, Affordances
 from curiousbot.planning.base import (
     DONE,
-    EXPLORATION_SKILLS,
     SKILLS,
     ExecutedStep,
     FrameDetection,
@@ -16,6 +16,7 @@ from curiousbot.planning.base import (
     Planner,
     PlannerError,
     PlanStep,
+    StepSkill,
     failure_count,
 )
 from curiousbot.planning.client import ChatEndpoint, EndpointConfig, EndpointError
@@ -61,6 +62,8 @@ __all__ = [
     "PromptError",
     "RulePlanner",
     "RulePlannerConfig",
+    "Skill",
+    "StepSkill",
     "VLMPlanner",
     "VLMPlannerConfig",
     "build_messages",

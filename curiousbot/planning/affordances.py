@@ -21,20 +21,21 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.base import SKILLS, PlannerError
 
-AFFORDANCES: dict[str, str] = {
-    cat.CABINET: "open",
-    cat.DRAWER_UNIT: "open",
-    cat.DOOR: "open",
-    cat.DRAWER: "open",
-    cat.HANDLE: "open",
-    cat.BOX: "flip",
-    cat.CLOTH: "lift",
-    cat.CHAIR: "push",
-    cat.LARGE_BOX: "push",
-    cat.TABLE: "sit",
-    **{label: "collect" for label in cat.SMALL_OBJECTS},
+AFFORDANCES: dict[str, Skill] = {
+    cat.CABINET: Skill.OPEN,
+    cat.DRAWER_UNIT: Skill.OPEN,
+    cat.DOOR: Skill.OPEN,
+    cat.DRAWER: Skill.OPEN,
+    cat.HANDLE: Skill.OPEN,
+    cat.BOX: Skill.FLIP,
+    cat.CLOTH: Skill.LIFT,
+    cat.CHAIR: Skill.PUSH,
+    cat.LARGE_BOX: Skill.PUSH,
+    cat.TABLE: Skill.SIT,
+    **{label: Skill.COLLECT for label in cat.SMALL_OBJECTS},
 }
 """Category -> the one skill that acts on it. Categories absent here are not acted on."""
 
@@ -165,7 +166,7 @@ class Affordances:
         extra_synonyms: Mapping[str, str] | None = None,
         extra_affordances: Mapping[str, str | None] | None = None,
     ) -> None:
-        self.affordances: dict[str, str] = dict(AFFORDANCES)
+        self.affordances: dict[str, Skill] = dict(AFFORDANCES)
         for category, skill in (extra_affordances or {}).items():
             key = normalise_label(category)
             if skill is None:
@@ -176,7 +177,7 @@ class Affordances:
                     f"affordance {category!r} -> {skill!r}: unknown skill; valid: "
                     + ", ".join(SKILLS)
                 )
-            self.affordances[key] = skill
+            self.affordances[key] = Skill(skill)
         self.known: set[str] = set(cat.ALL_LABELS) | set(self.affordances)
         self.synonyms: dict[str, str] = dict(SYNONYMS)
         self.exact_synonyms: dict[str, str] = dict(EXACT_SYNONYMS)
@@ -224,7 +225,7 @@ class Affordances:
             return close[0] if close[0] in self.known else self.synonyms[close[0]]
         return None
 
-    def skill_for(self, label: str) -> str | None:
+    def skill_for(self, label: str) -> Skill | None:
         """The skill that acts on an object with this label (None: not actionable)."""
         category = self.category(label)
         return None if category is None else self.affordances.get(category)
@@ -232,9 +233,9 @@ class Affordances:
     def actions(self, node: ObjectNode) -> list[str]:
         """Available actions of a node, for `serialize(graph, actions=...)`."""
         skill = self.skill_for(node.label)
-        return [] if skill is None else [skill]
+        return [] if skill is None else [skill.value]
 
-    def fits(self, skill: str, node: ObjectNode) -> bool:
+    def fits(self, skill: Skill | str, node: ObjectNode) -> bool:
         """Whether `skill` may act on `node` (open takes any part of what opens)."""
         return self.skill_for(node.label) == skill
 

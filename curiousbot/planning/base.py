@@ -16,14 +16,15 @@ from numpy.typing import NDArray
 from curiousbot.errors import CuriousbotError
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.skill import Skill
 
-SKILLS: tuple[str, ...] = ("open", "flip", "lift", "push", "sit", "collect")
-"""The skill library (paper, Sec. III-D)."""
+SKILLS: tuple[Skill, ...] = tuple(Skill)
+"""The skill library (paper, Sec. III-D), in library order; owned by `Skill`."""
 
-EXPLORATION_SKILLS: tuple[str, ...] = ("open", "flip", "lift", "push", "sit")
-"""Skills that reveal hidden space; `collect` only gathers objects."""
-
-DONE = "done"
+Done = Literal["done"]
+DONE: Done = "done"
+StepSkill = Skill | Done
+"""What a step names: a skill of the library, or "done" (the name files and replies use)."""
 
 Task = Literal["explore", "collect"]
 """`explore`: resolve every obstruction. `collect`: explore, then gather small objects."""
@@ -33,17 +34,34 @@ class PlannerError(CuriousbotError):
     """A planner was configured or called in a way it cannot work with."""
 
 
+def parse_step_skill(value: str) -> StepSkill:
+    """A skill name or "done" (case and spaces ignored), else `PlannerError` listing both."""
+    name = str(value).strip().lower()
+    if name == DONE:
+        return DONE
+    try:
+        return Skill(name)
+    except ValueError:
+        valid = ", ".join(s.value for s in Skill)
+        raise PlannerError(f"unknown skill {value!r}; valid: {valid}, or {DONE!r}") from None
+
+
 @dataclass(frozen=True)
 class PlanStep:
     """The next skill and its target node, or `done` (then `node_id` is None).
 
+    `skill` is a `Skill` (a skill name given as a string is parsed) or "done".
     `planner` names who decided ("rule", "llm", "llm>rule" for a fallback, ...).
     """
 
-    skill: str
+    skill: StepSkill
     node_id: NodeId | None
     reason: str = ""
     planner: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.skill, Skill):
+            object.__setattr__(self, "skill", parse_step_skill(self.skill))
 
     @property
     def done(self) -> bool:
@@ -55,7 +73,7 @@ class PlanStep:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "skill": self.skill,
+            "skill": str(self.skill),
             "node_id": self.node_id,
             "reason": self.reason,
             "planner": self.planner,
@@ -77,7 +95,9 @@ class ExecutedStep:
     target_xyz_m: tuple[float, float, float] | None = None
 
 
-def failure_count(history: Sequence[ExecutedStep], skill: str, node_id: NodeId | None) -> int:
+def failure_count(
+    history: Sequence[ExecutedStep], skill: StepSkill | str, node_id: NodeId | None
+) -> int:
     """How often `skill` failed on `node_id` in the history (planners give up at a limit)."""
     return sum(
         1 for h in history if not h.success and h.step.skill == skill and h.step.node_id == node_id
@@ -115,11 +135,26 @@ class PlanContext:
     detections: Sequence[FrameDetection] | None = None
 
 
+class TurnRecord(Protocol):
+    """A planner's account of one planning turn (an LLM's attempts, repairs, fallback)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready, without secrets: what run files and reports keep of the turn."""
+        ...
+
+
 @runtime_checkable
 class Planner(Protocol):
-    """Chooses the next skill and target node from the graph."""
+    """Chooses the next skill and target node from the graph.
+
+    `last_record` is the record of the latest `plan` call, for the run files; None for
+    planners that decide without anything worth recording (rule, heuristic, memoryless).
+    """
 
     name: str
+
+    @property
+    def last_record(self) -> TurnRecord | None: ...
 
     def plan(
         self,

@@ -118,7 +118,7 @@ def plan_once(
     context = PlanContext(robot_xy_m=xy, task=cast(Task, task), rgb=rgb)
     step = chosen.plan(graph, None, (), context)
     result: dict[str, Any] = step.to_dict()
-    record = getattr(chosen, "last_record", None)
+    record = chosen.last_record
     if record is not None:
         result["record"] = record.to_dict()
     return result

@@ -10,8 +10,9 @@ from collections.abc import Sequence
 
 from curiousbot import categories as cat
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import nearest_first
-from curiousbot.planning.base import ExecutedStep, PlanContext, PlanStep
+from curiousbot.planning.base import ExecutedStep, PlanContext, PlanStep, TurnRecord
 from curiousbot.planning.rule import RulePlanner, RulePlannerConfig
 
 
@@ -19,6 +20,7 @@ class HeuristicPlanner:
     """Opens the nearest handle not opened yet; done when every handle was tried."""
 
     name = "heuristic"
+    last_record: TurnRecord | None = None  # nothing to record: the rules decide alone
 
     def __init__(self, config: RulePlannerConfig | None = None) -> None:
         # Reuses the rule planner's label resolution and history bookkeeping only.
@@ -38,13 +40,13 @@ class HeuristicPlanner:
             for node in graph.non_root_nodes()
             if affordances.category(node.label) == cat.HANDLE
             and not node.explored
-            and not self.rules.is_spent(graph, node, "open", history)
+            and not self.rules.is_spent(graph, node, Skill.OPEN, history)
         ]
         if not handles:
             return PlanStep.finished("every handle has been opened", planner=self.name)
         handle = nearest_first(handles, context.robot_xy_m)[0]
         return PlanStep(
-            skill="open",
+            skill=Skill.OPEN,
             node_id=handle.id,
             reason=f"open every handle: {handle.label} {handle.id!r} is the nearest left",
             planner=self.name,

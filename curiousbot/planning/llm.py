@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.errors import PlannerReplyError
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import OPENABLE, Affordances, open_target
 from curiousbot.planning.base import (
     DONE,
@@ -27,6 +28,7 @@ from curiousbot.planning.base import (
     PlanContext,
     Planner,
     PlanStep,
+    StepSkill,
     failure_count,
 )
 from curiousbot.planning.client import ChatEndpoint, EndpointConfig, EndpointError
@@ -155,7 +157,7 @@ class ChatPlanner:
         reply: ParsedReply,
         history: Sequence[ExecutedStep],
         context: PlanContext,
-    ) -> tuple[str, NodeId | None]:
+    ) -> tuple[StepSkill, NodeId | None]:
         """Validated (skill, node id); `open` on a cabinet or door goes to a handle not
         opened or given up yet. A target that failed `rules.max_failures_per_node` times
         is given up: the reply is rejected, so the model moves on."""
@@ -164,13 +166,13 @@ class ChatPlanner:
             return skill, node_id
         limit = self.config.rules.max_failures_per_node
         named = graph.node(node_id)
-        if skill == "open" and self.affordances.category(named.label) in OPENABLE:
+        if skill is Skill.OPEN and self.affordances.category(named.label) in OPENABLE:
             spent = {
                 h.step.node_id
                 for h in history
-                if h.step.skill == "open"
+                if h.step.skill is Skill.OPEN
                 and h.step.node_id is not None
-                and (h.success or failure_count(history, "open", h.step.node_id) >= limit)
+                and (h.success or failure_count(history, Skill.OPEN, h.step.node_id) >= limit)
             }
             handle = open_target(graph, node_id, self.affordances, context.robot_xy_m, skip=spent)
             if handle is None:

@@ -21,6 +21,7 @@ from pydantic import Field
 
 from curiousbot.graph.node import ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import node_centre
 from curiousbot.planning.base import (
     ExecutedStep,
@@ -100,7 +101,7 @@ class MemorylessPlanner(RulePlanner):
         return super().plan(frame, None, history, context)
 
     def is_spent(
-        self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
+        self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
         """Ids do not survive between frames: match past targets by position instead."""
         centre = node_centre(node)

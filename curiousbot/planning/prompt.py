@@ -166,7 +166,7 @@ def render_query(
 
 def render_answer(step: PlanStep) -> str:
     """An example's answer, in the exact JSON form the model is asked to produce."""
-    return json.dumps({"skill": step.skill, "node_id": step.node_id, "reason": step.reason})
+    return json.dumps({"skill": str(step.skill), "node_id": step.node_id, "reason": step.reason})
 
 
 def example_turns(examples: int, affordances: Affordances) -> list[dict[str, Any]]:

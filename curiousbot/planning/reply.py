@@ -21,8 +21,9 @@ from typing import Any
 from curiousbot.errors import PlannerReplyError
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances, part_descendants
-from curiousbot.planning.base import DONE, SKILLS
+from curiousbot.planning.base import DONE, SKILLS, StepSkill
 
 _FENCE = re.compile(r"```(?:json|JSON|python)?\s*(.*?)```", re.DOTALL)
 _THINK = re.compile(r"<think(?:ing)?>.*?</think(?:ing)?>", re.DOTALL | re.IGNORECASE)
@@ -168,7 +169,7 @@ def match_node_id(graph: ObjectGraph, raw: Any) -> NodeId | None:
 
 def validate_step(
     graph: ObjectGraph, reply: ParsedReply, affordances: Affordances
-) -> tuple[str, NodeId | None]:
+) -> tuple[StepSkill, NodeId | None]:
     """Check a parsed reply against the graph; returns (skill, node id).
 
     The node must exist, be unexplored and afford the skill.
@@ -192,7 +193,8 @@ def validate_step(
     node = graph.node(node_id)
     if not affordances.fits(reply.skill, node):
         fitting = affordances.skill_for(node.label)
-        hint = f"{node.label} affords {fitting!r}" if fitting else f"{node.label} affords no skill"
+        affords = "no skill" if fitting is None else repr(fitting.value)
+        hint = f"{node.label} affords {affords}"
         raise PlannerReplyError(
             f"skill {reply.skill!r} does not fit node {node_id!r} ({node.label}): {hint}"
         )
@@ -202,7 +204,7 @@ def validate_step(
             f"{_unexplored_parts_hint(graph, node_id, reply.skill, affordances)}; "
             f"choose an unexplored node or answer {DONE!r}"
         )
-    return reply.skill, node_id
+    return Skill(reply.skill), node_id
 
 
 def _unexplored_parts_hint(

@@ -22,6 +22,7 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import EXPLORATION_SKILLS, Skill
 from curiousbot.planning.affordances import (
     Affordances,
     nearest_first,
@@ -29,10 +30,10 @@ from curiousbot.planning.affordances import (
     xy_distance_m,
 )
 from curiousbot.planning.base import (
-    EXPLORATION_SKILLS,
     ExecutedStep,
     PlanContext,
     PlanStep,
+    TurnRecord,
     failure_count,
 )
 
@@ -41,13 +42,14 @@ log = logging.getLogger(__name__)
 HIDING_RELATIONS = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
 """Relations by which a parent hides its child from view."""
 
-_SKILL_PHRASES = {
-    "open": "open it",
-    "flip": "flip it over",
-    "lift": "lift it",
-    "push": "push it aside",
-    "sit": "sit down in front of it to look under it",
+_SKILL_PHRASES: dict[Skill, str] = {
+    Skill.OPEN: "open it",
+    Skill.FLIP: "flip it over",
+    Skill.LIFT: "lift it",
+    Skill.PUSH: "push it aside",
+    Skill.SIT: "sit down in front of it to look under it",
 }
+"""How a step's reason says each exploration skill."""
 
 
 class RulePlannerConfig(BaseModel):
@@ -70,6 +72,7 @@ class RulePlanner:
     """Affordance-table planner over the graph's obstructions (see module docstring)."""
 
     name = "rule"
+    last_record: TurnRecord | None = None  # nothing to record: the rules decide alone
 
     def __init__(self, config: RulePlannerConfig | None = None) -> None:
         self.config = config or RulePlannerConfig()
@@ -98,7 +101,7 @@ class RulePlanner:
 
     # -- bookkeeping over the history -------------------------------------------------
     def is_spent(
-        self, graph: ObjectGraph, node: ObjectNode, skill: str, history: Sequence[ExecutedStep]
+        self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
         """True when `skill` already succeeded on `node`, or failed too often on it."""
         if failure_count(history, skill, node.id) >= self.config.max_failures_per_node:
@@ -110,24 +113,24 @@ class RulePlanner:
     # -- exploration --------------------------------------------------------------------
     def _exploration_candidates(
         self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
-    ) -> dict[NodeId, tuple[str, NodeId]]:
+    ) -> dict[NodeId, tuple[Skill, NodeId]]:
         """Obstruction id -> (skill, target id) for every obstruction still to resolve."""
-        found: dict[NodeId, tuple[str, NodeId]] = {}
+        found: dict[NodeId, tuple[Skill, NodeId]] = {}
         spent_parts: set[NodeId] | None = None  # handles etc. already opened or given up
         for node in graph.non_root_nodes():
             if not node.obstruction or node.explored:
                 continue
             skill = self.affordances.skill_for(node.label)
-            if skill not in EXPLORATION_SKILLS:
+            if skill is None or skill not in EXPLORATION_SKILLS:
                 log.debug("obstruction %r (%s) affords no exploration skill", node.id, node.label)
                 continue
             target_id = node.id
-            if skill == "open":
+            if skill is Skill.OPEN:
                 if spent_parts is None:
                     spent_parts = {
                         part.id
                         for part in graph.non_root_nodes()
-                        if self.is_spent(graph, part, "open", history)
+                        if self.is_spent(graph, part, Skill.OPEN, history)
                     }
                 resolved = open_target(
                     graph, node.id, self.affordances, context.robot_xy_m, skip=spent_parts
@@ -213,16 +216,16 @@ class RulePlanner:
         items = [
             node
             for node in graph.non_root_nodes()
-            if self.affordances.skill_for(node.label) == "collect"
+            if self.affordances.skill_for(node.label) is Skill.COLLECT
             and not node.explored  # a skill acted on it: collected already
             and not self._collected(graph, node)
-            and not self.is_spent(graph, node, "collect", history)
+            and not self.is_spent(graph, node, Skill.COLLECT, history)
         ]
         if not items:
             return None
         item = nearest_first(items, context.robot_xy_m)[0]
         return PlanStep(
-            skill="collect",
+            skill=Skill.COLLECT,
             node_id=item.id,
             reason=f"{item.label} {item.id!r} is the nearest object not yet on the blanket",
             planner=self.name,

@@ -31,6 +31,7 @@ from curiousbot.planning.base import (
     ExecutedStep,
     PlanContext,
     PlannerError,
+    StepSkill,
     failure_count,
 )
 from curiousbot.planning.llm import ChatPlanner, LLMPlannerConfig
@@ -124,7 +125,7 @@ def render_object_answer(example: PromptExample) -> str:
     answer = example.answer
     label = None if answer.node_id is None else example.graph.node(answer.node_id).label
     reason = example.object_reason or answer.reason
-    return json.dumps({"skill": answer.skill, "object": label, "reason": reason})
+    return json.dumps({"skill": str(answer.skill), "object": label, "reason": reason})
 
 
 def vlm_example_turns(examples: int) -> list[dict[str, Any]]:
@@ -183,7 +184,7 @@ class VLMPlanner(ChatPlanner):
         reply: ParsedReply,
         history: Sequence[ExecutedStep],
         context: PlanContext,
-    ) -> tuple[str, NodeId | None]:
+    ) -> tuple[StepSkill, NodeId | None]:
         """The nearest unexplored, not given-up object of the named label's category.
 
         A `node_id` in the reply is ignored: the model never saw the graph, so an id it

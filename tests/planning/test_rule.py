@@ -193,7 +193,7 @@ def test_a_success_in_history_is_not_repeated_even_if_still_flagged() -> None:
 def test_cabinet_with_all_handles_opened_is_not_reopened() -> None:
     graph = graphs.household()
     for node_id in (5, 3, 11):
-        graphs.execute(graph, PlanStep("x", node_id))
+        graphs.execute(graph, PlanStep("open", node_id))
     history = [ExecutedStep(PlanStep("open", 10)), ExecutedStep(PlanStep("open", 8))]
     # the agent left the cabinet flagged: nothing left to grasp, so done
     graph.node(6).explored = False
