@@ -6,7 +6,9 @@ scene name, label = category or part), parts `of` their object, objects `on` the
 host. Node bounds are axis-aligned world boxes computed from poses and sizes (approximate
 for parts; a cloth is as tall as what it drapes over). Every node's bounds match the
 settled simulated geometry within 5 cm (tests/sim/test_ground_truth.py).
-`reveals(scene)` says, per host, which skill reveals what it hides.
+`reveals(scene)` says, per host, which skill reveals what it hides. What differs per
+category (parts, a cloth's draped height, the revealing skill) comes from the object kinds'
+records (`curiousbot.sim.objects`).
 """
 
 from __future__ import annotations
@@ -16,23 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from curiousbot import categories as cat
 from curiousbot.graph import ObjectGraph, ObjectNode, Relation
-from curiousbot.sim.objects.cabinet import DOOR_M
-from curiousbot.sim.objects.cloth import VERTEX_RADIUS_M
-from curiousbot.sim.objects.drawer_unit import PLINTH_M, slot_height
+from curiousbot.graph.skill import Skill
+from curiousbot.sim.objects import object_kind
 from curiousbot.sim.scene import PlacedObject, Scene
-
-# Which exploration skill reveals what a host of this category hides.
-REVEAL_SKILL: dict[str, str] = {
-    cat.CABINET: "open",
-    cat.DRAWER: "open",
-    cat.BOX: "flip",
-    cat.CLOTH: "lift",
-    cat.TABLE: "sit",
-    cat.CHAIR: "push",
-    cat.LARGE_BOX: "push",
-}
 
 
 @dataclass(frozen=True)
@@ -41,7 +30,7 @@ class Reveal:
 
     host: str  # object or part name (a drawer: `dresser/drawer_1`)
     host_label: str
-    skill: str
+    skill: Skill
     hidden: tuple[str, ...]
 
 
@@ -60,18 +49,15 @@ def _local_box_bounds(
     return world.min(axis=0), world.max(axis=0)
 
 
-def _object_bounds(obj: PlacedObject) -> tuple[np.ndarray, np.ndarray]:
+def _object_bounds(obj: PlacedObject, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """The footprint box up to the object's height, or the settled height its kind gives
+    (a cloth drapes over what it covers)."""
     width, depth, height = obj.size_m
-    return _local_box_bounds(obj, (-depth / 2, -width / 2, 0.0), (depth / 2, width / 2, height))
-
-
-def _cloth_bounds(cloth: PlacedObject, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """A cloth drapes over what it covers: as tall as the tallest hidden object plus the
-    cloth's vertex radius, not the flat sheet its size_m describes."""
-    lo, hi = _object_bounds(cloth)
-    covered = [h.z_m + h.size_m[2] for h in scene.hidden_objects if h.host == cloth.name]
-    if covered:  # its z_m is the height it was dropped from, not where it lies
-        lo[2], hi[2] = 0.0, max(covered) + VERTEX_RADIUS_M
+    lo, hi = _local_box_bounds(obj, (-depth / 2, -width / 2, 0.0), (depth / 2, width / 2, height))
+    true_z_m = object_kind(obj.category).true_z_m
+    settled = None if true_z_m is None else true_z_m(obj, scene)
+    if settled is not None:
+        lo[2], hi[2] = settled
     return lo, hi
 
 
@@ -90,57 +76,12 @@ def _node(
 
 
 def _add_parts(graph: ObjectGraph, obj: PlacedObject) -> None:
-    width, depth, height = obj.size_m
-    hx, hy = depth / 2.0, width / 2.0
-    if obj.category == cat.CABINET:
-        door = f"{obj.name}/door"
-        handle = f"{door}/handle"
-        graph.add_node(
-            _node(
-                door, cat.DOOR, _local_box_bounds(obj, (hx, -hy, 0.0), (hx + DOOR_M, hy, height))
-            ),
-            parent=obj.name,
-            relation=Relation.OF,
-        )
-        hz = min(height / 2.0, 0.55)
-        graph.add_node(
-            _node(
-                handle,
-                cat.HANDLE,
-                _local_box_bounds(
-                    obj,
-                    (hx + DOOR_M, hy - 0.08, hz - 0.07),
-                    (hx + DOOR_M + 0.045, hy - 0.04, hz + 0.07),
-                ),
-            ),
-            parent=door,
-            relation=Relation.OF,
-        )
-    elif obj.category == cat.DRAWER_UNIT:
-        slot = slot_height(obj)
-        for index in range(obj.drawers):
-            drawer = f"{obj.name}/drawer_{index}"
-            z0 = PLINTH_M + index * slot
-            graph.add_node(
-                _node(
-                    drawer,
-                    cat.DRAWER,
-                    _local_box_bounds(obj, (-hx, -hy, z0), (hx, hy, z0 + slot)),
-                    index=index,
-                ),
-                parent=obj.name,
-                relation=Relation.OF,
-            )
-            zc = z0 + slot / 2.0
-            graph.add_node(
-                _node(
-                    f"{drawer}/handle",
-                    cat.HANDLE,
-                    _local_box_bounds(obj, (hx, -0.08, zc - 0.02), (hx + 0.05, 0.08, zc + 0.02)),
-                ),
-                parent=drawer,
-                relation=Relation.OF,
-            )
+    """The object's parts (doors, drawers, handles), each `of` its parent, in build order."""
+    parts = object_kind(obj.category).parts
+    for part in [] if parts is None else parts(obj):
+        bounds = _local_box_bounds(obj, part.lo_m, part.hi_m)
+        node = _node(part.name, part.label, bounds, **part.attributes)
+        graph.add_node(node, parent=part.parent, relation=Relation.OF)
 
 
 def ground_truth(scene: Scene) -> ObjectGraph:
@@ -150,8 +91,7 @@ def ground_truth(scene: Scene) -> ObjectGraph:
     # supports first, so `on` edges always find their parent
     ordered = sorted(visible, key=lambda o: o.on is not None)
     for obj in [*ordered, *scene.hidden_objects]:
-        bounds = _cloth_bounds(obj, scene) if obj.category == cat.CLOTH else _object_bounds(obj)
-        node = _node(obj.name, obj.category, bounds, hidden=obj.hidden)
+        node = _node(obj.name, obj.category, _object_bounds(obj, scene), hidden=obj.hidden)
         if obj.hidden:
             assert obj.host is not None and obj.relation is not None
             graph.add_node(node, parent=obj.host, relation=Relation.parse(obj.relation))
@@ -162,7 +102,7 @@ def ground_truth(scene: Scene) -> ObjectGraph:
         if not obj.hidden:
             _add_parts(graph, obj)
     for reveal in reveals(scene).values():  # what acting on a host would show
-        graph.node(reveal.host).attributes["reveals_with"] = reveal.skill
+        graph.node(reveal.host).attributes["reveals_with"] = reveal.skill.value
     return graph
 
 
@@ -174,11 +114,14 @@ def reveals(scene: Scene) -> dict[str, Reveal]:
         hidden_by.setdefault(obj.host, []).append(obj.name)
     out: dict[str, Reveal] = {}
     for host, names in hidden_by.items():
-        label = cat.DRAWER if "/drawer_" in host else scene.object(host).category
-        out[host] = Reveal(host, label, REVEAL_SKILL[label], tuple(sorted(names)))
+        obj = scene.object(host.split("/")[0])
+        kind = object_kind(obj.category)
+        assert kind.revealed_by is not None  # the schema lets only hosts hide things
+        label = kind.part_label(obj, host)
+        out[host] = Reveal(host, label, kind.revealed_by, tuple(sorted(names)))
     return out
 
 
-def required_skills(scene: Scene) -> list[tuple[str, str]]:
+def required_skills(scene: Scene) -> list[tuple[Skill, str]]:
     """(skill, host) pairs a task needs: every host that hides something, in name order."""
     return sorted((r.skill, r.host) for r in reveals(scene).values())

@@ -11,25 +11,12 @@ import math
 
 import numpy as np
 
-from curiousbot import categories as cat
 from curiousbot.errors import SceneError
-from curiousbot.sim.objects import CATEGORY_DEFAULTS
-from curiousbot.sim.objects.box import WALL_M as BOX_WALL_M
-from curiousbot.sim.objects.cabinet import PANEL_M as CABINET_PANEL_M
-from curiousbot.sim.objects.cabinet import interior_floor_z
-from curiousbot.sim.objects.cloth import DROP_CLEARANCE_M
-from curiousbot.sim.objects.drawer_unit import CLEARANCE_M, drawer_floor_z, slot_height
-from curiousbot.sim.objects.drawer_unit import PANEL_M as DRAWER_PANEL_M
-from curiousbot.sim.objects.furniture import LEG_M, table_top_z
+from curiousbot.sim.objects import CATEGORY_DEFAULTS, OBJECT_KINDS, object_kind
+from curiousbot.sim.objects.kind import footprint_radius_m
 from curiousbot.sim.scene import HiddenSpec, Jitter, PlacedObject, Pose2, Scene, SceneFile
 
-BEHIND_GAP_M = 0.08  # clearance between a host and what hides behind it
 SLOT_GAP_M = 0.02  # between objects hidden side by side in one host
-# A cloth hides only what it drapes over with room to spare: objects up to this tall, and
-# this much cloth beyond the hidden objects' footprint on every side (a taller, narrow
-# object lets the coarse grid slide off its top; measured with a 0.24 m bottle).
-CLOTH_MAX_COVER_HEIGHT_M = 0.15
-CLOTH_SKIRT_M = 0.12
 MAX_TRIES = 300
 
 
@@ -38,13 +25,9 @@ def _jittered(pose: Pose2, jitter: Jitter, rng: np.random.Generator) -> Pose2:
     return Pose2(x=pose.x + dx, y=pose.y + dy, yaw=pose.yaw + dyaw)
 
 
-def _local_to_world(host: PlacedObject, dx: float, dy: float) -> tuple[float, float]:
-    c, s = math.cos(host.pose.yaw), math.sin(host.pose.yaw)
-    return host.pose.x + c * dx - s * dy, host.pose.y + s * dx + c * dy
-
-
-def _footprint_radius(obj: PlacedObject) -> float:
-    return 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
+def _blocks_floor(obj: PlacedObject) -> bool:
+    """Whether others must keep off its footprint (a cloth or a blanket lies flat)."""
+    return OBJECT_KINDS[obj.category].blocks_floor
 
 
 def _diagonal(category: str) -> float:
@@ -72,47 +55,25 @@ def _place_hidden(
     robot_start: Pose2,
     rng: np.random.Generator,
 ) -> PlacedObject:
-    """Place `spec` in/under/behind its host, `offset` metres along the host's width."""
+    """Place `spec` in/under/behind its host, `offset` metres along the host's width (where
+    exactly is the host kind's `place_hidden`)."""
     defaults = CATEGORY_DEFAULTS[spec.category]
-    base_name = host_name.split("/")[0]
-    host = placed[base_name]
-    size = defaults.size_m
+    host = placed[host_name.split("/")[0]]
     yaw = float(rng.uniform(-math.pi, math.pi))
-    z_m = host.z_m
-    host_part = host_name
-    if host.category == cat.CABINET:
-        x, y = _local_to_world(host, -0.05, offset)
-        z_m = interior_floor_z(host)
-    elif host.category == cat.DRAWER_UNIT:
-        if "/" in host_name:
-            index = int(host_name.rsplit("_", 1)[1])
-        else:
-            index = int(rng.integers(host.drawers))
-            host_part = f"{host.name}/drawer_{index}"
-        x, y = _local_to_world(host, 0.0, offset)
-        z_m = drawer_floor_z(host, index)
-    elif spec.relation == "behind":
-        away = np.array([host.pose.x - robot_start.x, host.pose.y - robot_start.y])
-        norm = float(np.linalg.norm(away))
-        direction = away / norm if norm > 1e-6 else np.array([1.0, 0.0])
-        side = np.array([-direction[1], direction[0]])
-        distance = _footprint_radius(host) + 0.5 * max(size[0], size[1]) + BEHIND_GAP_M
-        x, y = np.array([host.pose.x, host.pose.y]) + distance * direction + offset * side
-        z_m = 0.0
-    else:  # inside an upside-down box, under a cloth or a table: on the floor beneath it
-        x, y = _local_to_world(host, 0.0, offset)
-        z_m = 0.0 if host.category != cat.BOX else host.z_m
+    place = object_kind(host.category).place_hidden
+    assert place is not None  # the schema lets only hosts hide things
+    spot = place(host, host_name, offset, defaults.size_m, robot_start, rng)
     return PlacedObject(
         name=spec.name,
         category=spec.category,
-        pose=Pose2(x=float(x), y=float(y), yaw=yaw),
-        z_m=z_m,
-        size_m=size,
+        pose=Pose2(x=float(spot.x_m), y=float(spot.y_m), yaw=yaw),
+        z_m=spot.z_m,
+        size_m=defaults.size_m,
         mass_kg=defaults.mass_kg,
         rgb=spec.rgb or defaults.rgb,
         hidden=True,
         relation=spec.relation,
-        host=host_part,
+        host=spot.host,
     )
 
 
@@ -138,7 +99,7 @@ def _place_distractors(
             others = [*placed.values(), *out]
             if all(
                 o.on is not None
-                or math.hypot(x - o.pose.x, y - o.pose.y) > _footprint_radius(o) + radius + 0.1
+                or math.hypot(x - o.pose.x, y - o.pose.y) > footprint_radius_m(o) + radius + 0.1
                 for o in others
             ):
                 break
@@ -235,7 +196,7 @@ def _check_placement(
     size = scene_file.room.size_m
     walls = _partitions(scene_file)
     floor = [o for o in placed.values() if o.on is None]
-    solid = [o for o in floor if o.category not in (cat.CLOTH, cat.BLANKET)]
+    solid = [o for o in floor if _blocks_floor(o)]
     robot = _robot_footprint(robot_start)
     if not _inside_room(robot, size):
         raise SceneError(f"{where}: robot.start puts the robot through a wall")
@@ -270,7 +231,7 @@ def _check_hidden_room(
     blocked = blocked or any(
         _rectangles_overlap(corners, _corners(o, 0.005))
         for o in placed.values()
-        if o.on is None and o.category not in (cat.CLOTH, cat.BLANKET)
+        if o.on is None and _blocks_floor(o)
     )
     if blocked:
         raise SceneError(
@@ -281,33 +242,14 @@ def _check_hidden_room(
 
 def _inner_floor_m(host: PlacedObject) -> tuple[float, float] | None:
     """Free floor (width, depth) inside or under a host, None where there is no bound."""
-    width, depth, _ = host.size_m
-    if host.category == cat.BOX:
-        return width - 2 * BOX_WALL_M, depth - 2 * BOX_WALL_M
-    if host.category == cat.CABINET:  # objects stand 0.05 m back from the centre
-        return width - 2 * CABINET_PANEL_M, depth - 2 * CABINET_PANEL_M - 0.1
-    if host.category == cat.DRAWER_UNIT:  # the tray between its side walls
-        return width - 4 * DRAWER_PANEL_M - 2 * CLEARANCE_M, depth - 2 * DRAWER_PANEL_M
-    if host.category == cat.TABLE:  # between the legs
-        return width - 2 * LEG_M, depth - 2 * LEG_M
-    if host.category == cat.CLOTH:
-        return width - 2 * CLOTH_SKIRT_M, depth - 2 * CLOTH_SKIRT_M
-    return None
+    inner = object_kind(host.category).inner_floor_m
+    return None if inner is None else inner(host)
 
 
 def _headroom_m(host: PlacedObject) -> float | None:
     """Height free inside or under a host, None where there is no bound."""
-    if host.category == cat.BOX:
-        return host.size_m[2] - 0.02
-    if host.category == cat.CABINET:
-        return host.size_m[2] - 0.05
-    if host.category == cat.DRAWER_UNIT:
-        return slot_height(host) - 0.05
-    if host.category == cat.TABLE:
-        return host.size_m[2] - 0.06
-    if host.category == cat.CLOTH:
-        return CLOTH_MAX_COVER_HEIGHT_M
-    return None
+    headroom = object_kind(host.category).headroom_m
+    return None if headroom is None else headroom(host)
 
 
 def _check_fits(host_name: str, items: list[PlacedObject], placed: dict[str, PlacedObject]) -> None:
@@ -362,7 +304,9 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
             pose = Pose2(
                 x=pose.x + drawn.x - file_pose.x, y=pose.y + drawn.y - file_pose.y, yaw=pose.yaw
             )
-            z_m = table_top_z(table)
+            top = object_kind(table.category).top_z_m
+            assert top is not None  # the schema lets objects stand on supports only
+            z_m = top(table)
         placed[spec.name] = PlacedObject(
             name=spec.name,
             category=spec.category,
@@ -397,10 +341,11 @@ def realize(scene_file: SceneFile, rng: np.random.Generator, seed: int = 0) -> S
     for item in hidden:
         _check_hidden_room(scene_file, item, placed, seed)
     for name, obj in placed.items():
-        if obj.category == cat.CLOTH:  # drop the cloth from just above what it covers
+        clearance = object_kind(obj.category).drop_clearance_m
+        if clearance is not None:  # a drape: dropped from just above what it covers
             covered = [h.z_m + h.size_m[2] for h in hidden if h.host == name]
             if covered:
-                placed[name] = obj.model_copy(update={"z_m": max(covered) + DROP_CLEARANCE_M})
+                placed[name] = obj.model_copy(update={"z_m": max(covered) + clearance})
     occupied = {**placed, **{h.name: h for h in hidden}}
     distractors = _place_distractors(scene_file, occupied, robot_start, rng)
     return Scene(

@@ -9,18 +9,14 @@ short (and a note when the measure passes but the robot sits too far or looks aw
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import mujoco
-import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from curiousbot import categories as cat
+from curiousbot.graph.skill import Skill
 from curiousbot.sim.ground_truth import reveals
-from curiousbot.sim.objects.cloth import VERTICES_PER_SIDE
-from curiousbot.sim.objects.furniture import table_top_z
-from curiousbot.sim.world import FRONT_CAMERA, SimWorld
+from curiousbot.sim.objects import object_kind
+from curiousbot.sim.world import SimWorld
 
 
 class RevealConfig(BaseModel):
@@ -41,7 +37,7 @@ class RevealConfig(BaseModel):
 @dataclass(frozen=True)
 class HostState:
     host: str
-    skill: str
+    skill: Skill
     revealed: bool
     measure: float  # rad, m, fraction or cosine (see `unit`)
     threshold: float
@@ -49,81 +45,17 @@ class HostState:
     note: str = ""  # why it is not revealed although the measure passes
 
 
-def _joint_value(world: SimWorld, joint: str) -> float:
-    return float(world.data.qpos[world.model.joint(joint).qposadr[0]])
-
-
 def host_states(world: SimWorld, config: RevealConfig | None = None) -> dict[str, HostState]:
-    """The reveal state of every host that hides something in `world.scene`."""
+    """The reveal state of every host that hides something in `world.scene`, measured by
+    the host kind's own check (`ObjectKind.reveal`)."""
     config = config or RevealConfig()
     out: dict[str, HostState] = {}
     for host, reveal in reveals(world.scene).items():
-        label = reveal.host_label
-        note = ""
-        if label == cat.CABINET:
-            angle = _joint_value(world, f"{host}/door/hinge")
-            state = (angle, config.door_open_rad, "rad")
-        elif label == cat.DRAWER:
-            joint = world.model.joint(f"{host}/slide")
-            travel = _joint_value(world, f"{host}/slide") / float(joint.range[1])
-            state = (travel, config.drawer_open_fraction, "fraction")
-        elif label == cat.BOX:
-            up_cos = float(world.body_pose(host)[2, 2])
-            # measured as 1 - cos so that larger means more revealed, like the others
-            state = (1.0 - up_cos, 1.0 - config.box_turned_cos, "1-cos")
-        elif label == cat.CLOTH:
-            state = (_cloth_clearance(world, host, reveal.hidden), config.cloth_clear_m, "m")
-        elif label in (cat.CHAIR, cat.LARGE_BOX):
-            placed = world.scene.object(host).pose
-            now = world.body_pose(host)[:2, 3]
-            state = (math.hypot(now[0] - placed.x, now[1] - placed.y), config.pushed_m, "m")
-        elif label == cat.TABLE:
-            top = table_top_z(world.scene.object(host))
-            below = top - float(world.camera_pose(FRONT_CAMERA)[2, 3])
-            state = (below, config.below_top_m, "m")
-            note = _sitting_note(world, reveal.hidden, config)
-        else:  # pragma: no cover - reveals() only yields the labels above
-            continue
-        measure, threshold, unit = state
-        revealed = measure >= threshold and not note
-        out[host] = HostState(host, reveal.skill, revealed, measure, threshold, unit, note)
+        check = object_kind(world.scene.object(host.split("/")[0]).category).reveal
+        assert check is not None  # reveals() only yields hosts
+        state = check(world, host, reveal.hidden, config)
+        revealed = state.measure >= state.threshold and not state.note
+        out[host] = HostState(
+            host, reveal.skill, revealed, state.measure, state.threshold, state.unit, state.note
+        )
     return out
-
-
-def _sitting_note(world: SimWorld, hidden: tuple[str, ...], config: RevealConfig) -> str:
-    """Empty if the front camera is near and faces every object hidden under the table,
-    else what is wrong: a low camera shows what is under a table only from close by."""
-    camera = world.camera_pose(FRONT_CAMERA)
-    axis = camera[:2, 2]
-    heading = math.atan2(axis[1], axis[0])
-    for name in hidden:
-        offset = world.body_pose(name)[:2, 3] - camera[:2, 3]
-        distance = float(np.linalg.norm(offset))
-        if distance > config.sit_within_m:
-            return f"camera {distance:.2f} m from {name!r} (> {config.sit_within_m} m)"
-        bearing = abs(math.remainder(math.atan2(offset[1], offset[0]) - heading, math.tau))
-        if bearing > config.sit_facing_rad:
-            return f"camera turned {bearing:.2f} rad away from {name!r} (> {config.sit_facing_rad})"
-    return ""
-
-
-def _cloth_clearance(world: SimWorld, cloth: str, hidden: tuple[str, ...]) -> float:
-    """Smallest horizontal gap between a cloth vertex (low enough to cover) and a hidden
-    object's footprint circle; negative while the cloth still lies over it."""
-    ids = [
-        mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, f"{cloth}/mesh_{i}")
-        for i in range(VERTICES_PER_SIDE * VERTICES_PER_SIDE)
-    ]
-    vertices = world.data.xpos[ids]
-    gaps = []
-    for name in hidden:
-        obj = world.scene.object(name)
-        centre = world.body_pose(name)[:3, 3]
-        radius = 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
-        low = vertices[:, 2] < centre[2] + obj.size_m[2] + 0.15
-        if not low.any():
-            gaps.append(np.inf)
-            continue
-        distance = np.linalg.norm(vertices[low, :2] - centre[:2], axis=1) - radius
-        gaps.append(float(distance.min()))
-    return min(gaps)

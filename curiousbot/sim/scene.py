@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
 
 import numpy as np
 import yaml
@@ -21,30 +21,22 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from curiousbot import categories as cat
 from curiousbot.errors import SceneError
+from curiousbot.graph.relation import Relation
+from curiousbot.sim.objects import OBJECT_KINDS
 
 SCENES_DIR = Path(__file__).parent / "scenes"
 
-# Literal types so that pydantic lists the valid choices in its errors; kept equal to the
-# shared vocabulary in curiousbot.categories (a test checks it).
-SmallCategory = Literal["toy", "cup", "ball", "shoe", "book", "bottle"]
-Category = Literal[
-    "cabinet",
-    "drawer_unit",
-    "box",
-    "cloth",
-    "chair",
-    "table",
-    "large_box",
-    "blanket",
-    "sofa",
-    "shelf",
-    "toy",
-    "cup",
-    "ball",
-    "shoe",
-    "book",
-    "bottle",
-]
+# The categories are the object kinds of curiousbot.sim.objects (a test checks that they
+# are the shared vocabulary of curiousbot.categories); Literal types so that pydantic lists
+# the valid choices in its errors.
+CATEGORIES: tuple[str, ...] = tuple(OBJECT_KINDS)
+SMALL_CATEGORIES: tuple[str, ...] = tuple(c for c, kind in OBJECT_KINDS.items() if kind.small)
+if TYPE_CHECKING:
+    Category = str
+    SmallCategory = str
+else:
+    Category = Literal[CATEGORIES]
+    SmallCategory = Literal[SMALL_CATEGORIES]
 Task = Literal[
     "flip_boxes",
     "open_drawers",
@@ -54,14 +46,13 @@ Task = Literal[
     "household",
     "custom",
 ]
-CATEGORIES: tuple[str, ...] = get_args(Category)
 TASKS: tuple[str, ...] = get_args(Task)
-# Which host categories may hide something, and how.
+# Which host categories may hide something, and how; which carry objects on their top.
 HOSTS: dict[str, tuple[str, ...]] = {
-    "inside": (cat.CABINET, cat.DRAWER_UNIT, cat.BOX),
-    "under": (cat.CLOTH, cat.TABLE),
-    "behind": (cat.CHAIR, cat.LARGE_BOX),
+    relation.value: tuple(c for c, kind in OBJECT_KINDS.items() if kind.hides is relation)
+    for relation in (Relation.INSIDE, Relation.UNDER, Relation.BEHIND)
 }
+SUPPORTS: tuple[str, ...] = tuple(c for c, kind in OBJECT_KINDS.items() if kind.top_z_m)
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 Vec3 = tuple[float, float, float]
 
@@ -236,14 +227,15 @@ class SceneFile(_Model):
             if obj.on_top_of is not None:
                 support = obj.on_top_of
                 if support not in names or support == obj.name:
-                    valid = [o.name for o in self.objects if o.category in (cat.TABLE, cat.SHELF)]
+                    valid = [o.name for o in self.objects if o.category in SUPPORTS]
                     raise ValueError(
-                        f"{where}.on_top_of: no table or shelf named {support!r}; valid: {valid}"
+                        f"{where}.on_top_of: no {' or '.join(SUPPORTS)} named {support!r};"
+                        f" valid: {valid}"
                     )
-                if names[support] not in (cat.TABLE, cat.SHELF):
+                if names[support] not in SUPPORTS:
                     raise ValueError(
-                        f"{where}.on_top_of: {support!r} is a {names[support]}; only a table or"
-                        " shelf can carry objects"
+                        f"{where}.on_top_of: {support!r} is a {names[support]}; only a"
+                        f" {' or '.join(SUPPORTS)} can carry objects"
                     )
             if not (0.0 < obj.pose.x < sx and 0.0 < obj.pose.y < sy):
                 raise ValueError(

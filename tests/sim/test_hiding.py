@@ -12,8 +12,8 @@ import pytest
 
 from curiousbot.categories import SMALL_OBJECTS
 from curiousbot.errors import SceneError
-from curiousbot.sim.layout import CLOTH_MAX_COVER_HEIGHT_M
 from curiousbot.sim.objects import CATEGORY_DEFAULTS
+from curiousbot.sim.objects.cloth import CLOTH_MAX_COVER_HEIGHT_M
 from curiousbot.sim.scene import load_scene
 from curiousbot.sim.world import FRONT_CAMERA, SimWorld
 

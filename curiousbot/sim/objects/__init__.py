@@ -1,78 +1,71 @@
-"""Procedural MjSpec builders, one small family per module, and each category's defaults.
+"""Object kinds: one module per category, each with its `KIND` record, and their registry.
 
-`CATEGORY_DEFAULTS` holds plausible sizes (width along local y, depth along local x,
-height; metres), masses and colours; `build_object` dispatches on the category.
+`OBJECT_KINDS` maps a category to its `ObjectKind` (defaults, builder, how it hides things,
+parts, reveal check; see `kind.py`). It is filled by importing every module of this
+package that defines `KIND`, so adding a category is adding one module (and its label to
+the shared vocabulary in `curiousbot.categories`; see docs/scenes.md). Modules without a
+`KIND` hold what several kinds share: `base` (builder helpers), `kind` (the record),
+`small` (the small objects' common body).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import importlib
+import pkgutil
+from typing import TYPE_CHECKING
 
-from curiousbot.categories import SMALL_OBJECTS
+from curiousbot.categories import ALL_LABELS
 from curiousbot.errors import SceneError
-from curiousbot.sim.objects.base import BuildContext, SimObject
-from curiousbot.sim.scene import PlacedObject
+from curiousbot.sim.objects.kind import CategoryDefaults, ObjectKind
 
-Vec3 = tuple[float, float, float]
+if TYPE_CHECKING:
+    from curiousbot.sim.objects.base import BuildContext, SimObject
+    from curiousbot.sim.scene import PlacedObject
 
 
-@dataclass(frozen=True)
-class CategoryDefaults:
-    size_m: Vec3
-    mass_kg: float
-    rgb: Vec3
+def _discover() -> dict[str, ObjectKind]:
+    """Every `KIND` of this package, in the order of the shared vocabulary."""
+    found: dict[str, ObjectKind] = {}
+    for info in pkgutil.iter_modules(__path__):
+        kind = getattr(importlib.import_module(f"{__name__}.{info.name}"), "KIND", None)
+        if isinstance(kind, ObjectKind):
+            found[kind.category] = kind
+    order = {label: index for index, label in enumerate(ALL_LABELS)}
+    return dict(sorted(found.items(), key=lambda item: (order.get(item[0], len(order)), item[0])))
 
+
+OBJECT_KINDS: dict[str, ObjectKind] = _discover()
+"""Category -> its record, in the order of `curiousbot.categories.ALL_LABELS`."""
 
 CATEGORY_DEFAULTS: dict[str, CategoryDefaults] = {
-    "cabinet": CategoryDefaults((0.6, 0.45, 0.8), 25.0, (0.55, 0.36, 0.22)),
-    "drawer_unit": CategoryDefaults((0.6, 0.45, 0.75), 30.0, (0.80, 0.72, 0.58)),
-    "box": CategoryDefaults((0.32, 0.32, 0.22), 0.6, (0.85, 0.55, 0.25)),
-    "cloth": CategoryDefaults((0.6, 0.6, 0.01), 0.2, (0.25, 0.45, 0.80)),
-    "chair": CategoryDefaults((0.45, 0.45, 0.85), 5.0, (0.45, 0.25, 0.15)),
-    "table": CategoryDefaults((1.0, 0.7, 0.72), 20.0, (0.62, 0.45, 0.30)),
-    "large_box": CategoryDefaults((0.6, 0.5, 0.55), 4.0, (0.72, 0.58, 0.38)),
-    "blanket": CategoryDefaults((0.8, 0.6, 0.01), 0.5, (0.80, 0.25, 0.30)),
-    "sofa": CategoryDefaults((1.8, 0.85, 0.85), 60.0, (0.30, 0.35, 0.45)),
-    "shelf": CategoryDefaults((0.8, 0.35, 1.2), 20.0, (0.70, 0.60, 0.45)),
-    "toy": CategoryDefaults((0.12, 0.10, 0.12), 0.15, (0.95, 0.80, 0.10)),
-    "cup": CategoryDefaults((0.08, 0.08, 0.10), 0.2, (0.90, 0.20, 0.20)),
-    "ball": CategoryDefaults((0.12, 0.12, 0.12), 0.3, (0.20, 0.75, 0.30)),
-    "shoe": CategoryDefaults((0.11, 0.28, 0.10), 0.4, (0.15, 0.15, 0.18)),
-    "book": CategoryDefaults((0.17, 0.24, 0.04), 0.5, (0.20, 0.30, 0.70)),
-    "bottle": CategoryDefaults((0.07, 0.07, 0.24), 0.5, (0.20, 0.60, 0.85)),
+    category: kind.defaults for category, kind in OBJECT_KINDS.items()
 }
+"""Category -> default size (width along local y, depth along local x, height), mass, rgb."""
 
 
-def _builders() -> dict[str, Callable[[BuildContext, PlacedObject], SimObject]]:
-    from curiousbot.sim.objects import furniture
-    from curiousbot.sim.objects.box import build_box
-    from curiousbot.sim.objects.cabinet import build_cabinet
-    from curiousbot.sim.objects.cloth import build_cloth
-    from curiousbot.sim.objects.drawer_unit import build_drawer_unit
-    from curiousbot.sim.objects.small import build_small
-
-    return {
-        "cabinet": build_cabinet,
-        "drawer_unit": build_drawer_unit,
-        "table": furniture.build_table,
-        "chair": furniture.build_chair,
-        "large_box": furniture.build_large_box,
-        "sofa": furniture.build_sofa,
-        "shelf": furniture.build_shelf,
-        "blanket": furniture.build_blanket,
-        "box": build_box,
-        "cloth": build_cloth,
-        **{category: build_small for category in SMALL_OBJECTS},
-    }
+def object_kind(category: str) -> ObjectKind:
+    """The record of `category`, or `SceneError` listing the known ones."""
+    try:
+        return OBJECT_KINDS[category]
+    except KeyError:
+        raise SceneError(f"no object kind {category!r}; valid: {', '.join(OBJECT_KINDS)}") from None
 
 
 def build_object(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     """Add `obj` to the spec in `ctx` and describe what was built."""
-    builders = _builders()
-    if obj.category not in builders:
+    if obj.category not in OBJECT_KINDS:
         raise SceneError(
             f"object {obj.name!r}: no builder for category {obj.category!r};"
-            f" valid: {', '.join(sorted(builders))}"
+            f" valid: {', '.join(sorted(OBJECT_KINDS))}"
         )
-    return builders[obj.category](ctx, obj)
+    return OBJECT_KINDS[obj.category].build(ctx, obj)
+
+
+__all__ = [
+    "CATEGORY_DEFAULTS",
+    "OBJECT_KINDS",
+    "CategoryDefaults",
+    "ObjectKind",
+    "build_object",
+    "object_kind",
+]

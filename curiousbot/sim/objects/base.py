@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
-from curiousbot.sim.scene import PlacedObject
+if TYPE_CHECKING:
+    from curiousbot.sim.scene import PlacedObject
 
 Vec3 = tuple[float, float, float]
 
@@ -186,3 +188,17 @@ def object_body(
         joint_name = f"{obj.name}/free"
         joint.name = joint_name
     return body, joint_name
+
+
+def single_segment(
+    obj: PlacedObject, free_joint: str | None = None, *, graspable: bool = False
+) -> SimObject:
+    """What a one-body object without parts is: one segment, optionally free and graspable."""
+    return SimObject(
+        name=obj.name,
+        category=obj.category,
+        body=obj.name,
+        free_joint=free_joint,
+        graspable=[obj.name] if graspable else [],
+        segments=[Segment(obj.name, obj.category, [obj.name])],
+    )

@@ -6,8 +6,32 @@ beneath it; flipping it over shows what was inside.
 
 from __future__ import annotations
 
-from curiousbot.sim.objects.base import BuildContext, Segment, SimObject, add_box, object_body
-from curiousbot.sim.scene import PlacedObject
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from curiousbot import categories as cat
+from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
+from curiousbot.sim.objects.base import (
+    BuildContext,
+    SimObject,
+    add_box,
+    object_body,
+    single_segment,
+)
+from curiousbot.sim.objects.kind import (
+    CategoryDefaults,
+    HidingSpot,
+    ObjectKind,
+    RevealMeasure,
+    local_to_world,
+)
+
+if TYPE_CHECKING:
+    from curiousbot.sim.reveal_state import RevealConfig
+    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.world import SimWorld
 
 WALL_M = 0.01
 
@@ -24,11 +48,38 @@ def build_box(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         add_box(
             body, ctx, (hx - WALL_M, t, hz), (0.0, sign * (hy - t), hz), obj.rgb, mass_kg=wall_mass
         )
-    return SimObject(
-        name=obj.name,
-        category=obj.category,
-        body=obj.name,
-        free_joint=joint,
-        graspable=[obj.name],
-        segments=[Segment(obj.name, obj.category, [obj.name])],
-    )
+    return single_segment(obj, joint, graspable=True)
+
+
+def _place_inside(
+    host: PlacedObject,
+    host_name: str,
+    offset: float,
+    size_m: tuple[float, float, float],
+    robot_start: Pose2,
+    rng: np.random.Generator,
+) -> HidingSpot:
+    """Beneath the upside-down box, on whatever it stands on."""
+    x, y = local_to_world(host, 0.0, offset)
+    return HidingSpot(x, y, host.z_m, host_name)
+
+
+def _turned_over(
+    world: SimWorld, host: str, hidden: tuple[str, ...], config: RevealConfig
+) -> RevealMeasure:
+    """1 - cos of the box's up axis to world z, so that larger means more revealed."""
+    up_cos = float(world.body_pose(host)[2, 2])
+    return RevealMeasure(1.0 - up_cos, 1.0 - config.box_turned_cos, "1-cos")
+
+
+KIND = ObjectKind(
+    category=cat.BOX,
+    defaults=CategoryDefaults((0.32, 0.32, 0.22), 0.6, (0.85, 0.55, 0.25)),
+    build=build_box,
+    hides=Relation.INSIDE,
+    revealed_by=Skill.FLIP,
+    place_hidden=_place_inside,
+    inner_floor_m=lambda host: (host.size_m[0] - 2 * WALL_M, host.size_m[1] - 2 * WALL_M),
+    headroom_m=lambda host: host.size_m[2] - 0.02,
+    reveal=_turned_over,
+)

@@ -6,8 +6,14 @@ on its -y edge about -z so a positive joint angle swings it out.
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
 
+import mujoco
+import numpy as np
+
+from curiousbot import categories as cat
+from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
 from curiousbot.sim.objects.base import (
     BuildContext,
     Segment,
@@ -16,7 +22,20 @@ from curiousbot.sim.objects.base import (
     object_body,
     scaled_rgb,
 )
-from curiousbot.sim.scene import PlacedObject
+from curiousbot.sim.objects.kind import (
+    CategoryDefaults,
+    HidingSpot,
+    ObjectKind,
+    PartBox,
+    RevealMeasure,
+    joint_position,
+    local_to_world,
+)
+
+if TYPE_CHECKING:
+    from curiousbot.sim.reveal_state import RevealConfig
+    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.world import SimWorld
 
 PANEL_M = 0.02  # carcass panel thickness
 DOOR_M = 0.02
@@ -121,3 +140,58 @@ def build_cabinet(ctx: BuildContext, obj: PlacedObject) -> SimObject:
             Segment(handle.name, "handle", [handle.name]),
         ],
     )
+
+
+def _place_inside(
+    host: PlacedObject,
+    host_name: str,
+    offset: float,
+    size_m: tuple[float, float, float],
+    robot_start: Pose2,
+    rng: np.random.Generator,
+) -> HidingSpot:
+    """On the cabinet's floor, 0.05 m back from the centre, `offset` along its width."""
+    x, y = local_to_world(host, -0.05, offset)
+    return HidingSpot(x, y, interior_floor_z(host), host_name)
+
+
+def _inner_floor_m(host: PlacedObject) -> tuple[float, float]:
+    width, depth, _ = host.size_m
+    return width - 2 * PANEL_M, depth - 2 * PANEL_M - 0.1  # objects stand 0.05 m back
+
+
+def _parts(obj: PlacedObject) -> list[PartBox]:
+    width, depth, height = obj.size_m
+    hx, hy = depth / 2.0, width / 2.0
+    door = f"{obj.name}/door"
+    hz = min(height / 2.0, 0.55)
+    return [
+        PartBox(door, cat.DOOR, obj.name, (hx, -hy, 0.0), (hx + DOOR_M, hy, height)),
+        PartBox(
+            f"{door}/handle",
+            cat.HANDLE,
+            door,
+            (hx + DOOR_M, hy - 0.08, hz - 0.07),
+            (hx + DOOR_M + 0.045, hy - 0.04, hz + 0.07),
+        ),
+    ]
+
+
+def _door_angle(
+    world: SimWorld, host: str, hidden: tuple[str, ...], config: RevealConfig
+) -> RevealMeasure:
+    return RevealMeasure(joint_position(world, f"{host}/door/hinge"), config.door_open_rad, "rad")
+
+
+KIND = ObjectKind(
+    category=cat.CABINET,
+    defaults=CategoryDefaults((0.6, 0.45, 0.8), 25.0, (0.55, 0.36, 0.22)),
+    build=build_cabinet,
+    hides=Relation.INSIDE,
+    revealed_by=Skill.OPEN,
+    place_hidden=_place_inside,
+    inner_floor_m=_inner_floor_m,
+    headroom_m=lambda host: host.size_m[2] - 0.05,
+    parts=_parts,
+    reveal=_door_angle,
+)

@@ -5,8 +5,14 @@ Each drawer is an open tray on a slide joint along local +x with a bar handle on
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
 
+import mujoco
+import numpy as np
+
+from curiousbot import categories as cat
+from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
 from curiousbot.sim.objects.base import (
     BuildContext,
     Segment,
@@ -16,7 +22,20 @@ from curiousbot.sim.objects.base import (
     scaled_rgb,
 )
 from curiousbot.sim.objects.cabinet import add_bar_handle
-from curiousbot.sim.scene import PlacedObject
+from curiousbot.sim.objects.kind import (
+    CategoryDefaults,
+    HidingSpot,
+    ObjectKind,
+    PartBox,
+    RevealMeasure,
+    joint_position,
+    local_to_world,
+)
+
+if TYPE_CHECKING:
+    from curiousbot.sim.reveal_state import RevealConfig
+    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.world import SimWorld
 
 PANEL_M = 0.02
 PLINTH_M = 0.05
@@ -112,3 +131,73 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
         graspable=graspable,
         segments=segments,
     )
+
+
+def _place_inside(
+    host: PlacedObject,
+    host_name: str,
+    offset: float,
+    size_m: tuple[float, float, float],
+    robot_start: Pose2,
+    rng: np.random.Generator,
+) -> HidingSpot:
+    """In the named drawer (`unit/drawer_1`), or in one the seed picks when the unit is named."""
+    if "/" in host_name:
+        index = int(host_name.rsplit("_", 1)[1])
+    else:
+        index = int(rng.integers(host.drawers))
+        host_name = f"{host.name}/drawer_{index}"
+    x, y = local_to_world(host, 0.0, offset)
+    return HidingSpot(x, y, drawer_floor_z(host, index), host_name)
+
+
+def _inner_floor_m(host: PlacedObject) -> tuple[float, float]:
+    width, depth, _ = host.size_m
+    return width - 4 * PANEL_M - 2 * CLEARANCE_M, depth - 2 * PANEL_M  # the tray's floor
+
+
+def _parts(obj: PlacedObject) -> list[PartBox]:
+    width, depth, _ = obj.size_m
+    hx, hy = depth / 2.0, width / 2.0
+    slot = slot_height(obj)
+    parts = []
+    for index in range(obj.drawers):
+        drawer = f"{obj.name}/drawer_{index}"
+        z0 = PLINTH_M + index * slot
+        zc = z0 + slot / 2.0
+        parts += [
+            PartBox(
+                drawer, cat.DRAWER, obj.name, (-hx, -hy, z0), (hx, hy, z0 + slot), {"index": index}
+            ),
+            PartBox(
+                f"{drawer}/handle",
+                cat.HANDLE,
+                drawer,
+                (hx, -0.08, zc - 0.02),
+                (hx + 0.05, 0.08, zc + 0.02),
+            ),
+        ]
+    return parts
+
+
+def _drawer_pulled(
+    world: SimWorld, host: str, hidden: tuple[str, ...], config: RevealConfig
+) -> RevealMeasure:
+    """How far the drawer `host` (`unit/drawer_i`) is out, as a fraction of its travel."""
+    joint = f"{host}/slide"
+    travel = joint_position(world, joint) / float(world.model.joint(joint).range[1])
+    return RevealMeasure(travel, config.drawer_open_fraction, "fraction")
+
+
+KIND = ObjectKind(
+    category=cat.DRAWER_UNIT,
+    defaults=CategoryDefaults((0.6, 0.45, 0.75), 30.0, (0.80, 0.72, 0.58)),
+    build=build_drawer_unit,
+    hides=Relation.INSIDE,
+    revealed_by=Skill.OPEN,
+    place_hidden=_place_inside,
+    inner_floor_m=_inner_floor_m,
+    headroom_m=lambda host: slot_height(host) - 0.05,
+    parts=_parts,
+    reveal=_drawer_pulled,
+)
