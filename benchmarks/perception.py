@@ -47,9 +47,10 @@ from rich.console import Console
 from rich.table import Table
 
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
-from curiousbot.perception import GraphConstructor, SimDetector
+from curiousbot.perception import GraphConstructor
 from curiousbot.perception.constructor import STAGES
 from curiousbot.robots.base import SE2Pose
+from curiousbot.robots.sim import SimDetector
 
 SCENES = (
     "cabinet_corner",
@@ -92,7 +93,9 @@ def render_scenes(width: int, height: int, seed: int):
         for heading in HEADINGS_RAD:
             robot.move_base(SE2Pose(start.x, start.y, start.yaw + heading))
             frame = robot.observe()
-            frames.append((frame, frame.world_T_camera_true, detector.detect(frame.rgb, frame)))
+            frames.append(
+                (frame, frame.truth.world_T_camera_true, detector.detect(frame.rgb, frame))
+            )
         out.append((name, (float(scene.room.size_m[0]), float(scene.room.size_m[1])), frames))
         world.close()
     return out
@@ -112,7 +115,9 @@ def render_tour(width: int, height: int, seed: int):
             yaw = scene.robot_start.yaw + step * 2 * math.pi / TOUR_HEADINGS
             robot.move_base(SE2Pose(x, y, yaw))
             frame = robot.observe()
-            frames.append((frame, frame.world_T_camera_true, detector.detect(frame.rgb, frame)))
+            frames.append(
+                (frame, frame.truth.world_T_camera_true, detector.detect(frame.rgb, frame))
+            )
     world.close()
     room = (float(scene.room.size_m[0]), float(scene.room.size_m[1]))
     return TOUR_SCENE, room, frames

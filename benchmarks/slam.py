@@ -33,12 +33,13 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from curiousbot.components import BUILTIN
 from curiousbot.robots.base import SE2Pose
-from curiousbot.robots.sim import SimRobot
+from curiousbot.robots.sim import SIM_COMPONENTS, SimRobot, sim_truth
 from curiousbot.sim import list_scenes, load_scene
 from curiousbot.sim.scene import Scene
 from curiousbot.sim.world import SimWorld
-from curiousbot.slam import SlamConfig, absolute_trajectory_error, make_pose_estimator
+from curiousbot.slam import SlamConfig, SlamError, absolute_trajectory_error
 
 ESTIMATORS = ("odometry", "rgbd", "ground_truth")
 ROBOT_RADIUS_M = 0.6  # clearance kept from walls and object footprints
@@ -105,7 +106,9 @@ class Explorer:
         self.scene, self.robot, self.rng = scene, robot, rng
         self.space = FreeSpace(scene)
         self.estimators = {
-            name: make_pose_estimator(config.model_copy(update={"estimator": name}))
+            name: (BUILTIN | SIM_COMPONENTS).build_pose_estimator(
+                config.model_copy(update={"estimator": name})
+            )
             for name in ESTIMATORS
         }
         self.poses: dict[str, list[np.ndarray]] = {name: [] for name in ESTIMATORS}
@@ -116,8 +119,9 @@ class Explorer:
 
     def observe(self) -> None:
         frame = self.robot.observe("front")
-        assert frame.world_T_camera_true is not None  # the sim robot always knows it
-        self.truth.append(frame.world_T_camera_true)
+        true_pose = sim_truth(frame, "the SLAM benchmark", SlamError).world_T_camera_true
+        assert true_pose is not None  # the sim robot always knows it
+        self.truth.append(true_pose)
         for name, estimator in self.estimators.items():
             t0, c0 = time.perf_counter(), time.process_time()
             self.poses[name].append(estimator.estimate(frame))

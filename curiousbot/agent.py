@@ -1,10 +1,10 @@
 """The exploration loop's perception half: observe, localise, detect, update, plan.
 
 `Explorer` gets a `Robot` (never a concrete backend), a detector, a pose estimator, a
-graph constructor and a planner. This module holds what runs today: one perception step
-(`perceive`), a look-around from where the robot stands (`survey`) and the choice of the
-next step (`plan`). Executing that step with the skills closes the loop once the skill
-library lands.
+graph constructor and a planner; `curiousbot.factory.build_explorer` wires them from one
+`ExplorerConfig`. This module holds what runs today: one perception step (`perceive`), a
+look-around from where the robot stands (`survey`) and the choice of the next step
+(`plan`). Executing that step with the skills closes the loop once the skill library lands.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.object_graph import ObjectGraph
@@ -27,7 +28,7 @@ from curiousbot.planning.base import (
     Planner,
     PlanStep,
 )
-from curiousbot.robots.base import Frame, Robot, SE2Pose
+from curiousbot.robots.base import Frame, Matrix4, Robot, SE2Pose
 from curiousbot.slam.base import PoseEstimator
 
 log = logging.getLogger(__name__)
@@ -50,6 +51,7 @@ class PerceptionStep:
     frame: Frame
     stats: UpdateStats
     detections: list[FrameDetection] = field(default_factory=list)  # this frame's, 3D
+    world_T_camera: Matrix4 | None = None  # the pose estimator's camera pose for the frame
 
 
 @dataclass
@@ -61,6 +63,7 @@ class Explorer:
     pose_estimator: PoseEstimator
     constructor: GraphConstructor
     planner: Planner
+    survey_config: SurveyConfig = field(default_factory=lambda: SurveyConfig())
     history: list[ExecutedStep] = field(default_factory=list)
     frames_seen: int = 0
     last_step: PerceptionStep | None = None
@@ -77,7 +80,10 @@ class Explorer:
         stats = self.constructor.update(frame, world_T_camera, detections)
         self.frames_seen += 1
         self.last_step = PerceptionStep(
-            frame, stats, self._frame_detections(frame, world_T_camera, detections)
+            frame,
+            stats,
+            self._frame_detections(frame, world_T_camera, detections),
+            world_T_camera=world_T_camera,
         )
         log.info(
             "frame %d: %d detections, %d new nodes, %.1f ms",
@@ -124,11 +130,12 @@ class Explorer:
         config: SurveyConfig | None = None,
         on_view: Callable[[int, PerceptionStep], None] | None = None,
     ) -> list[PerceptionStep]:
-        """Turn in place through `headings` views and perceive at each.
+        """Turn in place through `headings` views and perceive at each (settings: `config`,
+        else the explorer's `survey_config`).
 
         A failed turn is logged and the view is taken from wherever the robot stopped.
         """
-        config = config or SurveyConfig()
+        config = config or self.survey_config
         start = self.robot.odometry()
         steps: list[PerceptionStep] = []
         for index in range(config.headings):
@@ -143,6 +150,18 @@ class Explorer:
         if config.return_to_start and config.headings > 1:
             self.robot.move_base(start)
         return steps
+
+    def world_T_odom(self) -> Matrix4:
+        """The latest SLAM correction (4x4, world <- odometry); identity before any frame.
+
+        What skills need to command the robot, which takes poses in its odometry frame, at
+        places the graph gives in the world frame (`SkillContext.world_T_odom`).
+        """
+        last = self.last_step
+        if last is None or last.world_T_camera is None:
+            return np.eye(4)
+        odom_T_camera = np.asarray(last.frame.world_T_camera_odom, dtype=np.float64)
+        return np.asarray(last.world_T_camera, dtype=np.float64) @ np.linalg.inv(odom_T_camera)
 
     def plan(self, task: str = "explore") -> PlanStep:
         """The planner's next step on the current graph, nearest-first from the robot.

@@ -32,7 +32,7 @@ PARTS = (DOOR, DRAWER, HANDLE)
 ALL_LABELS = FURNITURE + PARTS + SMALL_OBJECTS
 
 # Label pairs an open-vocabulary detector mixes up. One table for both sides: the
-# simulated detector confuses exactly these (curiousbot.perception.sim_detector), and the
+# simulated detector confuses exactly these (curiousbot.robots.sim.detector), and the
 # graph constructor counts a detection lying inside a node of a similar label as a vote on
 # that node's label rather than a new object (curiousbot.perception.constructor).
 SIMILAR_LABELS: tuple[tuple[str, str], ...] = (

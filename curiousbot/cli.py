@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import json
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import partial
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 from rich.console import Console
 
 from curiousbot.errors import CuriousbotError
+
+if TYPE_CHECKING:
+    from curiousbot.config import ExplorerConfig
 
 app = typer.Typer(
     name="curiousbot",
@@ -208,54 +211,80 @@ def plan(
     _dump(result)
 
 
+ConfigFile = Annotated[
+    Path | None,
+    typer.Option(
+        "--config", help="Pipeline configuration YAML (see `curiousbot config`); options win."
+    ),
+]
+
+
+def _pipeline_config(path: Path | None, overrides: Mapping[str, object]) -> ExplorerConfig:
+    """The configuration of a simulated run: FILE (or the defaults) with the options over it."""
+    from curiousbot.components import BUILTIN
+    from curiousbot.config import ExplorerConfig, load_config, with_overrides
+    from curiousbot.robots.sim import SIM_COMPONENTS
+
+    components = BUILTIN | SIM_COMPONENTS
+    config = ExplorerConfig() if path is None else load_config(path, components)
+    return with_overrides(config, overrides, components)
+
+
+@app.command("config")
+def show_config(config_file: ConfigFile = None) -> None:
+    """Print the pipeline configuration as YAML: the defaults, or FILE checked and completed.
+
+    Save it, edit what you need and pass it back with `--config FILE` to `survey` or
+    `perceive`. Secrets (an LLM api_key) are never printed: set them in the environment.
+    """
+    from curiousbot.components import BUILTIN
+    from curiousbot.config import config_to_yaml
+    from curiousbot.robots.sim import SIM_COMPONENTS
+
+    config = run_or_exit(lambda: _pipeline_config(config_file, {}))
+    typer.echo(config_to_yaml(config, BUILTIN | SIM_COMPONENTS), nl=False)
+
+
 @app.command()
 def perceive(
     scene: Annotated[str, typer.Argument(help="Built-in scene name or path to a scene YAML.")],
     seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the noise.")] = 0,
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/perceive"),
-    views: Annotated[int, typer.Option("--views", min=1, max=12, help="Headings to look.")] = 3,
-    noise: Annotated[bool, typer.Option("--noise/--no-noise", help="Detector noise.")] = True,
-    estimator: Annotated[str, typer.Option("--slam", help="odometry|rgbd|ground_truth")] = "rgbd",
+    views: Annotated[
+        int | None,
+        typer.Option("--views", min=1, max=36, help="Headings to look (default: the config's)."),
+    ] = None,
+    noise: Annotated[
+        bool | None, typer.Option("--noise/--no-noise", help="Detector noise (default: on).")
+    ] = None,
+    estimator: Annotated[
+        str | None, typer.Option("--slam", help="odometry|rgbd|ground_truth (default: rgbd)")
+    ] = None,
+    config_file: ConfigFile = None,
 ) -> None:
     """Look around from the robot's start and build the object graph from rendered frames.
 
-    Writes graph.json and graph.txt in OUT and prints the DFS text. Camera poses come from
-    the configured pose estimator (`--slam`); detections from the simulated detector.
+    Writes graph.json and graph.txt in OUT and prints the DFS text. The look-around, the
+    pose estimator and the detector are the configured pipeline's (`survey` without the
+    planning and scoring).
     """
-    from curiousbot.sim.gl import configure_gl
-
-    configure_gl()  # the headless GL backend, before anything imports mujoco
-
-    import numpy as np
-
+    from curiousbot.eval.session import sim_session
     from curiousbot.graph.io import save_graph
     from curiousbot.graph.serialize import serialize as serialize_graph
-    from curiousbot.mapping import VoxelMap, VoxelMapConfig
-    from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
-    from curiousbot.robots.base import SE2Pose
-    from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
     from curiousbot.sim.scene import load_scene
-    from curiousbot.sim.world import SimWorld
-    from curiousbot.slam import make_pose_estimator
 
     def run() -> str:
-        pose_estimator = make_pose_estimator(estimator)
         loaded = load_scene(scene, seed=seed)
-        room = loaded.room
-        vmap = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
-        constructor = GraphConstructor(space_map=vmap)
-        detector = SimDetector(SimDetectorConfig(noise=noise), np.random.default_rng(seed))
-        with SimWorld.from_scene(loaded) as world:
-            robot = SimRobot(world, SimRobotConfig(hand_camera=False), np.random.default_rng(seed))
-            start = robot.odometry()
-            for index in range(views):
-                yaw = start.yaw + (index - (views - 1) / 2.0) * 0.35
-                robot.move_base(SE2Pose(start.x, start.y, yaw))
-                frame = robot.observe()
-                detections = detector.detect(frame.rgb, frame)
-                constructor.update(frame, pose_estimator.estimate(frame), detections)
-        text = serialize_graph(constructor.graph)
-        save_graph(constructor.graph, out / "graph.json")
+        overrides = {
+            "survey.headings": views,
+            "detector.settings.sim.noise": noise,
+            "slam.estimator": estimator,
+        }
+        with sim_session(loaded, _pipeline_config(config_file, overrides), seed=seed) as session:
+            session.explorer.survey()
+            graph = session.explorer.graph
+        text = serialize_graph(graph)
+        save_graph(graph, out / "graph.json")
         (out / "graph.txt").write_text(text, encoding="utf-8")
         return text
 
@@ -267,31 +296,40 @@ def survey(
     scene: Annotated[str, typer.Argument(help="Built-in scene name or path to a scene YAML.")],
     seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the noise.")] = 0,
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/survey"),
-    planner: Annotated[str, typer.Option("--planner", help="rule|llm|heuristic|memoryless")] = (
-        "rule"
-    ),
-    estimator: Annotated[str, typer.Option("--slam", help="odometry|rgbd|ground_truth")] = "rgbd",
-    headings: Annotated[int, typer.Option("--headings", min=1, max=36, help="Views.")] = 5,
+    planner: Annotated[
+        str | None, typer.Option("--planner", help="rule|llm|heuristic|memoryless (default: rule)")
+    ] = None,
+    estimator: Annotated[
+        str | None, typer.Option("--slam", help="odometry|rgbd|ground_truth (default: rgbd)")
+    ] = None,
+    headings: Annotated[
+        int | None, typer.Option("--headings", min=1, max=36, help="Views (default: 5).")
+    ] = None,
+    config_file: ConfigFile = None,
 ) -> None:
     """Look around in a simulated scene with SLAM, build the graph, plan, and score it.
 
     Writes graph.json, graph.txt, gt.json, plan.json, metrics.json and view_<i>.png in OUT.
+    The pipeline is `--config FILE` (default: the defaults), the options over it.
     """
     from rich.progress import Progress
 
-    from curiousbot.agent import SurveyConfig
     from curiousbot.eval.survey import run_survey
 
     def run() -> dict[str, object]:
+        overrides = {
+            "planning.planner": planner,
+            "slam.estimator": estimator,
+            "survey.headings": headings,
+        }
+        config = _pipeline_config(config_file, overrides)
         with Progress(console=err_console, transient=True) as progress:
-            task = progress.add_task(f"surveying {scene}", total=headings)
+            task = progress.add_task(f"surveying {scene}", total=config.survey.headings)
             result = run_survey(
                 scene,
                 out,
                 seed=seed,
-                planner=planner,
-                estimator=estimator,
-                survey=SurveyConfig(headings=headings),
+                config=config,
                 on_view=lambda index, step: progress.advance(task),
             )
         return result.metrics

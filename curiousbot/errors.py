@@ -22,6 +22,10 @@ class SceneError(CuriousbotError):
     """A scene file or built-in scene name that is invalid."""
 
 
+class ConfigError(CuriousbotError):
+    """A configuration (file or override) that is invalid; the message names the field."""
+
+
 class RobotError(CuriousbotError):
     """A robot backend failed or was asked something it cannot do."""
 

@@ -3,6 +3,7 @@ import pytest
 
 from curiousbot.errors import CuriousbotError, FrameError
 from curiousbot.robots.base import CameraIntrinsics, Frame, SE2Pose
+from curiousbot.robots.sim import SimTruth
 
 K = CameraIntrinsics.from_fov(8, 6, np.deg2rad(87.0))
 
@@ -27,8 +28,12 @@ def frame(**overrides) -> Frame:
         ({"depth_m": np.ones((6, 8), np.float64)}, "depth_m must be float32 6x8"),
         ({"depth_m": np.ones((8, 6), np.float32)}, r"got float32 \(8, 6\)"),
         ({"world_T_camera_odom": np.eye(3)}, "world_T_camera_odom must be a 4x4"),
-        ({"world_T_camera_true": np.eye(3)}, "world_T_camera_true must be a 4x4"),
-        ({"segmentation": np.zeros((6, 8), np.float32)}, "segmentation must be integer"),
+        ({"truth": SimTruth(world_T_camera_true=np.eye(3))}, "world_T_camera_true must be a 4x4"),
+        (
+            {"truth": SimTruth(segmentation=np.zeros((6, 8), np.float32))},
+            "segmentation must be integer",
+        ),
+        ({"truth": SimTruth(segmentation=np.zeros((8, 6), np.int32))}, "integer 6x8"),
     ],
 )
 def test_bad_frames_raise_a_frame_error(overrides, message) -> None:

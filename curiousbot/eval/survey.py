@@ -19,14 +19,14 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
-from curiousbot.agent import Explorer, PerceptionStep, SurveyConfig
+from curiousbot.agent import PerceptionStep, SurveyConfig
+from curiousbot.components import BUILTIN
+from curiousbot.config import ExplorerConfig, with_overrides
+from curiousbot.eval.session import sim_session
 from curiousbot.graph.io import save_graph
 from curiousbot.graph.metrics import compare_graphs
 from curiousbot.graph.serialize import serialize
-from curiousbot.mapping import VoxelMap, VoxelMapConfig
-from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
-from curiousbot.planning import make_planner
-from curiousbot.slam import SlamConfig, absolute_trajectory_error, make_pose_estimator
+from curiousbot.slam import SlamConfig, SlamError, absolute_trajectory_error
 
 log = logging.getLogger(__name__)
 
@@ -41,55 +41,56 @@ def run_survey(
     scene_name: str,
     out_dir: Path,
     seed: int = 0,
-    planner: str = "rule",
-    estimator: str | SlamConfig = "rgbd",
+    planner: str | None = None,
+    estimator: str | SlamConfig | None = None,
     survey: SurveyConfig | None = None,
-    detector_noise: bool = True,
+    detector_noise: bool | None = None,
     on_view: Callable[[int, PerceptionStep], None] | None = None,
+    config: ExplorerConfig | None = None,
 ) -> SurveyResult:
     """Survey `scene_name` and write graph.json, graph.txt, gt.json, plan.json,
-    metrics.json and the views (view_<i>.png) in `out_dir`."""
-    from curiousbot.sim.gl import configure_gl
+    metrics.json and the views (view_<i>.png) in `out_dir`.
 
-    configure_gl()  # before anything imports mujoco
-    from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
+    The pipeline is `config` (default: the defaults); `planner`, `estimator`, `survey` and
+    `detector_noise` override its fields when given. Bad settings fail before the world is
+    built.
+    """
+    from curiousbot.robots.sim import SIM_COMPONENTS
     from curiousbot.sim.ground_truth import ground_truth
     from curiousbot.sim.scene import load_scene
-    from curiousbot.sim.world import SimWorld
 
-    chosen_planner = make_planner(planner)  # bad names fail before the world is built
-    pose_estimator = make_pose_estimator(estimator)
+    slam = estimator if isinstance(estimator, SlamConfig) else None
+    config = with_overrides(
+        config or ExplorerConfig(),
+        {
+            "planning.planner": planner,
+            "slam": slam,
+            "slam.estimator": None if slam is not None else estimator,
+            "survey": survey,
+            "detector.settings.sim.noise": detector_noise,
+        },
+        BUILTIN | SIM_COMPONENTS,
+    )
     scene = load_scene(scene_name, seed=seed)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    room = scene.room
-    voxel_map = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
-    rng = np.random.default_rng(seed)
-    estimated: list[np.ndarray] = []
     truth: list[np.ndarray] = []
 
     def record(index: int, step: PerceptionStep) -> None:
         Image.fromarray(step.frame.rgb).save(out_dir / f"view_{index}.png")
-        if step.frame.world_T_camera_true is not None:
-            truth.append(step.frame.world_T_camera_true)
+        truth.append(_true_pose(step))
         if on_view is not None:
             on_view(index, step)
 
     started = time.perf_counter()
-    with SimWorld.from_scene(scene) as world:
-        robot = SimRobot(world, SimRobotConfig(hand_camera=False), rng)
-        explorer = Explorer(
-            robot=robot,
-            detector=SimDetector(SimDetectorConfig(noise=detector_noise), rng),
-            pose_estimator=_Recording(pose_estimator, estimated),
-            constructor=GraphConstructor(space_map=voxel_map),
-            planner=chosen_planner,
-        )
-        steps = explorer.survey(survey, on_view=record)
+    with sim_session(scene, config, seed=seed) as session:
+        out_dir.mkdir(parents=True, exist_ok=True)  # once the pipeline could be built
+        explorer = session.explorer
+        steps = explorer.survey(on_view=record)
         step = explorer.plan()
     wall_s = time.perf_counter() - started
 
     graph, gt = explorer.graph, ground_truth(scene)
     comparison = compare_graphs(graph, gt)
+    estimated = [s.world_T_camera for s in steps if s.world_T_camera is not None]
     ate = absolute_trajectory_error(estimated, truth) if len(truth) == len(estimated) else None
     # Median over frames: the first frame also pays numba's one-off compilation.
     stages = {stage for s in steps for stage in s.stats.timings_ms}
@@ -100,8 +101,8 @@ def run_survey(
     metrics = {
         "scene": scene_name,
         "seed": seed,
-        "planner": planner,
-        "pose_estimator": pose_estimator.name,
+        "planner": config.planning.planner,
+        "pose_estimator": explorer.pose_estimator.name,
         "frames": len(steps),
         "nodes": len(graph) - 1,
         "gt_nodes": len(gt) - 1,
@@ -118,7 +119,7 @@ def run_survey(
     save_graph(gt, out_dir / "gt.json")
     (out_dir / "graph.txt").write_text(serialize(graph), encoding="utf-8")
     plan_file: dict[str, Any] = step.to_dict()
-    plan_record = getattr(chosen_planner, "last_record", None)  # LLM turns: attempts, fallback
+    plan_record = explorer.planner.last_record  # LLM turns: attempts, fallback
     if plan_record is not None:
         plan_file["record"] = plan_record.to_dict()
     (out_dir / "plan.json").write_text(json.dumps(plan_file, indent=2) + "\n")
@@ -126,18 +127,10 @@ def run_survey(
     return SurveyResult(metrics, out_dir)
 
 
-class _Recording:
-    """Wraps a pose estimator and keeps every pose it returns (for the ATE)."""
+def _true_pose(step: PerceptionStep) -> np.ndarray:
+    """The simulator's true camera pose of a step's frame (evaluation reads ground truth)."""
+    from curiousbot.robots.sim import sim_truth
 
-    def __init__(self, inner: Any, poses: list[np.ndarray]) -> None:
-        self.inner, self.poses = inner, poses
-        self.name = inner.name
-
-    def estimate(self, frame: Any) -> np.ndarray:
-        pose = self.inner.estimate(frame)
-        self.poses.append(pose)
-        return pose
-
-    def reset(self) -> None:
-        self.inner.reset()
-        self.poses.clear()
+    pose = sim_truth(step.frame, "the SLAM error", SlamError).world_T_camera_true
+    assert pose is not None  # the sim robot always fills it
+    return pose

@@ -10,7 +10,6 @@ from curiousbot.perception.constructor import (
 from curiousbot.perception.detection import Detection, Detector, keep_confident, mask_box
 from curiousbot.perception.errors import PerceptionError
 from curiousbot.perception.relations import SKILL_RELATIONS, RelationConfig
-from curiousbot.perception.sim_detector import SimDetector, SimDetectorConfig
 from curiousbot.perception.ultralytics_detector import (
     UltralyticsDetector,
     UltralyticsDetectorConfig,
@@ -25,8 +24,6 @@ __all__ = [
     "GraphConstructorConfig",
     "PerceptionError",
     "RelationConfig",
-    "SimDetector",
-    "SimDetectorConfig",
     "SpaceMap",
     "UltralyticsDetector",
     "UltralyticsDetectorConfig",

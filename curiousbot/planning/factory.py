@@ -33,6 +33,14 @@ class PlanningConfig(BaseModel):
     vlm: VLMPlannerConfig = Field(default_factory=VLMPlannerConfig)
 
 
+def planner_name(name: str) -> PlannerName:
+    """A planner name (case and spaces ignored), or `PlannerError` listing the valid ones."""
+    chosen = name.strip().lower()
+    if chosen not in PLANNER_NAMES:
+        raise PlannerError(f"unknown planner {name!r}; valid: {', '.join(PLANNER_NAMES)}")
+    return cast(PlannerName, chosen)
+
+
 def make_planner(name: str | None = None, config: PlanningConfig | None = None) -> Planner:
     """The planner called `name` (default: `config.planner`), built from `config`.
 
@@ -40,7 +48,7 @@ def make_planner(name: str | None = None, config: PlanningConfig | None = None) 
     and raise `MissingDependencyError` when neither names one.
     """
     config = config or PlanningConfig()
-    chosen = (name or config.planner).strip().lower()
+    chosen = planner_name(name or config.planner)
     if chosen == "rule":
         return RulePlanner(config.rule)
     if chosen == "heuristic":
@@ -49,9 +57,7 @@ def make_planner(name: str | None = None, config: PlanningConfig | None = None) 
         return MemorylessPlanner(config.memoryless)
     if chosen == "llm":
         return LLMPlanner(config.llm)
-    if chosen == "vlm":
-        return VLMPlanner(config.vlm)
-    raise PlannerError(f"unknown planner {name!r}; valid: {', '.join(PLANNER_NAMES)}")
+    return VLMPlanner(config.vlm)
 
 
 def _parse_xy(text: str) -> tuple[float, float]:
@@ -90,8 +96,10 @@ def plan_once(
     base_url: str | None = None,
     model: str | None = None,
     image: str | Path | None = None,
+    config: PlanningConfig | None = None,
 ) -> dict[str, Any]:
-    """One planning turn with options as the CLI gives them; the step (and record) as a dict."""
+    """One planning turn with options as the CLI gives them (over `config`, default the
+    defaults); the step (and record) as a dict."""
     if task not in get_args(Task):
         raise PlannerError(f"unknown task {task!r}; valid: {', '.join(get_args(Task))}")
     xy = _parse_xy(robot_xy) if isinstance(robot_xy, str) else robot_xy
@@ -106,7 +114,7 @@ def plan_once(
             f"file; use one of: {', '.join(n for n in PLANNER_NAMES if n != 'memoryless')}"
         )
     rgb = None if image is None else load_rgb(image)
-    config = PlanningConfig()
+    config = PlanningConfig() if config is None else config.model_copy(deep=True)
     for chat in (config.llm, config.vlm):
         if examples is not None:
             chat.examples = examples

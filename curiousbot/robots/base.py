@@ -8,8 +8,7 @@ these types. Poses given to and returned by a `Robot` are in the robot's *odomet
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -63,13 +62,23 @@ class SE2Pose:
         return cls(float(pose[0, 3]), float(pose[1, 3]), math.atan2(pose[1, 0], pose[0, 0]))
 
 
+class FrameTruth(Protocol):
+    """Ground truth a backend attaches to its frames (the simulator: segmentation, true
+    camera pose). Only that backend's own components (its detector, its ground-truth pose
+    estimator) and evaluation read it; robot-agnostic code never does."""
+
+    def check(self, frame: Frame) -> None:
+        """Raise `FrameError` when the truth does not fit `frame` (shapes, types)."""
+        ...
+
+
 @dataclass(frozen=True)
 class Frame:
     """One RGB-D observation.
 
     `depth_m` holds metres with 0 where invalid. `world_T_camera_odom` is the camera pose
-    by the robot's odometry (OpenCV camera axes). The last three fields are filled by the
-    simulator only, for its detector and for evaluation: never read them elsewhere.
+    by the robot's odometry (OpenCV camera axes). `truth` is backend-defined ground truth
+    (`FrameTruth`; None on a real robot), for that backend's components and evaluation.
     """
 
     rgb: NDArray[np.uint8]  # HxWx3
@@ -78,9 +87,7 @@ class Frame:
     t: float  # seconds since the robot started
     world_T_camera_odom: Matrix4
     camera: str = "front"
-    segmentation: NDArray[np.int32] | None = None  # HxW segment ids, -1 for none (sim only)
-    segment_labels: Mapping[int, str] = field(default_factory=dict)  # id -> category (sim only)
-    world_T_camera_true: Matrix4 | None = None  # sim only
+    truth: FrameTruth | None = None
 
     def __post_init__(self) -> None:
         h, w = self.intrinsics.height, self.intrinsics.width
@@ -91,18 +98,9 @@ class Frame:
                 f"depth_m must be float32 {h}x{w} (metres, 0 invalid), "
                 f"got {self.depth_m.dtype} {self.depth_m.shape}"
             )
-        for name in ("world_T_camera_odom", "world_T_camera_true"):
-            pose = getattr(self, name)
-            if pose is not None and np.asarray(pose).shape != (4, 4):
-                raise FrameError(f"{name} must be a 4x4 matrix, got shape {np.shape(pose)}")
-        if self.segmentation is not None and (
-            self.segmentation.shape != (h, w)
-            or not np.issubdtype(self.segmentation.dtype, np.integer)
-        ):
-            raise FrameError(
-                f"segmentation must be integer {h}x{w}, got "
-                f"{self.segmentation.dtype} {self.segmentation.shape}"
-            )
+        check_matrix4("world_T_camera_odom", self.world_T_camera_odom)
+        if self.truth is not None:
+            self.truth.check(self)
 
     def sanitized(self) -> Frame:
         """A copy whose depth has NaN, inf and negative values replaced by 0 (invalid)."""
@@ -117,6 +115,13 @@ class Frame:
     def valid_depth_fraction(self) -> float:
         depth = self.depth_m
         return float(np.mean(np.isfinite(depth) & (depth > 0)))
+
+
+def check_matrix4(name: str, pose: NDArray[np.float64]) -> None:
+    """Raise `FrameError` naming `name` unless `pose` is a 4x4 matrix."""
+    shape = np.asarray(pose).shape
+    if shape != (4, 4):
+        raise FrameError(f"{name} must be a 4x4 matrix, got shape {shape}")
 
 
 @dataclass(frozen=True)

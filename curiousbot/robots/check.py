@@ -84,16 +84,6 @@ def _check_frame(p: _Problems, frame: Any, camera: str) -> None:
         f"{where}.t must be finite seconds >= 0, got {frame.t!r}",
     )
     p.check(frame.camera == camera, f"{where}.camera is {frame.camera!r}")
-    if frame.segmentation is not None:
-        p.check(
-            frame.segmentation.shape == (h, w) and frame.segmentation.dtype == np.int32,
-            f"{where}.segmentation must be int32 {h}x{w}",
-        )
-    if frame.world_T_camera_true is not None:
-        p.check(
-            _is_rigid(frame.world_T_camera_true),
-            f"{where}.world_T_camera_true is not a rigid 4x4 transform",
-        )
 
 
 def _check_motion(p: _Problems, name: str, result: Any, *, must_succeed: bool = True) -> None:

@@ -1,7 +1,8 @@
 """Camera poses from robot odometry and RGB-D frames, behind the `PoseEstimator` protocol.
 
-Estimators: `odometry` (raw), `rgbd` (registration + pose graph on Open3D, the default)
-and `ground_truth` (simulator frames only). Build one with `make_pose_estimator(config)`.
+Estimators: `odometry` (raw) and `rgbd` (registration + pose graph on Open3D, the
+default); build one with `make_pose_estimator(config)`. `ground_truth` (simulator frames
+only) comes with the sim backend (`curiousbot.robots.sim.true_pose`).
 Open3D is imported only when the `rgbd` estimator is built.
 """
 

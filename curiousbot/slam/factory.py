@@ -8,7 +8,11 @@ from curiousbot.slam.config import ESTIMATOR_NAMES, SlamConfig
 
 
 def make_pose_estimator(config: SlamConfig | str | None = None) -> PoseEstimator:
-    """`odometry`, `rgbd` (the default) or `ground_truth`; a name or a full `SlamConfig`."""
+    """`odometry` or `rgbd` (the default); a name or a full `SlamConfig`.
+
+    `ground_truth` is a valid name that only the sim backend can build (it reads simulator
+    frames); here it raises `SlamError` pointing there.
+    """
     if config is None:
         config = SlamConfig()
     elif isinstance(config, str):
@@ -22,9 +26,11 @@ def make_pose_estimator(config: SlamConfig | str | None = None) -> PoseEstimator
 
         return OdometryEstimator()
     if config.estimator == "ground_truth":
-        from curiousbot.slam.ground_truth import GroundTruthEstimator
-
-        return GroundTruthEstimator()
+        raise SlamError(
+            "the 'ground_truth' estimator reads the simulator's true camera pose, so the sim "
+            "backend supplies it (curiousbot.robots.sim.true_pose, built by build_explorer "
+            "with the sim's components); choose odometry or rgbd here"
+        )
     try:
         from curiousbot.slam.rgbd import RgbdSlam  # imports Open3D only when needed
     except (ImportError, OSError) as exc:

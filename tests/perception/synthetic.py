@@ -12,6 +12,7 @@ import numpy as np
 from camera_poses import look_at
 
 from curiousbot.robots.base import CameraIntrinsics, Frame
+from curiousbot.robots.sim.truth import SimTruth
 
 
 @dataclass
@@ -89,9 +90,7 @@ class BoxScene:
             intrinsics=intrinsics,
             t=t,
             world_T_camera_odom=world_T_camera,
-            segmentation=seg,
-            segment_labels=dict(self.labels),
-            world_T_camera_true=world_T_camera,
+            truth=SimTruth(seg, dict(self.labels), world_T_camera),
         )
 
 

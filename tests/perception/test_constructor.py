@@ -26,10 +26,9 @@ from curiousbot.perception import (
     GraphConstructor,
     GraphConstructorConfig,
     PerceptionError,
-    SimDetector,
-    SimDetectorConfig,
 )
 from curiousbot.robots.base import CameraIntrinsics
+from curiousbot.robots.sim import SimDetector, SimDetectorConfig
 
 K = CameraIntrinsics.from_fov(320, 240, np.deg2rad(70))
 EXACT = SimDetector(SimDetectorConfig(noise=False))
@@ -355,7 +354,7 @@ def test_a_book_detected_as_box_is_a_vote_not_a_ghost_node():
     before = len(constructor.graph)
     # A partial view of the book under the confused label: too little overlap for the IoU
     # vote, but wholly inside the book's box.
-    mask = frame.segmentation == BOOK
+    mask = frame.truth.segmentation == BOOK
     cols = np.nonzero(mask.any(axis=0))[0]
     mask[:, : (cols[0] + cols[-1]) // 2] = False
     stats = constructor.update(frame, pose, [Detection("box", 0.35, mask)])

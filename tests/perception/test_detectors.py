@@ -15,8 +15,6 @@ from curiousbot.perception import (
     Detection,
     Detector,
     PerceptionError,
-    SimDetector,
-    SimDetectorConfig,
     UltralyticsDetector,
     UltralyticsDetectorConfig,
     keep_confident,
@@ -24,6 +22,7 @@ from curiousbot.perception import (
 )
 from curiousbot.perception.ultralytics_detector import build_vocabulary, detections_from_arrays
 from curiousbot.robots.base import CameraIntrinsics
+from curiousbot.robots.sim import SimDetector, SimDetectorConfig
 
 K = CameraIntrinsics.from_fov(320, 240, np.deg2rad(70))
 
@@ -38,8 +37,8 @@ def test_exact_detections_reproduce_the_segmentation(frame):
     assert isinstance(detector, Detector)
     detections = detector.detect(frame.rgb, frame)
     by_segment = {}
-    for segment_id, label in frame.segment_labels.items():
-        mask = frame.segmentation == segment_id
+    for segment_id, label in frame.truth.segment_labels.items():
+        mask = frame.truth.segmentation == segment_id
         if mask.sum() >= 30:
             by_segment[segment_id] = (label, mask)
     assert len(detections) == len(by_segment)
@@ -93,7 +92,10 @@ def test_false_positives_land_on_the_background(frame):
     ghosts = 0
     for _ in range(20):
         for detection in detector.detect(frame.rgb, frame):
-            if detection.score < 0.3 and not (detection.mask & (frame.segmentation >= 0)).any():
+            if (
+                detection.score < 0.3
+                and not (detection.mask & (frame.truth.segmentation >= 0)).any()
+            ):
                 ghosts += 1
     assert ghosts >= 10
 
@@ -103,7 +105,7 @@ def test_sim_detector_needs_a_segmentation(frame):
     with pytest.raises(PerceptionError, match="segmentation"):
         detector.detect(frame.rgb)
     with pytest.raises(PerceptionError, match="segmentation"):
-        detector.detect(frame.rgb, replace(frame, segmentation=None))
+        detector.detect(frame.rgb, replace(frame, truth=replace(frame.truth, segmentation=None)))
 
 
 def test_vocabulary_limits_what_is_detected(frame):

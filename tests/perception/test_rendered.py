@@ -16,10 +16,9 @@ from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import (
     GraphConstructor,
     GraphConstructorConfig,
-    SimDetector,
-    SimDetectorConfig,
 )
 from curiousbot.robots.base import SE2Pose
+from curiousbot.robots.sim import SimDetector, SimDetectorConfig
 
 pytestmark = pytest.mark.sim
 
@@ -44,7 +43,9 @@ def make(scene_name: str, seed: int = 0, config: GraphConstructorConfig | None =
 def look(robot, constructor, detector=EXACT):
     frame = robot.observe()
     # Poses from the simulator's true camera pose: SLAM is tested on its own.
-    return constructor.update(frame, frame.world_T_camera_true, detector.detect(frame.rgb, frame))
+    return constructor.update(
+        frame, frame.truth.world_T_camera_true, detector.detect(frame.rgb, frame)
+    )
 
 
 def tour(scene, robot, constructor, offsets=((0.0, 0.0), (-0.3, 0.25), (0.3, -0.25))):
@@ -127,12 +128,12 @@ def test_bad_depth_on_a_rendered_frame_changes_nothing():
     _, _, robot, constructor = make("cabinet_corner")
     frame = robot.observe()
     detections = EXACT.detect(frame.rgb, frame)
-    constructor.update(frame, frame.world_T_camera_true, detections)
+    constructor.update(frame, frame.truth.world_T_camera_true, detections)
     labels = constructor.space_map.labels.copy()
     counts = {n.id: len(n.points) for n in constructor.graph.non_root_nodes()}
     for bad in (np.nan, np.inf, 0.0):
         broken = replace(frame, depth_m=np.full_like(frame.depth_m, bad))
-        stats = constructor.update(broken, frame.world_T_camera_true, detections)
+        stats = constructor.update(broken, frame.truth.world_T_camera_true, detections)
         assert stats.created == () and stats.removed == ()
     np.testing.assert_array_equal(constructor.space_map.labels, labels)
     assert {n.id: len(n.points) for n in constructor.graph.non_root_nodes()} == counts
@@ -246,8 +247,8 @@ def test_noisy_detector_gives_one_node_per_visible_object_in_every_scene(scene_n
         for dy, dyaw in ((0.0, 0.0), (-0.3, 0.25), (0.3, -0.25), (0.0, 0.5), (0.0, -0.5)):
             robot.move_base(SE2Pose(start.x, start.y + dy, start.yaw + dyaw))
             frame = robot.observe()
-            for segment, label in frame.segment_labels.items():
-                mask = frame.segmentation == segment
+            for segment, label in frame.truth.segment_labels.items():
+                mask = frame.truth.segmentation == segment
                 if mask.any():
                     labels[segment] = label
                     raw.setdefault(segment, []).append(int(mask.sum()))
@@ -256,9 +257,9 @@ def test_noisy_detector_gives_one_node_per_visible_object_in_every_scene(scene_n
                     )
             detections = noisy.detect(frame.rgb, frame)
             for detection in detections:
-                if not (detection.mask & (frame.segmentation >= 0)).any():
+                if not (detection.mask & (frame.truth.segmentation >= 0)).any():
                     false_positives[confusion_group(detection.label)] += 1
-            constructor.update(frame, frame.world_T_camera_true, detections)
+            constructor.update(frame, frame.truth.world_T_camera_true, detections)
     finally:
         world.close()
     nodes = Counter(confusion_group(n.label) for n in constructor.graph.non_root_nodes())

@@ -72,11 +72,11 @@ def test_move_base_into_a_wall_fails_and_stops(cabinet_world):
 
 def test_sit_lowers_front_camera_and_stand_restores_it(cabinet_world):
     robot = noiseless_robot(cabinet_world)
-    z_stand = robot.observe().world_T_camera_true[2, 3]
+    z_stand = robot.observe().truth.world_T_camera_true[2, 3]
     assert robot.sit().success
-    z_sit = robot.observe().world_T_camera_true[2, 3]
+    z_sit = robot.observe().truth.world_T_camera_true[2, 3]
     assert robot.stand().success
-    z_again = robot.observe().world_T_camera_true[2, 3]
+    z_again = robot.observe().truth.world_T_camera_true[2, 3]
     assert z_stand - z_sit == pytest.approx(0.30, abs=0.02)
     assert z_again == pytest.approx(z_stand, abs=0.01)
 
@@ -110,13 +110,13 @@ def test_observe_fills_sim_fields(cabinet_world):
     robot = noiseless_robot(cabinet_world)
     frame = robot.observe()
     assert frame.rgb.shape == (120, 160, 3)
-    assert frame.segmentation is not None and frame.segmentation.shape == (120, 160)
-    visible = {frame.segment_labels[i] for i in np.unique(frame.segmentation) if i >= 0}
+    assert frame.truth.segmentation is not None and frame.truth.segmentation.shape == (120, 160)
+    visible = {frame.truth.segment_labels[i] for i in np.unique(frame.truth.segmentation) if i >= 0}
     assert {"door", "handle"} <= visible  # the door hides the carcass seen head-on
-    assert "cabinet" in frame.segment_labels.values()
-    assert np.allclose(frame.world_T_camera_true, cabinet_world.camera_pose("robot/front"))
+    assert "cabinet" in frame.truth.segment_labels.values()
+    assert np.allclose(frame.truth.world_T_camera_true, cabinet_world.camera_pose("robot/front"))
     # Noiseless odometry: the odometry camera pose is the true one.
-    assert np.allclose(frame.world_T_camera_odom, frame.world_T_camera_true, atol=1e-9)
+    assert np.allclose(frame.world_T_camera_odom, frame.truth.world_T_camera_true, atol=1e-9)
     hand = robot.observe("hand")
     assert hand.camera == "hand" and hand.depth_m.shape == (120, 160)
 

@@ -38,8 +38,8 @@ def world_for():
 def _pixels(robot, label: str) -> int:
     """How many pixels of the front camera's segmentation show objects labelled `label`."""
     frame = robot.observe()
-    ids = [i for i, name in frame.segment_labels.items() if name == label]
-    return int(np.isin(frame.segmentation, ids).sum())
+    ids = [i for i, name in frame.truth.segment_labels.items() if name == label]
+    return int(np.isin(frame.truth.segmentation, ids).sum())
 
 
 def _grasp(robot, grasp: np.ndarray, back_m: float = 0.12):
@@ -79,8 +79,8 @@ def test_drawer_slides_out_when_its_handle_is_pulled(world_for):
         approach_pose(above, np.array([0.6, 0.0, -1.0]), np.array([0, 1.0, 0]))
     ).success
     frame = robot.observe("hand")
-    cup = [i for i, name in frame.segment_labels.items() if name == "cup"]
-    assert np.isin(frame.segmentation, cup).sum() > 100
+    cup = [i for i, name in frame.truth.segment_labels.items() if name == "cup"]
+    assert np.isin(frame.truth.segmentation, cup).sum() > 100
 
 
 def test_flipped_box_shows_what_was_inside(world_for):

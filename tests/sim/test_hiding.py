@@ -77,7 +77,7 @@ def test_nothing_under_a_cloth_shows_from_the_start_view(tmp_path):
 def _toy_pixels(robot, world, toy: str) -> int:
     frame = robot.observe()
     ids = [i for i, name in world.segment_names.items() if name == toy]
-    return int(np.isin(frame.segmentation, ids).sum())
+    return int(np.isin(frame.truth.segmentation, ids).sum())
 
 
 def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():

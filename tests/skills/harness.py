@@ -17,43 +17,25 @@ from typing import Any
 import numpy as np
 
 from curiousbot.agent import Explorer, SurveyConfig
+from curiousbot.components import BUILTIN
+from curiousbot.config import ExplorerConfig, with_overrides
+from curiousbot.eval.session import sim_session
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.mapping import VoxelMap, VoxelMapConfig
-from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
-from curiousbot.planning import make_planner
-from curiousbot.robots.base import Frame, MotionResult, Robot, SE2Pose
+from curiousbot.robots.base import MotionResult, Robot, SE2Pose
 from curiousbot.skills.base import SkillContext
-from curiousbot.slam import make_pose_estimator
-
-
-class _Tracking:
-    """Wraps a pose estimator and keeps the latest world <- odometry correction."""
-
-    def __init__(self, inner: Any) -> None:
-        self.inner = inner
-        self.name = inner.name
-        self.world_T_odom = np.eye(4)
-
-    def estimate(self, frame: Frame) -> np.ndarray:
-        world_T_camera = self.inner.estimate(frame)
-        self.world_T_odom = world_T_camera @ np.linalg.inv(frame.world_T_camera_odom)
-        return world_T_camera
-
-    def reset(self) -> None:
-        self.inner.reset()
 
 
 class DirectNavigator:
     """Drives straight to a world-frame goal (no path planning): a stand-in for tests."""
 
-    def __init__(self, robot: Robot, tracking: _Tracking) -> None:
-        self.robot, self.tracking = robot, tracking
+    def __init__(self, robot: Robot, explorer: Explorer) -> None:
+        self.robot, self.explorer = robot, explorer
 
     def go_to(
         self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
     ) -> MotionResult:
-        odom_T_goal = np.linalg.inv(self.tracking.world_T_odom) @ goal.matrix()
+        odom_T_goal = np.linalg.inv(self.explorer.world_T_odom()) @ goal.matrix()
         return self.robot.move_base(SE2Pose.from_matrix(odom_T_goal), timeout_s)
 
 
@@ -94,36 +76,30 @@ def skill_bench(
     survey: SurveyConfig | None = None,
 ) -> Iterator[SkillBench]:
     """Build the scene, let the robot look around, and yield a bench with a context."""
-    from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
+    from curiousbot.robots.sim import SIM_COMPONENTS, SimRobotConfig
     from curiousbot.sim.scene import load_scene
-    from curiousbot.sim.world import SimWorld
 
-    loaded = load_scene(scene, seed=seed)
-    room = loaded.room
-    rng = np.random.default_rng(seed)
-    config = (
+    robot_config = (
         SimRobotConfig(width=width, height=height, hand_camera=False)
         if noise
         else SimRobotConfig.noiseless(width=width, height=height, hand_camera=False)
     )
-    tracking = _Tracking(make_pose_estimator(estimator))
-    with SimWorld.from_scene(loaded) as world:
-        robot = SimRobot(world, config, rng)
-        voxel_map = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
-        explorer = Explorer(
-            robot=robot,
-            detector=SimDetector(SimDetectorConfig(noise=noise), rng),
-            pose_estimator=tracking,
-            constructor=GraphConstructor(space_map=voxel_map),
-            planner=make_planner("rule"),
-        )
-        explorer.survey(survey)
+    config = with_overrides(
+        ExplorerConfig(),
+        {"slam.estimator": estimator, "detector.settings.sim.noise": noise, "survey": survey},
+        BUILTIN | SIM_COMPONENTS,
+    )
+    with sim_session(
+        load_scene(scene, seed=seed), config, seed=seed, robot_config=robot_config
+    ) as session:
+        robot, explorer = session.robot, session.explorer
+        explorer.survey()
         context = SkillContext(
             robot=robot,
             graph=explorer.graph,
             look=lambda: explorer.perceive().frame,
-            world_T_odom=lambda: tracking.world_T_odom,
-            navigator=DirectNavigator(robot, tracking),
+            world_T_odom=explorer.world_T_odom,
+            navigator=DirectNavigator(robot, explorer),
             rng=np.random.default_rng(seed),
         )
-        yield SkillBench(world, robot, explorer, context)
+        yield SkillBench(session.world, robot, explorer, context)

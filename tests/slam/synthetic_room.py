@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.robots.base import CameraIntrinsics, Frame, SE2Pose
+from curiousbot.robots.sim.truth import SimTruth
 
 CAMERA_HEIGHT_M = 0.9
 CAMERA_PITCH_DOWN_RAD = math.radians(15.0)
@@ -214,5 +215,5 @@ def frames(
             intrinsics=room.intrinsics,
             t=i * dt_s,
             world_T_camera_odom=odom_base.matrix() @ base_T_camera,
-            world_T_camera_true=true_base.matrix() @ base_T_camera,
+            truth=SimTruth(world_T_camera_true=true_base.matrix() @ base_T_camera),
         )

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from curiousbot.components import BUILTIN
 from curiousbot.errors import CuriousbotError
 from curiousbot.robots.base import CameraIntrinsics, Frame
+from curiousbot.robots.sim import SIM_COMPONENTS, SimTruth
 from curiousbot.slam import (
     ESTIMATOR_NAMES,
     PoseEstimator,
@@ -21,6 +24,12 @@ from curiousbot.slam import (
 )
 
 K = CameraIntrinsics.from_fov(64, 48, math.radians(60))
+
+
+def build(config: str | SlamConfig) -> PoseEstimator:
+    """Any named estimator, the sim backend's `ground_truth` included."""
+    config = SlamConfig(estimator=config) if isinstance(config, str) else config  # type: ignore[arg-type]
+    return (BUILTIN | SIM_COMPONENTS).build_pose_estimator(config)
 
 
 def random_pose(rng: np.random.Generator) -> np.ndarray:
@@ -37,16 +46,16 @@ def make_frame(odom: np.ndarray, true: np.ndarray | None = None) -> Frame:
         intrinsics=K,
         t=0.0,
         world_T_camera_odom=odom,
-        world_T_camera_true=true,
+        truth=SimTruth(world_T_camera_true=true),
     )
 
 
 @pytest.mark.parametrize("name", ESTIMATOR_NAMES)
 def test_factory_builds_each_named_estimator(name: str) -> None:
-    estimator = make_pose_estimator(name)
+    estimator = build(name)
     assert isinstance(estimator, PoseEstimator)
     assert estimator.name == name
-    assert make_pose_estimator(SlamConfig(estimator=name)).name == name
+    assert build(SlamConfig(estimator=name)).name == name
 
 
 def test_factory_default_is_rgbd() -> None:
@@ -64,12 +73,19 @@ def test_odometry_and_ground_truth_return_their_pose() -> None:
     odom, true = random_pose(rng), random_pose(rng)
     frame = make_frame(odom, true)
     np.testing.assert_array_equal(make_pose_estimator("odometry").estimate(frame), odom)
-    np.testing.assert_array_equal(make_pose_estimator("ground_truth").estimate(frame), true)
+    np.testing.assert_array_equal(build("ground_truth").estimate(frame), true)
 
 
 def test_ground_truth_refuses_real_robot_frames() -> None:
     with pytest.raises(SlamError, match=r"ground_truth.*simulator"):
-        make_pose_estimator("ground_truth").estimate(make_frame(np.eye(4)))
+        build("ground_truth").estimate(make_frame(np.eye(4)))
+    with pytest.raises(SlamError, match=r"ground_truth.*simulator"):
+        build("ground_truth").estimate(replace(make_frame(np.eye(4)), truth=None))
+
+
+def test_ground_truth_is_built_by_the_sim_backend_only() -> None:
+    with pytest.raises(SlamError, match=r"'ground_truth'.*curiousbot\.robots\.sim\.true_pose"):
+        make_pose_estimator("ground_truth")
 
 
 def test_ate_is_zero_on_identical_and_exact_on_shifted_trajectories() -> None:

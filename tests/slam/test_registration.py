@@ -19,7 +19,7 @@ def pair(frames: list[Frame], source: int, target: int) -> tuple[np.ndarray, np.
     """(true, odometry) target_T_source."""
     s, t = frames[source], frames[target]
     return (
-        se3.relative(t.world_T_camera_true, s.world_T_camera_true),
+        se3.relative(t.truth.world_T_camera_true, s.truth.world_T_camera_true),
         se3.relative(t.world_T_camera_odom, s.world_T_camera_odom),
     )
 

@@ -160,7 +160,7 @@ def prepared(room_sequence: list[Frame]):
 
 
 def pose_of(frame: Frame, which: str) -> np.ndarray:
-    pose = getattr(frame, which)
+    pose = getattr(frame.truth if which == "world_T_camera_true" else frame, which)
     assert pose is not None
     return pose
 

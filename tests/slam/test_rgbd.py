@@ -29,7 +29,7 @@ def run(estimator, frames: list[Frame]) -> list[np.ndarray]:
 
 
 def truth(frames: list[Frame]) -> list[np.ndarray]:
-    return [f.world_T_camera_true for f in frames]
+    return [f.truth.world_T_camera_true for f in frames]
 
 
 def test_rgbd_beats_odometry(room_sequence: list[Frame]) -> None:

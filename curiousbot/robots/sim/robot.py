@@ -34,6 +34,7 @@ from curiousbot.robots.sim.odometry import (
     inverse,
     wrap_angle,
 )
+from curiousbot.robots.sim.truth import SimTruth
 from curiousbot.sim.robot_model import (
     ARM_JOINTS,
     ARM_READY_Q,
@@ -243,9 +244,7 @@ class SimRobot:
             t=float(self._data.time),
             world_T_camera_odom=odom_T_camera,
             camera=camera,
-            segmentation=view.segmentation,
-            segment_labels=dict(view.segment_labels),
-            world_T_camera_true=world_T_camera,
+            truth=SimTruth(view.segmentation, dict(view.segment_labels), world_T_camera),
         )
 
     def odometry(self) -> SE2Pose:

@@ -1,8 +1,9 @@
 """A detector for the simulator: detections from the rendered segmentation, with noise.
 
-It reads only the frame's segmentation image and its id -> label table (what the renderer
-drew), never the simulator's object list. The noise model mimics an open-vocabulary
-detector (YOLO-World + SAM); default rates, per object per frame:
+It reads only the frame's simulator truth (`SimTruth`: the segmentation image and its
+id -> label table, what the renderer drew), never the simulator's object list. It lives
+with the sim backend because only simulator frames carry that truth. The noise model
+mimics an open-vocabulary detector (YOLO-World + SAM); default rates, per object per frame:
 
 - missed: 5 %, and 30 % for masks under 150 pixels (small or far objects);
 - label confused with a similar category (`curiousbot.categories.SIMILAR_LABELS`:
@@ -24,9 +25,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
 from curiousbot.categories import ALL_LABELS, SIMILAR_LABELS, SMALL_OBJECTS
-from curiousbot.perception.detection import Detection
-from curiousbot.perception.errors import PerceptionError
+from curiousbot.perception import Detection, PerceptionError
 from curiousbot.robots.base import Frame
+from curiousbot.robots.sim.truth import sim_truth
 
 
 def _default_confusions() -> dict[str, tuple[str, ...]]:
@@ -72,12 +73,14 @@ class SimDetector:
         self._vocabulary = frozenset(self.config.vocabulary)
 
     def detect(self, rgb: NDArray[np.uint8], frame: Frame | None = None) -> list[Detection]:
-        if frame is None or frame.segmentation is None:
+        truth = sim_truth(frame, "SimDetector (detections from the segmentation)", PerceptionError)
+        if truth.segmentation is None:
             raise PerceptionError(
                 "SimDetector needs a simulator frame with a segmentation image; "
-                "pass detect(rgb, frame) with frame.segmentation set, or use another detector"
+                "pass detect(rgb, frame) with frame.truth.segmentation set, or use another "
+                "detector"
             )
-        segmentation = np.asarray(frame.segmentation)
+        segmentation = np.asarray(truth.segmentation)
         if segmentation.shape != rgb.shape[:2]:
             raise PerceptionError(f"segmentation is {segmentation.shape}, rgb is {rgb.shape[:2]}")
         cfg = self.config
@@ -90,7 +93,7 @@ class SimDetector:
             if window is None:
                 continue
             segment_id = index  # shifted id index + 1 -> original id index
-            label = frame.segment_labels.get(segment_id)
+            label = truth.segment_labels.get(segment_id)
             if label is None or label not in self._vocabulary:
                 continue
             crop = segmentation[window] == segment_id
