@@ -4,10 +4,13 @@
 voxel map, planner) and of the loop (the look-around survey), each with the paper's values
 as defaults (ours where the paper gives none). `load_config(path)` reads a YAML file, with
 errors naming the file and the field; `config_to_yaml(config)` writes the complete file
-(what `curiousbot config` prints). Detectors are named components, each with its own
-settings under `detector.settings.<name>`, checked against the `Components` the caller can
-build (`curiousbot.components`; the simulator adds `sim`). Secrets (an LLM `api_key`) are
-never written out: give them through the environment. See docs/configuration.md.
+(what `curiousbot config` prints); `with_overrides` applies command-line options.
+
+Detectors are named components, each with its own settings under
+`detector.settings.<name>`, checked against the `Components` the caller can build
+(`curiousbot.components`; the simulator adds `sim`), so every function here takes them.
+Secrets (an LLM `api_key`) are never written out: give them through the environment.
+See docs/configuration.md.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError
 
 from curiousbot.agent import SurveyConfig
-from curiousbot.components import BUILTIN, Components
+from curiousbot.components import Components
 from curiousbot.errors import ConfigError
 from curiousbot.mapping import VoxelMapConfig
 from curiousbot.perception import GraphConstructorConfig
@@ -94,9 +97,7 @@ def _complete(config: ExplorerConfig, components: Components) -> ExplorerConfig:
     return config.model_copy(update={"detector": detector})
 
 
-def parse_config(
-    data: Any, components: Components = BUILTIN, source: str = "config"
-) -> ExplorerConfig:
+def parse_config(data: Any, components: Components, source: str = "config") -> ExplorerConfig:
     """Validate a parsed YAML document (None: all defaults); errors name `source` and field."""
     if data is None:
         data = {}
@@ -112,7 +113,7 @@ def parse_config(
         raise ConfigError(f"{source}: {exc}") from None
 
 
-def load_config(path: str | Path, components: Components = BUILTIN) -> ExplorerConfig:
+def load_config(path: str | Path, components: Components) -> ExplorerConfig:
     """Read and validate a YAML configuration file (see the module docstring)."""
     path = Path(path)
     try:
@@ -161,15 +162,15 @@ def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
 _Dumper.add_representer(list, _represent_list)
 
 
-def config_to_yaml(config: ExplorerConfig | None = None, components: Components = BUILTIN) -> str:
-    """The complete YAML file of `config` (default: the defaults), every detector's
-    settings filled in; `load_config` reads it back to an equal config."""
-    complete = _complete(config or ExplorerConfig(), components)
+def config_to_yaml(config: ExplorerConfig, components: Components) -> str:
+    """The complete YAML file of `config`, every detector of `components` with its settings
+    filled in; `load_config` reads it back to an equal config."""
+    complete = _complete(config, components)
     return HEADER + yaml.dump(_plain(complete), Dumper=_Dumper, sort_keys=False, width=96)
 
 
 def with_overrides(
-    config: ExplorerConfig, overrides: Mapping[str, Any], components: Components = BUILTIN
+    config: ExplorerConfig, overrides: Mapping[str, Any], components: Components
 ) -> ExplorerConfig:
     """`config` with `overrides` applied: dotted field paths -> values (None: left as is).
 
