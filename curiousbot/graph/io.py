@@ -1,4 +1,4 @@
-"""JSON save and load of an `ObjectGraph` (format in DESIGN.md and docs/graph-format.md).
+"""JSON save and load of an `ObjectGraph` (format in docs/graph-format.md).
 
 Points are stored compactly as base64 of little-endian float32 (exact round trip); plain
 lists of [x, y, z] are accepted on load. Unknown node fields are kept in the node's

@@ -1,9 +1,9 @@
 """Evaluation metrics of the paper (Table I): Object Recovery and graph edit distance.
 
 Both compare a predicted graph G with the ground truth G_gt, root excluded. Nodes match
-only when their labels are equal. The edit costs (DESIGN.md): adding or deleting a node 1,
-adding or deleting an edge 1, moving an edge (same child, other parent) 1, and changing
-the relation of an edge (same parent and child) 1.
+only when their labels are equal. The edit costs (docs/graph-format.md): adding or deleting
+a node 1, adding or deleting an edge 1, moving an edge (same child, other parent) 1, and
+changing the relation of an edge (same parent and child) 1.
 
 Why our own search rather than `networkx.graph_edit_distance`: networkx has no "move"
 operation (a moved edge costs a deletion plus an insertion there) and its search does not

@@ -43,10 +43,11 @@ class WorldConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
     timestep_s: float = Field(0.002, gt=0.0, le=0.01)
     settle_s: float = Field(0.5, ge=0.0, le=5.0)  # let cloth drape and objects rest
-    shadows: bool = False  # shadows cost most of the render time on a CPU
+    # Shadows, reflections and multisampling cost render time on a CPU (docs/scenes.md,
+    # "Rendering"); multisampling also blends the id colours of the segmentation pass at
+    # object edges into ids of other geoms. All off by default.
+    shadows: bool = False
     reflections: bool = False
-    # Multisampling costs about 40 % of the frame on a CPU, and it blends the id colours of
-    # the segmentation pass at object edges into ids of other geoms; off by default.
     multisamples: int = Field(0, ge=0, le=8)
     wall_thickness_m: float = Field(0.1, gt=0.0)
     # The robot's legs collide (push or stop at what it walks into); off lets it straddle

@@ -1,4 +1,4 @@
-"""GED and Object Recovery on hand-worked examples (costs as in DESIGN.md)."""
+"""GED and Object Recovery on hand-worked examples (costs as in docs/graph-format.md)."""
 
 import pytest
 
