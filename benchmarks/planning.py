@@ -35,7 +35,7 @@ from curiousbot.planning import (
     load_examples,
     make_planner,
 )
-from curiousbot.planning.affordances import node_centre
+from curiousbot.planning.affordances import node_center
 from curiousbot.sim.ground_truth import ground_truth, required_skills, reveals
 from curiousbot.sim.scene import Scene, list_scenes, load_scene
 
@@ -73,7 +73,7 @@ def host_of(graph: ObjectGraph, node_id: object, hosts: set) -> object:
 def detections(graph: ObjectGraph) -> tuple[list[FrameDetection], list[object]]:
     dets, ids = [], []
     for node in graph.non_root_nodes():
-        centre = node_centre(node)
+        centre = node_center(node)
         assert centre is not None
         dets.append(FrameDetection(node.label, 1.0, centre, obstruction=node.obstruction))
         ids.append(node.id)
@@ -103,7 +103,7 @@ def run_trial(name: str, seed: int, planner_name: str) -> tuple[bool, int, int, 
         target = ids[step.node_id - 1] if ids else step.node_id  # type: ignore[operator]
         used.append((step.skill, host_of(graph, target, hosts)))
         execute(graph, target)
-        centre = node_centre(graph.node(target))
+        centre = node_center(graph.node(target))
         history.append(ExecutedStep(PlanStep(step.skill, step.node_id), True, "", centre))
     required = set(required_skills(scene))
     success = required <= set(used)

@@ -1,7 +1,7 @@
 """Which skill fits which object: the affordance table, label synonyms, part resolution.
 
 Labels come from any detector, so a label is first mapped to a known category
-(`Affordances.category`): exact name, then a normalised form (case, spaces, plurals,
+(`Affordances.category`): exact name, then a normalized form (case, spaces, plurals,
 irregular ones too: "shelves" -> shelf), then the synonym table, then the last word of a
 multi-word label ("office chair" -> chair), then a close spelling (difflib). Words that
 also name something else ("can", "glass") are in `EXACT_SYNONYMS`: they count only as the
@@ -111,7 +111,7 @@ SYNONYMS: dict[str, str] = {
     "tin_can": "bottle",
     "tennis_ball": "ball",
 }
-"""Label -> known category (keys in normalised form: lower case, `_` between words)."""
+"""Label -> known category (keys in normalized form: lower case, `_` between words)."""
 
 EXACT_SYNONYMS: dict[str, str] = {
     "can": "bottle",  # not "trash can"
@@ -141,7 +141,7 @@ IRREGULAR_PLURALS: dict[str, str] = {
 _CLOSE_MATCH_CUTOFF = 0.85
 
 
-def normalise_label(label: str) -> str:
+def normalize_label(label: str) -> str:
     """Lower case, words joined by `_` ("Office Chair" -> "office_chair")."""
     return "_".join(label.strip().lower().replace("-", " ").replace("_", " ").split())
 
@@ -168,7 +168,7 @@ class Affordances:
     ) -> None:
         self.affordances: dict[str, Skill] = dict(AFFORDANCES)
         for category, skill in (extra_affordances or {}).items():
-            key = normalise_label(category)
+            key = normalize_label(category)
             if skill is None:
                 self.affordances.pop(key, None)
                 continue
@@ -182,7 +182,7 @@ class Affordances:
         self.synonyms: dict[str, str] = dict(SYNONYMS)
         self.exact_synonyms: dict[str, str] = dict(EXACT_SYNONYMS)
         for label, category in (extra_synonyms or {}).items():
-            key, target = normalise_label(label), normalise_label(category)
+            key, target = normalize_label(label), normalize_label(category)
             if target not in self.known:
                 raise PlannerError(
                     f"synonym {label!r} -> {category!r}: {category!r} is not a known category; "
@@ -201,7 +201,7 @@ class Affordances:
         return result
 
     def _resolve(self, label: str) -> str | None:
-        key = normalise_label(label)
+        key = normalize_label(label)
         if key in self.exact_synonyms:
             return self.exact_synonyms[key]
         return self._resolve_key(key)
@@ -242,14 +242,14 @@ class Affordances:
 
 def xy_distance_m(node: ObjectNode, robot_xy_m: tuple[float, float] | None) -> float:
     """Planar distance from the robot to the node's centre; inf without geometry."""
-    centre = node_centre(node)
+    centre = node_center(node)
     if centre is None:
         return math.inf
     origin = (0.0, 0.0) if robot_xy_m is None else robot_xy_m
     return math.hypot(centre[0] - origin[0], centre[1] - origin[1])
 
 
-def node_centre(node: ObjectNode) -> tuple[float, float, float] | None:
+def node_center(node: ObjectNode) -> tuple[float, float, float] | None:
     if node.centroid is not None:
         return (float(node.centroid[0]), float(node.centroid[1]), float(node.centroid[2]))
     if node.bounds_min is not None and node.bounds_max is not None:

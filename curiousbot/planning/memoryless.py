@@ -22,7 +22,7 @@ from pydantic import Field
 from curiousbot.graph.node import ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.skill import Skill
-from curiousbot.planning.affordances import node_centre
+from curiousbot.planning.affordances import node_center
 from curiousbot.planning.base import (
     ExecutedStep,
     FrameDetection,
@@ -104,7 +104,7 @@ class MemorylessPlanner(RulePlanner):
         self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
         """Ids do not survive between frames: match past targets by position instead."""
-        centre = node_centre(node)
+        centre = node_center(node)
         if centre is None:
             return False
         radius = self.memoryless_config.same_object_radius_m
