@@ -13,7 +13,7 @@ import numpy as np
 
 from curiousbot.errors import SceneError
 from curiousbot.sim.objects import CATEGORY_DEFAULTS, OBJECT_KINDS, object_kind
-from curiousbot.sim.objects.kind import footprint_radius_m
+from curiousbot.sim.objects.kind import HidingRequest, footprint_radius_m
 from curiousbot.sim.scene import HiddenSpec, Jitter, PlacedObject, Pose2, Scene, SceneFile
 
 SLOT_GAP_M = 0.02  # between objects hidden side by side in one host
@@ -62,7 +62,7 @@ def _place_hidden(
     yaw = float(rng.uniform(-math.pi, math.pi))
     place = object_kind(host.category).place_hidden
     assert place is not None  # the schema lets only hosts hide things
-    spot = place(host, host_name, offset, defaults.size_m, robot_start, rng)
+    spot = place(HidingRequest(host, host_name, offset, defaults.size_m, robot_start, rng))
     return PlacedObject(
         name=spec.name,
         category=spec.category,

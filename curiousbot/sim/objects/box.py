@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from curiousbot import categories as cat
 from curiousbot.graph.relation import Relation
 from curiousbot.graph.skill import Skill
@@ -22,6 +20,7 @@ from curiousbot.sim.objects.base import (
 )
 from curiousbot.sim.objects.kind import (
     CategoryDefaults,
+    HidingRequest,
     HidingSpot,
     ObjectKind,
     RevealMeasure,
@@ -30,7 +29,7 @@ from curiousbot.sim.objects.kind import (
 
 if TYPE_CHECKING:
     from curiousbot.sim.reveal_state import RevealConfig
-    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.scene import PlacedObject
     from curiousbot.sim.world import SimWorld
 
 WALL_M = 0.01
@@ -51,17 +50,10 @@ def build_box(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     return single_segment(obj, joint, graspable=True)
 
 
-def _place_inside(
-    host: PlacedObject,
-    host_name: str,
-    offset: float,
-    size_m: tuple[float, float, float],
-    robot_start: Pose2,
-    rng: np.random.Generator,
-) -> HidingSpot:
+def _place_inside(request: HidingRequest) -> HidingSpot:
     """Beneath the upside-down box, on whatever it stands on."""
-    x, y = local_to_world(host, 0.0, offset)
-    return HidingSpot(x, y, host.z_m, host_name)
+    x, y = local_to_world(request.host, 0.0, request.offset_m)
+    return HidingSpot(x, y, request.host.z_m, request.host_name)
 
 
 def _turned_over(

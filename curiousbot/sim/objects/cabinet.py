@@ -9,7 +9,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import mujoco
-import numpy as np
 
 from curiousbot import categories as cat
 from curiousbot.graph.relation import Relation
@@ -24,6 +23,7 @@ from curiousbot.sim.objects.base import (
 )
 from curiousbot.sim.objects.kind import (
     CategoryDefaults,
+    HidingRequest,
     HidingSpot,
     ObjectKind,
     PartBox,
@@ -34,7 +34,7 @@ from curiousbot.sim.objects.kind import (
 
 if TYPE_CHECKING:
     from curiousbot.sim.reveal_state import RevealConfig
-    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.scene import PlacedObject
     from curiousbot.sim.world import SimWorld
 
 PANEL_M = 0.02  # carcass panel thickness
@@ -142,17 +142,10 @@ def build_cabinet(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     )
 
 
-def _place_inside(
-    host: PlacedObject,
-    host_name: str,
-    offset: float,
-    size_m: tuple[float, float, float],
-    robot_start: Pose2,
-    rng: np.random.Generator,
-) -> HidingSpot:
-    """On the cabinet's floor, 0.05 m back from the centre, `offset` along its width."""
-    x, y = local_to_world(host, -0.05, offset)
-    return HidingSpot(x, y, interior_floor_z(host), host_name)
+def _place_inside(request: HidingRequest) -> HidingSpot:
+    """On the cabinet's floor, 0.05 m back from the center, at its offset along the width."""
+    x, y = local_to_world(request.host, -0.05, request.offset_m)
+    return HidingSpot(x, y, interior_floor_z(request.host), request.host_name)
 
 
 def _inner_floor_m(host: PlacedObject) -> tuple[float, float]:

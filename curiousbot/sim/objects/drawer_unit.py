@@ -8,7 +8,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import mujoco
-import numpy as np
 
 from curiousbot import categories as cat
 from curiousbot.graph.relation import Relation
@@ -24,6 +23,7 @@ from curiousbot.sim.objects.base import (
 from curiousbot.sim.objects.cabinet import add_bar_handle
 from curiousbot.sim.objects.kind import (
     CategoryDefaults,
+    HidingRequest,
     HidingSpot,
     ObjectKind,
     PartBox,
@@ -34,7 +34,7 @@ from curiousbot.sim.objects.kind import (
 
 if TYPE_CHECKING:
     from curiousbot.sim.reveal_state import RevealConfig
-    from curiousbot.sim.scene import PlacedObject, Pose2
+    from curiousbot.sim.scene import PlacedObject
     from curiousbot.sim.world import SimWorld
 
 PANEL_M = 0.02
@@ -133,21 +133,15 @@ def build_drawer_unit(ctx: BuildContext, obj: PlacedObject) -> SimObject:
     )
 
 
-def _place_inside(
-    host: PlacedObject,
-    host_name: str,
-    offset: float,
-    size_m: tuple[float, float, float],
-    robot_start: Pose2,
-    rng: np.random.Generator,
-) -> HidingSpot:
+def _place_inside(request: HidingRequest) -> HidingSpot:
     """In the named drawer (`unit/drawer_1`), or in one the seed picks when the unit is named."""
+    host, host_name = request.host, request.host_name
     if "/" in host_name:
         index = int(host_name.rsplit("_", 1)[1])
     else:
-        index = int(rng.integers(host.drawers))
+        index = int(request.rng.integers(host.drawers))
         host_name = f"{host.name}/drawer_{index}"
-    x, y = local_to_world(host, 0.0, offset)
+    x, y = local_to_world(host, 0.0, request.offset_m)
     return HidingSpot(x, y, drawer_floor_z(host, index), host_name)
 
 

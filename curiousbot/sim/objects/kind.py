@@ -50,6 +50,20 @@ class HidingSpot:
 
 
 @dataclass(frozen=True)
+class HidingRequest:
+    """What a host's `place_hidden` decides from: the host, the host or part the scene named
+    (`dresser` or `dresser/drawer_1`), where along the host's width this object goes (its
+    slot among the objects hidden there), its size, the robot's start and the scene's rng."""
+
+    host: PlacedObject
+    host_name: str
+    offset_m: float
+    size_m: Vec3
+    robot_start: Pose2
+    rng: np.random.Generator
+
+
+@dataclass(frozen=True)
 class PartBox:
     """A part as the ground truth sees it: an axis-aligned box in its object's local frame
     (origin at the footprint centre on the support, +x the front)."""
@@ -74,8 +88,7 @@ class RevealMeasure:
 
 
 Builder = Callable[["BuildContext", "PlacedObject"], "SimObject"]
-PlaceHidden = Callable[["PlacedObject", str, float, Vec3, "Pose2", np.random.Generator], HidingSpot]
-"""(host, host or part name, offset along the host's width, hidden size, robot start, rng)."""
+PlaceHidden = Callable[[HidingRequest], HidingSpot]
 RevealCheck = Callable[["SimWorld", str, tuple[str, ...], "RevealConfig"], RevealMeasure]
 """(world, host or part name, what it hides, thresholds) -> the measure."""
 
@@ -141,35 +154,22 @@ def footprint_radius_m(obj: PlacedObject) -> float:
     return 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
 
 
-def beneath(
-    host: PlacedObject,
-    host_name: str,
-    offset: float,
-    size_m: Vec3,
-    robot_start: Pose2,
-    rng: np.random.Generator,
-) -> HidingSpot:
-    """On the floor beneath the host (a cloth, a table), `offset` along its width."""
-    x, y = local_to_world(host, 0.0, offset)
-    return HidingSpot(x, y, 0.0, host_name)
+def beneath(request: HidingRequest) -> HidingSpot:
+    """On the floor beneath the host (a cloth, a table), at its offset along the width."""
+    x, y = local_to_world(request.host, 0.0, request.offset_m)
+    return HidingSpot(x, y, 0.0, request.host_name)
 
 
-def behind(
-    host: PlacedObject,
-    host_name: str,
-    offset: float,
-    size_m: Vec3,
-    robot_start: Pose2,
-    rng: np.random.Generator,
-) -> HidingSpot:
+def behind(request: HidingRequest) -> HidingSpot:
     """On the floor on the far side of the host as seen from the robot's start."""
-    away = np.array([host.pose.x - robot_start.x, host.pose.y - robot_start.y])
+    host, start, size_m = request.host, request.robot_start, request.size_m
+    away = np.array([host.pose.x - start.x, host.pose.y - start.y])
     norm = float(np.linalg.norm(away))
     direction = away / norm if norm > 1e-6 else np.array([1.0, 0.0])
     side = np.array([-direction[1], direction[0]])
     distance = footprint_radius_m(host) + 0.5 * max(size_m[0], size_m[1]) + BEHIND_GAP_M
-    x, y = np.array([host.pose.x, host.pose.y]) + distance * direction + offset * side
-    return HidingSpot(float(x), float(y), 0.0, host_name)
+    x, y = np.array([host.pose.x, host.pose.y]) + distance * direction + request.offset_m * side
+    return HidingSpot(float(x), float(y), 0.0, request.host_name)
 
 
 def top_z(obj: PlacedObject) -> float:
