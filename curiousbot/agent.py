@@ -63,7 +63,7 @@ class Explorer:
     pose_estimator: PoseEstimator
     constructor: GraphConstructor
     planner: Planner
-    survey_config: SurveyConfig = field(default_factory=lambda: SurveyConfig())
+    survey_config: SurveyConfig = field(default_factory=SurveyConfig)
     history: list[ExecutedStep] = field(default_factory=list)
     frames_seen: int = 0
     last_step: PerceptionStep | None = None
