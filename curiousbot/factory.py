@@ -34,9 +34,10 @@ def build_explorer(
     """
     config = config or ExplorerConfig()
     rng = rng if rng is not None else np.random.default_rng(0)
+    # Cheap stages first, so that a bad name fails before Open3D is loaded for the rgbd SLAM.
     planner = make_planner(config=config.planning)
-    pose_estimator = components.build_pose_estimator(config.slam)
     detector = components.build_detector(config.detector.name, config.detector_settings(), rng)
+    pose_estimator = components.build_pose_estimator(config.slam)
     constructor = GraphConstructor(config.constructor, space_map=VoxelMap(config.voxel_map))
     return Explorer(
         robot=robot,
