@@ -12,7 +12,6 @@ from curiousbot.perception.detection import Detection, Detector, keep_confident,
 from curiousbot.perception.errors import PerceptionError
 from curiousbot.perception.observation import Observation
 from curiousbot.perception.relations import SKILL_RELATIONS, RelationConfig
-from curiousbot.perception.sim_detector import SimDetector, SimDetectorConfig
 from curiousbot.perception.ultralytics_detector import (
     UltralyticsDetector,
     UltralyticsDetectorConfig,
@@ -28,8 +27,6 @@ __all__ = [
     "Observation",
     "PerceptionError",
     "RelationConfig",
-    "SimDetector",
-    "SimDetectorConfig",
     "SpaceMap",
     "UltralyticsDetector",
     "UltralyticsDetectorConfig",

@@ -1,7 +1,7 @@
 """Which skill fits which object: the affordance table, label synonyms, part resolution.
 
 Labels come from any detector, so a label is first mapped to a known category
-(`Affordances.category`): exact name, then a normalised form (case, spaces, plurals,
+(`Affordances.category`): exact name, then a normalized form (case, spaces, plurals,
 irregular ones too: "shelves" -> shelf), then the synonym table, then the last word of a
 multi-word label ("office chair" -> chair), then a close spelling (difflib). Words that
 also name something else ("can", "glass") are in `EXACT_SYNONYMS`: they count only as the
@@ -21,20 +21,21 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
 from curiousbot.planning.base import SKILLS, PlannerError
 
-AFFORDANCES: dict[str, str] = {
-    cat.CABINET: "open",
-    cat.DRAWER_UNIT: "open",
-    cat.DOOR: "open",
-    cat.DRAWER: "open",
-    cat.HANDLE: "open",
-    cat.BOX: "flip",
-    cat.CLOTH: "lift",
-    cat.CHAIR: "push",
-    cat.LARGE_BOX: "push",
-    cat.TABLE: "sit",
-    **{label: "collect" for label in cat.SMALL_OBJECTS},
+AFFORDANCES: dict[str, Skill] = {
+    cat.CABINET: Skill.OPEN,
+    cat.DRAWER_UNIT: Skill.OPEN,
+    cat.DOOR: Skill.OPEN,
+    cat.DRAWER: Skill.OPEN,
+    cat.HANDLE: Skill.OPEN,
+    cat.BOX: Skill.FLIP,
+    cat.CLOTH: Skill.LIFT,
+    cat.CHAIR: Skill.PUSH,
+    cat.LARGE_BOX: Skill.PUSH,
+    cat.TABLE: Skill.SIT,
+    **{label: Skill.COLLECT for label in cat.SMALL_OBJECTS},
 }
 """Category -> the one skill that acts on it. Categories absent here are not acted on."""
 
@@ -110,7 +111,7 @@ SYNONYMS: dict[str, str] = {
     "tin_can": "bottle",
     "tennis_ball": "ball",
 }
-"""Label -> known category (keys in normalised form: lower case, `_` between words)."""
+"""Label -> known category (keys in normalized form: lower case, `_` between words)."""
 
 EXACT_SYNONYMS: dict[str, str] = {
     "can": "bottle",  # not "trash can"
@@ -140,7 +141,7 @@ IRREGULAR_PLURALS: dict[str, str] = {
 _CLOSE_MATCH_CUTOFF = 0.85
 
 
-def normalise_label(label: str) -> str:
+def normalize_label(label: str) -> str:
     """Lower case, words joined by `_` ("Office Chair" -> "office_chair")."""
     return "_".join(label.strip().lower().replace("-", " ").replace("_", " ").split())
 
@@ -165,9 +166,9 @@ class Affordances:
         extra_synonyms: Mapping[str, str] | None = None,
         extra_affordances: Mapping[str, str | None] | None = None,
     ) -> None:
-        self.affordances: dict[str, str] = dict(AFFORDANCES)
+        self.affordances: dict[str, Skill] = dict(AFFORDANCES)
         for category, skill in (extra_affordances or {}).items():
-            key = normalise_label(category)
+            key = normalize_label(category)
             if skill is None:
                 self.affordances.pop(key, None)
                 continue
@@ -176,12 +177,12 @@ class Affordances:
                     f"affordance {category!r} -> {skill!r}: unknown skill; valid: "
                     + ", ".join(SKILLS)
                 )
-            self.affordances[key] = skill
+            self.affordances[key] = Skill(skill)
         self.known: set[str] = set(cat.ALL_LABELS) | set(self.affordances)
         self.synonyms: dict[str, str] = dict(SYNONYMS)
         self.exact_synonyms: dict[str, str] = dict(EXACT_SYNONYMS)
         for label, category in (extra_synonyms or {}).items():
-            key, target = normalise_label(label), normalise_label(category)
+            key, target = normalize_label(label), normalize_label(category)
             if target not in self.known:
                 raise PlannerError(
                     f"synonym {label!r} -> {category!r}: {category!r} is not a known category; "
@@ -200,7 +201,7 @@ class Affordances:
         return result
 
     def _resolve(self, label: str) -> str | None:
-        key = normalise_label(label)
+        key = normalize_label(label)
         if key in self.exact_synonyms:
             return self.exact_synonyms[key]
         return self._resolve_key(key)
@@ -224,7 +225,7 @@ class Affordances:
             return close[0] if close[0] in self.known else self.synonyms[close[0]]
         return None
 
-    def skill_for(self, label: str) -> str | None:
+    def skill_for(self, label: str) -> Skill | None:
         """The skill that acts on an object with this label (None: not actionable)."""
         category = self.category(label)
         return None if category is None else self.affordances.get(category)
@@ -232,23 +233,23 @@ class Affordances:
     def actions(self, node: ObjectNode) -> list[str]:
         """Available actions of a node, for `serialize(graph, actions=...)`."""
         skill = self.skill_for(node.label)
-        return [] if skill is None else [skill]
+        return [] if skill is None else [skill.value]
 
-    def fits(self, skill: str, node: ObjectNode) -> bool:
+    def fits(self, skill: Skill | str, node: ObjectNode) -> bool:
         """Whether `skill` may act on `node` (open takes any part of what opens)."""
         return self.skill_for(node.label) == skill
 
 
 def xy_distance_m(node: ObjectNode, robot_xy_m: tuple[float, float] | None) -> float:
     """Planar distance from the robot to the node's centre; inf without geometry."""
-    centre = node_centre(node)
+    centre = node_center(node)
     if centre is None:
         return math.inf
     origin = (0.0, 0.0) if robot_xy_m is None else robot_xy_m
     return math.hypot(centre[0] - origin[0], centre[1] - origin[1])
 
 
-def node_centre(node: ObjectNode) -> tuple[float, float, float] | None:
+def node_center(node: ObjectNode) -> tuple[float, float, float] | None:
     if node.centroid is not None:
         return (float(node.centroid[0]), float(node.centroid[1]), float(node.centroid[2]))
     if node.bounds_min is not None and node.bounds_max is not None:

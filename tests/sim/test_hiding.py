@@ -12,8 +12,8 @@ import pytest
 
 from curiousbot.categories import SMALL_OBJECTS
 from curiousbot.errors import SceneError
-from curiousbot.sim.layout import CLOTH_MAX_COVER_HEIGHT_M
 from curiousbot.sim.objects import CATEGORY_DEFAULTS
+from curiousbot.sim.objects.cloth import CLOTH_MAX_COVER_HEIGHT_M
 from curiousbot.sim.scene import load_scene
 from curiousbot.sim.world import FRONT_CAMERA, SimWorld
 
@@ -77,7 +77,7 @@ def test_nothing_under_a_cloth_shows_from_the_start_view(tmp_path):
 def _toy_pixels(robot, world, toy: str) -> int:
     frame = robot.observe()
     ids = [i for i, name in world.segment_names.items() if name == toy]
-    return int(np.isin(frame.segmentation, ids).sum())
+    return int(np.isin(frame.truth.segmentation, ids).sum())
 
 
 def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
