@@ -15,14 +15,13 @@ from curiousbot.perception import (
     GraphConstructorConfig,
     Observation,
     PerceptionError,
-    SimDetector,
-    SimDetectorConfig,
 )
 from curiousbot.perception.association import AssociationKind, AssociationRule, Associator
 from curiousbot.perception.label_votes import LabelVotes
 from curiousbot.perception.relations import SKILL_RELATIONS
 from curiousbot.perception.tracks import Tracks
 from curiousbot.robots.base import CameraIntrinsics
+from curiousbot.robots.sim import SimDetector, SimDetectorConfig
 
 K = CameraIntrinsics.from_fov(160, 120, np.deg2rad(70))
 EXACT = SimDetector(SimDetectorConfig(noise=False))
