@@ -17,6 +17,24 @@ pytestmark = pytest.mark.sim
 W, H = 160, 120
 
 
+def _crosses(a, b, c, d) -> bool:
+    """Whether the floor segments a-b and c-d cross."""
+
+    def side(p, q, r) -> float:
+        return float((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+
+    return side(a, b, c) * side(a, b, d) < 0 and side(c, d, a) * side(c, d, b) < 0
+
+
+def _behind_partition(scene, camera_xy, host: str) -> bool:
+    """A partition wall lies on the line from the camera to the host's centre."""
+    pose = scene.object(host).pose
+    return any(
+        _crosses(camera_xy, (pose.x, pose.y), wall.start, wall.end)
+        for wall in scene.room.partitions
+    )
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("name", list_scenes())
 def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
@@ -28,7 +46,11 @@ def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
         seen = {view.segment_names[i] for i in np.unique(view.segmentation) if i >= 0}
         hosts = {o.host.split("/")[0] for o in world.scene.hidden_objects}
         unseen = {h for h in hosts if not any(n == h or n.startswith(f"{h}/") for n in seen)}
-        assert not unseen, f"hosts out of view: {unseen}"  # the host or one of its parts
+        # Hosts in the start room are in view (the host or one of its parts); hosts in
+        # another room (a partition between them and the camera) are not.
+        camera_xy = world.camera_pose(FRONT_CAMERA)[:2, 3]
+        elsewhere = {h for h in hosts if _behind_partition(world.scene, camera_xy, h)}
+        assert unseen == elsewhere, f"hosts out of view: {unseen}, in another room: {elsewhere}"
         assert not seen & {o.name for o in world.scene.hidden_objects}
         assert set(view.segment_labels.values()) <= set(cat.ALL_LABELS)
         for obj in world.objects.values():
