@@ -5,12 +5,15 @@ pulled out, a box turned over, a cloth no longer over what it covered, a chair o
 pushed away, the camera lowered below a table top near what it hides and facing it. Each
 check reports its measure and the threshold so a report can say by how much a skill fell
 short (and a note when the measure passes but the robot sits too far or looks away).
+`RevealTracker` samples these states over a run (at every frame the sim robot takes), so
+that a reveal which does not last (sitting) still counts.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -127,3 +130,92 @@ def _cloth_clearance(world: SimWorld, cloth: str, hidden: tuple[str, ...]) -> fl
         distance = np.linalg.norm(vertices[low, :2] - centre[:2], axis=1) - radius
         gaps.append(float(distance.min()))
     return min(gaps)
+
+
+@dataclass(frozen=True)
+class HostRecord:
+    """What a `RevealTracker` knows of one host over a run.
+
+    `revealed` holds once the host was revealed at some sampled moment (a frame taken, or
+    an explicit update after a skill); `first_revealed_s` is the simulated time of the
+    first such moment, `best_measure` the largest measure sampled, `last` the latest state.
+    """
+
+    host: str
+    skill: str
+    revealed: bool
+    first_revealed_s: float | None
+    best_measure: float
+    samples: int
+    last: HostState
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "host": self.host,
+            "skill": self.skill,
+            "revealed": self.revealed,
+            "first_revealed_s": self.first_revealed_s,
+            "best_measure": self.best_measure,
+            "samples": self.samples,
+            "last": asdict(self.last),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> HostRecord:
+        first = data["first_revealed_s"]
+        return cls(
+            str(data["host"]),
+            str(data["skill"]),
+            bool(data["revealed"]),
+            None if first is None else float(first),
+            float(data["best_measure"]),
+            int(data["samples"]),
+            HostState(**data["last"]),
+        )
+
+
+class RevealTracker:
+    """Records, over a run, which hosts were revealed at any moment a frame was taken.
+
+    A sit reveals only while the robot sits, so sampling the end state is not enough: the
+    sim robot calls `update` on every `observe()` (before it renders; the physics state
+    is the one the frame shows), and evaluation calls it after each skill.
+    """
+
+    def __init__(self, world: SimWorld, config: RevealConfig | None = None) -> None:
+        self.world = world
+        self.config = config or RevealConfig()
+        self.records: dict[str, HostRecord] = {}
+
+    def update(self) -> dict[str, HostState]:
+        """Sample the reveal state of every host now; returns it."""
+        now = float(self.world.data.time)
+        states = host_states(self.world, self.config)
+        for host, state in states.items():
+            old = self.records.get(host)
+            revealed = state.revealed or (old is not None and old.revealed)
+            first = old.first_revealed_s if old is not None else None
+            if state.revealed and first is None:
+                first = now
+            best = state.measure if old is None else max(old.best_measure, state.measure)
+            samples = 1 if old is None else old.samples + 1
+            self.records[host] = HostRecord(
+                host, state.skill, revealed, first, best, samples, state
+            )
+        return states
+
+    @property
+    def revealed_hosts(self) -> set[str]:
+        return {host for host, record in self.records.items() if record.revealed}
+
+    def all_revealed(self) -> bool:
+        """Every host that hides something has been revealed at a sampled moment."""
+        hosts = set(reveals(self.world.scene))
+        return hosts <= self.revealed_hosts
+
+    def state_dict(self) -> dict[str, Any]:
+        """The records, JSON-compatible (for checkpoints)."""
+        return {"records": [r.to_dict() for r in self.records.values()]}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.records = {r["host"]: HostRecord.from_dict(r) for r in state["records"]}

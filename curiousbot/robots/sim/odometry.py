@@ -71,3 +71,14 @@ class OdometryDrift:
             )
         self.estimate = compose(self.estimate, delta)
         return self.estimate
+
+    def state_dict(self) -> dict[str, list[float]]:
+        """The estimate and the last true pose (the generator is saved by its owner)."""
+        return {
+            "estimate": [self.estimate.x, self.estimate.y, self.estimate.yaw],
+            "last_true": [self._last_true.x, self._last_true.y, self._last_true.yaw],
+        }
+
+    def load_state_dict(self, state: dict[str, list[float]]) -> None:
+        self.estimate = SE2Pose(*(float(v) for v in state["estimate"]))
+        self._last_true = SE2Pose(*(float(v) for v in state["last_true"]))

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -34,6 +36,8 @@ from curiousbot.robots.sim.odometry import (
     inverse,
     wrap_angle,
 )
+from curiousbot.sim.contacts import ContactClass, ContactMonitor, RobotPart
+from curiousbot.sim.reveal_state import RevealTracker
 from curiousbot.sim.robot_model import (
     ARM_JOINTS,
     ARM_READY_Q,
@@ -66,6 +70,13 @@ class ControlConfig(BaseModel):
     base_yaw_rate_rps: float = Field(0.8, gt=0.0)
     base_tolerance_m: float = Field(0.03, gt=0.0)
     base_yaw_tolerance_rad: float = Field(0.04, gt=0.0)
+    # A base that trails its setpoint by more than this much travel time (at the speeds
+    # above) while the body or legs press on something fixed is blocked: it stops, as a
+    # real robot's collision avoidance would. Driving freely it trails by about 0.15 s.
+    base_blocked_lag_s: float = Field(0.25, gt=0.0)
+    # ... and trailing by this much, whatever it presses on (a pushed chair stuck against
+    # a wall), it has stalled.
+    base_stall_lag_s: float = Field(1.0, gt=0.0)
     body_speed_mps: float = Field(0.25, gt=0.0)
     arm_speed_mps: float = Field(0.3, gt=0.0)  # gripper speed along Cartesian paths
     arm_joint_speed_rps: float = Field(1.2, gt=0.0)
@@ -116,7 +127,9 @@ class SimRobot:
     """The simulated mobile manipulator behind the `Robot` protocol.
 
     Sim-only extras (for tests and evaluation, never for the robot-agnostic code):
-    `world`, `true_base_pose()`, `held_body()`.
+    `world`, `true_base_pose()`, `held_body()`, `contacts` (a `ContactMonitor`), `reveals`
+    (a `RevealTracker`), `on_observe` (callbacks given the camera name on every `observe`)
+    and `checkpoint()` / `restore()`.
     """
 
     def __init__(
@@ -177,6 +190,11 @@ class SimRobot:
         self._ik = ArmIK(self.config.ik)
         self._welds = GraspWelds(model)
         self._odometry = OdometryDrift(self.true_base_pose(), self.config.odometry, self._rng)
+        # Evaluation's records (sim only): contact events, ticked with the physics, and
+        # which hosts were revealed when a frame was taken (`observe` calls `on_observe`).
+        self.contacts = ContactMonitor(world)
+        self.reveals = RevealTracker(world)
+        self.on_observe: list[Callable[[str], object]] = [lambda camera: self.reveals.update()]
         self._hold_current_pose()
         mujoco.mj_forward(model, world.data)
 
@@ -190,6 +208,24 @@ class SimRobot:
         """Name of the body welded to the gripper (ground truth; tests only)."""
         body = self._welds.active_body(self.world.data)
         return None if body is None else self._model.body(body).name
+
+    def checkpoint(self) -> bytes:
+        """The robot's and its world's complete state (see `robots/sim/checkpoint.py`)."""
+        from curiousbot.robots.sim.checkpoint import robot_to_bytes
+
+        return robot_to_bytes(self)
+
+    def restore(self, checkpoint: bytes) -> None:
+        """Continue from `checkpoint()` bytes taken in a world of the same scene and seed."""
+        from curiousbot.robots.sim.checkpoint import robot_from_bytes
+
+        robot_from_bytes(self, checkpoint)
+
+    def save_checkpoint(self, path: str | Path) -> Path:
+        """`checkpoint()` written to `path` atomically."""
+        from curiousbot.robots.sim.checkpoint import save_checkpoint
+
+        return save_checkpoint(self, path)
 
     @property
     def body_height_m(self) -> float:
@@ -211,6 +247,7 @@ class SimRobot:
     def _tick(self) -> None:
         self.world.step(self._steps_per_tick)
         self._odometry.update(self.true_base_pose())
+        self.contacts.update()
 
     def _world_T_odom(self) -> Matrix4:
         """The current drift: maps odometry-frame poses to the true world."""
@@ -230,6 +267,8 @@ class SimRobot:
     def observe(self, camera: str = "front") -> Frame:
         if camera not in self.cameras():
             raise RobotError(f"unknown camera {camera!r}; valid: {', '.join(self.cameras())}")
+        for callback in self.on_observe:  # the physics state the frame will show
+            callback(camera)
         name = CAMERAS[camera]
         width, height = self.config.width, self.config.height
         view = self.world.render(name, width, height)
@@ -256,7 +295,12 @@ class SimRobot:
 
     # -- Robot protocol: base and body ---------------------------------------------------
     def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
-        """Drive in a straight line (turning on the way) until odometry reaches `goal`."""
+        """Drive in a straight line (turning on the way) until odometry reaches `goal`.
+
+        Movable things in the way (a chair, a carton, a toy) are pushed along. Pressing on
+        something fixed (a wall, a cabinet, a table) stops the base soon after contact and
+        fails with a message "blocked: ..." naming it; so does a stall against anything.
+        """
         if not all(math.isfinite(v) for v in (goal.x, goal.y, goal.yaw)):
             raise RobotError(f"base goal must be finite, got {goal}")
         cfg = self.config.control
@@ -273,6 +317,16 @@ class SimRobot:
                 and speed < 0.05
             ):
                 return MotionResult(True, "reached", dist, float(data.time) - t0)
+            blocked = self._base_blocked(setpoint)
+            if blocked:
+                data.ctrl[self._base_act] = data.qpos[self._base_q]  # stop pushing
+                log.debug("move_base %s", blocked)
+                return MotionResult(
+                    False,
+                    f"blocked: {blocked}, {dist:.3f} m from the goal",
+                    dist,
+                    float(data.time) - t0,
+                )
             if float(data.time) - t0 > timeout_s:
                 data.ctrl[self._base_act] = data.qpos[self._base_q]  # stop pushing
                 return MotionResult(
@@ -295,6 +349,29 @@ class SimRobot:
             setpoint[2] += float(np.clip(target_yaw - setpoint[2], -max_turn, max_turn))
             data.ctrl[self._base_act] = setpoint
             self._tick()
+
+    def _base_blocked(self, setpoint: NDArray[np.float64]) -> str:
+        """Why the base cannot go on (empty if it can): how far it trails its setpoint, in
+        travel time, while pressing on something fixed, or at all (stalled)."""
+        cfg = self.config.control
+        lag = setpoint - self._data.qpos[self._base_q]
+        lag_s = max(
+            float(np.hypot(lag[0], lag[1])) / cfg.base_speed_mps,
+            abs(float(lag[2])) / cfg.base_yaw_rate_rps,
+        )
+        if lag_s <= cfg.base_blocked_lag_s:
+            return ""
+        fixed = tuple(c for c in ContactClass if c.is_fixed)
+        pressed = self.contacts.touching(RobotPart.BASE, fixed)
+        if pressed:
+            name, force = max(pressed.items(), key=lambda item: item[1])
+            kind = self.contacts.classes()[name].value
+            return f"base pressed against {name!r} ({kind}, {force:.0f} N)"
+        if lag_s > cfg.base_stall_lag_s:
+            touching = sorted(self.contacts.touching(RobotPart.BASE))
+            against = f" against {', '.join(map(repr, touching))}" if touching else ""
+            return f"base stalled{against}, {lag_s:.1f} s behind its setpoint"
+        return ""
 
     def _move_body(self, height_m: float) -> MotionResult:
         cfg = self.config.control
