@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot import categories as cat
 from curiousbot.errors import SceneError
 from curiousbot.sim.robot_model import grasp_weld_name
+from curiousbot.sim.scene import Scene
 from curiousbot.sim.world import SimWorld
 
 # Words a goal text may carry around the object: "collect the toy", "bring a ball".
@@ -53,7 +54,7 @@ class GoalState:
     note: str = ""
 
 
-def goal_target(goal: str, world: SimWorld) -> str:
+def goal_target(goal: str, scene: Scene) -> str:
     """The object a goal text names: a scene object name or a category label.
 
     "collect toy", "collect the toy" and "toy" all give `toy`; an unknown object raises a
@@ -61,15 +62,15 @@ def goal_target(goal: str, world: SimWorld) -> str:
     """
     words = [w for w in re.split(r"[\s,.]+", goal.strip().lower()) if w]
     words = [w for w in words if w not in _GOAL_WORDS]
-    names = {o.name for o in world.scene.objects}
-    labels = {o.category for o in world.scene.objects}
+    names = {o.name for o in scene.objects}
+    labels = {o.category for o in scene.objects}
     candidates = ["_".join(words), *reversed(words)]
     for candidate in candidates:
         if candidate in names or candidate in labels:
             return candidate
     valid = sorted(n for n in names | labels if n in labels or not n.startswith("distractor_"))
     raise SceneError(
-        f"goal {goal!r} names no object of scene {world.scene.name!r}; valid: {', '.join(valid)}"
+        f"goal {goal!r} names no object of scene {scene.name!r}; valid: {', '.join(valid)}"
     )
 
 

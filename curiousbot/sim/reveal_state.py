@@ -149,7 +149,7 @@ class HostRecord:
     samples: int
     last: HostState
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "host": self.host,
             "skill": self.skill,

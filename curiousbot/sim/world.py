@@ -193,8 +193,15 @@ class SimWorld:
         return float(self.data.time)
 
     def step(self, n: int = 1) -> None:
-        """Advance physics by `n` timesteps."""
+        """Advance physics by `n` timesteps, then bring poses, contacts and forces up to
+        the new state (`mj_step` leaves them as they were before its last integration).
+
+        So readers see the present, and a world restored from a checkpoint (state only,
+        then `mj_forward`) reads exactly what the original read: `mj_forward` does not
+        change the state, and the next step recomputes everything from it.
+        """
         mujoco.mj_step(self.model, self.data, nstep=n)
+        mujoco.mj_forward(self.model, self.data)
 
     def settle(self, duration_s: float) -> None:
         """Step for `duration_s` seconds (cloth drapes, objects come to rest)."""
