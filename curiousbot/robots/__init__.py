@@ -7,6 +7,15 @@ from curiousbot.robots.base import (
     MotionResult,
     Robot,
     SE2Pose,
+    SupportsCheckpoint,
 )
 
-__all__ = ["CameraIntrinsics", "Frame", "GraspResult", "MotionResult", "Robot", "SE2Pose"]
+__all__ = [
+    "CameraIntrinsics",
+    "Frame",
+    "GraspResult",
+    "MotionResult",
+    "Robot",
+    "SE2Pose",
+    "SupportsCheckpoint",
+]

@@ -185,3 +185,18 @@ class Robot(Protocol):
     def gripper_pose(self) -> Matrix4:
         """Current world_T_gripper in the odometry frame."""
         ...
+
+
+@runtime_checkable
+class SupportsCheckpoint(Protocol):
+    """A robot whose complete state can be saved and put back (the simulator can; a real
+    robot cannot). The exploration loop checkpoints it with its own state when it is one,
+    so that `--resume` continues the run exactly; the bytes are opaque to the loop."""
+
+    def checkpoint(self) -> bytes:
+        """Everything that decides how the robot and its world go on, as bytes."""
+        ...
+
+    def restore(self, checkpoint: bytes) -> None:
+        """Continue from `checkpoint()` bytes (taken with the same world and config)."""
+        ...

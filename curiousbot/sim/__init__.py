@@ -7,7 +7,11 @@ Modules, in the order data flows through them:
 - `world`: `SimWorld` (compile once, step, render RGB / depth / segmentation, cameras)
 - `gl`: picks the headless OpenGL backend (EGL, then OSMesa) before `mujoco` is imported
 - `ground_truth`: the true object graph and which skill reveals what (evaluation)
-- `reveal_state`: whether a host has been acted on enough, read from physics (evaluation)
+- `reveal_state`: whether a host has been acted on enough, read from physics, and the
+  `RevealTracker` that samples it at every frame (evaluation)
+- `goal_state`: whether an object rests on the blanket (evaluation)
+- `contacts`: the robot's contact events with furniture, objects, walls (evaluation)
+- `checkpoint`: the complete physics state to bytes and back; atomic files
 - `snapshot`: image files of a view (`curiousbot render`)
 - `robot_model`: the mobile manipulator (robot backend's half of the simulator)
 

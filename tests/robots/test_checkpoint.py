@@ -124,6 +124,10 @@ def test_restore_refuses_a_checkpoint_of_another_world_or_config():
     _, small = _robot("pick", rng_seed=0, hand_camera=False)
     with pytest.raises(CheckpointError, match=r"another robot config.*hand_camera"):
         small.restore(blob)
+    from curiousbot.robots.base import Robot, SupportsCheckpoint
+
+    assert isinstance(robot, Robot) and isinstance(robot, SupportsCheckpoint)
+    assert not isinstance(object(), SupportsCheckpoint)
     with pytest.raises(CheckpointError, match="not a curiousbot checkpoint"):
         robot.restore(b"not a checkpoint")
     from curiousbot.sim.checkpoint import world_to_bytes

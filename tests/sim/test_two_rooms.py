@@ -34,8 +34,8 @@ def test_two_rooms_is_built_in_and_its_doorway_fits_the_robot_with_margin():
     # the legs stand 0.04 m outside the body's sides, capsules of radius 0.04
     robot_width_m = BODY_SIZE_M[1] + 2 * (0.04 + 0.04)
     assert width_m >= robot_width_m + 2 * 0.3  # 0.3 m on each side
-    # wide enough to turn in: the body's footprint circle fits
-    assert width_m > math.hypot(BODY_SIZE_M[0], BODY_SIZE_M[1])
+    # wide enough to turn in: the footprint's diagonal (legs included) fits
+    assert width_m > math.hypot(BODY_SIZE_M[0], robot_width_m)
     for seed in SEEDS:
         scene = load_scene("two_rooms", seed=seed)
         start = scene.robot_start
