@@ -49,15 +49,22 @@ class SkillWindow:
 class TimedSkill:
     """Wraps a `SkillProgram` to record the robot-clock window of every run.
 
-    `clock` returns the robot's time (for the sim robot, `lambda: robot.world.time_s`).
+    `clock` returns the robot's time (for the sim robot, `lambda: robot.world.time_s`);
+    `on_end`, if given, runs after every run (for the sim robot, `robot.reveals.update`:
+    the reveal state sampled after each skill).
     """
 
     def __init__(
-        self, program: SkillProgram, clock: Callable[[], float], windows: list[SkillWindow]
+        self,
+        program: SkillProgram,
+        clock: Callable[[], float],
+        windows: list[SkillWindow],
+        on_end: Callable[[], object] | None = None,
     ) -> None:
         self.program = program
         self.skill: Skill = program.skill
         self._clock = clock
+        self._on_end = on_end
         self.windows = windows
 
     def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
@@ -66,6 +73,8 @@ class TimedSkill:
             return self.program.run(context, node_id)
         finally:
             self.windows.append(SkillWindow(self.skill.value, start, self._clock()))
+            if self._on_end is not None:
+                self._on_end()
 
 
 @dataclass(frozen=True)

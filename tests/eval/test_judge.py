@@ -173,9 +173,11 @@ def test_timed_skill_records_the_window_even_when_the_skill_raises():
             return SkillResult.failed(self.skill, node_id, FailureReason.BLOCKED, "stuck")
 
     windows: list[SkillWindow] = []
-    timed = TimedSkill(Program(), lambda: next(clock), windows)
+    ended: list[int] = []
+    timed = TimedSkill(Program(), lambda: next(clock), windows, lambda: ended.append(len(windows)))
     assert timed.skill is Skill.PUSH
     assert timed.run(None, "chair_1").reason is FailureReason.BLOCKED
     with pytest.raises(RuntimeError):
         timed.run(None, "chair_1")
     assert windows == [SkillWindow("push", 1.0, 4.0), SkillWindow("push", 5.0, 6.5)]
+    assert ended == [1, 2]  # after each run, its window recorded

@@ -69,8 +69,9 @@ def test_every_seed_builds_settles_and_matches_its_ground_truth():
 
 @pytest.mark.sim
 def test_no_look_around_from_the_start_sees_the_east_room_host():
-    """Turning on the spot through 16 headings, the robot sees the crate (west room) at its
-    start heading and never the low table, the cup on it or the toy under it."""
+    """Turning on the spot through 8 headings (the 87 degree views overlap), the robot sees
+    the crate (west room) at its start heading and never the low table, the cup on it or
+    the toy under it."""
     from curiousbot.sim.world import FRONT_CAMERA, SimWorld
 
     east = {"low_table", "cup", "toy"}
@@ -78,8 +79,8 @@ def test_no_look_around_from_the_start_sees_the_east_room_host():
         with SimWorld.from_scene(load_scene("two_rooms", seed=seed)) as world:
             model, data = world.model, world.data
             yaw = model.joint("robot/base_yaw").qposadr[0]
-            for k in range(16):
-                data.qpos[yaw] = k * math.tau / 16
+            for k in range(8):
+                data.qpos[yaw] = k * math.tau / 8
                 mujoco.mj_forward(model, data)
                 view = world.render(FRONT_CAMERA, 320, 240)
                 seen = {view.segment_names[i] for i in np.unique(view.segmentation) if i >= 0}
