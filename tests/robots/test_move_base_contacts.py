@@ -61,3 +61,16 @@ def test_move_base_still_pushes_a_chair_and_stalls_when_it_is_stuck(world_for):
     assert not result.success
     assert result.message.startswith("blocked: base stalled against 'chair'"), result.message
     assert result.duration_s < 10.0
+
+
+def test_move_base_stops_when_a_goal_just_behind_a_wall_leaves_it_pressing(world_for):
+    """A goal 6 cm too close to the west wall: the setpoint stops 6 cm into the wall, so the
+    base never trails far; it stands still against the wall, and that is blocked too."""
+    world = world_for("door")
+    robot = noiseless_robot(world, width=32, height=24)
+    half_length = 0.55  # the body box meets the walls (the legs skip them)
+    result = robot.move_base(SE2Pose(half_length - 0.06, 1.75, 0.0))
+    assert not result.success
+    assert result.message.startswith("blocked: base pressed against 'wall_west' (wall"), result
+    assert result.duration_s < 3.0  # about 1 s of driving, not the 20 s timeout
+    assert 0.04 < result.position_error_m < 0.08

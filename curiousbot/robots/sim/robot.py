@@ -71,12 +71,16 @@ class ControlConfig(BaseModel):
     base_tolerance_m: float = Field(0.03, gt=0.0)
     base_yaw_tolerance_rad: float = Field(0.04, gt=0.0)
     # A base that trails its setpoint by more than this much travel time (at the speeds
-    # above) while the body or legs press on something fixed is blocked: it stops, as a
-    # real robot's collision avoidance would. Driving freely it trails by about 0.15 s.
-    base_blocked_lag_s: float = Field(0.25, gt=0.0)
-    # ... and trailing by this much, whatever it presses on (a pushed chair stuck against
-    # a wall), it has stalled.
-    base_stall_lag_s: float = Field(1.0, gt=0.0)
+    # above), or has stood still (below the still speeds) this long short of its goal,
+    # while the body or legs press on something fixed is blocked: it stops, as a real
+    # robot's collision avoidance would. Driving freely it trails by about 0.15 s, and a
+    # free base 3 cm from its goal still moves at about 0.2 m/s.
+    base_blocked_s: float = Field(0.25, gt=0.0)
+    # ... and this long, whatever it presses on (a pushed chair jammed against a wall, an
+    # arm holding a door), it has stalled.
+    base_stall_s: float = Field(1.0, gt=0.0)
+    base_still_mps: float = Field(0.02, gt=0.0)
+    base_still_rps: float = Field(0.02, gt=0.0)
     body_speed_mps: float = Field(0.25, gt=0.0)
     arm_speed_mps: float = Field(0.3, gt=0.0)  # gripper speed along Cartesian paths
     arm_joint_speed_rps: float = Field(1.2, gt=0.0)
@@ -307,6 +311,7 @@ class SimRobot:
         data = self._data
         t0 = float(data.time)
         setpoint = data.ctrl[self._base_act].copy()
+        still_since: float | None = None
         while True:
             error = compose(inverse(self._odometry.estimate), goal)  # goal in the base frame
             dist = math.hypot(error.x, error.y)
@@ -317,7 +322,13 @@ class SimRobot:
                 and speed < 0.05
             ):
                 return MotionResult(True, "reached", dist, float(data.time) - t0)
-            blocked = self._base_blocked(setpoint)
+            rate = abs(float(data.qvel[self._base_v[2]]))
+            if speed >= cfg.base_still_mps or rate >= cfg.base_still_rps:
+                still_since = None
+            elif still_since is None:
+                still_since = float(data.time)
+            still_s = 0.0 if still_since is None else float(data.time) - still_since
+            blocked = self._base_blocked(setpoint, still_s)
             if blocked:
                 data.ctrl[self._base_act] = data.qpos[self._base_q]  # stop pushing
                 log.debug("move_base %s", blocked)
@@ -350,16 +361,18 @@ class SimRobot:
             data.ctrl[self._base_act] = setpoint
             self._tick()
 
-    def _base_blocked(self, setpoint: NDArray[np.float64]) -> str:
-        """Why the base cannot go on (empty if it can): how far it trails its setpoint, in
-        travel time, while pressing on something fixed, or at all (stalled)."""
+    def _base_blocked(self, setpoint: NDArray[np.float64], still_s: float) -> str:
+        """Why the base cannot go on (empty if it can): it trails its setpoint (in travel
+        time) or has stood still short of its goal for `still_s`, while pressing on
+        something fixed, or for longer whatever it touches (stalled)."""
         cfg = self.config.control
         lag = setpoint - self._data.qpos[self._base_q]
         lag_s = max(
             float(np.hypot(lag[0], lag[1])) / cfg.base_speed_mps,
             abs(float(lag[2])) / cfg.base_yaw_rate_rps,
+            still_s,
         )
-        if lag_s <= cfg.base_blocked_lag_s:
+        if lag_s <= cfg.base_blocked_s:
             return ""
         fixed = tuple(c for c in ContactClass if c.is_fixed)
         pressed = self.contacts.touching(RobotPart.BASE, fixed)
@@ -367,10 +380,10 @@ class SimRobot:
             name, force = max(pressed.items(), key=lambda item: item[1])
             kind = self.contacts.classes()[name].value
             return f"base pressed against {name!r} ({kind}, {force:.0f} N)"
-        if lag_s > cfg.base_stall_lag_s:
+        if lag_s > cfg.base_stall_s:
             touching = sorted(self.contacts.touching(RobotPart.BASE))
             against = f" against {', '.join(map(repr, touching))}" if touching else ""
-            return f"base stalled{against}, {lag_s:.1f} s behind its setpoint"
+            return f"base stalled{against} for {lag_s:.1f} s"
         return ""
 
     def _move_body(self, height_m: float) -> MotionResult:
