@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -35,6 +37,8 @@ from curiousbot.robots.sim.odometry import (
     wrap_angle,
 )
 from curiousbot.robots.sim.truth import SimTruth
+from curiousbot.sim.contacts import ContactClass, ContactMonitor, RobotPart
+from curiousbot.sim.reveal_state import RevealTracker
 from curiousbot.sim.robot_model import (
     ARM_JOINTS,
     ARM_READY_Q,
@@ -67,6 +71,17 @@ class ControlConfig(BaseModel):
     base_yaw_rate_rps: float = Field(0.8, gt=0.0)
     base_tolerance_m: float = Field(0.03, gt=0.0)
     base_yaw_tolerance_rad: float = Field(0.04, gt=0.0)
+    # A base that trails its setpoint by more than this much travel time (at the speeds
+    # above), or has stood still (below the still speeds) this long short of its goal,
+    # while the body or legs press on something fixed is blocked: it stops, as a real
+    # robot's collision avoidance would. Driving freely it trails by about 0.15 s, and a
+    # free base 3 cm from its goal still moves at about 0.2 m/s.
+    base_blocked_s: float = Field(0.25, gt=0.0)
+    # ... and this long, whatever it presses on (a pushed chair jammed against a wall, an
+    # arm holding a door), it has stalled.
+    base_stall_s: float = Field(1.0, gt=0.0)
+    base_still_mps: float = Field(0.02, gt=0.0)
+    base_still_rps: float = Field(0.02, gt=0.0)
     body_speed_mps: float = Field(0.25, gt=0.0)
     arm_speed_mps: float = Field(0.3, gt=0.0)  # gripper speed along Cartesian paths
     arm_joint_speed_rps: float = Field(1.2, gt=0.0)
@@ -117,7 +132,9 @@ class SimRobot:
     """The simulated mobile manipulator behind the `Robot` protocol.
 
     Sim-only extras (for tests and evaluation, never for the robot-agnostic code):
-    `world`, `true_base_pose()`, `held_body()`.
+    `world`, `true_base_pose()`, `held_body()`, `contacts` (a `ContactMonitor`), `reveals`
+    (a `RevealTracker`), `on_observe` (callbacks given the camera name on every `observe`)
+    and `checkpoint()` / `restore()`.
     """
 
     def __init__(
@@ -178,6 +195,11 @@ class SimRobot:
         self._ik = ArmIK(self.config.ik)
         self._welds = GraspWelds(model)
         self._odometry = OdometryDrift(self.true_base_pose(), self.config.odometry, self._rng)
+        # Evaluation's records (sim only): contact events, ticked with the physics, and
+        # which hosts were revealed when a frame was taken (`observe` calls `on_observe`).
+        self.contacts = ContactMonitor(world)
+        self.reveals = RevealTracker(world)
+        self.on_observe: list[Callable[[str], object]] = [lambda camera: self.reveals.update()]
         self._hold_current_pose()
         mujoco.mj_forward(model, world.data)
 
@@ -191,6 +213,24 @@ class SimRobot:
         """Name of the body welded to the gripper (ground truth; tests only)."""
         body = self._welds.active_body(self.world.data)
         return None if body is None else self._model.body(body).name
+
+    def checkpoint(self) -> bytes:
+        """The robot's and its world's complete state (see `robots/sim/checkpoint.py`)."""
+        from curiousbot.robots.sim.checkpoint import robot_to_bytes
+
+        return robot_to_bytes(self)
+
+    def restore(self, checkpoint: bytes) -> None:
+        """Continue from `checkpoint()` bytes taken in a world of the same scene and seed."""
+        from curiousbot.robots.sim.checkpoint import robot_from_bytes
+
+        robot_from_bytes(self, checkpoint)
+
+    def save_checkpoint(self, path: str | Path) -> Path:
+        """`checkpoint()` written to `path` atomically."""
+        from curiousbot.robots.sim.checkpoint import save_checkpoint
+
+        return save_checkpoint(self, path)
 
     @property
     def body_height_m(self) -> float:
@@ -212,6 +252,7 @@ class SimRobot:
     def _tick(self) -> None:
         self.world.step(self._steps_per_tick)
         self._odometry.update(self.true_base_pose())
+        self.contacts.update()
 
     def _world_T_odom(self) -> Matrix4:
         """The current drift: maps odometry-frame poses to the true world."""
@@ -231,6 +272,8 @@ class SimRobot:
     def observe(self, camera: str = "front") -> Frame:
         if camera not in self.cameras():
             raise RobotError(f"unknown camera {camera!r}; valid: {', '.join(self.cameras())}")
+        for callback in self.on_observe:  # the physics state the frame will show
+            callback(camera)
         name = CAMERAS[camera]
         width, height = self.config.width, self.config.height
         view = self.world.render(name, width, height)
@@ -255,13 +298,19 @@ class SimRobot:
 
     # -- Robot protocol: base and body ---------------------------------------------------
     def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
-        """Drive in a straight line (turning on the way) until odometry reaches `goal`."""
+        """Drive in a straight line (turning on the way) until odometry reaches `goal`.
+
+        Movable things in the way (a chair, a carton, a toy) are pushed along. Pressing on
+        something fixed (a wall, a cabinet, a table) stops the base soon after contact and
+        fails with a message "blocked: ..." naming it; so does a stall against anything.
+        """
         if not all(math.isfinite(v) for v in (goal.x, goal.y, goal.yaw)):
             raise RobotError(f"base goal must be finite, got {goal}")
         cfg = self.config.control
         data = self._data
         t0 = float(data.time)
         setpoint = data.ctrl[self._base_act].copy()
+        still_since: float | None = None
         while True:
             error = compose(inverse(self._odometry.estimate), goal)  # goal in the base frame
             dist = math.hypot(error.x, error.y)
@@ -272,6 +321,22 @@ class SimRobot:
                 and speed < 0.05
             ):
                 return MotionResult(True, "reached", dist, float(data.time) - t0)
+            rate = abs(float(data.qvel[self._base_v[2]]))
+            if speed >= cfg.base_still_mps or rate >= cfg.base_still_rps:
+                still_since = None
+            elif still_since is None:
+                still_since = float(data.time)
+            still_s = 0.0 if still_since is None else float(data.time) - still_since
+            blocked = self._base_blocked(setpoint, still_s)
+            if blocked:
+                data.ctrl[self._base_act] = data.qpos[self._base_q]  # stop pushing
+                log.debug("move_base %s", blocked)
+                return MotionResult(
+                    False,
+                    f"blocked: {blocked}, {dist:.3f} m from the goal",
+                    dist,
+                    float(data.time) - t0,
+                )
             if float(data.time) - t0 > timeout_s:
                 data.ctrl[self._base_act] = data.qpos[self._base_q]  # stop pushing
                 return MotionResult(
@@ -294,6 +359,31 @@ class SimRobot:
             setpoint[2] += float(np.clip(target_yaw - setpoint[2], -max_turn, max_turn))
             data.ctrl[self._base_act] = setpoint
             self._tick()
+
+    def _base_blocked(self, setpoint: NDArray[np.float64], still_s: float) -> str:
+        """Why the base cannot go on (empty if it can): it trails its setpoint (in travel
+        time) or has stood still short of its goal for `still_s`, while pressing on
+        something fixed, or for longer whatever it touches (stalled)."""
+        cfg = self.config.control
+        lag = setpoint - self._data.qpos[self._base_q]
+        lag_s = max(
+            float(np.hypot(lag[0], lag[1])) / cfg.base_speed_mps,
+            abs(float(lag[2])) / cfg.base_yaw_rate_rps,
+            still_s,
+        )
+        if lag_s <= cfg.base_blocked_s:
+            return ""
+        fixed = tuple(c for c in ContactClass if c.is_fixed)
+        pressed = self.contacts.touching(RobotPart.BASE, fixed)
+        if pressed:
+            name, force = max(pressed.items(), key=lambda item: item[1])
+            kind = self.contacts.classes()[name].value
+            return f"base pressed against {name!r} ({kind}, {force:.0f} N)"
+        if lag_s > cfg.base_stall_s:
+            touching = sorted(self.contacts.touching(RobotPart.BASE))
+            against = f" against {', '.join(map(repr, touching))}" if touching else ""
+            return f"base stalled{against} for {lag_s:.1f} s"
+        return ""
 
     def _move_body(self, height_m: float) -> MotionResult:
         cfg = self.config.control
