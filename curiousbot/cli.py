@@ -11,6 +11,7 @@ from typing import Annotated, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from curiousbot.errors import CuriousbotError
 
@@ -31,8 +32,15 @@ def run_or_exit(action: Callable[[], T]) -> T:
     try:
         return action()
     except CuriousbotError as exc:
-        err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        err_console.print(f"[bold red]error:[/] {_one_line(exc)}", highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
+
+
+def _one_line(exc: Exception) -> str:
+    """The message as one line of literal text: line breaks and other unprintable
+    characters escaped (they may come from a file name), rich markup escaped."""
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(exc))
+    return escape(text)
 
 
 @app.callback()

@@ -14,6 +14,10 @@ class GraphError(CuriousbotError):
     """An operation on an `ObjectGraph` that would break its invariants."""
 
 
+class GraphValueError(GraphError, ValueError):
+    """A node value the graph refuses: an unsafe label or id, a non-finite number."""
+
+
 class GraphFormatError(GraphError):
     """A graph file (JSON) that cannot be read; the message names the field."""
 
@@ -32,6 +36,10 @@ class FrameError(RobotError, ValueError):
 
 class PlannerReplyError(CuriousbotError):
     """A planner (usually an LLM) replied with something that is not a valid step."""
+
+
+class OutputError(CuriousbotError):
+    """An output folder or file that cannot be written; the message names the path."""
 
 
 class MissingDependencyError(CuriousbotError):

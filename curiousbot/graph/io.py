@@ -3,31 +3,48 @@
 Points are stored compactly as base64 of little-endian float32 (exact round trip); plain
 lists of [x, y, z] are accepted on load. Unknown node fields are kept in the node's
 `attributes`; unknown top-level fields are ignored. Malformed input raises
-`GraphFormatError` naming the field.
+`GraphFormatError` naming the field: hostile input included (labels and ids that are not
+one line of safe text, ids that print alike, a second edge between the same two nodes,
+NaN, infinite or overflowing numbers, bounds_min above bounds_max, an unknown `format`
+or `version`, duplicate keys, integers of more than 4300 digits, nesting deeper than
+`MAX_NESTING`).
 """
 
 from __future__ import annotations
 
 import base64
 import json
-import os
-import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, ValidationError
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    FiniteFloat,
+    StrictBool,
+    StrictInt,
+    ValidationError,
+    model_validator,
+)
 
 from curiousbot.errors import GraphError, GraphFormatError
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.relation import Relation
+from curiousbot.graph.safe_text import check_label, check_node_id, shown
+from curiousbot.outputs import write_text
 
 FORMAT_NAME = "curiousbot.graph"
 FORMAT_VERSION = 1
+MAX_NESTING = 64
+"""Deepest nesting of JSON arrays and objects a graph file may have (the format needs 5)."""
 
-JsonId = StrictInt | str
-Vector3 = tuple[float, float, float]
+JsonId = Annotated[StrictInt | str, AfterValidator(check_node_id)]
+Label = Annotated[str, AfterValidator(check_label)]
+Vector3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
 
 
 class _PointsModel(BaseModel):
@@ -40,11 +57,11 @@ class _PointsModel(BaseModel):
 class _NodeModel(BaseModel):
     model_config = ConfigDict(extra="allow")
     id: JsonId
-    label: str = Field(min_length=1)
-    score: float = 1.0
+    label: Label
+    score: FiniteFloat = 1.0
     obstruction: StrictBool = False
-    obstruction_score: float = 0.0
-    unknown_volume_m3: float = 0.0
+    obstruction_score: FiniteFloat = 0.0
+    unknown_volume_m3: FiniteFloat = 0.0
     explored: StrictBool = False
     num_observations: StrictInt = 1
     bounds_min: Vector3 | None = None
@@ -53,6 +70,17 @@ class _NodeModel(BaseModel):
     normal: Vector3 | None = None
     points: _PointsModel | list[Vector3] | None = None
     attributes: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _ordered_bounds(self) -> _NodeModel:
+        if self.bounds_min is not None and self.bounds_max is not None:
+            for axis, low, high in zip("xyz", self.bounds_min, self.bounds_max, strict=True):
+                if low > high:
+                    raise ValueError(
+                        f"bounds_min {list(self.bounds_min)} lies above bounds_max"
+                        f" {list(self.bounds_max)} on {axis}"
+                    )
+        return self
 
 
 class _EdgeModel(BaseModel):
@@ -64,6 +92,8 @@ class _EdgeModel(BaseModel):
 
 class _GraphModel(BaseModel):
     model_config = ConfigDict(extra="ignore")
+    format: str | None = None
+    version: StrictInt | None = None
     root: JsonId
     nodes: list[_NodeModel]
     edges: list[_EdgeModel] = Field(default_factory=list)
@@ -96,7 +126,10 @@ def _decode_points(model: _PointsModel | list[Vector3] | None, where: str) -> np
         raise GraphFormatError(
             f"{where}.points.data: {len(raw)} bytes do not hold {rows}x3 float32 values"
         )
-    return np.frombuffer(raw, dtype="<f4").reshape(rows, 3).astype(np.float32)
+    points = np.frombuffer(raw, dtype="<f4").reshape(rows, 3).astype(np.float32)
+    if not np.isfinite(points).all():
+        raise GraphFormatError(f"{where}.points.data: holds NaN or infinite values")
+    return points
 
 
 def _array(value: Vector3 | None) -> np.ndarray | None:
@@ -147,22 +180,63 @@ def _field_path(loc: tuple[Any, ...]) -> str:
     for part in loc:
         if isinstance(part, int):
             path += f"[{part}]"
-        elif part in ("str", "int", "list[tuple[float, float, float]]", "_PointsModel"):
-            continue  # union branch names pydantic adds
+        elif isinstance(part, str) and (
+            part in ("str", "int", "_PointsModel")
+            or part.startswith(("list[", "function-", "tuple[", "constrained-"))
+        ):
+            continue  # union branch and validator names pydantic adds
         else:
             path += f".{part}" if path else str(part)
     return path or "<top level>"
+
+
+def _nesting(data: Any) -> int:
+    """How deeply arrays and objects nest in `data` (iterative: no recursion limit)."""
+    deepest = 0
+    stack: list[tuple[Any, int]] = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict | list | tuple):
+            deepest = max(deepest, depth)
+            if depth > MAX_NESTING:
+                break
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((item, depth + 1) for item in items)
+    return deepest
+
+
+_WRONG_BRANCH = ("model_type", "model_attributes_type", "dict_type")
+
+
+def _validation_message(exc: ValidationError) -> str:
+    errors = exc.errors(include_url=False)
+    # In a union (points: an object or a list) the first error is often the branch the
+    # input was never meant for ("should be a valid dictionary" for a list): skip those.
+    first = next((e for e in errors if e["type"] not in _WRONG_BRANCH), errors[0])
+    message = str(first["msg"]).removeprefix("Value error, ")
+    if first["type"] in ("finite_number", "float_parsing", "float_type", "int_type"):
+        message += f", got {shown(first.get('input'))}"
+    return f"{_field_path(first['loc'])}: {message}"
 
 
 def graph_from_dict(data: Any) -> ObjectGraph:
     """Build a graph from a parsed JSON document; raises `GraphFormatError`."""
     if not isinstance(data, dict):
         raise GraphFormatError(f"<top level>: expected a JSON object, got {type(data).__name__}")
+    if _nesting(data) > MAX_NESTING:
+        raise GraphFormatError(f"<top level>: nested more than {MAX_NESTING} levels deep")
     try:
         model = _GraphModel.model_validate(data)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        raise GraphFormatError(f"{_field_path(first['loc'])}: {first['msg']}") from None
+        raise GraphFormatError(_validation_message(exc)) from None
+    if model.format is not None and model.format != FORMAT_NAME:
+        raise GraphFormatError(
+            f"format: unknown format {shown(model.format)}; valid: {FORMAT_NAME!r}"
+        )
+    if model.version is not None and model.version != FORMAT_VERSION:
+        raise GraphFormatError(
+            f"version: unsupported version {shown(model.version)}; valid: {FORMAT_VERSION}"
+        )
 
     by_id: dict[NodeId, tuple[int, _NodeModel]] = {}
     for index, node_model in enumerate(model.nodes):
@@ -200,13 +274,27 @@ def graph_from_dict(data: Any) -> ObjectGraph:
     graph = ObjectGraph(root=build(root_index, root_model))
     for node_id, (index, node_model) in by_id.items():
         if node_id != model.root:
-            graph.add_node(build(index, node_model))
+            node = build(index, node_model)
+            try:
+                graph.add_node(node)
+            except GraphError as exc:
+                raise GraphFormatError(f"nodes[{index}].id: {exc}") from None
+    linked: dict[tuple[NodeId, NodeId], int] = {}
     for index, edge in enumerate(model.edges):
         where = f"edges[{index}]"
         for end in ("parent", "child"):
             if getattr(edge, end) not in by_id:
-                raise GraphFormatError(f"{where}.{end}: no node with id {getattr(edge, end)!r}")
+                raise GraphFormatError(
+                    f"{where}.{end}: no node with id {shown(getattr(edge, end))}"
+                )
         relation = Relation.parse(edge.relation, where=f"{where}.relation")
+        pair = (edge.parent, edge.child)
+        if pair in linked:
+            raise GraphFormatError(
+                f"{where}: a second edge from {edge.parent!r} to {edge.child!r} (the first is"
+                f" edges[{linked[pair]}]); a pair of nodes has one relation"
+            )
+        linked[pair] = index
         try:
             graph.add_edge(edge.parent, edge.child, relation)
         except GraphError as exc:
@@ -215,19 +303,36 @@ def graph_from_dict(data: Any) -> ObjectGraph:
 
 
 def save_graph(graph: ObjectGraph, path: str | Path) -> Path:
-    """Write the graph as JSON atomically (a crash never leaves half a file)."""
+    """Write the graph as JSON atomically (`curiousbot.outputs`: a crash never leaves half
+    a file; an existing file keeps its mode, a new one gets 0644)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(graph_to_dict(graph), indent=1)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    return write_text(path, json.dumps(graph_to_dict(graph), indent=1) + "\n")
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    result: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in result:
+            raise GraphFormatError(f"duplicate key {shown(key)} in one JSON object")
+        result[key] = value
+    return result
+
+
+def parse_json(text: str) -> Any:
+    """`json.loads` with every failure a `GraphFormatError` (without the file name):
+    syntax errors, duplicate keys, integers over Python's 4300-digit limit, nesting deep
+    enough to reach the recursion limit."""
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except json.JSONDecodeError as exc:
+        raise GraphFormatError(f"not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise GraphFormatError(
+            f"not valid JSON for a graph: nested more than {MAX_NESTING} levels deep"
+        ) from None
+    except ValueError as exc:  # int() refuses more than sys.get_int_max_str_digits() digits
+        raise GraphFormatError(f"not valid JSON for a graph ({str(exc).split(';')[0]})") from None
 
 
 def load_graph(path: str | Path) -> ObjectGraph:
@@ -240,10 +345,6 @@ def load_graph(path: str | Path) -> ObjectGraph:
     except (OSError, UnicodeDecodeError) as exc:
         raise GraphFormatError(f"{path}: cannot read ({exc})") from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GraphFormatError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
-    try:
-        return graph_from_dict(data)
+        return graph_from_dict(parse_json(text))
     except GraphFormatError as exc:
         raise GraphFormatError(f"{path}: {exc}") from None

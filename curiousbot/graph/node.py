@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from curiousbot.errors import GraphValueError
+from curiousbot.graph.safe_text import check_label, check_node_id
 
 NodeId = str | int
 """Node ids are strings or ints (JSON keeps the type)."""
@@ -30,6 +34,11 @@ class ObjectNode:
     Geometry is in the world frame, metres. `bounds_min`/`bounds_max` (axis-aligned) and
     `centroid` follow the points whenever they change (`set_points`, `merge_points`); a node
     without points (a ground-truth node, say) may carry explicit bounds instead.
+
+    The id and the label are checked on every assignment (`safe_text`: one line of text
+    without the serializer's delimiters), and the numbers given at construction must be
+    finite with `bounds_min <= bounds_max`; a violation raises `GraphValueError` (a
+    `ValueError` too).
     """
 
     id: NodeId
@@ -47,19 +56,45 @@ class ObjectNode:
     num_observations: int = 1
     attributes: dict[str, Any] = field(default_factory=dict)
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "id":
+            value = check_node_id(value)
+        elif name == "label":
+            try:
+                value = check_label(value)
+            except GraphValueError as exc:
+                node_id = self.__dict__.get("id")
+                raise GraphValueError(f"node {node_id!r}: {exc}") from None
+        object.__setattr__(self, name, value)
+
     def __post_init__(self) -> None:
-        if isinstance(self.id, bool) or not isinstance(self.id, str | int):
-            raise ValueError(f"node id must be a str or int, got {self.id!r}")
-        if not isinstance(self.label, str) or not self.label:
-            raise ValueError(f"node {self.id!r}: label must be a non-empty string")
         self.points = _as_points(self.points)
+        for name in ("score", "obstruction_score", "unknown_volume_m3"):
+            try:
+                finite = math.isfinite(getattr(self, name))
+            except TypeError:
+                finite = False
+            if not finite:
+                raise GraphValueError(f"node {self.id!r}: {name} must be a finite number")
         for name in ("bounds_min", "bounds_max", "centroid", "normal"):
             value = getattr(self, name)
             if value is not None:
                 vector = np.asarray(value, dtype=np.float64).reshape(-1)
                 if vector.shape != (3,):
-                    raise ValueError(f"node {self.id!r}: {name} must have 3 values")
+                    raise GraphValueError(f"node {self.id!r}: {name} must have 3 values")
+                if not np.isfinite(vector).all():
+                    raise GraphValueError(
+                        f"node {self.id!r}: {name} must be finite, got {vector.tolist()}"
+                    )
                 setattr(self, name, vector)
+        if self.bounds_min is not None and self.bounds_max is not None:
+            above = np.flatnonzero(self.bounds_min > self.bounds_max)
+            if len(above):
+                axis = "xyz"[int(above[0])]
+                raise GraphValueError(
+                    f"node {self.id!r}: bounds_min {self.bounds_min.tolist()} lies above"
+                    f" bounds_max {self.bounds_max.tolist()} on {axis}"
+                )
         if len(self.points) and self.bounds_min is None:
             self._update_geometry()
 

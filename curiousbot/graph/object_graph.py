@@ -49,13 +49,15 @@ class ObjectGraph:
 
     Invariants: the root (the room) exists and cannot be removed; there are no cycles;
     every other node has at least one parent, and hangs `on` the root only when it has
-    no other parent (edits that orphan a node re-hang it on the root).
+    no other parent (edits that orphan a node re-hang it on the root); no two ids print
+    alike (int 1 and str "1" would both read `id=1` in the serialized text).
     """
 
     def __init__(self, root: ObjectNode | None = None) -> None:
         root = root if root is not None else ObjectNode(id=ROOT_ID, label=ROOT_LABEL)
         self.root_id: NodeId = root.id
         self._nodes: dict[NodeId, ObjectNode] = {root.id: root}
+        self._printed: dict[str, NodeId] = {str(root.id): root.id}
         self._edges = nx.DiGraph()
         self._edges.add_node(root.id)
 
@@ -138,9 +140,16 @@ class ObjectGraph:
         """Add `node` as a child of `parent` (the root when None)."""
         if node.id in self._nodes:
             raise GraphError(f"a node with id {node.id!r} already exists")
+        twin = self._printed.get(str(node.id))
+        if twin is not None:
+            raise GraphError(
+                f"node id {node.id!r} prints like the existing id {twin!r} (id={twin});"
+                " ids must differ as text, not only in type"
+            )
         parent_id = self.root_id if parent is None else parent
         self.node(parent_id)
         self._nodes[node.id] = node
+        self._printed[str(node.id)] = node.id
         self._edges.add_node(node.id)
         self._link(parent_id, node.id, Relation.parse(relation))
         return node
@@ -173,6 +182,7 @@ class ObjectGraph:
         children = list(self._edges.successors(node_id))
         self._edges.remove_node(node_id)
         del self._nodes[node_id]
+        del self._printed[str(node_id)]
         for child in children:
             self._rehang(child)
         return node
@@ -223,6 +233,25 @@ class ObjectGraph:
             seen.add(node_id)
             for child, child_relation in reversed(self.children(node_id)):
                 stack.append((child, depth + 1, node_id, child_relation))
+
+    def topological_order(self) -> list[NodeId]:
+        """Every node id, root first, each after all its parents; iterative, O(V + E).
+
+        Kahn's algorithm with a stack, children in id order: a node's children come right
+        after it wherever their other parents allow (the GED search matches a child right
+        after its parent; the rule planner propagates what hides a node top-down).
+        """
+        waiting = {node_id: self._edges.in_degree(node_id) for node_id in self._nodes}
+        stack = [self.root_id]
+        order: list[NodeId] = []
+        while stack:
+            node_id = stack.pop()
+            order.append(node_id)
+            for child, _ in reversed(self.children(node_id)):
+                waiting[child] -= 1
+                if waiting[child] == 0:
+                    stack.append(child)
+        return order
 
     def depth(self, node_id: NodeId) -> int:
         """Length of the shortest path from the root."""

@@ -112,9 +112,23 @@ def test_over_eight_duplicates_fall_back_to_an_upper_bound() -> None:
     gt, pred = ObjectGraph(), ObjectGraph()
     for i in range(10):
         gt.add_node(ObjectNode(f"b{i}", "box"))
+        gt.add_node(ObjectNode(f"c{i}", "cup"), f"b{i}", "inside")
+    for i in reversed(range(10)):  # listed in another order, one cup on the floor
+        pred.add_node(ObjectNode(i, "box"))
+        pred.add_node(ObjectNode(100 + i, "cup"), None if i == 4 else i, "inside")
+    result = compare_graphs(pred, gt)
+    assert not result.exact and result.ged == 1  # the true GED is 1: the bound is tight here
+    assert "box" in result.approximation and "cup" in result.approximation
+    assert result.matching[100] == "c0" and result.matching[0] == "b0"
+
+
+def test_a_matching_that_meets_the_lower_bound_is_exact_at_any_size() -> None:
+    gt, pred = ObjectGraph(), ObjectGraph()
+    for i in range(10):
+        gt.add_node(ObjectNode(f"b{i}", "box"))
         pred.add_node(ObjectNode(i, "box"))
     result = compare_graphs(pred, gt)
-    assert not result.exact and result.ged == 0
+    assert result.exact and result.ged == 0 and result.approximation == ""
 
 
 def test_household_example() -> None:
