@@ -47,10 +47,17 @@ log = logging.getLogger(__name__)
 
 MAX_EXACT_DUPLICATES = 8
 DEFAULT_EXPANSION_BUDGET = 200_000
+APPROXIMATE_EXPANSION_BUDGET = 20_000
+"""Where some label is approximated the result cannot be proven minimal anyway; the search
+then only improves the approximation and stops after this many expansions."""
 MAX_ASSIGNMENT_NODES = 600
 """Labels with more nodes than this (in either graph) are paired by identical
 neighbourhoods, then in id order, instead of by a linear assignment (O(n^3))."""
-REFINEMENT_ROUNDS = 2
+REFINEMENT_ROUNDS = 1
+MAX_GREEDY_CANDIDATES = 32
+"""An approximate-label node considers the same-label children of its parents' matches
+only where there are at most this many (else just its assignment match)."""
+_DENSE_PAIRS = 400  # below this many pairs a plain double loop beats building sparse matrices
 _OUT_WEIGHT = 0.5  # an out-edge is its child's in-edge too: count it half per endpoint
 
 
@@ -177,50 +184,70 @@ class _Problem:
 # -- the approximation: linear assignment per label -------------------------------------
 
 
-def _pred_features(
-    problem: _Problem, node_id: NodeId, images: dict[NodeId, Image] | None
+def _neighbourhood(
+    parents: list[tuple[Hashable, Relation]],
+    children: list[tuple[str, Relation]],
+    grandchildren: list[tuple[str, Relation]],
 ) -> dict[Hashable, float]:
-    """A node's neighbourhood as weighted features: in-edges (parent, relation) and
-    out-edges (child, relation); neighbours by label, or by their gt image once known."""
-
-    def name(other: NodeId, label: str) -> Hashable:
-        if other == problem.pred.root_id:
-            return ("root",)
-        if images is None:
-            return ("label", label)
-        image = images.get(other)
-        return ("node", image) if image is not None and not isinstance(image, _Deleted) else None
-
+    """Weighted indicator features of a node's neighbourhood. Counts become one feature
+    per unit (`(..., 1)`, `(..., 2)`, ...), so that the weighted symmetric difference of
+    two feature sets is the weighted L1 distance of the counts."""
     features: dict[Hashable, float] = {}
-    for parent, relation in problem.pred_parents[node_id]:
-        key = name(parent, problem.pred_label.get(parent, ""))
-        if key is not None:
-            features[("in", key, relation)] = 1.0
-    for child, relation in problem.pred_children[node_id]:
-        key = name(child, problem.pred_label[child])
-        if key is not None:
-            features[("out", key, relation)] = _OUT_WEIGHT
+    for kind, items, weight in (
+        ("in", parents, 1.0),
+        ("out", children, _OUT_WEIGHT),
+        ("out2", grandchildren, _OUT_WEIGHT / 2),
+    ):
+        for item, count in Counter(items).items():
+            for unit in range(1, count + 1):
+                features[(kind, item, unit)] = weight
     return features
 
 
-def _gt_features(problem: _Problem, node_id: NodeId, by_label: bool) -> dict[Hashable, float]:
-    def name(other: NodeId) -> Hashable:
-        if other == problem.gt.root_id:
-            return ("root",)
-        return ("label", problem.gt_label[other]) if by_label else ("node", other)
+def _features(
+    graph: ObjectGraph,
+    node_id: NodeId,
+    label_of: dict[NodeId, str],
+    parent_name: dict[NodeId, Hashable] | None,
+) -> dict[Hashable, float]:
+    """The neighbourhood of a node; parents by label, or by `parent_name` (their match)."""
 
-    features: dict[Hashable, float] = {}
-    for parent, relation in problem.gt_parents[node_id].items():
-        features[("in", name(parent), relation)] = 1.0
-    for child, relation in problem.gt_children[node_id]:
-        features[("out", name(child), relation)] = _OUT_WEIGHT
-    return features
+    def name(parent: NodeId) -> Hashable:
+        if parent == graph.root_id:
+            return ("root",)
+        if parent_name is None:
+            return ("label", label_of[parent])
+        return parent_name.get(parent, ("unmatched", parent))
+
+    children = graph.children(node_id)
+    return _neighbourhood(
+        [(name(parent), relation) for parent, relation in graph.parents(node_id)],
+        [(label_of[child], relation) for child, relation in children],
+        [
+            (label_of[grandchild], relation)
+            for child, _ in children
+            for grandchild, relation in graph.children(child)
+        ],
+    )
 
 
 def _pair_by_assignment(
     pred_features: list[dict[Hashable, float]], gt_features: list[dict[Hashable, float]]
 ) -> list[tuple[int, int]]:
     """Index pairs minimising the summed weighted symmetric difference of the features."""
+    if len(pred_features) * len(gt_features) <= _DENSE_PAIRS:
+        cost = np.array(
+            [
+                [
+                    sum(w for key, w in a.items() if key not in b)
+                    + sum(w for key, w in b.items() if key not in a)
+                    for b in gt_features
+                ]
+                for a in pred_features
+            ]
+        )
+        rows, cols = linear_sum_assignment(cost)
+        return list(zip(rows.tolist(), cols.tolist(), strict=True))
     vocabulary: dict[Hashable, int] = {}
     weights: list[float] = []
     for features in (*pred_features, *gt_features):
@@ -268,18 +295,26 @@ def _pair_by_neighbourhood(
 
 
 def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
-    """A maximal matching per label from neighbourhood similarity: by labels first, then
-    `REFINEMENT_ROUNDS` times by the neighbours' matches."""
+    """A maximal matching per label from neighbourhood similarity: by the labels around
+    the nodes first, then `REFINEMENT_ROUNDS` times by the parents' matches."""
+    pred, gt = problem.pred, problem.gt
     images: dict[NodeId, Image] | None = None
     for _ in range(REFINEMENT_ROUNDS + 1):
-        new: dict[NodeId, Image] = {problem.pred.root_id: problem.gt.root_id}
+        pred_names: dict[NodeId, Hashable] | None = None
+        gt_names: dict[NodeId, Hashable] | None = None
+        if images is not None:
+            pred_names = {n: ("node", g) for n, g in images.items() if not isinstance(g, _Deleted)}
+            gt_names = {g: ("node", g) for g in problem.gt_ids}
+        new: dict[NodeId, Image] = {pred.root_id: gt.root_id}
         for label, pred_ids in problem.pred_by_label.items():
             gt_ids = problem.gt_by_label.get(label, [])
             if len(pred_ids) == 1 and len(gt_ids) == 1:
                 pairs = [(0, 0)]
             elif gt_ids:
-                pred_features = [_pred_features(problem, n, images) for n in pred_ids]
-                gt_features = [_gt_features(problem, g, images is None) for g in gt_ids]
+                pred_features = [
+                    _features(pred, n, problem.pred_label, pred_names) for n in pred_ids
+                ]
+                gt_features = [_features(gt, g, problem.gt_label, gt_names) for g in gt_ids]
                 pair = (
                     _pair_by_assignment
                     if max(len(pred_ids), len(gt_ids)) <= MAX_ASSIGNMENT_NODES
@@ -302,28 +337,35 @@ def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
 def _propagated_matching(problem: _Problem, suggestion: dict[NodeId, Image]) -> dict[NodeId, Image]:
     """Top-down matching: in topological order, a node takes the unused gt node of its
     label whose in-edges are exactly its own under the matches so far (a chain or a tree
-    that only lists its nodes in another order comes out whole); nodes left over take
-    their `suggestion` if free, else the first free gt node of their label."""
+    that only lists its nodes in another order comes out whole); the nodes left over take
+    their `suggestion` if it is free, else the first free gt node of their label."""
     index: dict[tuple[str, frozenset[tuple[Hashable, Relation]]], list[NodeId]] = defaultdict(list)
     for g in reversed(problem.gt_ids):
-        key = frozenset(problem.gt_parents[g].items())
-        index[(problem.gt_label[g], key)].append(g)
+        index[(problem.gt_label[g], frozenset(problem.gt_parents[g].items()))].append(g)
     images: dict[NodeId, Image] = {problem.pred.root_id: problem.gt.root_id}
     used: set[NodeId] = set()
     pending: list[NodeId] = []
     for node_id in problem.order:
-        parents = []
-        for parent, relation in problem.pred_parents[node_id]:
-            parents.append((images.get(parent), relation))  # None: not matched (yet)
-        queue = index.get((problem.pred_label[node_id], frozenset(parents)), [])
+        parents = [(images.get(p), relation) for p, relation in problem.pred_parents[node_id]]
+        key = frozenset(parents)
+        queue = index.get((problem.pred_label[node_id], key), [])
         while queue and queue[-1] in used:
             queue.pop()
-        if queue and all(parent is not None for parent, _ in parents):
-            chosen = queue.pop()
-            images[node_id] = chosen
-            used.add(chosen)
-        else:
+        hint = suggestion.get(node_id)
+        if not queue or any(parent is None for parent, _ in parents):
             pending.append(node_id)  # its children cannot match exactly either
+            continue
+        if (
+            not isinstance(hint, _Deleted)
+            and hint is not None
+            and hint not in used
+            and frozenset(problem.gt_parents[hint].items()) == key
+        ):
+            chosen = hint  # several fit exactly: the one whose children fit best
+        else:
+            chosen = queue.pop()
+        images[node_id] = chosen
+        used.add(chosen)
     for node_id in pending:
         hint = suggestion.get(node_id)
         if hint is not None and not isinstance(hint, _Deleted) and hint not in used:
@@ -357,18 +399,23 @@ def _approximate_matching(problem: _Problem) -> dict[NodeId, Image]:
     return assigned
 
 
-# -- the exact search: branch and bound with an explicit stack ------------------------
+# -- the search: branch and bound with an explicit stack ------------------------------
 
 
 class _Search:
-    """Depth-first branch and bound over the predicted nodes in topological order."""
+    """Depth-first branch and bound over the predicted nodes in topological order.
+
+    Nodes of an `approximate` label take one option only: the cheapest given the matches
+    so far among their assignment match and the same-label children of their parents'
+    matches (a greedy, top-down refinement of the assignment; cheap at any size).
+    """
 
     def __init__(
-        self, problem: _Problem, fixed: dict[NodeId, Image], best: dict[NodeId, Image]
+        self, problem: _Problem, approximate: set[str], suggestion: dict[NodeId, Image]
     ) -> None:
-        self.problem, self.fixed = problem, fixed
-        self.best_images = dict(best)
-        self.best_cost = problem.total_cost(best)
+        self.problem, self.approximate, self.suggestion = problem, approximate, suggestion
+        self.best_images = dict(suggestion)
+        self.best_cost = problem.total_cost(suggestion)
         self.images: dict[NodeId, Image] = {problem.pred.root_id: problem.gt.root_id}
         self.used: set[NodeId] = set()
         self.matched_in_degree = 0
@@ -378,6 +425,19 @@ class _Search:
         self.lower = problem.node_edits + problem.surplus_bound
         self.expansions = 0
         self._signatures: dict[tuple[str, NodeId], Counter[tuple[int, str, Relation]]] = {}
+        self._children_by_label: dict[tuple[NodeId, str], list[NodeId]] = defaultdict(list)
+        for g in problem.gt_ids:
+            for parent in problem.gt_parents[g]:
+                self._children_by_label[(parent, problem.gt_label[g])].append(g)
+        # Per label, the gt nodes in the order the assignment gave them out (fallbacks).
+        self._by_preference: dict[str, list[NodeId]] = {}
+        for label, ids in problem.gt_by_label.items():
+            suggested: list[NodeId] = []
+            for n in problem.pred_by_label.get(label, []):
+                image = suggestion[n]
+                if not isinstance(image, _Deleted):
+                    suggested.append(image)
+            self._by_preference[label] = list(dict.fromkeys([*suggested, *ids]))
 
     def _signature(self, side: str, node_id: NodeId) -> Counter[tuple[int, str, Relation]]:
         key = (side, node_id)
@@ -386,25 +446,49 @@ class _Search:
             self._signatures[key] = _child_signature(graph, node_id)
         return self._signatures[key]
 
+    def _candidates(self, node_id: NodeId, label: str) -> list[NodeId]:
+        """The gt nodes an approximate-label node may take (see the class docstring)."""
+        found: list[NodeId] = []
+        hint = self.suggestion[node_id]
+        if not isinstance(hint, _Deleted) and hint not in self.used:
+            found.append(hint)
+        for parent, _ in self.problem.pred_parents[node_id]:
+            image = self.images[parent]
+            if isinstance(image, _Deleted):
+                continue
+            siblings = self._children_by_label.get((image, label), [])
+            if len(siblings) <= MAX_GREEDY_CANDIDATES:
+                found.extend(g for g in siblings if g not in self.used)
+        if not found and self.deletions_left.get(label, 0) == 0:
+            first = next((g for g in self._by_preference[label] if g not in self.used), None)
+            if first is not None:
+                found.append(first)
+        return list(dict.fromkeys(found))
+
     def _options(self, node_id: NodeId) -> list[tuple[float, Image]]:
         """(step cost, image) choices for a node, cheapest first; ties: similar children."""
-        if node_id in self.fixed:
-            image = self.fixed[node_id]
-            return [(self.problem.step_cost(node_id, image, self.images), image)]
         label = self.problem.pred_label[node_id]
+        greedy = label in self.approximate
+        if greedy:
+            candidates = self._candidates(node_id, label)
+        else:
+            candidates = [g for g in self.problem.gt_by_label.get(label, []) if g not in self.used]
         ranked: list[tuple[float, int, int, Image]] = []
         mine = self._signature("pred", node_id)
-        for order, g in enumerate(self.problem.gt_by_label.get(label, [])):
-            if g not in self.used:
-                theirs = self._signature("gt", g)
-                unlike = sum((mine - theirs).values()) + sum((theirs - mine).values())
-                cost = self.problem.step_cost(node_id, g, self.images)
-                ranked.append((cost, unlike, order, g))
+        for order, g in enumerate(candidates):
+            theirs = self._signature("gt", g)
+            unlike = sum((mine - theirs).values()) + sum((theirs - mine).values())
+            ranked.append((self.problem.step_cost(node_id, g, self.images), unlike, order, g))
         if self.deletions_left.get(label, 0) > 0:
             deleted = self.problem.deleted[node_id]
-            ranked.append((float(len(self.problem.pred_parents[node_id])), 0, len(ranked), deleted))
-        ranked.sort(key=lambda item: (item[0], item[1], item[2]))
-        return [(cost, image) for cost, _, _, image in ranked]
+            cost = float(len(self.problem.pred_parents[node_id]))
+            ranked.append((cost, 0, len(ranked), deleted))
+        # Cheapest first; among equals the gt node whose children and grandchildren look
+        # alike, then the candidate order (for approximate labels the assignment's first).
+        ranked.sort(key=lambda item: item[:3])
+        if greedy:
+            ranked = ranked[:1]
+        return [(item[0], item[3]) for item in ranked]
 
     def _apply(self, node_id: NodeId, image: Image) -> None:
         self.images[node_id] = image
@@ -482,14 +566,14 @@ def compare_graphs(
     is the cost model `networkx.graph_edit_distance` can express.
     """
     problem = _Problem(pred, gt, move_cost)
-    approximate = _approximate_matching(problem)
     fixed_labels = sorted(
         label for label, counts in problem.counts.items() if max(counts) > max_exact_duplicates
     )
-    fixed_set = set(fixed_labels)
-    fixed = {n: approximate[n] for n in problem.order if problem.pred_label[n] in fixed_set}
-    search = _Search(problem, fixed, approximate)
-    finished = search.run(expansion_budget)
+    search = _Search(problem, set(fixed_labels), _approximate_matching(problem))
+    budget = (
+        min(expansion_budget, APPROXIMATE_EXPANSION_BUDGET) if fixed_labels else expansion_budget
+    )
+    finished = search.run(budget)
     reasons = []
     if fixed_labels:
         shown = ", ".join(fixed_labels[:5]) + (" ..." if len(fixed_labels) > 5 else "")
@@ -497,7 +581,7 @@ def compare_graphs(
             f"labels over {max_exact_duplicates} duplicates matched by assignment ({shown})"
         )
     if not finished:
-        reasons.append(f"search stopped after {expansion_budget} expansions")
+        reasons.append(f"search stopped after {budget} expansions")
     if search.best_cost <= search.lower:
         reasons = []  # the matching found meets the lower bound: it is the minimum
     approximation = "; ".join(reasons)
