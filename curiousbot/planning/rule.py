@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -142,29 +142,33 @@ class RulePlanner:
             found[node.id] = (skill, target_id)
         return found
 
-    def _hiders(self, graph: ObjectGraph, node_id: NodeId) -> set[NodeId]:
-        """The nodes that hide this one and must be resolved first.
+    def _blocked(self, graph: ObjectGraph, candidates: Collection[NodeId]) -> set[NodeId]:
+        """The candidates hidden by another candidate, which must be resolved first.
 
         A parent by inside/under/behind hides its child, and so does the whole that
         parent is part of (a toy inside a drawer waits for the closed drawer unit). What
         hides a node also hides what rests on it or is part of it, so the walk goes up
-        every edge, but an `on` or `of` parent is not a hider by itself.
+        every edge, but an `on` or `of` parent is not a hider by itself. One pass over the
+        nodes in topological order (O(V + E), also on a 5000-deep chain): for each node
+        and each way of being reached (through a hiding edge or not), whether a candidate
+        hides it.
         """
-        hiders: set[NodeId] = set()
-        seen: set[tuple[NodeId, bool]] = set()
-        stack: list[tuple[NodeId, bool]] = [(node_id, False)]
-        while stack:
-            current, current_hides = stack.pop()
-            for parent, relation in graph.parents(current):
-                if parent == graph.root_id:
-                    continue
-                hides = relation in HIDING_RELATIONS or (current_hides and relation is Relation.OF)
-                if hides:
-                    hiders.add(parent)
-                if (parent, hides) not in seen:
-                    seen.add((parent, hides))
-                    stack.append((parent, hides))
-        return hiders
+        hidden: dict[tuple[NodeId, bool], bool] = {}
+        for node_id in graph.topological_order():
+            parents = graph.parents(node_id) if node_id != graph.root_id else []
+            for current_hides in (False, True):
+                found = False
+                for parent, relation in parents:
+                    if parent == graph.root_id:
+                        continue
+                    hides = relation in HIDING_RELATIONS or (
+                        current_hides and relation is Relation.OF
+                    )
+                    if (hides and parent in candidates) or hidden[(parent, hides)]:
+                        found = True
+                        break
+                hidden[(node_id, current_hides)] = found
+        return {node_id for node_id in candidates if hidden[(node_id, False)]}
 
     def _next_exploration(
         self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
@@ -173,11 +177,8 @@ class RulePlanner:
         if not candidates:
             return None
         # A DAG always has a candidate with no candidate above it, so this is never empty.
-        free = [
-            graph.node(node_id)
-            for node_id in candidates
-            if not (self._hiders(graph, node_id) & candidates.keys())
-        ]
+        hidden = self._blocked(graph, candidates.keys())
+        free = [graph.node(node_id) for node_id in candidates if node_id not in hidden]
 
         # Distance to what the skill acts on: for `open`, the handle the robot walks to.
         def key(node: ObjectNode) -> tuple[float, float, tuple[int, int, str]]:
