@@ -88,14 +88,21 @@ def demo(
     from curiousbot.graph.io import save_graph
     from curiousbot.graph.metrics import compare_graphs
     from curiousbot.graph.serialize import serialize as serialize_graph
+    from curiousbot.outputs import check_output_dir, write_text
 
+    files = ("gt.json", "graph.json", "graph.txt", "metrics.json")
+    run_or_exit(lambda: check_output_dir(out, files, option="--out"))
     gt, pred = household_ground_truth(), household_prediction()
-    save_graph(gt, out / "gt.json")
-    save_graph(pred, out / "graph.json")
     text = serialize_graph(pred)
-    (out / "graph.txt").write_text(text, encoding="utf-8")
     result = _comparison_dict(compare_graphs(pred, gt))
-    (out / "metrics.json").write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+
+    def write() -> None:
+        save_graph(gt, out / "gt.json")
+        save_graph(pred, out / "graph.json")
+        write_text(out / "graph.txt", text)
+        write_text(out / "metrics.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
+
+    run_or_exit(write)
     typer.echo("Predicted graph (serialized for the planner):")
     typer.echo(text)
     typer.echo("Metrics against the ground truth:")
@@ -124,6 +131,9 @@ def scenes(
     """List the built-in scenes with their task, room layout and what hides where."""
     from rich.table import Table
 
+    from curiousbot.sim.gl import check_mujoco_gl
+
+    run_or_exit(check_mujoco_gl)  # MuJoCo refuses an unknown MUJOCO_GL even here
     from curiousbot.sim.ground_truth import required_skills
     from curiousbot.sim.scene import list_scenes, load_scene
 
@@ -159,11 +169,16 @@ def render(
     height: Annotated[int, typer.Option("--height", min=16, max=4096)] = 480,
 ) -> None:
     """Render the robot's first view of SCENE: rgb.png, depth.png, depth.npy, segmentation.png."""
+    from curiousbot.outputs import check_output_dir
+    from curiousbot.sim.gl import check_mujoco_gl
+
+    run_or_exit(check_mujoco_gl)
     from curiousbot.sim.scene import load_scene
-    from curiousbot.sim.snapshot import render_first_view
+    from curiousbot.sim.snapshot import FIRST_VIEW_FILES, render_first_view
     from curiousbot.sim.world import SimWorld
 
     def run() -> list[Path]:
+        check_output_dir(out, FIRST_VIEW_FILES, option="--out")
         with SimWorld.from_scene(load_scene(scene, seed=seed)) as world:
             return render_first_view(world, out, width, height)
 
@@ -230,8 +245,9 @@ def perceive(
     Writes graph.json and graph.txt in OUT and prints the DFS text. Camera poses come from
     the configured pose estimator (`--slam`); detections from the simulated detector.
     """
-    from curiousbot.sim.gl import configure_gl
+    from curiousbot.sim.gl import check_mujoco_gl, configure_gl
 
+    run_or_exit(check_mujoco_gl)
     configure_gl()  # the headless GL backend, before anything imports mujoco
 
     import numpy as np
@@ -239,6 +255,7 @@ def perceive(
     from curiousbot.graph.io import save_graph
     from curiousbot.graph.serialize import serialize as serialize_graph
     from curiousbot.mapping import VoxelMap, VoxelMapConfig
+    from curiousbot.outputs import check_output_dir, write_text
     from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
     from curiousbot.robots.base import SE2Pose
     from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
@@ -247,6 +264,7 @@ def perceive(
     from curiousbot.slam import make_pose_estimator
 
     def run() -> str:
+        check_output_dir(out, ("graph.json", "graph.txt"), option="--out")
         pose_estimator = make_pose_estimator(estimator)
         loaded = load_scene(scene, seed=seed)
         room = loaded.room
@@ -264,7 +282,7 @@ def perceive(
                 constructor.update(frame, pose_estimator.estimate(frame), detections)
         text = serialize_graph(constructor.graph)
         save_graph(constructor.graph, out / "graph.json")
-        (out / "graph.txt").write_text(text, encoding="utf-8")
+        write_text(out / "graph.txt", text)
         return text
 
     typer.echo(run_or_exit(run), nl=False)
@@ -287,11 +305,19 @@ def survey(
     """
     from rich.progress import Progress
 
+    from curiousbot.outputs import check_output_dir
+    from curiousbot.sim.gl import check_mujoco_gl
+
+    run_or_exit(check_mujoco_gl)
     from curiousbot.agent import SurveyConfig
-    from curiousbot.eval.survey import run_survey
+    from curiousbot.eval.survey import run_survey, survey_files
 
     def run() -> dict[str, object]:
-        with Progress(console=err_console, transient=True) as progress:
+        check_output_dir(out, survey_files(headings), option="--out")
+        # Off when stderr is not a terminal: rich would print an empty line there.
+        with Progress(
+            console=err_console, transient=True, disable=not err_console.is_terminal
+        ) as progress:
             task = progress.add_task(f"surveying {scene}", total=headings)
             result = run_survey(
                 scene,

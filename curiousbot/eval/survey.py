@@ -24,11 +24,18 @@ from curiousbot.graph.io import save_graph
 from curiousbot.graph.metrics import compare_graphs
 from curiousbot.graph.serialize import serialize
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
+from curiousbot.outputs import atomic_open, check_output_dir, write_text
 from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
 from curiousbot.planning import make_planner
 from curiousbot.slam import SlamConfig, absolute_trajectory_error, make_pose_estimator
 
 log = logging.getLogger(__name__)
+
+
+def survey_files(headings: int) -> list[str]:
+    """The files `run_survey` writes for `headings` views."""
+    views = [f"view_{index}.png" for index in range(headings)]
+    return ["graph.json", "graph.txt", "gt.json", "plan.json", "metrics.json", *views]
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,7 @@ def run_survey(
     chosen_planner = make_planner(planner)  # bad names fail before the world is built
     pose_estimator = make_pose_estimator(estimator)
     scene = load_scene(scene_name, seed=seed)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    check_output_dir(out_dir, survey_files((survey or SurveyConfig()).headings))
     room = scene.room
     voxel_map = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
     rng = np.random.default_rng(seed)
@@ -68,7 +75,8 @@ def run_survey(
     truth: list[np.ndarray] = []
 
     def record(index: int, step: PerceptionStep) -> None:
-        Image.fromarray(step.frame.rgb).save(out_dir / f"view_{index}.png")
+        with atomic_open(out_dir / f"view_{index}.png", "wb") as handle:
+            Image.fromarray(step.frame.rgb).save(handle, format="PNG")
         if step.frame.world_T_camera_true is not None:
             truth.append(step.frame.world_T_camera_true)
         if on_view is not None:
@@ -116,13 +124,13 @@ def run_survey(
     }
     save_graph(graph, out_dir / "graph.json")
     save_graph(gt, out_dir / "gt.json")
-    (out_dir / "graph.txt").write_text(serialize(graph), encoding="utf-8")
+    write_text(out_dir / "graph.txt", serialize(graph))
     plan_file: dict[str, Any] = step.to_dict()
     plan_record = getattr(chosen_planner, "last_record", None)  # LLM turns: attempts, fallback
     if plan_record is not None:
         plan_file["record"] = plan_record.to_dict()
-    (out_dir / "plan.json").write_text(json.dumps(plan_file, indent=2) + "\n")
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    write_text(out_dir / "plan.json", json.dumps(plan_file, indent=2) + "\n")
+    write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     return SurveyResult(metrics, out_dir)
 
 

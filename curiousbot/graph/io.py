@@ -27,7 +27,8 @@ from pydantic import (
     StrictBool,
     StrictInt,
     ValidationError,
-    model_validator,
+    ValidationInfo,
+    field_validator,
 )
 
 from curiousbot.errors import GraphError, GraphFormatError
@@ -71,16 +72,15 @@ class _NodeModel(BaseModel):
     points: _PointsModel | list[Vector3] | None = None
     attributes: dict[str, Any] = Field(default_factory=dict)
 
-    @model_validator(mode="after")
-    def _ordered_bounds(self) -> _NodeModel:
-        if self.bounds_min is not None and self.bounds_max is not None:
-            for axis, low, high in zip("xyz", self.bounds_min, self.bounds_max, strict=True):
-                if low > high:
-                    raise ValueError(
-                        f"bounds_min {list(self.bounds_min)} lies above bounds_max"
-                        f" {list(self.bounds_max)} on {axis}"
-                    )
-        return self
+    @field_validator("bounds_max")
+    @classmethod
+    def _ordered_bounds(cls, high: Vector3 | None, info: ValidationInfo) -> Vector3 | None:
+        low = info.data.get("bounds_min")
+        if high is not None and low is not None:
+            for axis, a, b in zip("xyz", low, high, strict=True):
+                if a > b:
+                    raise ValueError(f"{list(high)} lies below bounds_min {list(low)} on {axis}")
+        return high
 
 
 class _EdgeModel(BaseModel):

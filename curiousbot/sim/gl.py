@@ -132,6 +132,29 @@ def missing_backend_error(tried: str = "") -> MissingDependencyError:
     return MissingDependencyError("headless OpenGL rendering for MuJoCo", hint)
 
 
+MUJOCO_GL_VALUES = ("egl", "osmesa", "glfw", "glx", "disable", "disabled", "off", "false", "0")
+"""The `MUJOCO_GL` values MuJoCo accepts on Linux (its `enable`/`on`/`true`/`1` mean glfw)."""
+
+
+def check_mujoco_gl() -> None:
+    """Raise `MissingDependencyError` when `MUJOCO_GL` names no backend MuJoCo knows.
+
+    MuJoCo reads it on import and raises a bare `RuntimeError` for an unknown value, even
+    in a command that renders nothing; commands call this first to say so in one line.
+    """
+    value = os.environ.get("MUJOCO_GL")
+    if value is None:
+        return
+    chosen = value.strip().lower()
+    if chosen in ("", "enable", "enabled", "on", "true", "1") or chosen in MUJOCO_GL_VALUES:
+        return
+    raise MissingDependencyError(
+        "headless OpenGL rendering for MuJoCo",
+        f"MUJOCO_GL={value!r} is not a backend MuJoCo knows; valid: egl, osmesa, glfw, glx,"
+        " disable (or unset it: curiousbot then picks EGL or OSMesa)",
+    )
+
+
 def configure_gl() -> str:
     """Set `MUJOCO_GL` to the first backend that renders (EGL, then OSMesa) unless the user
     set it; return the choice ('' if none works; rendering will then raise the error).

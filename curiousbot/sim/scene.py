@@ -11,6 +11,7 @@ See docs/scenes.md for the format and a worked example.
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
@@ -62,7 +63,11 @@ HOSTS: dict[str, tuple[str, ...]] = {
     "under": (cat.CLOTH, cat.TABLE),
     "behind": (cat.CHAIR, cat.LARGE_BOX),
 }
-_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+MAX_NAME_CHARS = 48
+MAX_SCENE_NAME_CHARS = 64
+_NAME = re.compile(rf"^[a-z][a-z0-9_]{{0,{MAX_NAME_CHARS - 1}}}$")
+SCENE_NAME = re.compile(rf"^[a-z0-9_]{{1,{MAX_SCENE_NAME_CHARS}}}$")
+"""Scene names (the file's `name:` and the built-in names the CLI takes), docs/scenes.md."""
 Vec3 = tuple[float, float, float]
 
 
@@ -139,7 +144,10 @@ class ObjectSpec(_Model):
     @classmethod
     def _check_name(cls, value: str) -> str:
         if not _NAME.match(value):
-            raise ValueError(f"{value!r} is not a valid name (lowercase letters, digits, _)")
+            raise ValueError(
+                f"{_shown(value)} is not a valid name (a lowercase letter, then lowercase"
+                f" letters, digits, _; at most {MAX_NAME_CHARS} characters)"
+            )
         return value
 
     @field_validator("size_m")
@@ -219,6 +227,16 @@ class SceneFile(_Model):
     hidden: list[HiddenSpec] = Field(default_factory=list)
     distractors: Distractors = Distractors()
 
+    @field_validator("name")
+    @classmethod
+    def _check_scene_name(cls, value: str) -> str:
+        if not SCENE_NAME.match(value):
+            raise ValueError(
+                f"{_shown(value)} is not a valid scene name (lowercase letters, digits, _;"
+                f" at most {MAX_SCENE_NAME_CHARS} characters)"
+            )
+        return value
+
     @model_validator(mode="after")
     def _check_references(self) -> SceneFile:
         names: dict[str, str] = {}
@@ -235,8 +253,17 @@ class SceneFile(_Model):
             where = f"objects[{index}]"
             if obj.on_top_of is not None:
                 support = obj.on_top_of
-                if support not in names or support == obj.name:
-                    valid = [o.name for o in self.objects if o.category in (cat.TABLE, cat.SHELF)]
+                valid = [
+                    o.name
+                    for o in self.objects
+                    if o.category in (cat.TABLE, cat.SHELF) and o.name != obj.name
+                ]
+                if support == obj.name:
+                    raise ValueError(
+                        f"{where}.on_top_of: {support!r} is the object itself; an object stands"
+                        f" on another table or shelf; valid: {valid}"
+                    )
+                if support not in names:
                     raise ValueError(
                         f"{where}.on_top_of: no table or shelf named {support!r}; valid: {valid}"
                     )
@@ -372,37 +399,111 @@ def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
         raise SceneError(f"{source}: {location}{message}") from None
 
 
+def _shown(value: object) -> str:
+    """`repr` cut to a readable length, so that an error stays one short line."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:57]}... ({len(str(value))} characters)"
+
+
+class _SceneLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing duplicate keys (YAML would keep the last silently)."""
+
+    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict[Any, Any]:
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, yaml.Node] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:
+                    continue  # unhashable: the base class reports it
+                if first is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        None,
+                        None,
+                        f"duplicate key {_shown(key)} (first on line {first.start_mark.line + 1})",
+                        key_node.start_mark,
+                    )
+        return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """A YAML error as one line: where, and what (PyYAML's own text spans 4-8 lines)."""
+    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
+        mark = exc.problem_mark
+        problem = " ".join(str(exc.problem or exc.context or "syntax error").split())
+        return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
+    return " ".join(str(exc).split())
+
+
 def list_scenes() -> list[str]:
     """Names of the built-in scenes."""
     return sorted(p.stem for p in SCENES_DIR.glob("*.yaml"))
 
 
+def scene_path(name_or_path: str | Path) -> Path:
+    """The file behind a built-in scene name or a path, without reading it.
+
+    A `.yaml`/`.yml` name, a name with a folder in it and an existing file are paths;
+    anything else is a built-in scene name, which follows the scene-name rule (lowercase
+    letters, digits, _), so `../x` never resolves inside the built-in folder.
+    """
+    text = str(name_or_path)
+    path = Path(name_or_path)
+    looks_like_path = path.suffix in (".yaml", ".yml") or "/" in text or os.sep in text
+    if not looks_like_path:
+        try:
+            looks_like_path = path.is_file()
+        except (OSError, ValueError):
+            looks_like_path = False
+    if looks_like_path:
+        return path
+    if SCENE_NAME.match(text) and text in list_scenes():
+        return SCENES_DIR / f"{text}.yaml"
+    raise SceneError(
+        f"unknown scene {_shown(text)}; built-in scenes: {', '.join(list_scenes())}"
+        " (or give a path to a .yaml file)"
+    )
+
+
 def read_scene_file(name_or_path: str | Path) -> SceneFile:
     """Read and validate a built-in scene (by name) or a YAML file (by path)."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml") and not path.exists():
-        builtin = SCENES_DIR / f"{name_or_path}.yaml"
-        if not builtin.exists():
-            raise SceneError(
-                f"unknown scene {str(name_or_path)!r}; built-in scenes: {', '.join(list_scenes())}"
-                " (or give a path to a .yaml file)"
-            )
-        path = builtin
+    path = scene_path(name_or_path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise SceneError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(f"{path}: cannot read ({exc})") from None
+    except IsADirectoryError:
+        raise SceneError(f"{path}: is a folder, not a scene file") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise SceneError(f"{_shown(str(path))}: cannot read ({reason})") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_SceneLoader)  # a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise SceneError(f"{path}: not valid YAML ({exc})") from None
+        raise SceneError(f"{path}: not valid YAML ({_yaml_problem(exc)})") from None
+    except RecursionError:
+        raise SceneError(f"{path}: not valid YAML for a scene (nested too deeply)") from None
     return parse_scene_file(data, source=str(path))
 
 
 def load_scene(name_or_path: str | Path, seed: int = 0) -> Scene:
-    """A built-in scene name or a YAML path, with its random choices drawn from `seed`."""
+    """A built-in scene name or a YAML path, with its random choices drawn from `seed`.
+
+    Errors name the file: a bad seed, a bad document, and the layout checks of
+    `layout.realize` (overlaps, the robot's place, hidden objects that do not fit).
+    """
     from curiousbot.sim.layout import realize
 
-    return realize(read_scene_file(name_or_path), np.random.default_rng(seed), seed)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise SceneError(f"seed {seed!r}: a seed is an integer >= 0")
+    path = scene_path(name_or_path)
+    scene_file = read_scene_file(path)
+    try:
+        return realize(scene_file, np.random.default_rng(seed), int(seed))
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None

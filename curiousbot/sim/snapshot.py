@@ -15,7 +15,12 @@ import numpy as np
 from PIL import Image
 
 from curiousbot.graph.io import save_graph
+from curiousbot.outputs import atomic_open, write_text
 from curiousbot.sim.world import FRONT_CAMERA, OVERVIEW_CAMERA, RenderedView, SimWorld
+
+VIEW_FILES = ("rgb.png", "depth.png", "depth.npy", "segmentation.png", "segments.json")
+FIRST_VIEW_FILES = (*VIEW_FILES, "overview.png", "scene.json", "gt.json")
+"""What `write_view` and `render_first_view` write (every file atomically)."""
 
 # Anchor colours of a perceptual colour map (dark blue -> cyan -> yellow -> red); matplotlib
 # is not a dependency and five anchors interpolated linearly are enough for a preview.
@@ -49,14 +54,22 @@ def colorize_segmentation(segmentation: np.ndarray) -> np.ndarray:
     return (rgb * 255).astype(np.uint8)
 
 
+def save_png(rgb: np.ndarray, path: Path) -> Path:
+    """Write an image as PNG atomically (`curiousbot.outputs`)."""
+    with atomic_open(path, "wb") as handle:
+        Image.fromarray(rgb).save(handle, format="PNG")
+    return path
+
+
 def write_view(view: RenderedView, out_dir: Path) -> list[Path]:
     """Save one rendered view as the files listed in the module docstring."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / name for name in ("rgb.png", "depth.png", "depth.npy", "segmentation.png")]
-    Image.fromarray(view.rgb).save(paths[0])
-    Image.fromarray(colorize_depth(view.depth_m)).save(paths[1])
-    np.save(paths[2], view.depth_m.astype(np.float32))
-    Image.fromarray(colorize_segmentation(view.segmentation)).save(paths[3])
+    paths = [out_dir / name for name in VIEW_FILES[:4]]
+    save_png(view.rgb, paths[0])
+    save_png(colorize_depth(view.depth_m), paths[1])
+    with atomic_open(paths[2], "wb") as handle:
+        np.save(handle, view.depth_m.astype(np.float32))
+    save_png(colorize_segmentation(view.segmentation), paths[3])
     visible = sorted(int(i) for i in np.unique(view.segmentation) if i >= 0)
     segments = {
         "segments": {
@@ -65,8 +78,7 @@ def write_view(view: RenderedView, out_dir: Path) -> list[Path]:
         },
         "visible": visible,
     }
-    paths.append(out_dir / "segments.json")
-    paths[-1].write_text(json.dumps(segments, indent=1) + "\n", encoding="utf-8")
+    paths.append(write_text(out_dir / "segments.json", json.dumps(segments, indent=1) + "\n"))
     return paths
 
 
@@ -76,9 +88,7 @@ def render_first_view(
     """The robot's first front-camera view (and a room overview) written to `out_dir`."""
     paths = write_view(world.render(FRONT_CAMERA, width, height), out_dir)
     overview = world.render(OVERVIEW_CAMERA, width, height)
-    paths.append(out_dir / "overview.png")
-    Image.fromarray(overview.rgb).save(paths[-1])
-    paths.append(out_dir / "scene.json")
-    paths[-1].write_text(world.scene.model_dump_json(indent=1) + "\n", encoding="utf-8")
+    paths.append(save_png(overview.rgb, out_dir / "overview.png"))
+    paths.append(write_text(out_dir / "scene.json", world.scene.model_dump_json(indent=1) + "\n"))
     paths.append(save_graph(world.ground_truth(), out_dir / "gt.json"))
     return paths
