@@ -429,6 +429,34 @@ class _SceneLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
 
 
+MAX_FLOW_NESTING = 100
+"""Deepest `[`/`{` nesting read (PyYAML's scanner is quadratic in it: 3 s at 20,000)."""
+
+
+def _flow_nesting(text: str) -> int:
+    """How deeply flow collections (`[...]`, `{...}`) nest, outside quotes and comments."""
+    depth = deepest = 0
+    quote = ""
+    previous = "\n"
+    for char in text:
+        if quote:
+            if char == quote or (char == "\n" and quote == "#"):
+                quote = ""
+        elif char in "\"'":
+            quote = char
+        elif char == "#" and previous in " \t\n":
+            quote = "#"
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+            if deepest > MAX_FLOW_NESTING:
+                break
+        elif char in "]}":
+            depth -= 1
+        previous = char
+    return deepest
+
+
 def _yaml_problem(exc: yaml.YAMLError) -> str:
     """A YAML error as one line: where, and what (PyYAML's own text spans 4-8 lines)."""
     if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
@@ -482,6 +510,11 @@ def read_scene_file(name_or_path: str | Path) -> SceneFile:
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
         raise SceneError(f"{_shown(str(path))}: cannot read ({reason})") from None
+    if _flow_nesting(text) > MAX_FLOW_NESTING:
+        raise SceneError(
+            f"{path}: not valid YAML for a scene (nested too deeply: more than"
+            f" {MAX_FLOW_NESTING} levels of [ and {{)"
+        )
     try:
         data = yaml.load(text, Loader=_SceneLoader)  # a SafeLoader subclass
     except yaml.YAMLError as exc:
