@@ -75,7 +75,7 @@ class GraphComparison:
 
 
 def _label_counts(graph: ObjectGraph) -> Counter[str]:
-    return Counter(node.label for node in graph.non_root_nodes())
+    return Counter(label for node_id, label in graph.labels().items() if node_id != graph.root_id)
 
 
 def object_recovery(pred: ObjectGraph, gt: ObjectGraph) -> float:
