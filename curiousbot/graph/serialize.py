@@ -8,7 +8,9 @@ per depth level:
         [2] handle (id=4) of cabinet(id=3) unexplored
 
 A node reached through a second parent is printed once more as a reference line ending
-in `(see above)`, without its children.
+in `(see above)`, without its children. Labels and ids are one line of safe text (no
+line breaks, brackets or colons: `safe_text`, enforced by `ObjectNode`), so the text has
+exactly one line per visit and no label can forge a line or a marker.
 """
 
 from __future__ import annotations
