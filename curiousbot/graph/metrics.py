@@ -15,17 +15,20 @@ scale past a dozen nodes. Two facts make an exact search cheap here:
 2. With the predicted nodes taken in topological order, an edge's cost is known as soon
    as its child is matched (its parents come first), which gives a branch and bound.
 
-At scale (the graphs of a long house exploration: thousands of nodes, dozens of handles
-and drawers) the search is bounded (docs/graph-format.md, "Metrics"):
+At scale (the graphs of a long house exploration: thousands of nodes, hundreds of handles
+and drawers) the search is bounded (docs/graph-format.md, "At scale"):
 
 - A first matching comes from a linear assignment per label on the nodes' neighbourhoods
-  (the bipartite approximation of GED of Riesen and Bunke, 2009), refined twice with the
-  parents' and children's matches; its edit cost is an upper bound and seeds the search.
-- Labels with more than `max_exact_duplicates` nodes in either graph keep that matching;
-  the branch and bound (an explicit stack: no recursion limit) searches the others and
-  stops after `expansion_budget` expansions.
-- `exact` is True only when no label was fixed and the search finished: the GED is then
-  the minimum. Otherwise it is the cost of the best matching found: an upper bound.
+  (the bipartite approximation of GED of Riesen and Bunke, 2009), refined once with the
+  parents' matches, then top-down: a node takes the true node whose in-edges are exactly
+  its own under the matches so far. Its edit cost is an upper bound and seeds the search.
+- Nodes of labels with more than `max_exact_duplicates` nodes in either graph take one
+  option only (the cheapest among their first match and the same-label children of
+  their parents' matches); the branch and bound (an explicit stack: no recursion limit)
+  searches the others and stops after `expansion_budget` expansions.
+- `exact` is True when no label was approximated and the search finished, or when the
+  matching found meets the lower bound: the GED is then the minimum. Otherwise it is the
+  cost of the best matching found: an upper bound, and `approximation` says why.
 """
 
 from __future__ import annotations
@@ -134,12 +137,10 @@ class _Problem:
         self.pred, self.gt, self.move_cost = pred, gt, move_cost
         self.order = pred.topological_order()[1:]  # parents first, the root left out
         self.pred_parents = {n: pred.parents(n) for n in self.order}
-        self.pred_children = {n: pred.children(n) for n in self.order}
         self.pred_label = {n: pred.node(n).label for n in self.order}
         self.deleted = {n: _Deleted(n) for n in self.order}
         self.gt_ids = [node.id for node in gt.non_root_nodes()]
         self.gt_parents = {g: dict(gt.parents(g)) for g in self.gt_ids}
-        self.gt_children = {g: gt.children(g) for g in self.gt_ids}
         self.gt_label = {g: gt.node(g).label for g in self.gt_ids}
         self.gt_in_degree = {g: len(parents) for g, parents in self.gt_parents.items()}
         self.gt_total_in_degree = sum(self.gt_in_degree.values())
