@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from curiousbot.errors import CuriousbotError
 
@@ -34,8 +35,15 @@ def run_or_exit(action: Callable[[], T]) -> T:
     try:
         return action()
     except CuriousbotError as exc:
-        err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        err_console.print(f"[bold red]error:[/] {_one_line(exc)}", highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
+
+
+def _one_line(exc: Exception) -> str:
+    """The message as one line of literal text: line breaks and other unprintable
+    characters escaped (they may come from a file name), rich markup escaped."""
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(exc))
+    return escape(text)
 
 
 @app.callback()
@@ -46,6 +54,11 @@ def main(
         level=logging.INFO if verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
+
+
+def _check_gl() -> None:
+    """A one-line error for an unknown `MUJOCO_GL` (importing the simulator checks it)."""
+    import curiousbot.sim  # noqa: F401  (checks MUJOCO_GL, then picks the GL backend)
 
 
 @app.command()
@@ -83,14 +96,21 @@ def demo(
     from curiousbot.graph.io import save_graph
     from curiousbot.graph.metrics import compare_graphs
     from curiousbot.graph.serialize import serialize as serialize_graph
+    from curiousbot.outputs import check_output_dir, write_text
 
+    files = ("gt.json", "graph.json", "graph.txt", "metrics.json")
+    run_or_exit(lambda: check_output_dir(out, files, option="--out"))
     gt, pred = household_ground_truth(), household_prediction()
-    save_graph(gt, out / "gt.json")
-    save_graph(pred, out / "graph.json")
     text = serialize_graph(pred)
-    (out / "graph.txt").write_text(text, encoding="utf-8")
     result = _comparison_dict(compare_graphs(pred, gt))
-    (out / "metrics.json").write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+
+    def write() -> None:
+        save_graph(gt, out / "gt.json")
+        save_graph(pred, out / "graph.json")
+        write_text(out / "graph.txt", text)
+        write_text(out / "metrics.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
+
+    run_or_exit(write)
     typer.echo("Predicted graph (serialized for the planner):")
     typer.echo(text)
     typer.echo("Metrics against the ground truth:")
@@ -119,6 +139,7 @@ def scenes(
     """List the built-in scenes with their task, room layout and what hides where."""
     from rich.table import Table
 
+    run_or_exit(_check_gl)  # MuJoCo refuses an unknown MUJOCO_GL even here
     from curiousbot.sim.ground_truth import required_skills
     from curiousbot.sim.scene import list_scenes, load_scene
 
@@ -154,11 +175,15 @@ def render(
     height: Annotated[int, typer.Option("--height", min=16, max=4096)] = 480,
 ) -> None:
     """Render the robot's first view of SCENE: rgb.png, depth.png, depth.npy, segmentation.png."""
+    from curiousbot.outputs import check_output_dir
+
+    run_or_exit(_check_gl)
     from curiousbot.sim.scene import load_scene
-    from curiousbot.sim.snapshot import render_first_view
+    from curiousbot.sim.snapshot import FIRST_VIEW_FILES, render_first_view
     from curiousbot.sim.world import SimWorld
 
     def run() -> list[Path]:
+        check_output_dir(out, FIRST_VIEW_FILES, option="--out")
         with SimWorld.from_scene(load_scene(scene, seed=seed)) as world:
             return render_first_view(world, out, width, height)
 
@@ -268,24 +293,28 @@ def perceive(
     pose estimator and the detector are the configured pipeline's (`survey` without the
     planning and scoring).
     """
+    run_or_exit(_check_gl)
     from curiousbot.eval.session import sim_session
     from curiousbot.graph.io import save_graph
     from curiousbot.graph.serialize import serialize as serialize_graph
+    from curiousbot.outputs import check_output_dir, write_text
     from curiousbot.sim.scene import load_scene
 
     def run() -> str:
-        loaded = load_scene(scene, seed=seed)
         overrides = {
             "survey.headings": views,
             "detector.settings.sim.noise": noise,
             "slam.estimator": estimator,
         }
-        with sim_session(loaded, _pipeline_config(config_file, overrides), seed=seed) as session:
+        config = _pipeline_config(config_file, overrides)
+        loaded = load_scene(scene, seed=seed)
+        check_output_dir(out, ("graph.json", "graph.txt"), option="--out")
+        with sim_session(loaded, config, seed=seed) as session:
             session.explorer.survey()
             graph = session.explorer.graph
         text = serialize_graph(graph)
         save_graph(graph, out / "graph.json")
-        (out / "graph.txt").write_text(text, encoding="utf-8")
+        write_text(out / "graph.txt", text)
         return text
 
     typer.echo(run_or_exit(run), nl=False)
@@ -314,7 +343,10 @@ def survey(
     """
     from rich.progress import Progress
 
-    from curiousbot.eval.survey import run_survey
+    from curiousbot.outputs import check_output_dir
+
+    run_or_exit(_check_gl)
+    from curiousbot.eval.survey import run_survey, survey_files
 
     def run() -> dict[str, object]:
         overrides = {
@@ -323,7 +355,11 @@ def survey(
             "survey.headings": headings,
         }
         config = _pipeline_config(config_file, overrides)
-        with Progress(console=err_console, transient=True) as progress:
+        check_output_dir(out, survey_files(config.survey.headings), option="--out")
+        # Off when stderr is not a terminal: rich would print an empty line there.
+        with Progress(
+            console=err_console, transient=True, disable=not err_console.is_terminal
+        ) as progress:
             task = progress.add_task(f"surveying {scene}", total=config.survey.headings)
             result = run_survey(
                 scene,

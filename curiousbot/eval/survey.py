@@ -26,9 +26,16 @@ from curiousbot.eval.session import sim_session
 from curiousbot.graph.io import save_graph
 from curiousbot.graph.metrics import compare_graphs
 from curiousbot.graph.serialize import serialize
+from curiousbot.outputs import atomic_open, check_output_dir, write_text
 from curiousbot.slam import SlamConfig, SlamError, absolute_trajectory_error
 
 log = logging.getLogger(__name__)
+
+
+def survey_files(headings: int) -> list[str]:
+    """The files `run_survey` writes for `headings` views."""
+    views = [f"view_{index}.png" for index in range(headings)]
+    return ["graph.json", "graph.txt", "gt.json", "plan.json", "metrics.json", *views]
 
 
 @dataclass(frozen=True)
@@ -72,10 +79,12 @@ def run_survey(
         BUILTIN | SIM_COMPONENTS,
     )
     scene = load_scene(scene_name, seed=seed)
+    check_output_dir(out_dir, survey_files(config.survey.headings))
     truth: list[np.ndarray] = []
 
     def record(index: int, step: PerceptionStep) -> None:
-        Image.fromarray(step.frame.rgb).save(out_dir / f"view_{index}.png")
+        with atomic_open(out_dir / f"view_{index}.png", "wb") as handle:
+            Image.fromarray(step.frame.rgb).save(handle, format="PNG")
         truth.append(_true_pose(step))
         if on_view is not None:
             on_view(index, step)
@@ -117,13 +126,13 @@ def run_survey(
     }
     save_graph(graph, out_dir / "graph.json")
     save_graph(gt, out_dir / "gt.json")
-    (out_dir / "graph.txt").write_text(serialize(graph), encoding="utf-8")
+    write_text(out_dir / "graph.txt", serialize(graph))
     plan_file: dict[str, Any] = step.to_dict()
     plan_record = explorer.planner.last_record  # LLM turns: attempts, fallback
     if plan_record is not None:
         plan_file["record"] = plan_record.to_dict()
-    (out_dir / "plan.json").write_text(json.dumps(plan_file, indent=2) + "\n")
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    write_text(out_dir / "plan.json", json.dumps(plan_file, indent=2) + "\n")
+    write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     return SurveyResult(metrics, out_dir)
 
 

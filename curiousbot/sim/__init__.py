@@ -15,11 +15,12 @@ Modules, in the order data flows through them:
 - `snapshot`: image files of a view (`curiousbot render`)
 - `robot_model`: the mobile manipulator (robot backend's half of the simulator)
 
-Importing this package picks the GL backend first.
+Importing this package checks `MUJOCO_GL` and picks the GL backend first.
 """
 
-from curiousbot.sim.gl import configure_gl
+from curiousbot.sim.gl import check_mujoco_gl, configure_gl
 
+check_mujoco_gl()  # a one-line error for an unknown MUJOCO_GL, before MuJoCo's own
 configure_gl()
 
 from curiousbot.sim.scene import Scene, list_scenes, load_scene  # noqa: E402
