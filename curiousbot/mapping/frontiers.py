@@ -1,0 +1,243 @@
+"""Frontier exploration on the floor grid: frontiers, coverage, the next viewpoint.
+
+Frontiers. A frontier cell is a `FREE` cell next to an `UNEXPLORED` one (8-neighbours) on
+the reachable floor; frontier cells are clustered (8-connected) and clusters smaller than
+`min_cluster_cells` dropped.
+
+Coverage. The reachable floor is every cell within the capsule radius of a cell the
+robot's centre could reach if unexplored floor were free (blocked cells, the room's
+outside and the grid's edge kept out by the footprint), less the outside. Its covered part
+is what the map has seen there, free or blocked; coverage is the covered fraction. It
+rises as unexplored floor is seen, and reaches 1 when nothing reachable is unexplored.
+
+Next viewpoint. For each cluster a few target cells are taken (the medians of equal chunks
+along the cluster's longer extent); candidate base poses lie on rings of
+`view_distances_m` around each, facing it, and must fit the footprint and be reachable
+through known free space. Each candidate's information gain is the unexplored floor area
+its camera would see: rays over `view_fov_rad` from the camera (`camera_forward_m` ahead of
+the base), from `min_range_m` to `view_range_m`, stop at the first blocked cell and count
+the unexplored area they cross (each sample weighs range x angle step x range step).
+`strategy="gain"` (default) takes the candidate with the largest
+gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
+utility); `strategy="nearest"` the cheapest candidate whose gain reaches
+`min_gain_m2`. None when the coverage reaches `coverage_target` or no frontier has a
+useful reachable viewpoint.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+from scipy import ndimage
+
+from curiousbot.mapping.floor_grid import FloorCell, FloorGrid
+from curiousbot.mapping.path_search import PathConfig, cost_to_go
+from curiousbot.mapping.viewpoints import fitting, ring_candidates
+from curiousbot.robots.base import SE2Pose
+
+
+class FrontierConfig(BaseModel):
+    """Frontier clustering, viewpoint sampling and the stopping rule."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    min_cluster_cells: int = Field(5, ge=1)
+    cells_per_target: int = Field(25, ge=1)  # one target cell per this many frontier cells
+    max_targets_per_cluster: int = Field(4, ge=1)
+    view_distances_m: tuple[float, ...] = (1.3, 1.9, 2.5)
+    view_angle_step_rad: float = Field(math.radians(20.0), gt=0.0)
+    view_fov_rad: float = Field(math.radians(80.0), gt=0.0, le=2 * math.pi)
+    view_rays: int = Field(24, ge=2)
+    view_range_m: float = Field(3.5, gt=0.0)
+    min_range_m: float = Field(0.4, ge=0.0)
+    camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base centre
+    strategy: str = Field("gain", pattern="^(gain|nearest)$")
+    cost_scale_m: float = Field(3.0, gt=0.0)
+    min_gain_m2: float = Field(0.1, ge=0.0)
+    coverage_target: float = Field(0.95, gt=0.0, le=1.0)
+    avoid_radius_m: float = Field(0.4, ge=0.0)  # around viewpoints the caller gave up on
+
+
+@dataclass(frozen=True)
+class Frontier:
+    """One cluster of frontier cells (N x 2 indices) and its centroid (world xy, m)."""
+
+    cells: NDArray[np.int64]
+    centroid_xy: tuple[float, float]
+
+    @property
+    def size(self) -> int:
+        return len(self.cells)
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """Covered and reachable floor area (m^2) and their ratio."""
+
+    covered_m2: float
+    reachable_m2: float
+
+    @property
+    def fraction(self) -> float:
+        return 1.0 if self.reachable_m2 <= 0 else self.covered_m2 / self.reachable_m2
+
+
+@dataclass(frozen=True)
+class Viewpoint:
+    """The chosen pose, the unexplored area (m^2) it should see and its path cost (m)."""
+
+    pose: SE2Pose
+    gain_m2: float
+    cost_m: float
+    frontier: Frontier
+
+
+def reachable_floor(grid: FloorGrid, robot_xy: tuple[float, float]) -> NDArray[np.bool_]:
+    """Cells the footprint can cover if unexplored floor were free (see the docstring)."""
+    radius = grid.footprint.radius_m
+    usable = grid.optimistic_clearance() >= radius
+    labels, _ = ndimage.label(usable, structure=np.ones((3, 3), dtype=bool))
+    cell = grid.cell_of(robot_xy)[0]
+    if not grid.on_grid(cell[None, :])[0]:
+        return np.zeros(grid.shape, dtype=bool)
+    label = labels[cell[0], cell[1]]
+    if label == 0:  # the robot stands in a tight spot: take the nearest usable cell
+        window = grid.disc(robot_xy[0], robot_xy[1], 1.0) & usable
+        near = np.argwhere(window)
+        if len(near) == 0:
+            return np.zeros(grid.shape, dtype=bool)
+        distance = np.hypot(*(grid.centre_of(near) - np.asarray(robot_xy)).T)
+        i, j = near[int(np.argmin(distance))]
+        label = labels[i, j]
+    centres = labels == label
+    distance_m = ndimage.distance_transform_edt(~centres) * grid.cell_size_m
+    result: NDArray[np.bool_] = (distance_m <= radius) & (grid.state != FloorCell.OUTSIDE)
+    return result
+
+
+def coverage(grid: FloorGrid, robot_xy: tuple[float, float]) -> Coverage:
+    """Covered fraction of the reachable floor (see the module docstring)."""
+    floor = reachable_floor(grid, robot_xy)
+    seen = (grid.state == FloorCell.FREE) | (grid.state == FloorCell.BLOCKED)
+    return Coverage(grid.area_m2(floor & seen), grid.area_m2(floor))
+
+
+def find_frontiers(
+    grid: FloorGrid,
+    floor: NDArray[np.bool_] | None = None,
+    config: FrontierConfig | None = None,
+) -> list[Frontier]:
+    """Clusters of free cells next to unexplored ones, on `floor` (all cells if None),
+    largest first."""
+    config = config or FrontierConfig()
+    unexplored = grid.state == FloorCell.UNEXPLORED
+    near = ndimage.binary_dilation(unexplored, structure=np.ones((3, 3), dtype=bool))
+    cells = (grid.state == FloorCell.FREE) & near
+    if floor is not None:
+        cells &= floor
+    labels, count = ndimage.label(cells, structure=np.ones((3, 3), dtype=bool))
+    frontiers = []
+    for index in range(1, count + 1):
+        members = np.argwhere(labels == index)
+        if len(members) < config.min_cluster_cells:
+            continue
+        centroid = grid.centre_of(members).mean(axis=0)
+        frontiers.append(Frontier(members, (float(centroid[0]), float(centroid[1]))))
+    frontiers.sort(key=lambda f: -f.size)
+    return frontiers
+
+
+def _targets(grid: FloorGrid, frontier: Frontier, config: FrontierConfig) -> NDArray[np.float64]:
+    """World xy of a few target cells along the cluster (medians of equal chunks)."""
+    centres = grid.centre_of(frontier.cells)
+    count = min(config.max_targets_per_cluster, max(1, frontier.size // config.cells_per_target))
+    spread = centres.max(axis=0) - centres.min(axis=0)
+    order = np.argsort(centres[:, int(np.argmax(spread))], kind="stable")
+    chunks = np.array_split(order, count)
+    return np.array([centres[chunk[len(chunk) // 2]] for chunk in chunks])
+
+
+def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfig) -> NDArray:
+    """Unexplored floor area (m^2) each pose's camera would see (see the docstring)."""
+    if len(poses) == 0:
+        return np.zeros(0)
+    step = grid.cell_size_m
+    ranges = np.arange(config.min_range_m + step / 2, config.view_range_m, step)
+    angles = np.linspace(-config.view_fov_rad / 2, config.view_fov_rad / 2, config.view_rays)
+    d_angle = config.view_fov_rad / max(1, config.view_rays - 1)
+    yaw = poses[:, 2][:, None] + angles[None, :]  # M x R
+    cam_x = poses[:, 0] + config.camera_forward_m * np.cos(poses[:, 2])
+    cam_y = poses[:, 1] + config.camera_forward_m * np.sin(poses[:, 2])
+    xs = cam_x[:, None, None] + np.cos(yaw)[:, :, None] * ranges[None, None, :]
+    ys = cam_y[:, None, None] + np.sin(yaw)[:, :, None] * ranges[None, None, :]
+    state = grid.lookup(grid.state, np.stack([xs.ravel(), ys.ravel()], axis=1), FloorCell.OUTSIDE)
+    state = state.reshape(xs.shape)
+    stops = (state == FloorCell.BLOCKED) | (state == FloorCell.OUTSIDE)
+    visible = np.cumsum(stops, axis=2) == 0
+    area = ranges * d_angle * step  # per sample
+    gain = ((state == FloorCell.UNEXPLORED) & visible) * area[None, None, :]
+    result: NDArray = gain.sum(axis=(1, 2))
+    return result
+
+
+def next_viewpoint(
+    grid: FloorGrid,
+    robot: SE2Pose,
+    config: FrontierConfig | None = None,
+    path_config: PathConfig | None = None,
+    *,
+    avoid_xy: Sequence[tuple[float, float]] = (),
+) -> Viewpoint | None:
+    """Where to look next (see the module docstring); None when the room is covered or no
+    frontier has a useful reachable viewpoint. `avoid_xy` are viewpoints the caller could
+    not reach or that showed nothing: candidates within `avoid_radius_m` are skipped."""
+    config = config or FrontierConfig()
+    robot_xy = (robot.x, robot.y)
+    floor = reachable_floor(grid, robot_xy)
+    seen = (grid.state == FloorCell.FREE) | (grid.state == FloorCell.BLOCKED)
+    if grid.area_m2(floor & seen) >= config.coverage_target * grid.area_m2(floor):
+        return None
+    frontiers = find_frontiers(grid, floor, config)
+    if not frontiers:
+        return None
+    costs = cost_to_go(grid, robot_xy, path_config or PathConfig())
+    angles = np.arange(0.0, 2 * math.pi, config.view_angle_step_rad)
+    distances = np.asarray(config.view_distances_m, dtype=np.float64)
+    avoid = np.asarray(avoid_xy, dtype=np.float64).reshape(-1, 2)
+    candidates, owners = [], []
+    for index, frontier in enumerate(frontiers):
+        for target in _targets(grid, frontier, config):
+            poses = ring_candidates((float(target[0]), float(target[1])), distances, angles)
+            if len(avoid):
+                gap = np.hypot(
+                    poses[:, None, 0] - avoid[None, :, 0], poses[:, None, 1] - avoid[None, :, 1]
+                )
+                poses = poses[np.all(gap > config.avoid_radius_m, axis=1)]
+            if len(poses) == 0:
+                continue
+            poses = poses[fitting(grid, poses, costs)]
+            candidates.append(poses)
+            owners.extend([index] * len(poses))
+    if not owners:
+        return None
+    poses = np.concatenate(candidates)
+    gains = view_gain(grid, poses, config)
+    cells = grid.cell_of(poses[:, :2])
+    cost = costs[cells[:, 0], cells[:, 1]]
+    useful = gains >= config.min_gain_m2
+    if not np.any(useful):
+        return None
+    if config.strategy == "gain":
+        utility = np.where(useful, gains * np.exp(-cost / config.cost_scale_m), -np.inf)
+        best = int(np.argmax(utility))
+    else:
+        best = int(np.argmin(np.where(useful, cost, np.inf)))
+    x, y, yaw = (float(v) for v in poses[best])
+    return Viewpoint(
+        SE2Pose(x, y, yaw), float(gains[best]), float(cost[best]), frontiers[owners[best]]
+    )

@@ -1,0 +1,419 @@
+"""Base paths on the floor grid: A* with a clearance cost, then a few straight segments.
+
+1. Search. `pyastar2d` (A* on an 8-connected grid) runs over the cells whose clearance
+   lets the footprint's capsule stand there (clearance >= `radius_m`), with a cost per cell
+   of 1 plus `clearance_weight` times the shortfall below the preferred clearance (the
+   turn radius by default), so paths keep to the middle of gaps and away from furniture.
+2. Simplification. From each vertex the farthest path point in line of sight becomes the
+   next vertex, where line of sight means the capsule driven along the segment (heading
+   along it, the segment extended by the half-axis at both ends) stays clear, and turning
+   in place at the vertex towards the segment is clear too. Vertices where the robot can
+   turn all the way round are preferred. A segment up to `reverse_max_m` long may be
+   driven backwards when turning to face it is blocked but turning to face away is not
+   (backing out of a niche).
+3. Ends. A start where the capsule does not fit (the robot stands close to a cabinet it
+   just opened) first backs off or moves forward along its heading, whichever frees it
+   first. A goal in an obstacle or unknown space moves to the nearest cell within
+   `goal_tolerance_m` where the capsule fits at the goal's heading and that the start
+   reaches. When the robot cannot turn to the goal heading where it arrives, the last
+   segment becomes a straight approach along the goal heading.
+
+`cost_to_go` gives the path cost from one cell to every other one (Dijkstra, same cost),
+for ranking many candidate goals (viewpoints) in one pass.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pyastar2d
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from curiousbot.mapping.floor_grid import FloorGrid
+from curiousbot.robots.base import SE2Pose
+
+log = logging.getLogger(__name__)
+
+
+class PathConfig(BaseModel):
+    """Path search and simplification settings (metres, radians)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    clearance_weight: float = Field(8.0, ge=0.0)  # cost per cell at zero clearance slack
+    preferred_clearance_m: float | None = Field(None, gt=0.0)  # None: the turn radius
+    goal_tolerance_m: float = Field(0.25, ge=0.0)  # how far a blocked goal may move
+    yaw_step_rad: float = Field(0.08, gt=0.0)  # resolution of turn-in-place checks
+    reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
+    escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
+    approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
+
+
+@dataclass(frozen=True)
+class PlannedPath:
+    """Waypoints to drive through: turn in place to each one's yaw, drive to its x, y.
+
+    The yaw is the segment's direction, or its opposite for a segment driven backwards.
+    `goal` is where the path ends (the requested goal, or the nearest reachable pose);
+    after the last waypoint the robot turns to `goal.yaw`.
+    """
+
+    waypoints: tuple[SE2Pose, ...]
+    goal: SE2Pose
+    goal_moved_m: float = 0.0
+    cells: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+
+    @property
+    def length_m(self) -> float:
+        if not self.waypoints:
+            return 0.0
+        xy = np.array([[w.x, w.y] for w in self.waypoints])
+        return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
+
+
+@dataclass(frozen=True)
+class PathFailure:
+    """Why no path was found: `reason` is `start_blocked`, `goal_blocked` or `unreachable`."""
+
+    reason: str
+    message: str
+
+
+# -- footprint tests ----------------------------------------------------------------------
+def _axis_points(
+    grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Points from a to b, at most half a cell apart (both ends included)."""
+    length = float(np.linalg.norm(b_xy - a_xy))
+    count = max(2, math.ceil(length / (grid.cell_size_m / 2.0)) + 1)
+    t = np.linspace(0.0, 1.0, count)[:, None]
+    return a_xy[None, :] * (1.0 - t) + b_xy[None, :] * t
+
+
+def capsule_free(grid: FloorGrid, x: float, y: float, yaw: float) -> bool:
+    """Whether the footprint's capsule at (x, y, yaw) is clear."""
+    foot = grid.footprint
+    u = np.array([math.cos(yaw), math.sin(yaw)]) * foot.half_axis_m
+    centre = np.array([x, y])
+    points = _axis_points(grid, centre - u, centre + u)
+    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+
+
+def segment_free(grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64]) -> bool:
+    """Whether driving from a to b with the heading along the segment (either way) is clear."""
+    foot = grid.footprint
+    delta = b_xy - a_xy
+    length = float(np.linalg.norm(delta))
+    if length < 1e-9:
+        return capsule_free(grid, float(a_xy[0]), float(a_xy[1]), 0.0)
+    u = delta / length * foot.half_axis_m
+    points = _axis_points(grid, a_xy - u, b_xy + u)
+    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+
+
+def turn_free(
+    grid: FloorGrid, x: float, y: float, yaw_from: float, yaw_to: float, step: float
+) -> bool:
+    """Whether turning in place at (x, y) from `yaw_from` to `yaw_to` (shortest way) is clear."""
+    foot = grid.footprint
+    delta = _wrap(yaw_to - yaw_from)
+    if grid.clearance_at([[x, y]])[0] >= foot.turn_radius_m:
+        return True
+    count = max(2, math.ceil(abs(delta) / step) + 1)
+    yaws = yaw_from + np.linspace(0.0, delta, count)
+    axis = np.linspace(
+        -foot.half_axis_m,
+        foot.half_axis_m,
+        max(2, math.ceil(2 * foot.half_axis_m / (grid.cell_size_m / 2.0)) + 1),
+    )
+    xs = x + np.cos(yaws)[:, None] * axis[None, :]
+    ys = y + np.sin(yaws)[:, None] * axis[None, :]
+    points = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+# -- costs --------------------------------------------------------------------------------
+def cell_weights(grid: FloorGrid, config: PathConfig) -> NDArray[np.float32]:
+    """A* cost of entering each cell (>= 1; inf where the capsule's centre cannot stand)."""
+    foot = grid.footprint
+    preferred = config.preferred_clearance_m or foot.turn_radius_m
+    clearance = grid.clearance_m
+    shortfall = np.clip((preferred - clearance) / preferred, 0.0, 1.0)
+    weights = (1.0 + config.clearance_weight * shortfall).astype(np.float32)
+    weights[clearance < foot.radius_m] = np.inf
+    return weights
+
+
+def reachable_from(grid: FloorGrid, cell: tuple[int, int]) -> NDArray[np.bool_]:
+    """Cells the capsule's centre reaches from `cell` (8-connected, clearance >= radius)."""
+    usable = grid.clearance_m >= grid.footprint.radius_m
+    if not usable[cell]:
+        return np.zeros(grid.shape, dtype=bool)
+    labels, _ = ndimage.label(usable, structure=np.ones((3, 3), dtype=bool))
+    result: NDArray[np.bool_] = labels == labels[cell]
+    return result
+
+
+def cost_to_go(grid: FloorGrid, start_xy: tuple[float, float], config: PathConfig) -> NDArray:
+    """Path cost (metres, weighted by the clearance cost) from the start to every cell;
+    inf where unreachable. Dijkstra over the same 8-connected cells as `plan_path`."""
+    weights = cell_weights(grid, config).astype(np.float64)
+    nx, ny = grid.shape
+    ids = np.arange(nx * ny).reshape(nx, ny)
+    finite = np.isfinite(weights)
+    rows, cols, costs = [], [], []
+    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        a = (slice(0, nx - dx), slice(max(0, -dy), ny - max(0, dy)))
+        b = (slice(dx, nx), slice(max(0, dy), ny - max(0, -dy)))
+        ok = finite[a] & finite[b]
+        step = math.hypot(dx, dy) * grid.cell_size_m
+        rows.append(ids[a][ok])
+        cols.append(ids[b][ok])
+        costs.append(step * 0.5 * (weights[a][ok] + weights[b][ok]))
+    matrix = coo_matrix(
+        (np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(nx * ny, nx * ny),
+    ).tocsr()
+    start = grid.cell_of(start_xy)[0]
+    out = np.full(nx * ny, np.inf)
+    if not (grid.on_grid(start[None, :])[0] and finite[start[0], start[1]]):
+        return out.reshape(nx, ny)
+    out = dijkstra(matrix, directed=False, indices=int(ids[start[0], start[1]]))
+    return np.asarray(out).reshape(nx, ny)
+
+
+# -- planning -----------------------------------------------------------------------------
+def plan_path(
+    grid: FloorGrid, start: SE2Pose, goal: SE2Pose, config: PathConfig | None = None
+) -> PlannedPath | PathFailure:
+    """A path from `start` (the robot's pose now) to `goal`, or why there is none."""
+    config = config or PathConfig()
+    foot = grid.footprint
+    weights = cell_weights(grid, config)
+    start_xy = np.array([start.x, start.y])
+    prefix: list[SE2Pose] = []
+    if not _usable(grid, start_xy) or not capsule_free(grid, start.x, start.y, start.yaw):
+        escape = _escape(grid, start, config)
+        if escape is None:
+            return PathFailure(
+                "start_blocked",
+                f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
+                f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
+                f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
+                "along its heading frees it",
+            )
+        prefix = [escape]
+        start = escape
+        start_xy = np.array([start.x, start.y])
+    start_cell = _cell(grid, start_xy)
+    reach = reachable_from(grid, start_cell)
+    goal_fit = _fit_goal(grid, goal, reach, config)
+    if goal_fit is None:
+        return PathFailure(
+            "goal_blocked",
+            f"no pose within {config.goal_tolerance_m} m of the goal ({goal.x:.2f}, "
+            f"{goal.y:.2f}) fits the footprint and is reachable from the robot",
+        )
+    moved = math.hypot(goal_fit.x - goal.x, goal_fit.y - goal.y)
+    waypoints = _plan_to(grid, weights, start, goal_fit, config, approach=True)
+    if waypoints is None and not prefix:
+        # Turning where the robot stands may be what blocks it: try a straight move first.
+        escape = _escape(grid, start, config, require_turn=True)
+        if escape is not None:
+            rest = _plan_to(grid, weights, escape, goal_fit, config, approach=True)
+            if rest is not None:
+                prefix, waypoints = [escape], rest
+    if waypoints is None:
+        return PathFailure(
+            "unreachable",
+            f"no path for the {foot.length_m:.2f} x {foot.width_m:.2f} m footprint from "
+            f"({start.x:.2f}, {start.y:.2f}) to ({goal_fit.x:.2f}, {goal_fit.y:.2f})",
+        )
+    return PlannedPath(tuple(prefix + waypoints), goal_fit, moved)
+
+
+def _cell(grid: FloorGrid, xy: NDArray[np.float64]) -> tuple[int, int]:
+    cell = grid.cell_of(xy)[0]
+    nx, ny = grid.shape
+    return (int(np.clip(cell[0], 0, nx - 1)), int(np.clip(cell[1], 0, ny - 1)))
+
+
+def _usable(grid: FloorGrid, xy: NDArray[np.float64]) -> bool:
+    return bool(grid.clearance_at([xy])[0] >= grid.footprint.radius_m)
+
+
+def _fit_goal(
+    grid: FloorGrid, goal: SE2Pose, reach: NDArray[np.bool_], config: PathConfig
+) -> SE2Pose | None:
+    """The goal, or the nearest reachable cell centre within tolerance where it fits."""
+    goal_cell = _cell(grid, np.array([goal.x, goal.y]))
+    if reach[goal_cell] and capsule_free(grid, goal.x, goal.y, goal.yaw):
+        return goal
+    if config.goal_tolerance_m <= 0:
+        return None
+    window = grid.disc(goal.x, goal.y, config.goal_tolerance_m) & reach
+    cells = np.argwhere(window)
+    if len(cells) == 0:
+        return None
+    centres = grid.centre_of(cells)
+    order = np.argsort(np.hypot(centres[:, 0] - goal.x, centres[:, 1] - goal.y), kind="stable")
+    for index in order:
+        x, y = (float(v) for v in centres[index])
+        if capsule_free(grid, x, y, goal.yaw):
+            return SE2Pose(x, y, goal.yaw)
+    return None
+
+
+def _plan_to(
+    grid: FloorGrid,
+    weights: NDArray[np.float32],
+    start: SE2Pose,
+    goal: SE2Pose,
+    config: PathConfig,
+    *,
+    approach: bool,
+) -> list[SE2Pose] | None:
+    """Waypoints from a usable start to a fitting goal, ending turnable to goal.yaw."""
+    start_xy, goal_xy = np.array([start.x, start.y]), np.array([goal.x, goal.y])
+    if float(np.linalg.norm(goal_xy - start_xy)) < grid.cell_size_m:
+        if turn_free(grid, start.x, start.y, start.yaw, goal.yaw, config.yaw_step_rad):
+            return []
+        cells = np.array([_cell(grid, start_xy)])
+    else:
+        path = pyastar2d.astar_path(
+            weights, _cell(grid, start_xy), _cell(grid, goal_xy), allow_diagonal=True
+        )
+        if path is None:
+            return None
+        cells = np.asarray(path, dtype=np.int64)
+    waypoints = _simplify(grid, cells, start, goal_xy, config)
+    if waypoints is not None:
+        arrival = waypoints[-1].yaw if waypoints else start.yaw
+        if turn_free(grid, goal.x, goal.y, arrival, goal.yaw, config.yaw_step_rad):
+            return waypoints
+    if not approach:
+        return None
+    # Arrive along the goal heading instead: from behind the goal driving forwards, or
+    # from in front of it backing in; either way holding the goal's yaw.
+    ahead = np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
+    for distance in config.approach_m:
+        for sign in (1.0, -1.0):
+            if sign < 0 and distance > config.reverse_max_m:
+                continue
+            pre_xy = goal_xy - sign * distance * ahead
+            if not (_usable(grid, pre_xy) and segment_free(grid, pre_xy, goal_xy)):
+                continue
+            pre = SE2Pose(float(pre_xy[0]), float(pre_xy[1]), goal.yaw)
+            head = _plan_to(grid, weights, start, pre, config, approach=False)
+            if head is not None:
+                return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
+    return None
+
+
+def _simplify(
+    grid: FloorGrid,
+    cells: NDArray[np.int64],
+    start: SE2Pose,
+    goal_xy: NDArray[np.float64],
+    config: PathConfig,
+) -> list[SE2Pose] | None:
+    """Greedy line-of-sight waypoints along an A* cell path (see the module docstring)."""
+    foot = grid.footprint
+    points = grid.centre_of(cells)
+    points[0] = [start.x, start.y]
+    if len(points) == 1:
+        points = np.vstack([points, goal_xy[None, :]])
+    else:
+        points[-1] = goal_xy
+    turnable = grid.clearance_at(points) >= foot.turn_radius_m
+    last = len(points) - 1
+    waypoints: list[SE2Pose] = []
+    i, heading = 0, start.yaw
+    while i < last:
+        choice: tuple[int, float] | None = None
+        fallback: tuple[int, float] | None = None
+        for j in range(last, i, -1):
+            preferred = j == last or bool(turnable[j])
+            if fallback is not None and not preferred:
+                continue
+            yaw = _drive_yaw(grid, points[i], points[j], heading, config)
+            if yaw is None:
+                continue
+            if preferred:
+                choice = (j, yaw)
+                break
+            fallback = (j, yaw)
+        choice = choice or fallback
+        if choice is None:
+            log.debug("no clear segment from path point %d at %s", i, points[i])
+            return None
+        j, yaw = choice
+        waypoints.append(SE2Pose(float(points[j][0]), float(points[j][1]), yaw))
+        i, heading = j, yaw
+    return waypoints
+
+
+def _drive_yaw(
+    grid: FloorGrid,
+    a_xy: NDArray[np.float64],
+    b_xy: NDArray[np.float64],
+    heading: float,
+    config: PathConfig,
+) -> float | None:
+    """The heading to drive a -> b with (forwards if the turn is clear, else backwards if
+    short enough), or None when the segment or both turns are blocked."""
+    if not segment_free(grid, a_xy, b_xy):
+        return None
+    delta = b_xy - a_xy
+    forward = math.atan2(float(delta[1]), float(delta[0]))
+    x, y = float(a_xy[0]), float(a_xy[1])
+    if turn_free(grid, x, y, heading, forward, config.yaw_step_rad):
+        return forward
+    backward = _wrap(forward + math.pi)
+    length = float(np.linalg.norm(delta))
+    if length <= config.reverse_max_m and turn_free(
+        grid, x, y, heading, backward, config.yaw_step_rad
+    ):
+        return backward
+    return None
+
+
+def _escape(
+    grid: FloorGrid, start: SE2Pose, config: PathConfig, *, require_turn: bool = False
+) -> SE2Pose | None:
+    """The nearest pose straight back or ahead along the heading where the capsule fits
+    (and, with `require_turn`, can turn all the way round), reached through clear space.
+
+    Only the space the robot moves into is tested: the region it stands in now is free.
+    """
+    foot = grid.footprint
+    u = np.array([math.cos(start.yaw), math.sin(start.yaw)])
+    centre = np.array([start.x, start.y])
+    step = grid.cell_size_m
+    distances = np.arange(step, config.escape_max_m + 1e-9, step)
+    for distance in distances:
+        for sign in (-1.0, 1.0):  # backwards first: skills face what they acted on
+            target = centre + sign * distance * u
+            tip_now = centre + sign * foot.half_axis_m * u
+            tip_then = target + sign * foot.half_axis_m * u
+            swept = _axis_points(grid, tip_now, tip_then)
+            if not np.all(grid.clearance_at(swept) >= foot.radius_m):
+                continue
+            x, y = float(target[0]), float(target[1])
+            if not (_usable(grid, target) and capsule_free(grid, x, y, start.yaw)):
+                continue
+            if require_turn and grid.clearance_at([target])[0] < foot.turn_radius_m:
+                continue
+            return SE2Pose(x, y, start.yaw)
+    return None
