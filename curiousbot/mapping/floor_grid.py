@@ -8,9 +8,10 @@ footprint's height. A column is
 - `BLOCKED` when at least `min_unknown_voxels` of its band voxels are `UNKNOWN`: a surface
   was measured there, or the space lies behind one and was never seen free (the voxel map
   does not tell the two apart, so neither is driven through);
-- `FREE` when it is not blocked and at least `min_free_fraction` of its band was seen
-  free (the front camera looks down, so the top of the band is the last part seen near
-  the robot);
+- `FREE` when it is not blocked and at least `min_free_m` of its band was seen free (any
+  part: far from the camera only the band's lower part is crossed by rays that end on a
+  surface, and near it only the upper part; what blocks the robot shows as a surface or a
+  shadow behind one, both `UNKNOWN`);
 - `OUTSIDE` when every band voxel is `OUTSIDE` (beyond the room box), else `UNEXPLORED`.
 
 A cell is blocked when any of its columns is, outside when all are, free when most of the
@@ -67,7 +68,7 @@ class FloorGridConfig(BaseModel):
     cell_size_m: float = Field(0.04, gt=0.0)  # rounded to a whole number of voxels
     band_min_m: float = Field(0.04, ge=0.0)  # lower voxels (floor, a cloth's hem) do not count
     min_unknown_voxels: int = Field(2, ge=1)  # single noisy voxels do not block a column
-    min_free_fraction: float = Field(0.5, gt=0.0, le=1.0)
+    min_free_m: float = Field(0.12, gt=0.0)  # seen-free height a free column needs
     node_shape: str = Field("hull", pattern="^(hull|box)$")
     min_hull_points: int = Field(8, ge=3)  # fewer points: the node's box
     traversable_labels: tuple[str, ...] = ()  # labels never treated as obstacles
@@ -298,7 +299,8 @@ def _column_states(voxel_map: VoxelMap, config: FloorGridConfig, top_m: float) -
     outside = np.count_nonzero(labels == VoxelLabel.OUTSIDE, axis=2)
     inside = len(band) - outside
     state = np.full(unknown.shape, FloorCell.UNEXPLORED, dtype=np.uint8)
-    state[(free >= config.min_free_fraction * inside) & (inside > 0)] = FloorCell.FREE
+    min_free = min(max(1, round(config.min_free_m / size)), len(band))
+    state[(free >= min_free) & (inside > 0)] = FloorCell.FREE
     state[inside == 0] = FloorCell.OUTSIDE
     state[unknown >= config.min_unknown_voxels] = FloorCell.BLOCKED
     return state

@@ -21,7 +21,8 @@ the unexplored area they cross (each sample weighs range x angle step x range st
 gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
 utility); `strategy="nearest"` the cheapest candidate whose gain reaches
 `min_gain_m2`. None when the coverage reaches `coverage_target` or no frontier has a
-useful reachable viewpoint.
+useful reachable viewpoint. The best `max_plan_checks` candidates are tried with the path
+planner in order, and the first it reaches (turning to face the frontier included) wins.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
 from curiousbot.mapping.floor_grid import FloorCell, FloorGrid
-from curiousbot.mapping.path_search import PathConfig, cost_to_go
+from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable
 from curiousbot.mapping.viewpoints import fitting, ring_candidates
 from curiousbot.robots.base import SE2Pose
 
@@ -61,6 +62,7 @@ class FrontierConfig(BaseModel):
     min_gain_m2: float = Field(0.1, ge=0.0)
     coverage_target: float = Field(0.95, gt=0.0, le=1.0)
     avoid_radius_m: float = Field(0.4, ge=0.0)  # around viewpoints the caller gave up on
+    max_plan_checks: int = Field(8, ge=1)  # best candidates tried with the path planner
 
 
 @dataclass(frozen=True)
@@ -233,11 +235,15 @@ def next_viewpoint(
     if not np.any(useful):
         return None
     if config.strategy == "gain":
-        utility = np.where(useful, gains * np.exp(-cost / config.cost_scale_m), -np.inf)
-        best = int(np.argmax(utility))
+        order = np.argsort(-(gains * np.exp(-cost / config.cost_scale_m)), kind="stable")
     else:
-        best = int(np.argmin(np.where(useful, cost, np.inf)))
-    x, y, yaw = (float(v) for v in poses[best])
+        order = np.argsort(cost, kind="stable")
+    order = order[useful[order]]
+    goals = [SE2Pose(*(float(v) for v in poses[index])) for index in order]
+    found = first_plannable(grid, robot, goals, path_config, config.max_plan_checks)
+    if found is None:
+        return None
+    best = int(order[found[0]])
     return Viewpoint(
-        SE2Pose(x, y, yaw), float(gains[best]), float(cost[best]), frontiers[owners[best]]
+        goals[found[0]], float(gains[best]), float(cost[best]), frontiers[owners[best]]
     )

@@ -243,6 +243,23 @@ def plan_path(
     return PlannedPath(tuple(prefix + waypoints), goal_fit, moved)
 
 
+def first_plannable(
+    grid: FloorGrid,
+    start: SE2Pose,
+    goals: list[SE2Pose],
+    config: PathConfig | None = None,
+    max_checks: int = 8,
+) -> tuple[int, PlannedPath] | None:
+    """The first of `goals` (in the given order, at most `max_checks` tried) that
+    `plan_path` reaches without moving it, with its path."""
+    strict = (config or PathConfig()).model_copy(update={"goal_tolerance_m": 0.0})
+    for index, goal in enumerate(goals[:max_checks]):
+        path = plan_path(grid, start, goal, strict)
+        if isinstance(path, PlannedPath):
+            return index, path
+    return None
+
+
 def _cell(grid: FloorGrid, xy: NDArray[np.float64]) -> tuple[int, int]:
     cell = grid.cell_of(xy)[0]
     nx, ny = grid.shape

@@ -48,6 +48,7 @@ from curiousbot.mapping.path_search import (
     PathFailure,
     PlannedPath,
     cost_to_go,
+    first_plannable,
     plan_path,
 )
 from curiousbot.mapping.viewpoints import ViewpointConfig, facing_poses
@@ -218,7 +219,8 @@ class PathNavigator:
             max_angle_rad=max_angle_rad,
             config=self.config.viewpoints,
         )
-        return poses[0].pose if poses else None
+        found = first_plannable(grid, here, [p.pose for p in poses], self.config.path)
+        return None if found is None else poses[found[0]].pose
 
     def next_viewpoint(self, avoid_xy: Sequence[tuple[float, float]] = ()) -> Viewpoint | None:
         """The next frontier viewpoint (world frame), or None when the room is covered."""
