@@ -1,21 +1,20 @@
-"""The robot's footprint on the floor, as the planner sees it: a capsule around the body.
+"""The robot's footprint on the floor, as the planner sees it: a rectangle with a margin.
 
-The body is a rectangle, longer than it is wide. The planner keeps it out of obstacles as a
-capsule (a stadium: all points within `radius_m` of a segment of half-length
-`half_axis_m` along the heading) that contains the rectangle with `margin_m` to spare on
-each side. A capsule is cheap to test against a clearance map (the distance from each cell
-to the nearest obstacle): it is free exactly when every point of its axis has clearance of
-at least `radius_m`. Driving along a straight segment with the heading along it sweeps a
-longer capsule (the segment extended by the half-axis at both ends); turning in place
-sweeps, in the worst case, the disc of `turn_radius_m`. So the robot can drive through a
-gap of `2 * radius_m` (its width plus margins) but turns only where it has
-`turn_radius_m` all around.
+The body is a rectangle, longer than it is wide. It is free at a pose when every point of
+its outline has at least `margin_m` of clearance (distance to the nearest obstacle cell)
+and the cells under it are clear (see `curiousbot.mapping.path_search.rectangle_free`).
+Driving straight along a segment with the heading along it sweeps a longer rectangle
+(the segment's length plus the body's), so the robot drives through a gap of
+`2 * radius_m` (its width plus the margins); turning in place sweeps up to the disc of
+`turn_radius_m` (half the diagonal plus the margin), so it turns only where it has more
+room. The search itself treats the robot as a disc of `radius_m`, the clearance it needs
+across its path; the segments and turns are then checked with the rectangle.
 
 Defaults are a Spot-sized body: the simulated robot's collision geometry spans 1.11 m
-(the 1.10 m body, the stowed gripper 0.01 m beyond its front; 1.12 m here) by 0.66 m (the legs stand
-0.33 m out from the centre line; the body itself is 0.50 m wide) and reaches 0.78 m above
-the floor with the arm stowed. A real Spot is 1.10 x 0.50 m with its legs under the body;
-pass its own figures for another robot.
+(the 1.10 m body, the stowed gripper 0.01 m beyond its front; 1.12 m here) by 0.66 m (the
+legs stand 0.33 m out from the centre line; the body itself is 0.50 m wide) and reaches
+0.78 m above the floor with the arm stowed. A real Spot is 1.10 x 0.50 m with its legs
+under the body; pass its own figures for another robot.
 """
 
 from __future__ import annotations
@@ -37,22 +36,10 @@ class Footprint(BaseModel):
 
     @property
     def radius_m(self) -> float:
-        """Capsule radius: half the width plus the margin."""
+        """Clearance the centre needs across the path: half the width plus the margin."""
         return self.width_m / 2.0 + self.margin_m
 
     @property
-    def half_axis_m(self) -> float:
-        """Half-length of the capsule's axis, so that the capsule contains the rectangle's
-        corners: (length/2 - half_axis)^2 + (width/2)^2 <= radius^2."""
-        slack = math.sqrt(self.radius_m**2 - (self.width_m / 2.0) ** 2)
-        return max(0.0, self.length_m / 2.0 - slack)
-
-    @property
     def turn_radius_m(self) -> float:
-        """Radius of the disc a full turn in place sweeps (capsule tip to centre)."""
-        return self.half_axis_m + self.radius_m
-
-    @property
-    def circumradius_m(self) -> float:
-        """Half the rectangle's diagonal: the body alone, no margin."""
-        return math.hypot(self.length_m / 2.0, self.width_m / 2.0)
+        """Clearance at the centre that lets the body turn all the way round."""
+        return math.hypot(self.length_m / 2.0, self.width_m / 2.0) + self.margin_m

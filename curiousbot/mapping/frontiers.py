@@ -4,16 +4,17 @@ Frontiers. A frontier cell is a `FREE` cell next to an `UNEXPLORED` one (8-neigh
 the reachable floor; frontier cells are clustered (8-connected) and clusters smaller than
 `min_cluster_cells` dropped.
 
-Coverage. The reachable floor is every cell within the capsule radius of a cell the
-robot's centre could reach if unexplored floor were free (blocked cells, the room's
-outside and the grid's edge kept out by the footprint), less the outside. Its covered part
+Coverage. The reachable floor is every cell within `radius_m` (half the body's width plus
+the margin) of a cell the robot's centre could reach if unexplored floor were free
+(blocked cells, the room's outside and the grid's edge kept out by the footprint), less
+the outside. Its covered part
 is what the map has seen there, free or blocked; coverage is the covered fraction. It
 rises as unexplored floor is seen, and reaches 1 when nothing reachable is unexplored.
 
 Next viewpoint. For each cluster a few target cells are taken (the medians of equal chunks
-along the cluster's longer extent); candidate base poses lie on rings of
-`view_distances_m` around each, facing it, and must fit the footprint and be reachable
-through known free space. Each candidate's information gain is the unexplored floor area
+along the cluster's longer extent); candidate base poses are the reachable cells on a
+lattice of `view_lattice_m` within `view_distance_m` of a target, facing it, where the
+footprint fits. Each candidate's information gain is the unexplored floor area
 its camera would see: rays over `view_fov_rad` from the camera (`camera_forward_m` ahead of
 the base), from `min_range_m` to `view_range_m`, stop at the first blocked cell and count
 the unexplored area they cross (each sample weighs range x angle step x range step).
@@ -38,7 +39,7 @@ from scipy import ndimage
 
 from curiousbot.mapping.floor_grid import FloorCell, FloorGrid
 from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable
-from curiousbot.mapping.viewpoints import fitting, ring_candidates
+from curiousbot.mapping.viewpoints import fitting
 from curiousbot.robots.base import SE2Pose
 
 
@@ -50,11 +51,11 @@ class FrontierConfig(BaseModel):
     min_cluster_cells: int = Field(5, ge=1)
     cells_per_target: int = Field(25, ge=1)  # one target cell per this many frontier cells
     max_targets_per_cluster: int = Field(4, ge=1)
-    view_distances_m: tuple[float, ...] = (1.3, 1.9, 2.5)
-    view_angle_step_rad: float = Field(math.radians(20.0), gt=0.0)
+    view_distance_m: tuple[float, float] = (1.0, 2.5)  # base centre to the target cell
+    view_lattice_m: float = Field(0.2, gt=0.0)  # spacing of candidate base positions
     view_fov_rad: float = Field(math.radians(80.0), gt=0.0, le=2 * math.pi)
     view_rays: int = Field(24, ge=2)
-    view_range_m: float = Field(3.5, gt=0.0)
+    view_range_m: float = Field(2.5, gt=0.0)  # beyond, grazing rays rarely clear a column
     min_range_m: float = Field(0.4, ge=0.0)
     camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base centre
     strategy: str = Field("gain", pattern="^(gain|nearest)$")
@@ -154,6 +155,15 @@ def find_frontiers(
     return frontiers
 
 
+def _lattice_sites(grid: FloorGrid, costs: NDArray, step_m: float) -> NDArray[np.float64]:
+    """Centres (N x 2) of reachable cells on a lattice of about `step_m`."""
+    stride = max(1, round(step_m / grid.cell_size_m))
+    reachable = np.isfinite(costs)
+    lattice = np.zeros(grid.shape, dtype=bool)
+    lattice[stride // 2 :: stride, stride // 2 :: stride] = True
+    return grid.centre_of(np.argwhere(reachable & lattice))
+
+
 def _targets(grid: FloorGrid, frontier: Frontier, config: FrontierConfig) -> NDArray[np.float64]:
     """World xy of a few target cells along the cluster (medians of equal chunks)."""
     centres = grid.centre_of(frontier.cells)
@@ -208,20 +218,22 @@ def next_viewpoint(
     if not frontiers:
         return None
     costs = cost_to_go(grid, robot_xy, path_config or PathConfig())
-    angles = np.arange(0.0, 2 * math.pi, config.view_angle_step_rad)
-    distances = np.asarray(config.view_distances_m, dtype=np.float64)
+    sites = _lattice_sites(grid, costs, config.view_lattice_m)
     avoid = np.asarray(avoid_xy, dtype=np.float64).reshape(-1, 2)
+    if len(avoid) and len(sites):
+        gap = np.hypot(sites[:, None, 0] - avoid[None, :, 0], sites[:, None, 1] - avoid[None, :, 1])
+        sites = sites[np.all(gap > config.avoid_radius_m, axis=1)]
+    low, high = config.view_distance_m
     candidates, owners = [], []
     for index, frontier in enumerate(frontiers):
         for target in _targets(grid, frontier, config):
-            poses = ring_candidates((float(target[0]), float(target[1])), distances, angles)
-            if len(avoid):
-                gap = np.hypot(
-                    poses[:, None, 0] - avoid[None, :, 0], poses[:, None, 1] - avoid[None, :, 1]
-                )
-                poses = poses[np.all(gap > config.avoid_radius_m, axis=1)]
-            if len(poses) == 0:
+            offset = target[None, :] - sites
+            distance = np.hypot(offset[:, 0], offset[:, 1])
+            near = (distance >= low) & (distance <= high)
+            if not np.any(near):
                 continue
+            yaw = np.arctan2(offset[near, 1], offset[near, 0])
+            poses = np.column_stack([sites[near], yaw])
             poses = poses[fitting(grid, poses, costs)]
             candidates.append(poses)
             owners.extend([index] * len(poses))

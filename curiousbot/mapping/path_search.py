@@ -1,20 +1,20 @@
 """Base paths on the floor grid: A* with a clearance cost, then a few straight segments.
 
 1. Search. `pyastar2d` (A* on an 8-connected grid) runs over the cells whose clearance
-   lets the footprint's capsule stand there (clearance >= `radius_m`), with a cost per cell
-   of 1 plus `clearance_weight` times the shortfall below the preferred clearance (the
-   turn radius by default), so paths keep to the middle of gaps and away from furniture.
+   lets the body's centre pass (`radius_m`: half its width plus the margin), with a cost
+   per cell of 1 plus `clearance_weight` times the shortfall below the preferred clearance
+   (the turn radius by default), so paths keep to the middle of gaps, away from furniture.
 2. Simplification. From each vertex the farthest path point in line of sight becomes the
-   next vertex, where line of sight means the capsule driven along the segment (heading
-   along it, the segment extended by the half-axis at both ends) stays clear, and turning
+   next vertex, where line of sight means the body driven along the segment (heading
+   along it: a rectangle as long as the segment plus the body) stays clear, and turning
    in place at the vertex towards the segment is clear too. Vertices where the robot can
    turn all the way round are preferred. A segment up to `reverse_max_m` long may be
    driven backwards when turning to face it is blocked but turning to face away is not
    (backing out of a niche).
-3. Ends. A start where the capsule does not fit (the robot stands close to a cabinet it
+3. Ends. A start where the body does not fit (the robot stands close to a cabinet it
    just opened) first backs off or moves forward along its heading, whichever frees it
    first. A goal in an obstacle or unknown space moves to the nearest cell within
-   `goal_tolerance_m` where the capsule fits at the goal's heading and that the start
+   `goal_tolerance_m` where the body fits at the goal's heading and that the start
    reaches. When the robot cannot turn to the goal heading where it arrives, the last
    segment becomes a straight approach along the goal heading.
 
@@ -24,6 +24,7 @@ for ranking many candidate goals (viewpoints) in one pass.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass, field
@@ -87,35 +88,81 @@ class PathFailure:
 
 
 # -- footprint tests ----------------------------------------------------------------------
-def _axis_points(
-    grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Points from a to b, at most half a cell apart (both ends included)."""
-    length = float(np.linalg.norm(b_xy - a_xy))
-    count = max(2, math.ceil(length / (grid.cell_size_m / 2.0)) + 1)
-    t = np.linspace(0.0, 1.0, count)[:, None]
-    return a_xy[None, :] * (1.0 - t) + b_xy[None, :] * t
+@functools.lru_cache(maxsize=256)
+def _body_points(
+    length_mm: int, width_mm: int, cell_mm: int, margin_mm: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Points of a rectangle centred at the origin, length along x (metres), and the
+    clearance each needs: its outline every half cell needs the margin; a lattice inside
+    (spacing s) needs s / sqrt(2), so no obstacle cell hides between the points."""
+    length, width, cell = length_mm / 1000.0, width_mm / 1000.0, cell_mm / 1000.0
+    step = cell / 2.0
+    nx = max(2, math.ceil(length / step) + 1)
+    ny = max(2, math.ceil(width / step) + 1)
+    xs = np.linspace(-length / 2, length / 2, nx)
+    ys = np.linspace(-width / 2, width / 2, ny)
+    outline = np.concatenate(
+        [
+            np.column_stack([xs, np.full(nx, -width / 2)]),
+            np.column_stack([xs, np.full(nx, width / 2)]),
+            np.column_stack([np.full(ny, -length / 2), ys]),
+            np.column_stack([np.full(ny, length / 2), ys]),
+        ]
+    )
+    inner_step = max(2.0 * cell, 0.1)
+    ix = np.arange(-length / 2 + inner_step / 2, length / 2, inner_step)
+    iy = np.arange(-width / 2 + inner_step / 2, width / 2, inner_step)
+    inner = np.stack(np.meshgrid(ix, iy, indexing="ij"), axis=-1).reshape(-1, 2)
+    points = np.concatenate([outline, inner])
+    need = np.concatenate(
+        [np.full(len(outline), margin_mm / 1000.0), np.full(len(inner), inner_step / math.sqrt(2))]
+    )
+    return points, need
 
 
-def capsule_free(grid: FloorGrid, x: float, y: float, yaw: float) -> bool:
-    """Whether the footprint's capsule at (x, y, yaw) is clear."""
+def rectangles_free(
+    grid: FloorGrid, poses: NDArray[np.float64], length_m: float, width_m: float
+) -> NDArray[np.bool_]:
+    """Whether a rectangle (length along the yaw) centred at each pose (N x 3: x, y, yaw)
+    keeps the footprint's margin from every obstacle."""
+    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    if len(poses) == 0:
+        return np.zeros(0, dtype=bool)
+    points, need = _body_points(
+        round(length_m * 1000),
+        round(width_m * 1000),
+        round(grid.cell_size_m * 1000),
+        round(grid.footprint.margin_m * 1000),
+    )
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    xs = poses[:, 0][:, None] + c * points[None, :, 0] - s * points[None, :, 1]
+    ys = poses[:, 1][:, None] + s * points[None, :, 0] + c * points[None, :, 1]
+    clearance = grid.clearance_at(np.stack([xs.ravel(), ys.ravel()], axis=1)).reshape(xs.shape)
+    result: NDArray[np.bool_] = np.all(clearance >= need[None, :], axis=1)
+    return result
+
+
+def poses_free(grid: FloorGrid, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether the body fits (with its margin) at each pose (N x 3)."""
     foot = grid.footprint
-    u = np.array([math.cos(yaw), math.sin(yaw)]) * foot.half_axis_m
-    centre = np.array([x, y])
-    points = _axis_points(grid, centre - u, centre + u)
-    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+    return rectangles_free(grid, poses, foot.length_m, foot.width_m)
+
+
+def pose_free(grid: FloorGrid, x: float, y: float, yaw: float) -> bool:
+    """Whether the body fits (with its margin) at (x, y, yaw)."""
+    return bool(poses_free(grid, np.array([[x, y, yaw]]))[0])
 
 
 def segment_free(grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64]) -> bool:
-    """Whether driving from a to b with the heading along the segment (either way) is clear."""
+    """Whether driving from a to b with the heading along the segment (either way) is
+    clear: the swept area is a rectangle as long as the segment plus the body."""
     foot = grid.footprint
     delta = b_xy - a_xy
     length = float(np.linalg.norm(delta))
-    if length < 1e-9:
-        return capsule_free(grid, float(a_xy[0]), float(a_xy[1]), 0.0)
-    u = delta / length * foot.half_axis_m
-    points = _axis_points(grid, a_xy - u, b_xy + u)
-    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+    yaw = math.atan2(float(delta[1]), float(delta[0])) if length > 1e-9 else 0.0
+    mid = (a_xy + b_xy) / 2.0
+    pose = np.array([[mid[0], mid[1], yaw]])
+    return bool(rectangles_free(grid, pose, foot.length_m + length, foot.width_m)[0])
 
 
 def turn_free(
@@ -123,20 +170,13 @@ def turn_free(
 ) -> bool:
     """Whether turning in place at (x, y) from `yaw_from` to `yaw_to` (shortest way) is clear."""
     foot = grid.footprint
-    delta = _wrap(yaw_to - yaw_from)
     if grid.clearance_at([[x, y]])[0] >= foot.turn_radius_m:
         return True
+    delta = _wrap(yaw_to - yaw_from)
     count = max(2, math.ceil(abs(delta) / step) + 1)
     yaws = yaw_from + np.linspace(0.0, delta, count)
-    axis = np.linspace(
-        -foot.half_axis_m,
-        foot.half_axis_m,
-        max(2, math.ceil(2 * foot.half_axis_m / (grid.cell_size_m / 2.0)) + 1),
-    )
-    xs = x + np.cos(yaws)[:, None] * axis[None, :]
-    ys = y + np.sin(yaws)[:, None] * axis[None, :]
-    points = np.stack([xs.ravel(), ys.ravel()], axis=1)
-    return bool(np.all(grid.clearance_at(points) >= foot.radius_m))
+    poses = np.column_stack([np.full(count, x), np.full(count, y), yaws])
+    return bool(np.all(poses_free(grid, poses)))
 
 
 def _wrap(angle: float) -> float:
@@ -145,7 +185,7 @@ def _wrap(angle: float) -> float:
 
 # -- costs --------------------------------------------------------------------------------
 def cell_weights(grid: FloorGrid, config: PathConfig) -> NDArray[np.float32]:
-    """A* cost of entering each cell (>= 1; inf where the capsule's centre cannot stand)."""
+    """A* cost of entering each cell (>= 1; inf where the body's centre cannot pass)."""
     foot = grid.footprint
     preferred = config.preferred_clearance_m or foot.turn_radius_m
     clearance = grid.clearance_m
@@ -156,7 +196,7 @@ def cell_weights(grid: FloorGrid, config: PathConfig) -> NDArray[np.float32]:
 
 
 def reachable_from(grid: FloorGrid, cell: tuple[int, int]) -> NDArray[np.bool_]:
-    """Cells the capsule's centre reaches from `cell` (8-connected, clearance >= radius)."""
+    """Cells the body's centre reaches from `cell` (8-connected, clearance >= radius)."""
     usable = grid.clearance_m >= grid.footprint.radius_m
     if not usable[cell]:
         return np.zeros(grid.shape, dtype=bool)
@@ -203,7 +243,7 @@ def plan_path(
     weights = cell_weights(grid, config)
     start_xy = np.array([start.x, start.y])
     prefix: list[SE2Pose] = []
-    if not _usable(grid, start_xy) or not capsule_free(grid, start.x, start.y, start.yaw):
+    if not _usable(grid, start_xy) or not pose_free(grid, start.x, start.y, start.yaw):
         escape = _escape(grid, start, config)
         if escape is None:
             return PathFailure(
@@ -275,7 +315,7 @@ def _fit_goal(
 ) -> SE2Pose | None:
     """The goal, or the nearest reachable cell centre within tolerance where it fits."""
     goal_cell = _cell(grid, np.array([goal.x, goal.y]))
-    if reach[goal_cell] and capsule_free(grid, goal.x, goal.y, goal.yaw):
+    if reach[goal_cell] and pose_free(grid, goal.x, goal.y, goal.yaw):
         return goal
     if config.goal_tolerance_m <= 0:
         return None
@@ -287,7 +327,7 @@ def _fit_goal(
     order = np.argsort(np.hypot(centres[:, 0] - goal.x, centres[:, 1] - goal.y), kind="stable")
     for index in order:
         x, y = (float(v) for v in centres[index])
-        if capsule_free(grid, x, y, goal.yaw):
+        if pose_free(grid, x, y, goal.yaw):
             return SE2Pose(x, y, goal.yaw)
     return None
 
@@ -409,7 +449,7 @@ def _drive_yaw(
 def _escape(
     grid: FloorGrid, start: SE2Pose, config: PathConfig, *, require_turn: bool = False
 ) -> SE2Pose | None:
-    """The nearest pose straight back or ahead along the heading where the capsule fits
+    """The nearest pose straight back or ahead along the heading where the body fits
     (and, with `require_turn`, can turn all the way round), reached through clear space.
 
     Only the space the robot moves into is tested: the region it stands in now is free.
@@ -418,17 +458,15 @@ def _escape(
     u = np.array([math.cos(start.yaw), math.sin(start.yaw)])
     centre = np.array([start.x, start.y])
     step = grid.cell_size_m
-    distances = np.arange(step, config.escape_max_m + 1e-9, step)
-    for distance in distances:
+    for distance in np.arange(step, config.escape_max_m + 1e-9, step):
         for sign in (-1.0, 1.0):  # backwards first: skills face what they acted on
             target = centre + sign * distance * u
-            tip_now = centre + sign * foot.half_axis_m * u
-            tip_then = target + sign * foot.half_axis_m * u
-            swept = _axis_points(grid, tip_now, tip_then)
-            if not np.all(grid.clearance_at(swept) >= foot.radius_m):
-                continue
             x, y = float(target[0]), float(target[1])
-            if not (_usable(grid, target) and capsule_free(grid, x, y, start.yaw)):
+            entered = centre + sign * (foot.length_m + distance) / 2.0 * u
+            swept = np.array([[entered[0], entered[1], start.yaw]])
+            if not rectangles_free(grid, swept, float(distance), foot.width_m)[0]:
+                continue
+            if not (_usable(grid, target) and pose_free(grid, x, y, start.yaw)):
                 continue
             if require_turn and grid.clearance_at([target])[0] < foot.turn_radius_m:
                 continue

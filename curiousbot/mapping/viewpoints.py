@@ -4,7 +4,7 @@ Skills need them ("stand 0.85-1.0 m in front of this handle", "face the table fr
 1.3-1.6 m") and so does frontier exploration (a pose looking at a frontier). Candidates lie
 on rings around the target (every `distance_step_m` within the range, every
 `angle_step_rad` around it, or within `max_angle_rad` of a preferred `direction`), each
-facing the target. A candidate counts when the footprint's capsule fits there and the
+facing the target. A candidate counts when the body fits there (with its margin) and the
 robot reaches it (finite `cost_to_go`); the best has the lowest path cost plus
 `angle_weight_m` per radian off the preferred direction and `distance_weight` per metre
 off the middle of the range.
@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.mapping.floor_grid import FloorGrid
-from curiousbot.mapping.path_search import capsule_free
+from curiousbot.mapping.path_search import poses_free
 from curiousbot.robots.base import SE2Pose
 
 
@@ -60,16 +60,12 @@ def ring_candidates(
 
 
 def fitting(grid: FloorGrid, poses: NDArray[np.float64], costs: NDArray) -> NDArray[np.bool_]:
-    """Which poses (N x 3) the capsule fits at and the robot reaches (finite cost)."""
+    """Which poses (N x 3) the body fits at and the robot reaches (finite cost)."""
+    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     cells = grid.cell_of(poses[:, :2])
-    on = grid.on_grid(cells)
-    ok = np.zeros(len(poses), dtype=bool)
-    for index in np.flatnonzero(on):
-        i, j = cells[index]
-        if not np.isfinite(costs[i, j]):
-            continue
-        x, y, yaw = (float(v) for v in poses[index])
-        ok[index] = capsule_free(grid, x, y, yaw)
+    ok = grid.on_grid(cells)
+    ok[ok] = np.isfinite(costs[cells[ok, 0], cells[ok, 1]])
+    ok[ok] = poses_free(grid, poses[ok])
     return ok
 
 
