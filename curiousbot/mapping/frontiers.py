@@ -62,7 +62,8 @@ class FrontierConfig(BaseModel):
     cost_scale_m: float = Field(3.0, gt=0.0)
     min_gain_m2: float = Field(0.1, ge=0.0)
     coverage_target: float = Field(0.95, gt=0.0, le=1.0)
-    avoid_radius_m: float = Field(0.4, ge=0.0)  # around viewpoints the caller gave up on
+    avoid_radius_m: float = Field(0.4, ge=0.0)  # near a pose to avoid (it looked already)
+    avoid_angle_rad: float = Field(0.6, ge=0.0)  # ... and facing within this of its yaw
     max_plan_checks: int = Field(8, ge=1)  # best candidates tried with the path planner
 
 
@@ -155,6 +156,19 @@ def find_frontiers(
     return frontiers
 
 
+def _fresh(
+    poses: NDArray[np.float64], avoided: NDArray[np.float64], config: FrontierConfig
+) -> NDArray[np.bool_]:
+    """Which poses (N x 3) are not near an avoided pose facing about the same way."""
+    if len(avoided) == 0:
+        return np.ones(len(poses), dtype=bool)
+    gap = np.hypot(poses[:, None, 0] - avoided[None, :, 0], poses[:, None, 1] - avoided[None, :, 1])
+    turn = np.abs((poses[:, None, 2] - avoided[None, :, 2] + np.pi) % (2 * np.pi) - np.pi)
+    same = (gap <= config.avoid_radius_m) & (turn <= config.avoid_angle_rad)
+    result: NDArray[np.bool_] = ~np.any(same, axis=1)
+    return result
+
+
 def _lattice_sites(grid: FloorGrid, costs: NDArray, step_m: float) -> NDArray[np.float64]:
     """Centres (N x 2) of reachable cells on a lattice of about `step_m`."""
     stride = max(1, round(step_m / grid.cell_size_m))
@@ -203,11 +217,12 @@ def next_viewpoint(
     config: FrontierConfig | None = None,
     path_config: PathConfig | None = None,
     *,
-    avoid_xy: Sequence[tuple[float, float]] = (),
+    avoid: Sequence[SE2Pose] = (),
 ) -> Viewpoint | None:
     """Where to look next (see the module docstring); None when the room is covered or no
-    frontier has a useful reachable viewpoint. `avoid_xy` are viewpoints the caller could
-    not reach or that showed nothing: candidates within `avoid_radius_m` are skipped."""
+    frontier has a useful reachable viewpoint. `avoid` are poses that looked already (or
+    could not be reached): candidates within `avoid_radius_m` of one and facing within
+    `avoid_angle_rad` of its yaw are skipped."""
     config = config or FrontierConfig()
     robot_xy = (robot.x, robot.y)
     floor = reachable_floor(grid, robot_xy)
@@ -219,10 +234,7 @@ def next_viewpoint(
         return None
     costs = cost_to_go(grid, robot_xy, path_config or PathConfig())
     sites = _lattice_sites(grid, costs, config.view_lattice_m)
-    avoid = np.asarray(avoid_xy, dtype=np.float64).reshape(-1, 2)
-    if len(avoid) and len(sites):
-        gap = np.hypot(sites[:, None, 0] - avoid[None, :, 0], sites[:, None, 1] - avoid[None, :, 1])
-        sites = sites[np.all(gap > config.avoid_radius_m, axis=1)]
+    avoided = np.array([[p.x, p.y, p.yaw] for p in avoid], dtype=np.float64).reshape(-1, 3)
     low, high = config.view_distance_m
     candidates, owners = [], []
     for index, frontier in enumerate(frontiers):
@@ -234,7 +246,7 @@ def next_viewpoint(
                 continue
             yaw = np.arctan2(offset[near, 1], offset[near, 0])
             poses = np.column_stack([sites[near], yaw])
-            poses = poses[fitting(grid, poses, costs)]
+            poses = poses[fitting(grid, poses, costs) & _fresh(poses, avoided, config)]
             candidates.append(poses)
             owners.extend([index] * len(poses))
     if not owners:

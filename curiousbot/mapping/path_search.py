@@ -27,7 +27,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pyastar2d
@@ -59,23 +59,23 @@ class PathConfig(BaseModel):
 
 @dataclass(frozen=True)
 class PlannedPath:
-    """Waypoints to drive through: turn in place to each one's yaw, drive to its x, y.
+    """Waypoints to drive through from `start`: turn in place to each one's yaw, then
+    drive to its x, y.
 
     The yaw is the segment's direction, or its opposite for a segment driven backwards.
     `goal` is where the path ends (the requested goal, or the nearest reachable pose);
     after the last waypoint the robot turns to `goal.yaw`.
     """
 
+    start: SE2Pose
     waypoints: tuple[SE2Pose, ...]
     goal: SE2Pose
     goal_moved_m: float = 0.0
-    cells: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
 
     @property
     def length_m(self) -> float:
-        if not self.waypoints:
-            return 0.0
-        xy = np.array([[w.x, w.y] for w in self.waypoints])
+        """Length of the polyline from the start through the waypoints (m)."""
+        xy = np.array([[self.start.x, self.start.y]] + [[w.x, w.y] for w in self.waypoints])
         return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
 
 
@@ -241,6 +241,7 @@ def plan_path(
     config = config or PathConfig()
     foot = grid.footprint
     weights = cell_weights(grid, config)
+    origin = start
     start_xy = np.array([start.x, start.y])
     prefix: list[SE2Pose] = []
     if not _usable(grid, start_xy) or not pose_free(grid, start.x, start.y, start.yaw):
@@ -280,7 +281,7 @@ def plan_path(
             f"no path for the {foot.length_m:.2f} x {foot.width_m:.2f} m footprint from "
             f"({start.x:.2f}, {start.y:.2f}) to ({goal_fit.x:.2f}, {goal_fit.y:.2f})",
         )
-    return PlannedPath(tuple(prefix + waypoints), goal_fit, moved)
+    return PlannedPath(origin, tuple(prefix + waypoints), goal_fit, moved)
 
 
 def first_plannable(

@@ -142,7 +142,7 @@ class PathNavigator:
         self.config = config or NavigationConfig()
         self.perceive = perceive
         self.last_path: PlannedPath | None = None
-        self.viewpoints_given: list[tuple[float, float]] = []
+        self.viewpoints_given: list[SE2Pose] = []
 
     @classmethod
     def from_constructor(
@@ -223,22 +223,22 @@ class PathNavigator:
         found = first_plannable(grid, here, [p.pose for p in poses], self.config.path)
         return None if found is None else poses[found[0]].pose
 
-    def next_viewpoint(self, avoid_xy: Sequence[tuple[float, float]] = ()) -> Viewpoint | None:
+    def next_viewpoint(self, avoid: Sequence[SE2Pose] = ()) -> Viewpoint | None:
         """The next frontier viewpoint (world frame), or None when the room is covered.
 
         A viewpoint is handed out once: later calls skip candidates near the ones returned
-        before (and near `avoid_xy`), since the loop has been there and looked, or could
-        not get there. `forget_viewpoints` clears that memory.
+        before and facing the same way (and those near `avoid`), since the loop has been
+        there and looked, or could not get there. `forget_viewpoints` clears that memory.
         """
         viewpoint = next_viewpoint(
             self.floor_grid(),
             self.pose_world(),
             self.config.frontiers,
             self.config.path,
-            avoid_xy=[*self.viewpoints_given, *avoid_xy],
+            avoid=[*self.viewpoints_given, *avoid],
         )
         if viewpoint is not None:
-            self.viewpoints_given.append((viewpoint.pose.x, viewpoint.pose.y))
+            self.viewpoints_given.append(viewpoint.pose)
         return viewpoint
 
     def forget_viewpoints(self) -> None:
