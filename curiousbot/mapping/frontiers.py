@@ -16,8 +16,8 @@ along the cluster's longer extent); candidate base poses are the reachable cells
 lattice of `view_lattice_m` within `view_distance_m` of a target, facing it, where the
 footprint fits. Each candidate's information gain is the unexplored floor area
 its camera would see: rays over `view_fov_rad` from the camera (`camera_forward_m` ahead of
-the base), from `min_range_m` to `view_range_m`, stop at the first blocked cell and count
-the unexplored area they cross (each sample weighs range x angle step x range step).
+the base) stop at the first blocked cell and count the unexplored area they cross from
+`min_range_m` to `view_range_m` (each sample weighs range x angle step x range step).
 `strategy="gain"` (default) takes the candidate with the largest
 gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
 utility); `strategy="nearest"` the cheapest candidate whose gain reaches
@@ -193,7 +193,7 @@ def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfi
     if len(poses) == 0:
         return np.zeros(0)
     step = grid.cell_size_m
-    ranges = np.arange(config.min_range_m + step / 2, config.view_range_m, step)
+    ranges = np.arange(step / 2, config.view_range_m, step)
     angles = np.linspace(-config.view_fov_rad / 2, config.view_fov_rad / 2, config.view_rays)
     d_angle = config.view_fov_rad / max(1, config.view_rays - 1)
     yaw = poses[:, 2][:, None] + angles[None, :]  # M x R
@@ -205,7 +205,7 @@ def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfi
     state = state.reshape(xs.shape)
     stops = (state == FloorCell.BLOCKED) | (state == FloorCell.OUTSIDE)
     visible = np.cumsum(stops, axis=2) == 0
-    area = ranges * d_angle * step  # per sample
+    area = np.where(ranges >= config.min_range_m, ranges * d_angle * step, 0.0)  # per sample
     gain = ((state == FloorCell.UNEXPLORED) & visible) * area[None, None, :]
     result: NDArray = gain.sum(axis=(1, 2))
     return result
