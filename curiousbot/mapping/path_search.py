@@ -27,6 +27,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -241,47 +242,52 @@ def plan_path(
     config = config or PathConfig()
     foot = grid.footprint
     weights = cell_weights(grid, config)
-    origin = start
     start_xy = np.array([start.x, start.y])
-    prefix: list[SE2Pose] = []
-    if not _usable(grid, start_xy) or not pose_free(grid, start.x, start.y, start.yaw):
-        escape = _escape(grid, start, config)
-        if escape is None:
-            return PathFailure(
-                "start_blocked",
-                f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
-                f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
-                f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
-                "along its heading frees it",
-            )
-        prefix = [escape]
-        start = escape
-        start_xy = np.array([start.x, start.y])
-    start_cell = _cell(grid, start_xy)
-    reach = reachable_from(grid, start_cell)
-    goal_fit = _fit_goal(grid, goal, reach, config)
-    if goal_fit is None:
+    free = _usable(grid, start_xy) and pose_free(grid, start.x, start.y, start.yaw)
+    # Where to set off from: here, or after a straight move along the heading (to where
+    # the body can turn all the way round, or failing that, just fits).
+    options: list[Callable[[], SE2Pose | None]] = [
+        lambda: start if free else None,
+        lambda: _escape(grid, start, config, require_turn=True),
+        lambda: None if free else _escape(grid, start, config),
+    ]
+    tried, goal_fits = 0, 0
+    last = start
+    for option in options:
+        origin = option()
+        if origin is None:
+            continue
+        tried += 1
+        last = origin
+        reach = reachable_from(grid, _cell(grid, np.array([origin.x, origin.y])))
+        goal_fit = _fit_goal(grid, goal, reach, config)
+        if goal_fit is None:
+            continue
+        goal_fits += 1
+        waypoints = _plan_to(grid, weights, origin, goal_fit, config, approach=True)
+        if waypoints is not None:
+            prefix = [] if origin is start else [origin]
+            moved = math.hypot(goal_fit.x - goal.x, goal_fit.y - goal.y)
+            return PlannedPath(start, tuple(prefix + waypoints), goal_fit, moved)
+    if tried == 0:
+        return PathFailure(
+            "start_blocked",
+            f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
+            f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
+            f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
+            "along its heading frees it",
+        )
+    if goal_fits == 0:
         return PathFailure(
             "goal_blocked",
             f"no pose within {config.goal_tolerance_m} m of the goal ({goal.x:.2f}, "
             f"{goal.y:.2f}) fits the footprint and is reachable from the robot",
         )
-    moved = math.hypot(goal_fit.x - goal.x, goal_fit.y - goal.y)
-    waypoints = _plan_to(grid, weights, start, goal_fit, config, approach=True)
-    if waypoints is None and not prefix:
-        # Turning where the robot stands may be what blocks it: try a straight move first.
-        escape = _escape(grid, start, config, require_turn=True)
-        if escape is not None:
-            rest = _plan_to(grid, weights, escape, goal_fit, config, approach=True)
-            if rest is not None:
-                prefix, waypoints = [escape], rest
-    if waypoints is None:
-        return PathFailure(
-            "unreachable",
-            f"no path for the {foot.length_m:.2f} x {foot.width_m:.2f} m footprint from "
-            f"({start.x:.2f}, {start.y:.2f}) to ({goal_fit.x:.2f}, {goal_fit.y:.2f})",
-        )
-    return PlannedPath(origin, tuple(prefix + waypoints), goal_fit, moved)
+    return PathFailure(
+        "unreachable",
+        f"no path for the {foot.length_m:.2f} x {foot.width_m:.2f} m footprint from "
+        f"({last.x:.2f}, {last.y:.2f}) to ({goal.x:.2f}, {goal.y:.2f})",
+    )
 
 
 def first_plannable(
