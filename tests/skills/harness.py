@@ -23,7 +23,8 @@ from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
 from curiousbot.planning import make_planner
 from curiousbot.robots.base import Frame, MotionResult, Robot, SE2Pose
-from curiousbot.skills.base import SkillContext
+from curiousbot.skills.base import Navigator, SkillContext
+from curiousbot.skills.navigation import PathNavigator
 from curiousbot.slam import make_pose_estimator
 
 
@@ -57,12 +58,61 @@ class DirectNavigator:
         return self.robot.move_base(SE2Pose.from_matrix(odom_T_goal), timeout_s)
 
 
+class RobotContacts:
+    """Counts, per other body, the control ticks in which a robot geom touches anything but
+    the floor (cloth: "flex"). Wraps `world.step`; the bench's own check, never the skill's."""
+
+    def __init__(self, world: Any) -> None:
+        model = world.model
+        base = model.body("robot/base").id
+
+        def is_robot(geom: int) -> bool:
+            body = int(model.geom_bodyid[geom])
+            while body not in (0, base):
+                body = int(model.body_parentid[body])
+            return body == base
+
+        self._robot = np.array([is_robot(g) for g in range(model.ngeom)], dtype=bool)
+        self._floor = model.geom("world/floor").id
+        self._model = model
+        self.touched: dict[str, int] = {}
+        self._step = world.step
+
+        def step(n: int = 1) -> None:
+            self._step(n)
+            self._count(world.data)
+
+        world.step = step
+
+    def _count(self, data: Any) -> None:
+        for contact in data.contact[: data.ncon]:
+            g1, g2 = int(contact.geom1), int(contact.geom2)
+            r1 = g1 >= 0 and bool(self._robot[g1])
+            r2 = g2 >= 0 and bool(self._robot[g2])
+            if r1 == r2:
+                continue
+            other = g2 if r1 else g1
+            if other == self._floor:
+                continue
+            if other < 0:
+                name = "flex"
+            else:
+                body = self._model.body(int(self._model.geom_bodyid[other])).name
+                name = body or self._model.geom(other).name
+            self.touched[name] = self.touched.get(name, 0) + 1
+
+    @property
+    def total(self) -> int:
+        return sum(self.touched.values())
+
+
 @dataclass
 class SkillBench:
     world: Any  # SimWorld: for the test's final check only
     robot: Any  # SimRobot
     explorer: Explorer
     context: SkillContext
+    contacts: RobotContacts
 
     @property
     def graph(self) -> ObjectGraph:
@@ -92,8 +142,13 @@ def skill_bench(
     width: int = 640,
     height: int = 480,
     survey: SurveyConfig | None = None,
+    navigator: str = "direct",
 ) -> Iterator[SkillBench]:
-    """Build the scene, let the robot look around, and yield a bench with a context."""
+    """Build the scene, let the robot look around, and yield a bench with a context.
+
+    `navigator`: "direct" drives straight to goals (no planning); "path" plans around
+    what the map and the graph know (`curiousbot.skills.navigation.PathNavigator`).
+    """
     from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
     from curiousbot.sim.scene import load_scene
     from curiousbot.sim.world import SimWorld
@@ -108,6 +163,7 @@ def skill_bench(
     )
     tracking = _Tracking(make_pose_estimator(estimator))
     with SimWorld.from_scene(loaded) as world:
+        contacts = RobotContacts(world)
         robot = SimRobot(world, config, rng)
         voxel_map = VoxelMap(VoxelMapConfig(workspace_max_m=(*room.size_m, room.wall_height_m)))
         explorer = Explorer(
@@ -118,12 +174,24 @@ def skill_bench(
             planner=make_planner("rule"),
         )
         explorer.survey(survey)
+
+        def look() -> Frame:
+            return explorer.perceive().frame
+
+        if navigator == "path":
+            nav: Navigator = PathNavigator.from_constructor(
+                robot, explorer.constructor, lambda: tracking.world_T_odom, perceive=look
+            )
+        elif navigator == "direct":
+            nav = DirectNavigator(robot, tracking)
+        else:
+            raise ValueError(f"unknown navigator {navigator!r}; valid: direct, path")
         context = SkillContext(
             robot=robot,
             graph=explorer.graph,
-            look=lambda: explorer.perceive().frame,
+            look=look,
             world_T_odom=lambda: tracking.world_T_odom,
-            navigator=DirectNavigator(robot, tracking),
+            navigator=nav,
             rng=np.random.default_rng(seed),
         )
-        yield SkillBench(world, robot, explorer, context)
+        yield SkillBench(world, robot, explorer, context, contacts)

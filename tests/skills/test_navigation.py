@@ -277,3 +277,32 @@ def test_next_viewpoint_and_coverage_through_the_navigator() -> None:
     nav.forget_viewpoints()
     fresh = nav.next_viewpoint()
     assert fresh is not None and fresh.pose == first.pose
+
+
+# -- in the simulator ---------------------------------------------------------------------
+@pytest.mark.sim
+@pytest.mark.parametrize("scene", ["household", "push_boxes"])
+def test_frontier_exploration_drives_the_sim_robot_without_touching_anything(scene: str) -> None:
+    """Frontier viewpoints, driven to with the path navigator, looked around from: the
+    reachable room is covered and the robot touches nothing but the floor on the way."""
+    from curiousbot.agent import SurveyConfig
+
+    from .harness import skill_bench
+
+    with skill_bench(scene, 0, width=320, height=240, navigator="path") as bench:
+        nav = bench.context.navigator
+        assert isinstance(nav, PathNavigator)
+        start = nav.coverage().fraction
+        driven = 0.0
+        for _ in range(6):
+            viewpoint = nav.next_viewpoint()
+            if viewpoint is None:
+                break
+            result = nav.go_to(viewpoint.pose)
+            driven += result.path_length_m
+            assert result.success or result.reason is not None, result.message
+            bench.explorer.survey(SurveyConfig(headings=3))
+        covered = nav.coverage().fraction
+        assert bench.contacts.touched == {}
+        assert covered > max(0.9, start + 0.1)
+        assert driven > 1.5
