@@ -8,9 +8,11 @@
    next vertex, where line of sight means the body driven along the segment (heading
    along it: a rectangle as long as the segment plus the body) stays clear, and turning
    in place at the vertex towards the segment is clear too. Vertices where the robot can
-   turn all the way round are preferred. A segment up to `reverse_max_m` long may be
-   driven backwards when turning to face it is blocked but turning to face away is not
-   (backing out of a niche).
+   turn all the way round are preferred. A depth-first search backtracks to nearer
+   points (`branching` per vertex) when the robot cannot go on from a vertex or turn to
+   the goal heading at the end, within `max_checks` footprint tests per query. A segment
+   up to `reverse_max_m` long may be driven backwards when turning to face it is blocked
+   but turning to face away is not (backing out of a niche).
 3. Ends. A start where the body does not fit (the robot stands close to a cabinet it
    just opened) first backs off or moves forward along its heading, whichever frees it
    first. A goal in an obstacle or unknown space moves to the nearest cell within
@@ -27,7 +29,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +58,8 @@ class PathConfig(BaseModel):
     reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
     escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
     approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
+    branching: int = Field(2, ge=1)  # segment options tried per vertex before backtracking
+    max_checks: int = Field(600, ge=1)  # footprint checks per query (bounds a failure)
 
 
 @dataclass(frozen=True)
@@ -89,7 +93,7 @@ class PathFailure:
 
 
 # -- footprint tests ----------------------------------------------------------------------
-@functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=512)
 def _body_points(
     length_mm: int, width_mm: int, cell_mm: int, margin_mm: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -129,11 +133,11 @@ def rectangles_free(
     poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     if len(poses) == 0:
         return np.zeros(0, dtype=bool)
+    # Lengths round up to whole cells, so that segments share cached point sets.
+    cell_mm = round(grid.cell_size_m * 1000)
+    length_mm = math.ceil(round(length_m * 1000, 3) / cell_mm) * cell_mm
     points, need = _body_points(
-        round(length_m * 1000),
-        round(width_m * 1000),
-        round(grid.cell_size_m * 1000),
-        round(grid.footprint.margin_m * 1000),
+        length_mm, round(width_m * 1000), cell_mm, round(grid.footprint.margin_m * 1000)
     )
     c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
     xs = poses[:, 0][:, None] + c * points[None, :, 0] - s * points[None, :, 1]
@@ -253,6 +257,7 @@ def plan_path(
     ]
     tried, goal_fits = 0, 0
     last = start
+    budget = _Budget(config.max_checks)
     for option in options:
         origin = option()
         if origin is None:
@@ -264,7 +269,7 @@ def plan_path(
         if goal_fit is None:
             continue
         goal_fits += 1
-        waypoints = _plan_to(grid, weights, origin, goal_fit, config, approach=True)
+        waypoints = _plan_to(grid, weights, origin, goal_fit, config, budget, approach=True)
         if waypoints is not None:
             prefix = [] if origin is start else [origin]
             moved = math.hypot(goal_fit.x - goal.x, goal_fit.y - goal.y)
@@ -339,12 +344,24 @@ def _fit_goal(
     return None
 
 
+class _Budget:
+    """Footprint checks one `plan_path` call may still spend (bounds a failing search)."""
+
+    def __init__(self, checks: int) -> None:
+        self.left = checks
+
+    def spend(self) -> bool:
+        self.left -= 1
+        return self.left >= 0
+
+
 def _plan_to(
     grid: FloorGrid,
     weights: NDArray[np.float32],
     start: SE2Pose,
     goal: SE2Pose,
     config: PathConfig,
+    budget: _Budget,
     *,
     approach: bool,
 ) -> list[SE2Pose] | None:
@@ -361,25 +378,23 @@ def _plan_to(
         if path is None:
             return None
         cells = np.asarray(path, dtype=np.int64)
-    waypoints = _simplify(grid, cells, start, goal_xy, config)
-    if waypoints is not None:
-        arrival = waypoints[-1].yaw if waypoints else start.yaw
-        if turn_free(grid, goal.x, goal.y, arrival, goal.yaw, config.yaw_step_rad):
-            return waypoints
-    if not approach:
-        return None
+    waypoints = _simplify(grid, cells, start, goal, config, budget)
+    if waypoints is not None or not approach:
+        return waypoints
     # Arrive along the goal heading instead: from behind the goal driving forwards, or
     # from in front of it backing in; either way holding the goal's yaw.
     ahead = np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
     for distance in config.approach_m:
         for sign in (1.0, -1.0):
+            if budget.left <= 0:
+                return None
             if sign < 0 and distance > config.reverse_max_m:
                 continue
             pre_xy = goal_xy - sign * distance * ahead
             if not (_usable(grid, pre_xy) and segment_free(grid, pre_xy, goal_xy)):
                 continue
             pre = SE2Pose(float(pre_xy[0]), float(pre_xy[1]), goal.yaw)
-            head = _plan_to(grid, weights, start, pre, config, approach=False)
+            head = _plan_to(grid, weights, start, pre, config, budget, approach=False)
             if head is not None:
                 return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
     return None
@@ -389,11 +404,19 @@ def _simplify(
     grid: FloorGrid,
     cells: NDArray[np.int64],
     start: SE2Pose,
-    goal_xy: NDArray[np.float64],
+    goal: SE2Pose,
     config: PathConfig,
+    budget: _Budget,
 ) -> list[SE2Pose] | None:
-    """Greedy line-of-sight waypoints along an A* cell path (see the module docstring)."""
+    """Line-of-sight waypoints along an A* cell path, ending turnable to the goal's yaw.
+
+    A depth-first search over the vertices: from each one, the farthest clear segments
+    (to points where the body can turn all the way round, or the goal) first, then the
+    farthest clear one to anywhere; at most `branching` options per vertex, and the
+    footprint checks bounded by the budget.
+    """
     foot = grid.footprint
+    goal_xy = np.array([goal.x, goal.y])
     points = grid.centre_of(cells)
     points[0] = [start.x, start.y]
     if len(points) == 1:
@@ -402,30 +425,42 @@ def _simplify(
         points[-1] = goal_xy
     turnable = grid.clearance_at(points) >= foot.turn_radius_m
     last = len(points) - 1
-    waypoints: list[SE2Pose] = []
-    i, heading = 0, start.yaw
-    while i < last:
-        choice: tuple[int, float] | None = None
-        fallback: tuple[int, float] | None = None
+
+    def options(i: int, heading: float) -> Iterator[tuple[int, float]]:
+        given, fallback = 0, None
         for j in range(last, i, -1):
             preferred = j == last or bool(turnable[j])
-            if fallback is not None and not preferred:
+            if not preferred and fallback is not None:
                 continue
+            if not budget.spend():
+                return
             yaw = _drive_yaw(grid, points[i], points[j], heading, config)
             if yaw is None:
                 continue
-            if preferred:
-                choice = (j, yaw)
-                break
-            fallback = (j, yaw)
-        choice = choice or fallback
-        if choice is None:
-            log.debug("no clear segment from path point %d at %s", i, points[i])
-            return None
-        j, yaw = choice
-        waypoints.append(SE2Pose(float(points[j][0]), float(points[j][1]), yaw))
-        i, heading = j, yaw
-    return waypoints
+            if not preferred:
+                fallback = (j, yaw)
+                continue
+            yield j, yaw
+            given += 1
+            if given >= config.branching:
+                return
+        if fallback is not None:
+            yield fallback
+
+    def search(i: int, heading: float) -> list[SE2Pose] | None:
+        if i == last:
+            ok = turn_free(grid, goal.x, goal.y, heading, goal.yaw, config.yaw_step_rad)
+            return [] if ok else None
+        for j, yaw in options(i, heading):
+            rest = search(j, yaw)
+            if rest is not None:
+                return [SE2Pose(float(points[j][0]), float(points[j][1]), yaw), *rest]
+        return None
+
+    result = search(0, start.yaw)
+    if result is None:
+        log.debug("no drivable segments along the %d-cell path", len(points))
+    return result
 
 
 def _drive_yaw(
