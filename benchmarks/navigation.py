@@ -221,7 +221,7 @@ def explore(scene: str, seed: int, width: int, height: int, max_stops: int) -> E
             viewpoint = nav.next_viewpoint()
             if viewpoint is None:
                 break
-            result = nav.go_to(viewpoint.pose)
+            result = nav.go_to(viewpoint)
             stops += 1
             failed += not result.success
             driven += result.path_length_m
@@ -251,7 +251,7 @@ def main() -> None:
     parser.add_argument("--scenes", nargs="*", default=None)
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
-    console = Console()
+    console = Console(width=120)
     from curiousbot.sim.scene import list_scenes
 
     queries = 10 if args.quick else args.queries

@@ -36,6 +36,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import IntEnum
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
@@ -293,10 +294,7 @@ def _column_states(voxel_map: VoxelMap, config: FloorGridConfig, top_m: float) -
             f"no voxel layer lies in the height band {config.band_min_m}..{top_m} m "
             f"(grid z {vgrid.origin[2]:.2f}..{vgrid.max_m[2]:.2f} m at {size} m)"
         )
-    labels = voxel_map.labels[:, :, band[0] : band[-1] + 1]
-    unknown = np.count_nonzero(labels == VoxelLabel.UNKNOWN, axis=2)
-    free = np.count_nonzero(labels == VoxelLabel.FREE, axis=2)
-    outside = np.count_nonzero(labels == VoxelLabel.OUTSIDE, axis=2)
+    unknown, free, outside = _band_counts(voxel_map.labels, int(band[0]), int(band[-1]) + 1)
     inside = len(band) - outside
     state = np.full(unknown.shape, FloorCell.UNEXPLORED, dtype=np.uint8)
     min_free = min(max(1, round(config.min_free_m / size)), len(band))
@@ -304,6 +302,33 @@ def _column_states(voxel_map: VoxelMap, config: FloorGridConfig, top_m: float) -
     state[inside == 0] = FloorCell.OUTSIDE
     state[unknown >= config.min_unknown_voxels] = FloorCell.BLOCKED
     return state
+
+
+_UNKNOWN, _FREE, _OUTSIDE = int(VoxelLabel.UNKNOWN), int(VoxelLabel.FREE), int(VoxelLabel.OUTSIDE)
+
+
+@numba.njit(cache=True, nogil=True)
+def _band_counts(
+    labels: NDArray[np.uint8], z0: int, z1: int
+) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32]]:
+    """Per column: UNKNOWN, FREE and OUTSIDE voxels among layers [z0, z1), in one pass."""
+    nx, ny = labels.shape[0], labels.shape[1]
+    unknown = np.zeros((nx, ny), dtype=np.int32)
+    free = np.zeros((nx, ny), dtype=np.int32)
+    outside = np.zeros((nx, ny), dtype=np.int32)
+    for i in range(nx):
+        for j in range(ny):
+            u = f = o = 0
+            for k in range(z0, z1):
+                label = labels[i, j, k]
+                if label == _UNKNOWN:
+                    u += 1
+                elif label == _FREE:
+                    f += 1
+                elif label == _OUTSIDE:
+                    o += 1
+            unknown[i, j], free[i, j], outside[i, j] = u, f, o
+    return unknown, free, outside
 
 
 def _coarsen(columns: NDArray[np.uint8], k: int) -> NDArray[np.uint8]:

@@ -143,6 +143,7 @@ class PathNavigator:
         self.perceive = perceive
         self.last_path: PlannedPath | None = None
         self.viewpoints_given: list[SE2Pose] = []
+        self.last_viewpoint: Viewpoint | None = None
 
     @classmethod
     def from_constructor(
@@ -223,8 +224,9 @@ class PathNavigator:
         found = first_plannable(grid, here, [p.pose for p in poses], self.config.path)
         return None if found is None else poses[found[0]].pose
 
-    def next_viewpoint(self, avoid: Sequence[SE2Pose] = ()) -> Viewpoint | None:
-        """The next frontier viewpoint (world frame), or None when the room is covered.
+    def next_viewpoint(self, avoid: Sequence[SE2Pose] = ()) -> SE2Pose | None:
+        """The next frontier viewpoint (world frame), or None when the room is covered
+        (see `curiousbot.mapping.frontiers`); `last_viewpoint` keeps its gain and frontier.
 
         A viewpoint is handed out once: later calls skip candidates near the ones returned
         before and facing the same way (and those near `avoid`), since the loop has been
@@ -237,9 +239,11 @@ class PathNavigator:
             self.config.path,
             avoid=[*self.viewpoints_given, *avoid],
         )
-        if viewpoint is not None:
-            self.viewpoints_given.append(viewpoint.pose)
-        return viewpoint
+        self.last_viewpoint = viewpoint
+        if viewpoint is None:
+            return None
+        self.viewpoints_given.append(viewpoint.pose)
+        return viewpoint.pose
 
     def forget_viewpoints(self) -> None:
         self.viewpoints_given.clear()

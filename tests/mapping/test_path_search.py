@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from floor_scenes import graph_with, room, solid, wall_with_door
+from floor_scenes import graph_with, room, solid, unexplored, wall_with_door
 
 from curiousbot.mapping.floor_grid import FloorGrid, FloorGridConfig
 from curiousbot.mapping.path_search import (
@@ -125,6 +125,17 @@ def test_a_goal_inside_an_obstacle_moves_to_the_nearest_reachable_pose() -> None
     assert isinstance(deep, PathFailure) and deep.reason == "goal_blocked"
     strict = plan_path(grid, start, goal, PathConfig(goal_tolerance_m=0.0))
     assert isinstance(strict, PathFailure)
+
+
+def test_a_goal_reaching_into_unexplored_space_moves_back_onto_seen_floor() -> None:
+    vmap = room(6.0, 4.0)
+    unexplored(vmap, (4.5, 0.0), (6.0, 4.0))
+    start = SE2Pose(1.0, 2.0, 0.0)
+    grid = build(vmap, pose=start)
+    path = plan_path(grid, start, SE2Pose(4.5 - 0.56 - 0.05, 2.0, 0.0))
+    assert isinstance(path, PlannedPath), path
+    assert 0.0 < path.goal_moved_m <= 0.25
+    assert path.goal.x + 0.56 + 0.1 <= 4.5 + 0.02
 
 
 def test_a_corridor_fits_the_body_lengthwise_but_not_across() -> None:

@@ -268,15 +268,12 @@ def test_next_viewpoint_and_coverage_through_the_navigator() -> None:
     assert nav.coverage().fraction < 0.7
     first = nav.next_viewpoint()
     assert first is not None
+    assert nav.last_viewpoint is not None and nav.last_viewpoint.gain_m2 > 0.0
     again = nav.next_viewpoint()  # the first is not handed out twice
-    assert again is None or (again.pose.x, again.pose.y, again.pose.yaw) != (
-        first.pose.x,
-        first.pose.y,
-        first.pose.yaw,
-    )
+    assert again != first
     nav.forget_viewpoints()
-    fresh = nav.next_viewpoint()
-    assert fresh is not None and fresh.pose == first.pose
+    assert nav.next_viewpoint() == first
+    assert nav.go_to(first).success
 
 
 # -- in the simulator ---------------------------------------------------------------------
@@ -298,7 +295,7 @@ def test_frontier_exploration_drives_the_sim_robot_without_touching_anything(sce
             viewpoint = nav.next_viewpoint()
             if viewpoint is None:
                 break
-            result = nav.go_to(viewpoint.pose)
+            result = nav.go_to(viewpoint)
             driven += result.path_length_m
             assert result.success or result.reason is not None, result.message
             bench.explorer.survey(SurveyConfig(headings=3))
