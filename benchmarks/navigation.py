@@ -6,7 +6,7 @@
    poses on free floor: the time to build the floor grid from the voxel map and graph, to
    plan a path (`plan_path`), to pick the next frontier viewpoint (half the room left
    unexplored) and to find a facing pose.
-2. Exploration. Each built-in scene (seed 0 by default): the sim robot with default
+2. Exploration. Each built-in scene (`--seeds`, default 0): the sim robot with default
    perception (noisy sim detector, `rgbd` SLAM, the graph constructor and its voxel map)
    looks around (5 views), then repeatedly asks `PathNavigator.next_viewpoint`, drives
    there with `go_to` and looks around (3 views), until no viewpoint is left or
@@ -16,12 +16,13 @@
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/navigation.py             # all, 640 x 480
     MUJOCO_GL=egl .venv/bin/python benchmarks/navigation.py --quick     # 320 x 240, 3 scenes
+    MUJOCO_GL=egl .venv/bin/python benchmarks/navigation.py --seeds 0 1 2 --scenes household
 
 The last line reads `plan_ms_5x4=<N> plan_ms_10x10=<N> viewpoint_ms_10x10=<N>
 coverage_mean=<N> coverage_min=<N> explore_s_mean=<N> furniture_contacts=<N>`: the median
 plan time per query in each room, the median viewpoint choice in the large room, the mean
-and lowest final coverage over the scenes, the mean exploration wall time, and the
-contacts summed over the scenes.
+and lowest final coverage over the runs (scenes x seeds), the mean exploration wall time,
+and the contacts summed over the runs.
 """
 
 from __future__ import annotations
@@ -245,7 +246,7 @@ def explore(scene: str, seed: int, width: int, height: int, max_stops: int) -> E
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="320 x 240, 3 scenes, fewer queries")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--queries", type=int, default=40)
     parser.add_argument("--max-stops", type=int, default=10)
     parser.add_argument("--scenes", nargs="*", default=None)
@@ -259,8 +260,8 @@ def main() -> None:
     scenes = args.scenes or (list(QUICK_SCENES) if args.quick else list_scenes())
 
     plans = [
-        bench_planning("5 x 4 m", (5.0, 4.0), 8, queries, args.seed),
-        bench_planning("10 x 10 m", (10.0, 10.0), 30, queries, args.seed),
+        bench_planning("5 x 4 m", (5.0, 4.0), 8, queries, args.seeds[0]),
+        bench_planning("10 x 10 m", (10.0, 10.0), 30, queries, args.seeds[0]),
     ]
     table = Table(title="Planning per query (ms; median / p90)")
     for column in ("room", "floor grid", "plan_path", "found", "facing pose", "next viewpoint"):
@@ -282,15 +283,17 @@ def main() -> None:
 
     runs = []
     for scene in scenes:
-        runs.append(explore(scene, args.seed, width, height, args.max_stops))
-        run = runs[-1]
-        console.print(
-            f"{scene}: coverage {run.coverage_start:.2f} -> {run.coverage:.2f}, "
-            f"{run.stops} stops, {run.wall_s:.1f} s"
-        )
-    table = Table(title=f"Frontier exploration (seed {args.seed}, {width} x {height})")
+        for seed in args.seeds:
+            runs.append(explore(scene, seed, width, height, args.max_stops))
+            run = runs[-1]
+            console.print(
+                f"{scene} seed {seed}: coverage {run.coverage_start:.2f} -> {run.coverage:.2f}, "
+                f"{run.stops} stops, {run.wall_s:.1f} s"
+            )
+    table = Table(title=f"Frontier exploration ({width} x {height})")
     for column in (
         "scene",
+        "seed",
         "coverage",
         "stops",
         "failed",
@@ -305,6 +308,7 @@ def main() -> None:
         touched = ", ".join(f"{k} {v}" for k, v in sorted(run.contacts.items())) or "0"
         table.add_row(
             run.scene,
+            str(run.seed),
             f"{run.coverage_start:.2f} -> {run.coverage:.3f}",
             str(run.stops),
             str(run.failed),

@@ -13,11 +13,13 @@ rises as unexplored floor is seen, and reaches 1 when nothing reachable is unexp
 
 Next viewpoint. For each cluster a few target cells are taken (the medians of equal chunks
 along the cluster's longer extent); candidate base poses are the reachable cells on a
-lattice of `view_lattice_m` within `view_distance_m` of a target, facing it, where the
-footprint fits. Each candidate's information gain is the unexplored floor area
-its camera would see: rays over `view_fov_rad` from the camera (`camera_forward_m` ahead of
-the base) stop at the first blocked cell and count the unexplored area they cross from
-`min_range_m` to `view_range_m` (each sample weighs range x angle step x range step).
+lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or turned
+`view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may fit where
+the full one does not), where the footprint fits. Each candidate's information gain is
+the unexplored floor area its camera would see: rays over `view_fov_rad` from the camera
+(`camera_forward_m` ahead of the base) stop at the first blocked cell and count the
+unexplored area they cross from `min_range_m` to `view_range_m` (each sample weighs
+range x angle step x range step).
 `strategy="gain"` (default) takes the candidate with the largest
 gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
 utility); `strategy="nearest"` the cheapest candidate whose gain reaches
@@ -53,6 +55,7 @@ class FrontierConfig(BaseModel):
     max_targets_per_cluster: int = Field(4, ge=1)
     view_distance_m: tuple[float, float] = (1.0, 2.5)  # base centre to the target cell
     view_lattice_m: float = Field(0.2, gt=0.0)  # spacing of candidate base positions
+    view_yaw_offsets_rad: tuple[float, ...] = (0.0, -0.35, 0.35)  # off facing the target
     view_fov_rad: float = Field(math.radians(80.0), gt=0.0, le=2 * math.pi)
     view_rays: int = Field(24, ge=2)
     view_range_m: float = Field(2.5, gt=0.0)  # beyond, grazing rays rarely clear a column
@@ -244,8 +247,10 @@ def next_viewpoint(
             near = (distance >= low) & (distance <= high)
             if not np.any(near):
                 continue
-            yaw = np.arctan2(offset[near, 1], offset[near, 0])
-            poses = np.column_stack([sites[near], yaw])
+            bearing = np.arctan2(offset[near, 1], offset[near, 0])
+            turns = np.asarray(config.view_yaw_offsets_rad, dtype=np.float64)
+            yaw = (bearing[:, None] + turns[None, :]).ravel()
+            poses = np.column_stack([np.repeat(sites[near], len(turns), axis=0), yaw])
             poses = poses[fitting(grid, poses, costs) & _fresh(poses, avoided, config)]
             candidates.append(poses)
             owners.extend([index] * len(poses))
