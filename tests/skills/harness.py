@@ -85,13 +85,13 @@ class RobotContacts:
         world.step = step
 
     def _count(self, data: Any) -> None:
-        for contact in data.contact[: data.ncon]:
-            g1, g2 = int(contact.geom1), int(contact.geom2)
-            r1 = g1 >= 0 and bool(self._robot[g1])
-            r2 = g2 >= 0 and bool(self._robot[g2])
-            if r1 == r2:
-                continue
-            other = g2 if r1 else g1
+        if data.ncon == 0:
+            return
+        pairs = np.asarray(data.contact.geom[: data.ncon], dtype=np.int64)
+        robot = np.where(pairs >= 0, self._robot[np.maximum(pairs, 0)], False)
+        for index in np.flatnonzero(robot[:, 0] != robot[:, 1]):
+            g1, g2 = (int(g) for g in pairs[index])
+            other = g2 if robot[index, 0] else g1
             if other == self._floor:
                 continue
             if other < 0:
