@@ -35,6 +35,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Literal
 
 import numba
 import numpy as np
@@ -70,7 +71,7 @@ class FloorGridConfig(BaseModel):
     band_min_m: float = Field(0.04, ge=0.0)  # lower voxels (floor, a cloth's hem) do not count
     min_unknown_voxels: int = Field(2, ge=1)  # single noisy voxels do not block a column
     min_free_m: float = Field(0.12, gt=0.0)  # seen-free height a free column needs
-    node_shape: str = Field("hull", pattern="^(hull|box)$")
+    node_shape: Literal["hull", "box"] = "hull"
     min_hull_points: int = Field(8, ge=3)  # fewer points: the node's box
     traversable_labels: tuple[str, ...] = ()  # labels never treated as obstacles
     ignore_pad_m: float = Field(0.10, ge=0.0)  # freed around an ignored node's footprint

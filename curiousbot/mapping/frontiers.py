@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,7 +62,7 @@ class FrontierConfig(BaseModel):
     view_range_m: float = Field(2.5, gt=0.0)  # beyond, grazing rays rarely clear a column
     min_range_m: float = Field(0.4, ge=0.0)
     camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base centre
-    strategy: str = Field("gain", pattern="^(gain|nearest)$")
+    strategy: Literal["gain", "nearest"] = "gain"
     cost_scale_m: float = Field(3.0, gt=0.0)
     min_gain_m2: float = Field(0.1, ge=0.0)
     coverage_target: float = Field(0.95, gt=0.0, le=1.0)
