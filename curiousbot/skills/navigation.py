@@ -34,6 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.mapping.errors import VoxelMapError
 from curiousbot.mapping.floor_grid import FloorGrid, FloorGridConfig
 from curiousbot.mapping.footprint import Footprint
 from curiousbot.mapping.frontiers import (
@@ -53,6 +54,7 @@ from curiousbot.mapping.path_search import (
 )
 from curiousbot.mapping.viewpoints import ViewpointConfig, facing_poses
 from curiousbot.mapping.voxel_map import VoxelMap
+from curiousbot.perception.constructor import GraphConstructor
 from curiousbot.robots.base import Matrix4, MotionResult, Robot, SE2Pose
 from curiousbot.skills.base import FailureReason
 
@@ -149,20 +151,24 @@ class PathNavigator:
     def from_constructor(
         cls,
         robot: Robot,
-        constructor: object,
+        constructor: GraphConstructor,
         world_T_odom: Callable[[], Matrix4],
         config: NavigationConfig | None = None,
         perceive: Callable[[], object] | None = None,
     ) -> PathNavigator:
-        """A navigator on a `GraphConstructor`'s voxel map (`space_map`) and graph."""
+        """A navigator on a graph constructor's voxel map (`space_map`) and graph, read
+        afresh at every query."""
 
         def voxel_map() -> VoxelMap:
-            space_map = getattr(constructor, "space_map", None)
+            space_map = constructor.space_map
             if not isinstance(space_map, VoxelMap):
-                raise TypeError(f"the constructor's space_map is not a VoxelMap: {space_map!r}")
+                raise VoxelMapError(
+                    f"the graph constructor's space_map is {type(space_map).__name__}, "
+                    "not a VoxelMap: the navigator plans on the voxel map"
+                )
             return space_map
 
-        return cls(robot, world_T_odom, voxel_map, lambda: constructor.graph, config, perceive)  # type: ignore[attr-defined]
+        return cls(robot, world_T_odom, voxel_map, lambda: constructor.graph, config, perceive)
 
     # -- frames ------------------------------------------------------------------------
     def pose_world(self) -> SE2Pose:
@@ -263,7 +269,7 @@ class PathNavigator:
         """
         motion = self.config.motion
         bumps: list[tuple[float, float, float]] = []
-        replans, driven, elapsed = 0, 0.0, [0.0]
+        replans, elapsed, driven = 0, [0.0], [0.0]  # robot seconds and metres so far
         while True:
             here = self.pose_world()
             plan = plan_path(self.floor_grid(ignore, bumps), here, goal, self.config.path)
@@ -279,7 +285,7 @@ class PathNavigator:
                     math.hypot(goal.x - here.x, goal.y - here.y),
                     elapsed[0],
                     reason=reason,
-                    path_length_m=driven,
+                    path_length_m=driven[0],
                     replans=replans,
                 )
             self.last_path = plan
@@ -292,7 +298,7 @@ class PathNavigator:
                 f", goal moved {plan.goal_moved_m:.2f} m" if plan.goal_moved_m > 0 else "",
             )
             try:
-                driven += self._drive(plan, elapsed, timeout_s)
+                self._drive(plan, elapsed, driven, timeout_s)
             except _Stopped as stop:
                 at = self.pose_world()
                 error = math.hypot(plan.goal.x - at.x, plan.goal.y - at.y)
@@ -305,7 +311,7 @@ class PathNavigator:
                         error,
                         elapsed[0],
                         reason=reason,
-                        path_length_m=driven,
+                        path_length_m=driven[0],
                         replans=replans,
                         goal=plan.goal,
                     )
@@ -332,16 +338,17 @@ class PathNavigator:
                 "from the requested goal (the nearest reachable pose)",
                 error,
                 elapsed[0],
-                path_length_m=driven,
+                path_length_m=driven[0],
                 replans=replans,
                 goal=plan.goal,
             )
 
-    def _drive(self, plan: PlannedPath, elapsed: list[float], timeout_s: float) -> float:
-        """Drive the plan's segments, then turn to its goal heading; returns the metres
-        driven. Raises `_Stopped` when a step stops short or time runs out."""
+    def _drive(
+        self, plan: PlannedPath, elapsed: list[float], driven: list[float], timeout_s: float
+    ) -> None:
+        """Drive the plan's segments, then turn to its goal heading, adding up robot time
+        and metres driven. Raises `_Stopped` when a step stops short or time runs out."""
         motion = self.config.motion
-        driven = 0.0
         for waypoint in plan.waypoints:
             here = self.pose_world()
             self._turn(here, waypoint.yaw, elapsed, timeout_s)
@@ -360,7 +367,7 @@ class PathNavigator:
                 timeout = motion.timeout_factor * step_m / motion.speed_mps + motion.timeout_slack_s
                 result = self._move(step_pose, timeout, elapsed, timeout_s, direction)
                 after = self.pose_world()
-                driven += math.hypot(after.x - before.x, after.y - before.y)
+                driven[0] += math.hypot(after.x - before.x, after.y - before.y)
                 short = math.hypot(target[0] - after.x, target[1] - after.y)
                 if short > motion.reached_m:
                     raise _Stopped(
@@ -371,7 +378,6 @@ class PathNavigator:
                     )
         here = self.pose_world()
         self._turn(here, plan.goal.yaw, elapsed, timeout_s, final=True)
-        return driven
 
     def _turn(
         self,

@@ -184,6 +184,7 @@ def test_an_unknown_wall_across_the_room_fails_as_blocked_after_the_replans() ->
     assert result.reason in (FailureReason.BLOCKED, FailureReason.UNREACHABLE)
     assert result.message.split(":")[0] == result.reason.value
     assert robot.pose_world.x < 2.9
+    assert result.path_length_m > 1.0  # what it drove before it stopped counts
 
 
 def test_a_walled_off_goal_is_unreachable_and_the_robot_stays() -> None:
