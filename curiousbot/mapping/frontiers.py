@@ -15,7 +15,8 @@ Next viewpoint. For each cluster a few target cells are taken (the medians of eq
 along the cluster's longer extent); candidate base poses are the reachable cells on a
 lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or turned
 `view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may fit where
-the full one does not), where the footprint fits. Each candidate's information gain is
+the full one does not), where the footprint fits; the `max_candidates_per_target`
+cheapest to reach are kept. Each candidate's information gain is
 the unexplored floor area its camera would see: rays over `view_fov_rad` from the camera
 (`camera_forward_m` ahead of the base) stop at the first blocked cell and count the
 unexplored area they cross from `min_range_m` to `view_range_m` (each sample weighs
@@ -58,7 +59,9 @@ class FrontierConfig(BaseModel):
     view_lattice_m: float = Field(0.2, gt=0.0)  # spacing of candidate base positions
     view_yaw_offsets_rad: tuple[float, ...] = (0.0, -0.35, 0.35)  # off facing the target
     view_fov_rad: float = Field(math.radians(80.0), gt=0.0, le=2 * math.pi)
-    view_rays: int = Field(24, ge=2)
+    view_rays: int = Field(16, ge=2)
+    view_step_m: float = Field(0.06, gt=0.0)  # along each ray (thinner than any wall)
+    max_candidates_per_target: int = Field(60, ge=1)  # the cheapest to reach
     view_range_m: float = Field(2.5, gt=0.0)  # beyond, grazing rays rarely clear a column
     min_range_m: float = Field(0.4, ge=0.0)
     camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base centre
@@ -196,7 +199,7 @@ def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfi
     """Unexplored floor area (m^2) each pose's camera would see (see the docstring)."""
     if len(poses) == 0:
         return np.zeros(0)
-    step = grid.cell_size_m
+    step = config.view_step_m
     ranges = np.arange(step / 2, config.view_range_m, step)
     angles = np.linspace(-config.view_fov_rad / 2, config.view_fov_rad / 2, config.view_rays)
     d_angle = config.view_fov_rad / max(1, config.view_rays - 1)
@@ -253,6 +256,10 @@ def next_viewpoint(
             yaw = (bearing[:, None] + turns[None, :]).ravel()
             poses = np.column_stack([np.repeat(sites[near], len(turns), axis=0), yaw])
             poses = poses[fitting(grid, poses, costs) & _fresh(poses, avoided, config)]
+            if len(poses) > config.max_candidates_per_target:
+                cells = grid.cell_of(poses[:, :2])
+                cheap = np.argsort(costs[cells[:, 0], cells[:, 1]], kind="stable")
+                poses = poses[cheap[: config.max_candidates_per_target]]
             candidates.append(poses)
             owners.extend([index] * len(poses))
     if not owners:

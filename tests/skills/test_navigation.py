@@ -166,9 +166,13 @@ def test_furniture_in_the_graph_is_driven_around() -> None:
 def test_a_step_that_stops_short_marks_an_obstacle_and_replans_around_it() -> None:
     post = (2.9, 1.9, 3.1, 2.1)  # not in the map
     robot = KinematicRobot(SE2Pose(1.0, 2.0, 0.0), hidden=[post])
-    result = navigator(robot, room(6.0, 4.0)).go_to(SE2Pose(5.0, 2.0, 0.0))
+    looks: list[int] = []
+    nav = navigator(robot, room(6.0, 4.0))
+    nav.perceive = lambda: looks.append(1)
+    result = nav.go_to(SE2Pose(5.0, 2.0, 0.0))
     assert result.success, result.message
     assert result.replans >= 1
+    assert len(looks) == result.replans  # one look before each replan
     assert math.hypot(robot.pose_world.x - 5.0, robot.pose_world.y - 2.0) < 0.02
     # The push against the post lasted one step's timeout, not the robot's own 20 s.
     blocked = [t for _, t in robot.commands]
