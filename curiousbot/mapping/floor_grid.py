@@ -21,12 +21,14 @@ the cells under the convex hull of its points (or its box when it has too few po
 unless it is in `ignore` (the object a push acts on: its cells are freed, voxel surfaces
 included) or its label is in `traversable_labels`.
 
-`state` keeps what the map says; `traversable` is what the planner may use: `FREE` cells,
-plus the cells under the robot's body now (it stands there, so they are free whatever
-rounding says) and `UNEXPLORED` cells within `near_field_m` of the robot (the front camera
-never sees the floor right in front of and around the robot's own body; a robot with body
-cameras would). `clearance_m` is each cell's distance to the nearest non-traversable cell
-or the grid's edge, the input of every footprint test (see `footprint.py`).
+`state` keeps what the map says, except that unexplored cells under the robot's body, where
+it stands now or has stood (`visited`), are free: its own body showed them, though the
+front camera, pitched down, never sees the floor under and right around it. `traversable`
+is what the planner may use: `FREE` cells, the cells under the robot's body now (it stands
+there, so they are free whatever rounding and noisy node boxes say) and `UNEXPLORED` cells
+within `near_field_m` of the robot (a robot with body cameras would see them).
+`clearance_m` is each cell's distance to the nearest non-traversable cell or the grid's
+edge, the input of every footprint test (see `footprint.py`).
 """
 
 from __future__ import annotations
@@ -104,11 +106,14 @@ class FloorGrid:
         robot_pose: SE2Pose | None = None,
         ignore: Iterable[NodeId] = (),
         obstacles_xy_r: Iterable[tuple[float, float, float]] = (),
+        visited: Iterable[SE2Pose] = (),
     ) -> FloorGrid:
         """The floor map of `voxel_map` and `graph`'s nodes for a robot at `robot_pose`.
 
         `obstacles_xy_r` adds discs (x, y, radius in metres) the map does not know, such as
-        where a motion stopped short.
+        where a motion stopped short. `visited` are poses the robot stood at or drove
+        through: the unexplored floor under its body there is free (its own body showed
+        it), though its camera never saw it.
         """
         footprint = footprint or Footprint()
         config = config or FloorGridConfig()
@@ -125,6 +130,10 @@ class FloorGrid:
             clearance_m=np.zeros(state.shape, dtype=np.float32),
             footprint=footprint,
         )
+        body = np.zeros(state.shape, dtype=bool)
+        for pose in [*visited, *([robot_pose] if robot_pose is not None else [])]:
+            body |= grid.rectangle(pose, footprint.length_m, footprint.width_m)
+        grid.state[body & (grid.state == FloorCell.UNEXPLORED)] = FloorCell.FREE
         ignored = set(ignore)
         freed = np.zeros(state.shape, dtype=bool)
         if graph is not None:

@@ -75,6 +75,7 @@ class MotionConfig(BaseModel):
     turn_skip_rad: float = Field(0.1, ge=0.0)  # smaller turns happen during the drive
     max_replans: int = Field(3, ge=0)
     bump_radius_m: float = Field(0.15, gt=0.0)  # obstacle marked where a step stopped short
+    max_visited: int = Field(500, ge=1)  # poses remembered as floor the body has covered
 
 
 class NavigationConfig(BaseModel):
@@ -146,6 +147,7 @@ class PathNavigator:
         self.last_path: PlannedPath | None = None
         self.viewpoints_given: list[SE2Pose] = []
         self.last_viewpoint: Viewpoint | None = None
+        self.visited: list[SE2Pose] = []  # where the body has been (world frame)
 
     @classmethod
     def from_constructor(
@@ -185,19 +187,43 @@ class PathNavigator:
         ignore: Sequence[NodeId] = (),
         obstacles_xy_r: Sequence[tuple[float, float, float]] = (),
     ) -> FloorGrid:
-        """The floor grid of the current map and graph, for the robot where it is."""
+        """The floor grid of the current map and graph, for the robot where it is (the floor
+        under its body wherever it has been counts as free)."""
         graph = self._graph()
         voxel_map = self._voxel_map()
         assert isinstance(voxel_map, VoxelMap)
+        here = self.pose_world()
+        self._visit(here)
         return FloorGrid.build(
             voxel_map,
             graph if isinstance(graph, ObjectGraph) else None,
             footprint=self.config.footprint,
             config=self.config.floor,
-            robot_pose=self.pose_world(),
+            robot_pose=here,
             ignore=ignore,
             obstacles_xy_r=obstacles_xy_r,
+            visited=self.visited,
         )
+
+    def _visit(self, pose: SE2Pose, drove_from: SE2Pose | None = None) -> None:
+        """Remember where the body is; after a straight drive from `drove_from`, also the
+        poses along it (at most 0.4 m apart: the body rectangles overlap)."""
+        if drove_from is not None:
+            gap = math.hypot(pose.x - drove_from.x, pose.y - drove_from.y)
+            steps = math.ceil(gap / 0.4)
+            for k in range(1, steps):
+                t = k / steps
+                x = drove_from.x + t * (pose.x - drove_from.x)
+                y = drove_from.y + t * (pose.y - drove_from.y)
+                self.visited.append(SE2Pose(x, y, pose.yaw))
+        last = self.visited[-1] if self.visited else None
+        if (
+            last is None
+            or math.hypot(pose.x - last.x, pose.y - last.y) > 0.05
+            or abs(_wrap(pose.yaw - last.yaw)) > 0.1
+        ):
+            self.visited.append(pose)
+        del self.visited[: -self.config.motion.max_visited]
 
     def plan(self, goal: SE2Pose, ignore: Sequence[NodeId] = ()) -> PlannedPath | PathFailure:
         """A path from where the robot is to a world-frame goal, without moving."""
@@ -367,6 +393,7 @@ class PathNavigator:
                 timeout = motion.timeout_factor * step_m / motion.speed_mps + motion.timeout_slack_s
                 result = self._move(step_pose, timeout, elapsed, timeout_s, direction)
                 after = self.pose_world()
+                self._visit(after, drove_from=before)
                 driven[0] += math.hypot(after.x - before.x, after.y - before.y)
                 short = math.hypot(target[0] - after.x, target[1] - after.y)
                 if short > motion.reached_m:

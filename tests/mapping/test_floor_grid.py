@@ -176,3 +176,14 @@ def test_an_outside_room_box_reads_outside() -> None:
     grid = FloorGrid.build(vmap)
     assert state_at(grid, 3.5, 1.5) is FloorCell.OUTSIDE
     assert state_at(grid, 1.5, 1.5) is FloorCell.UNEXPLORED
+
+
+def test_floor_the_body_has_stood_on_is_free_even_unseen() -> None:
+    vmap = room(4.0, 3.0)
+    unexplored(vmap, (0.0, 0.0), (4.0, 3.0))
+    solid(vmap, (1.4, 0.9), (1.5, 1.0))  # a seen surface under the old pose stays
+    grid = FloorGrid.build(vmap, visited=[SE2Pose(1.0, 1.0, 0.0)])
+    assert state_at(grid, 1.3, 1.2) is FloorCell.FREE
+    assert state_at(grid, 1.45, 0.95) is FloorCell.BLOCKED
+    assert state_at(grid, 1.0, 1.5) is FloorCell.UNEXPLORED  # beyond the body's side
+    assert state_at(grid, 3.0, 2.0) is FloorCell.UNEXPLORED

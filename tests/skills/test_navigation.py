@@ -312,3 +312,19 @@ def test_frontier_exploration_drives_the_sim_robot_without_touching_anything(sce
         here = bench.robot.odometry()
         bench.robot.move_base(SE2Pose(here.x, here.y + 6.0, math.pi / 2), 10.0)
         assert bench.contacts.total > 0
+
+
+def test_the_floor_the_robot_drove_over_counts_as_seen() -> None:
+    from floor_scenes import unexplored
+
+    vmap = room(6.0, 4.0)
+    unexplored(vmap, (0.0, 1.2), (2.0, 2.8))  # the blind spot around the start
+    robot = KinematicRobot(SE2Pose(1.0, 2.0, 0.0))
+    nav = navigator(robot, vmap)
+    before = nav.coverage().fraction
+    assert nav.go_to(SE2Pose(4.5, 2.0, 0.0)).success
+    after = nav.coverage().fraction
+    grid = nav.floor_grid()
+    i, j = grid.cell_of([1.5, 2.0])[0]
+    assert grid.state[i, j] == 1  # FloorCell.FREE: the body drove over it
+    assert after > before
