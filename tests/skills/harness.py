@@ -22,8 +22,9 @@ from curiousbot.config import ExplorerConfig, with_overrides
 from curiousbot.eval.session import sim_session
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.robots.base import MotionResult, Robot, SE2Pose
-from curiousbot.skills.base import SkillContext
+from curiousbot.robots.base import Frame, MotionResult, Robot, SE2Pose
+from curiousbot.skills.base import Navigator, SkillContext
+from curiousbot.skills.navigation import PathNavigator
 
 
 class DirectNavigator:
@@ -39,12 +40,61 @@ class DirectNavigator:
         return self.robot.move_base(SE2Pose.from_matrix(odom_T_goal), timeout_s)
 
 
+class RobotContacts:
+    """Counts, per other body, the control ticks in which a robot geom touches anything but
+    the floor (cloth: "flex"). Wraps `world.step`; the bench's own check, never the skill's."""
+
+    def __init__(self, world: Any) -> None:
+        model = world.model
+        base = model.body("robot/base").id
+
+        def is_robot(geom: int) -> bool:
+            body = int(model.geom_bodyid[geom])
+            while body not in (0, base):
+                body = int(model.body_parentid[body])
+            return body == base
+
+        self._robot = np.array([is_robot(g) for g in range(model.ngeom)], dtype=bool)
+        self._floor = model.geom("world/floor").id
+        self._model = model
+        self.touched: dict[str, int] = {}
+        self._step = world.step
+
+        def step(n: int = 1) -> None:
+            self._step(n)
+            self._count(world.data)
+
+        world.step = step
+
+    def _count(self, data: Any) -> None:
+        if data.ncon == 0:
+            return
+        pairs = np.asarray(data.contact.geom[: data.ncon], dtype=np.int64)
+        robot = np.where(pairs >= 0, self._robot[np.maximum(pairs, 0)], False)
+        for index in np.flatnonzero(robot[:, 0] != robot[:, 1]):
+            g1, g2 = (int(g) for g in pairs[index])
+            other = g2 if robot[index, 0] else g1
+            if other == self._floor:
+                continue
+            if other < 0:
+                name = "flex"
+            else:
+                body = self._model.body(int(self._model.geom_bodyid[other])).name
+                name = body or self._model.geom(other).name
+            self.touched[name] = self.touched.get(name, 0) + 1
+
+    @property
+    def total(self) -> int:
+        return sum(self.touched.values())
+
+
 @dataclass
 class SkillBench:
     world: Any  # SimWorld: for the test's final check only
     robot: Any  # SimRobot
     explorer: Explorer
     context: SkillContext
+    contacts: RobotContacts
 
     @property
     def graph(self) -> ObjectGraph:
@@ -74,8 +124,13 @@ def skill_bench(
     width: int = 640,
     height: int = 480,
     survey: SurveyConfig | None = None,
+    navigator: str = "direct",
 ) -> Iterator[SkillBench]:
-    """Build the scene, let the robot look around, and yield a bench with a context."""
+    """Build the scene, let the robot look around, and yield a bench with a context.
+
+    `navigator`: "direct" drives straight to goals (no planning); "path" plans around
+    what the map and the graph know (`curiousbot.skills.navigation.PathNavigator`).
+    """
     from curiousbot.robots.sim import SIM_COMPONENTS, SimRobotConfig
     from curiousbot.sim.scene import load_scene
 
@@ -93,13 +148,28 @@ def skill_bench(
         load_scene(scene, seed=seed), config, seed=seed, robot_config=robot_config
     ) as session:
         robot, explorer = session.robot, session.explorer
+        contacts = RobotContacts(session.world)
         explorer.survey()
+
+        def look() -> Frame:
+            return explorer.perceive().frame
+
+        if navigator == "path":
+            nav: Navigator = PathNavigator.from_constructor(
+                robot, explorer.constructor, explorer.world_T_odom, perceive=look
+            )
+        elif navigator == "direct":
+            nav = DirectNavigator(robot, explorer)
+        else:
+            raise ValueError(f"unknown navigator {navigator!r}; valid: direct, path")
         context = SkillContext(
             robot=robot,
             graph=explorer.graph,
-            look=lambda: explorer.perceive().frame,
+            look=look,
             world_T_odom=explorer.world_T_odom,
-            navigator=DirectNavigator(robot, explorer),
+            navigator=nav,
             rng=np.random.default_rng(seed),
+            space_map=explorer.constructor.space_map,  # type: ignore[arg-type]
+            notify_action=explorer.constructor.notify_action,
         )
-        yield SkillBench(session.world, robot, explorer, context)
+        yield SkillBench(session.world, robot, explorer, context, contacts)
