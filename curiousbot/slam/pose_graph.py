@@ -10,6 +10,7 @@ them down and prunes those that disagree with the rest after optimization.
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 import numpy as np
 import open3d as o3d
@@ -62,6 +63,37 @@ class KeyframeGraph:
 
     def __len__(self) -> int:
         return len(self._graph.nodes)
+
+    # Open3D's PoseGraph does not pickle: checkpoints of a run keep nodes and edges as arrays.
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        graph = state.pop("_graph")
+        state["_nodes"] = [np.array(node.pose) for node in graph.nodes]
+        state["_edges"] = [
+            (
+                e.source_node_id,
+                e.target_node_id,
+                np.array(e.transformation),
+                np.array(e.information),
+                bool(e.uncertain),
+                float(e.confidence),
+            )
+            for e in graph.edges
+        ]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        nodes, edges = state.pop("_nodes"), state.pop("_edges")
+        self.__dict__.update(state)
+        self._graph = _registration.PoseGraph()
+        for pose in nodes:
+            self._graph.nodes.append(_registration.PoseGraphNode(pose))
+        for source, target, transformation, information, uncertain, confidence in edges:
+            self._graph.edges.append(
+                _registration.PoseGraphEdge(
+                    source, target, transformation, information, uncertain, confidence
+                )
+            )
 
     @property
     def n_edges(self) -> int:
