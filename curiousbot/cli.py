@@ -374,3 +374,104 @@ def survey(
     typer.echo((out / "graph.txt").read_text(encoding="utf-8"), nl=False)
     _dump(metrics)
     typer.echo(f"Wrote {out}/graph.json, graph.txt, gt.json, plan.json, metrics.json, views")
+
+
+@app.command()
+def explore(
+    scene: Annotated[
+        str | None,
+        typer.Argument(help="Built-in scene name or path to a scene YAML (not with --resume)."),
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the noise.")] = 0,
+    planner: Annotated[
+        str | None,
+        typer.Option("--planner", help="rule|llm|vlm|heuristic|memoryless (default: rule)"),
+    ] = None,
+    goal: Annotated[
+        str | None, typer.Option("--goal", help='Retrieve an object, e.g. "collect toy".')
+    ] = None,
+    max_steps: Annotated[
+        int | None,
+        typer.Option("--max-steps", min=0, max=10_000, help="Skill steps (default: 30)."),
+    ] = None,
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/explore"),
+    resume: Annotated[
+        Path | None,
+        typer.Option("--resume", help="Continue the run in this folder from its checkpoint."),
+    ] = None,
+    config_file: ConfigFile = None,
+) -> None:
+    """Explore a simulated scene: cover it, plan, act through physics, find what is hidden.
+
+    Writes in OUT: graph.json, graph.txt, gt.json, metrics.json, steps.jsonl, images of
+    every skill, checkpoint/ and report.html. `--resume DIR` continues a killed run.
+    """
+    run_or_exit(_check_gl)
+
+    def run() -> dict[str, object]:
+        from curiousbot.components import BUILTIN
+        from curiousbot.config import ExplorerConfig, parse_config
+        from curiousbot.eval.explore import read_run_args, run_explore
+        from curiousbot.robots.sim import SIM_COMPONENTS
+        from curiousbot.viz.live import LiveDisplay
+
+        run_dir, config = out, None
+        chosen_scene, chosen_seed, chosen_goal = scene, seed, goal
+        if resume is not None:
+            if scene is not None:
+                raise CuriousbotError(
+                    f"--resume {resume}: the run's scene comes from its run.json; "
+                    f"do not also give a scene ({scene!r})"
+                )
+            args = read_run_args(resume)
+            run_dir, chosen_scene = resume, str(args["scene"])
+            chosen_seed, chosen_goal = int(args["seed"]), args.get("goal")
+            config = parse_config(
+                args.get("config"), BUILTIN | SIM_COMPONENTS, source=f"{resume}/run.json"
+            )
+        elif scene is None:
+            raise CuriousbotError("explore: give a SCENE (see `curiousbot scenes`) or --resume DIR")
+        if config is None:
+            config = _pipeline_config(config_file, {})
+        assert chosen_scene is not None and isinstance(config, ExplorerConfig)
+        display = LiveDisplay(
+            err_console,
+            f"exploring {chosen_scene} (seed {chosen_seed})",
+            max_steps if max_steps is not None else config.loop.max_steps,
+        )
+        with display:
+            metrics = run_explore(
+                chosen_scene,
+                run_dir,
+                seed=chosen_seed,
+                planner=planner if resume is None else None,
+                goal=chosen_goal,
+                max_steps=max_steps,
+                config=config,
+                resume=resume is not None,
+                on_phase=display.update,
+            )
+        metrics["out"] = str(run_dir)
+        return metrics
+
+    result = run_or_exit(run)
+    run_dir = Path(str(result.get("out", out)))
+    typer.echo((run_dir / "graph.txt").read_text(encoding="utf-8"), nl=False)
+    summary = {
+        key: result.get(key)
+        for key in (
+            "scene",
+            "seed",
+            "success",
+            "failure",
+            "object_recovery",
+            "ged",
+            "steps",
+            "coverage",
+            "furniture_contacts",
+            "wall_s",
+            "peak_rss_mb",
+        )
+    }
+    _dump(summary)
+    typer.echo(f"Report: {run_dir / 'report.html'}")

@@ -15,6 +15,8 @@ See docs/configuration.md.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Mapping
 from enum import Enum
 from pathlib import Path
@@ -26,9 +28,12 @@ from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError
 from curiousbot.agent import SurveyConfig
 from curiousbot.components import Components
 from curiousbot.errors import ConfigError
+from curiousbot.exploration import LoopConfig
 from curiousbot.mapping import VoxelMapConfig
 from curiousbot.perception import GraphConstructorConfig
 from curiousbot.planning.factory import PlanningConfig, planner_name
+from curiousbot.skills.library import SkillsConfig
+from curiousbot.skills.navigation import NavigationConfig
 from curiousbot.slam import SlamConfig
 
 HEADER = "# curiousbot configuration: every field is optional (`curiousbot config` prints all)\n"
@@ -56,6 +61,9 @@ class ExplorerConfig(BaseModel):
     voxel_map: VoxelMapConfig = Field(default_factory=VoxelMapConfig)
     planning: PlanningConfig = Field(default_factory=PlanningConfig)
     survey: SurveyConfig = Field(default_factory=SurveyConfig)
+    loop: LoopConfig = Field(default_factory=LoopConfig)
+    navigation: NavigationConfig = Field(default_factory=NavigationConfig)
+    skills: SkillsConfig = Field(default_factory=SkillsConfig)
 
     def detector_settings(self) -> dict[str, Any]:
         """The settings of the chosen detector (empty: its defaults)."""
@@ -167,6 +175,19 @@ def config_to_yaml(config: ExplorerConfig, components: Components) -> str:
     filled in; `load_config` reads it back to an equal config."""
     complete = _complete(config, components)
     return HEADER + yaml.dump(_plain(complete), Dumper=_Dumper, sort_keys=False, width=96)
+
+
+def config_to_dict(config: ExplorerConfig) -> dict[str, Any]:
+    """Every setting as plain JSON/YAML values; secrets left out (None)."""
+    data = _plain(config)
+    assert isinstance(data, dict)
+    return data
+
+
+def config_fingerprint(config: ExplorerConfig) -> str:
+    """A short hash of every setting (secrets left out): tells whether two runs share one."""
+    text = json.dumps(config_to_dict(config), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
 def with_overrides(
