@@ -1,0 +1,819 @@
+"""The `open` skill: a cabinet door about its hinge or a drawer along its slide, by the handle.
+
+Paper, Sec. III-D: find the handle node and its door or drawer; PCA of the handle's points
+gives its axis, the panel's points the front normal; approach, grasp, pull with
+compliance and adjust the motion by feedback; retry a missed grasp with other parameters.
+The program, step by step (all geometry from the graph, `handle_geometry.py`):
+
+1. Resolve the named node (handle, door, drawer or unit) to one handle, its panel and
+   unit (`open_target.py`). Nothing openable or no geometry: `TARGET_LOST`.
+2. Walk to a viewing pose in front of the handle (far enough for the camera to see it
+   whole) and look `near_looks` times: points from afar are sparse and noisy.
+3. Estimate the front plane (normal out), the handle bar (centre, axis, standoff) and
+   the articulation: a hinged door or a sliding drawer, from the handle's axis (a door's
+   hinge runs along its handle) and the panel's and unit's labels. A door's hinge is on
+   the panel edge far from the handle.
+4. Step in to the grasp pose and grasp: approach along the normal (tilted down for low
+   handles), close; a grasp that closes on nothing is retried with the next variant of
+   `grasp_variants` (deeper, shifted along the bar, tilted, rolled), then `NO_GRASP`.
+5. Pull in small steps along the estimated arc (door, about the hinge) or line (drawer),
+   re-estimating the hinge or the slide direction from where the gripper actually went
+   (the handle is held rigidly, so the gripper's poses are the handle's). When the arm
+   runs out of reach, or the swinging door would reach the robot's body, the base moves
+   instead, holding the handle: about the hinge for a door (so robot and door keep
+   their relative pose), straight back for a drawer. A drawer that stops following has
+   reached the end of its slide.
+6. Let go, back off, stow the arm and turn to face what was opened, so that the next
+   look (the loop's, after `notify_action`) sees inside. The program does not look after
+   acting: objects seen before `notify_action` would not be attached `inside`.
+
+Success is the skill's own measure (`opened_rad`, `pulled_m`), never simulator state.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot import categories as cat
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.planning.affordances import Affordances
+from curiousbot.robots.base import Frame, MotionResult, SE2Pose
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.handle_depth import refine_handle
+from curiousbot.skills.handle_geometry import (
+    UP,
+    FrontPlane,
+    HandleEstimate,
+    HingeEstimate,
+    estimate_handle,
+    estimate_hinge,
+    fit_front_plane,
+    hinge_from_track,
+    line_from_track,
+    opening_sign,
+    rotate_about_axis_z,
+    turn_about_z,
+)
+from curiousbot.skills.open_target import (
+    PANELS,
+    UNITS,
+    OpenParts,
+    PartResolver,
+    follow_node,
+)
+
+log = logging.getLogger(__name__)
+
+Matrix = NDArray[np.float64]
+
+
+class Articulation(StrEnum):
+    """How the panel moves: about a vertical hinge or along a slide."""
+
+    DOOR = "door"
+    DRAWER = "drawer"
+
+
+class GraspVariant(BaseModel):
+    """One set of grasp parameters; retries walk the list in order.
+
+    Offsets are metres relative to the estimated bar centre: `deeper_m` along the approach,
+    `along_m` along the bar, `across_m` along the closing axis; `tilt_rad` tilts the
+    approach further down; `flip_roll` turns the hand half a turn about the approach.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    deeper_m: float = 0.0
+    along_m: float = 0.0
+    across_m: float = 0.0
+    tilt_rad: float = 0.0
+    flip_roll: bool = False
+
+
+def _default_variants() -> tuple[GraspVariant, ...]:
+    return (
+        GraspVariant(),
+        GraspVariant(deeper_m=0.012),
+        GraspVariant(tilt_rad=0.3, deeper_m=0.006),
+        GraspVariant(along_m=0.025, flip_roll=True),
+        GraspVariant(along_m=-0.025, deeper_m=-0.01),
+    )
+
+
+class OpenConfig(BaseModel):
+    """Settings of the `open` skill (SI units). Defaults found on the simulated Spot;
+    see docs/skills.md for what each does and how it was measured."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    # -- approach and the near look
+    view_camera_distance_m: float = Field(0.7, gt=0.0)  # camera to handle, horizontally
+    camera_ahead_m: float = Field(0.57, ge=0.0)  # front camera ahead of the base centre
+    camera_height_m: float = Field(0.57, gt=0.0)
+    camera_up_view_rad: float = Field(0.27, gt=0.0)  # optical axis to the top of the view
+    near_looks: int = Field(2, ge=0, le=5)
+    min_panel_points: int = Field(20, ge=3)
+    door_standoff_m: float = Field(1.0, gt=0.3)  # base centre to the handle, along the normal
+    door_side_m: float = Field(0.10)  # ... and sideways, away from the hinge
+    drawer_standoff_m: float = Field(0.85, gt=0.3)
+    navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
+
+    # -- grasp
+    grasp_depth_m: float = Field(0.012)  # TCP past the bar centre (fingers wrap the bar)
+    bar_half_thickness_m: float = Field(0.008, ge=0.0)
+    pregrasp_m: float = Field(0.12, gt=0.0)  # start this far back along the approach
+    tilt_start_height_m: float = Field(0.45)  # handles below this get a downward approach
+    tilt_full_height_m: float = Field(0.2)  # ... reaching max_tilt_rad this low
+    max_tilt_rad: float = Field(0.6, ge=0.0, le=1.2)
+    grasp_variants: tuple[GraspVariant, ...] = Field(default_factory=_default_variants)
+
+    # -- pull
+    door_step_rad: float = Field(0.1, gt=0.0, le=0.3)
+    door_step_arc_m: float = Field(0.06, gt=0.0)  # wide doors: at most this much arc a step
+    door_target_rad: float = Field(1.3, gt=0.0, le=2.0)
+    door_success_rad: float = Field(0.9, gt=0.0)
+    hinge_refit_rad: float = Field(0.15, gt=0.0)  # refit the hinge once turned this far
+    drawer_step_m: float = Field(0.05, gt=0.0)
+    drawer_max_m: float = Field(0.75, gt=0.0)
+    drawer_success_m: float = Field(0.12, gt=0.0)  # pulled at least this far ...
+    drawer_clear_m: float = Field(0.15, ge=0.0)  # handle this close to the body: base steps back
+    stall_fraction: float = Field(0.3, gt=0.0, lt=1.0)  # moved less of a step: stalled
+    base_assist_timeout_s: float = Field(4.0, gt=0.0)
+    body_half_length_m: float = Field(0.55, gt=0.0)  # the robot's footprint, for the door
+    body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
+    sweep_margin_m: float = Field(0.08, ge=0.0)
+    max_steps: int = Field(40, ge=1)
+
+    # -- release
+    retract_m: float = Field(0.08, ge=0.0)
+    retreat_m: float = Field(0.45, ge=0.0)  # base backs off before stowing (a stow sweeps)
+    view_distance_m: float = Field(1.4, gt=0.0)  # base centre to the opening, for the look
+
+
+@dataclass(frozen=True)
+class OpenGeometry:
+    """Everything the motion needs, in the world frame."""
+
+    parts: OpenParts
+    plane: FrontPlane
+    handle: HandleEstimate
+    articulation: Articulation
+    hinge: HingeEstimate | None
+    door_width_m: float | None  # hinge to the free edge
+    panel_centre: NDArray[np.float64] | None
+    votes: dict[str, float]
+
+
+@dataclass
+class _Clock:
+    """Robot time of the motions (the protocol has no clock; motions report durations)."""
+
+    motion_s: float = 0.0
+    gripper_s: float = 0.0
+    gripper_action_s: float = 0.8
+
+    def add(self, result: MotionResult) -> MotionResult:
+        self.motion_s += float(result.duration_s)
+        return result
+
+    def gripper(self) -> None:
+        self.gripper_s += self.gripper_action_s
+
+    @property
+    def total_s(self) -> float:
+        return self.motion_s + self.gripper_s
+
+
+@dataclass
+class _Run:
+    """State of one run: what was measured and done, for the result."""
+
+    context: SkillContext
+    node_id: NodeId
+    clock: _Clock = field(default_factory=_Clock)
+    attempts: int = 0
+    measures: dict[str, float] = field(default_factory=dict)
+    holding: bool = False
+
+
+def _pose(position: NDArray[np.float64], rotation: NDArray[np.float64]) -> Matrix:
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = position
+    return out
+
+
+def _to_odom(context: SkillContext, pose_world: SE2Pose) -> SE2Pose:
+    return SE2Pose.from_matrix(context.to_odom(pose_world.matrix()))
+
+
+def _horizontal(vector: NDArray[np.float64]) -> NDArray[np.float64]:
+    v = np.array([vector[0], vector[1], 0.0])
+    return v / max(float(np.linalg.norm(v)), 1e-12)
+
+
+class OpenSkill:
+    """`SkillProgram` for `Skill.OPEN` (see the module docstring)."""
+
+    skill = Skill.OPEN
+
+    def __init__(
+        self, config: OpenConfig | None = None, affordances: Affordances | None = None
+    ) -> None:
+        self.config = config or OpenConfig()
+        self.affordances = affordances or Affordances()
+
+    # -- the program ---------------------------------------------------------------------
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        run = _Run(context, node_id)
+        resolver = PartResolver(context.graph, self.affordances)
+        base = context.base_pose_world()
+        parts = resolver.resolve(node_id, (base.x, base.y))
+        if parts is None:
+            return self._fail(run, FailureReason.TARGET_LOST, f"{node_id!r} is not openable")
+        aim = self._aim_point(context, parts)
+        if aim is None:
+            return self._fail(run, FailureReason.TARGET_LOST, f"{node_id!r} has no geometry")
+
+        # Walk to where the camera sees the handle whole, and look from near.
+        plane_guess = self._plane(context, parts, aim)
+        normal = (
+            plane_guess.normal if plane_guess is not None else self._towards_robot(context, aim)
+        )
+        view = self._view_pose(aim, normal)
+        moved = run.clock.add(context.navigator.go_to(view))
+        if not self._near(context, view, moved):
+            message = f"cannot reach a view of {node_id!r}: {moved.message}"
+            return self._fail(run, FailureReason.UNREACHABLE, message)
+        centres = {key: self._centre(context, i) for key, i in self._part_items(parts)}
+        frames = [context.look() for _ in range(self.config.near_looks)]
+        # Near points go to the world through the latest correction, the one the arm's
+        # commands go back through: exact in the robot's odometry frame whatever the
+        # SLAM error of the frame (the base stood still between the looks).
+        world_T_odom = context.world_T_odom()
+        views = [(frame, world_T_odom @ frame.world_T_camera_odom) for frame in frames]
+        parts = self._follow(context, resolver, parts, centres)
+        if parts is None or parts.handle is None:
+            return self._fail(run, FailureReason.TARGET_LOST, f"no handle found for {node_id!r}")
+        geometry = self._estimate(context, parts, views)
+        if geometry is None:
+            return self._fail(
+                run, FailureReason.TARGET_LOST, f"the handle of {node_id!r} has no usable geometry"
+            )
+        run.measures["door"] = float(geometry.articulation is Articulation.DOOR)
+        log.info(
+            "open %r: handle %r, panel %r, unit %r, %s (votes %s), handle at %s axis %s",
+            node_id,
+            parts.handle,
+            parts.panel,
+            parts.unit,
+            geometry.articulation.value,
+            geometry.votes,
+            np.round(geometry.handle.centre, 3),
+            np.round(geometry.handle.axis, 2),
+        )
+
+        # Step in, grasp, pull, let go.
+        stand = self._grasp_stand(geometry)
+        moved = run.clock.add(context.navigator.go_to(stand))
+        if not self._near(context, stand, moved):
+            return self._fail(
+                run, FailureReason.UNREACHABLE, f"cannot stand at the handle: {moved.message}"
+            )
+        grasped, why = self._grasp(run, geometry)
+        if not grasped:
+            reason = FailureReason.UNREACHABLE if why == "unreachable" else FailureReason.NO_GRASP
+            return self._fail(run, reason, f"no grasp on handle {parts.handle!r} ({why})", geometry)
+        if geometry.articulation is Articulation.DOOR:
+            ok, message = self._pull_door(run, geometry)
+        else:
+            ok, message = self._pull_drawer(run, geometry)
+        if not ok:
+            reason = FailureReason.SLIPPED if "slipped" in message else FailureReason.BLOCKED
+            return self._fail(run, reason, message, geometry)
+        self._release(run, geometry)
+        return SkillResult(
+            skill=self.skill,
+            node_id=node_id,
+            success=True,
+            message=message,
+            moved=tuple(i for i in (parts.panel, parts.handle) if i is not None),
+            duration_s=run.clock.total_s,
+            attempts=max(1, run.attempts),
+            measures=dict(run.measures),
+        )
+
+    # -- failure: leave the robot safe ---------------------------------------------------
+    def _fail(
+        self,
+        run: _Run,
+        reason: FailureReason,
+        message: str,
+        geometry: OpenGeometry | None = None,
+    ) -> SkillResult:
+        log.info("open %r failed (%s): %s", run.node_id, reason.value, message)
+        self._release(run, geometry, face=False)
+        return SkillResult.failed(
+            self.skill,
+            run.node_id,
+            reason,
+            message,
+            duration_s=run.clock.total_s,
+            attempts=max(1, run.attempts),
+            measures=dict(run.measures),
+        )
+
+    # -- geometry from the graph ---------------------------------------------------------
+    @staticmethod
+    def _part_items(parts: OpenParts) -> list[tuple[str, NodeId]]:
+        items = [("handle", parts.handle), ("panel", parts.panel), ("unit", parts.unit)]
+        return [(key, i) for key, i in items if i is not None]
+
+    @staticmethod
+    def _centre(context: SkillContext, node_id: NodeId) -> NDArray[np.float64] | None:
+        node = context.graph.node(node_id)
+        if node.centroid is not None:
+            return np.asarray(node.centroid, dtype=np.float64)
+        if node.has_bounds:
+            assert node.bounds_min is not None and node.bounds_max is not None
+            return (node.bounds_min + node.bounds_max) / 2.0
+        return None
+
+    def _points(self, context: SkillContext, node_id: NodeId | None) -> NDArray[np.float64]:
+        if node_id is None or node_id not in context.graph:
+            return np.zeros((0, 3))
+        return np.asarray(context.graph.node(node_id).points, dtype=np.float64)
+
+    def _aim_point(self, context: SkillContext, parts: OpenParts) -> NDArray[np.float64] | None:
+        """Where to look: the handle's centre, else the panel's, else the unit's front."""
+        for node_id in (parts.handle, parts.panel, parts.unit):
+            if node_id is not None:
+                centre = self._centre(context, node_id)
+                if centre is not None:
+                    return centre
+        return None
+
+    def _towards_robot(
+        self, context: SkillContext, point: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        base = context.base_pose_world()
+        return _horizontal(np.array([base.x - point[0], base.y - point[1], 0.0]))
+
+    def _plane(
+        self, context: SkillContext, parts: OpenParts, aim: NDArray[np.float64]
+    ) -> FrontPlane | None:
+        """The front plane: from the panel's points, else the unit's points near the aim
+        (its front around the handle), else None."""
+        base = context.base_pose_world()
+        viewpoint = (base.x, base.y)
+        cfg = self.config
+        panel = self._points(context, parts.panel)
+        plane = fit_front_plane(panel, viewpoint, min_points=cfg.min_panel_points)
+        if plane is not None:
+            return plane
+        unit = self._points(context, parts.unit)
+        if len(unit):
+            near = unit[np.linalg.norm(unit[:, :2] - aim[:2], axis=1) < 0.35]
+            plane = fit_front_plane(near, viewpoint, min_points=cfg.min_panel_points)
+        return plane
+
+    def _view_pose(self, aim: NDArray[np.float64], normal: NDArray[np.float64]) -> SE2Pose:
+        """A base pose facing `aim` along -normal, far enough that the camera sees it whole
+        (also its height: the camera cannot tilt up)."""
+        cfg = self.config
+        above = max(0.0, float(aim[2]) + 0.1 - cfg.camera_height_m)
+        camera_m = max(cfg.view_camera_distance_m, above / math.tan(cfg.camera_up_view_rad))
+        base_m = camera_m + cfg.camera_ahead_m
+        xy = aim[:2] + base_m * normal[:2]
+        return SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-normal[1], -normal[0]))
+
+    def _near(self, context: SkillContext, goal: SE2Pose, result: MotionResult) -> bool:
+        if result.success:
+            return True
+        here = context.base_pose_world()
+        return math.hypot(here.x - goal.x, here.y - goal.y) <= self.config.navigation_tolerance_m
+
+    def _follow(
+        self,
+        context: SkillContext,
+        resolver: PartResolver,
+        parts: OpenParts,
+        centres: dict[str, NDArray[np.float64] | None],
+    ) -> OpenParts | None:
+        """The parts again after the looks (ids may have merged); a named panel or unit
+        that got its handle only now resolves to it."""
+        graph = context.graph
+        handle = follow_node(
+            graph, parts.handle, centres.get("handle"), (cat.HANDLE,), self.affordances
+        )
+        panel = follow_node(graph, parts.panel, centres.get("panel"), PANELS, self.affordances)
+        unit = follow_node(
+            graph, parts.unit, centres.get("unit"), UNITS, self.affordances, radius_m=0.3
+        )
+        if handle is None:
+            owner = panel if panel is not None else unit
+            if owner is None:
+                return None
+            base = context.base_pose_world()
+            again = resolver.resolve(owner, (base.x, base.y))
+            if again is None:
+                return None
+            handle = again.handle
+            panel = panel if panel is not None else again.panel
+        if handle is not None and panel is None:
+            panel = resolver.panel_of(handle)
+        if unit is None:
+            unit = resolver.unit_of(panel if panel is not None else handle) if handle else None
+        return OpenParts(parts.named, parts.named_category, handle, panel, unit)
+
+    def _label_category(self, context: SkillContext, node_id: NodeId | None) -> str | None:
+        if node_id is None or node_id not in context.graph:
+            return None
+        return self.affordances.category(context.graph.node(node_id).label)
+
+    def _estimate(
+        self,
+        context: SkillContext,
+        parts: OpenParts,
+        views: list[tuple[Frame, Matrix]] | None = None,
+    ) -> OpenGeometry | None:
+        """The geometry from the graph's points, the bar refined from the near `views`."""
+        assert parts.handle is not None
+        handle_points = self._points(context, parts.handle)
+        if len(handle_points) == 0:
+            return None
+        centre = handle_points.mean(axis=0)
+        plane = self._plane(context, parts, centre)
+        if plane is None:  # no front to fit: face the robot
+            normal = self._towards_robot(context, centre)
+            plane = FrontPlane(normal, centre - 0.04 * normal)
+        handle = estimate_handle(
+            handle_points, plane, bar_half_thickness_m=self.config.bar_half_thickness_m
+        )
+        if handle is None:
+            return None
+        refined = refine_handle(views, plane, handle) if views else None
+        if refined is not None:
+            log.debug(
+                "open: bar refined from %d near frame(s): %s -> %s",
+                len(views or ()),
+                np.round(handle.centre, 3),
+                np.round(refined[1].centre, 3),
+            )
+            plane, handle = refined
+        votes = self._articulation_votes(context, parts, handle)
+        articulation = Articulation.DOOR if sum(votes.values()) > 0 else Articulation.DRAWER
+        panel_points = self._points(context, parts.panel)
+        panel_centre = panel_points.mean(axis=0) if len(panel_points) else None
+        hinge = None
+        width = None
+        if articulation is Articulation.DOOR:
+            hinge = estimate_hinge(panel_points, handle, plane)
+            width = self._door_width(panel_points, plane, hinge, handle)
+        return OpenGeometry(parts, plane, handle, articulation, hinge, width, panel_centre, votes)
+
+    def _articulation_votes(
+        self, context: SkillContext, parts: OpenParts, handle: HandleEstimate
+    ) -> dict[str, float]:
+        """Evidence for a hinged door (> 0) or a drawer (< 0): the handle's axis (a hinge
+        runs along its handle; sure when the bar is clearly elongated) outweighs either
+        label, which a detector may confuse (door/drawer, cabinet/drawer_unit)."""
+        votes: dict[str, float] = {}
+        panel = self._label_category(context, parts.panel)
+        if panel in PANELS:
+            votes["panel"] = 1.0 if panel == cat.DOOR else -1.0
+        unit = self._label_category(context, parts.unit)
+        if unit in UNITS:
+            votes["unit"] = 1.0 if unit == cat.CABINET else -1.0
+        if handle.elongation >= 2.0:
+            weight = 1.5 if handle.elongation >= 3.0 else 0.75
+            votes["handle_axis"] = weight if handle.vertical else -weight
+        if not votes or sum(votes.values()) == 0.0:
+            votes["default"] = -0.1  # a straight pull is the safer first guess
+        return votes
+
+    @staticmethod
+    def _door_width(
+        panel_points: NDArray[np.float64],
+        plane: FrontPlane,
+        hinge: HingeEstimate,
+        handle: HandleEstimate,
+    ) -> float:
+        """Hinge to the door's free edge (the far extreme of its points past the handle)."""
+        radius = hinge.radius_m
+        if len(panel_points) < 20:
+            return radius + 0.08
+        hinge_along = float(plane.along_m(np.array([*hinge.hinge_xy, 0.0]))[0])
+        handle_along = float(plane.along_m(handle.centre)[0])
+        direction = 1.0 if handle_along >= hinge_along else -1.0
+        along = (plane.along_m(panel_points) - hinge_along) * direction
+        return float(max(radius + 0.03, np.percentile(along, 98)))
+
+    # -- approach and grasp --------------------------------------------------------------
+    def _grasp_stand(self, geometry: OpenGeometry) -> SE2Pose:
+        cfg = self.config
+        n = geometry.plane.normal
+        xy = geometry.handle.centre[:2].copy()
+        if geometry.articulation is Articulation.DOOR and geometry.hinge is not None:
+            away = _horizontal(np.array([*(xy - geometry.hinge.hinge_xy), 0.0]))
+            xy = xy + cfg.door_standoff_m * n[:2] + cfg.door_side_m * away[:2]
+        else:
+            xy = xy + cfg.drawer_standoff_m * n[:2]
+        return SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-n[1], -n[0]))
+
+    def _tilt(self, height_m: float) -> float:
+        cfg = self.config
+        if height_m >= cfg.tilt_start_height_m:
+            return 0.0
+        span = max(cfg.tilt_start_height_m - cfg.tilt_full_height_m, 1e-6)
+        share = min(1.0, (cfg.tilt_start_height_m - height_m) / span)
+        return share * cfg.max_tilt_rad
+
+    def _grasp_pose(self, geometry: OpenGeometry, variant: GraspVariant) -> Matrix:
+        """world_T_gripper at the bar: z approaches into the panel (tilted down for low
+        handles), y closes across the bar, x = y cross z points down for a vertical bar
+        (the hand camera up) and along the tangent for a horizontal one."""
+        handle = geometry.handle
+        n = geometry.plane.normal
+        tilt = min(1.2, self._tilt(float(handle.centre[2])) + variant.tilt_rad)
+        z = math.cos(tilt) * -n + math.sin(tilt) * -UP
+        axis = handle.axis - float(handle.axis @ z) * z
+        axis /= max(float(np.linalg.norm(axis)), 1e-9)
+        y = np.cross(axis, z)
+        y /= max(float(np.linalg.norm(y)), 1e-9)
+        preferred_x = -UP if handle.vertical else geometry.plane.tangent
+        if float(np.cross(y, z) @ preferred_x) < 0.0:
+            y = -y
+        if variant.flip_roll:
+            y = -y
+        x = np.cross(y, z)
+        position = (
+            handle.centre
+            + (self.config.grasp_depth_m + variant.deeper_m) * z
+            + variant.along_m * axis
+            + variant.across_m * y
+        )
+        return _pose(position, np.column_stack([x, y, z]))
+
+    def _move_arm_world(self, run: _Run, world_T_gripper: Matrix) -> MotionResult:
+        context = run.context
+        return run.clock.add(context.robot.move_arm(context.to_odom(world_T_gripper)))
+
+    def _gripper_world(self, context: SkillContext) -> Matrix:
+        return context.to_world(context.robot.gripper_pose())
+
+    def _grasp(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+        """Try the grasp variants in turn; (held, why not)."""
+        robot = run.context.robot
+        why = "no variant"
+        unreachable = 0
+        for variant in self.config.grasp_variants:
+            run.attempts += 1
+            grasp = self._grasp_pose(geometry, variant)
+            pre = grasp.copy()
+            pre[:3, 3] -= self.config.pregrasp_m * grasp[:3, 2]
+            robot.open_gripper()
+            run.clock.gripper()
+            first = self._move_arm_world(run, pre)
+            if not first.success and first.message.startswith("unreachable"):
+                unreachable += 1
+                why = "unreachable"
+                continue
+            final = self._move_arm_world(run, grasp)
+            if not final.success and final.message.startswith("unreachable"):
+                unreachable += 1
+                why = "unreachable"
+                self._move_arm_world(run, pre)
+                continue
+            closed = robot.close_gripper()
+            run.clock.gripper()
+            if closed.holding:
+                run.holding = True
+                run.measures["grasp_width_m"] = float(closed.width_m)
+                log.info("open: holding after %d attempt(s) (%s)", run.attempts, variant)
+                return True, ""
+            why = f"closed on nothing ({closed.width_m:.3f} m)"
+            log.info("open: grasp attempt %d closed on nothing; retrying", run.attempts)
+            robot.open_gripper()
+            run.clock.gripper()
+            self._move_arm_world(run, pre)
+        if unreachable == len(self.config.grasp_variants):
+            return False, "unreachable"
+        return False, why
+
+    # -- pulling -------------------------------------------------------------------------
+    def _base_assist(self, run: _Run, world_T_base_goal: Matrix) -> MotionResult:
+        """Move the base while holding (the arm keeps its joints, so the hand moves with it)."""
+        context = run.context
+        goal = SE2Pose.from_matrix(context.to_odom(world_T_base_goal))
+        return run.clock.add(context.robot.move_base(goal, self.config.base_assist_timeout_s))
+
+    def _door_reaches_body(
+        self,
+        run: _Run,
+        geometry: OpenGeometry,
+        hinge_xy: NDArray[np.float64],
+        sign: float,
+        angle_rad: float,
+        handle_xy: NDArray[np.float64],
+    ) -> bool:
+        """Would the door, turned to `angle_rad` more than now, cut into the robot's
+        (inflated) footprint where it stands?"""
+        cfg = self.config
+        width = geometry.door_width_m or (geometry.hinge.radius_m if geometry.hinge else 0.5)
+        radial = handle_xy - hinge_xy
+        radial = radial / max(float(np.linalg.norm(radial)), 1e-9)
+        c, s = math.cos(sign * angle_rad), math.sin(sign * angle_rad)
+        edge_dir = np.array([c * radial[0] - s * radial[1], s * radial[0] + c * radial[1]])
+        base = run.context.base_pose_world()
+        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+        side = np.array([-heading[1], heading[0]])
+        half_l = cfg.body_half_length_m + cfg.sweep_margin_m
+        half_w = cfg.body_half_width_m + cfg.sweep_margin_m
+        for t in np.linspace(0.0, width, 16):
+            point = hinge_xy + t * edge_dir - np.array([base.x, base.y])
+            if abs(point @ heading) <= half_l and abs(point @ side) <= half_w:
+                return True
+        return False
+
+    def _pull_door(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+        """Turn the held handle about the hinge, step by step, refitting the hinge from the
+        gripper's track; the base takes over when the arm cannot."""
+        cfg = self.config
+        context = run.context
+        assert geometry.hinge is not None
+        hinge_xy = geometry.hinge.hinge_xy.copy()
+        sign = geometry.hinge.sign
+        start = self._gripper_world(context)
+        track: list[Matrix] = []
+        opened = 0.0
+        stalls = 0
+        assisted = 0
+        note = ""
+        for _ in range(cfg.max_steps):
+            if opened >= cfg.door_target_rad:
+                break
+            now = self._gripper_world(context)
+            radius = float(np.linalg.norm(now[:2, 3] - hinge_xy))
+            step = min(cfg.door_step_rad, cfg.door_step_arc_m / max(radius, 1e-3))
+            step = min(step, cfg.door_target_rad - opened + 1e-3)
+            use_base = self._door_reaches_body(
+                run, geometry, hinge_xy, sign, opened + step, start[:2, 3]
+            )
+            moved_by = "arm"
+            if not use_base:
+                result = self._move_arm_world(run, rotate_about_axis_z(now, hinge_xy, sign * step))
+                use_base = not result.success and result.message.startswith("unreachable")
+            if use_base:
+                moved_by = "base"
+                base = context.base_pose_world().matrix()
+                result = self._base_assist(run, rotate_about_axis_z(base, hinge_xy, sign * step))
+                assisted += 1
+            after = self._gripper_world(context)
+            track.append(after)
+            gained = sign * turn_about_z(now[:3, :3], after[:3, :3])
+            opened = sign * turn_about_z(start[:3, :3], after[:3, :3])
+            log.debug(
+                "door step by %s: %.3f rad (of %.3f), opened %.3f (%s)",
+                moved_by,
+                gained,
+                step,
+                opened,
+                result.message,
+            )
+            if opened >= cfg.hinge_refit_rad:
+                refit = hinge_from_track(start, track, min_turn_rad=0.5 * cfg.hinge_refit_rad)
+                if refit is not None and self._plausible_hinge(refit, start, geometry):
+                    hinge_xy = refit
+                    sign = opening_sign(hinge_xy, start[:2, 3], geometry.plane.normal)
+            if gained < cfg.stall_fraction * step:
+                stalls += 1
+                if stalls >= 2:
+                    note = f"door stopped at {opened:.2f} rad ({result.message})"
+                    break
+            else:
+                stalls = 0
+        run.measures["opened_rad"] = round(opened, 4)
+        run.measures["base_assist_steps"] = float(assisted)
+        run.measures["hinge_radius_m"] = round(float(np.linalg.norm(start[:2, 3] - hinge_xy)), 4)
+        if opened >= cfg.door_success_rad:
+            return True, f"door opened {opened:.2f} rad"
+        return False, note or f"door opened only {opened:.2f} rad"
+
+    @staticmethod
+    def _plausible_hinge(
+        hinge_xy: NDArray[np.float64], start: Matrix, geometry: OpenGeometry
+    ) -> bool:
+        """A refit hinge must lie near the door's plane, 0.1-2.5 m from the handle."""
+        radius = float(np.linalg.norm(start[:2, 3] - hinge_xy))
+        depth = float(geometry.plane.offsets_m(np.array([*hinge_xy, geometry.plane.point[2]]))[0])
+        return 0.1 <= radius <= 2.5 and abs(depth) <= 0.25
+
+    def _pull_drawer(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+        """Pull the held handle straight out in steps, re-aiming along the track; the base
+        steps back when the arm runs out of reach or the drawer nears the body; a drawer
+        that stops following is at the end of its slide."""
+        cfg = self.config
+        context = run.context
+        direction = geometry.plane.normal.copy()
+        start = self._gripper_world(context)
+        positions: list[NDArray[np.float64]] = []
+        pulled = 0.0
+        assisted = 0
+        end = ""
+        for _ in range(cfg.max_steps):
+            if pulled >= cfg.drawer_max_m:
+                end = "pulled the full length"
+                break
+            now = self._gripper_world(context)
+            step = min(cfg.drawer_step_m, cfg.drawer_max_m - pulled + 1e-3)
+            goal = now.copy()
+            goal[:3, 3] += step * direction
+            result = self._move_arm_world(run, goal)
+            by_base = False
+            if not result.success and (
+                result.message.startswith("unreachable") or self._near_body(run, now)
+            ):
+                base = context.base_pose_world().matrix()
+                back = base.copy()
+                back[:3, 3] += step * direction
+                result = self._base_assist(run, back)
+                by_base = True
+                assisted += 1
+            after = self._gripper_world(context)
+            positions.append(after[:3, 3])
+            gained = float((after[:3, 3] - now[:3, 3]) @ direction)
+            pulled = float((after[:3, 3] - start[:3, 3]) @ direction)
+            refit = line_from_track(start[:3, 3], positions, min_travel_m=0.05)
+            if refit is not None and float(refit @ geometry.plane.normal) > math.cos(0.35):
+                direction = refit
+            if gained < cfg.stall_fraction * step and (by_base or not result.success):
+                end = f"stopped after {pulled:.2f} m ({result.message})"
+                break
+        run.measures["pulled_m"] = round(pulled, 4)
+        run.measures["base_assist_steps"] = float(assisted)
+        if pulled >= cfg.drawer_success_m:
+            return True, f"drawer pulled {pulled:.2f} m ({end or 'step budget'})"
+        return False, f"drawer pulled only {pulled:.2f} m ({end or 'step budget'})"
+
+    def _near_body(self, run: _Run, world_T_gripper: Matrix) -> bool:
+        """Is the hand within `drawer_clear_m` of the body's front (it drags the drawer in)?"""
+        base = run.context.base_pose_world()
+        offset = world_T_gripper[:2, 3] - np.array([base.x, base.y])
+        ahead = float(offset @ np.array([math.cos(base.yaw), math.sin(base.yaw)]))
+        return ahead <= self.config.body_half_length_m + self.config.drawer_clear_m
+
+    # -- release ---------------------------------------------------------------------------
+    def _release(self, run: _Run, geometry: OpenGeometry | None, face: bool = True) -> None:
+        """Let go, back the hand and the base off, stow, stand; face the opening if asked.
+
+        Backing off before stowing matters: a stow right at an open door sweeps it shut.
+        """
+        cfg = self.config
+        context = run.context
+        robot = context.robot
+        robot.open_gripper()
+        run.clock.gripper()
+        run.holding = False
+        hand = self._gripper_world(context)
+        back = hand.copy()
+        back[:3, 3] -= cfg.retract_m * hand[:3, 2]
+        if cfg.retract_m > 0:
+            self._move_arm_world(run, back)
+        base = context.base_pose_world()
+        if cfg.retreat_m > 0:
+            retreat = SE2Pose(
+                base.x - cfg.retreat_m * math.cos(base.yaw),
+                base.y - cfg.retreat_m * math.sin(base.yaw),
+                base.yaw,
+            )
+            run.clock.add(robot.move_base(_to_odom(context, retreat)))
+        run.clock.add(robot.stow_arm())
+        run.clock.add(robot.stand())
+        if face and geometry is not None:
+            self._face_opening(run, geometry)
+
+    def _face_opening(self, run: _Run, geometry: OpenGeometry) -> None:
+        """Go to a pose in front of the opened space, facing it, for the loop's next look."""
+        context = run.context
+        n = geometry.plane.normal
+        inside = geometry.panel_centre
+        target = np.array(geometry.handle.centre if inside is None else inside, dtype=np.float64)
+        if geometry.articulation is Articulation.DRAWER:
+            pulled = run.measures.get("pulled_m", 0.0)
+            target = target + pulled * n  # the drawer now sits out of the unit
+        xy = target[:2] + self.config.view_distance_m * n[:2]
+        here = context.base_pose_world()
+        heading = math.atan2(target[1] - xy[1], target[0] - xy[0])
+        goal = SE2Pose(float(xy[0]), float(xy[1]), heading)
+        if math.hypot(goal.x - here.x, goal.y - here.y) < 0.05:
+            goal = SE2Pose(here.x, here.y, heading)
+        run.clock.add(context.navigator.go_to(goal))
