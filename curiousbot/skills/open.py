@@ -62,6 +62,14 @@ from curiousbot.skills.handle_geometry import (
     rotate_about_axis_z,
     turn_about_z,
 )
+from curiousbot.skills.open_clearance import (
+    Box2,
+    Segment2,
+    path_clear,
+    pose_clear,
+    segment_distance,
+    sight_clear,
+)
 from curiousbot.skills.open_target import (
     PANELS,
     UNITS,
@@ -124,6 +132,15 @@ class OpenConfig(BaseModel):
     door_standoff_m: float = Field(1.0, gt=0.3)  # base centre to the handle, along the normal
     door_side_m: float = Field(0.10)  # ... and sideways, away from the hinge
     drawer_standoff_m: float = Field(0.85, gt=0.3)
+    # (out, sideways) offsets tried in turn until the stand is clear of the graph's boxes
+    stand_offsets_m: tuple[tuple[float, float], ...] = (
+        (0.0, 0.0),
+        (0.0, 0.1),
+        (0.0, -0.1),
+        (0.1, 0.0),
+        (0.1, 0.15),
+        (0.1, -0.15),
+    )
     navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
 
     # -- grasp
@@ -150,12 +167,20 @@ class OpenConfig(BaseModel):
     body_half_length_m: float = Field(0.55, gt=0.0)  # the robot's footprint, for the door
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
     sweep_margin_m: float = Field(0.08, ge=0.0)
+    orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
     max_steps: int = Field(40, ge=1)
 
-    # -- release
+    # -- release and the look inside
     retract_m: float = Field(0.08, ge=0.0)
-    retreat_m: float = Field(0.45, ge=0.0)  # base backs off before stowing (a stow sweeps)
-    view_distance_m: float = Field(1.4, gt=0.0)  # base centre to the opening, for the look
+    clearance_margin_m: float = Field(0.05, ge=0.0)
+    ready_ahead_m: float = Field(0.69, gt=0.0)  # the arm's ready pose: ahead of the base
+    ready_height_m: float = Field(0.52, gt=0.0)  # ... this high, pointing down
+    hand_margin_m: float = Field(0.12, ge=0.0)  # hand to the door on its way to ready
+    retreat_steps_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45, 0.6)
+    floor_clear_m: float = Field(0.05, ge=0.0)  # boxes lower than this do not block the legs
+    door_view_camera_m: float = Field(0.85, gt=0.0)  # camera to the opening, for the look
+    drawer_view_camera_m: float = Field(0.6, gt=0.0)
+    inside_depth_m: float = Field(0.15, ge=0.0)  # what to look at: this far in from the front
 
 
 @dataclass(frozen=True)
@@ -202,6 +227,9 @@ class _Run:
     attempts: int = 0
     measures: dict[str, float] = field(default_factory=dict)
     holding: bool = False
+    arm_used: bool = False  # the arm left its stow: release and stow at the end
+    door_leaf: Segment2 | None = None  # the door as the pull left it (hinge to free edge)
+    drawer_shift_m: float = 0.0  # how far the drawer came out
 
 
 def _pose(position: NDArray[np.float64], rotation: NDArray[np.float64]) -> Matrix:
@@ -213,6 +241,12 @@ def _pose(position: NDArray[np.float64], rotation: NDArray[np.float64]) -> Matri
 
 def _to_odom(context: SkillContext, pose_world: SE2Pose) -> SE2Pose:
     return SE2Pose.from_matrix(context.to_odom(pose_world.matrix()))
+
+
+def _box_distance(pose: SE2Pose, box: Box2) -> float:
+    """Distance from the base centre to a floor box (0 inside)."""
+    gap = np.maximum(0.0, np.maximum(box.low - [pose.x, pose.y], [pose.x, pose.y] - box.high))
+    return float(np.linalg.norm(gap))
 
 
 def _horizontal(vector: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -282,7 +316,7 @@ class OpenSkill:
         )
 
         # Step in, grasp, pull, let go.
-        stand = self._grasp_stand(geometry)
+        stand = self._grasp_stand(context, geometry)
         moved = run.clock.add(context.navigator.go_to(stand))
         if not self._near(context, stand, moved):
             return self._fail(
@@ -518,16 +552,33 @@ class OpenSkill:
         return float(max(radius + 0.03, np.percentile(along, 98)))
 
     # -- approach and grasp --------------------------------------------------------------
-    def _grasp_stand(self, geometry: OpenGeometry) -> SE2Pose:
+    def _grasp_stand(self, context: SkillContext, geometry: OpenGeometry) -> SE2Pose:
+        """Where the base stands to grasp: facing the front, `*_standoff_m` out from the
+        handle (a door: `door_side_m` past it, away from the hinge); the first of a few
+        nearby poses clear of the graph's boxes (the unit and the moved parts left out)."""
         cfg = self.config
         n = geometry.plane.normal
-        xy = geometry.handle.centre[:2].copy()
+        handle_xy = geometry.handle.centre[:2]
         if geometry.articulation is Articulation.DOOR and geometry.hinge is not None:
-            away = _horizontal(np.array([*(xy - geometry.hinge.hinge_xy), 0.0]))
-            xy = xy + cfg.door_standoff_m * n[:2] + cfg.door_side_m * away[:2]
+            away = _horizontal(np.array([*(handle_xy - geometry.hinge.hinge_xy), 0.0]))[:2]
+            standoff, side = cfg.door_standoff_m, cfg.door_side_m
         else:
-            xy = xy + cfg.drawer_standoff_m * n[:2]
-        return SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-n[1], -n[0]))
+            away = geometry.plane.tangent[:2]
+            standoff, side = cfg.drawer_standoff_m, 0.0
+        yaw = math.atan2(-n[1], -n[0])
+        boxes = [
+            b for node_id, b in self._boxes(context, geometry) if node_id != geometry.parts.unit
+        ]
+        half = (cfg.body_half_length_m, cfg.body_half_width_m)
+        first: SE2Pose | None = None
+        for extra_out, extra_side in cfg.stand_offsets_m:
+            xy = handle_xy + (standoff + extra_out) * n[:2] + (side + extra_side) * away
+            pose = SE2Pose(float(xy[0]), float(xy[1]), yaw)
+            first = first or pose
+            if pose_clear(pose, *half, boxes, (), cfg.clearance_margin_m):
+                return pose
+        assert first is not None
+        return first
 
     def _tilt(self, height_m: float) -> float:
         cfg = self.config
@@ -565,6 +616,7 @@ class OpenSkill:
 
     def _move_arm_world(self, run: _Run, world_T_gripper: Matrix) -> MotionResult:
         context = run.context
+        run.arm_used = True
         return run.clock.add(context.robot.move_arm(context.to_odom(world_T_gripper)))
 
     def _gripper_world(self, context: SkillContext) -> Matrix:
@@ -616,33 +668,36 @@ class OpenSkill:
         goal = SE2Pose.from_matrix(context.to_odom(world_T_base_goal))
         return run.clock.add(context.robot.move_base(goal, self.config.base_assist_timeout_s))
 
-    def _door_reaches_body(
-        self,
-        run: _Run,
-        geometry: OpenGeometry,
+    @staticmethod
+    def _leaf(
         hinge_xy: NDArray[np.float64],
+        closed_dir: NDArray[np.float64],
+        width_m: float,
         sign: float,
         angle_rad: float,
-        handle_xy: NDArray[np.float64],
-    ) -> bool:
-        """Would the door, turned to `angle_rad` more than now, cut into the robot's
-        (inflated) footprint where it stands?"""
-        cfg = self.config
-        width = geometry.door_width_m or (geometry.hinge.radius_m if geometry.hinge else 0.5)
-        radial = handle_xy - hinge_xy
-        radial = radial / max(float(np.linalg.norm(radial)), 1e-9)
+    ) -> Segment2:
+        """The door leaf (hinge to free edge) turned `angle_rad` open from closed."""
         c, s = math.cos(sign * angle_rad), math.sin(sign * angle_rad)
-        edge_dir = np.array([c * radial[0] - s * radial[1], s * radial[0] + c * radial[1]])
-        base = run.context.base_pose_world()
-        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
-        side = np.array([-heading[1], heading[0]])
-        half_l = cfg.body_half_length_m + cfg.sweep_margin_m
-        half_w = cfg.body_half_width_m + cfg.sweep_margin_m
-        for t in np.linspace(0.0, width, 16):
-            point = hinge_xy + t * edge_dir - np.array([base.x, base.y])
-            if abs(point @ heading) <= half_l and abs(point @ side) <= half_w:
-                return True
-        return False
+        edge = np.array(
+            [c * closed_dir[0] - s * closed_dir[1], s * closed_dir[0] + c * closed_dir[1]]
+        )
+        return Segment2(hinge_xy.copy(), hinge_xy + width_m * edge)
+
+    def _leaf_hits_body(self, here: SE2Pose, leaf: Segment2) -> bool:
+        """Would the leaf reach into the robot's (inflated) footprint?"""
+        cfg = self.config
+        half = (cfg.body_half_length_m, cfg.body_half_width_m)
+        return not pose_clear(here, *half, (), [leaf], cfg.sweep_margin_m)
+
+    def _wraps(self, here: SE2Pose, leaf: Segment2, hand_next: Matrix) -> bool:
+        """Would the leaf come between the hand and the ready pose? The arm then wraps
+        round the free edge and, let go, folding it would sweep the door shut. Past that
+        point the base turns about the hinge instead, which keeps the robot's pose
+        relative to the door."""
+        cfg = self.config
+        retracted = hand_next[:2, 3] - (cfg.retract_m + 0.03) * hand_next[:2, 2]
+        ready = self._ready_pose(here)[:2, 3]
+        return segment_distance(retracted, ready, leaf.a, leaf.b) < cfg.hand_margin_m
 
     def _pull_door(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
         """Turn the held handle about the hinge, step by step, refitting the hinge from the
@@ -653,10 +708,13 @@ class OpenSkill:
         hinge_xy = geometry.hinge.hinge_xy.copy()
         sign = geometry.hinge.sign
         start = self._gripper_world(context)
+        boxes, _ = self._obstacles(run, geometry)
+        width = geometry.door_width_m or geometry.hinge.radius_m + 0.06
         track: list[Matrix] = []
         opened = 0.0
         stalls = 0
         assisted = 0
+        wrapped = False
         note = ""
         for _ in range(cfg.max_steps):
             if opened >= cfg.door_target_rad:
@@ -665,18 +723,38 @@ class OpenSkill:
             radius = float(np.linalg.norm(now[:2, 3] - hinge_xy))
             step = min(cfg.door_step_rad, cfg.door_step_arc_m / max(radius, 1e-3))
             step = min(step, cfg.door_target_rad - opened + 1e-3)
-            use_base = self._door_reaches_body(
-                run, geometry, hinge_xy, sign, opened + step, start[:2, 3]
-            )
-            moved_by = "arm"
-            if not use_base:
-                result = self._move_arm_world(run, rotate_about_axis_z(now, hinge_xy, sign * step))
-                use_base = not result.success and result.message.startswith("unreachable")
-            if use_base:
-                moved_by = "base"
-                base = context.base_pose_world().matrix()
-                result = self._base_assist(run, rotate_about_axis_z(base, hinge_xy, sign * step))
-                assisted += 1
+            hand_next = rotate_about_axis_z(now, hinge_xy, sign * step)
+            closed_dir = self._closed_direction(geometry, hinge_xy, start)
+            leaf = self._leaf(hinge_xy, closed_dir, width, sign, opened + step)
+            here = context.base_pose_world()
+            orbit = SE2Pose.from_matrix(rotate_about_axis_z(here.matrix(), hinge_xy, sign * step))
+            hits_body = self._leaf_hits_body(here, leaf)
+            arm_clean = not hits_body and not self._wraps(here, leaf, hand_next)
+            base_ok = self._drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
+            # Preference: the arm while it stays clean, else the base (the robot keeps its
+            # pose relative to the door), else the arm all the same (released later round
+            # the free edge), never the leaf into the body.
+            plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []
+            if not arm_clean and not base_ok and not hits_body:
+                plan = ["arm"]
+                wrapped = True
+            if not plan:
+                note = f"door stopped at {opened:.2f} rad: no room for the base to follow it"
+                break
+            result = MotionResult(False, "not moved")
+            moved_by = plan[0]
+            for mover in plan:
+                moved_by = mover
+                if mover == "arm":
+                    result = self._move_arm_world(run, hand_next)
+                    if result.success or not result.message.startswith("unreachable"):
+                        break
+                    if not base_ok:
+                        break
+                else:
+                    result = self._base_assist(run, orbit.matrix())
+                    assisted += 1
+                    break
             after = self._gripper_world(context)
             track.append(after)
             gained = sign * turn_about_z(now[:3, :3], after[:3, :3])
@@ -701,12 +779,23 @@ class OpenSkill:
                     break
             else:
                 stalls = 0
+        closed_dir = self._closed_direction(geometry, hinge_xy, start)
+        run.door_leaf = self._leaf(hinge_xy, closed_dir, width, sign, opened)
         run.measures["opened_rad"] = round(opened, 4)
         run.measures["base_assist_steps"] = float(assisted)
+        run.measures["arm_wrapped"] = float(wrapped)
         run.measures["hinge_radius_m"] = round(float(np.linalg.norm(start[:2, 3] - hinge_xy)), 4)
         if opened >= cfg.door_success_rad:
             return True, f"door opened {opened:.2f} rad"
         return False, note or f"door opened only {opened:.2f} rad"
+
+    @staticmethod
+    def _closed_direction(
+        geometry: OpenGeometry, hinge_xy: NDArray[np.float64], start: Matrix
+    ) -> NDArray[np.float64]:
+        """Unit (x, y) along the closed door from the hinge towards the handle."""
+        tangent = geometry.plane.tangent[:2]
+        return tangent if float((start[:2, 3] - hinge_xy) @ tangent) >= 0 else -tangent
 
     @staticmethod
     def _plausible_hinge(
@@ -758,6 +847,7 @@ class OpenSkill:
             if gained < cfg.stall_fraction * step and (by_base or not result.success):
                 end = f"stopped after {pulled:.2f} m ({result.message})"
                 break
+        run.drawer_shift_m = max(0.0, pulled)
         run.measures["pulled_m"] = round(pulled, 4)
         run.measures["base_assist_steps"] = float(assisted)
         if pulled >= cfg.drawer_success_m:
@@ -772,10 +862,45 @@ class OpenSkill:
         return ahead <= self.config.body_half_length_m + self.config.drawer_clear_m
 
     # -- release ---------------------------------------------------------------------------
-    def _release(self, run: _Run, geometry: OpenGeometry | None, face: bool = True) -> None:
-        """Let go, back the hand and the base off, stow, stand; face the opening if asked.
+    def _boxes(
+        self, context: SkillContext, geometry: OpenGeometry | None
+    ) -> list[tuple[NodeId, Box2]]:
+        """Floor boxes of the graph's nodes but the handle and panel the skill moves and
+        flat things (a blanket, a cloth: the legs step over them)."""
+        moved = set(geometry.parts.ids) - {geometry.parts.unit} if geometry is not None else set()
+        out: list[tuple[NodeId, Box2]] = []
+        for node in context.graph.non_root_nodes():
+            if node.id in moved or not node.has_bounds:
+                continue
+            assert node.bounds_min is not None and node.bounds_max is not None
+            if float(node.bounds_max[2]) < self.config.floor_clear_m:
+                continue
+            out.append((node.id, Box2(node.bounds_min[:2].copy(), node.bounds_max[:2].copy())))
+        return out
 
-        Backing off before stowing matters: a stow right at an open door sweeps it shut.
+    def _obstacles(
+        self, run: _Run, geometry: OpenGeometry | None
+    ) -> tuple[list[Box2], list[Segment2]]:
+        """Floor boxes of the graph's nodes (the moved panel and handle left out: the door
+        as the pull left it stands in as a segment, a pulled drawer as its box moved out)."""
+        graph = run.context.graph
+        boxes = [b for _, b in self._boxes(run.context, geometry)]
+        if geometry is not None and geometry.parts.panel is not None and run.drawer_shift_m:
+            panel = graph.node(geometry.parts.panel) if geometry.parts.panel in graph else None
+            if panel is not None and panel.has_bounds:
+                assert panel.bounds_min is not None and panel.bounds_max is not None
+                shift = run.drawer_shift_m * geometry.plane.normal[:2]
+                boxes.append(Box2(panel.bounds_min[:2] + shift, panel.bounds_max[:2] + shift))
+        segments = [run.door_leaf] if run.door_leaf is not None else []
+        return boxes, segments
+
+    def _release(self, run: _Run, geometry: OpenGeometry | None, face: bool = True) -> None:
+        """Let go, back off, fold the arm; then face the opening if asked.
+
+        A stow from where the hand let go swings the arm through a swung door (it sweeps
+        it shut) or a pulled drawer. So the hand first backs out along its approach, the
+        base backs off as little as needed (`_stow_plan`), the hand goes straight in to
+        the ready pose in front of the body, and only then the arm stows.
         """
         cfg = self.config
         context = run.context
@@ -783,37 +908,198 @@ class OpenSkill:
         robot.open_gripper()
         run.clock.gripper()
         run.holding = False
+        if not run.arm_used:
+            return
         hand = self._gripper_world(context)
         back = hand.copy()
         back[:3, 3] -= cfg.retract_m * hand[:3, 2]
         if cfg.retract_m > 0:
             self._move_arm_world(run, back)
-        base = context.base_pose_world()
-        if cfg.retreat_m > 0:
-            retreat = SE2Pose(
-                base.x - cfg.retreat_m * math.cos(base.yaw),
-                base.y - cfg.retreat_m * math.sin(base.yaw),
-                base.yaw,
+            hand = self._gripper_world(context)
+        boxes, segments = self._obstacles(run, geometry)
+        here = context.base_pose_world()
+        plan = self._stow_plan(here, hand[:2, 3], -hand[:2, 2], boxes, segments)
+        if plan is None:
+            log.info("open: no clear way to fold the arm from %s; stowing where it is", here)
+            log.debug(
+                "open: hand %s, boxes %s, door %s",
+                np.round(hand[:2, 3], 3).tolist(),
+                [(np.round(b.low, 2).tolist(), np.round(b.high, 2).tolist()) for b in boxes],
+                segments,
             )
-            run.clock.add(robot.move_base(_to_odom(context, retreat)))
+        else:
+            goal, route = plan
+            if math.hypot(goal.x - here.x, goal.y - here.y) > 1e-3:
+                result = robot.move_base(_to_odom(context, goal), cfg.base_assist_timeout_s)
+                run.clock.add(result)
+                log.debug("open: backed off to %s (%s)", goal, result.message)
+            for waypoint in route:
+                hand = self._gripper_world(context)
+                hand[:2, 3] = waypoint
+                result = self._move_arm_world(run, hand)
+                log.debug("open: hand round the door's edge (%s)", result.message)
+            result = self._move_arm_world(run, self._ready_pose(context.base_pose_world()))
+            log.debug("open: hand in to the ready pose (%s)", result.message)
         run.clock.add(robot.stow_arm())
-        run.clock.add(robot.stand())
+        run.arm_used = False
         if face and geometry is not None:
-            self._face_opening(run, geometry)
+            self._face_opening(run, geometry, boxes, segments)
 
-    def _face_opening(self, run: _Run, geometry: OpenGeometry) -> None:
-        """Go to a pose in front of the opened space, facing it, for the loop's next look."""
+    def _ready_pose(self, base: SE2Pose) -> Matrix:
+        """world_T_gripper of the ready pose: in front of the body, pointing down."""
+        cfg = self.config
+        forward = np.array([math.cos(base.yaw), math.sin(base.yaw), 0.0])
+        position = np.array([base.x, base.y, cfg.ready_height_m]) + cfg.ready_ahead_m * forward
+        z = -UP
+        x = -forward
+        return _pose(position, np.column_stack([x, np.cross(z, x), z]))
+
+    def _stow_plan(
+        self,
+        here: SE2Pose,
+        hand_xy: NDArray[np.float64],
+        away_xy: NDArray[np.float64],
+        boxes: list[Box2],
+        segments: list[Segment2],
+    ) -> tuple[SE2Pose, list[NDArray[np.float64]]] | None:
+        """The nearest base pose (same heading; straight back along `away_xy`, the hand's
+        way out, or a fan of headings around it, at growing distances) from which the hand
+        reaches the ready pose clear of the obstacles, directly or round a door's free
+        edge (the waypoints, x and y), the base having got there clear too."""
+        cfg = self.config
+        back = math.atan2(away_xy[1], away_xy[0])
+        straight_back = here.yaw + math.pi
+        if abs(math.remainder(back - straight_back, math.tau)) > 1.2:
+            back = straight_back
+        for distance in cfg.retreat_steps_m:
+            turns = (0.0,) if distance == 0.0 else (0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05)
+            for turn in turns:
+                heading = back + turn
+                if abs(math.remainder(heading - straight_back, math.tau)) > 1.75:
+                    continue
+                shift = distance * np.array([math.cos(heading), math.sin(heading)])
+                goal = SE2Pose(here.x + shift[0], here.y + shift[1], here.yaw)
+                if not self._hand_clear(hand_xy, hand_xy + shift, boxes, segments, 0.05):
+                    continue
+                route = self._hand_route(hand_xy + shift, goal, boxes, segments)
+                if route is None:
+                    continue
+                if distance == 0.0 or self._drive_clear(here, goal, boxes, segments):
+                    return goal, route
+        return None
+
+    def _hand_route(
+        self,
+        hand_xy: NDArray[np.float64],
+        base: SE2Pose,
+        boxes: list[Box2],
+        segments: list[Segment2],
+    ) -> list[NDArray[np.float64]] | None:
+        """Waypoints (x, y) for the hand from `hand_xy` to the ready pose of `base`: none
+        when the straight line is clear, else one round a door's free edge."""
+        cfg = self.config
+        ready = self._ready_pose(base)[:2, 3]
+        if self._hand_clear(hand_xy, ready, boxes, segments, cfg.hand_margin_m):
+            return []
+        for segment in segments:
+            along = segment.b - segment.a
+            along = along / max(float(np.linalg.norm(along)), 1e-9)
+            across = np.array([-along[1], along[0]])
+            if float(across @ (hand_xy - segment.a)) < 0:
+                across = -across  # towards the hand's side
+            for beyond, out in ((0.15, 0.1), (0.22, 0.05), (0.15, 0.2)):
+                waypoint = segment.b + beyond * along + out * across
+                if self._hand_clear(hand_xy, waypoint, boxes, segments, 0.05) and self._hand_clear(
+                    waypoint, ready, boxes, segments, cfg.hand_margin_m
+                ):
+                    return [waypoint]
+        return None
+
+    @staticmethod
+    def _hand_clear(
+        start: NDArray[np.float64],
+        end: NDArray[np.float64],
+        boxes: list[Box2],
+        segments: list[Segment2],
+        margin_m: float,
+    ) -> bool:
+        """Does the hand's straight path (x, y) keep `margin_m` from the door and out of
+        the inflated boxes (sampled every 2 cm)?"""
+        for segment in segments:
+            if segment_distance(start, end, segment.a, segment.b) < margin_m:
+                return False
+        count = max(2, math.ceil(float(np.linalg.norm(end - start)) / 0.02) + 1)
+        for k in range(count):
+            point = start + (end - start) * (k / (count - 1))
+            for box in boxes:
+                if bool(
+                    np.all(point >= box.low - margin_m) and np.all(point <= box.high + margin_m)
+                ):
+                    return False
+        return True
+
+    def _drive_clear(
+        self,
+        start: SE2Pose,
+        goal: SE2Pose,
+        boxes: list[Box2],
+        segments: list[Segment2],
+        margin_m: float | None = None,
+    ) -> bool:
+        """The goal clear of everything; the drive clear of all but what the start pose
+        already touches (the robot stands right at the furniture it acted on)."""
+        cfg = self.config
+        margin = cfg.clearance_margin_m if margin_m is None else margin_m
+        half = (cfg.body_half_length_m, cfg.body_half_width_m)
+        free_box = [b for b in boxes if pose_clear(start, *half, [b], (), margin)]
+        free_seg = [s for s in segments if pose_clear(start, *half, (), [s], margin)]
+        for box in boxes:  # touched at the start: the goal may touch it, moving away
+            if box not in free_box and _box_distance(goal, box) < _box_distance(start, box):
+                return False
+        if not pose_clear(goal, *half, free_box, free_seg, margin):
+            return False
+        return path_clear(start, goal, *half, free_box, free_seg, margin)
+
+    def _face_opening(
+        self,
+        run: _Run,
+        geometry: OpenGeometry,
+        boxes: list[Box2],
+        segments: list[Segment2],
+    ) -> None:
+        """Stand where the camera sees into what was opened, for the loop's next look: in
+        front of the opening, turned about it until the drive there, the pose and the line
+        of sight clear the swung door and the graph's boxes; else turn on the spot."""
+        cfg = self.config
         context = run.context
         n = geometry.plane.normal
         inside = geometry.panel_centre
         target = np.array(geometry.handle.centre if inside is None else inside, dtype=np.float64)
         if geometry.articulation is Articulation.DRAWER:
-            pulled = run.measures.get("pulled_m", 0.0)
-            target = target + pulled * n  # the drawer now sits out of the unit
-        xy = target[:2] + self.config.view_distance_m * n[:2]
+            target = target + run.drawer_shift_m * n[:3]  # the drawer sits out of the unit
+            camera_m = cfg.drawer_view_camera_m
+        else:
+            camera_m = cfg.door_view_camera_m
+        target = target - cfg.inside_depth_m * n[:3]
         here = context.base_pose_world()
-        heading = math.atan2(target[1] - xy[1], target[0] - xy[0])
-        goal = SE2Pose(float(xy[0]), float(xy[1]), heading)
-        if math.hypot(goal.x - here.x, goal.y - here.y) < 0.05:
-            goal = SE2Pose(here.x, here.y, heading)
-        run.clock.add(context.navigator.go_to(goal))
+        base_m = camera_m + cfg.camera_ahead_m
+        away = 1.0
+        if run.door_leaf is not None:  # prefer turning away from the swung door's side
+            leaf_mid = 0.5 * (run.door_leaf.a + run.door_leaf.b)
+            away = -1.0 if float(np.cross(n[:2], leaf_mid - target[:2])) > 0 else 1.0
+        for extra in (0.0, 0.3):
+            for turn in (0.0, 0.3, -0.3, 0.6, -0.6):
+                c, s = math.cos(away * turn), math.sin(away * turn)
+                direction = np.array([c * n[0] - s * n[1], s * n[0] + c * n[1]])
+                xy = target[:2] + (base_m + extra) * direction
+                goal = SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-direction[1], -direction[0]))
+                eye = xy - cfg.camera_ahead_m * direction
+                if not sight_clear(eye, target[:2], segments):
+                    continue
+                if self._drive_clear(here, goal, boxes, segments):
+                    run.clock.add(context.navigator.go_to(goal))
+                    return
+        heading = math.atan2(target[1] - here.y, target[0] - here.x)
+        turn_only = SE2Pose(here.x, here.y, heading)
+        if self._drive_clear(here, turn_only, boxes, segments):
+            run.clock.add(context.robot.move_base(_to_odom(context, turn_only)))
