@@ -191,8 +191,11 @@ def main() -> None:
     parser.add_argument("--scenes", default=",".join((*BUILTIN, *VARIANTS)))
     parser.add_argument("--name", choices=(*NAMES, "mixed"), default="handle")
     parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--debug", action="store_true", help="log the skill's every step")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
+    if args.debug:
+        logging.getLogger("curiousbot.skills").setLevel(logging.DEBUG)
     console = Console(width=200)
     table = Table(title=f"open skill, naming the {args.name}")
     for column in (

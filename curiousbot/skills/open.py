@@ -160,12 +160,14 @@ class OpenConfig(BaseModel):
     hinge_refit_rad: float = Field(0.15, gt=0.0)  # refit the hinge once turned this far
     drawer_step_m: float = Field(0.05, gt=0.0)
     drawer_max_m: float = Field(0.75, gt=0.0)
-    drawer_success_m: float = Field(0.12, gt=0.0)  # pulled at least this far ...
+    drawer_success_m: float = Field(0.12, gt=0.0)  # pulled at least this far
+    drawer_turn_is_door_rad: float = Field(0.06, gt=0.0)  # a pulled handle turning: a door
     drawer_clear_m: float = Field(0.15, ge=0.0)  # handle this close to the body: base steps back
     stall_fraction: float = Field(0.3, gt=0.0, lt=1.0)  # moved less of a step: stalled
     base_assist_timeout_s: float = Field(4.0, gt=0.0)
     body_half_length_m: float = Field(0.55, gt=0.0)  # the robot's footprint, for the door
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
+    body_top_m: float = Field(0.8, gt=0.0)  # what starts higher, the body passes under
     sweep_margin_m: float = Field(0.08, ge=0.0)
     orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
     max_steps: int = Field(40, ge=1)
@@ -195,6 +197,18 @@ class OpenGeometry:
     door_width_m: float | None  # hinge to the free edge
     panel_centre: NDArray[np.float64] | None
     votes: dict[str, float]
+
+
+@dataclass(frozen=True)
+class _PullOutcome:
+    """How a pull ended; `switch_to` when the track said the articulation is the other
+    one (with the hinge fit to it, and the progress so far: rad or m)."""
+
+    ok: bool
+    message: str
+    switch_to: Articulation | None = None
+    hinge: HingeEstimate | None = None
+    progress: float = 0.0
 
 
 @dataclass
@@ -326,10 +340,7 @@ class OpenSkill:
         if not grasped:
             reason = FailureReason.UNREACHABLE if why == "unreachable" else FailureReason.NO_GRASP
             return self._fail(run, reason, f"no grasp on handle {parts.handle!r} ({why})", geometry)
-        if geometry.articulation is Articulation.DOOR:
-            ok, message = self._pull_door(run, geometry)
-        else:
-            ok, message = self._pull_drawer(run, geometry)
+        ok, message = self._pull(run, geometry)
         if not ok:
             reason = FailureReason.SLIPPED if "slipped" in message else FailureReason.BLOCKED
             return self._fail(run, reason, message, geometry)
@@ -699,49 +710,80 @@ class OpenSkill:
         ready = self._ready_pose(here)[:2, 3]
         return segment_distance(retracted, ready, leaf.a, leaf.b) < cfg.hand_margin_m
 
-    def _pull_door(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+    def _pull(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+        """Pull as the articulation estimate says; if the handle's track says otherwise
+        (a drawer's handle turning about a hinge, a door's refusing to), switch once."""
+        articulation, hinge = geometry.articulation, geometry.hinge
+        already = 0.0
+        allow_switch = True
+        while True:
+            if articulation is Articulation.DOOR:
+                assert hinge is not None
+                outcome = self._pull_door(run, geometry, hinge, already, allow_switch)
+            else:
+                outcome = self._pull_drawer(run, geometry, already, allow_switch)
+            if outcome.switch_to is None:
+                return outcome.ok, outcome.message
+            log.info("open: the handle's track says %s; pulling as one", outcome.switch_to.value)
+            run.measures["switched"] = 1.0
+            run.measures["door"] = float(outcome.switch_to is Articulation.DOOR)
+            articulation, already, allow_switch = outcome.switch_to, outcome.progress, False
+            if articulation is Articulation.DOOR:
+                hinge = outcome.hinge or estimate_hinge(
+                    self._points(run.context, geometry.parts.panel), geometry.handle, geometry.plane
+                )
+
+    def _pull_door(
+        self,
+        run: _Run,
+        geometry: OpenGeometry,
+        hinge: HingeEstimate,
+        already_rad: float,
+        allow_switch: bool,
+    ) -> _PullOutcome:
         """Turn the held handle about the hinge, step by step, refitting the hinge from the
-        gripper's track; the base takes over when the arm cannot."""
+        gripper's track; the base takes over when the arm should not or cannot go on.
+        `already_rad`: how far the door was open when this pull began."""
         cfg = self.config
         context = run.context
-        assert geometry.hinge is not None
-        hinge_xy = geometry.hinge.hinge_xy.copy()
-        sign = geometry.hinge.sign
+        hinge_xy = hinge.hinge_xy.copy()
+        sign = hinge.sign
         start = self._gripper_world(context)
         boxes, _ = self._obstacles(run, geometry)
-        width = geometry.door_width_m or geometry.hinge.radius_m + 0.06
+        width = geometry.door_width_m or hinge.radius_m + 0.06
+        closed_dir = self._closed_direction(geometry, hinge_xy, start)
         track: list[Matrix] = []
-        opened = 0.0
+        opened = 0.0  # since this pull began
+        commanded = 0.0
         stalls = 0
         assisted = 0
         wrapped = False
         note = ""
+        result = MotionResult(False, "not moved")
         for _ in range(cfg.max_steps):
-            if opened >= cfg.door_target_rad:
+            total = already_rad + opened
+            if total >= cfg.door_target_rad:
                 break
             now = self._gripper_world(context)
             radius = float(np.linalg.norm(now[:2, 3] - hinge_xy))
             step = min(cfg.door_step_rad, cfg.door_step_arc_m / max(radius, 1e-3))
-            step = min(step, cfg.door_target_rad - opened + 1e-3)
+            step = min(step, cfg.door_target_rad - total + 1e-3)
             hand_next = rotate_about_axis_z(now, hinge_xy, sign * step)
-            closed_dir = self._closed_direction(geometry, hinge_xy, start)
-            leaf = self._leaf(hinge_xy, closed_dir, width, sign, opened + step)
+            leaf = self._leaf(hinge_xy, closed_dir, width, sign, total + step)
             here = context.base_pose_world()
             orbit = SE2Pose.from_matrix(rotate_about_axis_z(here.matrix(), hinge_xy, sign * step))
             hits_body = self._leaf_hits_body(here, leaf)
             arm_clean = not hits_body and not self._wraps(here, leaf, hand_next)
             base_ok = self._drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
             # Preference: the arm while it stays clean, else the base (the robot keeps its
-            # pose relative to the door), else the arm all the same (released later round
-            # the free edge), never the leaf into the body.
+            # pose relative to the door), else the arm all the same (let go later round the
+            # free edge), never the leaf into the body.
             plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []
-            if not arm_clean and not base_ok and not hits_body:
-                plan = ["arm"]
-                wrapped = True
+            if not plan and not hits_body:
+                plan, wrapped = ["arm"], True
             if not plan:
-                note = f"door stopped at {opened:.2f} rad: no room for the base to follow it"
+                note = f"door stopped at {total:.2f} rad: no room for the base to follow it"
                 break
-            result = MotionResult(False, "not moved")
             moved_by = plan[0]
             for mover in plan:
                 moved_by = mover
@@ -755,6 +797,7 @@ class OpenSkill:
                     result = self._base_assist(run, orbit.matrix())
                     assisted += 1
                     break
+            commanded += step
             after = self._gripper_world(context)
             track.append(after)
             gained = sign * turn_about_z(now[:3, :3], after[:3, :3])
@@ -764,30 +807,35 @@ class OpenSkill:
                 moved_by,
                 gained,
                 step,
-                opened,
+                already_rad + opened,
                 result.message,
             )
+            out_m = float((after[:3, 3] - start[:3, 3]) @ geometry.plane.normal)
+            if allow_switch and commanded >= 0.15 and opened < 0.4 * commanded and out_m > 0.03:
+                # Pulled out but hardly turned: the handle slides, it is a drawer.
+                return _PullOutcome(False, "", Articulation.DRAWER, None, out_m)
             if opened >= cfg.hinge_refit_rad:
                 refit = hinge_from_track(start, track, min_turn_rad=0.5 * cfg.hinge_refit_rad)
                 if refit is not None and self._plausible_hinge(refit, start, geometry):
                     hinge_xy = refit
                     sign = opening_sign(hinge_xy, start[:2, 3], geometry.plane.normal)
+                    closed_dir = self._closed_direction(geometry, hinge_xy, start)
             if gained < cfg.stall_fraction * step:
                 stalls += 1
                 if stalls >= 2:
-                    note = f"door stopped at {opened:.2f} rad ({result.message})"
+                    note = f"door stopped at {already_rad + opened:.2f} rad ({result.message})"
                     break
             else:
                 stalls = 0
-        closed_dir = self._closed_direction(geometry, hinge_xy, start)
-        run.door_leaf = self._leaf(hinge_xy, closed_dir, width, sign, opened)
-        run.measures["opened_rad"] = round(opened, 4)
-        run.measures["base_assist_steps"] = float(assisted)
+        total = already_rad + opened
+        run.door_leaf = self._leaf(hinge_xy, closed_dir, width, sign, total)
+        run.measures["opened_rad"] = round(total, 4)
+        run.measures["base_assist_steps"] = run.measures.get("base_assist_steps", 0.0) + assisted
         run.measures["arm_wrapped"] = float(wrapped)
         run.measures["hinge_radius_m"] = round(float(np.linalg.norm(start[:2, 3] - hinge_xy)), 4)
-        if opened >= cfg.door_success_rad:
-            return True, f"door opened {opened:.2f} rad"
-        return False, note or f"door opened only {opened:.2f} rad"
+        if total >= cfg.door_success_rad:
+            return _PullOutcome(True, f"door opened {total:.2f} rad")
+        return _PullOutcome(False, note or f"door opened only {total:.2f} rad")
 
     @staticmethod
     def _closed_direction(
@@ -806,24 +854,29 @@ class OpenSkill:
         depth = float(geometry.plane.offsets_m(np.array([*hinge_xy, geometry.plane.point[2]]))[0])
         return 0.1 <= radius <= 2.5 and abs(depth) <= 0.25
 
-    def _pull_drawer(self, run: _Run, geometry: OpenGeometry) -> tuple[bool, str]:
+    def _pull_drawer(
+        self, run: _Run, geometry: OpenGeometry, already_m: float, allow_switch: bool
+    ) -> _PullOutcome:
         """Pull the held handle straight out in steps, re-aiming along the track; the base
         steps back when the arm runs out of reach or the drawer nears the body; a drawer
-        that stops following is at the end of its slide."""
+        that stops following has reached the end of its slide. A handle that turns as it
+        comes out hangs on a hinge: then the hinge is fit to the track and it is a door.
+        `already_m`: how far the handle had come out when this pull began."""
         cfg = self.config
         context = run.context
         direction = geometry.plane.normal.copy()
         start = self._gripper_world(context)
-        positions: list[NDArray[np.float64]] = []
+        track: list[Matrix] = []
         pulled = 0.0
         assisted = 0
         end = ""
+        result = MotionResult(False, "not moved")
         for _ in range(cfg.max_steps):
-            if pulled >= cfg.drawer_max_m:
+            if already_m + pulled >= cfg.drawer_max_m:
                 end = "pulled the full length"
                 break
             now = self._gripper_world(context)
-            step = min(cfg.drawer_step_m, cfg.drawer_max_m - pulled + 1e-3)
+            step = min(cfg.drawer_step_m, cfg.drawer_max_m - already_m - pulled + 1e-3)
             goal = now.copy()
             goal[:3, 3] += step * direction
             result = self._move_arm_world(run, goal)
@@ -838,21 +891,40 @@ class OpenSkill:
                 by_base = True
                 assisted += 1
             after = self._gripper_world(context)
-            positions.append(after[:3, 3])
+            track.append(after)
+            turned = turn_about_z(start[:3, :3], after[:3, :3])
+            log.debug(
+                "drawer step: at %s, turned %.3f rad, aside %.4f m (%s)",
+                np.round(after[:3, 3] - start[:3, 3], 3),
+                turned,
+                float((after[:3, 3] - start[:3, 3]) @ geometry.plane.tangent),
+                result.message,
+            )
             gained = float((after[:3, 3] - now[:3, 3]) @ direction)
             pulled = float((after[:3, 3] - start[:3, 3]) @ direction)
-            refit = line_from_track(start[:3, 3], positions, min_travel_m=0.05)
-            if refit is not None and float(refit @ geometry.plane.normal) > math.cos(0.35):
-                direction = refit
+            if allow_switch and abs(turned) >= cfg.drawer_turn_is_door_rad:
+                refit = hinge_from_track(start, track, min_turn_rad=0.5 * abs(turned))
+                hinge = None
+                if refit is not None and self._plausible_hinge(refit, start, geometry):
+                    radius = float(np.linalg.norm(start[:2, 3] - refit))
+                    sign = opening_sign(refit, start[:2, 3], geometry.plane.normal)
+                    hinge = HingeEstimate(refit, radius, sign)
+                return _PullOutcome(False, "", Articulation.DOOR, hinge, abs(turned))
+            refit_line = line_from_track(start[:3, 3], [t[:3, 3] for t in track], min_travel_m=0.05)
+            if refit_line is not None and float(refit_line @ geometry.plane.normal) > math.cos(
+                0.35
+            ):
+                direction = refit_line
             if gained < cfg.stall_fraction * step and (by_base or not result.success):
-                end = f"stopped after {pulled:.2f} m ({result.message})"
+                end = f"stopped after {already_m + pulled:.2f} m ({result.message})"
                 break
-        run.drawer_shift_m = max(0.0, pulled)
-        run.measures["pulled_m"] = round(pulled, 4)
-        run.measures["base_assist_steps"] = float(assisted)
-        if pulled >= cfg.drawer_success_m:
-            return True, f"drawer pulled {pulled:.2f} m ({end or 'step budget'})"
-        return False, f"drawer pulled only {pulled:.2f} m ({end or 'step budget'})"
+        total = already_m + max(0.0, pulled)
+        run.drawer_shift_m = total
+        run.measures["pulled_m"] = round(total, 4)
+        run.measures["base_assist_steps"] = run.measures.get("base_assist_steps", 0.0) + assisted
+        if total >= cfg.drawer_success_m:
+            return _PullOutcome(True, f"drawer pulled {total:.2f} m ({end or 'step budget'})")
+        return _PullOutcome(False, f"drawer pulled only {total:.2f} m ({end or 'step budget'})")
 
     def _near_body(self, run: _Run, world_T_gripper: Matrix) -> bool:
         """Is the hand within `drawer_clear_m` of the body's front (it drags the drawer in)?"""
@@ -875,7 +947,9 @@ class OpenSkill:
             assert node.bounds_min is not None and node.bounds_max is not None
             if float(node.bounds_max[2]) < self.config.floor_clear_m:
                 continue
-            out.append((node.id, Box2(node.bounds_min[:2].copy(), node.bounds_max[:2].copy())))
+            low, high = node.bounds_min, node.bounds_max
+            box = Box2(low[:2].copy(), high[:2].copy(), float(low[2]), float(high[2]))
+            out.append((node.id, box))
         return out
 
     def _obstacles(
@@ -888,9 +962,15 @@ class OpenSkill:
         if geometry is not None and geometry.parts.panel is not None and run.drawer_shift_m:
             panel = graph.node(geometry.parts.panel) if geometry.parts.panel in graph else None
             if panel is not None and panel.has_bounds:
+                # The drawer as it stands out of the unit: from its front where it was to
+                # where the pull left it (the graph saw the front only).
                 assert panel.bounds_min is not None and panel.bounds_max is not None
                 shift = run.drawer_shift_m * geometry.plane.normal[:2]
-                boxes.append(Box2(panel.bounds_min[:2] + shift, panel.bounds_max[:2] + shift))
+                low, high = panel.bounds_min[:2], panel.bounds_max[:2]
+                heights = (float(panel.bounds_min[2]), float(panel.bounds_max[2]))
+                boxes.append(
+                    Box2(np.minimum(low, low + shift), np.maximum(high, high + shift), *heights)
+                )
         segments = [run.door_leaf] if run.door_leaf is not None else []
         return boxes, segments
 
@@ -911,19 +991,23 @@ class OpenSkill:
         if not run.arm_used:
             return
         hand = self._gripper_world(context)
-        back = hand.copy()
-        back[:3, 3] -= cfg.retract_m * hand[:3, 2]
         if cfg.retract_m > 0:
-            self._move_arm_world(run, back)
+            # Out along the approach, else straight out horizontally (a tilted hand low
+            # down may not reach back up along its axis).
+            for direction in (-hand[:3, 2], -_horizontal(hand[:3, 2])):
+                back = hand.copy()
+                back[:3, 3] += cfg.retract_m * direction
+                if self._move_arm_world(run, back).success:
+                    break
             hand = self._gripper_world(context)
         boxes, segments = self._obstacles(run, geometry)
         here = context.base_pose_world()
-        plan = self._stow_plan(here, hand[:2, 3], -hand[:2, 2], boxes, segments)
+        plan = self._stow_plan(here, hand[:3, 3], -hand[:2, 2], boxes, segments)
         if plan is None:
             log.info("open: no clear way to fold the arm from %s; stowing where it is", here)
             log.debug(
                 "open: hand %s, boxes %s, door %s",
-                np.round(hand[:2, 3], 3).tolist(),
+                np.round(hand[:3, 3], 3).tolist(),
                 [(np.round(b.low, 2).tolist(), np.round(b.high, 2).tolist()) for b in boxes],
                 segments,
             )
@@ -935,7 +1019,7 @@ class OpenSkill:
                 log.debug("open: backed off to %s (%s)", goal, result.message)
             for waypoint in route:
                 hand = self._gripper_world(context)
-                hand[:2, 3] = waypoint
+                hand[:3, 3] = waypoint
                 result = self._move_arm_world(run, hand)
                 log.debug("open: hand round the door's edge (%s)", result.message)
             result = self._move_arm_world(run, self._ready_pose(context.base_pose_world()))
@@ -957,15 +1041,15 @@ class OpenSkill:
     def _stow_plan(
         self,
         here: SE2Pose,
-        hand_xy: NDArray[np.float64],
+        hand: NDArray[np.float64],
         away_xy: NDArray[np.float64],
         boxes: list[Box2],
         segments: list[Segment2],
     ) -> tuple[SE2Pose, list[NDArray[np.float64]]] | None:
         """The nearest base pose (same heading; straight back along `away_xy`, the hand's
         way out, or a fan of headings around it, at growing distances) from which the hand
-        reaches the ready pose clear of the obstacles, directly or round a door's free
-        edge (the waypoints, x and y), the base having got there clear too."""
+        (at `hand`, x y z) reaches the ready pose clear of the obstacles, directly or round
+        a door's free edge (the waypoints), the base having got there clear too."""
         cfg = self.config
         back = math.atan2(away_xy[1], away_xy[0])
         straight_back = here.yaw + math.pi
@@ -977,11 +1061,11 @@ class OpenSkill:
                 heading = back + turn
                 if abs(math.remainder(heading - straight_back, math.tau)) > 1.75:
                     continue
-                shift = distance * np.array([math.cos(heading), math.sin(heading)])
+                shift = distance * np.array([math.cos(heading), math.sin(heading), 0.0])
                 goal = SE2Pose(here.x + shift[0], here.y + shift[1], here.yaw)
-                if not self._hand_clear(hand_xy, hand_xy + shift, boxes, segments, 0.05):
+                if not self._hand_clear(hand, hand + shift, boxes, segments, 0.05):
                     continue
-                route = self._hand_route(hand_xy + shift, goal, boxes, segments)
+                route = self._hand_route(hand + shift, goal, boxes, segments)
                 if route is None:
                     continue
                 if distance == 0.0 or self._drive_clear(here, goal, boxes, segments):
@@ -990,26 +1074,26 @@ class OpenSkill:
 
     def _hand_route(
         self,
-        hand_xy: NDArray[np.float64],
+        hand: NDArray[np.float64],
         base: SE2Pose,
         boxes: list[Box2],
         segments: list[Segment2],
     ) -> list[NDArray[np.float64]] | None:
-        """Waypoints (x, y) for the hand from `hand_xy` to the ready pose of `base`: none
-        when the straight line is clear, else one round a door's free edge."""
+        """Waypoints (x, y, z) for the hand to the ready pose of `base`: none when the
+        straight line is clear, else one round a door's free edge (at the hand's height)."""
         cfg = self.config
-        ready = self._ready_pose(base)[:2, 3]
-        if self._hand_clear(hand_xy, ready, boxes, segments, cfg.hand_margin_m):
+        ready = self._ready_pose(base)[:3, 3]
+        if self._hand_clear(hand, ready, boxes, segments, cfg.hand_margin_m):
             return []
         for segment in segments:
             along = segment.b - segment.a
             along = along / max(float(np.linalg.norm(along)), 1e-9)
             across = np.array([-along[1], along[0]])
-            if float(across @ (hand_xy - segment.a)) < 0:
+            if float(across @ (hand[:2] - segment.a)) < 0:
                 across = -across  # towards the hand's side
             for beyond, out in ((0.15, 0.1), (0.22, 0.05), (0.15, 0.2)):
-                waypoint = segment.b + beyond * along + out * across
-                if self._hand_clear(hand_xy, waypoint, boxes, segments, 0.05) and self._hand_clear(
+                waypoint = np.array([*(segment.b + beyond * along + out * across), hand[2]])
+                if self._hand_clear(hand, waypoint, boxes, segments, 0.05) and self._hand_clear(
                     waypoint, ready, boxes, segments, cfg.hand_margin_m
                 ):
                     return [waypoint]
@@ -1023,18 +1107,28 @@ class OpenSkill:
         segments: list[Segment2],
         margin_m: float,
     ) -> bool:
-        """Does the hand's straight path (x, y) keep `margin_m` from the door and out of
-        the inflated boxes (sampled every 2 cm)?"""
+        """Does the hand's straight path (x, y, z) keep `margin_m` from the door (all its
+        height) and out of the inflated boxes at their heights (sampled every 2 cm)? The
+        wrist rides up to 0.15 m above the fingertips."""
         for segment in segments:
-            if segment_distance(start, end, segment.a, segment.b) < margin_m:
+            if segment_distance(start[:2], end[:2], segment.a, segment.b) < margin_m:
                 return False
-        count = max(2, math.ceil(float(np.linalg.norm(end - start)) / 0.02) + 1)
+        length = float(np.linalg.norm(end - start))
+        count = max(2, math.ceil(length / 0.02) + 1)
+
+        def depth(point: NDArray[np.float64], box: Box2) -> float:
+            """How far inside the inflated box the point is (negative: outside)."""
+            low = np.array([*(box.low - margin_m), box.z_low - 0.15])
+            high = np.array([*(box.high + margin_m), box.z_high + 0.05])
+            return float(np.min(np.minimum(point - low, high - point)))
+
+        # The hand starts right at what it let go of: a box it starts in only must not
+        # be entered deeper.
+        start_depth = {id(b): max(0.0, depth(start, b)) for b in boxes}
         for k in range(count):
             point = start + (end - start) * (k / (count - 1))
             for box in boxes:
-                if bool(
-                    np.all(point >= box.low - margin_m) and np.all(point <= box.high + margin_m)
-                ):
+                if depth(point, box) > start_depth[id(box)] + 1e-3:
                     return False
         return True
 
@@ -1051,6 +1145,7 @@ class OpenSkill:
         cfg = self.config
         margin = cfg.clearance_margin_m if margin_m is None else margin_m
         half = (cfg.body_half_length_m, cfg.body_half_width_m)
+        boxes = [b for b in boxes if b.z_low < cfg.body_top_m]  # the body passes under
         free_box = [b for b in boxes if pose_clear(start, *half, [b], (), margin)]
         free_seg = [s for s in segments if pose_clear(start, *half, (), [s], margin)]
         for box in boxes:  # touched at the start: the goal may touch it, moving away
@@ -1086,7 +1181,8 @@ class OpenSkill:
         away = 1.0
         if run.door_leaf is not None:  # prefer turning away from the swung door's side
             leaf_mid = 0.5 * (run.door_leaf.a + run.door_leaf.b)
-            away = -1.0 if float(np.cross(n[:2], leaf_mid - target[:2])) > 0 else 1.0
+            rel = leaf_mid - target[:2]
+            away = -1.0 if float(n[0] * rel[1] - n[1] * rel[0]) > 0 else 1.0
         for extra in (0.0, 0.3):
             for turn in (0.0, 0.3, -0.3, 0.6, -0.6):
                 c, s = math.cos(away * turn), math.sin(away * turn)

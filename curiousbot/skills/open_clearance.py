@@ -23,10 +23,13 @@ Point = NDArray[np.float64]
 
 @dataclass(frozen=True, eq=False)
 class Box2:
-    """An axis-aligned floor rectangle (a node's bounds seen from above)."""
+    """An axis-aligned floor rectangle (a node's bounds seen from above) and the heights
+    it spans (for what passes over it, like a hand)."""
 
     low: Point
     high: Point
+    z_low: float = -math.inf
+    z_high: float = math.inf
 
 
 @dataclass(frozen=True, eq=False)

@@ -83,10 +83,17 @@ class PartResolver:
     def category(self, node_id: NodeId) -> str | None:
         return self.affordances.category(self.graph.node(node_id).label)
 
-    def _of_parent(self, node_id: NodeId, categories: tuple[str, ...]) -> NodeId | None:
+    def _of_parent(
+        self, node_id: NodeId, categories: tuple[str, ...], gap_m: float
+    ) -> NodeId | None:
+        """The `of` parent of these categories, if its box still touches the node's (a
+        part the constructor moved onto another detection keeps its old link)."""
+        node = self.graph.node(node_id)
         for parent, relation in self.graph.parents(node_id):
             if relation is Relation.OF and self.category(parent) in categories:
-                return parent
+                gap = _gap_m(node, self.graph.node(parent))
+                if gap <= gap_m or math.isinf(gap):
+                    return parent
         return None
 
     def _touching(
@@ -109,14 +116,14 @@ class PartResolver:
         )
 
     def panel_of(self, handle: NodeId) -> NodeId | None:
-        linked = self._of_parent(handle, PANELS)
+        linked = self._of_parent(handle, PANELS, self.touch_gap_m)
         if linked is not None:
             return linked
         near = self._touching(self.graph.node(handle), PANELS)
         return near[0].id if near else None
 
     def unit_of(self, part: NodeId) -> NodeId | None:
-        linked = self._of_parent(part, UNITS)
+        linked = self._of_parent(part, UNITS, 2 * self.touch_gap_m)
         if linked is not None:
             return linked
         for parent, relation in self.graph.parents(part):  # a handle of a door of a unit

@@ -1,0 +1,497 @@
+"""The `open` program on a kinematic fake robot: target resolution, articulation, the arc
+and line pulls with their re-estimation, grasp retries and the failure paths.
+
+The fake robot (no simulator) moves exactly where it is told, except what it holds: a
+fake door keeps its handle on the true arc about the true hinge, a fake drawer on its
+slide up to its travel. The graph the program reads is built from synthetic points that
+may disagree with the truth (a hinge a few centimetres off, a bar deeper than it looks),
+so the tests check that the program corrects itself from how the handle actually moved.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from curiousbot.graph.node import ObjectNode
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.relation import Relation
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import (
+    CameraIntrinsics,
+    Frame,
+    GraspResult,
+    MotionResult,
+    SE2Pose,
+)
+from curiousbot.skills.base import FailureReason, SkillContext, SkillProgram
+from curiousbot.skills.handle_geometry import rotate_about_axis_z
+from curiousbot.skills.open import Articulation, OpenConfig, OpenSkill
+from curiousbot.skills.open_target import PartResolver
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+# -- the fake world -------------------------------------------------------------------------
+@dataclass
+class FakeDoor:
+    """A vertical-hinged door: its handle bar centre at `bar` when closed, turning about
+    `hinge_xy` by `sign` (-1 clockwise seen from above) as it opens, up to `max_rad`."""
+
+    hinge_xy: np.ndarray
+    bar: np.ndarray
+    sign: float = -1.0
+    max_rad: float = 2.0
+    angle: float = 0.0
+
+    def handle_pose(self) -> np.ndarray:
+        return rotate_about_axis_z(_at(self.bar), self.hinge_xy, self.sign * self.angle)
+
+    def follow(self, wanted_xyz: np.ndarray) -> None:
+        closed = self.bar[:2] - self.hinge_xy
+        now = wanted_xyz[:2] - self.hinge_xy
+        turn = math.atan2(closed[0] * now[1] - closed[1] * now[0], closed @ now)
+        self.angle = float(np.clip(self.sign * turn, 0.0, self.max_rad))
+
+
+@dataclass
+class FakeDrawer:
+    """A drawer sliding out along `normal` from its closed bar position, up to `travel_m`."""
+
+    bar: np.ndarray
+    normal: np.ndarray
+    travel_m: float
+    out_m: float = 0.0
+
+    def handle_pose(self) -> np.ndarray:
+        return _at(self.bar + self.out_m * self.normal)
+
+    def follow(self, wanted_xyz: np.ndarray) -> None:
+        out = float((wanted_xyz - self.bar) @ self.normal)
+        self.out_m = float(np.clip(out, 0.0, self.travel_m))
+
+
+def _at(position: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, :3] = np.eye(3) if rotation is None else rotation
+    pose[:3, 3] = position
+    return pose
+
+
+@dataclass
+class FakeRobot:
+    """A kinematic robot: the base and the hand go where commanded (within `reach_m` of
+    the base), unless the hand holds the fake door or drawer, which constrains it."""
+
+    base: SE2Pose
+    articulated: FakeDoor | FakeDrawer | None = None
+    grasp_depth_window_m: tuple[float, float] = (-0.006, 0.02)  # TCP past the bar centre
+    never_holds: bool = False
+    reach_m: float = 1.3
+    hand: np.ndarray = field(default_factory=lambda: np.eye(4))
+    holding: bool = False
+    stowed: bool = True
+    gripper_open: bool = True
+    log: list[str] = field(default_factory=list)
+    _grasp_offset: np.ndarray | None = None  # hand in the handle's frame when grasped
+
+    def __post_init__(self) -> None:
+        self.hand = self._stow_pose()
+
+    def _stow_pose(self) -> np.ndarray:
+        forward = np.array([math.cos(self.base.yaw), math.sin(self.base.yaw), 0.0])
+        return _at(np.array([self.base.x, self.base.y, 0.7]) + 0.4 * forward)
+
+    # sensing
+    def cameras(self) -> list[str]:
+        return ["front"]
+
+    def observe(self, camera: str = "front") -> Frame:
+        intrinsics = CameraIntrinsics.from_fov(32, 24, math.radians(87.0))
+        return Frame(
+            np.zeros((24, 32, 3), np.uint8),
+            np.zeros((24, 32), np.float32),  # no depth: the program keeps the graph's view
+            intrinsics,
+            0.0,
+            np.eye(4),
+        )
+
+    def odometry(self) -> SE2Pose:
+        return self.base
+
+    def gripper_pose(self) -> np.ndarray:
+        return self.hand.copy()
+
+    # the articulated part
+    def _handle_pose(self) -> np.ndarray:
+        assert self.articulated is not None
+        return self.articulated.handle_pose()
+
+    def _constrain(self, wanted: np.ndarray) -> np.ndarray:
+        """Move the held part as close as it goes to where the hand is wanted."""
+        assert self.articulated is not None and self._grasp_offset is not None
+        self.articulated.follow((wanted @ np.linalg.inv(self._grasp_offset))[:3, 3])
+        return self._handle_pose() @ self._grasp_offset
+
+    # motions
+    def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+        moved = goal.matrix() @ np.linalg.inv(self.base.matrix())
+        self.base = goal
+        self.log.append("move_base")
+        if self.holding:
+            wanted = moved @ self.hand
+            self.hand = self._constrain(wanted)
+            error = float(np.linalg.norm(self.hand[:3, 3] - wanted[:3, 3]))
+            if error > 0.03:
+                return MotionResult(False, f"timeout, {error:.3f} m off", error, 1.0)
+        elif not self.stowed:
+            self.hand = moved @ self.hand
+        return MotionResult(True, "reached", 0.0, 1.0)
+
+    def move_arm(self, world_T_gripper: np.ndarray, timeout_s: float = 10.0) -> MotionResult:
+        target = np.asarray(world_T_gripper, dtype=float)
+        self.log.append("move_arm")
+        reach = math.hypot(target[0, 3] - self.base.x, target[1, 3] - self.base.y)
+        if reach > self.reach_m:
+            return MotionResult(False, "unreachable: IK stopped 0.1 m from the pose", 0.1, 0.0)
+        self.stowed = False
+        if self.holding:
+            self.hand = self._constrain(target)
+            error = float(np.linalg.norm(self.hand[:3, 3] - target[:3, 3]))
+            if error > 0.02:
+                return MotionResult(False, f"blocked: {error:.3f} m off", error, 0.5)
+            return MotionResult(True, "reached", error, 0.5)
+        self.hand = target
+        return MotionResult(True, "reached", 0.0, 0.5)
+
+    def stow_arm(self) -> MotionResult:
+        assert not self.holding, "stowing while holding"
+        self.stowed = True
+        self.hand = self._stow_pose()
+        self.log.append("stow_arm")
+        return MotionResult(True, "reached", 0.0, 1.0)
+
+    def open_gripper(self) -> GraspResult:
+        self.holding, self.gripper_open = False, True
+        self.log.append("open_gripper")
+        return GraspResult(False, 0.15, "open")
+
+    def close_gripper(self) -> GraspResult:
+        self.gripper_open = False
+        self.log.append("close_gripper")
+        if self.never_holds or self.articulated is None:
+            return GraspResult(False, 0.0, "closed on nothing")
+        handle = self._handle_pose()
+        offset = self.hand[:3, 3] - handle[:3, 3]
+        approach = self.hand[:3, 2]
+        deeper = float(offset @ approach)
+        aside = float(np.linalg.norm(offset - deeper * approach))
+        low, high = self.grasp_depth_window_m
+        if low <= deeper <= high and aside < 0.04:
+            self.holding = True
+            self._grasp_offset = np.linalg.inv(handle) @ self.hand
+            return GraspResult(True, 0.016, "holding")
+        return GraspResult(False, 0.0, "closed on nothing")
+
+    def sit(self) -> MotionResult:
+        return MotionResult(True, "reached")
+
+    def stand(self) -> MotionResult:
+        return MotionResult(True, "reached")
+
+
+class FakeNavigator:
+    def __init__(self, robot: FakeRobot) -> None:
+        self.robot = robot
+
+    def go_to(
+        self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0
+    ) -> MotionResult:
+        return self.robot.move_base(goal, timeout_s)
+
+
+def _context(robot: FakeRobot, graph: ObjectGraph) -> SkillContext:
+    return SkillContext(
+        robot=robot,
+        graph=graph,
+        look=robot.observe,
+        world_T_odom=lambda: np.eye(4),
+        navigator=FakeNavigator(robot),
+    )
+
+
+# -- synthetic graphs -----------------------------------------------------------------------
+def _plane_points(
+    rng: np.random.Generator, y: tuple[float, float], z: tuple[float, float], x: float, n: int
+) -> np.ndarray:
+    return np.column_stack(
+        [
+            np.full(n, x) + rng.normal(0.0, 0.002, n),
+            rng.uniform(*y, n),
+            rng.uniform(*z, n),
+        ]
+    )
+
+
+def _bar_points(
+    rng: np.random.Generator, centre: np.ndarray, axis: np.ndarray, length: float
+) -> np.ndarray:
+    s = rng.uniform(-length / 2, length / 2, 80)
+    across = np.cross(np.array([-1.0, 0.0, 0.0]), axis)
+    w = rng.uniform(-0.008, 0.008, 80)
+    face = centre + np.array([-0.008, 0.0, 0.0])  # the front face, towards -x
+    return face + s[:, None] * axis + w[:, None] * across
+
+
+def door_graph(
+    handle_y: float = 1.26, hinge_y: float = 1.8, door_label: str = "door"
+) -> tuple[ObjectGraph, np.ndarray]:
+    """A cabinet door in the x = 3.0 plane seen from -x: the door spans y in [1.2, 1.8]
+    (hinge at 1.8 by its points), the vertical bar 0.035 m out at y = `handle_y`."""
+    rng = np.random.default_rng(0)
+    graph = ObjectGraph()
+    lo, hi = sorted((handle_y - 0.06 * np.sign(hinge_y - handle_y), hinge_y))
+    cabinet = graph.add_node(
+        ObjectNode(10, "cabinet", points=_plane_points(rng, (lo, hi), (0.8, 0.8), 3.0, 200))
+    )
+    cabinet.merge_points(_plane_points(rng, (lo, hi), (0.0, 0.8), 3.4, 200))
+    door = ObjectNode(11, door_label, points=_plane_points(rng, (lo, hi), (0.02, 0.78), 3.0, 1500))
+    graph.add_node(door, parent=cabinet.id, relation=Relation.OF)
+    bar = np.array([2.965, handle_y, 0.45])
+    handle = ObjectNode(12, "handle", points=_bar_points(rng, bar, UP, 0.14))
+    graph.add_node(handle, parent=door.id, relation=Relation.OF)
+    return graph, bar
+
+
+def drawer_graph(drawers: int = 2) -> tuple[ObjectGraph, list[np.ndarray]]:
+    """A drawer unit in the x = 3.0 plane seen from -x, drawers stacked, handles horizontal."""
+    rng = np.random.default_rng(1)
+    graph = ObjectGraph()
+    unit = graph.add_node(
+        ObjectNode(20, "drawer_unit", points=_plane_points(rng, (1.2, 1.8), (0.0, 0.75), 3.02, 300))
+    )
+    bars = []
+    for index in range(drawers):
+        z0 = 0.05 + index * 0.3
+        drawer = ObjectNode(
+            21 + 2 * index, "drawer", points=_plane_points(rng, (1.22, 1.78), (z0, z0 + 0.28), 3.0, 600)
+        )
+        graph.add_node(drawer, parent=unit.id, relation=Relation.OF)
+        bar = np.array([2.965, 1.5, z0 + 0.14])
+        handle = ObjectNode(
+            22 + 2 * index, "handle", points=_bar_points(rng, bar, np.array([0.0, 1.0, 0.0]), 0.16)
+        )
+        graph.add_node(handle, parent=drawer.id, relation=Relation.OF)
+        bars.append(bar)
+    return graph, bars
+
+
+START = SE2Pose(1.2, 1.5, 0.0)
+
+
+def _blob(bar: np.ndarray) -> np.ndarray:
+    """A handle seen from afar: a few points round the bar's front, no axis to them."""
+    rng = np.random.default_rng(3)
+    offsets = rng.uniform(-0.01, 0.01, (8, 3)) * [0.0, 1.0, 1.0]
+    return bar + np.array([-0.008, 0.0, 0.0]) + offsets
+
+
+# -- target resolution and articulation -------------------------------------------------------
+def test_resolve_each_name_the_planner_may_give() -> None:
+    graph, _ = drawer_graph(drawers=2)
+    resolver = PartResolver(graph)
+    by_handle = resolver.resolve(24)
+    assert by_handle is not None and (by_handle.handle, by_handle.panel, by_handle.unit) == (
+        24,
+        23,
+        20,
+    )
+    by_drawer = resolver.resolve(21)
+    assert by_drawer is not None and (by_drawer.handle, by_drawer.unit) == (22, 20)
+    by_unit = resolver.resolve(20, robot_xy=(1.0, 1.5))
+    assert by_unit is not None and by_unit.handle in (22, 24) and by_unit.panel is not None
+    graph.node(by_unit.handle).explored = True
+    again = resolver.resolve(20, robot_xy=(1.0, 1.5))
+    assert again is not None and again.handle != by_unit.handle  # one not yet explored
+    graph.add_node(ObjectNode(99, "sofa", points=np.zeros((0, 3))))
+    assert resolver.resolve(99) is None
+    assert resolver.resolve("nothing") is None
+
+
+def test_an_unlinked_handle_touching_a_door_belongs_to_it() -> None:
+    graph, _ = door_graph()
+    graph.remove_edge(11, 12)  # the handle now hangs on the room
+    parts = PartResolver(graph).resolve(11)
+    assert parts is not None and parts.handle == 12 and parts.unit == 10
+
+
+@pytest.mark.parametrize(("door_label", "unit_label"), [("door", "cabinet"), ("drawer", "cabinet")])
+def test_a_vertical_bar_means_a_hinged_door(door_label: str, unit_label: str) -> None:
+    """A detector may swap door and drawer: the bar's axis outweighs one wrong label."""
+    graph, _ = door_graph(door_label=door_label)
+    graph.node(10).label = unit_label
+    context = _context(FakeRobot(START), graph)
+    parts = PartResolver(graph).resolve(12)
+    assert parts is not None
+    geometry = OpenSkill()._estimate(context, parts)
+    assert geometry is not None and geometry.articulation is Articulation.DOOR
+    assert geometry.hinge is not None
+    assert abs(geometry.hinge.hinge_xy[1] - 1.8) < 0.03
+    assert geometry.door_width_m is not None and abs(geometry.door_width_m - 0.6) < 0.03
+
+
+def test_a_horizontal_bar_on_a_drawer_slides() -> None:
+    graph, _ = drawer_graph()
+    parts = PartResolver(graph).resolve(22)
+    assert parts is not None
+    geometry = OpenSkill()._estimate(_context(FakeRobot(START), graph), parts)
+    assert geometry is not None and geometry.articulation is Articulation.DRAWER
+    assert float(geometry.plane.normal @ np.array([-1.0, 0.0, 0.0])) > 0.99
+
+
+# -- the program ---------------------------------------------------------------------------
+def _check_safe(robot: FakeRobot) -> None:
+    assert robot.gripper_open and not robot.holding
+    assert robot.stowed
+
+
+@pytest.mark.parametrize("hinge_error_m", [0.0, 0.05])
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_opens_a_door_about_the_hinge_it_finds(hinge_error_m: float, mirrored: bool) -> None:
+    """The graph puts the hinge at the door's far edge; the true one may be 5 cm off."""
+    handle_y, hinge_y = (1.74, 1.2) if mirrored else (1.26, 1.8)
+    graph, bar = door_graph(handle_y=handle_y, hinge_y=hinge_y)
+    true_hinge = np.array([3.01, hinge_y + (hinge_error_m if not mirrored else -hinge_error_m)])
+    door = FakeDoor(true_hinge, bar, sign=1.0 if mirrored else -1.0)
+    robot = FakeRobot(START, door)
+    skill: SkillProgram = OpenSkill()
+    result = skill.run(_context(robot, graph), 12)
+    assert result.success, result.message
+    assert result.skill is Skill.OPEN and result.moved == (11, 12)
+    assert result.measures["opened_rad"] >= 0.9
+    assert door.angle >= 0.9
+    assert abs(result.measures["hinge_radius_m"] - np.linalg.norm(bar[:2] - true_hinge)) < 0.02
+    _check_safe(robot)
+
+
+def test_a_door_labelled_as_a_drawer_is_told_by_its_track() -> None:
+    """Both labels wrong and no bar axis to go by: the program pulls straight, sees the
+    handle turn, fits the hinge to the track and opens the door."""
+    graph, bar = door_graph(door_label="drawer")
+    graph.node(10).label = "drawer_unit"
+    graph.node(12).set_points(_blob(bar))  # seen from afar: a blob, no axis
+    door = FakeDoor(np.array([3.01, 1.8]), bar)
+    robot = FakeRobot(START, door)
+    result = OpenSkill().run(_context(robot, graph), 12)
+    assert result.success, result.message
+    assert result.measures["switched"] == 1.0 and result.measures["door"] == 1.0
+    assert door.angle >= 0.9
+    _check_safe(robot)
+
+
+def test_a_drawer_labelled_as_a_door_is_told_by_its_track() -> None:
+    graph, bars = drawer_graph()
+    graph.node(21).label, graph.node(20).label = "door", "cabinet"
+    graph.node(22).set_points(_blob(bars[0]))
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    robot = FakeRobot(START, drawer)
+    result = OpenSkill().run(_context(robot, graph), 22)
+    assert result.success, result.message
+    assert result.measures["switched"] == 1.0 and result.measures["door"] == 0.0
+    assert drawer.out_m == pytest.approx(0.3, abs=0.01)
+    _check_safe(robot)
+
+
+def test_pulls_a_drawer_to_the_end_of_its_slide() -> None:
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[1], np.array([-1.0, 0.0, 0.0]), travel_m=0.34)
+    robot = FakeRobot(START, drawer)
+    result = OpenSkill().run(_context(robot, graph), 23)  # the drawer named, not its handle
+    assert result.success, result.message
+    assert drawer.out_m == pytest.approx(0.34, abs=0.01)
+    assert result.measures["pulled_m"] == pytest.approx(0.34, abs=0.02)
+    assert result.moved == (23, 24)
+    _check_safe(robot)
+
+
+def test_a_long_pull_moves_the_base_when_the_arm_runs_out() -> None:
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.6)
+    robot = FakeRobot(START, drawer, reach_m=1.0)
+    result = OpenSkill().run(_context(robot, graph), 22)
+    assert result.success, result.message
+    assert drawer.out_m > 0.55
+    assert result.measures["base_assist_steps"] >= 1
+
+
+def test_a_missed_grasp_is_retried_with_the_next_parameters() -> None:
+    """The bar is 2.5 cm deeper than the graph says: the first grasp closes on nothing,
+    the deeper variant holds."""
+    graph, bar = door_graph()
+    door = FakeDoor(np.array([3.01, 1.8]), bar + np.array([0.025, 0.0, 0.0]))
+    robot = FakeRobot(START, door, grasp_depth_window_m=(-0.004, 0.008))
+    result = OpenSkill().run(_context(robot, graph), 12)
+    assert result.success, result.message
+    assert result.attempts == 2
+    assert robot.log.count("close_gripper") == 2
+
+
+def test_a_grasp_that_never_holds_ends_in_no_grasp_and_a_safe_robot() -> None:
+    graph, bar = door_graph()
+    robot = FakeRobot(START, FakeDoor(np.array([3.01, 1.8]), bar), never_holds=True)
+    config = OpenConfig()
+    result = OpenSkill(config).run(_context(robot, graph), 12)
+    assert not result.success and result.reason is FailureReason.NO_GRASP
+    assert result.attempts == len(config.grasp_variants)
+    assert robot.log.count("close_gripper") == len(config.grasp_variants)
+    _check_safe(robot)
+
+
+def test_a_handle_out_of_reach_is_unreachable() -> None:
+    graph, bar = door_graph()
+    robot = FakeRobot(START, FakeDoor(np.array([3.01, 1.8]), bar), reach_m=0.3)
+    result = OpenSkill().run(_context(robot, graph), 12)
+    assert not result.success and result.reason is FailureReason.UNREACHABLE
+    _check_safe(robot)
+
+
+def test_a_node_without_points_is_target_lost() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(1, "handle"))
+    robot = FakeRobot(START)
+    result = OpenSkill().run(_context(robot, graph), 1)
+    assert not result.success and result.reason is FailureReason.TARGET_LOST
+    assert "move_base" not in robot.log and "move_arm" not in robot.log
+    _check_safe(robot)
+
+
+def test_a_node_that_does_not_open_is_target_lost() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(1, "sofa", points=np.random.default_rng(0).normal(size=(50, 3))))
+    result = OpenSkill().run(_context(FakeRobot(START), graph), 1)
+    assert not result.success and result.reason is FailureReason.TARGET_LOST
+    missing = OpenSkill().run(_context(FakeRobot(START), graph), "ghost")
+    assert missing.reason is FailureReason.TARGET_LOST
+
+
+def test_a_door_without_a_handle_anywhere_is_target_lost() -> None:
+    graph, _ = door_graph()
+    graph.remove_node(12)
+    robot = FakeRobot(START)
+    result = OpenSkill().run(_context(robot, graph), 11)
+    assert not result.success and result.reason is FailureReason.TARGET_LOST
+    assert "no handle" in result.message
+    _check_safe(robot)
+
+
+def test_a_handle_moved_off_its_linked_drawer_takes_the_drawer_it_touches() -> None:
+    """The constructor may re-place a pulled handle's node onto a sibling's detection; the
+    old `of` link then points at a drawer far from the handle's points."""
+    graph, bars = drawer_graph(drawers=2)
+    graph.node(22).set_points(graph.node(24).points + [0.0, 0.0, 0.002])  # now up top
+    graph.remove_node(24)
+    parts = PartResolver(graph).resolve(22)
+    assert parts is not None and parts.panel == 23 and parts.unit == 20
