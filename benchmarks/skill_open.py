@@ -59,6 +59,23 @@ VARIANTS = tuple(sorted(str(p) for p in (ROOT / "tests/skills/scenes").glob("ope
 NAMES = ("handle", "panel", "unit")
 
 
+COLUMNS = (
+    "scene",
+    "seed",
+    "host",
+    "named",
+    "kind",
+    "success",
+    "revealed",
+    "measure",
+    "reason",
+    "tries",
+    "robot s",
+    "wall s",
+    "inside",
+)
+
+
 @dataclass
 class Row:
     scene: str
@@ -68,13 +85,30 @@ class Row:
     kind: str
     success: bool
     revealed: bool
-    measure: float
-    threshold: float
-    reason: str
-    attempts: int
-    robot_s: float
-    wall_s: float
-    inside: str
+    measure: float = math.nan
+    threshold: float = math.nan
+    reason: str = "no node"
+    attempts: int = 0
+    robot_s: float = 0.0
+    wall_s: float = 0.0
+    inside: str = "-"
+
+    def cells(self) -> list[str]:
+        return [
+            self.scene,
+            str(self.seed),
+            self.host,
+            self.named,
+            self.kind,
+            "yes" if self.success else "no",
+            "yes" if self.revealed else "NO",
+            f"{self.measure:.2f} / {self.threshold:.2f}",
+            self.reason,
+            str(self.attempts),
+            f"{self.robot_s:.1f}",
+            f"{self.wall_s:.2f}",
+            self.inside,
+        ]
 
 
 def _seeds(text: str) -> list[int]:
@@ -95,31 +129,46 @@ def _host_bodies(host: str, label: str) -> tuple[str, str, str]:
     return f"{host}/handle", host, host.split("/")[0]
 
 
-def _nearest(bench: SkillBench, labels: tuple[str, ...], xyz: np.ndarray) -> NodeId | None:
+def _nearest(
+    bench: SkillBench, labels: tuple[str, ...], xyz: np.ndarray, radius_m: float
+) -> NodeId | None:
     best: tuple[float, NodeId] | None = None
     for node in bench.graph.non_root_nodes():
         if node.label not in labels or node.centroid is None:
             continue
         distance = float(np.linalg.norm(node.centroid - xyz))
-        if distance < 0.4 and (best is None or distance < best[0]):
+        if distance < radius_m and (best is None or distance < best[0]):
             best = (distance, node.id)
     return None if best is None else best[1]
 
 
-def _target(bench: SkillBench, host: str, label: str, name: str) -> NodeId | None:
-    """The graph node a planner would name for this host (benchmark-side, from truth)."""
+def _target(bench: SkillBench, host: str, label: str, name: str) -> tuple[NodeId, str] | None:
+    """The graph node a planner would name for this host (benchmark-side, from truth):
+    the kind asked for, else the next coarser one (handle, then panel, then unit) when
+    perception has no node of that kind there; with what was named."""
     handle_body, panel_body, unit_body = _host_bodies(host, label)
     world = bench.world
     handle = world.body_pose(handle_body)
     bar = handle[:3, 3] + 0.035 * handle[:3, 0]
-    if name == "handle":
-        return _nearest(bench, (cat.HANDLE,), bar)
-    if name == "panel":
-        return _nearest(bench, (cat.DOOR, cat.DRAWER), world.body_pose(panel_body)[:3, 3] + 0.0)
     unit = world.scene.object(unit_body)
     centre = np.array([unit.pose.x, unit.pose.y, unit.z_m + unit.size_m[2] / 2.0])
-    found = _nearest(bench, (cat.CABINET, cat.DRAWER_UNIT), centre)
-    return found if found is not None else _nearest(bench, (cat.DOOR, cat.DRAWER), bar)
+    if label == cat.CABINET:  # the door's origin is on its hinge line at the floor
+        door = world.body_pose(panel_body)
+        width, _, height = unit.size_m
+        panel = door[:3, 3] + door[:3, 1] * width / 2.0 + np.array([0.0, 0.0, height / 2.0])
+    else:  # a drawer's origin is its tray's bottom: its front's centre is the handle's
+        panel = bar
+    order = NAMES[NAMES.index(name) :]
+    for kind in order:
+        if kind == "handle":
+            found = _nearest(bench, (cat.HANDLE,), bar, 0.12)
+        elif kind == "panel":
+            found = _nearest(bench, (cat.DOOR, cat.DRAWER), panel, 0.15)
+        else:
+            found = _nearest(bench, (cat.CABINET, cat.DRAWER_UNIT), centre, 0.6)
+        if found is not None:
+            return found, kind
+    return None
 
 
 def _inside_attached(bench: SkillBench, hidden: tuple[str, ...]) -> str:
@@ -148,13 +197,12 @@ def run_scene(scene: str, seed: int, name: str, width: int) -> list[Row]:
     with skill_bench(scene, seed, width=width, height=width * 3 // 4) as bench:
         for index, reveal in enumerate(sorted(targets, key=lambda r: r.host)):
             naming = NAMES[(seed + index) % 3] if name == "mixed" else name
-            node_id = _target(bench, reveal.host, reveal.host_label, naming)
-            if node_id is None:
-                rows.append(
-                    Row(label, seed, reveal.host, f"({naming}: none)", "-", False, False,
-                        math.nan, math.nan, "no node", 0, 0.0, 0.0, "-")
-                )
+            target = _target(bench, reveal.host, reveal.host_label, naming)
+            if target is None:
+                missing = Row(label, seed, reveal.host, f"({naming}: none)", "-", False, False)
+                rows.append(missing)
                 continue
+            node_id, kind_named = target
             node_label = bench.graph.node(node_id).label
             start = time.perf_counter()
             result = skill.run(bench.context, node_id)
@@ -169,7 +217,7 @@ def run_scene(scene: str, seed: int, name: str, width: int) -> list[Row]:
                     scene=label,
                     seed=seed,
                     host=reveal.host,
-                    named=f"{node_label} {node_id}",
+                    named=f"{node_label} {node_id}" + ("" if kind_named == naming else " *"),
                     kind=kind,
                     success=result.success,
                     revealed=state.revealed,
@@ -198,22 +246,14 @@ def main() -> None:
         logging.getLogger("curiousbot.skills").setLevel(logging.DEBUG)
     console = Console(width=200)
     table = Table(title=f"open skill, naming the {args.name}")
-    for column in (
-        "scene", "seed", "host", "named", "kind", "success", "revealed", "measure",
-        "reason", "tries", "robot s", "wall s", "inside",
-    ):
+    for column in COLUMNS:
         table.add_column(column)
     rows: list[Row] = []
     for scene in [s for s in args.scenes.split(",") if s]:
         for seed in _seeds(args.seeds):
             for row in run_scene(scene, seed, args.name, args.width):
                 rows.append(row)
-                table.add_row(
-                    row.scene, str(row.seed), row.host, row.named, row.kind,
-                    "yes" if row.success else "no", "yes" if row.revealed else "NO",
-                    f"{row.measure:.2f} / {row.threshold:.2f}", row.reason, str(row.attempts),
-                    f"{row.robot_s:.1f}", f"{row.wall_s:.2f}", row.inside,
-                )
+                table.add_row(*row.cells())
                 print(
                     f"{row.scene} {row.seed} {row.host} {row.named} {row.kind} "
                     f"success={row.success} revealed={row.revealed} "
@@ -222,6 +262,20 @@ def main() -> None:
                     flush=True,
                 )
     console.print(table)
+    summary = Table(title="per scene")
+    for column in ("scene", "runs", "revealed", "reported", "wall s mean", "robot s mean"):
+        summary.add_column(column)
+    for scene in dict.fromkeys(r.scene for r in rows):
+        mine = [r for r in rows if r.scene == scene]
+        summary.add_row(
+            scene,
+            str(len(mine)),
+            str(sum(r.revealed for r in mine)),
+            str(sum(r.success for r in mine)),
+            f"{statistics.mean(r.wall_s for r in mine):.2f}",
+            f"{statistics.mean(r.robot_s for r in mine):.1f}",
+        )
+    console.print(summary)
     runs = len(rows)
     revealed = sum(r.revealed for r in rows)
     reported = sum(r.success for r in rows)

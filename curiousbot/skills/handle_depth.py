@@ -123,3 +123,49 @@ def refine_handle(
     if handle is None:
         return None
     return plane, handle
+
+
+def find_handle(
+    views: Sequence[tuple[Frame, NDArray[np.float64]]],
+    prior_plane: FrontPlane,
+    along_m: tuple[float, float],
+    height_m: tuple[float, float],
+    *,
+    inset_m: float = 0.01,
+    plane_band_m: float = 0.05,
+    min_points: int = 20,
+    bar_half_thickness_m: float = 0.008,
+) -> tuple[FrontPlane, HandleEstimate] | None:
+    """A bar standing proud of a panel, from near frames alone: the panel spans `along_m`
+    (along the plane's tangent, from its point) and `height_m` (z); the points within it
+    that stand 12 mm to 15 cm proud of the refit plane are the bar. None if too few."""
+    middle = 0.5 * (along_m[0] + along_m[1])
+    centre = prior_plane.point + middle * prior_plane.tangent
+    centre = np.array([centre[0], centre[1], 0.5 * (height_m[0] + height_m[1])])
+    radius = 0.5 * float(np.hypot(along_m[1] - along_m[0], height_m[1] - height_m[0])) + 0.05
+    clouds = [points_near(frame, pose, centre, radius) for frame, pose in views]
+    points = np.concatenate([c for c in clouds if len(c)] or [np.zeros((0, 3))])
+    if len(points) < min_points:
+        return None
+    panel = points[np.abs(prior_plane.offsets_m(points)) <= plane_band_m]
+    plane = fit_front_plane(
+        panel, (prior_plane.point + prior_plane.normal)[:2], min_points=min_points, inlier_m=0.01
+    )
+    if plane is None or float(plane.normal @ prior_plane.normal) < np.cos(np.radians(20.0)):
+        return None
+    along = prior_plane.along_m(points)  # the extent is given along the prior's axis
+    within = (
+        (along >= along_m[0] + inset_m)
+        & (along <= along_m[1] - inset_m)
+        & (points[:, 2] >= height_m[0] + inset_m)
+        & (points[:, 2] <= height_m[1] - inset_m)
+    )
+    handle = estimate_handle(
+        points[within],
+        plane,
+        bar_half_thickness_m=bar_half_thickness_m,
+        front_percentile=75.0,
+        min_points=min_points,
+        proud_only=True,
+    )
+    return None if handle is None else (plane, handle)

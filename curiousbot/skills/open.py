@@ -47,7 +47,7 @@ from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
 from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.handle_depth import refine_handle
+from curiousbot.skills.handle_depth import find_handle, refine_handle
 from curiousbot.skills.handle_geometry import (
     UP,
     FrontPlane,
@@ -309,9 +309,11 @@ class OpenSkill:
         world_T_odom = context.world_T_odom()
         views = [(frame, world_T_odom @ frame.world_T_camera_odom) for frame in frames]
         parts = self._follow(context, resolver, parts, centres)
-        if parts is None or parts.handle is None:
+        if parts is None or (parts.handle is None and parts.panel is None):
             return self._fail(run, FailureReason.TARGET_LOST, f"no handle found for {node_id!r}")
         geometry = self._estimate(context, parts, views)
+        if geometry is None and parts.handle is None:
+            return self._fail(run, FailureReason.TARGET_LOST, f"no handle found for {node_id!r}")
         if geometry is None:
             return self._fail(
                 run, FailureReason.TARGET_LOST, f"the handle of {node_id!r} has no usable geometry"
@@ -490,22 +492,31 @@ class OpenSkill:
         parts: OpenParts,
         views: list[tuple[Frame, Matrix]] | None = None,
     ) -> OpenGeometry | None:
-        """The geometry from the graph's points, the bar refined from the near `views`."""
-        assert parts.handle is not None
-        handle_points = self._points(context, parts.handle)
-        if len(handle_points) == 0:
-            return None
-        centre = handle_points.mean(axis=0)
-        plane = self._plane(context, parts, centre)
-        if plane is None:  # no front to fit: face the robot
-            normal = self._towards_robot(context, centre)
-            plane = FrontPlane(normal, centre - 0.04 * normal)
-        handle = estimate_handle(
-            handle_points, plane, bar_half_thickness_m=self.config.bar_half_thickness_m
-        )
-        if handle is None:
-            return None
-        refined = refine_handle(views, plane, handle) if views else None
+        """The geometry from the graph's points, the bar refined from the near `views`;
+        a panel without a handle node gets its bar from the views alone."""
+        if parts.handle is None:
+            found = self._handle_on_panel(context, parts, views or [])
+            if found is None:
+                return None
+            plane, handle = found
+            refined = None
+        else:
+            handle_points = self._points(context, parts.handle)
+            if len(handle_points) == 0:
+                return None
+            centre = handle_points.mean(axis=0)
+            plane_fit = self._plane(context, parts, centre)
+            if plane_fit is None:  # no front to fit: face the robot
+                normal = self._towards_robot(context, centre)
+                plane_fit = FrontPlane(normal, centre - 0.04 * normal)
+            plane = plane_fit
+            bar = estimate_handle(
+                handle_points, plane, bar_half_thickness_m=self.config.bar_half_thickness_m
+            )
+            if bar is None:
+                return None
+            handle = bar
+            refined = refine_handle(views, plane, handle) if views else None
         if refined is not None:
             log.debug(
                 "open: bar refined from %d near frame(s): %s -> %s",
@@ -524,6 +535,29 @@ class OpenSkill:
             hinge = estimate_hinge(panel_points, handle, plane)
             width = self._door_width(panel_points, plane, hinge, handle)
         return OpenGeometry(parts, plane, handle, articulation, hinge, width, panel_centre, votes)
+
+    def _handle_on_panel(
+        self, context: SkillContext, parts: OpenParts, views: list[tuple[Frame, Matrix]]
+    ) -> tuple[FrontPlane, HandleEstimate] | None:
+        """The bar standing proud of a door's or drawer's front, from the near views, when
+        perception has no handle node for it (missed, or merged into another)."""
+        panel = self._points(context, parts.panel)
+        if not views or len(panel) < self.config.min_panel_points:
+            return None
+        plane = self._plane(context, parts, panel.mean(axis=0))
+        if plane is None:
+            return None
+        along = plane.along_m(panel)
+        extent = (
+            (float(np.percentile(along, 2)), float(np.percentile(along, 98))),
+            (float(np.percentile(panel[:, 2], 2)), float(np.percentile(panel[:, 2], 98))),
+        )
+        found = find_handle(views, plane, *extent)
+        if found is not None:
+            log.info(
+                "open: no handle node for %r; found its bar at %s", parts.panel, found[1].centre
+            )
+        return found
 
     def _articulation_votes(
         self, context: SkillContext, parts: OpenParts, handle: HandleEstimate

@@ -133,15 +133,30 @@ class PartResolver:
         return near[0].id if near else None
 
     def handles_of(self, node_id: NodeId) -> list[ObjectNode]:
-        """Handles that belong to a panel or unit: linked `of` it, else touching its box."""
+        """Handles that belong to a panel or unit: linked `of` it, else touching its box.
+        A panel's handle must sit on it: its centre within the panel's box (widened by
+        `touch_gap_m` across, 3 cm up and down), so a sibling drawer's handle never counts."""
+        node = self.graph.node(node_id)
         linked = [
             part
             for part in part_descendants(self.graph, node_id)
             if self.affordances.category(part.label) == cat.HANDLE
         ]
-        if linked:
-            return linked
-        return self._touching(self.graph.node(node_id), (cat.HANDLE,))
+        found = linked or self._touching(node, (cat.HANDLE,))
+        if self.category(node_id) in PANELS and node.has_bounds:
+            found = [h for h in found if self._sits_on(h, node)]
+        return found
+
+    def _sits_on(self, handle: ObjectNode, panel: ObjectNode) -> bool:
+        centre = node_centre(handle)
+        if centre is None:
+            return False
+        assert panel.bounds_min is not None and panel.bounds_max is not None
+        widen = np.array([self.touch_gap_m, self.touch_gap_m, 0.03])
+        xyz = np.asarray(centre)
+        return bool(
+            np.all(xyz >= panel.bounds_min - widen) and np.all(xyz <= panel.bounds_max + widen)
+        )
 
     def resolve(
         self, node_id: NodeId, robot_xy: tuple[float, float] | None = None

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from curiousbot.robots.base import CameraIntrinsics, Frame
-from curiousbot.skills.handle_depth import points_near, refine_handle
+from curiousbot.skills.handle_depth import find_handle, points_near, refine_handle
 from curiousbot.skills.handle_geometry import (
     FrontPlane,
     estimate_handle,
@@ -150,7 +150,7 @@ def test_hinge_is_on_the_edge_far_from_the_handle(handle_side: float, yaw: float
 
 
 def test_hinge_without_panel_points_defaults_to_a_radius() -> None:
-    normal, tangent = _front(0.0)
+    normal, _ = _front(0.0)
     plane = FrontPlane(normal, np.zeros(3))
     rng = np.random.default_rng(7)
     handle = estimate_handle(_bar(rng, 0.035 * normal, UP, normal, 0.14), plane)
@@ -222,6 +222,7 @@ def _render_front(
         axis=-1,
     )
     rays = rays_cam @ world_T_camera[:3, :3].T
+
     # plane: (p - plane_point) . normal = offset; p = camera + t * ray
     def hit(offset: float) -> np.ndarray:
         denominator = rays @ normal
@@ -271,3 +272,21 @@ def test_points_near_a_point_behind_the_camera_is_empty() -> None:
     bar = {"centre": plane_point + 0.04 * normal, "axis": UP, "length": 0.1, "front": 0.043}
     frame = _render_front(plane_point + 0.8 * normal, normal, plane_point, bar)
     assert len(points_near(frame, frame.world_T_camera_odom, plane_point + 2 * normal, 0.2)) == 0
+
+
+def test_find_a_bar_on_a_panel_from_a_depth_frame_alone() -> None:
+    """No handle node: the bar is the cluster standing proud of the panel's front."""
+    normal, tangent = _front(-0.5)
+    plane_point = np.array([1.0, 3.0, 0.5])
+    bar_centre = plane_point - 0.2 * tangent + 0.035 * normal + np.array([0.0, 0.0, -0.05])
+    axis = tangent  # a drawer's horizontal bar
+    bar = {"centre": bar_centre, "axis": axis, "length": 0.16, "front": 0.043}
+    frame = _render_front(plane_point + 0.75 * normal, normal, plane_point, bar)
+    prior = FrontPlane(normal, plane_point + 0.01 * normal)
+    found = find_handle([(frame, frame.world_T_camera_odom)], prior, (-0.3, 0.3), (0.3, 0.7))
+    assert found is not None
+    _, handle = found
+    assert np.linalg.norm(handle.centre - bar_centre) < 0.01
+    assert not handle.vertical
+    # The panel's extent bounds the search: a window away from the bar finds nothing.
+    assert find_handle([(frame, frame.world_T_camera_odom)], prior, (0.0, 0.3), (0.3, 0.7)) is None

@@ -207,9 +207,7 @@ class FakeNavigator:
     def __init__(self, robot: FakeRobot) -> None:
         self.robot = robot
 
-    def go_to(
-        self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0
-    ) -> MotionResult:
+    def go_to(self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0) -> MotionResult:
         return self.robot.move_base(goal, timeout_s)
 
 
@@ -277,7 +275,9 @@ def drawer_graph(drawers: int = 2) -> tuple[ObjectGraph, list[np.ndarray]]:
     for index in range(drawers):
         z0 = 0.05 + index * 0.3
         drawer = ObjectNode(
-            21 + 2 * index, "drawer", points=_plane_points(rng, (1.22, 1.78), (z0, z0 + 0.28), 3.0, 600)
+            21 + 2 * index,
+            "drawer",
+            points=_plane_points(rng, (1.22, 1.78), (z0, z0 + 0.28), 3.0, 600),
         )
         graph.add_node(drawer, parent=unit.id, relation=Relation.OF)
         bar = np.array([2.965, 1.5, z0 + 0.14])
@@ -490,8 +490,8 @@ def test_a_door_without_a_handle_anywhere_is_target_lost() -> None:
 def test_a_handle_moved_off_its_linked_drawer_takes_the_drawer_it_touches() -> None:
     """The constructor may re-place a pulled handle's node onto a sibling's detection; the
     old `of` link then points at a drawer far from the handle's points."""
-    graph, bars = drawer_graph(drawers=2)
-    graph.node(22).set_points(graph.node(24).points + [0.0, 0.0, 0.002])  # now up top
+    graph, _ = drawer_graph(drawers=2)
+    graph.node(22).set_points(graph.node(24).points + np.array([0.0, 0.0, 0.002]))  # up top
     graph.remove_node(24)
     parts = PartResolver(graph).resolve(22)
     assert parts is not None and parts.panel == 23 and parts.unit == 20

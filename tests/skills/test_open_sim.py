@@ -25,7 +25,9 @@ SCENES = Path(__file__).parent / "scenes"
 
 
 def _nearest(bench: SkillBench, labels: tuple[str, ...], xyz: np.ndarray) -> object:
-    nodes = [n for n in bench.graph.non_root_nodes() if n.label in labels and n.centroid is not None]
+    nodes = [
+        n for n in bench.graph.non_root_nodes() if n.label in labels and n.centroid is not None
+    ]
     assert nodes, f"the survey found no {labels}"
     best = min(nodes, key=lambda n: float(np.linalg.norm(n.centroid - xyz)))
     assert float(np.linalg.norm(best.centroid - xyz)) < 0.3, "no such node near the truth"
@@ -41,8 +43,7 @@ def _open_and_look(bench: SkillBench, node_id: object) -> object:
 
 def _inside(bench: SkillBench, label: str) -> bool:
     return any(
-        node.label == label
-        and any(r is Relation.INSIDE for _, r in bench.graph.parents(node.id))
+        node.label == label and any(r is Relation.INSIDE for _, r in bench.graph.parents(node.id))
         for node in bench.graph.non_root_nodes()
     )
 
