@@ -278,10 +278,14 @@ class OpenSkill:
     ) -> None:
         self.config = config or OpenConfig()
         self.affordances = affordances or Affordances()
+        # Points to use instead of a node's (this run only): a named handle whose node the
+        # constructor moved elsewhere during the skill's own looks.
+        self._points_override: dict[NodeId, NDArray[np.float64]] = {}
 
     # -- the program ---------------------------------------------------------------------
     def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
         run = _Run(context, node_id)
+        self._points_override = {}
         resolver = PartResolver(context.graph, self.affordances)
         base = context.base_pose_world()
         parts = resolver.resolve(node_id, (base.x, base.y))
@@ -302,15 +306,30 @@ class OpenSkill:
             message = f"cannot reach a view of {node_id!r}: {moved.message}"
             return self._fail(run, FailureReason.UNREACHABLE, message)
         centres = {key: self._centre(context, i) for key, i in self._part_items(parts)}
+        before = {i: self._points(context, i).copy() for _, i in self._part_items(parts)}
         frames = [context.look() for _ in range(self.config.near_looks)]
         # Near points go to the world through the latest correction, the one the arm's
         # commands go back through: exact in the robot's odometry frame whatever the
         # SLAM error of the frame (the base stood still between the looks).
         world_T_odom = context.world_T_odom()
         views = [(frame, world_T_odom @ frame.world_T_camera_odom) for frame in frames]
-        parts = self._follow(context, resolver, parts, centres)
-        if parts is None or (parts.handle is None and parts.panel is None):
+        followed = self._follow(context, resolver, parts, centres)
+        if followed is not None and followed.handle is None and parts.handle is not None:
+            # The named handle's node went elsewhere (or away) in the looks, and nothing
+            # stands where it was: keep what the graph knew of it (and its panel) before.
+            log.info(
+                "open: handle %r moved off in the looks; using its points from before", parts.handle
+            )
+            panel = followed.panel if followed.panel is not None else parts.panel
+            self._points_override = {
+                i: before[i] for i in (parts.handle, panel) if i is not None and i in before
+            }
+            followed = OpenParts(
+                followed.named, followed.named_category, parts.handle, panel, followed.unit
+            )
+        if followed is None or (followed.handle is None and followed.panel is None):
             return self._fail(run, FailureReason.TARGET_LOST, f"no handle found for {node_id!r}")
+        parts = followed
         geometry = self._estimate(context, parts, views)
         if geometry is None and parts.handle is None:
             return self._fail(run, FailureReason.TARGET_LOST, f"no handle found for {node_id!r}")
@@ -395,6 +414,8 @@ class OpenSkill:
         return None
 
     def _points(self, context: SkillContext, node_id: NodeId | None) -> NDArray[np.float64]:
+        if node_id is not None and node_id in self._points_override:
+            return self._points_override[node_id]
         if node_id is None or node_id not in context.graph:
             return np.zeros((0, 3))
         return np.asarray(context.graph.node(node_id).points, dtype=np.float64)
@@ -459,8 +480,23 @@ class OpenSkill:
         that got its handle only now resolves to it."""
         graph = context.graph
         handle = follow_node(
-            graph, parts.handle, centres.get("handle"), (cat.HANDLE,), self.affordances
+            graph,
+            parts.handle,
+            centres.get("handle"),
+            (cat.HANDLE,),
+            self.affordances,
+            radius_m=0.08,
+            max_jump_m=0.08,
         )
+        if handle is None and parts.handle is not None:
+            # Lost: resolve again only from a panel that still stands where it was.
+            panel = follow_node(
+                graph, parts.panel, centres.get("panel"), PANELS, self.affordances, max_jump_m=0.1
+            )
+            unit = follow_node(
+                graph, parts.unit, centres.get("unit"), UNITS, self.affordances, radius_m=0.3
+            )
+            return OpenParts(parts.named, parts.named_category, None, panel, unit)
         panel = follow_node(graph, parts.panel, centres.get("panel"), PANELS, self.affordances)
         unit = follow_node(
             graph, parts.unit, centres.get("unit"), UNITS, self.affordances, radius_m=0.3
@@ -625,9 +661,13 @@ class OpenSkill:
         assert first is not None
         return first
 
-    def _tilt(self, height_m: float) -> float:
+    def _tilt(self, height_m: float, vertical_bar: bool) -> float:
+        """How far the approach tilts down for a low handle. Only for a vertical bar: a
+        tilted hand closes across a horizontal bar along a tilted line too, which pushes a
+        light drawer off before both fingers hold (the base's backing off gives the reach
+        a tilt would)."""
         cfg = self.config
-        if height_m >= cfg.tilt_start_height_m:
+        if height_m >= cfg.tilt_start_height_m or not vertical_bar:
             return 0.0
         span = max(cfg.tilt_start_height_m - cfg.tilt_full_height_m, 1e-6)
         share = min(1.0, (cfg.tilt_start_height_m - height_m) / span)
@@ -639,7 +679,7 @@ class OpenSkill:
         (the hand camera up) and along the tangent for a horizontal one."""
         handle = geometry.handle
         n = geometry.plane.normal
-        tilt = min(1.2, self._tilt(float(handle.centre[2])) + variant.tilt_rad)
+        tilt = min(1.2, self._tilt(float(handle.centre[2]), handle.vertical) + variant.tilt_rad)
         z = math.cos(tilt) * -n + math.sin(tilt) * -UP
         axis = handle.axis - float(handle.axis @ z) * z
         axis /= max(float(np.linalg.norm(axis)), 1e-9)

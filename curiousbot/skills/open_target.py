@@ -206,21 +206,27 @@ def follow_node(
     affordances: Affordances,
     *,
     radius_m: float = 0.15,
+    max_jump_m: float | None = None,
 ) -> NodeId | None:
-    """The node `node_id` became after a look: itself if still there with an openable
-    label of `categories`, else the nearest node of those categories within `radius_m` of
-    where it was (merged into another, relabelled)."""
+    """The node `node_id` became after a look: itself if still there with a label of
+    `categories` (and, given `max_jump_m`, not moved farther than that from `centre_world`:
+    a constructor may re-place a part onto a sibling's detection), else the nearest node
+    of those categories within `radius_m` of where it was (merged, relabelled)."""
     if (
         node_id is not None
         and node_id in graph
         and affordances.category(graph.node(node_id).label) in categories
     ):
-        return node_id
+        node = graph.node(node_id)
+        if max_jump_m is None or centre_world is None or node.centroid is None:
+            return node_id
+        if float(np.linalg.norm(node.centroid - centre_world)) <= max_jump_m:
+            return node_id
     if centre_world is None:
         return None
     best: tuple[float, NodeId] | None = None
     for node in graph.non_root_nodes():
-        if affordances.category(node.label) not in categories:
+        if affordances.category(node.label) not in categories or node.id == node_id:
             continue
         distance = _distance_m(node, centre_world)
         if distance <= radius_m and (best is None or distance < best[0]):

@@ -495,3 +495,22 @@ def test_a_handle_moved_off_its_linked_drawer_takes_the_drawer_it_touches() -> N
     graph.remove_node(24)
     parts = PartResolver(graph).resolve(22)
     assert parts is not None and parts.panel == 23 and parts.unit == 20
+
+
+def test_a_named_handle_that_jumps_to_a_sibling_during_the_looks_is_kept_where_it_was() -> None:
+    """The constructor may move a handle's node onto a sibling drawer's handle while the
+    skill looks; the skill opens the drawer whose handle the planner named."""
+    graph, bars = drawer_graph(drawers=2)
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    robot = FakeRobot(START, drawer)
+    context = _context(robot, graph)
+    sibling = graph.node(24).points.copy()
+
+    def look() -> Frame:
+        graph.node(22).set_points(sibling + np.array([0.0, 0.0, 0.001]))
+        return robot.observe()
+
+    context.look = look
+    result = OpenSkill().run(context, 22)
+    assert result.success, result.message
+    assert drawer.out_m == pytest.approx(0.3, abs=0.01)
