@@ -1,0 +1,368 @@
+"""`flip`: turn an upside-down box onto its side so that what it covered is in view.
+
+Grounding: the box node's points give its footprint (an oriented rectangle) and its top
+(`grasp_geometry`). The robot walks up, looks again from near to refine them, and picks
+one top edge and a side to stand on: it parks beside the box facing along that edge, so
+that the box, turned about the edge, swings out sideways onto free floor (the graph and
+the depth it saw say what is free) and the floor it covered stays in view.
+
+Motion (paper, Sec. III-D: "approaches the open box from above in a top-down pose, then
+pushes the box down on its side"): the gripper comes down on the edge near its corner,
+tilted a quarter turn towards the box so that its fingers close on the top and on the
+wall at once (a pinch of the edge), lifts the box high enough for its diagonal to clear
+the floor while turning, turns it about the edge in small steps until it hangs on its
+side, moves it a little further out, sets it down (until the floor blocks the hand),
+lets go, pulls the hand back and backs off. A missed grasp is retried deeper, then
+shallower. A last look from where the robot first stood shows what the box covered and
+checks that the box has moved.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
+from curiousbot.skills.grasp_poses import (
+    along_approach,
+    flipped_closing,
+    raised,
+    rotated_about,
+    top_down_grasp,
+    translated,
+)
+from curiousbot.skills.grasp_session import (
+    GraspSession,
+    arm_failure,
+    base_failure,
+    facing_pose,
+    pose_along,
+)
+
+log = logging.getLogger(__name__)
+
+
+class FlipConfig(BaseModel):
+    """Distances (m) and angles (rad) of the flip skill; measured on the sim robot."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to box centre for the close look
+    body_front_m: float = Field(0.55, gt=0.0)  # base centre to the front of the body
+    front_clearance_m: float = Field(0.12, ge=0.0)  # body front to the box when parked
+    staging_m: float = Field(0.5, ge=0.0)  # the last stretch is driven straight along the edge
+    grasp_from_corner_m: float = Field(0.08, ge=0.0)  # along the edge from its near corner
+    grasp_tilt_rad: float = Field(math.pi / 4, ge=0.0, le=math.pi / 2)  # pinch on the bisector
+    grasp_depths_m: tuple[float, ...] = (0.035, 0.06, 0.015)  # TCP past the edge; retries
+    pregrasp_m: float = Field(0.1, gt=0.0)  # back along the approach before going in
+    lift_clearance_m: float = Field(0.05, ge=0.0)  # box above the floor while it turns
+    turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
+    turn_step_rad: float = Field(0.15, gt=0.0)
+    min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
+    shift_out_m: float = Field(0.06, ge=0.0)  # further out before setting it down
+    place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
+    landing_margin_m: float = Field(0.06, ge=0.0)  # free floor around where it lands
+    body_margin_m: float = Field(0.05, ge=0.0)  # free floor around the parked body
+    body_half_width_m: float = Field(0.25, gt=0.0)
+    body_rear_m: float = Field(0.55, gt=0.0)
+    back_off_m: float = Field(0.35, ge=0.0)
+    reveal_look_distance_m: float = Field(1.3, gt=0.0)
+    min_moved_m: float = Field(0.1, ge=0.0)  # the box node must have moved this far
+
+
+@dataclass(frozen=True)
+class FlipPlan:
+    """Where to stand and how to hold the box (world frame)."""
+
+    edge: Edge
+    heading: NDArray[np.float64]  # unit floor vector the robot faces (along the edge)
+    corner_m: NDArray[np.float64]  # the grasp point on the top edge (x, y, z)
+    base: SE2Pose
+    staging: SE2Pose
+    landing: Rectangle  # where the box comes down
+    turn_axis: NDArray[np.float64]  # +angle swings the box out and down
+    cost: float
+
+    @property
+    def outward(self) -> NDArray[np.float64]:
+        return np.array([self.edge.normal[0], self.edge.normal[1], 0.0])
+
+    def grasp_pose(self, depth_m: float, tilt_rad: float) -> NDArray[np.float64]:
+        """The pinch: top-down on the edge, tilted towards the box, `depth_m` past the edge
+        along the approach; the twin whose x axis points back to the robot (the arm's
+        natural wrist roll for a hand reaching forward)."""
+        pose = top_down_grasp(self.corner_m, self.edge.normal_yaw)
+        if float(pose[:2, 0] @ self.heading) > 0.0:
+            pose = flipped_closing(pose)
+        pose = rotated_about(pose, self.corner_m, self.turn_axis, -tilt_rad)
+        return along_approach(pose, depth_m)
+
+
+def plan_flip(
+    footprint: Footprint,
+    robot_xy: NDArray[np.float64],
+    obstacles: Obstacles,
+    config: FlipConfig | None = None,
+) -> list[FlipPlan]:
+    """Every way to flip the box (4 edges x 2 sides), best first; plans whose landing
+    place or parking place is not free are left out."""
+    config = config or FlipConfig()
+    height = footprint.height_m
+    plans: list[FlipPlan] = []
+    for edge in footprint.edges():
+        normal = edge.normal
+        axis = np.array([normal[1], -normal[0], 0.0])  # n x z: turns -n towards -z
+        for side in (1.0, -1.0):
+            heading = side * edge.direction
+            near_corner = edge.midpoint - edge.half_length * heading
+            along = min(config.grasp_from_corner_m, edge.half_length)
+            grasp_xy = near_corner + along * heading
+            ahead = along + config.body_front_m + config.front_clearance_m
+            base_xy = grasp_xy - ahead * heading
+            yaw = math.atan2(heading[1], heading[0])
+            base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
+            staging = pose_along(base, -config.staging_m)
+            out = height + config.shift_out_m
+            landing = Rectangle.along(
+                edge.midpoint + (out / 2.0) * normal,
+                normal,
+                out / 2.0 + config.landing_margin_m,
+                edge.half_length + config.landing_margin_m,
+            )
+            half_length = (config.body_front_m + config.body_rear_m) / 2.0
+            body = Rectangle.along(
+                base_xy + (config.body_front_m - half_length) * heading,
+                heading,
+                half_length + config.body_margin_m,
+                config.body_half_width_m + config.body_margin_m,
+            )
+            if obstacles.count_in(landing) or obstacles.count_in(body):
+                continue
+            travel = float(np.linalg.norm(staging_xy(staging) - robot_xy))
+            cost = travel
+            if obstacles.segment_blocked(robot_xy, staging_xy(staging), config.body_half_width_m):
+                cost += 3.0  # a detour for the navigator, or a collision for a straight drive
+            cost -= 0.5 * obstacles.clearance_m(landing, limit_m=0.5)
+            corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
+            plans.append(FlipPlan(edge, heading, corner, base, staging, landing, axis, float(cost)))
+    plans.sort(key=lambda plan: plan.cost)
+    return plans
+
+
+def staging_xy(pose: SE2Pose) -> NDArray[np.float64]:
+    return np.array([pose.x, pose.y])
+
+
+def lowest_point_m(
+    footprint: Footprint, plan: FlipPlan, pivot_m: NDArray[np.float64], angle_rad: float
+) -> float:
+    """Height of the lowest corner of the box's cross-section turned by `angle_rad` about
+    the line through `pivot_m` along the turn axis (the box held as grasped at its corner)."""
+    width = 2.0 * plan.edge.half_depth
+    height = footprint.height_m
+    corner = plan.corner_m
+    outward = plan.outward
+    up = np.array([0.0, 0.0, 1.0])
+    section = [corner, corner - width * outward, corner - height * up]
+    section.append(corner - width * outward - height * up)
+    pose = np.eye(4)
+    lowest = math.inf
+    for point in section:
+        pose[:3, 3] = point
+        moved = rotated_about(pose, pivot_m, plan.turn_axis, angle_rad)
+        lowest = min(lowest, float(moved[2, 3]))
+    return lowest
+
+
+class FlipProgram:
+    """The `flip` skill program (see module docstring)."""
+
+    skill = Skill.FLIP
+
+    def __init__(self, config: FlipConfig | None = None) -> None:
+        self.config = config or FlipConfig()
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        session = GraspSession(context, self.skill, node_id)
+        result = self._run(session)
+        if session.holding or session.arm_out:  # every path should have stowed already
+            session.make_safe(back_off_m=0.0)
+        return result
+
+    # -- the program -------------------------------------------------------------------------
+    def _footprint(self, session: GraspSession) -> Footprint | None:
+        graph = session.context.graph
+        if session.node_id not in graph:
+            return None
+        return footprint_from_points(graph.node(session.node_id).points)
+
+    def _run(self, session: GraspSession) -> SkillResult:
+        cfg = self.config
+        footprint = self._footprint(session)
+        if footprint is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, f"box {session.node_id!r} has no usable points"
+            )
+        start = session.base_pose()
+        start_xy = np.array([start.x, start.y])
+        look = facing_pose(footprint.centre_xy, start_xy, cfg.look_distance_m)
+        moved = session.go_to(look)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
+        session.look()
+        footprint = self._footprint(session)
+        if footprint is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, f"box {session.node_id!r} lost from near"
+            )
+        session.measures["box_height_m"] = round(footprint.height_m, 3)
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.05),),
+        )
+        here = session.base_pose()
+        plans = plan_flip(footprint, np.array([here.x, here.y]), obstacles, cfg)
+        if not plans:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"no free side to turn box {session.node_id!r} onto (or to stand at)",
+            )
+        plan = plans[0]
+        log.info(
+            "flip %r: edge %d, heading %.2f rad, cost %.2f",
+            session.node_id,
+            plan.edge.index,
+            plan.base.yaw,
+            plan.cost,
+        )
+        moved = session.go_to(plan.staging)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
+        moved = session.go_to(plan.base, ignore=(session.node_id,))
+        if not moved.success:
+            session.back_off(cfg.back_off_m)
+            return session.failed(
+                base_failure(moved), f"could not park by the box: {moved.message}"
+            )
+
+        grasped = self._grasp(session, plan)
+        if isinstance(grasped, SkillResult):
+            return grasped
+        turned = self._turn_and_set_down(session, footprint, plan, grasped)
+        if isinstance(turned, SkillResult):
+            return turned
+        session.open_gripper()
+        session.retract_hand()
+        session.back_off(cfg.back_off_m)
+        session.stow()
+        return self._reveal(session, footprint)
+
+    def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
+        """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""
+        cfg = self.config
+        session.open_gripper()
+        last = "no grasp tried"
+        for depth in cfg.grasp_depths_m:
+            grasp = plan.grasp_pose(depth, cfg.grasp_tilt_rad)
+            pre = along_approach(grasp, -cfg.pregrasp_m)
+            reached = session.move_arm(pre)
+            if not reached.success:
+                if arm_failure(reached) is FailureReason.UNREACHABLE:
+                    session.make_safe(back_off_m=cfg.back_off_m)
+                    return session.failed(
+                        FailureReason.UNREACHABLE, f"cannot reach the edge: {reached.message}"
+                    )
+                last = f"pre-grasp {reached.message}"
+            session.move_arm(grasp)  # blocked is expected: the fingers touch the box first
+            closed = session.close_gripper()
+            session.measures["grasp_width_m"] = round(closed.width_m, 4)
+            if closed.holding:
+                session.measures["grasp_depth_m"] = depth
+                return grasp
+            last = f"closed on nothing at depth {depth:.3f} m"
+            log.info("flip %r: %s; retrying", session.node_id, last)
+            session.open_gripper()
+            session.move_arm(pre)
+        session.make_safe(back_off_m=cfg.back_off_m)
+        return session.failed(FailureReason.NO_GRASP, f"{last} after {session.attempts} attempts")
+
+    def _turn_and_set_down(
+        self,
+        session: GraspSession,
+        footprint: Footprint,
+        plan: FlipPlan,
+        grasp: NDArray[np.float64],
+    ) -> SkillResult | None:
+        cfg = self.config
+        pivot = grasp[:3, 3]
+        steps = np.arange(0.0, cfg.turn_rad + 1e-9, cfg.turn_step_rad / 2.0)
+        lowest = min(lowest_point_m(footprint, plan, pivot, float(a)) for a in steps)
+        lift_m = max(0.05, footprint.bottom_z + cfg.lift_clearance_m - lowest)
+        lifted = raised(grasp, lift_m)
+        reached = session.move_arm(lifted)
+        session.measures["lift_m"] = round(lift_m, 3)
+        if not reached.success:
+            session.make_safe(back_off_m=cfg.back_off_m)
+            return session.failed(arm_failure(reached), f"lift stopped: {reached.message}")
+        pivot = lifted[:3, 3]
+        turned = 0.0
+        angle = 0.0
+        while angle < cfg.turn_rad - 1e-9:
+            angle = min(cfg.turn_rad, angle + cfg.turn_step_rad)
+            step = session.move_arm(rotated_about(lifted, pivot, plan.turn_axis, angle))
+            if not step.success:
+                log.info(
+                    "flip %r: turn stopped at %.2f rad: %s", session.node_id, angle, step.message
+                )
+                break
+            turned = angle
+        session.measures["turned_rad"] = round(turned, 3)
+        held = rotated_about(lifted, pivot, plan.turn_axis, turned)
+        out = translated(held, cfg.shift_out_m * plan.outward)
+        if turned >= cfg.min_turn_rad and session.move_arm(out).success:
+            held = out
+        # Set it down: lower until the floor stops the box (a blocked motion is the contact).
+        box_low = lowest_point_m(footprint, plan, pivot, turned) - pivot[2] + held[2, 3]
+        drop = box_low - footprint.bottom_z + cfg.place_press_m
+        session.move_arm(raised(held, -max(0.0, drop)))
+        if turned < cfg.min_turn_rad:
+            session.make_safe(back_off_m=cfg.back_off_m)
+            return session.failed(
+                FailureReason.BLOCKED, f"the turn stopped at {turned:.2f} rad of {cfg.turn_rad:.2f}"
+            )
+        return None
+
+    def _reveal(self, session: GraspSession, before: Footprint) -> SkillResult:
+        """Look at where the box stood; check from the graph that the box has moved."""
+        cfg = self.config
+        here = session.base_pose()
+        look = facing_pose(before.centre_xy, np.array([here.x, here.y]), cfg.reveal_look_distance_m)
+        session.go_to(look)
+        session.look()
+        after = self._footprint(session)
+        if after is None:  # its old points were seen through: the box is gone from there
+            session.measures["box_moved_m"] = -1.0
+            return session.succeeded("box turned over", moved=(session.node_id,))
+        shift = float(np.linalg.norm(after.centre_xy - before.centre_xy))
+        session.measures["box_moved_m"] = round(shift, 3)
+        if shift < cfg.min_moved_m and abs(after.top_z - before.top_z) < 0.05:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"box {session.node_id!r} still stands where it was ({shift:.2f} m off)",
+                moved=(session.node_id,),
+            )
+        return session.succeeded(
+            f"box turned onto its side ({shift:.2f} m out)", moved=(session.node_id,)
+        )

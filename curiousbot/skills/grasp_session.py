@@ -1,0 +1,228 @@
+"""One run of a grasp skill: world-frame commands, the robot's clock, a safe ending.
+
+The graph lives in the SLAM world frame and the robot takes commands in its odometry
+frame; `GraspSession` converts every arm and base command with the latest correction, keeps
+the frames it looked at (with their world camera poses, for the clearance checks), counts
+robot time and grasp attempts, and ends every run the same way: a failed run opens the
+gripper (unless told it holds what it should), lifts the hand clear, backs the base off
+and stows the arm, so the robot is left standing, empty-handed and clear of furniture.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import Frame, GraspResult, MotionResult, SE2Pose
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_poses import along_approach, raised
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class View:
+    """A frame a skill looked at and the camera's world pose when it was taken."""
+
+    frame: Frame
+    world_T_camera: NDArray[np.float64]
+
+
+def facing_pose(target_xy: ArrayLike, from_xy: ArrayLike, distance_m: float) -> SE2Pose:
+    """A base pose `distance_m` from `target_xy`, on the side of `from_xy`, facing it."""
+    target = np.asarray(target_xy, dtype=np.float64).reshape(2)
+    offset = np.asarray(from_xy, dtype=np.float64).reshape(2) - target
+    norm = float(np.linalg.norm(offset))
+    away = offset / norm if norm > 1e-6 else np.array([-1.0, 0.0])
+    base = target + distance_m * away
+    return SE2Pose(float(base[0]), float(base[1]), math.atan2(-away[1], -away[0]))
+
+
+def pose_along(pose: SE2Pose, forward_m: float, left_m: float = 0.0) -> SE2Pose:
+    """`pose` moved in its own frame (forward along its heading, left across it)."""
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    return SE2Pose(
+        pose.x + c * forward_m - s * left_m, pose.y + s * forward_m + c * left_m, pose.yaw
+    )
+
+
+@dataclass
+class GraspSession:
+    """The bookkeeping of one skill run on `node_id` (see module docstring)."""
+
+    context: SkillContext
+    skill: Skill
+    node_id: NodeId
+    attempts: int = 0
+    measures: dict[str, float] = field(default_factory=dict)
+    views: list[View] = field(default_factory=list)
+    holding: bool = False
+    arm_out: bool = False  # the arm left its stowed pose
+    _motion_s: float = 0.0  # motion time not covered by two frames' timestamps
+    _first_t: float | None = None
+    _last_t: float | None = None
+    _motion_since_frame_s: float = 0.0
+
+    # -- time --------------------------------------------------------------------------------
+    @property
+    def elapsed_s(self) -> float:
+        """Robot time since the run started: frame clocks where two frames bracket it,
+        motion durations elsewhere."""
+        if self._first_t is None or self._last_t is None:
+            return self._motion_s + self._motion_since_frame_s
+        return self._motion_s + (self._last_t - self._first_t) + self._motion_since_frame_s
+
+    def _count(self, result: MotionResult) -> MotionResult:
+        self._motion_since_frame_s += result.duration_s
+        return result
+
+    # -- perception ----------------------------------------------------------------------------
+    def look(self) -> Frame:
+        """Perceive once (the graph is updated) and keep the view."""
+        frame = self.context.look()
+        if self._first_t is None:
+            self._motion_s += self._motion_since_frame_s
+            self._first_t = frame.t
+        self._last_t = frame.t
+        self._motion_since_frame_s = 0.0
+        world_T_camera = self.context.to_world(frame.world_T_camera_odom)
+        self.views.append(View(frame, world_T_camera))
+        return frame
+
+    def view_pairs(self) -> list[tuple[Frame, NDArray[np.float64]]]:
+        return [(v.frame, v.world_T_camera) for v in self.views]
+
+    # -- base ----------------------------------------------------------------------------------
+    def base_pose(self) -> SE2Pose:
+        """The base pose in the world frame."""
+        return self.context.base_pose_world()
+
+    def go_to(
+        self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
+    ) -> MotionResult:
+        """Walk to a world-frame base pose through the navigator."""
+        result = self._count(self.context.navigator.go_to(goal, ignore=ignore, timeout_s=timeout_s))
+        if not result.success:
+            log.info(
+                "%s %r: base did not reach %s: %s", self.skill, self.node_id, goal, result.message
+            )
+        return result
+
+    def drive(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+        """Drive the base straight to a world-frame pose (short moves next to the target,
+        where the navigator's clearance would refuse: backing off, carrying a grasp)."""
+        odom_goal = SE2Pose.from_matrix(self.context.to_odom(goal.matrix()))
+        return self._count(self.context.robot.move_base(odom_goal, timeout_s))
+
+    def back_off(self, distance_m: float) -> MotionResult:
+        """Drive straight back along the current heading."""
+        return self.drive(pose_along(self.base_pose(), -distance_m))
+
+    # -- arm and gripper -----------------------------------------------------------------------
+    def move_arm(
+        self, world_T_gripper: NDArray[np.float64], timeout_s: float = 10.0
+    ) -> MotionResult:
+        """Move the gripper to a world-frame pose."""
+        self.arm_out = True
+        return self._count(
+            self.context.robot.move_arm(self.context.to_odom(world_T_gripper), timeout_s)
+        )
+
+    def gripper_pose(self) -> NDArray[np.float64]:
+        """world_T_gripper now."""
+        return self.context.to_world(self.context.robot.gripper_pose())
+
+    def open_gripper(self) -> GraspResult:
+        self.holding = False
+        return self.context.robot.open_gripper()
+
+    def close_gripper(self) -> GraspResult:
+        self.attempts += 1
+        result = self.context.robot.close_gripper()
+        self.holding = result.holding
+        return result
+
+    def stow(self) -> MotionResult:
+        result = self._count(self.context.robot.stow_arm())
+        self.arm_out = not result.success
+        return result
+
+    def retract_hand(self, up_m: float = 0.08, back_m: float = 0.12) -> None:
+        """Lift the hand and pull it back along its approach: clear of what it let go."""
+        here = self.gripper_pose()
+        if not self.move_arm(raised(here, up_m)).success:
+            log.debug("%s: hand could not rise %.2f m", self.skill, up_m)
+        self.move_arm(along_approach(self.gripper_pose(), -back_m))
+
+    def make_safe(self, *, keep_grasp: bool = False, back_off_m: float = 0.3) -> None:
+        """Leave the robot safe: gripper open (unless `keep_grasp`), hand clear, base backed
+        off, arm stowed, gripper closed empty for travel."""
+        if not keep_grasp:
+            self.open_gripper()
+        if self.arm_out:
+            self.retract_hand()
+        if back_off_m > 0.0:
+            self.back_off(back_off_m)
+        if self.arm_out:
+            self.stow()
+
+    # -- results -------------------------------------------------------------------------------
+    def succeeded(
+        self,
+        message: str,
+        moved: tuple[NodeId, ...] = (),
+        measures: Mapping[str, float] | None = None,
+    ) -> SkillResult:
+        return SkillResult(
+            self.skill,
+            self.node_id,
+            True,
+            None,
+            message,
+            moved=moved,
+            duration_s=round(self.elapsed_s, 3),
+            attempts=max(1, self.attempts),
+            measures={**self.measures, **(measures or {})},
+        )
+
+    def failed(
+        self, reason: FailureReason, message: str, moved: tuple[NodeId, ...] = ()
+    ) -> SkillResult:
+        log.info("%s on %r failed (%s): %s", self.skill, self.node_id, reason, message)
+        return SkillResult.failed(
+            self.skill,
+            self.node_id,
+            reason,
+            message,
+            moved=moved,
+            duration_s=round(self.elapsed_s, 3),
+            attempts=max(1, self.attempts),
+            measures=dict(self.measures),
+        )
+
+
+def arm_failure(result: MotionResult) -> FailureReason:
+    """The failure reason a failed arm motion stands for."""
+    message = result.message.lower()
+    if message.startswith("unreachable"):
+        return FailureReason.UNREACHABLE
+    if "timeout" in message:
+        return FailureReason.TIMEOUT
+    return FailureReason.BLOCKED
+
+
+def base_failure(result: MotionResult) -> FailureReason:
+    """The failure reason a failed base motion stands for."""
+    message = result.message.lower()
+    if "timeout" in message:
+        return FailureReason.TIMEOUT
+    if "collision" in message or "blocked" in message:
+        return FailureReason.BLOCKED
+    return FailureReason.UNREACHABLE
