@@ -32,9 +32,11 @@ from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_depth import covered_fraction, points_in
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import (
     along_approach,
+    axis_rotation,
     flipped_closing,
     raised,
     rotated_about,
@@ -60,24 +62,30 @@ class FlipConfig(BaseModel):
     look_distance_m: float = Field(1.3, gt=0.0)  # base to box centre for the close look
     body_front_m: float = Field(0.55, gt=0.0)  # base centre to the front of the body
     front_clearance_m: float = Field(0.12, ge=0.0)  # body front to the box when parked
+    base_inset_m: float = Field(0.15, ge=0.0)  # base centre inside the edge's line, over the box
     staging_m: float = Field(0.5, ge=0.0)  # the last stretch is driven straight along the edge
     grasp_from_corner_m: float = Field(0.08, ge=0.0)  # along the edge from its near corner
     grasp_tilt_rad: float = Field(math.pi / 4, ge=0.0, le=math.pi / 2)  # pinch on the bisector
     grasp_depths_m: tuple[float, ...] = (0.035, 0.06, 0.015)  # TCP past the edge; retries
     pregrasp_m: float = Field(0.1, gt=0.0)  # back along the approach before going in
     lift_clearance_m: float = Field(0.05, ge=0.0)  # box above the floor while it turns
+    hidden_clearance_m: float = Field(0.03, ge=0.0)  # ... and above its own top over its footprint
+    min_lift_m: float = Field(0.05, ge=0.0)
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
     turn_step_rad: float = Field(0.15, gt=0.0)
     min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
-    shift_out_m: float = Field(0.06, ge=0.0)  # further out before setting it down
+    shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
     place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
-    landing_margin_m: float = Field(0.06, ge=0.0)  # free floor around where it lands
+    landing_margin_m: float = Field(0.04, ge=0.0)  # free floor around where it lands
+    blocked_points: int = Field(3, ge=1)  # this many obstacle points make a place taken
     body_margin_m: float = Field(0.05, ge=0.0)  # free floor around the parked body
     body_half_width_m: float = Field(0.25, gt=0.0)
     body_rear_m: float = Field(0.55, gt=0.0)
     back_off_m: float = Field(0.35, ge=0.0)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
-    min_moved_m: float = Field(0.1, ge=0.0)  # the box node must have moved this far
+    refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
+    refine_min_points: int = Field(200, ge=3)
+    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # top still seen over this share
 
 
 @dataclass(frozen=True)
@@ -114,8 +122,12 @@ def plan_flip(
     obstacles: Obstacles,
     config: FlipConfig | None = None,
 ) -> list[FlipPlan]:
-    """Every way to flip the box (4 edges x 2 sides), best first; plans whose landing
-    place or parking place is not free are left out."""
+    """Every way to flip the box (4 edges x 2 sides), best first.
+
+    Plans that park the body where something stands are left out; a landing place that
+    is taken costs more than any detour (the box would hit what is there), and among free
+    ones the roomier and the nearer win.
+    """
     config = config or FlipConfig()
     height = footprint.height_m
     plans: list[FlipPlan] = []
@@ -128,7 +140,7 @@ def plan_flip(
             along = min(config.grasp_from_corner_m, edge.half_length)
             grasp_xy = near_corner + along * heading
             ahead = along + config.body_front_m + config.front_clearance_m
-            base_xy = grasp_xy - ahead * heading
+            base_xy = grasp_xy - ahead * heading - config.base_inset_m * normal
             yaw = math.atan2(heading[1], heading[0])
             base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
             staging = pose_along(base, -config.staging_m)
@@ -146,13 +158,14 @@ def plan_flip(
                 half_length + config.body_margin_m,
                 config.body_half_width_m + config.body_margin_m,
             )
-            if obstacles.count_in(landing) or obstacles.count_in(body):
+            if obstacles.count_in(body) >= config.blocked_points:
                 continue
-            travel = float(np.linalg.norm(staging_xy(staging) - robot_xy))
-            cost = travel
+            cost = float(np.linalg.norm(staging_xy(staging) - robot_xy))
             if obstacles.segment_blocked(robot_xy, staging_xy(staging), config.body_half_width_m):
                 cost += 3.0  # a detour for the navigator, or a collision for a straight drive
-            cost -= 0.5 * obstacles.clearance_m(landing, limit_m=0.5)
+            if obstacles.count_in(landing) >= config.blocked_points:
+                cost += 10.0
+            cost -= 2.0 * obstacles.clearance_m(landing, limit_m=0.3)
             corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
             plans.append(FlipPlan(edge, heading, corner, base, staging, landing, axis, float(cost)))
     plans.sort(key=lambda plan: plan.cost)
@@ -163,25 +176,64 @@ def staging_xy(pose: SE2Pose) -> NDArray[np.float64]:
     return np.array([pose.x, pose.y])
 
 
-def lowest_point_m(
-    footprint: Footprint, plan: FlipPlan, pivot_m: NDArray[np.float64], angle_rad: float
-) -> float:
-    """Height of the lowest corner of the box's cross-section turned by `angle_rad` about
-    the line through `pivot_m` along the turn axis (the box held as grasped at its corner)."""
+def box_section_m(footprint: Footprint, plan: FlipPlan, samples: int = 8) -> NDArray[np.float64]:
+    """The outline of the box's cross-section through the grasp point, across the edge
+    (world points, N x 3): the top, the far wall, the bottom rim and the near wall."""
     width = 2.0 * plan.edge.half_depth
     height = footprint.height_m
     corner = plan.corner_m
-    outward = plan.outward
-    up = np.array([0.0, 0.0, 1.0])
-    section = [corner, corner - width * outward, corner - height * up]
-    section.append(corner - width * outward - height * up)
-    pose = np.eye(4)
-    lowest = math.inf
-    for point in section:
-        pose[:3, 3] = point
-        moved = rotated_about(pose, pivot_m, plan.turn_axis, angle_rad)
-        lowest = min(lowest, float(moved[2, 3]))
-    return lowest
+    inward = -plan.outward
+    down = np.array([0.0, 0.0, -1.0])
+    square = [corner, corner + width * inward, corner + width * inward + height * down]
+    square.append(corner + height * down)
+    t = np.linspace(0.0, 1.0, samples, endpoint=False)[:, None]
+    return np.concatenate(
+        [a + t * (b - a) for a, b in zip(square, square[1:] + square[:1], strict=True)]
+    )
+
+
+def turned_points(
+    points: NDArray[np.float64],
+    pivot_m: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    angle: float,
+) -> NDArray[np.float64]:
+    """World points carried by a rotation of `angle` about the line through `pivot_m`."""
+    rotation = axis_rotation(axis, angle)
+    return np.asarray((points - pivot_m) @ rotation.T + pivot_m)
+
+
+def lift_needed_m(
+    footprint: Footprint,
+    plan: FlipPlan,
+    pivot_m: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    floor_clearance_m: float,
+    hidden_clearance_m: float,
+) -> float:
+    """How far to lift the grasped box before turning it so that, at every angle, it stays
+    `floor_clearance_m` above the floor and, over its old footprint, `hidden_clearance_m`
+    above its own top: whatever it covered is lower than the box, and the swinging walls
+    would sweep it away otherwise."""
+    section = box_section_m(footprint, plan)
+    need = 0.0
+    for angle in angles:
+        moved = turned_points(section, pivot_m, plan.turn_axis, float(angle))
+        need = max(need, footprint.bottom_z + floor_clearance_m - float(moved[:, 2].min()))
+        out = (moved[:, :2] - plan.corner_m[:2]) @ plan.edge.normal
+        over = moved[out <= hidden_clearance_m, 2]
+        if len(over):
+            need = max(need, footprint.top_z + hidden_clearance_m - float(over.min()))
+    return need
+
+
+def lowest_point_m(
+    footprint: Footprint, plan: FlipPlan, pivot_m: NDArray[np.float64], angle_rad: float
+) -> float:
+    """Height of the lowest point of the box turned by `angle_rad` about the line through
+    `pivot_m` along the turn axis (the box held as grasped at its corner)."""
+    moved = turned_points(box_section_m(footprint, plan), pivot_m, plan.turn_axis, angle_rad)
+    return float(moved[:, 2].min())
 
 
 class FlipProgram:
@@ -225,7 +277,17 @@ class FlipProgram:
             return session.failed(
                 FailureReason.TARGET_LOST, f"box {session.node_id!r} lost from near"
             )
+        footprint = self._refined(session, footprint)
         session.measures["box_height_m"] = round(footprint.height_m, 3)
+        log.info(
+            "flip %r: footprint %s m at %s, yaw %.3f, top %.3f m (%d points)",
+            session.node_id,
+            np.round(footprint.size_m, 3),
+            np.round(footprint.centre_xy, 3),
+            footprint.rect.yaw,
+            footprint.top_z,
+            footprint.num_points,
+        )
         obstacles = Obstacles.gather(
             session.context.graph,
             session.view_pairs(),
@@ -241,10 +303,11 @@ class FlipProgram:
             )
         plan = plans[0]
         log.info(
-            "flip %r: edge %d, heading %.2f rad, cost %.2f",
+            "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
             session.node_id,
             plan.edge.index,
             plan.base.yaw,
+            np.round(plan.corner_m, 3),
             plan.cost,
         )
         moved = session.go_to(plan.staging)
@@ -307,9 +370,11 @@ class FlipProgram:
     ) -> SkillResult | None:
         cfg = self.config
         pivot = grasp[:3, 3]
-        steps = np.arange(0.0, cfg.turn_rad + 1e-9, cfg.turn_step_rad / 2.0)
-        lowest = min(lowest_point_m(footprint, plan, pivot, float(a)) for a in steps)
-        lift_m = max(0.05, footprint.bottom_z + cfg.lift_clearance_m - lowest)
+        angles = np.arange(0.0, cfg.turn_rad + 1e-9, cfg.turn_step_rad / 2.0)
+        need = lift_needed_m(
+            footprint, plan, pivot, angles, cfg.lift_clearance_m, cfg.hidden_clearance_m
+        )
+        lift_m = max(cfg.min_lift_m, need)
         lifted = raised(grasp, lift_m)
         reached = session.move_arm(lifted)
         session.measures["lift_m"] = round(lift_m, 3)
@@ -344,25 +409,51 @@ class FlipProgram:
             )
         return None
 
-    def _reveal(self, session: GraspSession, before: Footprint) -> SkillResult:
-        """Look at where the box stood; check from the graph that the box has moved."""
+    def _refined(self, session: GraspSession, footprint: Footprint) -> Footprint:
+        """The footprint from the last (near) view's depth around the node: one view, in
+        the pose the robot acts from, without the pose errors fused into the node."""
         cfg = self.config
+        points = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(cfg.refine_margin_m),
+            footprint.bottom_z + 0.02,
+            footprint.top_z + cfg.refine_margin_m,
+        )
+        refined = footprint_from_points(points, floor_z=footprint.bottom_z)
+        if refined is None or len(points) < cfg.refine_min_points:
+            return footprint
+        return refined
+
+    def _top_cover(self, session: GraspSession, footprint: Footprint) -> float:
+        """How much of the box's top the last view sees where the box stood."""
+        points = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(-0.03),
+            footprint.top_z - 0.05,
+            footprint.top_z + 0.05,
+        )
+        return covered_fraction(points, footprint.rect.grown(-0.03))
+
+    def _reveal(self, session: GraspSession, before: Footprint) -> SkillResult:
+        """Look at where the box stood; check from the depth that its top is gone."""
+        cfg = self.config
+        cover_before = self._top_cover(session, before)
         here = session.base_pose()
         look = facing_pose(before.centre_xy, np.array([here.x, here.y]), cfg.reveal_look_distance_m)
         session.go_to(look)
         session.look()
+        cover_after = self._top_cover(session, before)
+        session.measures["top_cover_before"] = round(cover_before, 3)
+        session.measures["top_cover_after"] = round(cover_after, 3)
         after = self._footprint(session)
-        if after is None:  # its old points were seen through: the box is gone from there
-            session.measures["box_moved_m"] = -1.0
-            return session.succeeded("box turned over", moved=(session.node_id,))
-        shift = float(np.linalg.norm(after.centre_xy - before.centre_xy))
-        session.measures["box_moved_m"] = round(shift, 3)
-        if shift < cfg.min_moved_m and abs(after.top_z - before.top_z) < 0.05:
+        if after is not None:
+            shift = float(np.linalg.norm(after.centre_xy - before.centre_xy))
+            session.measures["box_moved_m"] = round(shift, 3)
+        if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
             return session.failed(
                 FailureReason.SLIPPED,
-                f"box {session.node_id!r} still stands where it was ({shift:.2f} m off)",
+                f"box {session.node_id!r} still stands where it was (its top seen over"
+                f" {cover_after:.0%} of the footprint, {cover_before:.0%} before)",
                 moved=(session.node_id,),
             )
-        return session.succeeded(
-            f"box turned onto its side ({shift:.2f} m out)", moved=(session.node_id,)
-        )
+        return session.succeeded("box turned onto its side", moved=(session.node_id,))

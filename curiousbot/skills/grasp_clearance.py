@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.robots.base import Frame
+from curiousbot.skills.grasp_depth import depth_points_world
 from curiousbot.skills.grasp_geometry import Rectangle
 
 
@@ -34,21 +35,6 @@ class ObstacleConfig(BaseModel):
     max_range_m: float = Field(3.5, gt=0.0)  # depth farther than this is too noisy to trust
     pixel_stride: int = Field(4, ge=1)  # depth is read on a coarse grid
     voxel_m: float = Field(0.03, gt=0.0)  # floor points are kept one per cell
-
-
-def depth_points_world(
-    frame: Frame, world_T_camera: ArrayLike, stride: int = 4, max_range_m: float = 3.5
-) -> NDArray[np.float64]:
-    """All valid depth pixels of a frame (every `stride`-th row and column) as world points."""
-    depth = np.asarray(frame.depth_m, dtype=np.float64)[::stride, ::stride]
-    rows, cols = np.nonzero((depth > 0.0) & (depth <= max_range_m) & np.isfinite(depth))
-    z = depth[rows, cols]
-    k = frame.intrinsics
-    x = (cols * stride - k.cx) / k.fx * z
-    y = (rows * stride - k.cy) / k.fy * z
-    pose = np.asarray(world_T_camera, dtype=np.float64)
-    camera = np.stack([x, y, z], axis=1)
-    return np.asarray(camera @ pose[:3, :3].T + pose[:3, 3])
 
 
 class Obstacles:

@@ -1,0 +1,190 @@
+"""Grasp-skill benchmark: flip, lift and collect from pixels to physics, judged by physics.
+
+Each run builds a scene with the sim robot and the real perception stack (rendered pixels,
+the noisy sim detector, `rgbd` SLAM, the graph constructor with its voxel map: the skill
+bench of `tests/skills/harness.py`), lets the robot look around, tells the constructor
+which skill acts on which node (as the loop does), runs the skill program on the node
+that stands for the host (flip, lift) or the object (collect), and judges the outcome
+from the simulator: the host's reveal state (`curiousbot.sim.reveal_state`) for flip and
+lift, the object resting inside the blanket's footprint for collect. The target node is
+picked with ground truth (the node of the right label nearest the host); the skill itself
+sees only the graph and its frames.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/skill_grasp.py                 # everything
+    PYTHONPATH=. .venv/bin/python benchmarks/skill_grasp.py --skills flip --seeds 0-3
+
+The table has one row per run; the last lines read
+`skill=<name> success_rate=<physics> reported_rate=<skill's own> wall_s_mean=<s> ...`,
+one per skill, then `skill=all ...`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from curiousbot.sim.gl import configure_gl  # noqa: E402
+
+configure_gl()
+
+from curiousbot.graph.skill import Skill  # noqa: E402
+from curiousbot.sim.reveal_state import host_states  # noqa: E402
+from curiousbot.skills.base import SkillProgram  # noqa: E402
+from curiousbot.skills.flip import FlipProgram  # noqa: E402
+from tests.skills.harness import skill_bench  # noqa: E402
+
+SCENES_DIR = ROOT / "tests" / "skills" / "scenes"
+
+SUITES: dict[str, list[str]] = {
+    "flip": ["flip_boxes", str(SCENES_DIR / "grasp_box_sizes.yaml")],
+}
+LABELS = {"flip": "box", "lift": "cloth"}
+
+
+def programs() -> dict[str, SkillProgram]:
+    return {"flip": FlipProgram()}
+
+
+@dataclass
+class Run:
+    skill: str
+    scene: str
+    seed: int
+    target: str
+    success: bool
+    physics: bool
+    reason: str
+    robot_s: float
+    wall_s: float
+    attempts: int
+    note: str
+
+
+def _host_target(bench: object, skill: str) -> tuple[str, object | None]:
+    """(host name, node id) for flip and lift: the node nearest the host that hides."""
+    world = bench.world  # type: ignore[attr-defined]
+    hidden = [o for o in world.scene.objects if o.hidden]
+    label = LABELS[skill]
+    hosts = [o.host for o in hidden if world.scene.object(str(o.host)).category == label]
+    if not hosts:
+        return "-", None
+    host = world.scene.object(str(hosts[0]))
+    nodes = bench.nodes(label)  # type: ignore[attr-defined]
+    if not nodes:
+        return host.name, None
+    where = np.array([host.pose.x, host.pose.y])
+    node = min(nodes, key=lambda n: float(np.linalg.norm(n.centroid[:2] - where)))
+    return host.name, node.id
+
+
+def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
+    name = Path(scene).stem
+    with skill_bench(scene, seed=seed) as bench:
+        host, node_id = _host_target(bench, skill)
+        if node_id is None:
+            return Run(skill, name, seed, host, False, False, "not_seen", 0.0, 0.0, 0, "")
+        bench.explorer.constructor.notify_action(skill, node_id)
+        t0 = time.perf_counter()
+        result = program.run(bench.context, node_id)
+        wall = time.perf_counter() - t0
+        bench.world.settle(0.5)
+        state = host_states(bench.world)[host]
+        note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
+        return Run(
+            skill,
+            name,
+            seed,
+            host,
+            result.success,
+            state.revealed,
+            "" if result.reason is None else result.reason.value,
+            result.duration_s,
+            wall,
+            result.attempts,
+            note,
+        )
+
+
+def parse_seeds(text: str) -> list[int]:
+    seeds: list[int] = []
+    for part in text.split(","):
+        if "-" in part:
+            low, high = part.split("-")
+            seeds.extend(range(int(low), int(high) + 1))
+        else:
+            seeds.append(int(part))
+    return seeds
+
+
+def summary(skill: str, runs: list[Run]) -> str:
+    if not runs:
+        return f"skill={skill} runs=0"
+    physics = sum(r.physics for r in runs) / len(runs)
+    reported = sum(r.success for r in runs) / len(runs)
+    wall = statistics.fmean(r.wall_s for r in runs)
+    robot = statistics.fmean(r.robot_s for r in runs)
+    return (
+        f"skill={skill} success_rate={physics:.2f} reported_rate={reported:.2f}"
+        f" wall_s_mean={wall:.1f} robot_s_mean={robot:.1f} runs={len(runs)}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--skills", default=",".join(SUITES), help="comma-separated")
+    parser.add_argument("--seeds", default="0-9", help="e.g. 0-9 or 0,3,5")
+    parser.add_argument("--scenes", default="", help="only scenes whose name contains this")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.ERROR)
+    console = Console(width=160)
+    table = Table(title="grasp skills (physics-judged)")
+    for column in ("skill", "scene", "seed", "target", "reported", "physics", "reason"):
+        table.add_column(column)
+    for column in ("robot s", "wall s", "tries", "measure"):
+        table.add_column(column, justify="right")
+    runs: list[Run] = []
+    progs = programs()
+    for skill in args.skills.split(","):
+        for scene in SUITES[skill]:
+            if args.scenes and args.scenes not in Path(scene).stem:
+                continue
+            for seed in parse_seeds(args.seeds):
+                run = run_one(skill, scene, seed, progs[skill])
+                runs.append(run)
+                table.add_row(
+                    run.skill,
+                    run.scene,
+                    str(run.seed),
+                    run.target,
+                    "yes" if run.success else "no",
+                    "yes" if run.physics else "NO",
+                    run.reason or "-",
+                    f"{run.robot_s:.1f}",
+                    f"{run.wall_s:.1f}",
+                    str(run.attempts),
+                    run.note,
+                )
+                console.log(
+                    f"{run.skill} {run.scene} seed {run.seed}: physics={run.physics}"
+                    f" reported={run.success} {run.reason} {run.wall_s:.1f} s"
+                )
+    console.print(table)
+    for skill in dict.fromkeys(r.skill for r in runs):
+        print(summary(skill, [r for r in runs if r.skill == skill]))
+    print(summary("all", runs))
+
+
+if __name__ == "__main__":
+    main()
