@@ -19,9 +19,11 @@ checks that the box has moved.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,10 +31,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
-from curiousbot.robots.base import SE2Pose
+from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
-from curiousbot.skills.grasp_depth import covered_fraction, points_in
+from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import (
     along_approach,
@@ -49,6 +51,8 @@ from curiousbot.skills.grasp_session import (
     base_failure,
     facing_pose,
     pose_along,
+    route_around,
+    route_length_m,
 )
 
 log = logging.getLogger(__name__)
@@ -69,8 +73,11 @@ class FlipConfig(BaseModel):
     grasp_depths_m: tuple[float, ...] = (0.035, 0.06, 0.015)  # TCP past the edge; retries
     pregrasp_m: float = Field(0.1, gt=0.0)  # back along the approach before going in
     lift_clearance_m: float = Field(0.05, ge=0.0)  # box above the floor while it turns
-    hidden_clearance_m: float = Field(0.03, ge=0.0)  # ... and above its own top over its footprint
+    hidden_height_m: float = Field(0.25, gt=0.0)  # what a box hides is this tall at most
+    hidden_clearance_m: float = Field(0.03, ge=0.0)  # the box passes this far above it
     min_lift_m: float = Field(0.05, ge=0.0)
+    max_pivot_z_m: float = Field(0.78, gt=0.0)  # highest the hand turns a box (arm's reach)
+    carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
     turn_step_rad: float = Field(0.15, gt=0.0)
     min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
@@ -81,6 +88,9 @@ class FlipConfig(BaseModel):
     body_margin_m: float = Field(0.05, ge=0.0)  # free floor around the parked body
     body_half_width_m: float = Field(0.25, gt=0.0)
     body_rear_m: float = Field(0.55, gt=0.0)
+    walk_margin_m: float = Field(0.25, ge=0.0)  # between body and box when walking round it
+    side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
+    unseen_cost: float = Field(4.0, ge=0.0)  # per region no view saw free, as metres walked
     back_off_m: float = Field(0.35, ge=0.0)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
@@ -100,6 +110,8 @@ class FlipPlan:
     landing: Rectangle  # where the box comes down
     turn_axis: NDArray[np.float64]  # +angle swings the box out and down
     cost: float
+    route: tuple[SE2Pose, ...] = ()  # the walk to `staging`, round the box
+    carry_m: float = 0.0  # the base carries the lifted box this far outwards before the turn
 
     @property
     def outward(self) -> NDArray[np.float64]:
@@ -116,64 +128,127 @@ class FlipPlan:
         return along_approach(pose, depth_m)
 
 
+def flip_plan(footprint: Footprint, edge: Edge, side: float, config: FlipConfig) -> FlipPlan:
+    """The geometry of flipping about `edge` with the robot facing `side` x its direction."""
+    normal = edge.normal
+    axis = np.array([normal[1], -normal[0], 0.0])  # n x z: turns -n towards -z
+    heading = side * edge.direction
+    near_corner = edge.midpoint - edge.half_length * heading
+    along = min(config.grasp_from_corner_m, edge.half_length)
+    grasp_xy = near_corner + along * heading
+    ahead = along + config.body_front_m + config.front_clearance_m
+    base_xy = grasp_xy - ahead * heading - config.base_inset_m * normal
+    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
+    out = footprint.height_m + config.shift_out_m
+    landing = Rectangle.along(
+        edge.midpoint + (out / 2.0) * normal,
+        normal,
+        out / 2.0 + config.landing_margin_m,
+        edge.half_length + config.landing_margin_m,
+    )
+    corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
+    staging = pose_along(base, -config.staging_m)
+    plan = FlipPlan(edge, heading, corner, base, staging, landing, axis, 0.0)
+    pivot = plan.grasp_pose(config.grasp_depths_m[0], config.grasp_tilt_rad)[:3, 3]
+    for carry in config.carry_steps_m:
+        if pivot[2] + lift_for(footprint, plan, pivot, carry, config) <= config.max_pivot_z_m:
+            break
+    return replace(plan, carry_m=carry)
+
+
+def lift_for(
+    footprint: Footprint,
+    plan: FlipPlan,
+    pivot_m: NDArray[np.float64],
+    carry_m: float,
+    config: FlipConfig,
+) -> float:
+    """The lift the config asks for a grasp at `pivot_m` and a carry of `carry_m`."""
+    angles = np.arange(0.0, config.turn_rad + 1e-9, config.turn_step_rad / 2.0)
+    hidden = min(footprint.top_z, footprint.bottom_z + config.hidden_height_m)
+    need = lift_needed_m(
+        footprint,
+        plan,
+        pivot_m,
+        angles,
+        config.lift_clearance_m,
+        hidden + config.hidden_clearance_m,
+        carry_m,
+    )
+    return max(config.min_lift_m, need)
+
+
+def body_rectangle(base: SE2Pose, config: FlipConfig) -> Rectangle:
+    """The floor the robot's body covers at `base`, with the margin."""
+    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+    half_length = (config.body_front_m + config.body_rear_m) / 2.0
+    return Rectangle.along(
+        np.array([base.x, base.y]) + (config.body_front_m - half_length) * heading,
+        heading,
+        half_length + config.body_margin_m,
+        config.body_half_width_m + config.body_margin_m,
+    )
+
+
+def detour_radius_m(footprint: Footprint, config: FlipConfig) -> float:
+    """How far the base keeps from the box's centre when walking round it."""
+    return footprint.rect.radius_m + config.body_half_width_m + config.walk_margin_m
+
+
 def plan_flip(
     footprint: Footprint,
     robot_xy: NDArray[np.float64],
     obstacles: Obstacles,
     config: FlipConfig | None = None,
+    views: Sequence[tuple[Frame, NDArray[np.float64]]] = (),
 ) -> list[FlipPlan]:
     """Every way to flip the box (4 edges x 2 sides), best first.
 
     Plans that park the body where something stands are left out; a landing place that
-    is taken costs more than any detour (the box would hit what is there), and among free
-    ones the roomier and the nearer win.
+    is taken costs more than any walk (the box would hit what is there); floor that no
+    view saw (`views`: behind the box, out of sight) costs as a long walk; among the rest
+    the shorter walk (round the box, see `route_around`) and the roomier landing win.
     """
     config = config or FlipConfig()
-    height = footprint.height_m
     plans: list[FlipPlan] = []
+    radius = detour_radius_m(footprint, config)
     for edge in footprint.edges():
-        normal = edge.normal
-        axis = np.array([normal[1], -normal[0], 0.0])  # n x z: turns -n towards -z
         for side in (1.0, -1.0):
-            heading = side * edge.direction
-            near_corner = edge.midpoint - edge.half_length * heading
-            along = min(config.grasp_from_corner_m, edge.half_length)
-            grasp_xy = near_corner + along * heading
-            ahead = along + config.body_front_m + config.front_clearance_m
-            base_xy = grasp_xy - ahead * heading - config.base_inset_m * normal
-            yaw = math.atan2(heading[1], heading[0])
-            base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
-            staging = pose_along(base, -config.staging_m)
-            out = height + config.shift_out_m
-            landing = Rectangle.along(
-                edge.midpoint + (out / 2.0) * normal,
-                normal,
-                out / 2.0 + config.landing_margin_m,
-                edge.half_length + config.landing_margin_m,
+            plan = flip_plan(footprint, edge, side, config)
+            carried = SE2Pose(
+                plan.base.x + plan.carry_m * float(edge.normal[0]),
+                plan.base.y + plan.carry_m * float(edge.normal[1]),
+                plan.base.yaw,
             )
-            half_length = (config.body_front_m + config.body_rear_m) / 2.0
-            body = Rectangle.along(
-                base_xy + (config.body_front_m - half_length) * heading,
-                heading,
-                half_length + config.body_margin_m,
-                config.body_half_width_m + config.body_margin_m,
-            )
-            if obstacles.count_in(body) >= config.blocked_points:
+            bodies = [body_rectangle(pose, config) for pose in (plan.staging, plan.base, carried)]
+            if any(obstacles.count_in(body) >= config.blocked_points for body in bodies):
                 continue
-            cost = float(np.linalg.norm(staging_xy(staging) - robot_xy))
-            if obstacles.segment_blocked(robot_xy, staging_xy(staging), config.body_half_width_m):
-                cost += 3.0  # a detour for the navigator, or a collision for a straight drive
-            if obstacles.count_in(landing) >= config.blocked_points:
+            walks: list[tuple[float, tuple[SE2Pose, ...]]] = []
+            for way in (1, -1):
+                poses = route_around(robot_xy, plan.staging, footprint.centre_xy, radius, way=way)
+                walk_m = route_length_m(robot_xy, poses)
+                points = [robot_xy, *[np.array([p.x, p.y]) for p in poses]]
+                for a, b in itertools.pairwise(points):
+                    if obstacles.segment_blocked(a, b, config.body_half_width_m):
+                        walk_m += 3.0  # a detour for the navigator, a bump for a straight drive
+                walks.append((walk_m, tuple(poses)))
+            cost, route = min(walks, key=lambda walk: walk[0])
+            if obstacles.count_in(plan.landing) >= config.blocked_points:
                 cost += 10.0
-            cost -= 2.0 * obstacles.clearance_m(landing, limit_m=0.3)
-            corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
-            plans.append(FlipPlan(edge, heading, corner, base, staging, landing, axis, float(cost)))
+            cost -= 2.0 * obstacles.clearance_m(plan.landing, limit_m=0.3)
+            if views:
+                for region in (*bodies, plan.landing):
+                    cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
+            plans.append(replace(plan, cost=float(cost), route=route))
     plans.sort(key=lambda plan: plan.cost)
     return plans
 
 
-def staging_xy(pose: SE2Pose) -> NDArray[np.float64]:
-    return np.array([pose.x, pose.y])
+def matching_plan(footprint: Footprint, plan: FlipPlan, config: FlipConfig) -> FlipPlan:
+    """The same plan (the edge facing the same way, the same heading) on a refined footprint."""
+    edge = max(footprint.edges(), key=lambda e: float(e.normal @ plan.edge.normal))
+    side = 1.0 if float(edge.direction @ plan.heading) >= 0.0 else -1.0
+    return replace(flip_plan(footprint, edge, side, config), cost=plan.cost, route=plan.route)
 
 
 def box_section_m(footprint: Footprint, plan: FlipPlan, samples: int = 8) -> NDArray[np.float64]:
@@ -209,21 +284,24 @@ def lift_needed_m(
     pivot_m: NDArray[np.float64],
     angles: NDArray[np.float64],
     floor_clearance_m: float,
-    hidden_clearance_m: float,
+    hidden_top_m: float,
+    carry_m: float = 0.0,
 ) -> float:
-    """How far to lift the grasped box before turning it so that, at every angle, it stays
-    `floor_clearance_m` above the floor and, over its old footprint, `hidden_clearance_m`
-    above its own top: whatever it covered is lower than the box, and the swinging walls
-    would sweep it away otherwise."""
+    """How far to lift the grasped box before turning it (after carrying it `carry_m`
+    outwards) so that, at every angle, it stays `floor_clearance_m` above the floor and,
+    over its old footprint, above `hidden_top_m`: the swinging walls would sweep away what
+    the box covered otherwise. Carrying it first takes it above `hidden_top_m` too."""
     section = box_section_m(footprint, plan)
     need = 0.0
     for angle in angles:
         moved = turned_points(section, pivot_m, plan.turn_axis, float(angle))
         need = max(need, footprint.bottom_z + floor_clearance_m - float(moved[:, 2].min()))
-        out = (moved[:, :2] - plan.corner_m[:2]) @ plan.edge.normal
-        over = moved[out <= hidden_clearance_m, 2]
+        out = (moved[:, :2] - plan.corner_m[:2]) @ plan.edge.normal + carry_m
+        over = moved[out <= floor_clearance_m, 2]
         if len(over):
-            need = max(need, footprint.top_z + hidden_clearance_m - float(over.min()))
+            need = max(need, hidden_top_m - float(over.min()))
+    if carry_m > 0.0:  # upside down over the footprint while it is carried
+        need = max(need, hidden_top_m - float(section[:, 2].min()))
     return need
 
 
@@ -271,13 +349,11 @@ class FlipProgram:
         moved = session.go_to(look)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
-        session.look()
-        footprint = self._footprint(session)
-        if footprint is None:
-            return session.failed(
-                FailureReason.TARGET_LOST, f"box {session.node_id!r} lost from near"
-            )
+        session.observe()
         footprint = self._refined(session, footprint)
+        for offset in (cfg.side_look_rad, -cfg.side_look_rad) if cfg.side_look_rad else ():
+            session.drive(SE2Pose(look.x, look.y, look.yaw + offset))
+            session.observe()
         session.measures["box_height_m"] = round(footprint.height_m, 3)
         log.info(
             "flip %r: footprint %s m at %s, yaw %.3f, top %.3f m (%d points)",
@@ -295,7 +371,9 @@ class FlipProgram:
             exclude_regions=(footprint.rect.grown(0.05),),
         )
         here = session.base_pose()
-        plans = plan_flip(footprint, np.array([here.x, here.y]), obstacles, cfg)
+        plans = plan_flip(
+            footprint, np.array([here.x, here.y]), obstacles, cfg, session.view_pairs()
+        )
         if not plans:
             return session.failed(
                 FailureReason.UNREACHABLE,
@@ -310,9 +388,14 @@ class FlipProgram:
             np.round(plan.corner_m, 3),
             plan.cost,
         )
-        moved = session.go_to(plan.staging)
+        moved = session.walk(plan.route)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
+        # From here the box is in view, near and ahead: refine it once more, in the frame
+        # the robot acts from (the walk round it drifted the odometry).
+        session.observe()
+        footprint = self._refined(session, footprint)
+        plan = matching_plan(footprint, plan, cfg)
         moved = session.go_to(plan.base, ignore=(session.node_id,))
         if not moved.success:
             session.back_off(cfg.back_off_m)
@@ -369,18 +452,21 @@ class FlipProgram:
         grasp: NDArray[np.float64],
     ) -> SkillResult | None:
         cfg = self.config
-        pivot = grasp[:3, 3]
-        angles = np.arange(0.0, cfg.turn_rad + 1e-9, cfg.turn_step_rad / 2.0)
-        need = lift_needed_m(
-            footprint, plan, pivot, angles, cfg.lift_clearance_m, cfg.hidden_clearance_m
-        )
-        lift_m = max(cfg.min_lift_m, need)
+        lift_m = lift_for(footprint, plan, grasp[:3, 3], plan.carry_m, cfg)
         lifted = raised(grasp, lift_m)
         reached = session.move_arm(lifted)
         session.measures["lift_m"] = round(lift_m, 3)
         if not reached.success:
             session.make_safe(back_off_m=cfg.back_off_m)
             return session.failed(arm_failure(reached), f"lift stopped: {reached.message}")
+        if plan.carry_m > 0.0:  # the base takes the box out over free floor first
+            here = session.base_pose()
+            offset = plan.carry_m * plan.edge.normal
+            carried = session.drive(SE2Pose(here.x + offset[0], here.y + offset[1], here.yaw))
+            session.measures["carried_m"] = plan.carry_m
+            if not carried.success:
+                log.info("flip %r: carry stopped: %s", session.node_id, carried.message)
+            lifted = session.gripper_pose()
         pivot = lifted[:3, 3]
         turned = 0.0
         angle = 0.0
@@ -399,7 +485,8 @@ class FlipProgram:
         if turned >= cfg.min_turn_rad and session.move_arm(out).success:
             held = out
         # Set it down: lower until the floor stops the box (a blocked motion is the contact).
-        box_low = lowest_point_m(footprint, plan, pivot, turned) - pivot[2] + held[2, 3]
+        grasped_at = grasp[:3, 3]  # the box's section is known relative to the grasp
+        box_low = lowest_point_m(footprint, plan, grasped_at, turned) - grasped_at[2] + held[2, 3]
         drop = box_low - footprint.bottom_z + cfg.place_press_m
         session.move_arm(raised(held, -max(0.0, drop)))
         if turned < cfg.min_turn_rad:

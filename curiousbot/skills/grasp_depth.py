@@ -65,3 +65,35 @@ def covered_fraction(points: ArrayLike, region: Rectangle, cell_m: float = 0.03)
     index = np.minimum(index, cells_per_axis - 1)
     occupied = np.unique(index[:, 0] * cells_per_axis[1] + index[:, 1]).size
     return occupied / total
+
+
+def seen_free_fraction(
+    views: Iterable[tuple[Frame, ArrayLike]],
+    region: Rectangle,
+    heights_m: tuple[float, ...] = (0.1, 0.45),
+    spacing_m: float = 0.1,
+    margin_m: float = 0.05,
+) -> float:
+    """Share of sample points over `region` (a grid at `heights_m`) that some view saw
+    through: the point projects into the image and the depth there lies beyond it. What no
+    view saw through is unknown (behind something, out of view), not free."""
+    cells = np.maximum(1, np.round(region.size_m / spacing_m).astype(int))
+    u = (np.arange(cells[0]) + 0.5) / cells[0] * region.size_m[0] - region.half_extents[0]
+    v = (np.arange(cells[1]) + 0.5) / cells[1] * region.size_m[1] - region.half_extents[1]
+    grid = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
+    xy = region.centre_xy + grid @ region.axes
+    samples = np.concatenate([np.column_stack([xy, np.full(len(xy), h)]) for h in heights_m])
+    free = np.zeros(len(samples), dtype=bool)
+    for frame, world_T_camera in views:
+        pose = np.asarray(world_T_camera, dtype=np.float64)
+        camera = (samples - pose[:3, 3]) @ pose[:3, :3]
+        z = camera[:, 2]
+        k = frame.intrinsics
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cols = np.round(camera[:, 0] / z * k.fx + k.cx)
+            rows = np.round(camera[:, 1] / z * k.fy + k.cy)
+        inside = (z > 0.1) & (cols >= 0) & (cols < k.width) & (rows >= 0) & (rows < k.height)
+        index = np.flatnonzero(inside)
+        depth = np.asarray(frame.depth_m)[rows[index].astype(int), cols[index].astype(int)]
+        free[index[(depth > 0.0) & (depth > z[index] + margin_m)]] = True
+    return float(np.mean(free))

@@ -10,9 +10,10 @@ and stows the arm, so the robot is left standing, empty-handed and clear of furn
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,6 +54,54 @@ def pose_along(pose: SE2Pose, forward_m: float, left_m: float = 0.0) -> SE2Pose:
     )
 
 
+def route_around(
+    start_xy: ArrayLike,
+    goal: SE2Pose,
+    centre_xy: ArrayLike,
+    radius_m: float,
+    step_rad: float = 0.5,
+    way: int = 0,
+) -> list[SE2Pose]:
+    """Base poses from `start_xy` to `goal` that keep `radius_m` from `centre_xy`.
+
+    The straight line when it stays clear; else along the circle, counter-clockwise for
+    `way` = 1, clockwise for -1, the shorter way round for 0, facing the way of travel,
+    then to the goal. A detour around the acted-on object that a
+    path planner would find as well; it keeps a straight-driving base off the object too.
+    """
+    start = np.asarray(start_xy, dtype=np.float64).reshape(2)
+    centre = np.asarray(centre_xy, dtype=np.float64).reshape(2)
+    end = np.array([goal.x, goal.y])
+    delta = end - start
+    length_sq = float(delta @ delta)
+    t = 0.0 if length_sq < 1e-12 else float(np.clip((centre - start) @ delta / length_sq, 0, 1))
+    if float(np.linalg.norm(start + t * delta - centre)) >= radius_m:
+        return [goal]
+    a0 = math.atan2(*(start - centre)[::-1])
+    a1 = math.atan2(*(end - centre)[::-1])
+    turn = math.remainder(a1 - a0, math.tau)
+    if way > 0 and turn < 0.0:
+        turn += math.tau
+    elif way < 0 and turn > 0.0:
+        turn -= math.tau
+    steps = max(1, math.ceil(abs(turn) / step_rad))
+    out = []
+    for k in range(steps + 1):
+        angle = a0 + turn * k / steps
+        point = centre + radius_m * np.array([math.cos(angle), math.sin(angle)])
+        tangent = math.copysign(1.0, turn) * np.array([-math.sin(angle), math.cos(angle)])
+        out.append(SE2Pose(float(point[0]), float(point[1]), math.atan2(tangent[1], tangent[0])))
+    out.append(goal)
+    return out
+
+
+def route_length_m(start_xy: ArrayLike, route: list[SE2Pose]) -> float:
+    """Length of the polyline from `start_xy` through the route's poses."""
+    points = [np.asarray(start_xy, dtype=np.float64).reshape(2)]
+    points += [np.array([p.x, p.y]) for p in route]
+    return float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(points)))
+
+
 @dataclass
 class GraspSession:
     """The bookkeeping of one skill run on `node_id` (see module docstring)."""
@@ -85,8 +134,25 @@ class GraspSession:
 
     # -- perception ----------------------------------------------------------------------------
     def look(self) -> Frame:
-        """Perceive once (the graph is updated) and keep the view."""
-        frame = self.context.look()
+        """Perceive once (the graph is updated) and keep the view.
+
+        For after the action: the loop tells the graph constructor which skill acted on
+        which node before the skill runs, and for a few updates from then on it takes new
+        objects near the node as revealed by it and a same-label detection near it as the
+        node moved; a look before acting would feed it the wrong ones.
+        """
+        return self._keep(self.context.look())
+
+    def observe(self) -> Frame:
+        """Take a frame without perceiving (the graph is left alone) and keep the view.
+
+        For before the action: the geometry of the target is refined from its depth. The
+        world pose comes from the current odometry correction, the same one the commands
+        that follow are converted with, so what is measured and what is commanded agree.
+        """
+        return self._keep(self.context.robot.observe())
+
+    def _keep(self, frame: Frame) -> Frame:
         if self._first_t is None:
             self._motion_s += self._motion_since_frame_s
             self._first_t = frame.t
@@ -115,6 +181,15 @@ class GraspSession:
             )
         return result
 
+    def walk(self, route: Sequence[SE2Pose], *, ignore: tuple[NodeId, ...] = ()) -> MotionResult:
+        """Walk through the poses of a route (see `route_around`) with the navigator."""
+        result = MotionResult(True, "already there")
+        for waypoint in route:
+            result = self.go_to(waypoint, ignore=ignore)
+            if not result.success:
+                return result
+        return result
+
     def drive(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
         """Drive the base straight to a world-frame pose (short moves next to the target,
         where the navigator's clearance would refuse: backing off, carrying a grasp)."""
@@ -131,9 +206,17 @@ class GraspSession:
     ) -> MotionResult:
         """Move the gripper to a world-frame pose."""
         self.arm_out = True
-        return self._count(
+        result = self._count(
             self.context.robot.move_arm(self.context.to_odom(world_T_gripper), timeout_s)
         )
+        log.debug(
+            "%s %r: arm to %s: %s",
+            self.skill,
+            self.node_id,
+            np.round(np.asarray(world_T_gripper)[:3, 3], 3),
+            result.message,
+        )
+        return result
 
     def gripper_pose(self) -> NDArray[np.float64]:
         """world_T_gripper now."""
