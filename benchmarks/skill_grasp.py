@@ -39,7 +39,6 @@ from curiousbot.sim.gl import configure_gl  # noqa: E402
 
 configure_gl()
 
-from curiousbot.graph.skill import Skill  # noqa: E402
 from curiousbot.sim.reveal_state import host_states  # noqa: E402
 from curiousbot.skills.base import SkillProgram  # noqa: E402
 from curiousbot.skills.flip import FlipProgram  # noqa: E402
@@ -48,7 +47,11 @@ from tests.skills.harness import skill_bench  # noqa: E402
 SCENES_DIR = ROOT / "tests" / "skills" / "scenes"
 
 SUITES: dict[str, list[str]] = {
-    "flip": ["flip_boxes", str(SCENES_DIR / "grasp_box_sizes.yaml")],
+    "flip": [
+        "flip_boxes",
+        str(SCENES_DIR / "grasp_box_sizes.yaml"),
+        str(SCENES_DIR / "grasp_boxes_tight.yaml"),
+    ],
 }
 LABELS = {"flip": "box", "lift": "cloth"}
 
@@ -70,6 +73,7 @@ class Run:
     wall_s: float
     attempts: int
     note: str
+    seen: bool = False  # the hidden object is a node of its label where it lies
 
 
 def _host_target(bench: object, skill: str) -> tuple[str, object | None]:
@@ -89,6 +93,15 @@ def _host_target(bench: object, skill: str) -> tuple[str, object | None]:
     return host.name, node.id
 
 
+def _in_graph(bench: object, obj: object) -> bool:
+    """Whether the graph holds a node of the object's label within 0.3 m of where it is."""
+    where = bench.world.body_pose(obj.name)[:2, 3]  # type: ignore[attr-defined]
+    return any(
+        float(np.linalg.norm(node.centroid[:2] - where)) < 0.3
+        for node in bench.nodes(obj.category)  # type: ignore[attr-defined]
+    )
+
+
 def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
     name = Path(scene).stem
     with skill_bench(scene, seed=seed) as bench:
@@ -102,6 +115,7 @@ def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
         bench.world.settle(0.5)
         state = host_states(bench.world)[host]
         note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
+        seen = all(_in_graph(bench, o) for o in bench.world.scene.objects if o.host == host)
         return Run(
             skill,
             name,
@@ -114,6 +128,7 @@ def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
             wall,
             result.attempts,
             note,
+            seen,
         )
 
 
@@ -135,9 +150,10 @@ def summary(skill: str, runs: list[Run]) -> str:
     reported = sum(r.success for r in runs) / len(runs)
     wall = statistics.fmean(r.wall_s for r in runs)
     robot = statistics.fmean(r.robot_s for r in runs)
+    seen = sum(r.seen for r in runs) / len(runs)
     return (
         f"skill={skill} success_rate={physics:.2f} reported_rate={reported:.2f}"
-        f" wall_s_mean={wall:.1f} robot_s_mean={robot:.1f} runs={len(runs)}"
+        f" seen_rate={seen:.2f} wall_s_mean={wall:.1f} robot_s_mean={robot:.1f} runs={len(runs)}"
     )
 
 
@@ -150,7 +166,7 @@ def main() -> None:
     logging.basicConfig(level=logging.ERROR)
     console = Console(width=160)
     table = Table(title="grasp skills (physics-judged)")
-    for column in ("skill", "scene", "seed", "target", "reported", "physics", "reason"):
+    for column in ("skill", "scene", "seed", "target", "reported", "physics", "seen", "reason"):
         table.add_column(column)
     for column in ("robot s", "wall s", "tries", "measure"):
         table.add_column(column, justify="right")
@@ -170,6 +186,7 @@ def main() -> None:
                     run.target,
                     "yes" if run.success else "no",
                     "yes" if run.physics else "NO",
+                    "yes" if run.seen else "no",
                     run.reason or "-",
                     f"{run.robot_s:.1f}",
                     f"{run.wall_s:.1f}",

@@ -67,7 +67,7 @@ class FlipConfig(BaseModel):
     body_front_m: float = Field(0.55, gt=0.0)  # base centre to the front of the body
     front_clearance_m: float = Field(0.12, ge=0.0)  # body front to the box when parked
     base_inset_m: float = Field(0.15, ge=0.0)  # base centre inside the edge's line, over the box
-    staging_m: float = Field(0.5, ge=0.0)  # the last stretch is driven straight along the edge
+    staging_m: tuple[float, ...] = (0.5, 0.3, 0.15)  # last stretch, straight along the edge
     grasp_from_corner_m: float = Field(0.08, ge=0.0)  # along the edge from its near corner
     grasp_tilt_rad: float = Field(math.pi / 4, ge=0.0, le=math.pi / 2)  # pinch on the bisector
     grasp_depths_m: tuple[float, ...] = (0.035, 0.06, 0.015)  # TCP past the edge; retries
@@ -91,6 +91,17 @@ class FlipConfig(BaseModel):
     walk_margin_m: float = Field(0.25, ge=0.0)  # between body and box when walking round it
     side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
     unseen_cost: float = Field(4.0, ge=0.0)  # per region no view saw free, as metres walked
+    yaw_offsets_rad: tuple[float, ...] = (
+        0.0,
+        0.3,
+        -0.3,
+        0.55,
+        -0.55,
+    )  # base turned about the grasp point
+    yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
+    max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
+    max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
+    max_offset_towards_box_rad: float = Field(0.35, ge=0.0)
     back_off_m: float = Field(0.35, ge=0.0)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
@@ -112,6 +123,7 @@ class FlipPlan:
     cost: float
     route: tuple[SE2Pose, ...] = ()  # the walk to `staging`, round the box
     carry_m: float = 0.0  # the base carries the lifted box this far outwards before the turn
+    yaw_offset: float = 0.0  # the base turned this far from the edge's direction
 
     @property
     def outward(self) -> NDArray[np.float64]:
@@ -128,8 +140,11 @@ class FlipPlan:
         return along_approach(pose, depth_m)
 
 
-def flip_plan(footprint: Footprint, edge: Edge, side: float, config: FlipConfig) -> FlipPlan:
-    """The geometry of flipping about `edge` with the robot facing `side` x its direction."""
+def flip_plan(
+    footprint: Footprint, edge: Edge, side: float, config: FlipConfig, yaw_offset: float = 0.0
+) -> FlipPlan:
+    """The geometry of flipping about `edge` with the robot facing `side` x its direction,
+    its base turned by `yaw_offset` about the grasp point (to fit between obstacles)."""
     normal = edge.normal
     axis = np.array([normal[1], -normal[0], 0.0])  # n x z: turns -n towards -z
     heading = side * edge.direction
@@ -138,7 +153,12 @@ def flip_plan(footprint: Footprint, edge: Edge, side: float, config: FlipConfig)
     grasp_xy = near_corner + along * heading
     ahead = along + config.body_front_m + config.front_clearance_m
     base_xy = grasp_xy - ahead * heading - config.base_inset_m * normal
-    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
+    c, s = math.cos(yaw_offset), math.sin(yaw_offset)
+    base_xy = grasp_xy + np.array([[c, -s], [s, c]]) @ (base_xy - grasp_xy)
+    yaw = math.atan2(heading[1], heading[0]) + yaw_offset
+    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
+    if yaw_offset:  # a turned body swings a front corner towards the box: move it clear
+        base = _clear_of_box(footprint, base, grasp_xy, -normal, config)
     out = footprint.height_m + config.shift_out_m
     landing = Rectangle.along(
         edge.midpoint + (out / 2.0) * normal,
@@ -147,13 +167,38 @@ def flip_plan(footprint: Footprint, edge: Edge, side: float, config: FlipConfig)
         edge.half_length + config.landing_margin_m,
     )
     corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
-    staging = pose_along(base, -config.staging_m)
-    plan = FlipPlan(edge, heading, corner, base, staging, landing, axis, 0.0)
+    staging = pose_along(base, -config.staging_m[0])
+    plan = FlipPlan(edge, heading, corner, base, staging, landing, axis, 0.0, yaw_offset=yaw_offset)
     pivot = plan.grasp_pose(config.grasp_depths_m[0], config.grasp_tilt_rad)[:3, 3]
     for carry in config.carry_steps_m:
         if pivot[2] + lift_for(footprint, plan, pivot, carry, config) <= config.max_pivot_z_m:
             break
     return replace(plan, carry_m=carry)
+
+
+def _clear_of_box(
+    footprint: Footprint,
+    base: SE2Pose,
+    grasp_xy: NDArray[np.float64],
+    inward: NDArray[np.float64],
+    config: FlipConfig,
+) -> SE2Pose:
+    """`base` stepped back and away from the box side until the body clears the box,
+    keeping the grasp point within the arm's reach; `base` itself if nothing works."""
+    outline = rectangle_outline(footprint.rect)
+    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+    left = np.array([-heading[1], heading[0]])
+    away = -math.copysign(1.0, float(left @ inward))  # +1: the box is on the right
+    moves = [(back, aside) for back in np.arange(0.0, 0.16, 0.03) for aside in (0.0, 0.05, 0.1)]
+    for back, aside in sorted(moves, key=lambda move: move[0] + move[1]):
+        moved = pose_along(base, -back, away * aside)
+        offset = grasp_xy - np.array([moved.x, moved.y])
+        ahead, lateral = float(offset @ heading), float(offset @ left)
+        if ahead > config.max_reach_ahead_m or abs(lateral) > config.max_reach_aside_m:
+            continue
+        if not np.any(body_rectangle(moved, config).contains(outline)):
+            return moved
+    return base
 
 
 def lift_for(
@@ -212,43 +257,80 @@ def plan_flip(
     config = config or FlipConfig()
     plans: list[FlipPlan] = []
     radius = detour_radius_m(footprint, config)
-    for edge in footprint.edges():
-        for side in (1.0, -1.0):
-            plan = flip_plan(footprint, edge, side, config)
-            carried = SE2Pose(
-                plan.base.x + plan.carry_m * float(edge.normal[0]),
-                plan.base.y + plan.carry_m * float(edge.normal[1]),
-                plan.base.yaw,
-            )
-            bodies = [body_rectangle(pose, config) for pose in (plan.staging, plan.base, carried)]
-            if any(obstacles.count_in(body) >= config.blocked_points for body in bodies):
-                continue
-            walks: list[tuple[float, tuple[SE2Pose, ...]]] = []
-            for way in (1, -1):
-                poses = route_around(robot_xy, plan.staging, footprint.centre_xy, radius, way=way)
-                walk_m = route_length_m(robot_xy, poses)
-                points = [robot_xy, *[np.array([p.x, p.y]) for p in poses]]
-                for a, b in itertools.pairwise(points):
-                    if obstacles.segment_blocked(a, b, config.body_half_width_m):
-                        walk_m += 3.0  # a detour for the navigator, a bump for a straight drive
-                walks.append((walk_m, tuple(poses)))
-            cost, route = min(walks, key=lambda walk: walk[0])
-            if obstacles.count_in(plan.landing) >= config.blocked_points:
-                cost += 10.0
-            cost -= 2.0 * obstacles.clearance_m(plan.landing, limit_m=0.3)
-            if views:
-                for region in (*bodies, plan.landing):
-                    cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
-            plans.append(replace(plan, cost=float(cost), route=route))
+    outline = rectangle_outline(footprint.rect)
+    candidates = [
+        (edge, side, offset)
+        for edge in footprint.edges()
+        for side in (1.0, -1.0)
+        for offset in config.yaw_offsets_rad
+    ]
+    for edge, side, offset in candidates:
+        heading = side * edge.direction
+        # The arm reaches the turn with the base turned away from the box side, not
+        # much towards it (measured: 0.35 rad towards it worked, 0.6 did not).
+        box_left = float(np.array([-heading[1], heading[0]]) @ -edge.normal)
+        if offset * math.copysign(1.0, box_left) > config.max_offset_towards_box_rad:
+            continue
+        plan = flip_plan(footprint, edge, side, config, offset)
+        carried = SE2Pose(
+            plan.base.x + plan.carry_m * float(edge.normal[0]),
+            plan.base.y + plan.carry_m * float(edge.normal[1]),
+            plan.base.yaw,
+        )
+        bodies = [body_rectangle(pose, config) for pose in (plan.base, carried)]
+        if any(obstacles.count_in(body) >= config.blocked_points for body in bodies):
+            continue
+        if any(np.any(body.contains(outline)) for body in bodies):
+            continue  # the turned body would touch the box itself
+        for back in config.staging_m:  # the longest straight stretch that is free
+            staging = pose_along(plan.base, -back)
+            if obstacles.count_in(body_rectangle(staging, config)) < config.blocked_points:
+                break
+        else:
+            continue
+        plan = replace(plan, staging=staging)
+        bodies.append(body_rectangle(staging, config))
+        walks: list[tuple[float, tuple[SE2Pose, ...]]] = []
+        for way in (1, -1):
+            poses = route_around(robot_xy, plan.staging, footprint.centre_xy, radius, way=way)
+            walk_m = route_length_m(robot_xy, poses)
+            points = [robot_xy, *[np.array([p.x, p.y]) for p in poses]]
+            for a, b in itertools.pairwise(points):
+                if obstacles.segment_blocked(a, b, config.body_half_width_m):
+                    walk_m += 3.0  # a detour for the navigator, a bump for a straight drive
+            walks.append((walk_m, tuple(poses)))
+        cost, route = min(walks, key=lambda walk: walk[0])
+        if obstacles.count_in(plan.landing) >= config.blocked_points:
+            cost += 10.0
+        cost -= 2.0 * obstacles.clearance_m(plan.landing, limit_m=0.3)
+        cost += config.yaw_offset_cost * abs(offset)
+        if views:
+            for region in (*bodies, plan.landing):
+                cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
+        plans.append(replace(plan, cost=float(cost), route=route))
     plans.sort(key=lambda plan: plan.cost)
     return plans
+
+
+def rectangle_outline(rect: Rectangle, spacing_m: float = 0.02) -> NDArray[np.float64]:
+    """Points along a rectangle's sides, `spacing_m` apart (N x 2)."""
+    corners = rect.corners()
+    chunks = []
+    for a, b in itertools.pairwise([*corners, corners[0]]):
+        count = max(2, math.ceil(float(np.linalg.norm(b - a)) / spacing_m))
+        t = np.linspace(0.0, 1.0, count, endpoint=False)[:, None]
+        chunks.append(a + t * (b - a))
+    return np.concatenate(chunks)
 
 
 def matching_plan(footprint: Footprint, plan: FlipPlan, config: FlipConfig) -> FlipPlan:
     """The same plan (the edge facing the same way, the same heading) on a refined footprint."""
     edge = max(footprint.edges(), key=lambda e: float(e.normal @ plan.edge.normal))
     side = 1.0 if float(edge.direction @ plan.heading) >= 0.0 else -1.0
-    return replace(flip_plan(footprint, edge, side, config), cost=plan.cost, route=plan.route)
+    refined = flip_plan(footprint, edge, side, config, plan.yaw_offset)
+    back = math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y)
+    staging = pose_along(refined.base, -back)
+    return replace(refined, cost=plan.cost, route=plan.route, staging=staging)
 
 
 def box_section_m(footprint: Footprint, plan: FlipPlan, samples: int = 8) -> NDArray[np.float64]:
