@@ -101,9 +101,10 @@ class FlipConfig(BaseModel):
     yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
     max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
     max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
-    max_offset_towards_box_rad: float = Field(0.35, ge=0.0)
     back_off_m: float = Field(0.35, ge=0.0)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
+    extra_reveal_looks: int = Field(1, ge=0)
+    reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
     refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
     refine_min_points: int = Field(200, ge=3)
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # top still seen over this share
@@ -266,10 +267,10 @@ def plan_flip(
     ]
     for edge, side, offset in candidates:
         heading = side * edge.direction
-        # The arm reaches the turn with the base turned away from the box side, not
-        # much towards it (measured: 0.35 rad towards it worked, 0.6 did not).
+        # The arm reaches the turn with the base turned towards the box side (0.6 rad
+        # worked), hardly away from it (0.3 rad failed for tall boxes): only towards.
         box_left = float(np.array([-heading[1], heading[0]]) @ -edge.normal)
-        if offset * math.copysign(1.0, box_left) > config.max_offset_towards_box_rad:
+        if offset * math.copysign(1.0, box_left) < 0.0:
             continue
         plan = flip_plan(footprint, edge, side, config, offset)
         carried = SE2Pose(
@@ -493,9 +494,10 @@ class FlipProgram:
             return turned
         session.open_gripper()
         session.retract_hand()
-        session.back_off(cfg.back_off_m)
+        # Back the way the robot came in (the stretch from the staging pose is known free).
+        session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
         session.stow()
-        return self._reveal(session, footprint)
+        return self._reveal(session, footprint, plan, obstacles, look)
 
     def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
         """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""
@@ -603,15 +605,60 @@ class FlipProgram:
         )
         return covered_fraction(points, footprint.rect.grown(-0.03))
 
-    def _reveal(self, session: GraspSession, before: Footprint) -> SkillResult:
+    def _reveal_pose(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        first_look: SE2Pose,
+    ) -> SE2Pose:
+        """Where to look from at what the box covered: near where the robot is, on free
+        floor, with the box where it landed out of the line of sight; else where the
+        robot first looked from (it stood there)."""
+        cfg = self.config
+        here = session.base_pose()
+        centre = before.centre_xy
+        candidates = [
+            facing_pose(centre, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
+            first_look,
+        ]
+        for angle in (0.6, -0.6, 1.2, -1.2):
+            bearing = math.atan2(here.y - centre[1], here.x - centre[0]) + angle
+            away = centre + np.array([math.cos(bearing), math.sin(bearing)])
+            candidates.append(facing_pose(centre, away, cfg.reveal_look_distance_m))
+        for pose in candidates:
+            body = body_rectangle(pose, cfg)
+            if obstacles.count_in(body) >= cfg.blocked_points or np.any(
+                body.contains(rectangle_outline(plan.landing))
+            ):
+                continue
+            if seen_free_fraction(session.view_pairs(), body) < cfg.reveal_seen_free:
+                continue  # out of sight: maybe a wall, maybe outside the room
+            camera = np.array([pose.x, pose.y]) + cfg.body_front_m * np.array(
+                [math.cos(pose.yaw), math.sin(pose.yaw)]
+            )
+            sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (centre - camera)
+            if not np.any(plan.landing.grown(-cfg.landing_margin_m).contains(sight)):
+                return pose
+        return first_look
+
+    def _reveal(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        first_look: SE2Pose,
+    ) -> SkillResult:
         """Look at where the box stood; check from the depth that its top is gone."""
         cfg = self.config
         cover_before = self._top_cover(session, before)
-        here = session.base_pose()
-        look = facing_pose(before.centre_xy, np.array([here.x, here.y]), cfg.reveal_look_distance_m)
-        session.go_to(look)
+        session.go_to(self._reveal_pose(session, before, plan, obstacles, first_look))
         session.look()
         cover_after = self._top_cover(session, before)
+        for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then
+            session.look()
         session.measures["top_cover_before"] = round(cover_before, 3)
         session.measures["top_cover_after"] = round(cover_after, 3)
         after = self._footprint(session)

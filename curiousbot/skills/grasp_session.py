@@ -171,9 +171,13 @@ class GraspSession:
         return self.context.base_pose_world()
 
     def go_to(
-        self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
+        self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float | None = None
     ) -> MotionResult:
-        """Walk to a world-frame base pose through the navigator."""
+        """Walk to a world-frame base pose through the navigator (by default with a timeout
+        of a few times the straight walk: a detour fits, pressing on something does not)."""
+        if timeout_s is None:
+            here = self.base_pose()
+            timeout_s = 10.0 + 6.0 * math.hypot(goal.x - here.x, goal.y - here.y)
         result = self._count(self.context.navigator.go_to(goal, ignore=ignore, timeout_s=timeout_s))
         if not result.success:
             log.info(
@@ -190,10 +194,19 @@ class GraspSession:
                 return result
         return result
 
-    def drive(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+    def drive(self, goal: SE2Pose, timeout_s: float | None = None) -> MotionResult:
         """Drive the base straight to a world-frame pose (short moves next to the target,
-        where the navigator's clearance would refuse: backing off, carrying a grasp)."""
+        where the navigator's clearance would refuse: backing off, carrying a grasp).
+
+        The timeout defaults to a few times what the move should take, so that a base
+        pressing against something gives up soon.
+        """
         odom_goal = SE2Pose.from_matrix(self.context.to_odom(goal.matrix()))
+        if timeout_s is None:
+            here = self.base_pose()
+            distance = math.hypot(goal.x - here.x, goal.y - here.y)
+            turn = abs(math.remainder(goal.yaw - here.yaw, math.tau))
+            timeout_s = 3.0 + 5.0 * distance + 2.0 * turn
         return self._count(self.context.robot.move_base(odom_goal, timeout_s))
 
     def back_off(self, distance_m: float) -> MotionResult:
@@ -205,10 +218,11 @@ class GraspSession:
         self, world_T_gripper: NDArray[np.float64], timeout_s: float = 10.0
     ) -> MotionResult:
         """Move the gripper to a world-frame pose."""
-        self.arm_out = True
         result = self._count(
             self.context.robot.move_arm(self.context.to_odom(world_T_gripper), timeout_s)
         )
+        if arm_failure(result) is not FailureReason.UNREACHABLE or result.success:
+            self.arm_out = True  # an unreachable pose is refused before the arm moves
         log.debug(
             "%s %r: arm to %s: %s",
             self.skill,
