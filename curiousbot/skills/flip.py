@@ -654,7 +654,11 @@ class FlipProgram:
         """Look at where the box stood; check from the depth that its top is gone."""
         cfg = self.config
         cover_before = self._top_cover(session, before)
-        session.go_to(self._reveal_pose(session, before, plan, obstacles, first_look))
+        goal = self._reveal_pose(session, before, plan, obstacles, first_look)
+        # Round what the box covered (not yet seen, so not an obstacle to any planner).
+        here = session.base_pose()
+        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
+        session.walk(route_around((here.x, here.y), goal, before.centre_xy, radius))
         session.look()
         cover_after = self._top_cover(session, before)
         for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then

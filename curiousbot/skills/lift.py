@@ -1,0 +1,342 @@
+"""`lift`: take a cloth off what it covers: grasp it near its middle, lift, carry it aside.
+
+Grounding: the cloth node's points give its footprint (`grasp_geometry`) and its highest
+point near the middle, where it drapes over what it hides. The robot walks up, takes a
+frame from near to refine both (a frame, not a perception step: see
+`GraspSession.observe`), and picks the side to carry the cloth to: the cloth's footprint
+moved that far must lie on free floor (the graph and the depth say what is there; a
+cloth dropped on another object would hide it), and so must the robot's body on its way.
+
+Motion (paper, Sec. III-D: "approaches the cloth and grasps its center of mass using the
+top-down pose"): top-down over the middle, fingers closing across the draped peak, lift
+until the hanging cloth clears what it covered, drive the base sideways (the arm alone
+cannot carry it far enough; lifting in place leaves the object covered), lower it, let
+go, stow, and look at where the cloth lay (twice: a small object is missed now and then).
+A missed grasp is retried lower, then beside the peak.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import Frame, SE2Pose
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
+from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
+from curiousbot.skills.grasp_poses import raised, top_down_grasp
+from curiousbot.skills.grasp_session import (
+    GraspSession,
+    arm_failure,
+    base_failure,
+    facing_pose,
+    pose_along,
+)
+
+log = logging.getLogger(__name__)
+
+
+class LiftConfig(BaseModel):
+    """Distances (m) of the lift skill; measured on the sim robot."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to cloth centre for the close look
+    grasp_distance_m: float = Field(0.8, gt=0.0)  # base to the grasp point (arm's reach)
+    floor_band_m: float = Field(0.012, ge=0.0)  # cloth points lie above this
+    peak_radius_m: float = Field(0.07, gt=0.0)  # the peak is read this close to the middle
+    grasp_below_top_m: tuple[float, ...] = (0.01, 0.035)  # TCP under the peak; retries
+    retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
+    min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
+    pregrasp_m: float = Field(0.12, gt=0.0)
+    lift_m: float = Field(0.45, gt=0.0)  # at least; more for a large cloth
+    max_tcp_z_m: float = Field(0.8, gt=0.0)  # the arm's reach, top-down
+    hidden_height_m: float = Field(0.15, ge=0.0)  # a cloth covers objects this tall at most
+    carry_m: float = Field(0.8, gt=0.0)  # sideways, at least
+    carry_margin_m: float = Field(0.25, ge=0.0)  # beyond the cloth's and the object's reach
+    lower_to_m: float = Field(0.15, ge=0.0)  # TCP height where the cloth is let go
+    body_front_m: float = Field(0.55, gt=0.0)
+    body_rear_m: float = Field(0.55, gt=0.0)
+    body_half_width_m: float = Field(0.25, gt=0.0)
+    body_margin_m: float = Field(0.05, ge=0.0)
+    drop_margin_m: float = Field(0.1, ge=0.0)  # free floor around where the cloth lands
+    blocked_points: int = Field(3, ge=1)
+    approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
+    unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
+    reveal_looks: int = Field(2, ge=1)
+    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
+
+
+@dataclass(frozen=True)
+class LiftPlan:
+    """Where to stand, where to grasp, which way to carry (world frame)."""
+
+    base: SE2Pose  # facing the grasp point
+    grasp_m: NDArray[np.float64]  # x, y, z of the peak
+    side: float  # +1: carry to the robot's left, -1: to its right
+    carry_m: float
+    lift_m: float
+    drop: Rectangle  # where the cloth lands
+    cost: float
+
+
+def lift_heights(footprint: Footprint, config: LiftConfig) -> tuple[float, float]:
+    """(lift, sideways carry) for a cloth of this footprint: it hangs from its middle by
+    about half its diagonal, and what lies on the floor trails behind when carried."""
+    reach = footprint.rect.radius_m
+    lift = max(config.lift_m, reach + config.hidden_height_m - footprint.top_z + 0.05)
+    carry = max(config.carry_m, 2.0 * reach + config.carry_margin_m)
+    return lift, carry
+
+
+def plan_lift(
+    footprint: Footprint,
+    peak_m: NDArray[np.float64],
+    robot_xy: NDArray[np.float64],
+    obstacles: Obstacles,
+    config: LiftConfig | None = None,
+    views: Sequence[tuple[Frame, NDArray[np.float64]]] = (),
+) -> list[LiftPlan]:
+    """Every approach (round the cloth) and carry side, best first; plans whose body
+    poses are taken are left out, a taken landing place costs more than any walk."""
+    config = config or LiftConfig()
+    lift, carry = lift_heights(footprint, config)
+    lift = min(lift, config.max_tcp_z_m - float(peak_m[2]))
+    here = robot_xy - peak_m[:2]
+    bearing0 = math.atan2(here[1], here[0])
+    plans = []
+    for offset in config.approach_offsets_rad:
+        bearing = bearing0 + offset
+        away = np.array([math.cos(bearing), math.sin(bearing)])
+        base_xy = peak_m[:2] + config.grasp_distance_m * away
+        base = SE2Pose(float(base_xy[0]), float(base_xy[1]), bearing + math.pi)
+        for side in (1.0, -1.0):
+            end = pose_along(base, 0.0, side * carry)
+            bodies = [_body(pose, config) for pose in (base, end)]
+            sweep = Rectangle.along(
+                (base_xy + np.array([end.x, end.y])) / 2.0,
+                np.array([math.cos(base.yaw), math.sin(base.yaw)]),
+                (config.body_front_m + config.body_rear_m) / 2.0 + config.body_margin_m,
+                carry / 2.0 + config.body_half_width_m + config.body_margin_m,
+            )
+            if any(obstacles.count_in(b) >= config.blocked_points for b in (*bodies, sweep)):
+                continue
+            shift = np.array([end.x, end.y]) - base_xy
+            drop = Rectangle(
+                footprint.centre_xy + shift,
+                footprint.rect.yaw,
+                footprint.rect.half_extents + config.drop_margin_m,
+            )
+            cost = float(np.linalg.norm(base_xy - robot_xy)) + 0.5 * abs(offset)
+            if obstacles.count_in(drop) >= config.blocked_points:
+                cost += 10.0
+            if views:
+                for region in (sweep, drop):
+                    cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
+            plans.append(LiftPlan(base, peak_m.copy(), side, carry, lift, drop, cost))
+    plans.sort(key=lambda plan: plan.cost)
+    return plans
+
+
+def _body(pose: SE2Pose, config: LiftConfig) -> Rectangle:
+    heading = np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+    half_length = (config.body_front_m + config.body_rear_m) / 2.0
+    return Rectangle.along(
+        np.array([pose.x, pose.y]) + (config.body_front_m - half_length) * heading,
+        heading,
+        half_length + config.body_margin_m,
+        config.body_half_width_m + config.body_margin_m,
+    )
+
+
+def cloth_peak(
+    points: NDArray[np.float64], footprint: Footprint, radius_m: float
+) -> NDArray[np.float64]:
+    """The grasp point: the footprint's middle, at the height of the cloth there (a high
+    quantile of the points within `radius_m`; the footprint's top if none are)."""
+    centre = footprint.centre_xy
+    near = points[np.linalg.norm(points[:, :2] - centre, axis=1) <= radius_m]
+    top = float(np.quantile(near[:, 2], 0.9)) if len(near) >= 3 else footprint.top_z
+    return np.array([centre[0], centre[1], top])
+
+
+class LiftProgram:
+    """The `lift` skill program (see module docstring)."""
+
+    skill = Skill.LIFT
+
+    def __init__(self, config: LiftConfig | None = None) -> None:
+        self.config = config or LiftConfig()
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        session = GraspSession(context, self.skill, node_id)
+        result = self._run(session)
+        if session.holding or session.arm_out:  # every path should have stowed already
+            session.make_safe(back_off_m=0.0)
+        return result
+
+    def _footprint(self, session: GraspSession) -> Footprint | None:
+        graph = session.context.graph
+        if session.node_id not in graph:
+            return None
+        return footprint_from_points(
+            graph.node(session.node_id).points, min_height_m=self.config.floor_band_m
+        )
+
+    def _near_points(self, session: GraspSession, footprint: Footprint) -> NDArray[np.float64]:
+        return points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(0.1),
+            footprint.bottom_z + self.config.floor_band_m,
+            footprint.top_z + 0.15,
+        )
+
+    def _cover(self, session: GraspSession, footprint: Footprint) -> float:
+        """How much of the cloth's flat skirt (its footprint away from the peak) the last
+        view sees raised above the floor."""
+        region = footprint.rect.grown(-0.04)
+        points = points_in(
+            session.view_pairs()[-1:],
+            region,
+            footprint.bottom_z + self.config.floor_band_m,
+            footprint.bottom_z + 0.06,
+        )
+        return covered_fraction(points, region)
+
+    def _run(self, session: GraspSession) -> SkillResult:
+        cfg = self.config
+        footprint = self._footprint(session)
+        if footprint is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, f"cloth {session.node_id!r} has no usable points"
+            )
+        start = session.base_pose()
+        look = facing_pose(footprint.centre_xy, (start.x, start.y), cfg.look_distance_m)
+        moved = session.go_to(look)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
+        session.observe()
+        near = self._near_points(session, footprint)
+        refined = footprint_from_points(near, min_height_m=cfg.floor_band_m)
+        if refined is not None and len(near) >= 100:
+            footprint = refined
+        peak = cloth_peak(near if len(near) else np.zeros((0, 3)), footprint, cfg.peak_radius_m)
+        session.measures["peak_z_m"] = round(float(peak[2]), 3)
+        log.info(
+            "lift %r: footprint %s m at %s, peak %.3f m",
+            session.node_id,
+            np.round(footprint.size_m, 2),
+            np.round(footprint.centre_xy, 3),
+            peak[2],
+        )
+        cover_before = self._cover(session, footprint)
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.05),),
+        )
+        here = session.base_pose()
+        plans = plan_lift(
+            footprint, peak, np.array([here.x, here.y]), obstacles, cfg, session.view_pairs()
+        )
+        if not plans:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"no free floor to carry cloth {session.node_id!r} to (or to stand on)",
+            )
+        plan = plans[0]
+        log.info(
+            "lift %r: from %.2f rad, carry %.2f m to the %s, lift %.2f m, cost %.2f",
+            session.node_id,
+            plan.base.yaw,
+            plan.carry_m,
+            "left" if plan.side > 0 else "right",
+            plan.lift_m,
+            plan.cost,
+        )
+        moved = session.go_to(plan.base, ignore=(session.node_id,))
+        if not moved.success:
+            return session.failed(
+                base_failure(moved), f"could not reach the cloth: {moved.message}"
+            )
+        grasp = self._grasp(session, plan)
+        if isinstance(grasp, SkillResult):
+            return grasp
+        reached = session.move_arm(raised(grasp, plan.lift_m))
+        session.measures["lift_m"] = round(plan.lift_m, 3)
+        if not reached.success:
+            log.info("lift %r: lift stopped: %s", session.node_id, reached.message)
+        carried = session.drive(pose_along(session.base_pose(), 0.0, plan.side * plan.carry_m))
+        session.measures["carried_m"] = round(plan.carry_m, 3)
+        held = session.gripper_pose()
+        held[2, 3] = max(cfg.lower_to_m, cfg.min_tcp_z_m)
+        session.move_arm(held)
+        session.open_gripper()
+        session.retract_hand(up_m=0.1, back_m=0.0)
+        session.stow()
+        if not carried.success:
+            log.info("lift %r: carry stopped: %s", session.node_id, carried.message)
+        return self._reveal(session, footprint, cover_before)
+
+    def _grasp(self, session: GraspSession, plan: LiftPlan) -> NDArray[np.float64] | SkillResult:
+        """Close on the peak; retry lower, then beside it. The grasp pose or a failure."""
+        cfg = self.config
+        session.open_gripper()
+        closing_yaw = plan.base.yaw + math.pi / 2.0  # fingers across the robot's view
+        toward_robot = -np.array([math.cos(plan.base.yaw), math.sin(plan.base.yaw), 0.0])
+        tries = [(below, np.zeros(3)) for below in cfg.grasp_below_top_m]
+        tries.append((cfg.grasp_below_top_m[0], cfg.retry_shift_m * toward_robot))
+        last = "no grasp tried"
+        for below, shift in tries:
+            point = plan.grasp_m + shift
+            point[2] = max(cfg.min_tcp_z_m, point[2] - below)
+            grasp = top_down_grasp(point, closing_yaw)
+            pre = raised(grasp, cfg.pregrasp_m + below)
+            reached = session.move_arm(pre)
+            if not reached.success and arm_failure(reached) is FailureReason.UNREACHABLE:
+                session.make_safe(back_off_m=0.3)
+                return session.failed(
+                    FailureReason.UNREACHABLE, f"cannot reach the cloth: {reached.message}"
+                )
+            session.move_arm(grasp)  # blocked is expected: the fingers press on the cloth
+            closed = session.close_gripper()
+            session.measures["grasp_width_m"] = round(closed.width_m, 4)
+            if closed.holding:
+                return grasp
+            last = f"closed on nothing {below:.3f} m under the peak"
+            log.info("lift %r: %s; retrying", session.node_id, last)
+            session.open_gripper()
+            session.move_arm(pre)
+        session.make_safe(back_off_m=0.3)
+        return session.failed(FailureReason.NO_GRASP, f"{last} after {session.attempts} attempts")
+
+    def _reveal(self, session: GraspSession, before: Footprint, cover_before: float) -> SkillResult:
+        """Look where the cloth lay; check from the depth that its skirt is gone."""
+        cfg = self.config
+        here = session.base_pose()
+        distance = max(cfg.look_distance_m, math.hypot(*(before.centre_xy - [here.x, here.y])))
+        session.go_to(facing_pose(before.centre_xy, (here.x, here.y), distance))
+        session.look()
+        cover_after = self._cover(session, before)
+        for _ in range(cfg.reveal_looks - 1):
+            session.look()
+        session.measures["cover_before"] = round(cover_before, 3)
+        session.measures["cover_after"] = round(cover_after, 3)
+        if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"cloth {session.node_id!r} still lies where it was (seen over"
+                f" {cover_after:.0%} of its footprint, {cover_before:.0%} before)",
+                moved=(session.node_id,),
+            )
+        return session.succeeded("cloth carried aside", moved=(session.node_id,))
