@@ -1,0 +1,679 @@
+"""`flip`: turn an upside-down box onto its side so that what it covered is in view.
+
+Grounding: the box node's points give its footprint (an oriented rectangle) and its top
+(`grasp_geometry`). The robot walks up, looks again from near to refine them, and picks
+one top edge and a side to stand on: it parks beside the box facing along that edge, so
+that the box, turned about the edge, swings out sideways onto free floor (the graph and
+the depth it saw say what is free) and the floor it covered stays in view.
+
+Motion (paper, Sec. III-D: "approaches the open box from above in a top-down pose, then
+pushes the box down on its side"): the gripper comes down on the edge near its corner,
+tilted a quarter turn towards the box so that its fingers close on the top and on the
+wall at once (a pinch of the edge), lifts the box high enough for its diagonal to clear
+the floor while turning, turns it about the edge in small steps until it hangs on its
+side, moves it a little further out, sets it down (until the floor blocks the hand),
+lets go, pulls the hand back and backs off. A missed grasp is retried deeper, then
+shallower. A last look from where the robot first stood shows what the box covered and
+checks that the box has moved.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import Frame, SE2Pose
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
+from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
+from curiousbot.skills.grasp_poses import (
+    along_approach,
+    axis_rotation,
+    flipped_closing,
+    raised,
+    rotated_about,
+    top_down_grasp,
+    translated,
+)
+from curiousbot.skills.grasp_session import (
+    GraspSession,
+    arm_failure,
+    base_failure,
+    facing_pose,
+    pose_along,
+    route_around,
+    route_length_m,
+)
+
+log = logging.getLogger(__name__)
+
+
+class FlipConfig(BaseModel):
+    """Distances (m) and angles (rad) of the flip skill; measured on the sim robot."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to box centre for the close look
+    body_front_m: float = Field(0.55, gt=0.0)  # base centre to the front of the body
+    front_clearance_m: float = Field(0.12, ge=0.0)  # body front to the box when parked
+    base_inset_m: float = Field(0.15, ge=0.0)  # base centre inside the edge's line, over the box
+    staging_m: tuple[float, ...] = (0.5, 0.3, 0.15)  # last stretch, straight along the edge
+    grasp_from_corner_m: float = Field(0.08, ge=0.0)  # along the edge from its near corner
+    grasp_tilt_rad: float = Field(math.pi / 4, ge=0.0, le=math.pi / 2)  # pinch on the bisector
+    grasp_depths_m: tuple[float, ...] = (0.035, 0.06, 0.015)  # TCP past the edge; retries
+    pregrasp_m: float = Field(0.1, gt=0.0)  # back along the approach before going in
+    lift_clearance_m: float = Field(0.05, ge=0.0)  # box above the floor while it turns
+    hidden_height_m: float = Field(0.25, gt=0.0)  # what a box hides is this tall at most
+    hidden_clearance_m: float = Field(0.03, ge=0.0)  # the box passes this far above it
+    min_lift_m: float = Field(0.05, ge=0.0)
+    max_pivot_z_m: float = Field(0.78, gt=0.0)  # highest the hand turns a box (arm's reach)
+    carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
+    turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
+    turn_step_rad: float = Field(0.15, gt=0.0)
+    min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
+    shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
+    place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
+    landing_margin_m: float = Field(0.04, ge=0.0)  # free floor around where it lands
+    blocked_points: int = Field(3, ge=1)  # this many obstacle points make a place taken
+    body_margin_m: float = Field(0.05, ge=0.0)  # free floor around the parked body
+    body_half_width_m: float = Field(0.25, gt=0.0)
+    body_rear_m: float = Field(0.55, gt=0.0)
+    walk_margin_m: float = Field(0.25, ge=0.0)  # between body and box when walking round it
+    side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
+    unseen_cost: float = Field(4.0, ge=0.0)  # per region no view saw free, as metres walked
+    yaw_offsets_rad: tuple[float, ...] = (
+        0.0,
+        0.3,
+        -0.3,
+        0.55,
+        -0.55,
+    )  # base turned about the grasp point
+    yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
+    max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
+    max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
+    back_off_m: float = Field(0.35, ge=0.0)
+    reveal_look_distance_m: float = Field(1.3, gt=0.0)
+    extra_reveal_looks: int = Field(1, ge=0)
+    reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
+    refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
+    refine_min_points: int = Field(200, ge=3)
+    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # top still seen over this share
+
+
+@dataclass(frozen=True)
+class FlipPlan:
+    """Where to stand and how to hold the box (world frame)."""
+
+    edge: Edge
+    heading: NDArray[np.float64]  # unit floor vector the robot faces (along the edge)
+    corner_m: NDArray[np.float64]  # the grasp point on the top edge (x, y, z)
+    base: SE2Pose
+    staging: SE2Pose
+    landing: Rectangle  # where the box comes down
+    turn_axis: NDArray[np.float64]  # +angle swings the box out and down
+    cost: float
+    route: tuple[SE2Pose, ...] = ()  # the walk to `staging`, round the box
+    carry_m: float = 0.0  # the base carries the lifted box this far outwards before the turn
+    yaw_offset: float = 0.0  # the base turned this far from the edge's direction
+
+    @property
+    def outward(self) -> NDArray[np.float64]:
+        return np.array([self.edge.normal[0], self.edge.normal[1], 0.0])
+
+    def grasp_pose(self, depth_m: float, tilt_rad: float) -> NDArray[np.float64]:
+        """The pinch: top-down on the edge, tilted towards the box, `depth_m` past the edge
+        along the approach; the twin whose x axis points back to the robot (the arm's
+        natural wrist roll for a hand reaching forward)."""
+        pose = top_down_grasp(self.corner_m, self.edge.normal_yaw)
+        if float(pose[:2, 0] @ self.heading) > 0.0:
+            pose = flipped_closing(pose)
+        pose = rotated_about(pose, self.corner_m, self.turn_axis, -tilt_rad)
+        return along_approach(pose, depth_m)
+
+
+def flip_plan(
+    footprint: Footprint, edge: Edge, side: float, config: FlipConfig, yaw_offset: float = 0.0
+) -> FlipPlan:
+    """The geometry of flipping about `edge` with the robot facing `side` x its direction,
+    its base turned by `yaw_offset` about the grasp point (to fit between obstacles)."""
+    normal = edge.normal
+    axis = np.array([normal[1], -normal[0], 0.0])  # n x z: turns -n towards -z
+    heading = side * edge.direction
+    near_corner = edge.midpoint - edge.half_length * heading
+    along = min(config.grasp_from_corner_m, edge.half_length)
+    grasp_xy = near_corner + along * heading
+    ahead = along + config.body_front_m + config.front_clearance_m
+    base_xy = grasp_xy - ahead * heading - config.base_inset_m * normal
+    c, s = math.cos(yaw_offset), math.sin(yaw_offset)
+    base_xy = grasp_xy + np.array([[c, -s], [s, c]]) @ (base_xy - grasp_xy)
+    yaw = math.atan2(heading[1], heading[0]) + yaw_offset
+    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
+    if yaw_offset:  # a turned body swings a front corner towards the box: move it clear
+        base = _clear_of_box(footprint, base, grasp_xy, -normal, config)
+    out = footprint.height_m + config.shift_out_m
+    landing = Rectangle.along(
+        edge.midpoint + (out / 2.0) * normal,
+        normal,
+        out / 2.0 + config.landing_margin_m,
+        edge.half_length + config.landing_margin_m,
+    )
+    corner = np.array([grasp_xy[0], grasp_xy[1], footprint.top_z])
+    staging = pose_along(base, -config.staging_m[0])
+    plan = FlipPlan(edge, heading, corner, base, staging, landing, axis, 0.0, yaw_offset=yaw_offset)
+    pivot = plan.grasp_pose(config.grasp_depths_m[0], config.grasp_tilt_rad)[:3, 3]
+    for carry in config.carry_steps_m:
+        if pivot[2] + lift_for(footprint, plan, pivot, carry, config) <= config.max_pivot_z_m:
+            break
+    return replace(plan, carry_m=carry)
+
+
+def _clear_of_box(
+    footprint: Footprint,
+    base: SE2Pose,
+    grasp_xy: NDArray[np.float64],
+    inward: NDArray[np.float64],
+    config: FlipConfig,
+) -> SE2Pose:
+    """`base` stepped back and away from the box side until the body clears the box,
+    keeping the grasp point within the arm's reach; `base` itself if nothing works."""
+    outline = rectangle_outline(footprint.rect)
+    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+    left = np.array([-heading[1], heading[0]])
+    away = -math.copysign(1.0, float(left @ inward))  # +1: the box is on the right
+    moves = [(back, aside) for back in np.arange(0.0, 0.16, 0.03) for aside in (0.0, 0.05, 0.1)]
+    for back, aside in sorted(moves, key=lambda move: move[0] + move[1]):
+        moved = pose_along(base, -back, away * aside)
+        offset = grasp_xy - np.array([moved.x, moved.y])
+        ahead, lateral = float(offset @ heading), float(offset @ left)
+        if ahead > config.max_reach_ahead_m or abs(lateral) > config.max_reach_aside_m:
+            continue
+        if not np.any(body_rectangle(moved, config).contains(outline)):
+            return moved
+    return base
+
+
+def lift_for(
+    footprint: Footprint,
+    plan: FlipPlan,
+    pivot_m: NDArray[np.float64],
+    carry_m: float,
+    config: FlipConfig,
+) -> float:
+    """The lift the config asks for a grasp at `pivot_m` and a carry of `carry_m`."""
+    angles = np.arange(0.0, config.turn_rad + 1e-9, config.turn_step_rad / 2.0)
+    hidden = min(footprint.top_z, footprint.bottom_z + config.hidden_height_m)
+    need = lift_needed_m(
+        footprint,
+        plan,
+        pivot_m,
+        angles,
+        config.lift_clearance_m,
+        hidden + config.hidden_clearance_m,
+        carry_m,
+    )
+    return max(config.min_lift_m, need)
+
+
+def body_rectangle(base: SE2Pose, config: FlipConfig) -> Rectangle:
+    """The floor the robot's body covers at `base`, with the margin."""
+    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+    half_length = (config.body_front_m + config.body_rear_m) / 2.0
+    return Rectangle.along(
+        np.array([base.x, base.y]) + (config.body_front_m - half_length) * heading,
+        heading,
+        half_length + config.body_margin_m,
+        config.body_half_width_m + config.body_margin_m,
+    )
+
+
+def detour_radius_m(footprint: Footprint, config: FlipConfig) -> float:
+    """How far the base keeps from the box's centre when walking round it."""
+    return footprint.rect.radius_m + config.body_half_width_m + config.walk_margin_m
+
+
+def plan_flip(
+    footprint: Footprint,
+    robot_xy: NDArray[np.float64],
+    obstacles: Obstacles,
+    config: FlipConfig | None = None,
+    views: Sequence[tuple[Frame, NDArray[np.float64]]] = (),
+) -> list[FlipPlan]:
+    """Every way to flip the box (4 edges x 2 sides), best first.
+
+    Plans that park the body where something stands are left out; a landing place that
+    is taken costs more than any walk (the box would hit what is there); floor that no
+    view saw (`views`: behind the box, out of sight) costs as a long walk; among the rest
+    the shorter walk (round the box, see `route_around`) and the roomier landing win.
+    """
+    config = config or FlipConfig()
+    plans: list[FlipPlan] = []
+    radius = detour_radius_m(footprint, config)
+    outline = rectangle_outline(footprint.rect)
+    candidates = [
+        (edge, side, offset)
+        for edge in footprint.edges()
+        for side in (1.0, -1.0)
+        for offset in config.yaw_offsets_rad
+    ]
+    for edge, side, offset in candidates:
+        heading = side * edge.direction
+        # The arm reaches the turn with the base turned towards the box side (0.6 rad
+        # worked), hardly away from it (0.3 rad failed for tall boxes): only towards.
+        box_left = float(np.array([-heading[1], heading[0]]) @ -edge.normal)
+        if offset * math.copysign(1.0, box_left) < 0.0:
+            continue
+        plan = flip_plan(footprint, edge, side, config, offset)
+        carried = SE2Pose(
+            plan.base.x + plan.carry_m * float(edge.normal[0]),
+            plan.base.y + plan.carry_m * float(edge.normal[1]),
+            plan.base.yaw,
+        )
+        bodies = [body_rectangle(pose, config) for pose in (plan.base, carried)]
+        if any(obstacles.count_in(body) >= config.blocked_points for body in bodies):
+            continue
+        if any(np.any(body.contains(outline)) for body in bodies):
+            continue  # the turned body would touch the box itself
+        for back in config.staging_m:  # the longest straight stretch that is free
+            staging = pose_along(plan.base, -back)
+            if obstacles.count_in(body_rectangle(staging, config)) < config.blocked_points:
+                break
+        else:
+            continue
+        plan = replace(plan, staging=staging)
+        bodies.append(body_rectangle(staging, config))
+        walks: list[tuple[float, tuple[SE2Pose, ...]]] = []
+        for way in (1, -1):
+            poses = route_around(robot_xy, plan.staging, footprint.centre_xy, radius, way=way)
+            walk_m = route_length_m(robot_xy, poses)
+            points = [robot_xy, *[np.array([p.x, p.y]) for p in poses]]
+            for a, b in itertools.pairwise(points):
+                if obstacles.segment_blocked(a, b, config.body_half_width_m):
+                    walk_m += 3.0  # a detour for the navigator, a bump for a straight drive
+            walks.append((walk_m, tuple(poses)))
+        cost, route = min(walks, key=lambda walk: walk[0])
+        if obstacles.count_in(plan.landing) >= config.blocked_points:
+            cost += 10.0
+        cost -= 2.0 * obstacles.clearance_m(plan.landing, limit_m=0.3)
+        cost += config.yaw_offset_cost * abs(offset)
+        if views:
+            for region in (*bodies, plan.landing):
+                cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
+        plans.append(replace(plan, cost=float(cost), route=route))
+    plans.sort(key=lambda plan: plan.cost)
+    return plans
+
+
+def rectangle_outline(rect: Rectangle, spacing_m: float = 0.02) -> NDArray[np.float64]:
+    """Points along a rectangle's sides, `spacing_m` apart (N x 2)."""
+    corners = rect.corners()
+    chunks = []
+    for a, b in itertools.pairwise([*corners, corners[0]]):
+        count = max(2, math.ceil(float(np.linalg.norm(b - a)) / spacing_m))
+        t = np.linspace(0.0, 1.0, count, endpoint=False)[:, None]
+        chunks.append(a + t * (b - a))
+    return np.concatenate(chunks)
+
+
+def matching_plan(footprint: Footprint, plan: FlipPlan, config: FlipConfig) -> FlipPlan:
+    """The same plan (the edge facing the same way, the same heading) on a refined footprint."""
+    edge = max(footprint.edges(), key=lambda e: float(e.normal @ plan.edge.normal))
+    side = 1.0 if float(edge.direction @ plan.heading) >= 0.0 else -1.0
+    refined = flip_plan(footprint, edge, side, config, plan.yaw_offset)
+    back = math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y)
+    staging = pose_along(refined.base, -back)
+    return replace(refined, cost=plan.cost, route=plan.route, staging=staging)
+
+
+def box_section_m(footprint: Footprint, plan: FlipPlan, samples: int = 8) -> NDArray[np.float64]:
+    """The outline of the box's cross-section through the grasp point, across the edge
+    (world points, N x 3): the top, the far wall, the bottom rim and the near wall."""
+    width = 2.0 * plan.edge.half_depth
+    height = footprint.height_m
+    corner = plan.corner_m
+    inward = -plan.outward
+    down = np.array([0.0, 0.0, -1.0])
+    square = [corner, corner + width * inward, corner + width * inward + height * down]
+    square.append(corner + height * down)
+    t = np.linspace(0.0, 1.0, samples, endpoint=False)[:, None]
+    return np.concatenate(
+        [a + t * (b - a) for a, b in zip(square, square[1:] + square[:1], strict=True)]
+    )
+
+
+def turned_points(
+    points: NDArray[np.float64],
+    pivot_m: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    angle: float,
+) -> NDArray[np.float64]:
+    """World points carried by a rotation of `angle` about the line through `pivot_m`."""
+    rotation = axis_rotation(axis, angle)
+    return np.asarray((points - pivot_m) @ rotation.T + pivot_m)
+
+
+def lift_needed_m(
+    footprint: Footprint,
+    plan: FlipPlan,
+    pivot_m: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    floor_clearance_m: float,
+    hidden_top_m: float,
+    carry_m: float = 0.0,
+) -> float:
+    """How far to lift the grasped box before turning it (after carrying it `carry_m`
+    outwards) so that, at every angle, it stays `floor_clearance_m` above the floor and,
+    over its old footprint, above `hidden_top_m`: the swinging walls would sweep away what
+    the box covered otherwise. Carrying it first takes it above `hidden_top_m` too."""
+    section = box_section_m(footprint, plan)
+    need = 0.0
+    for angle in angles:
+        moved = turned_points(section, pivot_m, plan.turn_axis, float(angle))
+        need = max(need, footprint.bottom_z + floor_clearance_m - float(moved[:, 2].min()))
+        out = (moved[:, :2] - plan.corner_m[:2]) @ plan.edge.normal + carry_m
+        over = moved[out <= floor_clearance_m, 2]
+        if len(over):
+            need = max(need, hidden_top_m - float(over.min()))
+    if carry_m > 0.0:  # upside down over the footprint while it is carried
+        need = max(need, hidden_top_m - float(section[:, 2].min()))
+    return need
+
+
+def lowest_point_m(
+    footprint: Footprint, plan: FlipPlan, pivot_m: NDArray[np.float64], angle_rad: float
+) -> float:
+    """Height of the lowest point of the box turned by `angle_rad` about the line through
+    `pivot_m` along the turn axis (the box held as grasped at its corner)."""
+    moved = turned_points(box_section_m(footprint, plan), pivot_m, plan.turn_axis, angle_rad)
+    return float(moved[:, 2].min())
+
+
+class FlipProgram:
+    """The `flip` skill program (see module docstring)."""
+
+    skill = Skill.FLIP
+
+    def __init__(self, config: FlipConfig | None = None) -> None:
+        self.config = config or FlipConfig()
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        session = GraspSession(context, self.skill, node_id)
+        result = self._run(session)
+        if session.holding or session.arm_out:  # every path should have stowed already
+            session.make_safe(back_off_m=0.0)
+        return result
+
+    # -- the program -------------------------------------------------------------------------
+    def _footprint(self, session: GraspSession) -> Footprint | None:
+        graph = session.context.graph
+        if session.node_id not in graph:
+            return None
+        return footprint_from_points(graph.node(session.node_id).points)
+
+    def _run(self, session: GraspSession) -> SkillResult:
+        cfg = self.config
+        footprint = self._footprint(session)
+        if footprint is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, f"box {session.node_id!r} has no usable points"
+            )
+        start = session.base_pose()
+        start_xy = np.array([start.x, start.y])
+        look = facing_pose(footprint.centre_xy, start_xy, cfg.look_distance_m)
+        moved = session.go_to(look)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
+        session.observe()
+        footprint = self._refined(session, footprint)
+        for offset in (cfg.side_look_rad, -cfg.side_look_rad) if cfg.side_look_rad else ():
+            session.drive(SE2Pose(look.x, look.y, look.yaw + offset))
+            session.observe()
+        session.measures["box_height_m"] = round(footprint.height_m, 3)
+        log.info(
+            "flip %r: footprint %s m at %s, yaw %.3f, top %.3f m (%d points)",
+            session.node_id,
+            np.round(footprint.size_m, 3),
+            np.round(footprint.centre_xy, 3),
+            footprint.rect.yaw,
+            footprint.top_z,
+            footprint.num_points,
+        )
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.05),),
+        )
+        here = session.base_pose()
+        plans = plan_flip(
+            footprint, np.array([here.x, here.y]), obstacles, cfg, session.view_pairs()
+        )
+        if not plans:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"no free side to turn box {session.node_id!r} onto (or to stand at)",
+            )
+        plan = plans[0]
+        log.info(
+            "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
+            session.node_id,
+            plan.edge.index,
+            plan.base.yaw,
+            np.round(plan.corner_m, 3),
+            plan.cost,
+        )
+        moved = session.walk(plan.route)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
+        # From here the box is in view, near and ahead: refine it once more, in the frame
+        # the robot acts from (the walk round it drifted the odometry).
+        session.observe()
+        footprint = self._refined(session, footprint)
+        plan = matching_plan(footprint, plan, cfg)
+        moved = session.go_to(plan.base, ignore=(session.node_id,))
+        if not moved.success:
+            session.back_off(cfg.back_off_m)
+            return session.failed(
+                base_failure(moved), f"could not park by the box: {moved.message}"
+            )
+
+        grasped = self._grasp(session, plan)
+        if isinstance(grasped, SkillResult):
+            return grasped
+        turned = self._turn_and_set_down(session, footprint, plan, grasped)
+        if isinstance(turned, SkillResult):
+            return turned
+        session.open_gripper()
+        session.retract_hand()
+        # Back the way the robot came in (the stretch from the staging pose is known free).
+        session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
+        session.stow()
+        return self._reveal(session, footprint, plan, obstacles, look)
+
+    def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
+        """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""
+        cfg = self.config
+        session.open_gripper()
+        last = "no grasp tried"
+        for depth in cfg.grasp_depths_m:
+            grasp = plan.grasp_pose(depth, cfg.grasp_tilt_rad)
+            pre = along_approach(grasp, -cfg.pregrasp_m)
+            reached = session.move_arm(pre)
+            if not reached.success:
+                if arm_failure(reached) is FailureReason.UNREACHABLE:
+                    session.make_safe(back_off_m=cfg.back_off_m)
+                    return session.failed(
+                        FailureReason.UNREACHABLE, f"cannot reach the edge: {reached.message}"
+                    )
+                last = f"pre-grasp {reached.message}"
+            session.move_arm(grasp)  # blocked is expected: the fingers touch the box first
+            closed = session.close_gripper()
+            session.measures["grasp_width_m"] = round(closed.width_m, 4)
+            if closed.holding:
+                session.measures["grasp_depth_m"] = depth
+                return grasp
+            last = f"closed on nothing at depth {depth:.3f} m"
+            log.info("flip %r: %s; retrying", session.node_id, last)
+            session.open_gripper()
+            session.move_arm(pre)
+        session.make_safe(back_off_m=cfg.back_off_m)
+        return session.failed(FailureReason.NO_GRASP, f"{last} after {session.attempts} attempts")
+
+    def _turn_and_set_down(
+        self,
+        session: GraspSession,
+        footprint: Footprint,
+        plan: FlipPlan,
+        grasp: NDArray[np.float64],
+    ) -> SkillResult | None:
+        cfg = self.config
+        lift_m = lift_for(footprint, plan, grasp[:3, 3], plan.carry_m, cfg)
+        lifted = raised(grasp, lift_m)
+        reached = session.move_arm(lifted)
+        session.measures["lift_m"] = round(lift_m, 3)
+        if not reached.success:
+            session.make_safe(back_off_m=cfg.back_off_m)
+            return session.failed(arm_failure(reached), f"lift stopped: {reached.message}")
+        if plan.carry_m > 0.0:  # the base takes the box out over free floor first
+            here = session.base_pose()
+            offset = plan.carry_m * plan.edge.normal
+            carried = session.drive(SE2Pose(here.x + offset[0], here.y + offset[1], here.yaw))
+            session.measures["carried_m"] = plan.carry_m
+            if not carried.success:
+                log.info("flip %r: carry stopped: %s", session.node_id, carried.message)
+            lifted = session.gripper_pose()
+        pivot = lifted[:3, 3]
+        turned = 0.0
+        angle = 0.0
+        while angle < cfg.turn_rad - 1e-9:
+            angle = min(cfg.turn_rad, angle + cfg.turn_step_rad)
+            step = session.move_arm(rotated_about(lifted, pivot, plan.turn_axis, angle))
+            if not step.success:
+                log.info(
+                    "flip %r: turn stopped at %.2f rad: %s", session.node_id, angle, step.message
+                )
+                break
+            turned = angle
+        session.measures["turned_rad"] = round(turned, 3)
+        held = rotated_about(lifted, pivot, plan.turn_axis, turned)
+        out = translated(held, cfg.shift_out_m * plan.outward)
+        if turned >= cfg.min_turn_rad and session.move_arm(out).success:
+            held = out
+        # Set it down: lower until the floor stops the box (a blocked motion is the contact).
+        grasped_at = grasp[:3, 3]  # the box's section is known relative to the grasp
+        box_low = lowest_point_m(footprint, plan, grasped_at, turned) - grasped_at[2] + held[2, 3]
+        drop = box_low - footprint.bottom_z + cfg.place_press_m
+        session.move_arm(raised(held, -max(0.0, drop)))
+        if turned < cfg.min_turn_rad:
+            session.make_safe(back_off_m=cfg.back_off_m)
+            return session.failed(
+                FailureReason.BLOCKED, f"the turn stopped at {turned:.2f} rad of {cfg.turn_rad:.2f}"
+            )
+        return None
+
+    def _refined(self, session: GraspSession, footprint: Footprint) -> Footprint:
+        """The footprint from the last (near) view's depth around the node: one view, in
+        the pose the robot acts from, without the pose errors fused into the node."""
+        cfg = self.config
+        points = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(cfg.refine_margin_m),
+            footprint.bottom_z + 0.02,
+            footprint.top_z + cfg.refine_margin_m,
+        )
+        refined = footprint_from_points(points, floor_z=footprint.bottom_z)
+        if refined is None or len(points) < cfg.refine_min_points:
+            return footprint
+        return refined
+
+    def _top_cover(self, session: GraspSession, footprint: Footprint) -> float:
+        """How much of the box's top the last view sees where the box stood."""
+        points = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(-0.03),
+            footprint.top_z - 0.05,
+            footprint.top_z + 0.05,
+        )
+        return covered_fraction(points, footprint.rect.grown(-0.03))
+
+    def _reveal_pose(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        first_look: SE2Pose,
+    ) -> SE2Pose:
+        """Where to look from at what the box covered: near where the robot is, on free
+        floor, with the box where it landed out of the line of sight; else where the
+        robot first looked from (it stood there)."""
+        cfg = self.config
+        here = session.base_pose()
+        centre = before.centre_xy
+        candidates = [
+            facing_pose(centre, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
+            first_look,
+        ]
+        for angle in (0.6, -0.6, 1.2, -1.2):
+            bearing = math.atan2(here.y - centre[1], here.x - centre[0]) + angle
+            away = centre + np.array([math.cos(bearing), math.sin(bearing)])
+            candidates.append(facing_pose(centre, away, cfg.reveal_look_distance_m))
+        for pose in candidates:
+            body = body_rectangle(pose, cfg)
+            if obstacles.count_in(body) >= cfg.blocked_points or np.any(
+                body.contains(rectangle_outline(plan.landing))
+            ):
+                continue
+            if seen_free_fraction(session.view_pairs(), body) < cfg.reveal_seen_free:
+                continue  # out of sight: maybe a wall, maybe outside the room
+            camera = np.array([pose.x, pose.y]) + cfg.body_front_m * np.array(
+                [math.cos(pose.yaw), math.sin(pose.yaw)]
+            )
+            sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (centre - camera)
+            if not np.any(plan.landing.grown(-cfg.landing_margin_m).contains(sight)):
+                return pose
+        return first_look
+
+    def _reveal(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        first_look: SE2Pose,
+    ) -> SkillResult:
+        """Look at where the box stood; check from the depth that its top is gone."""
+        cfg = self.config
+        cover_before = self._top_cover(session, before)
+        goal = self._reveal_pose(session, before, plan, obstacles, first_look)
+        # Round what the box covered (not yet seen, so not an obstacle to any planner).
+        here = session.base_pose()
+        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
+        session.walk(route_around((here.x, here.y), goal, before.centre_xy, radius))
+        session.look()
+        cover_after = self._top_cover(session, before)
+        for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then
+            session.look()
+        session.measures["top_cover_before"] = round(cover_before, 3)
+        session.measures["top_cover_after"] = round(cover_after, 3)
+        after = self._footprint(session)
+        if after is not None:
+            shift = float(np.linalg.norm(after.centre_xy - before.centre_xy))
+            session.measures["box_moved_m"] = round(shift, 3)
+        if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"box {session.node_id!r} still stands where it was (its top seen over"
+                f" {cover_after:.0%} of the footprint, {cover_before:.0%} before)",
+                moved=(session.node_id,),
+            )
+        return session.succeeded("box turned onto its side", moved=(session.node_id,))
