@@ -9,6 +9,14 @@ from curiousbot.skills.base import (
     SkillContext,
     SkillProgram,
     SkillResult,
+    SpaceQuery,
 )
 
-__all__ = ["FailureReason", "Navigator", "SkillContext", "SkillProgram", "SkillResult"]
+__all__ = [
+    "FailureReason",
+    "Navigator",
+    "SkillContext",
+    "SkillProgram",
+    "SkillResult",
+    "SpaceQuery",
+]

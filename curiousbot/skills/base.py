@@ -20,7 +20,7 @@ from enum import StrEnum
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
@@ -105,12 +105,29 @@ class Navigator(Protocol):
     ) -> MotionResult: ...
 
 
+@runtime_checkable
+class SpaceQuery(Protocol):
+    """What a skill may ask of the voxel map: the label of the voxel at each world point
+    (`curiousbot.mapping.VoxelLabel` values; points off the map read `OUTSIDE`).
+    `curiousbot.mapping.VoxelMap` implements it."""
+
+    def labels_at(self, points_world: ArrayLike) -> NDArray[np.uint8]: ...
+
+
 @dataclass
 class SkillContext:
     """What a skill program may use: the robot, the graph, perception, navigation.
 
     `look` perceives once (observe, localise, detect, fuse into `graph`) and returns the
     frame; `world_T_odom` returns the latest SLAM correction (4x4, world <- odometry).
+
+    Optional, None where the loop does not provide them: `space_map`, the voxel map the
+    graph constructor keeps (free, unknown, outside space: where a pushed chair can go);
+    `notify_action`, which tells perception a skill acted on a node
+    (`GraphConstructor.notify_action`) so that the frames that follow give revealed
+    objects the skill's relation and update a moved node in place. A skill that must look
+    *during* its action (`sit` looks while sitting) or that checks its effect with a look
+    (`push`) calls it first; the loop calling it again after the skill does no harm.
     """
 
     robot: Robot
@@ -119,6 +136,8 @@ class SkillContext:
     world_T_odom: Callable[[], Matrix4]
     navigator: Navigator
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    space_map: SpaceQuery | None = None
+    notify_action: Callable[[Skill, NodeId], None] | None = None
 
     def to_odom(self, world_T_x: NDArray[np.float64]) -> Matrix4:
         """A world-frame pose (4x4) in the robot's odometry frame."""

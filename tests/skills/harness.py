@@ -125,5 +125,9 @@ def skill_bench(
             world_T_odom=lambda: tracking.world_T_odom,
             navigator=DirectNavigator(robot, tracking),
             rng=np.random.default_rng(seed),
+            space_map=voxel_map,
+            notify_action=lambda skill, node_id: explorer.constructor.notify_action(
+                skill.value, node_id
+            ),
         )
         yield SkillBench(world, robot, explorer, context)

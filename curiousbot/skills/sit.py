@@ -1,0 +1,403 @@
+"""`sit`: walk to face a table from where its underside is in view, sit, look, stand.
+
+A standing robot sees the floor under a table only where the table's apron lets it; a
+sitting one sees under the apron, but only so deep: a ray from the low camera (height
+`c`) to a point under the table passes below the apron's lower edge (height `a`) only if
+the point lies no further than `(c - z) / (c - a)` times the distance to the near edge
+(`z` the height of what must show). So the program does not know where the hidden thing
+is; it plans views of the whole floor between the table's legs:
+
+1. the table's geometry from its node: the oriented footprint, the top (highest points)
+   and the apron's lower edge (the lowest points along the sides, away from the leg
+   corners; none seen means no apron);
+2. candidate views on all four sides, at several distances and offsets along the side,
+   facing the table; each covers the floor samples it sees under the apron, within the
+   distance and bearing at which a camera shows them, past no other object; a view
+   whose robot footprint is not free (objects, walls, unseen space) is dropped;
+3. the best view first (coverage, then the walk there), then more views while one adds
+   coverage (offsets along the same side are reached sitting; another side means
+   standing up and walking round);
+4. walks to the first view standing and looks from there (the table's points from near
+   fix its size and apron), plans again, sits, tells perception about the action
+   (`notify_action`, so what shows gets the `under` relation), looks from every view,
+   stands up.
+
+It reads only the node's points, the other nodes, the voxel map and its own frames.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import drive, route_around, travel_time_s
+from curiousbot.skills.approach_shape import Footprint, footprint_of
+from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+class SitConfig(BaseModel):
+    """Where to sit to look under a table. Distances in metres, angles in radians."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    body: RobotBody = RobotBody()
+    see_within_m: float = Field(1.9, gt=0.0)  # camera to a floor point it should show
+    facing_rad: float = Field(0.5, gt=0.0)  # ... at most this far off the optical axis
+    show_height_m: float = Field(0.03, ge=0.0)  # this much of an object must show
+    steepest_rad: float = Field(0.9, gt=0.0)  # below the horizon the camera still sees
+    top_thickness_m: float = Field(0.04, ge=0.0)  # underside of a top without an apron
+    leg_zone_m: float = Field(0.15, ge=0.0)  # side points this near a corner are legs
+    inset_m: float = Field(0.08, ge=0.0)  # the floor between the legs starts this far in
+    sample_m: float = Field(0.08, gt=0.0)  # spacing of the floor samples
+    gaps_m: tuple[float, ...] = (0.5, 0.7, 0.9, 1.1, 1.3, 1.5)  # camera to the near edge
+    offsets: tuple[float, ...] = (0.0, -0.5, 0.5, -1.0, 1.0)  # along the side, x half
+    max_views: int = Field(3, ge=1)
+    enough_coverage: float = Field(0.9, gt=0.0, le=1.0)
+    min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage
+    min_coverage: float = Field(0.3, ge=0.0)  # below this the skill reports failure
+    min_points: int = Field(20, ge=3)
+
+
+@dataclass(frozen=True)
+class TableShape:
+    """What the program knows of a table: its footprint, top and apron (world, m)."""
+
+    footprint: Footprint
+    top_m: float
+    apron_bottom_m: float  # lowest edge of the apron (the top's underside without one)
+    apron_seen: bool
+
+
+@dataclass(frozen=True)
+class View:
+    """One place to look from: the base pose (world), the camera position and heading,
+    the side (0..3) and the floor samples it shows."""
+
+    base: SE2Pose
+    camera_xy: FloatArray
+    heading: float
+    side: int
+    gap_m: float
+    sees: BoolArray = field(repr=False)
+
+    @property
+    def coverage(self) -> float:
+        return float(np.mean(self.sees)) if self.sees.size else 0.0
+
+
+@dataclass(frozen=True)
+class SitPlan:
+    shape: TableShape
+    views: tuple[View, ...]
+    coverage: float
+    samples: int
+
+
+def table_shape(
+    points: NDArray[np.floating],
+    config: SitConfig,
+    viewer_xy: FloatArray | None = None,
+) -> TableShape | None:
+    """The table's footprint, top height and apron from its points (None: too few)."""
+    footprint = footprint_of(points)
+    if footprint is None:
+        return None
+    if viewer_xy is not None:
+        footprint = footprint.completed(viewer_xy, thin_ratio=0.3, max_depth_m=1.2)
+    array = np.asarray(points, dtype=np.float64)
+    top = footprint.z_max_m
+    local = footprint.local(array[:, :2])
+    half = np.asarray(footprint.half_m)
+    edge = np.min(half - np.abs(local), axis=1)  # distance inside the nearest side
+    # Along the side, distance to the nearer corner: the other coordinate's margin.
+    near_side = np.argmin(half - np.abs(local), axis=1)
+    other = 1 - near_side
+    to_corner = half[other] - np.abs(local[np.arange(len(local)), other])
+    side_points = (edge < 0.06) & (to_corner > config.leg_zone_m)
+    low = (array[:, 2] > 0.03) & (array[:, 2] < top - config.top_thickness_m - 0.01)
+    apron = array[side_points & low, 2]
+    underside = top - config.top_thickness_m
+    if len(apron) >= 10:
+        return TableShape(footprint, top, float(np.quantile(apron, 0.03)), True)
+    return TableShape(footprint, top, underside, False)
+
+
+def _slab(
+    origin: FloatArray, targets: FloatArray, footprint: Footprint
+) -> tuple[FloatArray, FloatArray]:
+    """Entry and exit parameters (0 at `origin`, 1 at each target) of the segments
+    origin -> targets through the rectangle; entry > exit means a miss."""
+    o = footprint.local(origin)[0]
+    d = footprint.local(targets) - o
+    half = np.asarray(footprint.half_m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - o) / d
+        t2 = (half - o) / d
+    lo = np.where(
+        np.abs(d) < 1e-12, np.where(np.abs(o) <= half, -np.inf, np.inf), np.minimum(t1, t2)
+    )
+    hi = np.where(
+        np.abs(d) < 1e-12, np.where(np.abs(o) <= half, np.inf, -np.inf), np.maximum(t1, t2)
+    )
+    return lo.max(axis=1), hi.min(axis=1)
+
+
+def floor_samples(shape: TableShape, config: SitConfig) -> FloatArray:
+    """Floor points (N x 2) on a grid between the table's legs."""
+    fp = shape.footprint
+    inner = [max(h - config.inset_m, 0.02) for h in fp.half_m]
+    counts = [max(1, math.ceil(2.0 * h / config.sample_m)) for h in inner]
+    u = (np.arange(counts[0]) + 0.5) / counts[0] * 2.0 * inner[0] - inner[0]
+    v = (np.arange(counts[1]) + 0.5) / counts[1] * 2.0 * inner[1] - inner[1]
+    local = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
+    return np.asarray(fp.centre + local @ fp.axes, dtype=np.float64)
+
+
+def visible(
+    camera_xy: FloatArray,
+    heading: float,
+    camera_height_m: float,
+    shape: TableShape,
+    samples: FloatArray,
+    occluders: list[Obstacle],
+    config: SitConfig,
+) -> BoolArray:
+    """Which floor samples under the table a camera at `camera_xy` shows (see module
+    docstring): near enough, within the bearing, below the apron, past no obstacle."""
+    offset = samples - camera_xy
+    distance = np.linalg.norm(offset, axis=1)
+    bearing = np.abs(
+        np.remainder(np.arctan2(offset[:, 1], offset[:, 0]) - heading + math.pi, math.tau) - math.pi
+    )
+    z = config.show_height_m
+    steep = np.arctan2(camera_height_m - z, np.maximum(distance, 1e-6)) <= config.steepest_rad
+    ok = (distance <= config.see_within_m) & (bearing <= config.facing_rad) & steep
+    entry, _ = _slab(camera_xy.reshape(1, 2), samples, shape.footprint)
+    entry = np.clip(entry, 0.0, 1.0)
+    ray_height = camera_height_m + (z - camera_height_m) * entry
+    ok &= ray_height < shape.apron_bottom_m - 0.01
+    for obstacle in occluders:
+        if obstacle.footprint.z_min_m > camera_height_m:
+            continue
+        lo, hi = _slab(camera_xy.reshape(1, 2), samples, obstacle.footprint)
+        ok &= ~((lo <= hi) & (lo <= 1.0) & (hi >= 0.0))
+    return np.asarray(ok, dtype=bool)
+
+
+def candidate_views(
+    shape: TableShape,
+    samples: FloatArray,
+    space: Space,
+    occluders: list[Obstacle],
+    config: SitConfig,
+    body: RobotBody,
+) -> list[View]:
+    """Every free view round the table (see module docstring)."""
+    fp = shape.footprint
+    sit_camera = body.camera_height_m - body.sit_drop_m
+    views = []
+    for side in range(4):
+        axis = side % 2
+        sign = 1.0 if side < 2 else -1.0
+        normal = sign * fp.axes[axis]  # outward
+        along = fp.axes[1 - axis]
+        half_n, half_t = fp.half_m[axis], fp.half_m[1 - axis]
+        heading = math.atan2(-normal[1], -normal[0])
+        for gap in config.gaps_m:
+            for offset in config.offsets:
+                camera = fp.centre + normal * (half_n + gap) + along * (offset * half_t)
+                base_xy = camera + normal * body.camera_ahead_m
+                base = SE2Pose(float(base_xy[0]), float(base_xy[1]), heading)
+                report = space.check(body.footprint(base, 0.05), z_range_m=(0.1, 0.6))
+                if report.blocked > 0.02 or report.unknown > 0.3:
+                    continue
+                sees = visible(camera, heading, sit_camera, shape, samples, occluders, config)
+                views.append(View(base, camera, heading, side, gap, sees))
+    return views
+
+
+def choose_views(views: list[View], here: SE2Pose, config: SitConfig) -> list[View]:
+    """The best view (coverage first, the walk second), then views that add coverage."""
+    if not views:
+        return []
+
+    def first_score(view: View) -> float:
+        return view.coverage - 0.01 * travel_time_s(here, [view.base])
+
+    chosen = [max(views, key=first_score)]
+    seen = chosen[0].sees.copy()
+    while len(chosen) < config.max_views and float(np.mean(seen)) < config.enough_coverage:
+        last = chosen[-1]
+
+        def gain(view: View, last: View = last, seen: BoolArray = seen) -> float:
+            added = float(np.mean(view.sees & ~seen))
+            walk = travel_time_s(last.base, [view.base])
+            return added - (0.01 if view.side == last.side else 0.03) * walk
+
+        best = max(views, key=gain)
+        if float(np.mean(best.sees & ~seen)) < config.min_gain:
+            break
+        chosen.append(best)
+        seen |= best.sees
+    return chosen
+
+
+class SitProgram:
+    """Sits down facing a table to look under it (see module docstring)."""
+
+    skill = Skill.SIT
+
+    def __init__(self, config: SitConfig | None = None) -> None:
+        self.config = config or SitConfig()
+
+    def plan(self, context: SkillContext, node_id: NodeId, body: RobotBody) -> SitPlan | None:
+        """Views of the floor under the table, from the node as the graph has it now."""
+        cfg = self.config
+        if node_id not in context.graph:
+            return None
+        node = context.graph.node(node_id)
+        if len(node.points) < cfg.min_points:
+            return None
+        here = context.base_pose_world()
+        viewer = np.array([here.x, here.y]) + body.camera_ahead_m * np.array(
+            [math.cos(here.yaw), math.sin(here.yaw)]
+        )
+        shape = table_shape(node.points, cfg, viewer)
+        if shape is None:
+            return None
+        obstacles = [
+            o
+            for o in obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
+            if shape.footprint.distance_to(o.footprint.centre)[0] > 0.0  # not under it
+        ]
+        space = Space(obstacles, context.space_map)
+        samples = floor_samples(shape, cfg)
+        views = choose_views(
+            candidate_views(shape, samples, space, obstacles, cfg, body), here, cfg
+        )
+        seen = np.zeros(len(samples), dtype=bool)
+        for view in views:
+            seen |= view.sees
+        coverage = float(np.mean(seen)) if len(samples) else 0.0
+        return SitPlan(shape, tuple(views), coverage, len(samples))
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        cfg = self.config
+        elapsed = 0.0
+
+        def failed(reason: FailureReason, message: str, **extra: object) -> SkillResult:
+            log.info("sit at %r failed: %s", node_id, message)
+            return SkillResult.failed(
+                Skill.SIT, node_id, reason, message, duration_s=elapsed, **extra
+            )
+
+        body = cfg.body
+        plan = self.plan(context, node_id, body)
+        if plan is None:
+            return failed(FailureReason.TARGET_LOST, self._lost_message(context, node_id))
+        if not plan.views:
+            return failed(FailureReason.UNREACHABLE, "no free place to sit facing the table")
+        log.info(
+            "sit at %r: %d view(s), coverage %.2f, top %.2f m, apron to %.2f m",
+            node_id,
+            len(plan.views),
+            plan.coverage,
+            plan.shape.top_m,
+            plan.shape.apron_bottom_m,
+        )
+        # 1. Walk to the first view standing and look from near; plan again from there.
+        motion = self._walk(context, plan.views[0].base, plan.shape.footprint, node_id)
+        elapsed += motion.duration_s
+        if not motion.success and motion.position_error_m > 0.2:
+            return failed(FailureReason.UNREACHABLE, f"cannot reach the table: {motion.message}")
+        frame = context.look()
+        body = body.with_camera_from(frame, context.robot.odometry())
+        refined = self.plan(context, node_id, body)
+        if refined is None:
+            return failed(FailureReason.TARGET_LOST, "the table was not seen from near")
+        if refined.views:
+            plan = refined
+        # 2. Sit, look from every view, stand.
+        first = plan.views[0]
+        here = context.base_pose_world()
+        if math.hypot(first.base.x - here.x, first.base.y - here.y) > 0.05:
+            elapsed += self._walk(context, first.base, plan.shape.footprint, node_id).duration_s
+        sat = context.robot.sit()
+        elapsed += sat.duration_s
+        if not sat.success:
+            elapsed += context.robot.stand().duration_s
+            return failed(FailureReason.BLOCKED, f"could not sit: {sat.message}")
+        if context.notify_action is not None:
+            context.notify_action(Skill.SIT, node_id)
+        looks = 0
+        seen = np.zeros(plan.samples, dtype=bool)
+        previous = first
+        for view in plan.views:
+            if view is not first:
+                if view.side != previous.side:  # round the table: stand up and walk
+                    elapsed += context.robot.stand().duration_s
+                    walk = self._walk(context, view.base, plan.shape.footprint, node_id)
+                    elapsed += walk.duration_s
+                    elapsed += context.robot.sit().duration_s
+                    if not walk.success and walk.position_error_m > 0.2:
+                        continue
+                else:
+                    elapsed += self._walk(
+                        context, view.base, plan.shape.footprint, node_id
+                    ).duration_s
+            context.look()
+            looks += 1
+            seen |= view.sees
+            previous = view
+        stood = context.robot.stand()
+        elapsed += stood.duration_s
+        coverage = float(np.mean(seen)) if seen.size else 0.0
+        measures = {
+            "coverage": round(coverage, 3),
+            "views": float(looks),
+            "camera_gap_m": round(first.gap_m, 3),
+            "top_m": round(plan.shape.top_m, 3),
+            "apron_bottom_m": round(plan.shape.apron_bottom_m, 3),
+        }
+        if coverage < cfg.min_coverage:
+            return failed(
+                FailureReason.UNREACHABLE,
+                f"sat and looked, but the views cover {coverage:.0%} of the floor under the"
+                f" table (apron down to {plan.shape.apron_bottom_m:.2f} m)",
+                measures=measures,
+            )
+        return SkillResult(
+            Skill.SIT,
+            node_id,
+            True,
+            message=f"looked under the table from {looks} view(s), {coverage:.0%} covered",
+            duration_s=elapsed,
+            attempts=1,
+            measures=measures,
+        )
+
+    def _walk(
+        self, context: SkillContext, goal: SE2Pose, table: Footprint, node_id: NodeId
+    ) -> MotionResult:
+        here = context.base_pose_world()
+        route = route_around(here, goal, [table], self.config.body)
+        return drive(context, route)
+
+    def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
+        if node_id not in context.graph:
+            return f"no node {node_id!r} in the graph"
+        count = len(context.graph.node(node_id).points)
+        return f"node {node_id!r} has {count} points (need {self.config.min_points})"
