@@ -71,6 +71,7 @@ class Run:
     robot_s: float
     wall_s: float
     disturbed: int
+    tracked: str  # push: the node still stands where the object went (one node)
     detail: str
 
 
@@ -110,6 +111,29 @@ def free_body_positions(bench: SkillBench) -> dict[str, np.ndarray]:
             continue
         out[obj.name] = bench.world.body_pose(obj.name)[:2, 3].copy()
     return out
+
+
+def _tracked(bench: SkillBench, host: str, node_id: NodeId) -> str:
+    """After a push and the look that follows: "yes" if the pushed node is still in the
+    graph within 0.3 m of where the object went and no other node of its label is
+    nearer; else what went wrong."""
+    where = bench.world.body_pose(host)[:2, 3]
+    if node_id not in bench.graph:
+        return "lost"
+    node = bench.graph.node(node_id)
+    if node.centroid is None:
+        return "no points"
+    off = float(np.linalg.norm(node.centroid[:2] - where))
+    others = [
+        n
+        for n in bench.nodes(node.label)
+        if n.id != node_id
+        and n.centroid is not None
+        and float(np.linalg.norm(n.centroid[:2] - where)) < off
+    ]
+    if others:
+        return f"dup {others[0].id}"
+    return "yes" if off < 0.3 else f"stale {off:.2f} m"
 
 
 def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) -> list[Run]:
@@ -165,6 +189,9 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                 for body, xy in after.items()
                 if body != reveal.host and float(np.linalg.norm(xy - before[body])) > 0.05
             )
+            tracked = ""
+            if reveal.skill == Skill.PUSH.value:
+                tracked = _tracked(bench, reveal.host, node_id)
             detail = f"{best.measure:.2f} {best.unit}" + (f" ({best.note})" if best.note else "")
             if result.message:
                 detail += f"; {result.message}"
@@ -205,7 +232,8 @@ def main() -> None:
                 console.log(
                     f"{run.scene} seed {run.seed} {run.skill} {run.host}: "
                     f"success={run.success} revealed={run.revealed} {run.reason} "
-                    f"robot {run.robot_s:.1f} s wall {run.wall_s:.1f} s {run.detail}"
+                    f"robot {run.robot_s:.1f} s wall {run.wall_s:.1f} s disturbed"
+                    f" {run.disturbed} tracked {run.tracked or '-'} {run.detail}"
                 )
             runs.extend(scene_runs)
     table = Table(title="push and sit, judged by the physics")

@@ -1,12 +1,12 @@
-"""Base poses that face a point, and routes there that stay clear of an object.
+"""Base poses that face a point, and routes there round the objects the robot knows.
 
 `pose_facing` puts the robot so that a point ahead of its base (the front camera, or the
-body front) lies a given distance from a target along a given direction. `route_around`
-checks the way from where the robot stands to such a pose against the footprints of the
-objects the skill is about to act on, and goes round their corners when the straight way
-would brush them: the navigator avoids what its map knows, but a skill knows best which
-object it must not bump before acting on it. `drive` follows the route through the
-navigator.
+body front) lies a given distance from a target along a given direction. `plan_route`
+finds the shortest way there round a set of footprints (a visibility graph over their
+grown corners, each leg checked with the body's rectangle and, given the voxel map,
+against walls and unseen space): the skills use its length to compare places to stand,
+and a navigator stand-in can drive it. `leg_is_clear` checks one straight leg. `drive`
+sends the robot through the navigator with timeouts that scale with the way.
 """
 
 from __future__ import annotations
@@ -15,14 +15,16 @@ import itertools
 import math
 from collections.abc import Sequence
 
+import networkx as nx
 import numpy as np
 from numpy.typing import ArrayLike
 
 from curiousbot.graph.node import NodeId
+from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.approach_shape import Footprint
 from curiousbot.skills.approach_space import RobotBody
-from curiousbot.skills.base import SkillContext
+from curiousbot.skills.base import SkillContext, SpaceQuery
 
 # How the base moves (`move_base` on Spot and the sim): translation and turning together.
 SPEED_MPS = 0.5
@@ -82,52 +84,124 @@ def _overlap(a: Footprint, b: Footprint) -> bool:
     return True
 
 
-def route_around(
+def _turn_clear(
+    where: SE2Pose, to_yaw: float, avoid: Sequence[Footprint], body: RobotBody, margin_m: float
+) -> bool:
+    """Whether turning in place at `where` from its heading to `to_yaw` stays clear."""
+    turn = math.remainder(to_yaw - where.yaw, math.tau)
+    steps = max(1, math.ceil(abs(turn) / 0.2))
+    for i in range(1, steps + 1):
+        pose = SE2Pose(where.x, where.y, where.yaw + turn * i / steps)
+        robot = body.footprint(pose, margin_m)
+        if any(_overlap(robot, footprint) for footprint in avoid):
+            return False
+    return True
+
+
+def _band_clear(
+    space: SpaceQuery | None, a: SE2Pose, b: SE2Pose, body: RobotBody, *, unknown_max: float
+) -> bool:
+    """Whether the floor the body sweeps from `a` to `b` (heading along the leg) is inside
+    the room and seen free enough: no `OUTSIDE` sample, few `UNKNOWN` ones, at mid height."""
+    if space is None:
+        return True
+    length = math.hypot(b.x - a.x, b.y - a.y)
+    if length < 1e-6:
+        return True
+    unit = np.array([b.x - a.x, b.y - a.y]) / length
+    across = np.array([-unit[1], unit[0]])
+    along = np.arange(-body.rear_m, length + body.front_m + 1e-9, 0.1)
+    side = np.linspace(-body.half_width_m, body.half_width_m, 5)
+    grid = np.array([a.x, a.y]) + along[:, None, None] * unit + side[None, :, None] * across
+    points = np.column_stack([grid.reshape(-1, 2), np.full(grid.size // 2, 0.3)])
+    labels = np.asarray(space.labels_at(points))
+    if np.any(labels == VoxelLabel.OUTSIDE):
+        return False
+    return float(np.mean(labels == VoxelLabel.UNKNOWN)) <= unknown_max
+
+
+def plan_route(
     start: SE2Pose,
     goal: SE2Pose,
     avoid: Sequence[Footprint],
     body: RobotBody,
+    space: SpaceQuery | None = None,
     *,
     margin_m: float = 0.05,
-    max_corners: int = 12,
-) -> list[SE2Pose]:
-    """Waypoints ending at `goal`: straight if clear, else round the corners of the
-    footprints in `avoid` (one or two waypoints, the shortest clear way; two-waypoint
-    ways only through the `max_corners` corners nearest the straight line). Without a
-    clear way the straight one is returned: the navigator may still find its own."""
-    if leg_is_clear(start, goal, avoid, body, margin_m=margin_m):
-        return [goal]
-    reach = math.hypot(max(body.front_m, body.rear_m), body.half_width_m) + 2 * margin_m
-    signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=np.float64)
-    corners: list[SE2Pose] = []
-    for footprint in avoid:
-        grown = np.asarray(footprint.half_m) + reach
-        for point in footprint.centre + (signs * grown) @ footprint.axes:
-            corners.append(SE2Pose(float(point[0]), float(point[1]), goal.yaw))
+    approach_m: float = 0.6,
+    unknown_max: float = 0.05,
+) -> list[SE2Pose] | None:
+    """The shortest way from `start` to `goal` round the footprints in `avoid`, as
+    waypoints (world frame) that end at `goal`; None if there is none.
 
-    def detour(pose: SE2Pose) -> float:
-        return _length([start, pose, goal])
-
-    corners.sort(key=detour)
-    clear_from_start = [
-        c for c in corners if leg_is_clear(start, c, avoid, body, margin_m=margin_m)
+    A visibility graph: the robot drives straight legs heading along them and turns in
+    place at their ends, so waypoints are the corners of the footprints grown by the
+    body's turning radius, plus a point `approach_m` short of the goal along its heading
+    (to drive into a tight goal instead of turning there). Each leg is checked with the
+    body's rectangle against `avoid`, and against the voxel map `space` (walls, unseen
+    space) when given. Footprints lower than 5 cm (a cloth, a book) do not count; ones the
+    robot already touches at the start or the goal are left out (no way round them).
+    """
+    avoid = [
+        fp
+        for fp in avoid
+        if fp.z_max_m >= 0.05
+        and not _overlap(body.footprint(start, margin_m), fp)
+        and not _overlap(body.footprint(goal, margin_m), fp)
     ]
-    best: tuple[float, list[SE2Pose]] | None = None
-    for first in clear_from_start:
-        if leg_is_clear(first, goal, avoid, body, margin_m=margin_m):
-            return [first, goal]  # sorted by length: the first clear one is the shortest
-    for first in clear_from_start[:max_corners]:
-        for second in corners[:max_corners]:
-            if second is first:
+    turn_r = math.hypot(max(body.front_m, body.rear_m), body.half_width_m) + margin_m
+    heading = np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
+    before = np.array([goal.x, goal.y]) - approach_m * heading
+    points = [np.array([start.x, start.y]), np.array([goal.x, goal.y]), before]
+    signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=np.float64)
+    for fp in avoid:
+        for corner in fp.centre + (signs * (np.asarray(fp.half_m) + turn_r)) @ fp.axes:
+            if all(float(other.distance_to(corner)[0]) >= turn_r - 1e-6 for other in avoid):
+                points.append(corner)
+    START, GOAL = 0, 1
+
+    def yaw_of(i: int, j: int) -> float:
+        d = points[j] - points[i]
+        return math.atan2(d[1], d[0])
+
+    def leg_ok(i: int, j: int) -> bool:
+        yaw = goal.yaw if j == GOAL and i == 2 else yaw_of(i, j)
+        a = SE2Pose(float(points[i][0]), float(points[i][1]), yaw)
+        b = SE2Pose(float(points[j][0]), float(points[j][1]), yaw)
+        if i == START and not _turn_clear(start, yaw, avoid, body, margin_m):
+            return False
+        if j == GOAL and i != 2 and not _turn_clear(b, goal.yaw, avoid, body, margin_m):
+            return False
+        if not leg_is_clear(a, b, avoid, body, margin_m=margin_m, step_m=0.15):
+            return False
+        return _band_clear(space, a, b, body, unknown_max=unknown_max)
+
+    graph = nx.DiGraph()
+    for i in range(len(points)):
+        for j in range(len(points)):
+            if i in (j, GOAL) or j == START:
                 continue
-            length = _length([start, first, second, goal])
-            if best is not None and length >= best[0]:
-                continue
-            if leg_is_clear(first, second, avoid, body, margin_m=margin_m) and leg_is_clear(
-                second, goal, avoid, body, margin_m=margin_m
-            ):
-                best = (length, [first, second, goal])
-    return [goal] if best is None else best[1]
+            length = float(np.linalg.norm(points[j] - points[i]))
+            if length > 1e-6 and leg_ok(i, j):
+                graph.add_edge(i, j, weight=length + 0.2)  # a stop and a turn at each end
+    if GOAL not in graph or START not in graph:
+        return None
+    try:
+        path = nx.shortest_path(graph, START, GOAL, weight="weight")
+    except nx.NetworkXNoPath:
+        return None
+    route = []
+    for i, j in itertools.pairwise(path):
+        if j == GOAL:
+            route.append(goal)
+        else:
+            x, y = points[j]
+            route.append(SE2Pose(float(x), float(y), yaw_of(i, j)))
+    return route
+
+
+def route_length_m(start: SE2Pose, route: Sequence[SE2Pose]) -> float:
+    return _length([start, *route])
 
 
 def _length(poses: Sequence[SE2Pose]) -> float:

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.relation import Relation
@@ -64,22 +65,32 @@ class RobotBody(BaseModel):
         return self.model_copy(update={"camera_ahead_m": ahead, "camera_height_m": height})
 
 
+MOVABLE_LABELS: frozenset[str] = frozenset({cat.CHAIR, cat.LARGE_BOX, cat.BOX, *cat.SMALL_OBJECTS})
+"""Labels of things a push may shove aside (the rest, and walls, stop it)."""
+
+
 @dataclass(frozen=True)
 class Obstacle:
     node_id: NodeId
     label: str
     footprint: Footprint
 
+    @property
+    def movable(self) -> bool:
+        return self.label in MOVABLE_LABELS
+
 
 @dataclass(frozen=True)
 class SpaceReport:
-    """Shares of a region's samples: in an object or beyond the room (`blocked`), on or
-    behind a measured surface (`unknown`), never seen (`unexplored`); the rest is free."""
+    """Shares of a region's samples: in an object or beyond the room (`blocked`; of them
+    `fixed`: walls, space beyond the room, furniture that does not move), on or behind a
+    measured surface (`unknown`), never seen (`unexplored`); the rest is free."""
 
     blocked: float
     unknown: float
     unexplored: float
     samples: int
+    fixed: float = 0.0
 
     @property
     def cost(self) -> float:
@@ -118,6 +129,15 @@ def obstacles_of(
     return out
 
 
+@dataclass(frozen=True)
+class FreeRun:
+    """How far a footprint can slide: into free floor only (`clear_m`), and until
+    something that does not move stops it (`to_fixed_m`, past movable objects)."""
+
+    clear_m: float
+    to_fixed_m: float
+
+
 class Space:
     """Free-space queries over the graph's obstacles and, when given, the voxel map."""
 
@@ -150,36 +170,48 @@ class Space:
         """Sample `region` at `levels` heights in `z_range_m` and classify each sample."""
         xy = self.samples(region)
         z_lo, z_hi = z_range_m
-        blocked = np.zeros(len(xy), dtype=bool)
+        in_any = np.zeros(len(xy), dtype=bool)
+        in_fixed = np.zeros(len(xy), dtype=bool)
+        reach = float(np.hypot(*region.half_m))
         for obstacle in self.obstacles:
             fp = obstacle.footprint
             if fp.z_max_m < z_lo or fp.z_min_m > z_hi:
                 continue
-            blocked |= fp.distance_to(xy) <= 0.0
-        counts = {"blocked": 0.0, "unknown": 0.0, "unexplored": 0.0}
+            if float(np.linalg.norm(fp.centre - region.centre)) > reach + float(
+                np.hypot(*fp.half_m)
+            ):
+                continue
+            inside = fp.distance_to(xy) <= 0.0
+            in_any |= inside
+            if not obstacle.movable:
+                in_fixed |= inside
         heights = np.linspace(z_lo, z_hi, max(1, levels))
         total = len(xy) * len(heights)
         if self.space_map is None:
-            counts["blocked"] = float(np.count_nonzero(blocked)) * len(heights)
-        else:
-            points = np.concatenate(
-                [np.column_stack([xy, np.full(len(xy), z)]) for z in heights], axis=0
+            return SpaceReport(
+                float(np.count_nonzero(in_any)) / len(xy),
+                0.0,
+                0.0,
+                total,
+                float(np.count_nonzero(in_fixed)) / len(xy),
             )
-            labels = np.asarray(self.space_map.labels_at(points)).reshape(len(heights), -1)
-            in_object = np.broadcast_to(blocked, labels.shape)
-            outside = labels == VoxelLabel.OUTSIDE
-            counts["blocked"] = float(np.count_nonzero(in_object | outside))
-            rest = ~(in_object | outside)
-            counts["unknown"] = float(np.count_nonzero(rest & (labels == VoxelLabel.UNKNOWN)))
-            counts["unexplored"] = float(np.count_nonzero(rest & (labels == VoxelLabel.UNEXPLORED)))
+        points = np.concatenate(
+            [np.column_stack([xy, np.full(len(xy), z)]) for z in heights], axis=0
+        )
+        labels = np.asarray(self.space_map.labels_at(points)).reshape(len(heights), -1)
+        outside = labels == VoxelLabel.OUTSIDE
+        blocked = np.broadcast_to(in_any, labels.shape) | outside
+        fixed = np.broadcast_to(in_fixed, labels.shape) | outside
+        rest = ~blocked
         return SpaceReport(
-            counts["blocked"] / total,
-            counts["unknown"] / total,
-            counts["unexplored"] / total,
+            float(np.count_nonzero(blocked)) / total,
+            float(np.count_nonzero(rest & (labels == VoxelLabel.UNKNOWN))) / total,
+            float(np.count_nonzero(rest & (labels == VoxelLabel.UNEXPLORED))) / total,
             total,
+            float(np.count_nonzero(fixed)) / total,
         )
 
-    def free_length(
+    def free_run(
         self,
         start: Footprint,
         direction: NDArray[np.float64],
@@ -188,21 +220,26 @@ class Space:
         step_m: float = 0.05,
         z_range_m: tuple[float, float] = (0.1, 0.6),
         tolerance: float = 0.25,
-    ) -> float:
-        """How far the rectangle `start` can slide along `direction` before a slice of
-        the floor it would sweep is more than `tolerance` blocked or unknown."""
+    ) -> FreeRun:
+        """How far the rectangle `start` can slide along `direction`: slice by slice of
+        the floor it would sweep, until a slice is more than `tolerance` blocked or
+        unknown (`clear_m`), and until one is that much walls, space beyond the room,
+        fixed furniture or unknown (`to_fixed_m`)."""
         unit = np.asarray(direction, dtype=np.float64) / float(np.linalg.norm(direction))
         half_along = start.half_along(unit)
         across = np.array([-unit[1], unit[0]])
         half_across = start.half_along(across)
         yaw = math.atan2(unit[1], unit[0])
+        clear: float | None = None
         travelled = 0.0
         while travelled + step_m <= max_m + 1e-9:
             centre = start.centre + unit * (half_along + travelled + step_m / 2.0)
             cx, cy = float(centre[0]), float(centre[1])
             piece = Footprint((cx, cy), yaw, (step_m / 2.0, half_across), 0.0, 0.0)
             report = self.check(piece, z_range_m=z_range_m)
-            if report.blocked + 0.7 * report.unknown > tolerance:
+            if clear is None and report.blocked + 0.7 * report.unknown > tolerance:
+                clear = travelled
+            if report.fixed + 0.7 * report.unknown > tolerance:
                 break
             travelled += step_m
-        return travelled
+        return FreeRun(travelled if clear is None else clear, travelled)

@@ -1,24 +1,34 @@
 """`push`: come to a chair's or a carton's side and push it sideways, out of the way.
 
 What hides behind an object is behind it *as seen from where the robot looked at it*, so
-the push goes across that line of sight, along the face normal nearest to it (a flat face
-against the robot's front slides straight instead of turning). Of the two sides, the
-program takes the one where the object's footprint can slide furthest into free floor (no
-other node's footprint, no wall or space beyond the room, no measured surface in the voxel
-map) and where the robot itself has room to stand, then:
+the push goes across that line of sight. Two ways to push, both base motions (the base is
+what has the strength):
 
-1. walks round the object (never through it) to a pose facing its side face from
-   `look_gap_m`, far enough for the depth camera, and looks: the side face, seen from near,
-   fixes the object's depth and the face's position (points from afar are sparse and only
-   show its front);
-2. drives straight through the object's centre line until the body front is `push_m`
-   past where the face was (a base push: the front meets the face, then carries it on);
-3. backs off and turns to face both where the object went and the floor it uncovered,
-   so that the next look (the loop's, or its own when `notify_action` is given: then the
-   graph updates the node in place and the program checks it moved) shows what was behind.
+- `sweep` (the paper's: walk to the object's side, arm out, move sideways): the robot
+  stands in front of the object, on the side it looked from, offset so that its closed
+  gripper, reaching forward and down, lies in the slot beside the object's trailing face
+  at mid-depth; then the base walks sideways and the gripper carries the object along.
+  The robot needs room only in front of the object (space it has seen) and a hand's
+  width beside it;
+- `base`: the robot stands behind the trailing face, facing the push, and drives through
+  it (the body front meets the face, then carries it `push_m` on). It needs a robot's
+  length of floor beside the object, but pushes low objects (under the gripper's reach)
+  and ones too deep for the arm to reach their middle.
 
-The program reads only the node's points, the voxel map and its own motions; the outcome
-it reports (`pushed_m` from the base's travel past the face, `moved_m` from the node's
+Candidate directions fan out from straight across the line of sight (and the face
+normals near it). Each (mode, direction) is scored by how far the object would slide
+across the line of sight into free floor (the graph's other objects and the voxel map:
+walls, space beyond the room and unseen space stop it; shoving a chair or a carton on the
+way counts against it), whether the robot's floor along its motion is free, seen and
+reachable, and the walk there. Then the program walks there, looks from near (points from
+afar show only the front; the near view fixes the object's depth and face), re-aims,
+pushes, lets go, backs off and turns to face both where the object went and the floor it
+uncovered, so that the next look shows what was behind. With `notify_action` it makes
+that look itself (the graph then updates the node in place), checks that the node moved
+and pushes once more if it did not.
+
+The program reads only the node's points, the voxel map and its own motions; what it
+reports (`pushed_m` from the base's travel in contact, `moved_m` from the node's
 footprint before and after) is its own view, never ground truth.
 """
 
@@ -26,7 +36,8 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,8 +45,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
-from curiousbot.robots.base import MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, pose_facing, route_around, travel_time_s
+from curiousbot.mapping.labels import VoxelLabel
+from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
 from curiousbot.skills.approach_shape import Footprint, footprint_of
 from curiousbot.skills.approach_space import RobotBody, Space, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
@@ -43,6 +55,7 @@ from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
+Mode = Literal["sweep", "base"]
 
 
 class PushConfig(BaseModel):
@@ -50,33 +63,45 @@ class PushConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     body: RobotBody = RobotBody()
-    push_m: float = Field(0.5, gt=0.0)  # how far the body front carries the face
-    min_push_m: float = Field(0.3, gt=0.0)  # less than this does not clear the view
+    push_m: float = Field(0.5, gt=0.0)  # how far the object should slide
+    min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
+    clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
-    look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking at it
-    back_off_m: float = Field(0.4, ge=0.0)
+    # sweep: the gripper beside the trailing face, the body front short of the near face
+    slot_gap_m: float = Field(0.06, gt=0.0)  # gripper centre to the trailing face
+    front_gap_m: float = Field(0.12, gt=0.0)  # body front to the object's near face
+    reach_m: float = Field(0.95, gt=0.0)  # farthest gripper ahead of the base centre
+    min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
+    max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
+    # base: the body front meets the face
+    look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
+    base_penalty: float = Field(0.5, ge=0.0)  # prefer the sweep when both work
+    back_off_m: float = Field(0.35, ge=0.0)
     align_max_rad: float = Field(0.45, ge=0.0)  # push along a face normal this close
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
+    routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
     behind_m: float = Field(0.35, gt=0.0)  # how far behind the object to look afterwards
     min_points: int = Field(20, ge=3)
-    moved_min_m: float = Field(0.2, ge=0.0)  # the node must have moved this far (if checked)
+    moved_min_m: float = Field(0.2, ge=0.0)  # the node must have moved this far ...
+    vacated_min: float = Field(0.15, ge=0.0)  # ... or this much of its old place seen free
     attempts: int = Field(2, ge=1)
     stroke_slack_s: float = Field(3.0, gt=0.0)
 
 
 @dataclass(frozen=True)
 class PushPlan:
-    """A chosen push: unit `direction`, how far (`push_m`), where the robot looks from
-    (`look_pose`, world frame), and the score it won by (lower is better)."""
+    """A chosen push: `mode`, unit `direction`, how far (`push_m`), where the base starts
+    (`start`, world frame) and the score it won by (lower is better)."""
 
+    mode: Mode
     direction: FloatArray
     push_m: float
-    look_pose: SE2Pose
+    start: SE2Pose
     score: float
-    free_m: float  # free floor ahead of the object along `direction`
+    clear_m: float  # free floor ahead of the object along `direction`
     lateral: float  # share of the push across the line of sight
-    stand_blocked: float  # share of the robot's standing floor taken (objects, walls)
+    blocked: float  # largest share of the robot's floor taken on the way (objects, walls)
 
 
 def _perp(vector: FloatArray) -> FloatArray:
@@ -86,6 +111,39 @@ def _perp(vector: FloatArray) -> FloatArray:
 def _rotated(vector: FloatArray, angle: float) -> FloatArray:
     c, s = math.cos(angle), math.sin(angle)
     return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
+
+
+def _unit(vector: FloatArray) -> FloatArray:
+    return vector / max(float(np.linalg.norm(vector)), 1e-9)
+
+
+def sweep_heading(direction: FloatArray, sight: FloatArray) -> FloatArray:
+    """The robot's heading for a sideways sweep along `direction`: across it, towards the
+    object from the side the robot looked from."""
+    heading = _perp(direction)
+    return heading if float(heading @ sight) >= 0.0 else -heading
+
+
+def contact_height_m(top_m: float) -> float:
+    """Where the gripper presses on an object `top_m` tall: below its middle, within the
+    arm's comfortable reach."""
+    return float(np.clip(0.45 * top_m, 0.15, 0.4))
+
+
+def sweep_geometry(
+    footprint: Footprint, direction: FloatArray, sight: FloatArray, config: PushConfig
+) -> tuple[SE2Pose, FloatArray]:
+    """Base pose and gripper position (x, y) that start a sweep along `direction`."""
+    heading = sweep_heading(direction, sight)
+    half_p = footprint.half_along(direction)
+    half_h = footprint.half_along(heading)
+    body = config.body
+    ahead = min(body.front_m + config.front_gap_m + half_h, config.reach_m)
+    depth = ahead - body.front_m - config.front_gap_m - half_h  # <= 0: short of the middle
+    gripper = footprint.centre - direction * (half_p + config.slot_gap_m) + heading * depth
+    base_xy = gripper - heading * ahead
+    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
+    return base, gripper
 
 
 def candidate_directions(
@@ -107,76 +165,142 @@ def candidate_directions(
     return out
 
 
+def _sweep_blocked(
+    space: Space, body: RobotBody, start: SE2Pose, motion: FloatArray, length_m: float
+) -> float:
+    """The largest share of the robot's floor taken by objects or walls (not the target,
+    which `space` leaves out) as it moves `length_m` along `motion` from `start`."""
+    worst = 0.0
+    steps = max(1, math.ceil(length_m / 0.15))
+    for i in range(steps + 1):
+        t = length_m * i / steps
+        pose = SE2Pose(start.x + motion[0] * t, start.y + motion[1] * t, start.yaw)
+        report = space.check(body.footprint(pose, 0.02), z_range_m=(0.1, 0.5), levels=2)
+        worst = max(worst, report.blocked)
+    return worst
+
+
 def plan_push(
     footprint: Footprint,
     viewer_xy: FloatArray,
     space: Space,
     config: PushConfig,
     here: SE2Pose | None = None,
+    avoid: list[Footprint] | None = None,
 ) -> PushPlan:
-    """The best push of `footprint` out of the line of sight from `viewer_xy`.
-
-    Each candidate direction is scored by how far across the line of sight the object
-    would travel (limited by the free floor ahead of it, less `clearance_m`), whether the
-    robot has room to stand behind it (objects and walls there rule a side out; unseen
-    space counts against it), how square it is to the sight line, and the walk there.
-    """
-    away = footprint.centre - np.asarray(viewer_xy, dtype=np.float64)
-    if float(np.linalg.norm(away)) < 1e-6:
-        away = np.array([1.0, 0.0])
-    sight = away / float(np.linalg.norm(away))
+    """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
+    module docstring); for the best few, the way there round `avoid` is planned and a
+    place the robot cannot reach through seen-free floor counts heavily against it."""
+    sight = _unit(footprint.centre - np.asarray(viewer_xy, dtype=np.float64))
+    if float(np.linalg.norm(sight)) < 0.5:
+        sight = np.array([1.0, 0.0])
     body = config.body
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
-    front = body.front_against(top)
-    plans = []
+    plans: list[PushPlan] = []
     for direction in candidate_directions(footprint, sight, config):
         lateral = math.sqrt(max(0.0, 1.0 - float(direction @ sight) ** 2))
-        free = space.free_length(
+        run = space.free_run(
             footprint, direction, config.push_m + config.clearance_m, z_range_m=z_range
         )
-        push = max(0.0, min(config.push_m, free - config.clearance_m))
+        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
+        if clean >= config.clean_push_m:
+            push, shove = clean, 0.0  # into free floor only
+        else:  # shove what is in the way, up to walls and fixed furniture
+            push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
+            shove = push - clean
+        effect = push * lateral
+        common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
+        if effect < config.min_push_m:
+            common += 10.0
+        modes: list[tuple[Mode, SE2Pose, float, float]] = []
+        if top >= config.min_sweep_top_m:
+            start, gripper = sweep_geometry(footprint, direction, sight, config)
+            stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
+            sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
+            slot = space.check(
+                Footprint((float(gripper[0]), float(gripper[1])), 0.0, (0.05, 0.05), 0.0, 0.0),
+                z_range_m=(0.1, max(0.15, contact_height_m(top))),
+                levels=2,
+            )
+            blocked = max(stand.blocked, sweep, slot.blocked)
+            extra = 3.0 * max(stand.unknown, slot.unknown)
+            modes.append(("sweep", start, blocked, extra))
+        front = body.front_against(top)
         half = footprint.half_along(direction)
-        look_pose = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
-        stand = space.check(body.footprint(look_pose, 0.05), z_range_m=(0.1, 0.6))
-        sweep = _sweep_blocked(space, body, look_pose, config.look_gap_m + push)
-        score = 30.0 * max(stand.blocked, sweep) + 5.0 * stand.unknown
-        score += 3.0 * (1.0 - lateral) - 4.0 * min(push * lateral, config.push_m)
-        if push < config.min_push_m:
-            score += 5.0 + 10.0 * (config.min_push_m - push)
-        # Standing beyond the object (as seen from the viewer) means walking round it and
-        # through the space it hides.
-        beyond = float((np.array([look_pose.x, look_pose.y]) - footprint.centre) @ sight)
-        score += 2.0 * max(0.0, beyond)
-        if here is not None:
-            score += 0.1 * travel_time_s(here, [look_pose])
-        blocked = max(stand.blocked, sweep)
-        log.debug(
-            "push towards %s: %.2f m (free %.2f), lateral %.2f, stand %s, sweep %.3f: %.2f",
-            np.round(direction, 2).tolist(),
-            push,
-            free,
-            lateral,
-            stand,
-            sweep,
-            score,
-        )
-        plans.append(PushPlan(direction, push, look_pose, score, free, lateral, blocked))
-    return min(plans, key=lambda plan: plan.score)
+        look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
+        stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
+        sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push)
+        # Standing beyond the object (as seen from the viewer) means walking round it
+        # and through the space it hides.
+        beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
+        extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
+        modes.append(("base", look, max(stand.blocked, sweep), extra))
+        for mode, start, blocked, extra in modes:
+            score = common + 20.0 * blocked + (100.0 if blocked > 0.02 else 0.0) + extra
+            log.debug(
+                "push %s towards %s: %.2f m (clear %.2f, to fixed %.2f), lateral %.2f,"
+                " blocked %.3f: %.2f",
+                mode,
+                np.round(direction, 2).tolist(),
+                push,
+                run.clear_m,
+                run.to_fixed_m,
+                lateral,
+                blocked,
+                score,
+            )
+            plans.append(
+                PushPlan(mode, direction, push, start, score, run.clear_m, lateral, blocked)
+            )
+    plans.sort(key=lambda plan: plan.score)
+    if here is None:
+        return plans[0]
+    best: PushPlan | None = None
+    for index, plan in enumerate(plans[: config.routed_candidates]):
+        score = plan.score
+        route = None
+        if avoid is not None:
+            route = plan_route(here, plan.start, avoid, body, space.space_map)
+            if route is None:
+                score += 50.0
+        score += 0.1 * travel_time_s(here, route or [plan.start])
+        if best is None or score < best.score:
+            best = replace(plan, score=score)
+        if index + 1 < len(plans) and best.score <= plans[index + 1].score:
+            break  # no candidate left can beat it
+    assert best is not None
+    return best
 
 
-def _sweep_blocked(space: Space, body: RobotBody, start: SE2Pose, length_m: float) -> float:
-    """The largest share of the robot's floor taken by objects or walls (not the target,
-    which `space` leaves out) as it drives `length_m` straight ahead from `start`."""
-    worst = 0.0
-    steps = max(1, math.ceil(length_m / 0.15))
-    c, s = math.cos(start.yaw), math.sin(start.yaw)
-    for i in range(steps + 1):
-        t = length_m * i / steps
-        pose = SE2Pose(start.x + c * t, start.y + s * t, start.yaw)
-        report = space.check(body.footprint(pose, 0.02), z_range_m=(0.1, 0.5), levels=2)
-        worst = max(worst, report.blocked)
-    return worst
+def _moved_along(before: Footprint, after: Footprint, direction: FloatArray) -> float:
+    """How far a footprint moved along `direction`: the larger of its centre's and its
+    trailing face's shift (a view from another side can bias the centre, not both)."""
+    centre = float((after.centre - before.centre) @ direction)
+    trailing = (float(after.centre @ direction) - after.half_along(direction)) - (
+        float(before.centre @ direction) - before.half_along(direction)
+    )
+    return max(centre, trailing)
+
+
+def gripper_down(position: FloatArray, closing: FloatArray) -> Matrix4:
+    """world_T_gripper pointing down (z = -world z) with the fingers closing along
+    `closing` (a floor direction)."""
+    z = np.array([0.0, 0.0, -1.0])
+    y = np.array([closing[0], closing[1], 0.0])
+    y = y / float(np.linalg.norm(y))
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([np.cross(y, z), y, z])
+    pose[:3, 3] = position
+    return pose
+
+
+@dataclass(frozen=True)
+class _Stroke:
+    reached: bool
+    pushed_m: float
+    duration_s: float
+    message: str
 
 
 class PushProgram:
@@ -205,7 +329,6 @@ class PushProgram:
         viewer = np.array([here.x, here.y]) + body.camera_ahead_m * np.array(
             [math.cos(here.yaw), math.sin(here.yaw)]
         )
-        before = footprint
         known = frozenset(n.id for n in context.graph.nodes)
         pushed_total, moved_m, attempts = 0.0, None, 0
         measures: dict[str, float] = {}
@@ -213,18 +336,19 @@ class PushProgram:
             attempts = attempt
             obstacles = obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
-            plan = plan_push(footprint.completed(viewer), viewer, space, cfg, here)
+            target = footprint.completed(viewer)
+            avoid = [target, *(o.footprint for o in obstacles)]
+            plan = plan_push(target, viewer, space, cfg, here, avoid)
             log.info(
-                "push %r: direction %s, %.2f m (free %.2f m, score %.2f)",
+                "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
                 node_id,
+                plan.mode,
                 np.round(plan.direction, 2).tolist(),
                 plan.push_m,
-                plan.free_m,
+                plan.clear_m,
                 plan.score,
             )
-            avoid = [footprint.completed(viewer), *(o.footprint for o in obstacles)]
-            route = route_around(here, plan.look_pose, avoid, body)
-            motion = drive(context, route)
+            motion = drive(context, [plan.start])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
                 return failed(
@@ -238,23 +362,29 @@ class PushProgram:
             if near is None:
                 return failed(
                     FailureReason.TARGET_LOST,
-                    "the object was not seen from its side",
+                    "the object was not seen from near",
                     attempts=attempt,
                 )
-            stroke = self._stroke(context, near, plan, body)
+            near = near.completed(viewer)
+            sight = _unit(near.centre - viewer)
+            if plan.mode == "sweep":
+                stroke = self._sweep(context, near, plan, sight)
+            else:
+                stroke = self._stroke(context, near, plan, body)
             elapsed += stroke.duration_s
             pushed_total = max(pushed_total, stroke.pushed_m)
-            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight_from=viewer)
+            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight)
             measures = {
                 "pushed_m": round(stroke.pushed_m, 3),
-                "free_m": round(plan.free_m, 3),
+                "clear_m": round(plan.clear_m, 3),
                 "direction_x": round(float(plan.direction[0]), 3),
                 "direction_y": round(float(plan.direction[1]), 3),
+                "sweep": 1.0 if plan.mode == "sweep" else 0.0,
             }
             if not stroke.reached and stroke.pushed_m < cfg.min_push_m:
                 return failed(
                     FailureReason.BLOCKED,
-                    f"the push stopped {stroke.pushed_m:.2f} m past the face ({stroke.message})",
+                    f"the push stopped {stroke.pushed_m:.2f} m in ({stroke.message})",
                     attempts=attempt,
                     moved=(node_id,) if stroke.pushed_m > 0.05 else (),
                     measures=measures,
@@ -262,21 +392,37 @@ class PushProgram:
             if context.notify_action is None:
                 break  # a look now could drop the moved node as "seen through": leave it
             context.notify_action(Skill.PUSH, node_id)
-            context.look()
+            frame = context.look()
             after = self._footprint(context, node_id, known)
-            if after is None:
+            shift = None if after is None else _moved_along(near, after, plan.direction)
+            vacated = self._vacated(context, frame, near, plan.direction, stroke.pushed_m)
+            log.info(
+                "push %r: the node's footprint moved %s m; its old place is %s seen free",
+                node_id,
+                "?" if shift is None else f"{shift:.2f}",
+                "?" if vacated is None else f"{vacated:.0%}",
+            )
+            if shift is not None:
+                measures["moved_m"] = round(shift, 3)
+            if vacated is not None:
+                measures["vacated"] = round(vacated, 3)
+            stuck = (
+                vacated is not None
+                and vacated < cfg.vacated_min
+                and (shift is None or shift < cfg.moved_min_m)
+            )
+            if not stuck:
                 moved_m = None
                 break
-            moved_m = float(np.linalg.norm(after.centre - before.centre))
-            measures["moved_m"] = round(moved_m, 3)
-            if moved_m >= cfg.moved_min_m:
-                break
-            log.info("push %r: the node moved only %.2f m; again", node_id, moved_m)
-            footprint, here = after, context.base_pose_world()
+            moved_m = 0.0 if shift is None else shift
+            log.info("push %r: the object seems not to have moved; again", node_id)
+            footprint = after if after is not None else near
+            here = context.base_pose_world()
         if moved_m is not None and moved_m < cfg.moved_min_m:
             return failed(
                 FailureReason.BLOCKED,
-                f"pushed {pushed_total:.2f} m but the object moved {moved_m:.2f} m",
+                f"pushed {pushed_total:.2f} m but the object's place is not free"
+                f" (it moved {moved_m:.2f} m)",
                 attempts=attempts,
                 measures=measures,
             )
@@ -324,11 +470,105 @@ class PushProgram:
         )
         return footprint_of(np.concatenate([node.points, *extra]))
 
+    def _vacated(
+        self,
+        context: SkillContext,
+        frame: Frame,
+        near: Footprint,
+        direction: FloatArray,
+        pushed_m: float,
+    ) -> float | None:
+        """The share of the floor the object should have left (its trailing part, as far
+        as it was pushed) that the voxel map now says is free; None when the last frame
+        did not see most of it or there is no map."""
+        if context.space_map is None or pushed_m < 0.05:
+            return None
+        half = near.half_along(direction)
+        length = min(pushed_m, 2.0 * half) * 0.8
+        across = _perp(direction)
+        centre = near.centre + direction * (-half + 0.05 + length / 2.0)
+        band = Footprint(
+            (float(centre[0]), float(centre[1])),
+            math.atan2(direction[1], direction[0]),
+            (length / 2.0, max(near.half_along(across) - 0.05, 0.05)),
+            0.0,
+            0.0,
+        )
+        xy = Space([], None).samples(band)
+        top = max(0.15, min(near.z_max_m - 0.05, 0.5))
+        points = np.concatenate([np.column_stack([xy, np.full(len(xy), z)]) for z in (0.1, top)])
+        world_T_camera = context.world_T_odom() @ frame.world_T_camera_odom
+        camera = (points - world_T_camera[:3, 3]) @ world_T_camera[:3, :3]
+        k = frame.intrinsics
+        depth = np.maximum(camera[:, 2], 1e-6)
+        u = k.fx * camera[:, 0] / depth + k.cx
+        v = k.fy * camera[:, 1] / depth + k.cy
+        in_view = (camera[:, 2] > 0.4) & (u >= 0) & (u < k.width) & (v >= 0) & (v < k.height)
+        if float(np.mean(in_view)) < 0.5:
+            return None
+        labels = np.asarray(context.space_map.labels_at(points[in_view]))
+        return float(np.mean(labels == VoxelLabel.FREE))
+
     def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
         if node_id not in context.graph:
             return f"no node {node_id!r} in the graph"
         count = len(context.graph.node(node_id).points)
         return f"node {node_id!r} has {count} points (need {self.config.min_points})"
+
+    def _move(self, context: SkillContext, goal_world: SE2Pose, timeout_s: float) -> MotionResult:
+        goal = SE2Pose.from_matrix(context.to_odom(goal_world.matrix()))
+        return context.robot.move_base(goal, timeout_s)
+
+    def _sweep(
+        self, context: SkillContext, near: Footprint, plan: PushPlan, sight: FloatArray
+    ) -> _Stroke:
+        """Gripper into the slot beside the trailing face, then walk sideways."""
+        cfg = self.config
+        robot = context.robot
+        direction = plan.direction
+        start, gripper = sweep_geometry(near, direction, sight, cfg)
+        total = 0.0
+        here = context.base_pose_world()
+        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
+            total += self._move(context, start, 4.0).duration_s
+        robot.close_gripper()
+        height = contact_height_m(near.z_max_m)
+        # Above the slot first (unless that is beyond the arm), then straight down into it.
+        above = max(near.z_max_m + 0.1, height + 0.2)
+        reached = None
+        for closing in (direction, -direction):
+            if above <= cfg.max_pre_height_m:
+                pre = gripper_down(np.array([*gripper, above]), closing)
+                motion = robot.move_arm(context.to_odom(pre))
+                total += motion.duration_s
+                if not motion.success and motion.message.startswith("unreachable"):
+                    continue
+            contact = gripper_down(np.array([*gripper, height]), closing)
+            down = robot.move_arm(context.to_odom(contact))
+            total += down.duration_s
+            if down.success or (
+                not down.message.startswith("unreachable") and down.position_error_m < 0.08
+            ):
+                reached = down
+                break
+        if reached is None:
+            total += robot.stow_arm().duration_s
+            return _Stroke(False, 0.0, total, "the gripper cannot reach beside the object")
+        here = context.base_pose_world()
+        length = cfg.slot_gap_m + plan.push_m
+        end = np.array([here.x, here.y]) + direction * length
+        goal = SE2Pose(float(end[0]), float(end[1]), here.yaw)
+        motion = self._move(context, goal, length / 0.5 + cfg.stroke_slack_s)
+        total += motion.duration_s
+        now = context.base_pose_world()
+        pushed = float((np.array([now.x - here.x, now.y - here.y])) @ direction) - cfg.slot_gap_m
+        # Let go: off the face, then fold the arm.
+        release = np.array([now.x, now.y]) - direction * 0.05
+        total += self._move(
+            context, SE2Pose(float(release[0]), float(release[1]), now.yaw), 2.0
+        ).duration_s
+        total += robot.stow_arm().duration_s
+        return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
 
     def _stroke(
         self, context: SkillContext, near: Footprint, plan: PushPlan, body: RobotBody
@@ -347,7 +587,7 @@ class PushProgram:
         if abs(float(offset @ _perp(direction))) > 0.05:  # line up with the centre first
             line_up = near.centre + direction * float(offset @ direction)
             start = SE2Pose(float(line_up[0]), float(line_up[1]), yaw)
-            total += self._move(context, start, 0.3).duration_s
+            total += self._move(context, start, 3.0).duration_s
         goal = SE2Pose(float(end[0]), float(end[1]), yaw)
         distance = float((end - np.array([here.x, here.y])) @ direction)
         motion = self._move(context, goal, max(distance, 0.0) / 0.5 + self.config.stroke_slack_s)
@@ -356,43 +596,29 @@ class PushProgram:
         pushed = float(np.array([now.x, now.y]) @ direction) + front - face
         return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
 
-    def _move(self, context: SkillContext, goal_world: SE2Pose, timeout_s: float) -> MotionResult:
-        goal = SE2Pose.from_matrix(context.to_odom(goal_world.matrix()))
-        return context.robot.move_base(goal, timeout_s)
-
     def _back_off(
         self,
         context: SkillContext,
         plan: PushPlan,
         near: Footprint,
         pushed_m: float,
-        sight_from: FloatArray,
+        sight: FloatArray,
     ) -> float:
-        """Back off along the push, then turn to face the object's new place and the floor
-        it uncovered (behind its old place as seen from `sight_from`)."""
+        """Back off, then turn to face the object's new place and the floor it uncovered
+        (behind its old place along `sight`)."""
         cfg = self.config
         here = context.base_pose_world()
-        direction = plan.direction
-        back = np.array([here.x, here.y]) - direction * cfg.back_off_m
-        yaw = math.atan2(direction[1], direction[0])
-        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), yaw), 4.0).duration_s
-        sight = near.centre - sight_from
-        sight = sight / max(float(np.linalg.norm(sight)), 1e-6)
+        heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
+        back = np.array([here.x, here.y]) - heading * cfg.back_off_m
+        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
+        elapsed = total.duration_s
         uncovered = near.centre + sight * (near.half_along(sight) + cfg.behind_m)
-        moved_to = near.centre + direction * pushed_m
-        camera = back + direction * cfg.body.camera_ahead_m
+        moved_to = near.centre + plan.direction * pushed_m
+        camera = back + heading * cfg.body.camera_ahead_m
         yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
         yaw_moved = math.atan2(*(moved_to - camera)[::-1])
         between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
         face = yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
         turn = SE2Pose(float(back[0]), float(back[1]), face)
-        total += self._move(context, turn, 4.0).duration_s
-        return total
-
-
-@dataclass(frozen=True)
-class _Stroke:
-    reached: bool
-    pushed_m: float
-    duration_s: float
-    message: str
+        elapsed += self._move(context, turn, 4.0).duration_s
+        return elapsed

@@ -38,7 +38,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, route_around, travel_time_s
+from curiousbot.skills.approach_pose import drive, travel_time_s
 from curiousbot.skills.approach_shape import Footprint, footprint_of
 from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
@@ -392,9 +392,7 @@ class SitProgram:
     def _walk(
         self, context: SkillContext, goal: SE2Pose, table: Footprint, node_id: NodeId
     ) -> MotionResult:
-        here = context.base_pose_world()
-        route = route_around(here, goal, [table], self.config.body)
-        return drive(context, route)
+        return drive(context, [goal])
 
     def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
         if node_id not in context.graph:

@@ -23,6 +23,8 @@ from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
 from curiousbot.planning import make_planner
 from curiousbot.robots.base import Frame, MotionResult, Robot, SE2Pose
+from curiousbot.skills.approach_pose import plan_route, travel_time_s
+from curiousbot.skills.approach_space import RobotBody, obstacles_of
 from curiousbot.skills.base import SkillContext
 from curiousbot.slam import make_pose_estimator
 
@@ -55,6 +57,50 @@ class DirectNavigator:
     ) -> MotionResult:
         odom_T_goal = np.linalg.inv(self.tracking.world_T_odom) @ goal.matrix()
         return self.robot.move_base(SE2Pose.from_matrix(odom_T_goal), timeout_s)
+
+
+class RoutedNavigator:
+    """Drives round what the graph and the voxel map know: a stand-in for the path-planning
+    navigator, from the robot's own perception (never the simulator's). It plans with
+    `curiousbot.skills.approach_pose.plan_route` round the nodes' footprints (except
+    `ignore`) and the map's walls and unseen space, then turns in place towards each leg,
+    drives it and turns to the goal heading at the end. Without a clear way it drives
+    straight, as `DirectNavigator` does."""
+
+    def __init__(
+        self, robot: Robot, tracking: _Tracking, graph: ObjectGraph, space_map: VoxelMap
+    ) -> None:
+        self.robot, self.tracking, self.graph, self.space_map = robot, tracking, graph, space_map
+        self.body = RobotBody()
+        self.last_route: list[SE2Pose] | None = None
+
+    def _world_pose(self) -> SE2Pose:
+        return SE2Pose.from_matrix(self.tracking.world_T_odom @ self.robot.odometry().matrix())
+
+    def _move(self, goal_world: SE2Pose, timeout_s: float) -> MotionResult:
+        odom_T_goal = np.linalg.inv(self.tracking.world_T_odom) @ goal_world.matrix()
+        return self.robot.move_base(SE2Pose.from_matrix(odom_T_goal), timeout_s)
+
+    def go_to(
+        self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
+    ) -> MotionResult:
+        here = self._world_pose()
+        viewer = (here.x, here.y)
+        avoid = [o.footprint for o in obstacles_of(self.graph, ignore, np.array(viewer))]
+        route = plan_route(here, goal, avoid, self.body, self.space_map)
+        self.last_route = route
+        if route is None:
+            return self._move(goal, timeout_s)
+        total = 0.0
+        for leg in route:
+            here = self._world_pose()
+            for target in (SE2Pose(here.x, here.y, leg.yaw), leg):
+                motion = self._move(target, 2.0 * travel_time_s(here, [target]) + 3.0)
+                total += motion.duration_s
+                if not motion.success:
+                    return MotionResult(False, motion.message, motion.position_error_m, total)
+                here = target
+        return MotionResult(True, "reached", 0.0, total)
 
 
 @dataclass
@@ -92,8 +138,12 @@ def skill_bench(
     width: int = 640,
     height: int = 480,
     survey: SurveyConfig | None = None,
+    routed: bool = True,
 ) -> Iterator[SkillBench]:
-    """Build the scene, let the robot look around, and yield a bench with a context."""
+    """Build the scene, let the robot look around, and yield a bench with a context.
+
+    `routed` gives the context a `RoutedNavigator` (round known objects and walls);
+    False gives the straight-driving `DirectNavigator`."""
     from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
     from curiousbot.sim.scene import load_scene
     from curiousbot.sim.world import SimWorld
@@ -123,7 +173,11 @@ def skill_bench(
             graph=explorer.graph,
             look=lambda: explorer.perceive().frame,
             world_T_odom=lambda: tracking.world_T_odom,
-            navigator=DirectNavigator(robot, tracking),
+            navigator=(
+                RoutedNavigator(robot, tracking, explorer.graph, voxel_map)
+                if routed
+                else DirectNavigator(robot, tracking)
+            ),
             rng=np.random.default_rng(seed),
             space_map=voxel_map,
             notify_action=lambda skill, node_id: explorer.constructor.notify_action(
