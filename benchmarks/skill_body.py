@@ -165,6 +165,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                         0.0,
                         0.0,
                         0,
+                        "",
                         "no node of its label within 1 m",
                     )
                 )
@@ -207,6 +208,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                     robot_s,
                     wall,
                     disturbed,
+                    tracked,
                     detail,
                 )
             )
