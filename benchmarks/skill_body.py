@@ -179,7 +179,8 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                 bench.context.look = inner_look
             wall = time.perf_counter() - wall0
             robot_s = bench.world.data.time - t0
-            bench.explorer.constructor.notify_action(reveal.skill, node_id)
+            if node_id in bench.graph:
+                bench.explorer.constructor.notify_action(reveal.skill, node_id)
             bench.context.look()
             states.append(host_states(bench.world)[reveal.host])
             revealed = any(s.revealed for s in states)

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import networkx as nx
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from curiousbot.graph.node import NodeId
 from curiousbot.mapping.labels import VoxelLabel
@@ -25,6 +25,8 @@ from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.approach_shape import Footprint
 from curiousbot.skills.approach_space import RobotBody
 from curiousbot.skills.base import SkillContext, SpaceQuery
+
+FloatArray = NDArray[np.float64]
 
 # How the base moves (`move_base` on Spot and the sim): translation and turning together.
 SPEED_MPS = 0.5
@@ -61,21 +63,35 @@ def leg_is_clear(
     """Whether the robot, driving straight from `start` to `goal` and turning on the way,
     keeps `margin_m` from every footprint in `avoid`."""
     length = math.hypot(goal.x - start.x, goal.y - start.y)
+    a, b = np.array([start.x, start.y]), np.array([goal.x, goal.y])
+    reach = math.hypot(max(body.front_m, body.rear_m), body.half_width_m) + margin_m
+    near = [fp for fp in avoid if _segment_distance(fp.centre, a, b) <= reach + fp.radius_m]
+    if not near:
+        return True
     steps = max(1, math.ceil(length / step_m))
     for i in range(steps + 1):
         s = i / steps
         yaw = _yaw_along(start.yaw, goal.yaw, s * length)
         pose = SE2Pose(start.x + s * (goal.x - start.x), start.y + s * (goal.y - start.y), yaw)
         robot = body.footprint(pose, margin_m)
-        for footprint in avoid:
+        for footprint in near:
             if _overlap(robot, footprint):
                 return False
     return True
 
 
+def _segment_distance(point: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    """Distance from `point` to the segment a-b (floor plane)."""
+    ab = b - a
+    t = float(np.clip((point - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(point - (a + t * ab)))
+
+
 def _overlap(a: Footprint, b: Footprint) -> bool:
     """Separating-axis test of two oriented rectangles."""
-    ca, cb = a.corners(), b.corners()
+    if float(np.linalg.norm(a.centre - b.centre)) > a.radius_m + b.radius_m:
+        return False
+    ca, cb = a.corners, b.corners
     for axes in (a.axes, b.axes):
         for axis in axes:
             pa, pb = ca @ axis, cb @ axis

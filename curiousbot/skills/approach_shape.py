@@ -2,8 +2,9 @@
 
 The graph keeps axis-aligned boxes, which for a carton turned 0.5 rad are a quarter too
 wide on each side; a skill that comes to an object's side or pushes on its face needs the
-object's own axes. `footprint_of` fits the smallest-area rectangle around the points seen
-from above (rotating calipers over the convex hull), then takes robust extents along its
+object's own axes. `footprint_of` fits the rectangle whose sides the points seen from
+above hug most closely (the closeness criterion of L-shape fitting: a camera sees an
+object's faces, which lie on its footprint's sides), then takes robust extents along its
 axes so that a few stray points (a mask spilling onto the background) do not widen it.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -30,15 +32,20 @@ class Footprint:
     z_min_m: float
     z_max_m: float
 
-    @property
+    @cached_property
     def axes(self) -> FloatArray:
         """Rows: the unit axes (first along `yaw`, second 90 degrees counter-clockwise)."""
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         return np.array([[c, s], [-s, c]])
 
-    @property
+    @cached_property
     def centre(self) -> FloatArray:
         return np.array(self.centre_xy, dtype=np.float64)
+
+    @cached_property
+    def radius_m(self) -> float:
+        """Half the diagonal: no point of the rectangle is farther from the centre."""
+        return math.hypot(*self.half_m)
 
     @property
     def height_m(self) -> float:
@@ -58,6 +65,7 @@ class Footprint:
         outside = np.maximum(np.abs(self.local(points_xy)) - np.asarray(self.half_m), 0.0)
         return np.asarray(np.linalg.norm(outside, axis=1), dtype=np.float64)
 
+    @cached_property
     def corners(self) -> FloatArray:
         """The 4 corners (x, y), counter-clockwise."""
         signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=np.float64)
@@ -143,6 +151,35 @@ def min_area_yaw(points_xy: ArrayLike) -> float:
     return float(yaws[int(np.argmin(areas))])
 
 
+def closeness_yaw(
+    points_xy: ArrayLike, *, step_rad: float = 0.02, floor_m: float = 0.01, max_points: int = 400
+) -> float:
+    """The yaw in [0, pi/2) of the rectangle whose sides the points hug most closely.
+
+    The closeness criterion of L-shape fitting (Zhang et al., "Efficient L-shape fitting
+    for vehicle detection using laser scanners", IV 2017): for each candidate yaw, each
+    point's distance to the nearer of the rectangle's sides along either axis, and the sum
+    of its inverse (clipped at `floor_m`) is the score. What a camera sees of a box are
+    its faces: they lie on the true rectangle's sides, while a smallest-area rectangle
+    ties between a leg and the hypotenuse of an L-shaped view.
+    """
+    xy = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+    if len(xy) < 3:
+        return min_area_yaw(xy)
+    if len(xy) > max_points:  # an even subsample: the score is a sum over points
+        xy = xy[:: math.ceil(len(xy) / max_points)]
+    yaws = np.arange(0.0, math.pi / 2, step_rad)
+    c, s = np.cos(yaws), np.sin(yaws)
+    u = xy @ np.stack([c, s])  # N x K coordinates on each candidate's axes
+    v = xy @ np.stack([-s, c])
+    lo_u, hi_u = np.quantile(u, [0.01, 0.99], axis=0)
+    lo_v, hi_v = np.quantile(v, [0.01, 0.99], axis=0)
+    du = np.minimum(np.abs(u - lo_u), np.abs(hi_u - u))
+    dv = np.minimum(np.abs(v - lo_v), np.abs(hi_v - v))
+    d = np.maximum(np.minimum(du, dv), floor_m)
+    return float(yaws[int(np.argmax(np.sum(1.0 / d, axis=0)))])
+
+
 def footprint_of(
     points: ArrayLike, *, floor_cut_m: float = 0.03, trim: float = 0.005
 ) -> Footprint | None:
@@ -158,7 +195,7 @@ def footprint_of(
         return None
     above = array[array[:, 2] > floor_cut_m]
     body = above if len(above) >= 3 else array
-    yaw = min_area_yaw(body[:, :2])
+    yaw = closeness_yaw(body[:, :2])
     c, s = math.cos(yaw), math.sin(yaw)
     axes = np.array([[c, s], [-s, c]])
     local = body[:, :2] @ axes.T

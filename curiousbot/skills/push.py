@@ -389,7 +389,7 @@ class PushProgram:
                     moved=(node_id,) if stroke.pushed_m > 0.05 else (),
                     measures=measures,
                 )
-            if context.notify_action is None:
+            if context.notify_action is None or node_id not in context.graph:
                 break  # a look now could drop the moved node as "seen through": leave it
             context.notify_action(Skill.PUSH, node_id)
             frame = context.look()

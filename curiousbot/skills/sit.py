@@ -340,7 +340,7 @@ class SitProgram:
         if not sat.success:
             elapsed += context.robot.stand().duration_s
             return failed(FailureReason.BLOCKED, f"could not sit: {sat.message}")
-        if context.notify_action is not None:
+        if context.notify_action is not None and node_id in context.graph:
             context.notify_action(Skill.SIT, node_id)
         looks = 0
         seen = np.zeros(plan.samples, dtype=bool)
