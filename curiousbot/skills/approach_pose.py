@@ -130,10 +130,12 @@ def _band_clear(
     side = np.linspace(-body.half_width_m, body.half_width_m, 5)
     grid = np.array([a.x, a.y]) + along[:, None, None] * unit + side[None, :, None] * across
     points = np.column_stack([grid.reshape(-1, 2), np.full(grid.size // 2, 0.3)])
-    labels = np.asarray(space.labels_at(points))
+    labels = np.asarray(space.labels_at(points)).reshape(len(along), len(side))
     if np.any(labels == VoxelLabel.OUTSIDE):
         return False
-    return float(np.mean(labels == VoxelLabel.UNKNOWN)) <= unknown_max
+    unknown = labels == VoxelLabel.UNKNOWN
+    # A wall across the way is a thin row of unknown samples: no slice may be mostly so.
+    return float(np.mean(unknown)) <= unknown_max and bool(np.all(unknown.mean(axis=1) < 0.6))
 
 
 def plan_route(

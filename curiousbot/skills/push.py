@@ -69,8 +69,12 @@ class PushConfig(BaseModel):
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     # sweep: the gripper beside the trailing face, the body front short of the near face
     slot_gap_m: float = Field(0.06, gt=0.0)  # gripper centre to the trailing face
+    # The hand's floor in the slot: half its thickness along the push (the palm's narrow
+    # side faces the object), half its width across, each with a margin.
+    hand_half_m: tuple[float, float] = (0.05, 0.11)
     front_gap_m: float = Field(0.12, gt=0.0)  # body front to the object's near face
-    reach_m: float = Field(0.95, gt=0.0)  # farthest gripper ahead of the base centre
+    reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base centre
+    arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
     min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
     max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
     # base: the body front meets the face
@@ -102,6 +106,7 @@ class PushPlan:
     clear_m: float  # free floor ahead of the object along `direction`
     lateral: float  # share of the push across the line of sight
     blocked: float  # largest share of the robot's floor taken on the way (objects, walls)
+    arm_offset_m: float = 0.0  # sweep: the base this far further along than the gripper
 
 
 def _perp(vector: FloatArray) -> FloatArray:
@@ -131,17 +136,25 @@ def contact_height_m(top_m: float) -> float:
 
 
 def sweep_geometry(
-    footprint: Footprint, direction: FloatArray, sight: FloatArray, config: PushConfig
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    config: PushConfig,
+    offset_m: float = 0.0,
 ) -> tuple[SE2Pose, FloatArray]:
-    """Base pose and gripper position (x, y) that start a sweep along `direction`."""
+    """Base pose and gripper position (x, y) that start a sweep along `direction`; with
+    `offset_m` the base stands that far further along the push than the gripper (the arm
+    reaches out to the side), so that the body keeps off a wall or an object beyond the
+    trailing face."""
     heading = sweep_heading(direction, sight)
     half_p = footprint.half_along(direction)
     half_h = footprint.half_along(heading)
     body = config.body
-    ahead = min(body.front_m + config.front_gap_m + half_h, config.reach_m)
+    reach = math.sqrt(max(config.reach_m**2 - offset_m**2, 0.0))
+    ahead = min(body.front_m + config.front_gap_m + half_h, reach)
     depth = ahead - body.front_m - config.front_gap_m - half_h  # <= 0: short of the middle
     gripper = footprint.centre - direction * (half_p + config.slot_gap_m) + heading * depth
-    base_xy = gripper - heading * ahead
+    base_xy = gripper - heading * ahead + direction * offset_m
     base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
     return base, gripper
 
@@ -187,10 +200,12 @@ def plan_push(
     config: PushConfig,
     here: SE2Pose | None = None,
     avoid: list[Footprint] | None = None,
+    tried: list[tuple[Mode, FloatArray]] | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
     module docstring); for the best few, the way there round `avoid` is planned and a
-    place the robot cannot reach through seen-free floor counts heavily against it."""
+    place the robot cannot reach through seen-free floor counts heavily against it.
+    Pushes like one in `tried` (same mode, direction within 0.3 rad) come last."""
     sight = _unit(footprint.centre - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
@@ -213,19 +228,37 @@ def plan_push(
         common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
         if effect < config.min_push_m:
             common += 10.0
-        modes: list[tuple[Mode, SE2Pose, float, float]] = []
+        modes: list[tuple[Mode, SE2Pose, float, float, float]] = []
         if top >= config.min_sweep_top_m:
-            start, gripper = sweep_geometry(footprint, direction, sight, config)
-            stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
-            sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
-            slot = space.check(
-                Footprint((float(gripper[0]), float(gripper[1])), 0.0, (0.05, 0.05), 0.0, 0.0),
-                z_range_m=(0.1, max(0.15, contact_height_m(top))),
-                levels=2,
-            )
-            blocked = max(stand.blocked, sweep, slot.blocked)
-            extra = 3.0 * max(stand.unknown, slot.unknown)
-            modes.append(("sweep", start, blocked, extra))
+            height = contact_height_m(top)
+            options = []
+            for offset in config.arm_offsets_m:
+                start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
+                stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
+                sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
+                slot = space.check(
+                    Footprint(
+                        (float(gripper[0]), float(gripper[1])),
+                        math.atan2(direction[1], direction[0]),
+                        config.hand_half_m,
+                        0,
+                        0,
+                    ),
+                    z_range_m=(0.1, max(0.15, height)),
+                    levels=2,
+                )
+                # The hand goes down into the slot: it must be seen free, not just not
+                # known to be taken (a narrow gap between two cartons is mostly unseen).
+                seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
+                blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
+                extra = 3.0 * stand.unknown + 0.5 * offset
+                options.append(
+                    (blocked > 0.02, blocked + 0.1 * extra, start, blocked, extra, offset)
+                )
+                if blocked <= 0.02:
+                    break  # the smallest offset that fits: the arm reaches furthest
+            _, _, start, blocked, extra, offset = min(options, key=lambda o: (o[0], o[1]))
+            modes.append(("sweep", start, blocked, extra, offset))
         front = body.front_against(top)
         half = footprint.half_along(direction)
         look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
@@ -235,9 +268,11 @@ def plan_push(
         # and through the space it hides.
         beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
         extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
-        modes.append(("base", look, max(stand.blocked, sweep), extra))
-        for mode, start, blocked, extra in modes:
+        modes.append(("base", look, max(stand.blocked, sweep), extra, 0.0))
+        for mode, start, blocked, extra, offset in modes:
             score = common + 20.0 * blocked + (100.0 if blocked > 0.02 else 0.0) + extra
+            if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
+                score += 200.0
             log.debug(
                 "push %s towards %s: %.2f m (clear %.2f, to fixed %.2f), lateral %.2f,"
                 " blocked %.3f: %.2f",
@@ -251,7 +286,7 @@ def plan_push(
                 score,
             )
             plans.append(
-                PushPlan(mode, direction, push, start, score, run.clear_m, lateral, blocked)
+                PushPlan(mode, direction, push, start, score, run.clear_m, lateral, blocked, offset)
             )
     plans.sort(key=lambda plan: plan.score)
     if here is None:
@@ -331,6 +366,7 @@ class PushProgram:
         )
         known = frozenset(n.id for n in context.graph.nodes)
         pushed_total, moved_m, attempts = 0.0, None, 0
+        tried: list[tuple[Mode, FloatArray]] = []
         measures: dict[str, float] = {}
         for attempt in range(1, cfg.attempts + 1):
             attempts = attempt
@@ -338,7 +374,7 @@ class PushProgram:
             space = Space(obstacles, context.space_map)
             target = footprint.completed(viewer)
             avoid = [target, *(o.footprint for o in obstacles)]
-            plan = plan_push(target, viewer, space, cfg, here, avoid)
+            plan = plan_push(target, viewer, space, cfg, here, avoid, tried)
             log.info(
                 "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
                 node_id,
@@ -382,6 +418,12 @@ class PushProgram:
                 "sweep": 1.0 if plan.mode == "sweep" else 0.0,
             }
             if not stroke.reached and stroke.pushed_m < cfg.min_push_m:
+                tried.append((plan.mode, plan.direction))
+                if attempt < cfg.attempts and stroke.pushed_m < 0.05:
+                    log.info("push %r: %s; another way", node_id, stroke.message)
+                    here = context.base_pose_world()
+                    footprint = near
+                    continue
                 return failed(
                     FailureReason.BLOCKED,
                     f"the push stopped {stroke.pushed_m:.2f} m in ({stroke.message})",
@@ -526,7 +568,7 @@ class PushProgram:
         cfg = self.config
         robot = context.robot
         direction = plan.direction
-        start, gripper = sweep_geometry(near, direction, sight, cfg)
+        start, gripper = sweep_geometry(near, direction, sight, cfg, plan.arm_offset_m)
         total = 0.0
         here = context.base_pose_world()
         if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
@@ -536,7 +578,8 @@ class PushProgram:
         # Above the slot first (unless that is beyond the arm), then straight down into it.
         above = max(near.z_max_m + 0.1, height + 0.2)
         reached = None
-        for closing in (direction, -direction):
+        heading = sweep_heading(direction, sight)
+        for closing in (heading, -heading):  # the palm's narrow side against the face
             if above <= cfg.max_pre_height_m:
                 pre = gripper_down(np.array([*gripper, above]), closing)
                 motion = robot.move_arm(context.to_odom(pre))

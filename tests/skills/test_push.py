@@ -1,0 +1,246 @@
+"""The push skill: footprints from points, free space, routes, the plan, failure paths,
+and one run through the simulator judged by the physics."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from curiousbot.graph.skill import Skill
+from curiousbot.mapping.labels import VoxelLabel
+from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.approach_pose import leg_is_clear, plan_route, pose_facing
+from curiousbot.skills.approach_shape import Footprint, footprint_of
+from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
+from curiousbot.skills.base import FailureReason, SkillProgram
+from curiousbot.skills.push import (
+    PushConfig,
+    PushProgram,
+    candidate_directions,
+    plan_push,
+    sweep_geometry,
+)
+
+from .fakes import FakeRobot, box_points, fake_context, graph_with
+
+
+class BoxSpace:
+    """A voxel-map stand-in: free inside `room` (x0, y0, x1, y1), OUTSIDE beyond it,
+    UNKNOWN inside the given boxes."""
+
+    def __init__(self, room: tuple[float, float, float, float], unknown=()) -> None:
+        self.room, self.unknown = room, list(unknown)
+
+    def labels_at(self, points_world):
+        p = np.asarray(points_world, dtype=float).reshape(-1, 3)
+        x0, y0, x1, y1 = self.room
+        out = np.full(len(p), VoxelLabel.FREE, dtype=np.uint8)
+        for bx0, by0, bx1, by1 in self.unknown:
+            inside = (p[:, 0] >= bx0) & (p[:, 0] <= bx1) & (p[:, 1] >= by0) & (p[:, 1] <= by1)
+            out[inside] = VoxelLabel.UNKNOWN
+        beyond = (p[:, 0] < x0) | (p[:, 0] > x1) | (p[:, 1] < y0) | (p[:, 1] > y1)
+        out[beyond] = VoxelLabel.OUTSIDE
+        return out
+
+
+# -- footprints ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.3, 0.7, 1.2, -0.9, 2.5])
+def test_footprint_of_an_l_shaped_view_finds_the_box(yaw: float) -> None:
+    # Two faces and no top: what a camera at the box's height sees of a carton.
+    points = box_points((2.0, 1.0), yaw, (0.5, 0.6, 0.55), faces=("-x", "-y"))
+    fp = footprint_of(points)
+    assert fp is not None
+    turn = math.remainder(fp.yaw - yaw, math.pi / 2)
+    assert abs(turn) < 0.05
+    assert np.allclose(fp.centre, (2.0, 1.0), atol=0.04)
+    assert sorted(fp.half_m) == pytest.approx([0.25, 0.3], abs=0.03)
+    assert fp.z_max_m == pytest.approx(0.55, abs=0.03)
+
+
+def test_footprint_ignores_the_floor_and_too_few_points() -> None:
+    points = box_points((0.0, 0.0), 0.0, (0.4, 0.4, 0.4))
+    floor = np.column_stack([np.linspace(-2, 2, 50), np.zeros(50), np.zeros(50)])
+    fp = footprint_of(np.concatenate([points, floor]))
+    assert fp is not None and max(fp.half_m) < 0.25
+    assert footprint_of(np.zeros((2, 3))) is None
+
+
+def test_a_front_only_view_is_completed_away_from_the_viewer() -> None:
+    points = box_points((3.0, 0.0), 0.0, (0.5, 0.6, 0.8), faces=("-x",))
+    fp = footprint_of(points)
+    assert fp is not None and min(fp.half_m) < 0.05
+    done = fp.completed(np.array([1.0, 0.0]))
+    assert done.half_along(np.array([1.0, 0.0])) == pytest.approx(0.3, abs=0.03)
+    assert done.centre[0] == pytest.approx(2.75 + 0.3, abs=0.04)  # near face stays put
+
+
+def test_footprint_geometry_helpers() -> None:
+    fp = Footprint((1.0, 2.0), math.pi / 2, (0.3, 0.2), 0.0, 0.5)
+    assert fp.half_along(np.array([0.0, 1.0])) == pytest.approx(0.3)
+    assert fp.half_along(np.array([1.0, 0.0])) == pytest.approx(0.2)
+    assert fp.distance_to(np.array([[1.0, 2.0], [1.5, 2.0]])) == pytest.approx([0.0, 0.3])
+    normal, angle = fp.face_normal_near(np.array([1.0, 0.1]))
+    assert np.allclose(normal, (1.0, 0.0), atol=1e-9) and angle < 0.11
+
+
+# -- free space ----------------------------------------------------------------------------
+
+
+def test_space_counts_objects_walls_and_unseen_space() -> None:
+    wall_space = BoxSpace((0, 0, 4, 4), unknown=[(2.0, 0.0, 3.0, 4.0)])
+    chair = Obstacle("c", "chair", Footprint((1.0, 1.0), 0.0, (0.2, 0.2), 0.0, 0.8))
+    space = Space([chair], wall_space)
+    assert space.check(Footprint((1.0, 1.0), 0.0, (0.1, 0.1), 0, 0)).blocked == 1.0
+    assert space.check(Footprint((2.5, 1.0), 0.0, (0.1, 0.1), 0, 0)).unknown == 1.0
+    assert space.check(Footprint((4.5, 1.0), 0.0, (0.1, 0.1), 0, 0)).fixed == 1.0
+    free = space.check(Footprint((1.0, 3.0), 0.0, (0.1, 0.1), 0, 0))
+    assert free.free == 1.0 and free.blocked == 0.0
+
+
+def test_free_run_stops_at_walls_and_tells_movable_things_apart() -> None:
+    carton = Footprint((1.0, 1.0), 0.0, (0.25, 0.25), 0.0, 0.5)
+    chair = Obstacle("c", "chair", Footprint((1.0, 1.6), 0.0, (0.2, 0.2), 0.0, 0.8))
+    sofa = Obstacle("s", "sofa", Footprint((1.0, 1.6), 0.0, (0.2, 0.2), 0.0, 0.8))
+    room = BoxSpace((0, 0, 1.7, 3))
+    east = Space([], room).free_run(carton, np.array([1.0, 0.0]), 1.0)
+    assert east.clear_m == pytest.approx(0.45, abs=0.06)  # the wall at x = 1.7
+    north = Space([chair], room).free_run(carton, np.array([0.0, 1.0]), 1.0)
+    assert north.clear_m < 0.2 and north.to_fixed_m > 0.9  # a chair can be shoved
+    blocked = Space([sofa], room).free_run(carton, np.array([0.0, 1.0]), 1.0)
+    assert blocked.to_fixed_m < 0.2
+
+
+def test_obstacles_leave_out_the_target_its_parts_and_what_stands_on_it() -> None:
+    graph = graph_with(
+        (1, "large_box", box_points((1, 1), 0.0, (0.5, 0.5, 0.5))),
+        (2, "chair", box_points((3, 1), 0.0, (0.45, 0.45, 0.8))),
+    )
+    from curiousbot.graph.node import ObjectNode
+
+    graph.add_node(ObjectNode(3, "cup", box_points((1, 1), 0.0, (0.08, 0.08, 0.1))), 1, "on")
+    ids = [o.node_id for o in obstacles_of(graph, ignore=(1,))]
+    assert ids == [2]
+
+
+# -- poses and routes ----------------------------------------------------------------------
+
+
+def test_pose_facing_puts_the_point_ahead_at_the_distance() -> None:
+    pose = pose_facing((2.0, 1.0), (0.0, 1.0), 0.8, ahead_m=0.57)
+    assert pose.yaw == pytest.approx(math.pi / 2)
+    ahead = np.array([pose.x, pose.y]) + 0.57 * np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+    assert np.linalg.norm(ahead - (2.0, 1.0)) == pytest.approx(0.8)
+
+
+def test_route_goes_round_a_box_on_the_straight_way() -> None:
+    body = RobotBody()
+    box = Footprint((2.5, 0.0), 0.0, (0.3, 0.3), 0.0, 0.6)
+    start, goal = SE2Pose(0.0, 0.0, 0.0), SE2Pose(5.0, 0.0, 0.0)
+    assert not leg_is_clear(start, goal, [box], body)
+    route = plan_route(start, goal, [box], body)
+    assert route is not None and len(route) >= 2 and route[-1] == goal
+    legs = [start, *route]
+    for a, b in itertools.pairwise(legs):
+        assert leg_is_clear(SE2Pose(a.x, a.y, b.yaw), b, [box], body)
+
+
+def test_route_is_none_when_walls_close_the_way() -> None:
+    body = RobotBody()
+    room = BoxSpace((-1, -1, 6, 1.0), unknown=[(2.4, -1.0, 2.6, 1.0)])  # a wall across
+    assert plan_route(SE2Pose(0, 0, 0), SE2Pose(5, 0, 0), [], body, room) is None
+
+
+# -- the plan ------------------------------------------------------------------------------
+
+
+def test_plan_pushes_away_from_a_wall_and_across_the_line_of_sight() -> None:
+    # Viewer at the origin looking along +x; the carton stands close to a wall at y = 1.6.
+    carton = Footprint((2.5, 1.2), 0.0, (0.25, 0.3), 0.0, 0.55)
+    space = Space([], BoxSpace((-1, -3, 6, 1.6)))
+    plan = plan_push(carton, np.array([0.0, 1.2]), space, PushConfig())
+    assert plan.direction[1] < -0.9  # away from the wall, across the sight line
+    assert plan.push_m >= 0.35 and plan.blocked == 0.0
+
+
+def test_plan_keeps_clear_of_fixed_furniture_and_prefers_a_clean_push() -> None:
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    sofa = Obstacle("s", "sofa", Footprint((2.5, -0.9), 0.0, (0.4, 0.4), 0.0, 0.8))
+    space = Space([sofa], BoxSpace((-1, -3, 6, 3)))
+    plan = plan_push(carton, np.array([0.0, 0.0]), space, PushConfig())
+    assert plan.direction[1] > 0.9
+
+
+def test_sweep_puts_the_gripper_beside_the_trailing_face_within_reach() -> None:
+    config = PushConfig()
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    direction, sight = np.array([0.0, -1.0]), np.array([1.0, 0.0])
+    base, gripper = sweep_geometry(carton, direction, sight, config)
+    assert gripper[1] == pytest.approx(0.3 + config.slot_gap_m)  # beside the +y face
+    assert gripper[0] == pytest.approx(2.5)  # at mid-depth
+    assert base.yaw == pytest.approx(0.0)  # facing the object from the viewer's side
+    ahead = gripper[0] - base.x
+    assert ahead <= config.reach_m + 1e-9
+    assert base.x + config.body.front_m < 2.25  # the body stays short of the near face
+    for d in candidate_directions(carton, sight, config):
+        assert abs(float(np.linalg.norm(d)) - 1.0) < 1e-9
+
+
+# -- failure paths -------------------------------------------------------------------------
+
+
+def test_push_program_satisfies_the_contract() -> None:
+    assert isinstance(PushProgram(), SkillProgram)
+    assert PushProgram.skill is Skill.PUSH
+
+
+def test_a_missing_node_or_one_without_points_is_target_lost() -> None:
+    graph = graph_with((1, "chair", np.zeros((0, 3))))
+    robot = FakeRobot()
+    result = PushProgram().run(fake_context(graph, robot), 1)
+    assert not result.success and result.reason is FailureReason.TARGET_LOST
+    result = PushProgram().run(fake_context(graph, robot), 99)
+    assert result.reason is FailureReason.TARGET_LOST and "99" in result.message
+    assert robot.calls == []  # nothing moved
+
+
+def test_a_gripper_that_cannot_reach_beside_the_object_fails_blocked_and_stows() -> None:
+    points = box_points((2.5, 0.0), 0.0, (0.5, 0.6, 0.55))
+    graph = graph_with((1, "large_box", points))
+    robot = FakeRobot(pose=SE2Pose(0.8, 0.0, 0.0), arm_message="unreachable: IK")
+    context = fake_context(graph, robot)
+    result = PushProgram(PushConfig(base_penalty=20.0)).run(context, 1)
+    assert not result.success and result.reason is FailureReason.BLOCKED
+    assert "gripper" in result.message
+    assert robot.calls[-1] != "move_arm" and "stow_arm" in robot.calls
+    assert result.duration_s > 0.0
+
+
+# -- in the simulator ----------------------------------------------------------------------
+
+
+@pytest.mark.sim
+def test_push_moves_the_chair_so_the_toy_behind_it_shows() -> None:
+    from curiousbot.sim.reveal_state import host_states
+
+    from .harness import skill_bench
+
+    with skill_bench("push_boxes", seed=2, width=320, height=240) as bench:
+        chairs = bench.nodes("chair")
+        assert len(chairs) == 1
+        chair = chairs[0].id
+        result = PushProgram().run(bench.context, chair)
+        bench.explorer.constructor.notify_action("push", chair)
+        bench.context.look()
+        state = host_states(bench.world)["chair"]
+        assert result.success, result.message
+        assert result.moved == (chair,)
+        assert state.revealed and state.measure >= 0.35
+        assert bench.world.body_pose("chair")[2, 2] > 0.95  # still upright
+        assert chair in bench.graph and len(bench.nodes("chair")) == 1  # not lost
+        toys = bench.nodes("toy")
+        assert toys, "the toy behind the chair was not seen after the push"
