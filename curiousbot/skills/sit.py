@@ -92,6 +92,7 @@ class View:
     side: int
     gap_m: float
     sees: BoolArray = field(repr=False)
+    offset: float = 0.0  # along the side, in half lengths (0: facing the centre)
 
     @property
     def coverage(self) -> float:
@@ -225,7 +226,7 @@ def candidate_views(
                 if report.blocked > 0.02 or report.unknown > 0.3:
                     continue
                 sees = visible(camera, heading, sit_camera, shape, samples, occluders, config)
-                views.append(View(base, camera, heading, side, gap, sees))
+                views.append(View(base, camera, heading, side, gap, sees, offset))
     return views
 
 
@@ -234,8 +235,9 @@ def choose_views(views: list[View], here: SE2Pose, config: SitConfig) -> list[Vi
     if not views:
         return []
 
-    def first_score(view: View) -> float:
-        return view.coverage - 0.01 * travel_time_s(here, [view.base])
+    def first_score(view: View) -> float:  # facing the centre unless off it sees more
+        walk = travel_time_s(here, [view.base])
+        return view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
 
     chosen = [max(views, key=first_score)]
     seen = chosen[0].sees.copy()

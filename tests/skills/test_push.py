@@ -163,8 +163,12 @@ def test_plan_pushes_away_from_a_wall_and_across_the_line_of_sight() -> None:
     carton = Footprint((2.5, 1.2), 0.0, (0.25, 0.3), 0.0, 0.55)
     space = Space([], BoxSpace((-1, -3, 6, 1.6)))
     plan = plan_push(carton, np.array([0.0, 1.2]), space, PushConfig())
-    assert plan.direction[1] < -0.9  # away from the wall, across the sight line
-    assert plan.push_m >= 0.35 and plan.blocked == 0.0
+    assert plan.direction[1] < -0.7  # away from the wall, across the sight line
+    assert plan.lateral >= 0.8 and plan.push_m >= 0.35 and plan.blocked == 0.0
+    # With a hand's width between the carton and the wall, straight across it is.
+    roomier = Space([], BoxSpace((-1, -3, 6, 1.9)))
+    plan = plan_push(carton, np.array([0.0, 1.2]), roomier, PushConfig())
+    assert plan.direction[1] < -0.95 and plan.mode == "sweep"
 
 
 def test_plan_keeps_clear_of_fixed_furniture_and_prefers_a_clean_push() -> None:
