@@ -68,7 +68,10 @@ class PushConfig(BaseModel):
     clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     # sweep: the gripper beside the trailing face, the body front short of the near face
-    slot_gap_m: float = Field(0.06, gt=0.0)  # gripper centre to the trailing face
+    slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
+    slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
+    slot_tries: int = Field(2, ge=1)
+    side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
     # side faces the object), half its width across, each with a margin.
     hand_half_m: tuple[float, float] = (0.05, 0.11)
@@ -574,37 +577,22 @@ class PushProgram:
         if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
             total += self._move(context, start, 4.0).duration_s
         robot.close_gripper()
-        height = contact_height_m(near.z_max_m)
-        # Above the slot first (unless that is beyond the arm), then straight down into it.
-        above = max(near.z_max_m + 0.1, height + 0.2)
-        reached = None
         heading = sweep_heading(direction, sight)
-        for closing in (heading, -heading):  # the palm's narrow side against the face
-            if above <= cfg.max_pre_height_m:
-                pre = gripper_down(np.array([*gripper, above]), closing)
-                motion = robot.move_arm(context.to_odom(pre))
-                total += motion.duration_s
-                if not motion.success and motion.message.startswith("unreachable"):
-                    continue
-            contact = gripper_down(np.array([*gripper, height]), closing)
-            down = robot.move_arm(context.to_odom(contact))
-            total += down.duration_s
-            if down.success or (
-                not down.message.startswith("unreachable") and down.position_error_m < 0.08
-            ):
-                reached = down
-                break
+        reached, total_arm, slot = self._hand_into_slot(context, near, gripper, heading, direction)
+        total += total_arm
         if reached is None:
             total += robot.stow_arm().duration_s
             return _Stroke(False, 0.0, total, "the gripper cannot reach beside the object")
+        extra_gap = float((gripper - slot) @ direction)  # the hand went in further out
         here = context.base_pose_world()
-        length = cfg.slot_gap_m + plan.push_m
+        length = cfg.slot_gap_m + extra_gap + plan.push_m
         end = np.array([here.x, here.y]) + direction * length
         goal = SE2Pose(float(end[0]), float(end[1]), here.yaw)
         motion = self._move(context, goal, length / 0.5 + cfg.stroke_slack_s)
         total += motion.duration_s
         now = context.base_pose_world()
-        pushed = float((np.array([now.x - here.x, now.y - here.y])) @ direction) - cfg.slot_gap_m
+        travelled = float((np.array([now.x - here.x, now.y - here.y])) @ direction)
+        pushed = travelled - cfg.slot_gap_m - extra_gap
         # Let go: off the face, then fold the arm.
         release = np.array([now.x, now.y]) - direction * 0.05
         total += self._move(
@@ -612,6 +600,48 @@ class PushProgram:
         ).duration_s
         total += robot.stow_arm().duration_s
         return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
+
+    def _hand_into_slot(
+        self,
+        context: SkillContext,
+        near: Footprint,
+        gripper: FloatArray,
+        heading: FloatArray,
+        direction: FloatArray,
+    ) -> tuple[MotionResult | None, float, FloatArray]:
+        """Put the closed hand into the slot beside the trailing face: from above when the
+        arm reaches over the object, else from the robot's side of the slot at the contact
+        height. A hand that stops on something (the estimate put the slot over the object's
+        edge) backs out and tries again `slot_retry_m` further out. Returns the motion that
+        got there (None: none did), the time taken and where the hand is."""
+        cfg = self.config
+        robot = context.robot
+        height = contact_height_m(near.z_max_m)
+        above = max(near.z_max_m + 0.1, height + 0.2)
+        total = 0.0
+        slot = gripper.copy()
+        for _ in range(cfg.slot_tries):
+            for closing in (heading, -heading):  # the palm's narrow side against the face
+                if above <= cfg.max_pre_height_m:
+                    pre_xyz = np.array([*slot, above])
+                else:
+                    pre_xyz = np.array([*(slot - heading * cfg.side_entry_m), height])
+                pre = robot.move_arm(context.to_odom(gripper_down(pre_xyz, closing)))
+                total += pre.duration_s
+                if not pre.success and pre.message.startswith("unreachable"):
+                    continue
+                contact = gripper_down(np.array([*slot, height]), closing)
+                down = robot.move_arm(context.to_odom(contact))
+                total += down.duration_s
+                if down.success:
+                    return down, total, slot
+                if down.message.startswith("unreachable"):
+                    continue
+                # Stopped on something: back out to the approach pose, move the slot out.
+                total += robot.move_arm(context.to_odom(gripper_down(pre_xyz, closing))).duration_s
+                break
+            slot = slot - direction * cfg.slot_retry_m
+        return None, total, slot
 
     def _stroke(
         self, context: SkillContext, near: Footprint, plan: PushPlan, body: RobotBody
