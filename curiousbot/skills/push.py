@@ -84,7 +84,7 @@ class PushConfig(BaseModel):
     look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
     base_penalty: float = Field(0.5, ge=0.0)  # prefer the sweep when both work
     back_off_m: float = Field(0.35, ge=0.0)
-    align_max_rad: float = Field(0.45, ge=0.0)  # push along a face normal this close
+    corner_weight: float = Field(6.0, ge=0.0)  # per radian off square to a face
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
     routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
@@ -165,20 +165,23 @@ def sweep_geometry(
 def candidate_directions(
     footprint: Footprint, sight: FloatArray, config: PushConfig
 ) -> list[FloatArray]:
-    """Push directions to weigh: across the line of sight `sight` both ways, turned by up
-    to `fan_rad` in `fan_step_rad` steps (when straight across is blocked), and the face
-    normals within `align_max_rad` of straight across (a face square to the robot's front
-    slides without turning)."""
-    out: list[FloatArray] = []
+    """Push directions to weigh: the four face normals (a face pushed square slides
+    without turning), and across the line of sight `sight` both ways, turned by up to
+    `fan_rad` in `fan_step_rad` steps (when straight across is blocked)."""
+    out: list[FloatArray] = [np.array(n) for n in np.vstack([footprint.axes, -footprint.axes])]
     steps = round(config.fan_rad / config.fan_step_rad)
     for sign in (1.0, -1.0):
         sideways = sign * _perp(sight)
         for k in range(-steps, steps + 1):
             out.append(_rotated(sideways, k * config.fan_step_rad))
-        normal, angle = footprint.face_normal_near(sideways)
-        if angle <= config.align_max_rad:
-            out.append(normal)
     return out
+
+
+def corner_angle(footprint: Footprint, direction: FloatArray) -> float:
+    """How far `direction` is off the nearest face normal (rad): pushed that far off
+    square, the hand or the body meets a corner and the object turns instead of sliding."""
+    _, angle = footprint.face_normal_near(direction)
+    return angle
 
 
 def _sweep_blocked(
@@ -229,6 +232,7 @@ def plan_push(
             shove = push - clean
         effect = push * lateral
         common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
+        common += config.corner_weight * max(0.0, corner_angle(footprint, direction) - 0.1)
         if effect < config.min_push_m:
             common += 10.0
         modes: list[tuple[Mode, SE2Pose, float, float, float]] = []
