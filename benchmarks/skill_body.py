@@ -186,17 +186,20 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
             revealed = any(s.revealed for s in states)
             best = max(states, key=lambda s: (s.revealed, s.measure))
             after = free_body_positions(bench)
-            disturbed = sum(
-                1
+            bumped = [
+                body
                 for body, xy in after.items()
                 if body != reveal.host and float(np.linalg.norm(xy - before[body])) > 0.05
-            )
+            ]
+            disturbed = len(bumped)
             tracked = ""
             if reveal.skill == Skill.PUSH.value:
                 tracked = _tracked(bench, reveal.host, node_id)
             detail = f"{best.measure:.2f} {best.unit}" + (f" ({best.note})" if best.note else "")
             if result.message:
                 detail += f"; {result.message}"
+            if bumped:
+                detail += f"; moved {', '.join(bumped)}"
             runs.append(
                 Run(
                     name,

@@ -391,6 +391,13 @@ class PushProgram:
                 plan.clear_m,
                 plan.score,
             )
+            if plan.push_m < cfg.min_push_m or plan.blocked > 0.02:
+                why = (
+                    f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
+                    f" {plan.mode} towards {np.round(plan.direction, 2).tolist()}"
+                    + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
+                )
+                return failed(FailureReason.BLOCKED, why, attempts=attempt)
             motion = drive(context, [plan.start])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
