@@ -72,6 +72,7 @@ class Run:
     wall_s: float
     disturbed: int
     tracked: str  # push: the node still stands where the object went (one node)
+    seen: str  # hidden objects of the host with a node of their label near them / all
     detail: str
 
 
@@ -136,6 +137,27 @@ def _tracked(bench: SkillBench, host: str, node_id: NodeId) -> str:
     return "yes" if off < 0.3 else f"stale {off:.2f} m"
 
 
+def _seen(bench: SkillBench, hidden: tuple[str, ...]) -> str:
+    """How many of the host's hidden objects the graph now holds (a node of the object's
+    label, or a label the detector confuses it with, within 0.3 m of it)."""
+    from curiousbot.categories import SIMILAR_LABELS
+
+    found = 0
+    for name in hidden:
+        label = bench.world.scene.object(name).category
+        labels = {label} | {b for a, b in SIMILAR_LABELS if a == label}
+        labels |= {a for a, b in SIMILAR_LABELS if b == label}
+        where = bench.world.body_pose(name)[:2, 3]
+        if any(
+            n.label in labels
+            and n.centroid is not None
+            and float(np.linalg.norm(n.centroid[:2] - where)) < 0.3
+            for n in bench.graph.non_root_nodes()
+        ):
+            found += 1
+    return f"{found}/{len(hidden)}"
+
+
 def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) -> list[Run]:
     runs: list[Run] = []
     with skill_bench(scene, seed, width=width, height=height) as bench:
@@ -166,6 +188,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                         0.0,
                         0,
                         "",
+                        "",
                         "no node of its label within 1 m",
                     )
                 )
@@ -192,6 +215,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                 if body != reveal.host and float(np.linalg.norm(xy - before[body])) > 0.05
             ]
             disturbed = len(bumped)
+            seen = _seen(bench, reveal.hidden)
             tracked = ""
             if reveal.skill == Skill.PUSH.value:
                 tracked = _tracked(bench, reveal.host, node_id)
@@ -213,6 +237,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                     wall,
                     disturbed,
                     tracked,
+                    seen,
                     detail,
                 )
             )
@@ -239,7 +264,7 @@ def main() -> None:
                     f"{run.scene} seed {run.seed} {run.skill} {run.host}: "
                     f"success={run.success} revealed={run.revealed} {run.reason} "
                     f"robot {run.robot_s:.1f} s wall {run.wall_s:.1f} s disturbed"
-                    f" {run.disturbed} tracked {run.tracked or '-'} {run.detail}"
+                    f" {run.disturbed} tracked {run.tracked or '-'} seen {run.seen} {run.detail}"
                 )
             runs.extend(scene_runs)
     table = Table(title="push and sit, judged by the physics")
@@ -254,6 +279,8 @@ def main() -> None:
         "robot s",
         "wall s",
         "disturbed",
+        "tracked",
+        "seen",
         "measure; message",
     ):
         table.add_column(column)
@@ -269,6 +296,8 @@ def main() -> None:
             f"{run.robot_s:.1f}",
             f"{run.wall_s:.2f}",
             str(run.disturbed),
+            run.tracked,
+            run.seen,
             run.detail,
         )
     console.print(table)
