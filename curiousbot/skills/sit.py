@@ -60,6 +60,7 @@ class SitConfig(BaseModel):
     steepest_rad: float = Field(0.9, gt=0.0)  # below the horizon the camera still sees
     top_thickness_m: float = Field(0.04, ge=0.0)  # underside of a top without an apron
     leg_zone_m: float = Field(0.15, ge=0.0)  # side points this near a corner are legs
+    apron_spread: float = Field(0.4, gt=0.0, le=1.0)  # of a side's length, to be an apron
     inset_m: float = Field(0.08, ge=0.0)  # the floor between the legs starts this far in
     sample_m: float = Field(0.08, gt=0.0)  # spacing of the floor samples
     gaps_m: tuple[float, ...] = (0.5, 0.7, 0.9, 1.1, 1.3, 1.5)  # camera to the near edge
@@ -129,10 +130,24 @@ def table_shape(
     to_corner = half[other] - np.abs(local[np.arange(len(local)), other])
     side_points = (edge < 0.06) & (to_corner > config.leg_zone_m)
     low = (array[:, 2] > 0.03) & (array[:, 2] < top - config.top_thickness_m - 0.01)
-    apron = array[side_points & low, 2]
     underside = top - config.top_thickness_m
-    if len(apron) >= 10:
-        return TableShape(footprint, top, float(np.quantile(apron, 0.03)), True)
+    # An apron is a board along a side: its points spread along that side. A leg, a stray
+    # point or a mask spilling past the edge makes a narrow cluster: not an apron.
+    aprons = []
+    for axis in (0, 1):
+        for sign in (1.0, -1.0):
+            on_side = side_points & low & (near_side == axis) & (np.sign(local[:, axis]) == sign)
+            if np.count_nonzero(on_side) < 10:
+                continue
+            along = local[on_side, 1 - axis]
+            length = 2.0 * (half[1 - axis] - config.leg_zone_m)
+            bins = max(1, math.ceil(length / 0.05))
+            filled, _ = np.histogram(along, bins=bins, range=(-length / 2, length / 2))
+            if np.mean(filled > 0) >= config.apron_spread:
+                aprons.append(array[on_side, 2])
+    if aprons:
+        bottom = float(np.quantile(np.concatenate(aprons), 0.03))
+        return TableShape(footprint, top, bottom, True)
     return TableShape(footprint, top, underside, False)
 
 
