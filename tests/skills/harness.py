@@ -124,16 +124,20 @@ def skill_bench(
     width: int = 640,
     height: int = 480,
     survey: SurveyConfig | None = None,
-    navigator: str = "direct",
+    navigator: str = "path",
+    routed: bool | None = None,
 ) -> Iterator[SkillBench]:
     """Build the scene, let the robot look around, and yield a bench with a context.
 
-    `navigator`: "direct" drives straight to goals (no planning); "path" plans around
-    what the map and the graph know (`curiousbot.skills.navigation.PathNavigator`).
+    `navigator`: "path" (default) plans around what the map and the graph know
+    (`curiousbot.skills.navigation.PathNavigator`, what the exploration loop uses);
+    "direct" drives straight to goals. `routed=False` is the old spelling of "direct".
     """
     from curiousbot.robots.sim import SIM_COMPONENTS, SimRobotConfig
     from curiousbot.sim.scene import load_scene
 
+    if routed is False:
+        navigator = "direct"
     robot_config = (
         SimRobotConfig(width=width, height=height, hand_camera=False)
         if noise

@@ -1,0 +1,708 @@
+"""`push`: come to a chair's or a carton's side and push it sideways, out of the way.
+
+What hides behind an object is behind it *as seen from where the robot looked at it*, so
+the push goes across that line of sight. Two ways to push, both base motions (the base is
+what has the strength):
+
+- `sweep` (the paper's: walk to the object's side, arm out, move sideways): the robot
+  stands in front of the object, on the side it looked from, offset so that its closed
+  gripper, reaching forward and down, lies in the slot beside the object's trailing face
+  at mid-depth; then the base walks sideways and the gripper carries the object along.
+  The robot needs room only in front of the object (space it has seen) and a hand's
+  width beside it;
+- `base`: the robot stands behind the trailing face, facing the push, and drives through
+  it (the body front meets the face, then carries it `push_m` on). It needs a robot's
+  length of floor beside the object, but pushes low objects (under the gripper's reach)
+  and ones too deep for the arm to reach their middle.
+
+Candidate directions fan out from straight across the line of sight (and the face
+normals near it). Each (mode, direction) is scored by how far the object would slide
+across the line of sight into free floor (the graph's other objects and the voxel map:
+walls, space beyond the room and unseen space stop it; shoving a chair or a carton on the
+way counts against it), whether the robot's floor along its motion is free, seen and
+reachable, and the walk there. Then the program walks there, looks from near (points from
+afar show only the front; the near view fixes the object's depth and face), re-aims,
+pushes, lets go, backs off and turns to face both where the object went and the floor it
+uncovered, so that the next look shows what was behind. With `notify_action` it makes
+that look itself (the graph then updates the node in place), checks that the node moved
+and pushes once more if it did not.
+
+The program reads only the node's points, the voxel map and its own motions; what it
+reports (`pushed_m` from the base's travel in contact, `moved_m` from the node's
+footprint before and after) is its own view, never ground truth.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.graph.node import NodeId
+from curiousbot.graph.skill import Skill
+from curiousbot.mapping.labels import VoxelLabel
+from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
+from curiousbot.skills.approach_shape import Footprint, footprint_of
+from curiousbot.skills.approach_space import RobotBody, Space, obstacles_of
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+Mode = Literal["sweep", "base"]
+
+
+class PushConfig(BaseModel):
+    """How far and how to push. Distances in metres along the push direction."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    body: RobotBody = RobotBody()
+    push_m: float = Field(0.5, gt=0.0)  # how far the object should slide
+    min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
+    clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
+    clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
+    # sweep: the gripper beside the trailing face, the body front short of the near face
+    slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
+    slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
+    slot_tries: int = Field(2, ge=1)
+    side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
+    # The hand's floor in the slot: half its thickness along the push (the palm's narrow
+    # side faces the object), half its width across, each with a margin.
+    hand_half_m: tuple[float, float] = (0.05, 0.11)
+    front_gap_m: float = Field(0.12, gt=0.0)  # body front to the object's near face
+    reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base centre
+    arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
+    min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
+    max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
+    # base: the body front meets the face
+    look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
+    base_penalty: float = Field(0.5, ge=0.0)  # prefer the sweep when both work
+    back_off_m: float = Field(0.35, ge=0.0)
+    corner_weight: float = Field(6.0, ge=0.0)  # per radian off square to a face
+    fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
+    fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
+    routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
+    behind_m: float = Field(0.35, gt=0.0)  # how far behind the object to look afterwards
+    min_points: int = Field(20, ge=3)
+    moved_min_m: float = Field(0.2, ge=0.0)  # the node must have moved this far ...
+    vacated_min: float = Field(0.15, ge=0.0)  # ... or this much of its old place seen free
+    attempts: int = Field(2, ge=1)
+    stroke_slack_s: float = Field(3.0, gt=0.0)
+
+
+@dataclass(frozen=True)
+class PushPlan:
+    """A chosen push: `mode`, unit `direction`, how far (`push_m`), where the base starts
+    (`start`, world frame) and the score it won by (lower is better)."""
+
+    mode: Mode
+    direction: FloatArray
+    push_m: float
+    start: SE2Pose
+    score: float
+    clear_m: float  # free floor ahead of the object along `direction`
+    lateral: float  # share of the push across the line of sight
+    blocked: float  # largest share of the robot's floor taken on the way (objects, walls)
+    arm_offset_m: float = 0.0  # sweep: the base this far further along than the gripper
+
+
+def _perp(vector: FloatArray) -> FloatArray:
+    return np.array([-vector[1], vector[0]])
+
+
+def _rotated(vector: FloatArray, angle: float) -> FloatArray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
+
+
+def _unit(vector: FloatArray) -> FloatArray:
+    return vector / max(float(np.linalg.norm(vector)), 1e-9)
+
+
+def sweep_heading(direction: FloatArray, sight: FloatArray) -> FloatArray:
+    """The robot's heading for a sideways sweep along `direction`: across it, towards the
+    object from the side the robot looked from."""
+    heading = _perp(direction)
+    return heading if float(heading @ sight) >= 0.0 else -heading
+
+
+def contact_height_m(top_m: float) -> float:
+    """Where the gripper presses on an object `top_m` tall: below its middle, within the
+    arm's comfortable reach."""
+    return float(np.clip(0.45 * top_m, 0.15, 0.4))
+
+
+def sweep_geometry(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    config: PushConfig,
+    offset_m: float = 0.0,
+) -> tuple[SE2Pose, FloatArray]:
+    """Base pose and gripper position (x, y) that start a sweep along `direction`; with
+    `offset_m` the base stands that far further along the push than the gripper (the arm
+    reaches out to the side), so that the body keeps off a wall or an object beyond the
+    trailing face."""
+    heading = sweep_heading(direction, sight)
+    half_p = footprint.half_along(direction)
+    half_h = footprint.half_along(heading)
+    body = config.body
+    reach = math.sqrt(max(config.reach_m**2 - offset_m**2, 0.0))
+    ahead = min(body.front_m + config.front_gap_m + half_h, reach)
+    depth = ahead - body.front_m - config.front_gap_m - half_h  # <= 0: short of the middle
+    gripper = footprint.centre - direction * (half_p + config.slot_gap_m) + heading * depth
+    base_xy = gripper - heading * ahead + direction * offset_m
+    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
+    return base, gripper
+
+
+def candidate_directions(
+    footprint: Footprint, sight: FloatArray, config: PushConfig
+) -> list[FloatArray]:
+    """Push directions to weigh: the four face normals (a face pushed square slides
+    without turning), and across the line of sight `sight` both ways, turned by up to
+    `fan_rad` in `fan_step_rad` steps (when straight across is blocked)."""
+    out: list[FloatArray] = [np.array(n) for n in np.vstack([footprint.axes, -footprint.axes])]
+    steps = round(config.fan_rad / config.fan_step_rad)
+    for sign in (1.0, -1.0):
+        sideways = sign * _perp(sight)
+        for k in range(-steps, steps + 1):
+            out.append(_rotated(sideways, k * config.fan_step_rad))
+    return out
+
+
+def corner_angle(footprint: Footprint, direction: FloatArray) -> float:
+    """How far `direction` is off the nearest face normal (rad): pushed that far off
+    square, the hand or the body meets a corner and the object turns instead of sliding."""
+    _, angle = footprint.face_normal_near(direction)
+    return angle
+
+
+def _sweep_blocked(
+    space: Space, body: RobotBody, start: SE2Pose, motion: FloatArray, length_m: float
+) -> float:
+    """The largest share of the robot's floor taken by objects or walls (not the target,
+    which `space` leaves out) as it moves `length_m` along `motion` from `start`."""
+    worst = 0.0
+    steps = max(1, math.ceil(length_m / 0.15))
+    for i in range(steps + 1):
+        t = length_m * i / steps
+        pose = SE2Pose(start.x + motion[0] * t, start.y + motion[1] * t, start.yaw)
+        report = space.check(body.footprint(pose, 0.02), z_range_m=(0.1, 0.5), levels=2)
+        worst = max(worst, report.blocked)
+    return worst
+
+
+def plan_push(
+    footprint: Footprint,
+    viewer_xy: FloatArray,
+    space: Space,
+    config: PushConfig,
+    here: SE2Pose | None = None,
+    avoid: list[Footprint] | None = None,
+    tried: list[tuple[Mode, FloatArray]] | None = None,
+) -> PushPlan:
+    """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
+    module docstring); for the best few, the way there round `avoid` is planned and a
+    place the robot cannot reach through seen-free floor counts heavily against it.
+    Pushes like one in `tried` (same mode, direction within 0.3 rad) come last."""
+    sight = _unit(footprint.centre - np.asarray(viewer_xy, dtype=np.float64))
+    if float(np.linalg.norm(sight)) < 0.5:
+        sight = np.array([1.0, 0.0])
+    body = config.body
+    top = footprint.z_max_m
+    z_range = (0.1, max(0.15, min(top, 0.6)))
+    plans: list[PushPlan] = []
+    for direction in candidate_directions(footprint, sight, config):
+        lateral = math.sqrt(max(0.0, 1.0 - float(direction @ sight) ** 2))
+        run = space.free_run(
+            footprint, direction, config.push_m + config.clearance_m, z_range_m=z_range
+        )
+        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
+        if clean >= config.clean_push_m:
+            push, shove = clean, 0.0  # into free floor only
+        else:  # shove what is in the way, up to walls and fixed furniture
+            push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
+            shove = push - clean
+        effect = push * lateral
+        common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
+        common += config.corner_weight * max(0.0, corner_angle(footprint, direction) - 0.1)
+        if effect < config.min_push_m:
+            common += 10.0
+        modes: list[tuple[Mode, SE2Pose, float, float, float]] = []
+        if top >= config.min_sweep_top_m:
+            height = contact_height_m(top)
+            options = []
+            for offset in config.arm_offsets_m:
+                start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
+                stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
+                sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
+                slot = space.check(
+                    Footprint(
+                        (float(gripper[0]), float(gripper[1])),
+                        math.atan2(direction[1], direction[0]),
+                        config.hand_half_m,
+                        0,
+                        0,
+                    ),
+                    z_range_m=(0.1, max(0.15, height)),
+                    levels=2,
+                )
+                # The hand goes down into the slot: it must be seen free, not just not
+                # known to be taken (a narrow gap between two cartons is mostly unseen).
+                seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
+                blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
+                extra = 3.0 * stand.unknown + 0.5 * offset
+                options.append(
+                    (blocked > 0.02, blocked + 0.1 * extra, start, blocked, extra, offset)
+                )
+                if blocked <= 0.02:
+                    break  # the smallest offset that fits: the arm reaches furthest
+            _, _, start, blocked, extra, offset = min(options, key=lambda o: (o[0], o[1]))
+            modes.append(("sweep", start, blocked, extra, offset))
+        front = body.front_against(top)
+        half = footprint.half_along(direction)
+        look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
+        stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
+        sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push)
+        # Standing beyond the object (as seen from the viewer) means walking round it
+        # and through the space it hides.
+        beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
+        extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
+        modes.append(("base", look, max(stand.blocked, sweep), extra, 0.0))
+        for mode, start, blocked, extra, offset in modes:
+            score = common + 20.0 * blocked + (100.0 if blocked > 0.02 else 0.0) + extra
+            if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
+                score += 200.0
+            log.debug(
+                "push %s towards %s: %.2f m (clear %.2f, to fixed %.2f), lateral %.2f,"
+                " blocked %.3f: %.2f",
+                mode,
+                np.round(direction, 2).tolist(),
+                push,
+                run.clear_m,
+                run.to_fixed_m,
+                lateral,
+                blocked,
+                score,
+            )
+            plans.append(
+                PushPlan(mode, direction, push, start, score, run.clear_m, lateral, blocked, offset)
+            )
+    plans.sort(key=lambda plan: plan.score)
+    if here is None:
+        return plans[0]
+    best: PushPlan | None = None
+    for index, plan in enumerate(plans[: config.routed_candidates]):
+        score = plan.score
+        route = None
+        if avoid is not None:
+            route = plan_route(here, plan.start, avoid, body, space.space_map)
+            if route is None:
+                score += 50.0
+        score += 0.1 * travel_time_s(here, route or [plan.start])
+        if best is None or score < best.score:
+            best = replace(plan, score=score)
+        if index + 1 < len(plans) and best.score <= plans[index + 1].score:
+            break  # no candidate left can beat it
+    assert best is not None
+    return best
+
+
+def _moved_along(before: Footprint, after: Footprint, direction: FloatArray) -> float:
+    """How far a footprint moved along `direction`: the larger of its centre's and its
+    trailing face's shift (a view from another side can bias the centre, not both)."""
+    centre = float((after.centre - before.centre) @ direction)
+    trailing = (float(after.centre @ direction) - after.half_along(direction)) - (
+        float(before.centre @ direction) - before.half_along(direction)
+    )
+    return max(centre, trailing)
+
+
+def gripper_down(position: FloatArray, closing: FloatArray) -> Matrix4:
+    """world_T_gripper pointing down (z = -world z) with the fingers closing along
+    `closing` (a floor direction)."""
+    z = np.array([0.0, 0.0, -1.0])
+    y = np.array([closing[0], closing[1], 0.0])
+    y = y / float(np.linalg.norm(y))
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([np.cross(y, z), y, z])
+    pose[:3, 3] = position
+    return pose
+
+
+@dataclass(frozen=True)
+class _Stroke:
+    reached: bool
+    pushed_m: float
+    duration_s: float
+    message: str
+
+
+class PushProgram:
+    """Pushes a chair or a carton sideways (see module docstring)."""
+
+    skill = Skill.PUSH
+
+    def __init__(self, config: PushConfig | None = None) -> None:
+        self.config = config or PushConfig()
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        cfg = self.config
+        elapsed = 0.0
+
+        def failed(reason: FailureReason, message: str, **extra: object) -> SkillResult:
+            log.info("push %r failed: %s", node_id, message)
+            return SkillResult.failed(
+                Skill.PUSH, node_id, reason, message, duration_s=elapsed, **extra
+            )
+
+        footprint = self._footprint(context, node_id)
+        if footprint is None:
+            return failed(FailureReason.TARGET_LOST, self._lost_message(context, node_id))
+        here = context.base_pose_world()
+        body = cfg.body
+        viewer = np.array([here.x, here.y]) + body.camera_ahead_m * np.array(
+            [math.cos(here.yaw), math.sin(here.yaw)]
+        )
+        known = frozenset(n.id for n in context.graph.nodes)
+        pushed_total, moved_m, attempts = 0.0, None, 0
+        tried: list[tuple[Mode, FloatArray]] = []
+        measures: dict[str, float] = {}
+        for attempt in range(1, cfg.attempts + 1):
+            attempts = attempt
+            obstacles = obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
+            space = Space(obstacles, context.space_map)
+            target = footprint.completed(viewer)
+            avoid = [target, *(o.footprint for o in obstacles)]
+            plan = plan_push(target, viewer, space, cfg, here, avoid, tried)
+            log.info(
+                "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
+                node_id,
+                plan.mode,
+                np.round(plan.direction, 2).tolist(),
+                plan.push_m,
+                plan.clear_m,
+                plan.score,
+            )
+            if plan.push_m < cfg.min_push_m or plan.blocked > 0.02:
+                why = (
+                    f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
+                    f" {plan.mode} towards {np.round(plan.direction, 2).tolist()}"
+                    + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
+                )
+                return failed(FailureReason.BLOCKED, why, attempts=attempt)
+            motion = drive(context, [plan.start])
+            elapsed += motion.duration_s
+            if not motion.success and motion.position_error_m > 0.15:
+                return failed(
+                    FailureReason.UNREACHABLE,
+                    f"cannot reach the side of the object: {motion.message}",
+                    attempts=attempt,
+                )
+            frame = context.look()
+            body = body.with_camera_from(frame, context.robot.odometry())
+            near = self._footprint(context, node_id, known)
+            if near is None:
+                return failed(
+                    FailureReason.TARGET_LOST,
+                    "the object was not seen from near",
+                    attempts=attempt,
+                )
+            near = near.completed(viewer)
+            sight = _unit(near.centre - viewer)
+            if plan.mode == "sweep":
+                stroke = self._sweep(context, near, plan, sight)
+            else:
+                stroke = self._stroke(context, near, plan, body)
+            elapsed += stroke.duration_s
+            pushed_total = max(pushed_total, stroke.pushed_m)
+            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight)
+            measures = {
+                "pushed_m": round(stroke.pushed_m, 3),
+                "clear_m": round(plan.clear_m, 3),
+                "direction_x": round(float(plan.direction[0]), 3),
+                "direction_y": round(float(plan.direction[1]), 3),
+                "sweep": 1.0 if plan.mode == "sweep" else 0.0,
+            }
+            if not stroke.reached and stroke.pushed_m < cfg.min_push_m:
+                tried.append((plan.mode, plan.direction))
+                if attempt < cfg.attempts and stroke.pushed_m < 0.05:
+                    log.info("push %r: %s; another way", node_id, stroke.message)
+                    here = context.base_pose_world()
+                    footprint = near
+                    continue
+                return failed(
+                    FailureReason.BLOCKED,
+                    f"the push stopped {stroke.pushed_m:.2f} m in ({stroke.message})",
+                    attempts=attempt,
+                    moved=(node_id,) if stroke.pushed_m > 0.05 else (),
+                    measures=measures,
+                )
+            if context.notify_action is None or node_id not in context.graph:
+                break  # a look now could drop the moved node as "seen through": leave it
+            context.notify_action(Skill.PUSH, node_id)
+            frame = context.look()
+            after = self._footprint(context, node_id, known)
+            shift = None if after is None else _moved_along(near, after, plan.direction)
+            vacated = self._vacated(context, frame, near, plan.direction, stroke.pushed_m)
+            log.info(
+                "push %r: the node's footprint moved %s m; its old place is %s seen free",
+                node_id,
+                "?" if shift is None else f"{shift:.2f}",
+                "?" if vacated is None else f"{vacated:.0%}",
+            )
+            if shift is not None:
+                measures["moved_m"] = round(shift, 3)
+            if vacated is not None:
+                measures["vacated"] = round(vacated, 3)
+            stuck = (
+                vacated is not None
+                and vacated < cfg.vacated_min
+                and (shift is None or shift < cfg.moved_min_m)
+            )
+            if not stuck:
+                moved_m = None
+                break
+            moved_m = 0.0 if shift is None else shift
+            log.info("push %r: the object seems not to have moved; again", node_id)
+            footprint = after if after is not None else near
+            here = context.base_pose_world()
+        if moved_m is not None and moved_m < cfg.moved_min_m:
+            return failed(
+                FailureReason.BLOCKED,
+                f"pushed {pushed_total:.2f} m but the object's place is not free"
+                f" (it moved {moved_m:.2f} m)",
+                attempts=attempts,
+                measures=measures,
+            )
+        return SkillResult(
+            Skill.PUSH,
+            node_id,
+            True,
+            message=f"pushed {pushed_total:.2f} m",
+            moved=(node_id,),
+            duration_s=elapsed,
+            attempts=attempts,
+            measures=measures,
+        )
+
+    # -- steps ---------------------------------------------------------------------------
+    def _footprint(
+        self, context: SkillContext, node_id: NodeId, known: frozenset[NodeId] = frozenset()
+    ) -> Footprint | None:
+        """The node's footprint; with `known` (the ids before the skill's own looks), the
+        points of new nodes of the same label touching it count too: a face first seen
+        from near can become a node of its own before perception merges it."""
+        if node_id not in context.graph:
+            return None
+        node = context.graph.node(node_id)
+        if len(node.points) < self.config.min_points:
+            return None
+        footprint = footprint_of(node.points)
+        if footprint is None or not known:
+            return footprint
+        extra = [
+            other.points
+            for other in context.graph.non_root_nodes()
+            if other.id not in known
+            and other.label == node.label
+            and len(other.points) >= 3
+            and float(footprint.distance_to(other.points[:, :2]).min()) < 0.1
+        ]
+        if not extra:
+            return footprint
+        log.info(
+            "push %r: %d new %s node(s) touch it; their points count",
+            node_id,
+            len(extra),
+            node.label,
+        )
+        return footprint_of(np.concatenate([node.points, *extra]))
+
+    def _vacated(
+        self,
+        context: SkillContext,
+        frame: Frame,
+        near: Footprint,
+        direction: FloatArray,
+        pushed_m: float,
+    ) -> float | None:
+        """The share of the floor the object should have left (its trailing part, as far
+        as it was pushed) that the voxel map now says is free; None when the last frame
+        did not see most of it or there is no map."""
+        if context.space_map is None or pushed_m < 0.05:
+            return None
+        half = near.half_along(direction)
+        length = min(pushed_m, 2.0 * half) * 0.8
+        across = _perp(direction)
+        centre = near.centre + direction * (-half + 0.05 + length / 2.0)
+        band = Footprint(
+            (float(centre[0]), float(centre[1])),
+            math.atan2(direction[1], direction[0]),
+            (length / 2.0, max(near.half_along(across) - 0.05, 0.05)),
+            0.0,
+            0.0,
+        )
+        xy = Space([], None).samples(band)
+        top = max(0.15, min(near.z_max_m - 0.05, 0.5))
+        points = np.concatenate([np.column_stack([xy, np.full(len(xy), z)]) for z in (0.1, top)])
+        world_T_camera = context.world_T_odom() @ frame.world_T_camera_odom
+        camera = (points - world_T_camera[:3, 3]) @ world_T_camera[:3, :3]
+        k = frame.intrinsics
+        depth = np.maximum(camera[:, 2], 1e-6)
+        u = k.fx * camera[:, 0] / depth + k.cx
+        v = k.fy * camera[:, 1] / depth + k.cy
+        in_view = (camera[:, 2] > 0.4) & (u >= 0) & (u < k.width) & (v >= 0) & (v < k.height)
+        if float(np.mean(in_view)) < 0.5:
+            return None
+        labels = np.asarray(context.space_map.labels_at(points[in_view]))
+        return float(np.mean(labels == VoxelLabel.FREE))
+
+    def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
+        if node_id not in context.graph:
+            return f"no node {node_id!r} in the graph"
+        count = len(context.graph.node(node_id).points)
+        return f"node {node_id!r} has {count} points (need {self.config.min_points})"
+
+    def _move(self, context: SkillContext, goal_world: SE2Pose, timeout_s: float) -> MotionResult:
+        goal = SE2Pose.from_matrix(context.to_odom(goal_world.matrix()))
+        return context.robot.move_base(goal, timeout_s)
+
+    def _sweep(
+        self, context: SkillContext, near: Footprint, plan: PushPlan, sight: FloatArray
+    ) -> _Stroke:
+        """Gripper into the slot beside the trailing face, then walk sideways."""
+        cfg = self.config
+        robot = context.robot
+        direction = plan.direction
+        start, gripper = sweep_geometry(near, direction, sight, cfg, plan.arm_offset_m)
+        total = 0.0
+        here = context.base_pose_world()
+        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
+            total += self._move(context, start, 4.0).duration_s
+        robot.close_gripper()
+        heading = sweep_heading(direction, sight)
+        reached, total_arm, slot = self._hand_into_slot(context, near, gripper, heading, direction)
+        total += total_arm
+        if reached is None:
+            total += robot.stow_arm().duration_s
+            return _Stroke(False, 0.0, total, "the gripper cannot reach beside the object")
+        extra_gap = float((gripper - slot) @ direction)  # the hand went in further out
+        here = context.base_pose_world()
+        length = cfg.slot_gap_m + extra_gap + plan.push_m
+        end = np.array([here.x, here.y]) + direction * length
+        goal = SE2Pose(float(end[0]), float(end[1]), here.yaw)
+        motion = self._move(context, goal, length / 0.5 + cfg.stroke_slack_s)
+        total += motion.duration_s
+        now = context.base_pose_world()
+        travelled = float((np.array([now.x - here.x, now.y - here.y])) @ direction)
+        pushed = travelled - cfg.slot_gap_m - extra_gap
+        # Let go: off the face, then fold the arm.
+        release = np.array([now.x, now.y]) - direction * 0.05
+        total += self._move(
+            context, SE2Pose(float(release[0]), float(release[1]), now.yaw), 2.0
+        ).duration_s
+        total += robot.stow_arm().duration_s
+        return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
+
+    def _hand_into_slot(
+        self,
+        context: SkillContext,
+        near: Footprint,
+        gripper: FloatArray,
+        heading: FloatArray,
+        direction: FloatArray,
+    ) -> tuple[MotionResult | None, float, FloatArray]:
+        """Put the closed hand into the slot beside the trailing face: from above when the
+        arm reaches over the object, else from the robot's side of the slot at the contact
+        height. A hand that stops on something (the estimate put the slot over the object's
+        edge) backs out and tries again `slot_retry_m` further out. Returns the motion that
+        got there (None: none did), the time taken and where the hand is."""
+        cfg = self.config
+        robot = context.robot
+        height = contact_height_m(near.z_max_m)
+        above = max(near.z_max_m + 0.1, height + 0.2)
+        total = 0.0
+        slot = gripper.copy()
+        for _ in range(cfg.slot_tries):
+            for closing in (heading, -heading):  # the palm's narrow side against the face
+                if above <= cfg.max_pre_height_m:
+                    pre_xyz = np.array([*slot, above])
+                else:
+                    pre_xyz = np.array([*(slot - heading * cfg.side_entry_m), height])
+                pre = robot.move_arm(context.to_odom(gripper_down(pre_xyz, closing)))
+                total += pre.duration_s
+                if not pre.success and pre.message.startswith("unreachable"):
+                    continue
+                contact = gripper_down(np.array([*slot, height]), closing)
+                down = robot.move_arm(context.to_odom(contact))
+                total += down.duration_s
+                if down.success:
+                    return down, total, slot
+                if down.message.startswith("unreachable"):
+                    continue
+                # Stopped on something: back out to the approach pose, move the slot out.
+                total += robot.move_arm(context.to_odom(gripper_down(pre_xyz, closing))).duration_s
+                break
+            slot = slot - direction * cfg.slot_retry_m
+        return None, total, slot
+
+    def _stroke(
+        self, context: SkillContext, near: Footprint, plan: PushPlan, body: RobotBody
+    ) -> _Stroke:
+        """Drive through the object's centre line until the front is `push_m` past the
+        face; returns how far past the face the front got."""
+        direction = plan.direction
+        half = near.half_along(direction)
+        front = body.front_against(near.z_max_m)
+        face = float(near.centre @ direction) - half  # the near face along the push
+        end = near.centre + direction * (plan.push_m - half - front)
+        yaw = math.atan2(direction[1], direction[0])
+        here = context.base_pose_world()
+        offset = np.array([here.x, here.y]) - near.centre
+        total = 0.0
+        if abs(float(offset @ _perp(direction))) > 0.05:  # line up with the centre first
+            line_up = near.centre + direction * float(offset @ direction)
+            start = SE2Pose(float(line_up[0]), float(line_up[1]), yaw)
+            total += self._move(context, start, 3.0).duration_s
+        goal = SE2Pose(float(end[0]), float(end[1]), yaw)
+        distance = float((end - np.array([here.x, here.y])) @ direction)
+        motion = self._move(context, goal, max(distance, 0.0) / 0.5 + self.config.stroke_slack_s)
+        total += motion.duration_s
+        now = context.base_pose_world()
+        pushed = float(np.array([now.x, now.y]) @ direction) + front - face
+        return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
+
+    def _back_off(
+        self,
+        context: SkillContext,
+        plan: PushPlan,
+        near: Footprint,
+        pushed_m: float,
+        sight: FloatArray,
+    ) -> float:
+        """Back off, then turn to face the object's new place and the floor it uncovered
+        (behind its old place along `sight`)."""
+        cfg = self.config
+        here = context.base_pose_world()
+        heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
+        back = np.array([here.x, here.y]) - heading * cfg.back_off_m
+        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
+        elapsed = total.duration_s
+        uncovered = near.centre + sight * (near.half_along(sight) + cfg.behind_m)
+        moved_to = near.centre + plan.direction * pushed_m
+        camera = back + heading * cfg.body.camera_ahead_m
+        yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
+        yaw_moved = math.atan2(*(moved_to - camera)[::-1])
+        between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
+        face = yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
+        turn = SE2Pose(float(back[0]), float(back[1]), face)
+        elapsed += self._move(context, turn, 4.0).duration_s
+        return elapsed
