@@ -13,7 +13,8 @@ from curiousbot.skills.base import SkillProgram
 from curiousbot.skills.collect import CollectConfig, CollectProgram
 from curiousbot.skills.flip import FlipConfig, FlipProgram
 from curiousbot.skills.lift import LiftConfig, LiftProgram
-from curiousbot.skills.open import OpenConfig, OpenProgram
+from curiousbot.skills.open import OpenConfig
+from curiousbot.skills.open import OpenSkill as OpenProgram
 from curiousbot.skills.push import PushConfig, PushProgram
 from curiousbot.skills.sit import SitConfig, SitProgram
 

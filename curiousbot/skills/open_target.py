@@ -27,8 +27,9 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.graph.relation import Relation
-from curiousbot.perception.relations import box_gap_m
-from curiousbot.planning.affordances import Affordances, node_centre, part_descendants
+from curiousbot.perception.boxes import box_gap_m
+from curiousbot.planning.affordances import Affordances, part_descendants
+from curiousbot.planning.affordances import node_center as node_centre
 
 PANELS = (cat.DOOR, cat.DRAWER)
 UNITS = (cat.CABINET, cat.DRAWER_UNIT)
