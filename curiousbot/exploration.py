@@ -372,12 +372,22 @@ class ExplorationLoop:
             )
         else:
             self._phase("skill", f"{skill.value} on {node_id!r}", events)
+            explored_before = {n.id: n.explored for n in self.explorer.graph.non_root_nodes()}
             result = self._run_skill(skill, node_id)
+            if not result.success and not result.moved:
+                # Nothing was revealed: what the skill marked explored may be tried again.
+                graph = self.explorer.graph
+                for known, was in explored_before.items():
+                    if known in graph:
+                        graph.node(known).explored = was
         timings["skill"] = time.perf_counter() - started
         target = None if node_id is None or node_id not in self.explorer.graph else node_id
         started = time.perf_counter()
-        if self._acted is None and node_id is not None and node_id in self.explorer.graph:
-            # The skill did not say when it acted: its effect is looked at now.
+        acted = result.success or bool(result.moved)
+        if acted and self._acted is None and node_id is not None and node_id in self.explorer.graph:
+            # The skill did not say when it acted: its effect is looked at now. A skill that
+            # failed and moved nothing revealed nothing (and the node stays unexplored, so
+            # the planner may try it again).
             self._notify(skill, node_id)
         if target is not None:
             self._phase("look", f"looking at {target!r}", events)

@@ -10,7 +10,6 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.skill import Skill
 from curiousbot.skills.base import SkillProgram
-from curiousbot.skills.collect import CollectConfig, CollectProgram
 from curiousbot.skills.flip import FlipConfig, FlipProgram
 from curiousbot.skills.lift import LiftConfig, LiftProgram
 from curiousbot.skills.open import OpenConfig
@@ -29,7 +28,6 @@ class SkillsConfig(BaseModel):
     lift: LiftConfig = Field(default_factory=LiftConfig)
     push: PushConfig = Field(default_factory=PushConfig)
     sit: SitConfig = Field(default_factory=SitConfig)
-    collect: CollectConfig = Field(default_factory=CollectConfig)
 
 
 def skill_library(config: SkillsConfig | None = None) -> dict[Skill, SkillProgram]:
@@ -41,5 +39,4 @@ def skill_library(config: SkillsConfig | None = None) -> dict[Skill, SkillProgra
         Skill.LIFT: LiftProgram(config.lift),
         Skill.PUSH: PushProgram(config.push),
         Skill.SIT: SitProgram(config.sit),
-        Skill.COLLECT: CollectProgram(config.collect),
     }
