@@ -16,7 +16,7 @@ import logging
 import shutil
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from curiousbot.graph.metrics import compare_graphs
 from curiousbot.outputs import check_output_dir, write_text
 from curiousbot.run import RUN_FILES, ExplorationRun
 from curiousbot.skills.library import skill_library
+
+if TYPE_CHECKING:
+    from curiousbot.robots.sim import SimRobotConfig
 
 log = logging.getLogger(__name__)
 
@@ -68,11 +71,13 @@ def run_explore(
     resume: bool = False,
     on_phase: Callable[[Phase, str, LoopState], None] | None = None,
     report: bool = True,
+    robot_config: SimRobotConfig | None = None,
 ) -> dict[str, Any]:
     """Explore a simulated scene; write the run files in `out_dir`; return the metrics.
 
     Without `resume`, a previous run in `out_dir` is replaced; with it, the run continues
     from the folder's checkpoint (the same scene, seed, planner, goal and configuration).
+    `robot_config` sets the sim robot (default: front camera only, 640 x 480).
     """
     from curiousbot.robots.sim import SIM_COMPONENTS
     from curiousbot.sim.ground_truth import ground_truth
@@ -103,7 +108,7 @@ def run_explore(
         "planner": config.planning.planner,
         "config": config_fingerprint(config),
     }
-    with sim_session(scene, config, seed=seed) as session:
+    with sim_session(scene, config, seed=seed, robot_config=robot_config) as session:
         robot, world = session.robot, session.world
         windows: list[SkillWindow] = []
         skills = {

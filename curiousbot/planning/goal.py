@@ -34,7 +34,10 @@ from curiousbot.planning.base import (
 
 HIDING = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
 
-_GOAL = re.compile(r"^\s*(?:collect|fetch|retrieve|find|get|bring)?\s*(?:the|a|an)?\s*(.+?)\s*$")
+_GOAL = re.compile(
+    r"^\s*(?:(?:collect|fetch|retrieve|find|get|bring)\s+)?(?:(?:the|a|an)\s+)?(.+?)\s*$",
+    re.IGNORECASE,
+)
 
 
 @dataclass(frozen=True)

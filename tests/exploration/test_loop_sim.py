@@ -1,0 +1,126 @@
+"""The closed loop in the simulator: a few fast seeds, the LLM path, kill and resume.
+
+These run the real pipeline (rendered pixels, the noisy sim detector, rgbd SLAM, the graph
+constructor, the skills through physics) at a low camera resolution; success is judged
+from the physics. The sweep over every scene and seed is `benchmarks/explore.py`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from curiousbot.components import BUILTIN
+from curiousbot.config import ExplorerConfig, with_overrides
+from curiousbot.eval.explore import run_explore
+from curiousbot.robots.sim import SIM_COMPONENTS, SimRobotConfig
+
+from .llm_responder import GraphReadingServer
+
+pytestmark = pytest.mark.sim
+
+SMALL = SimRobotConfig(width=320, height=240, hand_camera=False)
+
+
+def steps_of(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "steps.jsonl").read_text().splitlines()]
+
+
+def test_the_loop_opens_the_cabinet_and_finds_the_bottle(tmp_path: Path) -> None:
+    metrics = run_explore("cabinet_corner", tmp_path, seed=0, robot_config=SMALL)
+    assert metrics["success"], metrics["failure"]
+    assert metrics["furniture_contacts"] == 0
+    assert metrics["object_recovery"] >= 0.75
+    steps = steps_of(tmp_path)
+    assert any(s["plan"]["skill"] == "open" and s["result"]["success"] for s in steps)
+    graph = json.loads((tmp_path / "graph.json").read_text())
+    labels = {n["label"] for n in graph["nodes"]}
+    assert "bottle" in labels  # what the cabinet hid is in the graph
+    for name in ("graph.txt", "gt.json", "metrics.json", "report.html", "map.npz"):
+        assert (tmp_path / name).is_file(), name
+    assert (tmp_path / "images" / "step_1_before.png").is_file()
+
+
+def test_the_llm_planner_runs_in_the_loop(tmp_path: Path) -> None:
+    server = GraphReadingServer()
+    try:
+        config = with_overrides(
+            ExplorerConfig(),
+            {
+                "planning.llm.endpoint.base_url": server.base_url,
+                "planning.llm.endpoint.model": "graph-reader",
+                "planning.llm.endpoint.api_key": "sk-test",
+            },
+            BUILTIN | SIM_COMPONENTS,
+        )
+        metrics = run_explore(
+            "cabinet_corner",
+            tmp_path,
+            seed=0,
+            planner="llm",
+            max_steps=3,
+            config=config,
+            robot_config=SMALL,
+        )
+    finally:
+        server.close()
+    assert server.requests, "the planner never asked the endpoint"
+    prompt = json.dumps(server.requests[0])
+    assert "[obstruction]" in prompt  # the serialized graph went to the model
+    steps = steps_of(tmp_path)
+    assert steps and all(s["plan"]["planner"] == "llm" for s in steps)
+    assert metrics["success"], metrics["failure"]
+    assert "sk-test" not in (tmp_path / "run.json").read_text()
+
+
+SCRIPT = """
+import sys
+from pathlib import Path
+from curiousbot.sim.gl import configure_gl
+configure_gl()
+from curiousbot.eval.explore import run_explore
+from curiousbot.robots.sim import SimRobotConfig
+run_explore("cabinet_corner", Path(sys.argv[1]), seed=0,
+            robot_config=SimRobotConfig(width=320, height=240, hand_camera=False))
+"""
+
+
+def test_a_run_killed_mid_skill_resumes_and_succeeds(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    process = subprocess.Popen(
+        [sys.executable, "-c", SCRIPT, str(out)],
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    status = out / "status.json"
+    deadline = time.monotonic() + 300
+    killed_in = None
+    try:
+        while time.monotonic() < deadline and process.poll() is None:
+            try:
+                phase = json.loads(status.read_text())
+            except (OSError, ValueError):
+                phase = {}
+            if phase.get("phase") == "skill":
+                time.sleep(1.0)  # well inside the skill's motions
+                killed_in = phase
+                break
+            time.sleep(0.05)
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    assert killed_in is not None, "the run never reached a skill"
+    assert (out / "checkpoint" / "state.pkl").is_file()
+    metrics = run_explore("cabinet_corner", out, seed=0, resume=True, robot_config=SMALL)
+    assert metrics["success"], metrics["failure"]
+    indices = [s["index"] for s in steps_of(out)]
+    assert indices == list(range(1, len(indices) + 1))  # no step lost or run twice
+    assert metrics["steps"] == len(indices)
