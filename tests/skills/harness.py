@@ -124,14 +124,14 @@ def skill_bench(
     width: int = 640,
     height: int = 480,
     survey: SurveyConfig | None = None,
-    navigator: str = "path",
+    navigator: str = "direct",
     routed: bool | None = None,
 ) -> Iterator[SkillBench]:
     """Build the scene, let the robot look around, and yield a bench with a context.
 
-    `navigator`: "path" (default) plans around what the map and the graph know
-    (`curiousbot.skills.navigation.PathNavigator`, what the exploration loop uses);
-    "direct" drives straight to goals. `routed=False` is the old spelling of "direct".
+    `navigator`: "direct" (default) drives straight to goals; "path" plans around what
+    the map and the graph know (`curiousbot.skills.navigation.PathNavigator`, what the
+    exploration loop uses). `routed` is accepted for older benches and ignored.
     """
     from curiousbot.robots.sim import SIM_COMPONENTS, SimRobotConfig
     from curiousbot.sim.scene import load_scene

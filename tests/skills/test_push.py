@@ -122,7 +122,7 @@ def test_obstacles_leave_out_the_target_its_parts_and_what_stands_on_it() -> Non
     )
     from curiousbot.graph.node import ObjectNode
 
-    graph.add_node(ObjectNode(3, "cup", box_points((1, 1), 0.0, (0.08, 0.08, 0.1))), 1, "on")
+    graph.add_node(ObjectNode(3, "cup", points=box_points((1, 1), 0.0, (0.08, 0.08, 0.1))), 1, "on")
     ids = [o.node_id for o in obstacles_of(graph, ignore=(1,))]
     assert ids == [2]
 
