@@ -139,7 +139,7 @@ def pull_door(
     opened = 0.0  # since this pull began
     commanded = 0.0
     stalls = assisted = 0
-    wrapped = False
+    wrapped = base_stuck = False
     note = ""
     result = MotionResult(False, "not moved")
     for _ in range(cfg.max_steps):
@@ -156,7 +156,7 @@ def pull_door(
         orbit = SE2Pose.from_matrix(rotate_about_axis_z(here.matrix(), hinge_xy, sign * step))
         hits_body = _leaf_hits_body(run, here, leaf)
         arm_clean = not hits_body and not _wraps(run, here, leaf, hand_next)
-        base_ok = run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
+        base_ok = not base_stuck and run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
         # Preference: the arm while it stays clean, else the base, else the arm all the
         # same (let go later round the free edge), never the leaf into the body.
         plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []
@@ -175,6 +175,8 @@ def pull_door(
             else:
                 result = run.move_base(orbit)
                 assisted += 1
+                # Stopped by something the graph does not hold (a wall): no more of that.
+                base_stuck = not result.success
                 break
         commanded += step
         after = run.hand()
