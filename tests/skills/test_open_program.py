@@ -91,6 +91,7 @@ class FakeRobot:
     grasp_depth_window_m: tuple[float, float] = (-0.006, 0.02)  # TCP past the bar centre
     never_holds: bool = False
     reach_m: float = 1.3
+    wall_y: float | None = None  # a wall the graph does not know: the base cannot pass it
     hand: np.ndarray = field(default_factory=lambda: np.eye(4))
     holding: bool = False
     stowed: bool = True
@@ -138,6 +139,9 @@ class FakeRobot:
 
     # motions
     def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+        if self.wall_y is not None and goal.y + 0.33 > self.wall_y:
+            self.log.append("move_base")
+            return MotionResult(False, f"timeout after {timeout_s:.1f} s", 0.1, timeout_s)
         moved = goal.matrix() @ np.linalg.inv(self.base.matrix())
         self.base = goal
         self.log.append("move_base")
@@ -514,3 +518,16 @@ def test_a_named_handle_that_jumps_to_a_sibling_during_the_looks_is_kept_where_i
     result = OpenSkill().run(context, 22)
     assert result.success, result.message
     assert drawer.out_m == pytest.approx(0.3, abs=0.01)
+
+
+def test_a_base_stopped_by_a_wall_hands_the_turn_back_to_the_arm() -> None:
+    """The graph has no walls: the base's first move round the hinge is stopped, and the
+    arm turns the door the rest of the way."""
+    graph, bar = door_graph()
+    door = FakeDoor(np.array([3.01, 1.8]), bar)
+    robot = FakeRobot(START, door, wall_y=1.85)
+    result = OpenSkill().run(_context(robot, graph), 12)
+    assert result.success, result.message
+    assert door.angle >= 0.9
+    assert result.measures["arm_wrapped"] == 1.0
+    _check_safe(robot)
