@@ -112,9 +112,11 @@ class OpenSkill:
         normal = (
             plane_guess.normal if plane_guess is not None else self._towards_robot(context, aim)
         )
-        view = self._view_pose(aim, normal)
-        moved = run.go_to(view)
-        if not self._near(context, view, moved):
+        for view in self._view_poses(aim, normal):
+            moved = run.go_to(view)
+            if self._near(context, view, moved):
+                break
+        else:
             message = f"cannot reach a view of {node_id!r}: {moved.message}"
             return self._fail(run, FailureReason.UNREACHABLE, message)
         centres = {key: self._centre(context, i) for key, i in self._part_items(parts)}
@@ -267,15 +269,18 @@ class OpenSkill:
             plane = fit_front_plane(near, viewpoint, min_points=cfg.min_panel_points)
         return plane
 
-    def _view_pose(self, aim: NDArray[np.float64], normal: NDArray[np.float64]) -> SE2Pose:
-        """A base pose facing `aim` along -normal, far enough that the camera sees it whole
-        (also its height: the camera cannot tilt up)."""
+    def _view_poses(self, aim: NDArray[np.float64], normal: NDArray[np.float64]) -> list[SE2Pose]:
+        """Base poses facing `aim` along -normal: far enough that the camera sees it whole
+        (the camera cannot tilt up: a high handle wants distance), then, should that one be
+        out of the room or blocked, the nearest view."""
         cfg = self.config
         above = max(0.0, float(aim[2]) + 0.1 - cfg.camera_height_m)
-        camera_m = max(cfg.view_camera_distance_m, above / math.tan(cfg.camera_up_view_rad))
-        base_m = camera_m + cfg.camera_ahead_m
-        xy = aim[:2] + base_m * normal[:2]
-        return SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-normal[1], -normal[0]))
+        wanted = max(cfg.view_camera_distance_m, above / math.tan(cfg.camera_up_view_rad))
+        poses = []
+        for camera_m in dict.fromkeys((wanted, cfg.view_camera_distance_m)):
+            xy = aim[:2] + (camera_m + cfg.camera_ahead_m) * normal[:2]
+            poses.append(SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-normal[1], -normal[0])))
+        return poses
 
     def _near(self, context: SkillContext, goal: SE2Pose, result: MotionResult) -> bool:
         if result.success:

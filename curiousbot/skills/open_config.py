@@ -61,6 +61,7 @@ class OpenConfig(BaseModel):
         (0.1, -0.15),
     )
     navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
+    walk_timeout_s: float = Field(30.0, gt=0.0)  # each walk the navigator makes
 
     # -- grasp
     grasp_depth_m: float = Field(0.012)  # TCP past the bar centre (fingers wrap the bar)

@@ -116,7 +116,8 @@ class OpenRun:
 
     def go_to(self, goal_world: SE2Pose) -> MotionResult:
         """Walk there through the navigator (path planned round what the map knows)."""
-        return self.timed(self.context.navigator.go_to(goal_world))
+        navigator = self.context.navigator
+        return self.timed(navigator.go_to(goal_world, timeout_s=self.config.walk_timeout_s))
 
     def open_gripper(self) -> None:
         self.context.robot.open_gripper()
