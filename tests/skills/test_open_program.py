@@ -249,7 +249,7 @@ def _bar_points(
 
 
 def door_graph(
-    handle_y: float = 1.26, hinge_y: float = 1.8, door_label: str = "door"
+    handle_y: float = 1.26, hinge_y: float = 1.8, door_label: str = "door", bar_z: float = 0.45
 ) -> tuple[ObjectGraph, np.ndarray]:
     """A cabinet door in the x = 3.0 plane seen from -x: the door spans y in [1.2, 1.8]
     (hinge at 1.8 by its points), the vertical bar 0.035 m out at y = `handle_y`."""
@@ -262,7 +262,7 @@ def door_graph(
     cabinet.merge_points(_plane_points(rng, (lo, hi), (0.0, 0.8), 3.4, 200))
     door = ObjectNode(11, door_label, points=_plane_points(rng, (lo, hi), (0.02, 0.78), 3.0, 1500))
     graph.add_node(door, parent=cabinet.id, relation=Relation.OF)
-    bar = np.array([2.965, handle_y, 0.45])
+    bar = np.array([2.965, handle_y, bar_z])
     handle = ObjectNode(12, "handle", points=_bar_points(rng, bar, UP, 0.14))
     graph.add_node(handle, parent=door.id, relation=Relation.OF)
     return graph, bar
@@ -531,3 +531,40 @@ def test_a_base_stopped_by_a_wall_hands_the_turn_back_to_the_arm() -> None:
     assert door.angle >= 0.9
     assert result.measures["arm_wrapped"] == 1.0
     _check_safe(robot)
+
+
+@pytest.mark.parametrize("kind", ["door", "drawer"])
+def test_approach_and_grasp_poses(kind: str) -> None:
+    """The stand faces the front from the configured standoff (a door's past the handle,
+    away from the hinge); the hand approaches into the panel, closes across the bar, its
+    x down for a vertical bar; a low vertical bar is approached tilted down."""
+    from curiousbot.skills.open_config import GraspVariant
+    from curiousbot.skills.open_run import OpenRun
+
+    graph, _ = door_graph(bar_z=0.25) if kind == "door" else drawer_graph()
+    handle_id = 12 if kind == "door" else 22
+    skill = OpenSkill()
+    context = _context(FakeRobot(START), graph)
+    parts = PartResolver(graph).resolve(handle_id)
+    assert parts is not None
+    geometry = skill._estimate(context, parts)
+    assert geometry is not None
+    stand = skill._grasp_stand(OpenRun(context, handle_id, skill.config), geometry)
+    assert abs(stand.yaw) < 0.05  # facing +x, into the front
+    handle = geometry.handle.centre
+    if kind == "door":  # 1.0 m out, 0.1 m past the handle away from the hinge (y = 1.8)
+        assert stand.x == pytest.approx(handle[0] - 1.0, abs=0.02)
+        assert stand.y == pytest.approx(handle[1] - 0.1, abs=0.02)
+    else:
+        assert stand.x == pytest.approx(handle[0] - 0.85, abs=0.02)
+        assert stand.y == pytest.approx(handle[1], abs=0.02)
+    pose = skill._grasp_pose(geometry, GraspVariant())
+    x, y, z = pose[:3, 0], pose[:3, 1], pose[:3, 2]
+    assert abs(float(y @ geometry.handle.axis)) < 1e-6  # closes across the bar
+    assert float(z @ np.array([1.0, 0.0, 0.0])) > math.cos(0.65)  # into the panel
+    if kind == "door":
+        assert float(x @ UP) < -0.75  # hand camera up
+        assert float(z @ UP) < -0.3  # a vertical bar at 0.25 m: tilted down
+    else:
+        assert abs(float(z @ UP)) < 1e-6  # a horizontal bar: never tilted
+    assert float((pose[:3, 3] - handle) @ z) == pytest.approx(skill.config.grasp_depth_m)
