@@ -45,6 +45,7 @@ from rich.table import Table
 
 import curiousbot.sim  # noqa: F401  (GL set-up before any renderer)
 from curiousbot import categories as cat
+from curiousbot.categories import SIMILAR_LABELS
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.relation import Relation
 from curiousbot.sim.ground_truth import reveals
@@ -172,14 +173,17 @@ def _target(bench: SkillBench, host: str, label: str, name: str) -> tuple[NodeId
 
 
 def _inside_attached(bench: SkillBench, hidden: tuple[str, ...]) -> str:
-    """How many of the host's hidden objects hang `inside` some node after the look."""
+    """How many of the host's hidden objects hang `inside` some node after the look (by a
+    node of their label, or one the detector confuses it with, within 25 cm)."""
     world = bench.world
     found = 0
     for name in hidden:
         obj = world.scene.object(name)
         xyz = world.body_pose(name)[:3, 3]
+        labels = {obj.category} | {b for a, b in SIMILAR_LABELS if a == obj.category}
+        labels |= {a for a, b in SIMILAR_LABELS if b == obj.category}
         for node in bench.graph.non_root_nodes():
-            if node.centroid is None or node.label != obj.category:
+            if node.centroid is None or node.label not in labels:
                 continue
             near = float(np.linalg.norm(node.centroid[:2] - xyz[:2])) < 0.25
             if near and any(r is Relation.INSIDE for _, r in bench.graph.parents(node.id)):
