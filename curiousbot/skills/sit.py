@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,7 +39,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, travel_time_s
+from curiousbot.skills.approach_pose import drive, plan_route, travel_time_s
 from curiousbot.skills.approach_shape import Footprint, footprint_of
 from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
@@ -67,7 +68,8 @@ class SitConfig(BaseModel):
     offsets: tuple[float, ...] = (0.0, -0.5, 0.5, -1.0, 1.0)  # along the side, x half
     max_views: int = Field(3, ge=1)
     enough_coverage: float = Field(0.9, gt=0.0, le=1.0)
-    min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage
+    min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
+    min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
     min_coverage: float = Field(0.3, ge=0.0)  # below this the skill reports failure
     min_points: int = Field(20, ge=3)
 
@@ -245,27 +247,43 @@ def candidate_views(
     return views
 
 
-def choose_views(views: list[View], here: SE2Pose, config: SitConfig) -> list[View]:
-    """The best view (coverage first, the walk second), then views that add coverage."""
+def choose_views(
+    views: list[View],
+    here: SE2Pose,
+    config: SitConfig,
+    reachable: Callable[[SE2Pose, SE2Pose], bool] | None = None,
+) -> list[View]:
+    """The best view (coverage first, the walk second, facing the centre unless off it
+    sees more), then views that add coverage: along the same side (reached sitting) by
+    `min_gain`, round the table (stand up, walk, sit again: about 15 s) by
+    `min_gain_round`, and only where `reachable(from, to)` says the robot can walk."""
     if not views:
         return []
 
-    def first_score(view: View) -> float:  # facing the centre unless off it sees more
+    def first_score(view: View) -> float:
         walk = travel_time_s(here, [view.base])
         return view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
 
     chosen = [max(views, key=first_score)]
     seen = chosen[0].sees.copy()
+    refused: set[int] = set()
     while len(chosen) < config.max_views and float(np.mean(seen)) < config.enough_coverage:
         last = chosen[-1]
 
         def gain(view: View, last: View = last, seen: BoolArray = seen) -> float:
             added = float(np.mean(view.sees & ~seen))
-            walk = travel_time_s(last.base, [view.base])
-            return added - (0.01 if view.side == last.side else 0.03) * walk
+            if view.side != last.side:
+                added -= config.min_gain_round - config.min_gain
+            return added - 0.01 * travel_time_s(last.base, [view.base])
 
-        best = max(views, key=gain)
-        if float(np.mean(best.sees & ~seen)) < config.min_gain:
+        ranked = sorted((v for v in views if id(v) not in refused), key=gain, reverse=True)
+        best = None
+        for view in ranked[:8]:
+            if view.side == last.side or reachable is None or reachable(last.base, view.base):
+                best = view
+                break
+            refused.add(id(view))
+        if best is None or gain(best) < config.min_gain:
             break
         chosen.append(best)
         seen |= best.sees
@@ -302,8 +320,13 @@ class SitProgram:
         ]
         space = Space(obstacles, context.space_map)
         samples = floor_samples(shape, cfg)
+        avoid = [shape.footprint, *(o.footprint for o in obstacles)]
+
+        def reachable(start: SE2Pose, goal: SE2Pose) -> bool:
+            return plan_route(start, goal, avoid, body, context.space_map) is not None
+
         views = choose_views(
-            candidate_views(shape, samples, space, obstacles, cfg, body), here, cfg
+            candidate_views(shape, samples, space, obstacles, cfg, body), here, cfg, reachable
         )
         seen = np.zeros(len(samples), dtype=bool)
         for view in views:
