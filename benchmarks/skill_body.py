@@ -114,27 +114,35 @@ def free_body_positions(bench: SkillBench) -> dict[str, np.ndarray]:
     return out
 
 
+def _inside_share(bench: SkillBench, host: str, points: np.ndarray) -> float:
+    """Share of `points` (world) inside the object's current box, grown by 5 cm."""
+    obj = bench.world.scene.object(host)
+    pose = bench.world.body_pose(host)
+    local = (points - pose[:3, 3]) @ pose[:3, :3]
+    half = np.array([obj.size_m[1], obj.size_m[0]]) / 2.0 + 0.05
+    inside = np.all(np.abs(local[:, :2]) <= half, axis=1) & (local[:, 2] < obj.size_m[2] + 0.05)
+    return float(np.mean(inside)) if len(points) else 0.0
+
+
 def _tracked(bench: SkillBench, host: str, node_id: NodeId) -> str:
     """After a push and the look that follows: "yes" if the pushed node is still in the
-    graph within 0.3 m of where the object went and no other node of its label is
-    nearer; else what went wrong."""
-    where = bench.world.body_pose(host)[:2, 3]
+    graph with most of its points on the object where it went (a partial view's centroid
+    can lie far from the object's centre) and no other node of its label holds more of
+    them; else what went wrong."""
     if node_id not in bench.graph:
         return "lost"
     node = bench.graph.node(node_id)
-    if node.centroid is None:
+    if len(node.points) == 0:
         return "no points"
-    off = float(np.linalg.norm(node.centroid[:2] - where))
+    share = _inside_share(bench, host, node.points)
     others = [
-        n
+        n.id
         for n in bench.nodes(node.label)
-        if n.id != node_id
-        and n.centroid is not None
-        and float(np.linalg.norm(n.centroid[:2] - where)) < off
+        if n.id != node_id and len(n.points) and _inside_share(bench, host, n.points) > 0.5
     ]
     if others:
-        return f"dup {others[0].id}"
-    return "yes" if off < 0.3 else f"stale {off:.2f} m"
+        return f"dup {others[0]}"
+    return "yes" if share >= 0.7 else f"stale {share:.0%}"
 
 
 def _seen(bench: SkillBench, hidden: tuple[str, ...]) -> str:

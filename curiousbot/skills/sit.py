@@ -57,7 +57,8 @@ class SitConfig(BaseModel):
     body: RobotBody = RobotBody()
     see_within_m: float = Field(1.9, gt=0.0)  # camera to a floor point it should show
     facing_rad: float = Field(0.5, gt=0.0)  # ... at most this far off the optical axis
-    show_height_m: float = Field(0.03, ge=0.0)  # this much of an object must show
+    show_height_m: float = Field(0.04, ge=0.0)  # this much of an object must show
+    looks_per_view: int = Field(2, ge=1)
     steepest_rad: float = Field(0.9, gt=0.0)  # below the horizon the camera still sees
     top_thickness_m: float = Field(0.04, ge=0.0)  # underside of a top without an apron
     leg_zone_m: float = Field(0.15, ge=0.0)  # side points this near a corner are legs
@@ -398,7 +399,8 @@ class SitProgram:
                     elapsed += self._walk(
                         context, view.base, plan.shape.footprint, node_id
                     ).duration_s
-            context.look()
+            for _ in range(cfg.looks_per_view):  # a small object seen low down is a sliver
+                context.look()  # of pixels: a second frame is a second chance for it
             looks += 1
             seen |= view.sees
             previous = view
