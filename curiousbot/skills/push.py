@@ -75,7 +75,8 @@ class PushConfig(BaseModel):
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
     # side faces the object), half its width across, each with a margin.
     hand_half_m: tuple[float, float] = (0.05, 0.11)
-    front_gap_m: float = Field(0.12, gt=0.0)  # body front to the object's near face
+    front_gap_m: float = Field(0.06, gt=0.0)  # body front to the object's near face
+    shallow_weight: float = Field(10.0, ge=0.0)  # per metre the hand falls short of middle
     reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base centre
     arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
     min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
@@ -160,6 +161,22 @@ def sweep_geometry(
     base_xy = gripper - heading * ahead + direction * offset_m
     base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
     return base, gripper
+
+
+def sweep_depth(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    config: PushConfig,
+    offset_m: float = 0.0,
+) -> float:
+    """How far past the middle of the trailing face the hand reaches (m; negative: it
+    presses short of the middle, the arm cannot reach further)."""
+    heading = sweep_heading(direction, sight)
+    body = config.body
+    reach = math.sqrt(max(config.reach_m**2 - offset_m**2, 0.0))
+    wanted = body.front_m + config.front_gap_m + footprint.half_along(heading)
+    return min(wanted, reach) - wanted
 
 
 def candidate_directions(
@@ -258,7 +275,9 @@ def plan_push(
                 # known to be taken (a narrow gap between two cartons is mostly unseen).
                 seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
                 blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
-                extra = 3.0 * stand.unknown + 0.5 * offset
+                # A hand short of the face's middle pushes off centre: the object turns.
+                shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
+                extra = 3.0 * stand.unknown + 0.5 * offset + config.shallow_weight * shallow
                 options.append(
                     (blocked > 0.02, blocked + 0.1 * extra, start, blocked, extra, offset)
                 )
