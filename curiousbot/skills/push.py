@@ -612,6 +612,7 @@ class PushProgram:
         total += total_arm
         if reached is None:
             total += robot.stow_arm().duration_s
+            robot.open_gripper()
             return _Stroke(False, 0.0, total, "the gripper cannot reach beside the object")
         extra_gap = float((gripper - slot) @ direction)  # the hand went in further out
         here = context.base_pose_world()
@@ -623,12 +624,17 @@ class PushProgram:
         now = context.base_pose_world()
         travelled = float((np.array([now.x - here.x, now.y - here.y])) @ direction)
         pushed = travelled - cfg.slot_gap_m - extra_gap
-        # Let go: off the face, then fold the arm.
+        # Let go: off the face, hand up (folding from down there sweeps the object along),
+        # fold the arm, open the fingers.
         release = np.array([now.x, now.y]) - direction * 0.05
         total += self._move(
             context, SE2Pose(float(release[0]), float(release[1]), now.yaw), 2.0
         ).duration_s
+        hand = context.to_world(robot.gripper_pose())
+        hand[2, 3] = min(hand[2, 3] + 0.3, cfg.max_pre_height_m)
+        total += robot.move_arm(context.to_odom(hand)).duration_s
         total += robot.stow_arm().duration_s
+        robot.open_gripper()
         return _Stroke(motion.success, max(0.0, pushed), total, motion.message)
 
     def _hand_into_slot(
