@@ -102,7 +102,7 @@ class TokenInterceptor(grpc.ServerInterceptor):
         if handler_call_details.method in OPEN_METHODS:
             return continuation(handler_call_details)
         for key, value in handler_call_details.invocation_metadata or ():
-            if key == "authorization" and isinstance(value, str) and value.startswith("Bearer "):
-                if self._auth.valid(value.removeprefix("Bearer ")):
-                    return continuation(handler_call_details)
+            token = value.removeprefix("Bearer ") if isinstance(value, str) else ""
+            if key == "authorization" and value != token and self._auth.valid(token):
+                return continuation(handler_call_details)
         return self._refusal
