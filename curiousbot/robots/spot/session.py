@@ -24,8 +24,8 @@ from bosdyn.client.estop import EstopClient
 from bosdyn.client.image import ImageClient
 from bosdyn.client.lease import LeaseClient, LeaseKeepAlive
 from bosdyn.client.robot import Robot as BosdynRobot
-from bosdyn.client.robot_id import RobotIdClient
 from bosdyn.client.robot_command import RobotCommandBuilder, RobotCommandClient
+from bosdyn.client.robot_id import RobotIdClient
 from bosdyn.client.robot_state import RobotStateClient
 
 from curiousbot.robots.spot.config import SpotConfig

@@ -28,5 +28,6 @@ class EmulatorConfig(BaseModel):
     power_on_s: float = Field(0.2, ge=0.0)  # wall time a power-on takes
     lease_stale_s: float = Field(5.0, gt=0.0)  # unretained lease may be acquired after this
     image_jpeg_quality: int = Field(90, ge=1, le=100)  # when JPEG is asked without a quality
+    arm: bool = True  # False: a Spot without an arm (no manipulator state, no hand camera)
     segmentation_sources: bool = True  # extra image sources with the sim's segmentation
     max_workers: int = Field(8, ge=2)  # gRPC server threads

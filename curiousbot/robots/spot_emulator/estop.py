@@ -30,6 +30,8 @@ log = logging.getLogger(__name__)
 
 NONE = estop_pb2.ESTOP_LEVEL_NONE
 CUT = estop_pb2.ESTOP_LEVEL_CUT
+# Higher is more severe (the enum's numbers run the other way: NONE is 4, CUT is 1).
+SEVERITY = {NONE: 0, estop_pb2.ESTOP_LEVEL_SETTLE_THEN_CUT: 1, CUT: 2}
 
 
 def expected_response(challenge: int) -> int:
@@ -96,14 +98,18 @@ class EstopKeeper:
         with self._lock:
             if target_id != self._config_id:
                 return status.STATUS_CONFIG_MISMATCH, new
+            # The slot: the target's unique id if it names one, else the first of its role.
             slot = self._endpoints.get(target.unique_id)
+            if slot is None and not target.unique_id:
+                slot = next(
+                    (e for e in self._endpoints.values() if e.proto.role == target.role), None
+                )
             if slot is None or slot.proto.role != target.role:
                 return status.STATUS_ENDPOINT_MISMATCH, new
             proto = estop_pb2.EstopEndpoint()
             proto.CopyFrom(new)
-            proto.unique_id = uuid.uuid4().hex
+            proto.unique_id = slot.proto.unique_id
             proto.role = slot.proto.role
-            del self._endpoints[target.unique_id]
             self._endpoints[proto.unique_id] = _Endpoint(
                 proto, registered=True, last_check_in_s=time.monotonic()
             )
@@ -178,7 +184,7 @@ class EstopKeeper:
         worst, reason = NONE, ""
         for slot in self._endpoints.values():
             level = self._effective_level(slot, now)
-            if level > worst:
+            if SEVERITY.get(level, SEVERITY[CUT]) > SEVERITY.get(worst, SEVERITY[CUT]):
                 worst = level
                 name = slot.proto.name or slot.proto.role or slot.proto.unique_id
                 if not slot.registered:

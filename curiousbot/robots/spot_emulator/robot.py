@@ -47,8 +47,11 @@ class Power(enum.Enum):
 class EmulatedSpot:
     """Power, E-stop, lease and command state around the sim worker; thread-safe."""
 
-    def __init__(self, worker: SimWorker, lease_stale_s: float, power_on_s: float) -> None:
+    def __init__(
+        self, worker: SimWorker, lease_stale_s: float, power_on_s: float, has_arm: bool = True
+    ) -> None:
         self.worker = worker
+        self.has_arm = has_arm
         self.lease = LeaseKeeper(lease_stale_s)
         self.estop = EstopKeeper(on_engaged=self._estop_engaged)
         self._power_on_s = power_on_s
@@ -199,6 +202,10 @@ class EmulatedSpot:
                 request.mobility_command, snapshot.odom_T_body, now_s
             )
             planned.append((MOBILITY, kind, MotionJob(MOBILITY, run, end_s)))
+        if not self.has_arm and (
+            request.HasField("arm_command") or request.HasField("gripper_command")
+        ):
+            raise CommandRejected(RESPONSE.STATUS_UNSUPPORTED, "this robot has no arm")
         if request.HasField("arm_command"):
             kind, run = commands.arm_job(request.arm_command, snapshot.odom_T_body)
             stows = commands.stows(request.arm_command)

@@ -101,7 +101,9 @@ class SpotEmulator:
 
     def start(self) -> SpotEmulator:
         self._worker.start()
-        spot = EmulatedSpot(self._worker, self.config.lease_stale_s, self.config.power_on_s)
+        spot = EmulatedSpot(
+            self._worker, self.config.lease_stale_s, self.config.power_on_s, self.config.arm
+        )
         self.spot = spot
         authenticator = Authenticator(self.config.username, self.config.password)
         server = grpc.server(
@@ -115,6 +117,8 @@ class SpotEmulator:
             ],
         )
         cameras = self._worker.call(lambda robot: robot.cameras())
+        if not self.config.arm:
+            cameras = [c for c in cameras if c != "hand"]
         robot_config = self.config.robot
         add = [
             (auth_service_pb2_grpc.add_AuthServiceServicer_to_server, AuthServicer(authenticator)),

@@ -94,6 +94,8 @@ def robot_state(spot: EmulatedSpot, snapshot: SimSnapshot) -> robot_state_pb2.Ro
     kinematic.velocity_of_body_in_odom.angular.z = wz
     kinematic.velocity_of_body_in_vision.CopyFrom(kinematic.velocity_of_body_in_odom)
 
+    if not spot.has_arm:
+        return _behavior(state, spot, power, snapshot)
     manipulator = state.manipulator_state
     manipulator.gripper_open_percentage = 100.0 * snapshot.gripper_width_m / (2 * FINGER_MAX_M)
     manipulator.is_gripper_holding_item = spot.holding()
@@ -101,7 +103,12 @@ def robot_state(spot: EmulatedSpot, snapshot: SimSnapshot) -> robot_state_pb2.Ro
         MANIPULATOR.STOWSTATE_STOWED if spot.stowed() else MANIPULATOR.STOWSTATE_DEPLOYED
     )
     manipulator.carry_state = MANIPULATOR.CARRY_STATE_CARRIABLE_AND_STOWABLE
+    return _behavior(state, spot, power, snapshot)
 
+
+def _behavior(
+    state: robot_state_pb2.RobotState, spot: EmulatedSpot, power: Power, snapshot: SimSnapshot
+) -> robot_state_pb2.RobotState:
     sitting = snapshot.body_height_m < -SIT_DROP_M / 2.0
     if power is not Power.ON:
         state.behavior_state.state = BEHAVIOR.STATE_NOT_READY
