@@ -38,6 +38,7 @@ from curiousbot.robots.spot.errors import (
 )
 
 log = logging.getLogger(__name__)
+POLL_HZ = 10.0  # feedback polling of the SDK's blocking helpers (their default is 1 Hz)
 
 
 class SpotSession:
@@ -121,10 +122,10 @@ class SpotSession:
                 self.lease_client, must_acquire=False, return_at_exit=True
             )
             step = "powering on the motors"
-            robot.power_on(timeout_sec=config.power_timeout_s)
+            robot.power_on(timeout_sec=config.power_timeout_s, update_frequency=POLL_HZ)
             step = "standing up"
             bosdyn.client.robot_command.blocking_stand(
-                self.command_client, timeout_sec=config.body_timeout_s
+                self.command_client, timeout_sec=config.body_timeout_s, update_frequency=POLL_HZ
             )
         except SpotError:
             raise
@@ -191,12 +192,18 @@ class SpotSession:
     def _sit(self) -> None:
         if self._holding_lease() and self.robot.is_powered_on(timeout=self.config.rpc_timeout_s):
             bosdyn.client.robot_command.blocking_sit(
-                self.command_client, timeout_sec=self.config.body_timeout_s
+                self.command_client,
+                timeout_sec=self.config.body_timeout_s,
+                update_frequency=POLL_HZ,
             )
 
     def _power_off(self) -> None:
         if self._holding_lease() and self.robot.is_powered_on(timeout=self.config.rpc_timeout_s):
-            self.robot.power_off(cut_immediately=False, timeout_sec=self.config.power_timeout_s)
+            self.robot.power_off(
+                cut_immediately=False,
+                timeout_sec=self.config.power_timeout_s,
+                update_frequency=POLL_HZ,
+            )
 
     def _return_lease(self) -> None:
         if self._keepalive is not None:
