@@ -300,3 +300,44 @@ def survey(
     typer.echo((out / "graph.txt").read_text(encoding="utf-8"), nl=False)
     _dump(metrics)
     typer.echo(f"Wrote {out}/graph.json, graph.txt, gt.json, plan.json, metrics.json, views")
+
+
+@app.command("spot-emulator")
+def spot_emulator(
+    port: Annotated[int, typer.Option("--port", min=0, max=65535, help="TCP port (0: any).")],
+    ca_file: Annotated[
+        Path, typer.Option("--ca-file", help="Where to write the CA certificate once ready.")
+    ],
+    username: Annotated[str, typer.Option("--username", help="The one accepted username.")],
+    password: Annotated[
+        str, typer.Option("--password", envvar="CURIOUSBOT_EMULATOR_PASSWORD", help="Its password.")
+    ],
+    scene: Annotated[str, typer.Option("--scene", help="Built-in scene or scene YAML.")] = (
+        "household"
+    ),
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the scene.")] = 0,
+    width: Annotated[int, typer.Option("--width", min=16, max=1920)] = 640,
+    height: Annotated[int, typer.Option("--height", min=16, max=1080)] = 480,
+    max_speed: Annotated[
+        float | None, typer.Option("--max-speed", help="Sim seconds per wall second (cap).")
+    ] = None,
+    noise: Annotated[bool, typer.Option("--noise/--no-noise", help="Depth noise, drift.")] = True,
+) -> None:
+    """Serve a Spot that the stock bosdyn-client can drive, on 127.0.0.1, backed by the sim."""
+    from curiousbot.robots.spot_emulator.command import run_emulator
+
+    run_or_exit(
+        lambda: run_emulator(
+            scene=scene,
+            seed=seed,
+            port=port,
+            ca_file=ca_file,
+            username=username,
+            password=password,
+            width=width,
+            height=height,
+            max_speed=max_speed,
+            noise=noise,
+            say=lambda line: err_console.print(line, highlight=False, soft_wrap=True),
+        )
+    )

@@ -10,10 +10,13 @@ OpenCV axes curiousbot uses (x right, y down, z forward).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from bosdyn.api import geometry_pb2
 from bosdyn.client import math_helpers
 from bosdyn.client.frame_helpers import get_a_tform_b
+from numpy.typing import NDArray
 
 from curiousbot.errors import RobotError
 from curiousbot.robots.base import Matrix4
@@ -35,7 +38,7 @@ def matrix_from_proto(pose: geometry_pb2.SE3Pose) -> Matrix4:
     return np.asarray(math_helpers.SE3Pose.from_proto(pose).to_matrix(), dtype=np.float64)
 
 
-def proto_from_matrix(pose: Matrix4) -> geometry_pb2.SE3Pose:
+def proto_from_matrix(pose: NDArray[np.floating[Any]]) -> geometry_pb2.SE3Pose:
     """An `SE3Pose` message from a 4x4 rigid transform."""
     return math_helpers.SE3Pose.from_matrix(np.asarray(pose, dtype=np.float64)).to_proto()
 

@@ -86,7 +86,9 @@ def _pinhole(intrinsics: CameraIntrinsics, source: image_pb2.ImageSource) -> Non
     model.principal_point.x, model.principal_point.y = intrinsics.cx, intrinsics.cy
 
 
-def _encode_color(rgb: np.ndarray, request: image_pb2.ImageRequest, quality: int) -> IMAGE:
+def _encode_color(
+    rgb: np.ndarray, request: image_pb2.ImageRequest, quality: int
+) -> image_pb2.Image:
     image = IMAGE(rows=rgb.shape[0], cols=rgb.shape[1], pixel_format=IMAGE.PIXEL_FORMAT_RGB_U8)
     if request.image_format == IMAGE.FORMAT_RAW:
         image.format = IMAGE.FORMAT_RAW
@@ -100,7 +102,7 @@ def _encode_color(rgb: np.ndarray, request: image_pb2.ImageRequest, quality: int
     return image
 
 
-def _encode_u16(values: np.ndarray, pixel_format: int) -> IMAGE:
+def _encode_u16(values: np.ndarray, pixel_format: int) -> image_pb2.Image:
     image = IMAGE(rows=values.shape[0], cols=values.shape[1], format=IMAGE.FORMAT_RAW)
     image.pixel_format = pixel_format
     image.data = np.ascontiguousarray(values.astype("<u2")).tobytes()

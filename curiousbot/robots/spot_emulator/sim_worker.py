@@ -204,6 +204,7 @@ class SimWorker:
 
             def world_factory(*args: Any, **kwargs: Any) -> SimWorld:
                 world = _HookedWorld.from_scene(*args, **kwargs)
+                assert isinstance(world, _HookedWorld)
                 self._world = world
                 return world
 

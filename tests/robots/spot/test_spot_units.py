@@ -61,9 +61,12 @@ def test_decoding_refuses_what_it_cannot_read():
     from curiousbot.robots.spot.images import decode_depth_m, decode_rgb, intrinsics_of
 
     short = image_pb2.Image(
-        rows=2, cols=2, format=image_pb2.Image.FORMAT_RAW,
-        pixel_format=image_pb2.Image.PIXEL_FORMAT_RGB_U8, data=b"\x00" * 5,
-    )  # fmt: skip
+        rows=2,
+        cols=2,
+        format=image_pb2.Image.FORMAT_RAW,
+        pixel_format=image_pb2.Image.PIXEL_FORMAT_RGB_U8,
+        data=b"\x00" * 5,
+    )
     with pytest.raises(RobotError, match="expected 12"):
         decode_rgb(short)
     with pytest.raises(RobotError, match="PIXEL_FORMAT_DEPTH_U16"):
