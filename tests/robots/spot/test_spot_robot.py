@@ -193,3 +193,16 @@ def test_a_realsense_camera_without_pyrealsense2_is_a_clear_error(emulator):
         pytest.raises(MissingDependencyError, match="pip install pyrealsense2"),
     ):
         robot.observe("front")
+
+
+def test_emulator_frames_carry_the_sims_segmentation_for_the_sim_detector(emulator):
+    from curiousbot.perception import SimDetector, SimDetectorConfig
+    from curiousbot.robots.spot_emulator.truth import connect_to_emulator
+
+    with connect_to_emulator(emulator.port, emulator.ca_file, USERNAME, PASSWORD) as robot:
+        frame = robot.observe("front")
+        sim = emulator.spot.worker.call(lambda sim_robot: sim_robot.observe("front"))
+    np.testing.assert_array_equal(frame.segmentation, sim.segmentation)
+    assert frame.segment_labels == sim.segment_labels
+    labels = {d.label for d in SimDetector(SimDetectorConfig(noise=False)).detect(frame.rgb, frame)}
+    assert "toy" in labels
