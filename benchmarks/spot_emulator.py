@@ -99,7 +99,7 @@ def survey(robot, scene_name: str, seed: int) -> dict[str, float]:
         "object_recovery": comparison.object_recovery,
         "ged": float(comparison.ged),
         "nodes": float(len(explorer.graph) - 1),
-        "next": f"{step.to_dict()}",
+        "next": f"{step.skill} {step.node_id}",
     }
 
 
@@ -163,8 +163,8 @@ def main() -> None:
         rows.append(
             (
                 f"{name} ({args.scene}, 5 views)",
-                f"{result['wall_s']:.1f} s, OR {result['object_recovery']:.3f}, GED {result['ged']:.0f}, "
-                f"{result['nodes']:.0f} nodes, next {result['next']}",
+                f"{result['wall_s']:.1f} s, OR {result['object_recovery']:.3f}, "
+                f"GED {result['ged']:.0f}, {result['nodes']:.0f} nodes, next {result['next']}",
             )
         )
     width = max(len(r[0]) for r in rows)
