@@ -14,6 +14,7 @@ the robot, sits it down, powers it off and returns the lease.
 
 from __future__ import annotations
 
+import atexit
 import logging
 import math
 import signal
@@ -88,10 +89,12 @@ class SpotRobot:
         self.extra_sources = dict(extra_sources or {})
         self._realsense: dict[str, RealSenseCamera] = {}
         self._previous_sigterm: Any = None
+        atexit.register(self.close)  # the last exit path: an interpreter that ends without `with`
 
     # -- life cycle ------------------------------------------------------------------------
     def close(self) -> None:
         """Stop, sit, power off, return the lease (idempotent). Ctrl-C waits for it."""
+        atexit.unregister(self.close)
         if self.session.closed:
             return
         main = threading.current_thread() is threading.main_thread()

@@ -114,6 +114,8 @@ class SpotSession:
                     f"{self.address} reports no arm (no manipulator_state); curiousbot needs "
                     "Spot with the arm"
                 )
+            step = "listing the image sources"
+            self.check_cameras()
             step = "checking the E-stop"
             self.check_estop()
             step = "acquiring the body lease"
@@ -132,6 +134,25 @@ class SpotSession:
         except Exception as exc:
             raise translate(exc, step) from None
         log.info("connected to Spot at %s: lease held, motors on, standing", self.address)
+
+    def check_cameras(self) -> None:
+        """`SpotError` listing the robot's sources if a configured camera source is missing."""
+        wanted = {
+            name
+            for camera in self.config.cameras.values()
+            if camera.source == "image_service"
+            for name in (camera.color_source, camera.depth_source)
+        }
+        if not wanted:
+            return
+        sources = self.image_client.list_image_sources(timeout=self.config.rpc_timeout_s)
+        available = sorted(source.name for source in sources)
+        missing = sorted(wanted - set(available))
+        if missing:
+            raise SpotError(
+                f"{self.address} has no image source {', '.join(missing)}; it has: "
+                f"{', '.join(available)} (set SpotConfig.cameras, see docs/spot.md)"
+            )
 
     def check_estop(self) -> None:
         """`SpotEstopError` naming the engaged endpoint, if the E-stop stops the robot."""

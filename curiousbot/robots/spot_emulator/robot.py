@@ -248,18 +248,6 @@ class EmulatedSpot:
             record = self._commands.get(command_id)
         return None if record is None else commands.feedback(record)
 
-    def wait(self, command_id: int, timeout_s: float) -> bool:
-        """Block until every part of a command has ended (tests and shutdown)."""
-        with self._lock:
-            record = self._commands.get(command_id)
-        if record is None:
-            return False
-        deadline = time.monotonic() + timeout_s
-        for part in record.parts:
-            if not part.job.finished.wait(max(0.0, deadline - time.monotonic())):
-                return False
-        return True
-
     # -- state the robot-state service reports -----------------------------------------
     def holding(self) -> bool:
         with self._lock:

@@ -261,3 +261,29 @@ def test_an_engaged_estop_refuses_power_and_cuts_it(emulator):
         endpoint.deregister()
         leases.return_lease(lease)
     assert not robot.is_estopped()
+
+
+def test_an_estop_endpoint_that_stops_checking_in_cuts_the_motors(emulator):
+    from bosdyn.client.estop import EstopClient, EstopEndpoint
+    from bosdyn.client.lease import LeaseClient
+
+    robot = _ready(sdk_robot(emulator))
+    endpoint = EstopEndpoint(
+        robot.ensure_client(EstopClient.default_service_name), "silent", estop_timeout=2.0
+    )
+    endpoint.force_simple_setup()
+    endpoint.allow()
+    leases = robot.ensure_client(LeaseClient.default_service_name)
+    lease = leases.acquire()
+    try:
+        robot.power_on(timeout_sec=5, update_frequency=20)
+        deadline = time.monotonic() + 10
+        while robot.is_powered_on() and time.monotonic() < deadline:
+            time.sleep(0.1)  # no check-ins: the endpoint times out
+        assert not robot.is_powered_on()
+        status = robot.ensure_client(EstopClient.default_service_name).get_status()
+        assert "stopped checking in" in status.stop_level_details
+    finally:
+        endpoint.allow()
+        endpoint.deregister()
+        leases.return_lease(lease)

@@ -206,3 +206,14 @@ def test_emulator_frames_carry_the_sims_segmentation_for_the_sim_detector(emulat
     assert frame.segment_labels == sim.segment_labels
     labels = {d.label for d in SimDetector(SimDetectorConfig(noise=False)).detect(frame.rgb, frame)}
     assert "toy" in labels
+
+
+def test_a_camera_source_the_robot_lacks_is_named_at_connect(emulator):
+    from curiousbot.robots.spot import SpotCamera, SpotConfig, SpotError
+
+    config = SpotConfig(
+        cameras={"front": SpotCamera(color_source="frontleft_fisheye_image", depth_source="x")}
+    )
+    with pytest.raises(SpotError, match="no image source frontleft_fisheye_image, x; it has"):
+        _connect(emulator, config=config)
+    assert emulator.spot.lease.holder() == ""
