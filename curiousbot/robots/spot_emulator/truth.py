@@ -11,6 +11,7 @@ simulated detector can run on frames that came over gRPC. Everything else in the
 from __future__ import annotations
 
 import dataclasses
+import importlib
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -43,12 +44,15 @@ def attach_segmentation(frame: Frame, extras: Mapping[str, image_pb2.ImageRespon
     ids = decode_u16(response.shot.image).astype(np.int32) - 1
     if ids.shape != frame.depth_m.shape:
         raise RobotError(f"segmentation {ids.shape} does not match the frame {frame.depth_m.shape}")
+    labels = segment_labels(response.source)
     names = {f.name for f in dataclasses.fields(frame)}
+    if "truth" in names:  # the sim backend's `SimTruth` on `Frame.truth`
+        sim_truth = importlib.import_module("curiousbot.robots.sim.truth")
+        truth = sim_truth.SimTruth(segmentation=ids, segment_labels=labels)
+        return dataclasses.replace(frame, truth=truth)  # type: ignore[call-arg]
     if "segmentation" not in names:
-        raise RobotError("this Frame has no segmentation field; update attach_segmentation")
-    return dataclasses.replace(
-        frame, segmentation=ids, segment_labels=segment_labels(response.source)
-    )
+        raise RobotError("this Frame has no place for segmentation; update attach_segmentation")
+    return dataclasses.replace(frame, segmentation=ids, segment_labels=labels)  # type: ignore[call-arg]
 
 
 def connect_to_emulator(
