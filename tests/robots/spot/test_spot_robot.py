@@ -195,6 +195,10 @@ def test_a_realsense_camera_without_pyrealsense2_is_a_clear_error(emulator):
         robot.observe("front")
 
 
+def _truth(frame):
+    return frame.truth if getattr(frame, "truth", None) is not None else frame
+
+
 def test_emulator_frames_carry_the_sims_segmentation_for_the_sim_detector(emulator):
     from curiousbot.perception import SimDetector, SimDetectorConfig
     from curiousbot.robots.spot_emulator.truth import connect_to_emulator
@@ -202,8 +206,9 @@ def test_emulator_frames_carry_the_sims_segmentation_for_the_sim_detector(emulat
     with connect_to_emulator(emulator.port, emulator.ca_file, USERNAME, PASSWORD) as robot:
         frame = robot.observe("front")
         sim = emulator.spot.worker.call(lambda sim_robot: sim_robot.observe("front"))
-    np.testing.assert_array_equal(frame.segmentation, sim.segmentation)
-    assert frame.segment_labels == sim.segment_labels
+    truth, sim_truth = _truth(frame), _truth(sim)  # on Frame itself, or on Frame.truth
+    np.testing.assert_array_equal(truth.segmentation, sim_truth.segmentation)
+    assert dict(truth.segment_labels) == dict(sim_truth.segment_labels)
     labels = {d.label for d in SimDetector(SimDetectorConfig(noise=False)).detect(frame.rgb, frame)}
     assert "toy" in labels
 
