@@ -222,3 +222,15 @@ def test_a_camera_source_the_robot_lacks_is_named_at_connect(emulator):
     with pytest.raises(SpotError, match="no image source frontleft_fisheye_image, x; it has"):
         _connect(emulator, config=config)
     assert emulator.spot.lease.holder() == ""
+
+
+def test_sigterm_inside_the_block_shuts_down_like_ctrl_c(emulator):
+    import os
+    import signal
+
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt), _connect(emulator):
+        os.kill(os.getpid(), signal.SIGTERM)
+    assert not emulator.spot.motors_on()
+    assert emulator.spot.lease.holder() == ""
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler is put back
