@@ -32,7 +32,7 @@ import numpy as np
 from curiousbot.agent import Explorer, SurveyConfig
 from curiousbot.graph.metrics import compare_graphs
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
-from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
+from curiousbot.perception import GraphConstructor
 from curiousbot.planning import make_planner
 from curiousbot.robots.check import check_robot
 from curiousbot.robots.spot import SpotConfig
@@ -40,6 +40,11 @@ from curiousbot.robots.spot_emulator.truth import connect_to_emulator
 from curiousbot.sim.ground_truth import ground_truth
 from curiousbot.sim.scene import load_scene
 from curiousbot.slam import make_pose_estimator
+
+try:  # where the simulated detector lives moved with the Frame.truth rewiring
+    from curiousbot.robots.sim.detector import SimDetector, SimDetectorConfig
+except ImportError:
+    from curiousbot.perception import SimDetector, SimDetectorConfig  # type: ignore[no-redef]
 
 USERNAME, PASSWORD = "bench", "bench-password"
 

@@ -200,8 +200,12 @@ def _truth(frame):
 
 
 def test_emulator_frames_carry_the_sims_segmentation_for_the_sim_detector(emulator):
-    from curiousbot.perception import SimDetector, SimDetectorConfig
     from curiousbot.robots.spot_emulator.truth import connect_to_emulator
+
+    try:  # where the simulated detector lives moved with the Frame.truth rewiring
+        from curiousbot.robots.sim.detector import SimDetector, SimDetectorConfig
+    except ImportError:
+        from curiousbot.perception import SimDetector, SimDetectorConfig
 
     with connect_to_emulator(emulator.port, emulator.ca_file, USERNAME, PASSWORD) as robot:
         frame = robot.observe("front")
