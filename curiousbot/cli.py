@@ -35,6 +35,7 @@ def run_or_exit(action: Callable[[], T]) -> T:
     try:
         return action()
     except CuriousbotError as exc:
+        logging.getLogger(__name__).debug("the error's traceback", exc_info=True)
         err_console.print(f"[bold red]error:[/] {_one_line(exc)}", highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
 
@@ -49,9 +50,12 @@ def _one_line(exc: Exception) -> str:
 @app.callback()
 def main(
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Log at INFO level.")] = False,
+    debug: Annotated[
+        bool, typer.Option("--debug", help="Log at DEBUG level, with error tracebacks.")
+    ] = False,
 ) -> None:
     logging.basicConfig(
-        level=logging.INFO if verbose else logging.WARNING,
+        level=logging.DEBUG if debug else logging.INFO if verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
 
@@ -400,13 +404,40 @@ def explore(
         typer.Option("--resume", help="Continue the run in this folder from its checkpoint."),
     ] = None,
     config_file: ConfigFile = None,
+    robot: Annotated[
+        str, typer.Option("--robot", help="sim (default) or spot (a real Spot or the emulator).")
+    ] = "sim",
+    hostname: Annotated[
+        str | None, typer.Option("--hostname", help="Spot's address (--robot spot).")
+    ] = None,
+    port: Annotated[
+        int | None, typer.Option("--port", min=1, max=65535, help="Spot's port (default 443).")
+    ] = None,
+    ca_file: Annotated[
+        Path | None,
+        typer.Option("--ca-file", help="CA certificate of the robot (default: Boston Dynamics')."),
+    ] = None,
 ) -> None:
-    """Explore a simulated scene: cover it, plan, act through physics, find what is hidden.
+    """Explore a scene: cover it, plan, act through physics, find what is hidden.
 
     Writes in OUT: graph.json, graph.txt, gt.json, metrics.json, steps.jsonl, images of
     every skill, checkpoint/ and report.html. `--resume DIR` continues a killed run.
+    `--robot spot` drives a Spot (or the emulator: `curiousbot spot-emulator`) with the
+    same loop; SCENE then gives the room's size, and the run has no ground truth to score.
     """
     run_or_exit(_check_gl)
+    if robot not in ("sim", "spot"):
+        run_or_exit(lambda: _fail(f"--robot: unknown robot {robot!r}; valid: sim, spot"))
+    if robot == "spot":
+        result = run_or_exit(
+            lambda: _explore_spot(
+                scene, out, seed, planner, goal, max_steps, config_file, hostname, port, ca_file
+            )
+        )
+        typer.echo((out / "graph.txt").read_text(encoding="utf-8"), nl=False)
+        _dump({k: result.get(k) for k in ("steps", "coverage", "frames", "wall_s", "ms_per_image")})
+        typer.echo(f"Report: {out / 'report.html'}")
+        return
 
     def run() -> dict[str, object]:
         from curiousbot.components import BUILTIN
@@ -497,6 +528,10 @@ def spot_emulator(
         float | None, typer.Option("--max-speed", help="Sim seconds per wall second (cap).")
     ] = None,
     noise: Annotated[bool, typer.Option("--noise/--no-noise", help="Depth noise, drift.")] = True,
+    judge_out: Annotated[
+        Path | None,
+        typer.Option("--judge-out", help="Write the physics' verdict (JSON) here on stop."),
+    ] = None,
 ) -> None:
     """Serve a Spot that the stock bosdyn-client can drive, on 127.0.0.1, backed by the sim."""
     from curiousbot.robots.spot_emulator.command import run_emulator
@@ -514,5 +549,37 @@ def spot_emulator(
             max_speed=max_speed,
             noise=noise,
             say=lambda line: err_console.print(line, highlight=False, soft_wrap=True),
+            judge_out=judge_out,
         )
+    )
+
+
+def _fail(message: str) -> None:
+    raise CuriousbotError(message)
+
+
+def _explore_spot(
+    scene: str | None,
+    out: Path,
+    seed: int,
+    planner: str | None,
+    goal: str | None,
+    max_steps: int | None,
+    config_file: Path | None,
+    hostname: str | None,
+    port: int | None,
+    ca_file: Path | None,
+) -> dict[str, object]:
+    """`explore --robot spot`: the same loop on a `SpotRobot` (see `curiousbot.eval.spot_run`)."""
+    from curiousbot.eval.spot_run import run_spot_explore
+
+    if hostname is None:
+        raise CuriousbotError("--robot spot needs --hostname (the robot's address)")
+    if scene is None:
+        raise CuriousbotError("--robot spot needs a SCENE (a scene file giving the room's size)")
+    config = _pipeline_config(
+        config_file, {"planning.planner": planner, "loop.max_steps": max_steps}
+    )
+    return run_spot_explore(
+        scene, out, config, hostname=hostname, port=port, ca_file=ca_file, seed=seed, goal=goal
     )

@@ -394,7 +394,9 @@ class ExplorationLoop:
             self._look_at(target)
         timings["look"] = time.perf_counter() - started
         self._acted = None
-        center = None if target is None else node_center(self.explorer.graph.node(target))
+        graph = self.explorer.graph
+        # The looks may have merged the target into another node: then it has no centre.
+        center = node_center(graph.node(target)) if target is not None and target in graph else None
         self.explorer.history.append(
             ExecutedStep(
                 PlanStep(skill, node_id, step.reason, step.planner) if node_id else step,
@@ -447,8 +449,8 @@ class ExplorationLoop:
 
     def _look_at(self, node_id: NodeId) -> None:
         """Views of the acted-on node from where the robot stands."""
-        node = self.explorer.graph.node(node_id)
-        center = node_center(node)
+        graph = self.explorer.graph
+        center = node_center(graph.node(node_id)) if node_id in graph else None
         here = self._pose_world()
         facing = None
         if center is not None and math.hypot(center[0] - here.x, center[1] - here.y) > 0.2:

@@ -22,6 +22,26 @@ ARCHITECTURE = REPO / "docs" / "architecture.md"
 FORBIDDEN = ("curiousbot.sim", "curiousbot.robots.sim", "curiousbot.robots.spot", "mujoco")
 
 
+def forbidden(name: str, own: str = "") -> bool:
+    """Whether importing `name` breaks sim-freedom: the simulator, a backend or MuJoCo
+    (whole package names only: `curiousbot.robots.spot_emulator` is not the Spot backend),
+    except the importing module's own package `own` (the Spot backend imports itself)."""
+    for prefix in FORBIDDEN:
+        if name == prefix or name.startswith(prefix + "."):
+            return not (own and (name == own or name.startswith(own + ".")))
+    return False
+
+
+def own_package(module: Path) -> str:
+    """`curiousbot/robots/spot/robot.py` -> `curiousbot.robots.spot` (the backend it is in)."""
+    parts = module.relative_to(REPO).with_suffix("").parts
+    for depth in (3, 2):
+        candidate = ".".join(parts[:depth])
+        if candidate in FORBIDDEN:
+            return candidate
+    return ""
+
+
 @dataclass(frozen=True)
 class Row:
     layer: int
@@ -107,7 +127,9 @@ def layer_violations(package_dir: Path, rows: list[Row]) -> list[str]:
             problems.append(f"{where} is in no row of the layer table")
             continue
         for name in sorted(imported_modules(path, package_dir)):
-            if row.sim_free and name.startswith(FORBIDDEN):
+            if row.sim_free and forbidden(
+                name, own_package(path) if path.is_relative_to(REPO) else ""
+            ):
                 problems.append(f"{where} (sim-free) imports {name}")
             target = module_file(name, package_dir)
             if target is None:
@@ -144,7 +166,7 @@ def test_sim_free_code_never_imports_the_simulator(path: str) -> None:
         f"{module.relative_to(REPO)} imports {name}"
         for module in modules
         for name in imported_modules(module)
-        if name.startswith(FORBIDDEN)
+        if forbidden(name, own_package(module))
     ]
     assert not offending, offending
 

@@ -29,6 +29,7 @@ def run_emulator(
     max_speed: float | None,
     noise: bool,
     say: Callable[[str], None],
+    judge_out: Path | None = None,
 ) -> None:
     """Build the settings (errors name the bad option), serve, report readiness via `say`."""
     try:
@@ -58,4 +59,4 @@ def run_emulator(
             f"CA certificate in {ca_file}. Ctrl-C stops it."
         )
 
-    serve(config, ca_file, ready)
+    serve(config, ca_file, ready, judge_out)

@@ -13,6 +13,7 @@ needs that CA file and the port and nothing else:
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import signal
@@ -189,6 +190,13 @@ class SpotEmulator:
             self.spot.close()
         self._worker.stop()
 
+    def write_judgement(self, path: Path) -> None:
+        """The physics' verdict on the run so far (`curiousbot.eval.judge`), as JSON."""
+        from curiousbot.eval.judge import judge
+
+        verdict = self._worker.call(lambda robot: judge(robot).to_dict())
+        _write_atomically(path, (json.dumps(verdict, indent=2) + "\n").encode("utf-8"))
+
     def wait(self, stop: threading.Event) -> None:
         """Serve until `stop` is set."""
         while not stop.wait(0.5):
@@ -201,8 +209,18 @@ class SpotEmulator:
         self.stop()
 
 
-def serve(config: EmulatorConfig, ca_file: Path, on_ready: Callable[[int], None]) -> None:
-    """Run the emulator until SIGINT or SIGTERM (the `curiousbot spot-emulator` command)."""
+def serve(
+    config: EmulatorConfig,
+    ca_file: Path,
+    on_ready: Callable[[int], None],
+    judge_out: Path | None = None,
+) -> None:
+    """Run the emulator until SIGINT or SIGTERM (the `curiousbot spot-emulator` command).
+
+    With `judge_out`, the physics' verdict on what the client did (hosts revealed, contacts:
+    `curiousbot.eval.judge`) is written there as JSON when the emulator stops: a client
+    over gRPC cannot read the simulator, so this is how an exploration run is scored.
+    """
     stop = threading.Event()
 
     def request_stop(signum: int, frame: FrameType | None) -> None:
@@ -214,6 +232,8 @@ def serve(config: EmulatorConfig, ca_file: Path, on_ready: Callable[[int], None]
         with SpotEmulator(config, ca_file) as emulator:
             on_ready(emulator.port)
             emulator.wait(stop)
+            if judge_out is not None:
+                emulator.write_judgement(judge_out)
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
