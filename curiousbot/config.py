@@ -26,6 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError
 from curiousbot.agent import SurveyConfig
 from curiousbot.components import Components
 from curiousbot.errors import ConfigError
+from curiousbot.inputs import load_yaml
 from curiousbot.mapping import VoxelMapConfig
 from curiousbot.perception import GraphConstructorConfig
 from curiousbot.planning.factory import PlanningConfig, planner_name
@@ -114,21 +115,9 @@ def parse_config(data: Any, components: Components, source: str = "config") -> E
 
 
 def load_config(path: str | Path, components: Components) -> ExplorerConfig:
-    """Read and validate a YAML configuration file (see the module docstring)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({exc})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = "" if mark is None else f" at line {mark.line + 1}"
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise ConfigError(f"{path}: not valid YAML{where} ({problem})") from None
+    """Read and validate a YAML configuration file (see the module docstring); the file is
+    read as scene files are (`curiousbot.inputs`: duplicate keys and deep nesting refused)."""
+    data = load_yaml(path, ConfigError, "configuration")
     return parse_config(data, components, source=str(path))
 
 

@@ -212,3 +212,32 @@ def test_a_bad_config_file_exits_2_with_one_line_naming_file_and_field(tmp_path,
 
 def test_config_errors_are_curiousbot_errors() -> None:
     assert issubclass(ConfigError, CuriousbotError)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("survey: {headings: 5, headings: 6}\n", "duplicate key 'headings' (first on line 1)"),
+        ("survey:\n  headings: 5\nsurvey:\n  headings: 6\n", "line 3, column 1"),
+        ("survey: " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply: more than 100"),
+        ("- " * 3000 + "x\n", "not valid YAML for a configuration (nested too deeply)"),
+        ("survey: {a: " * 3000 + "1" + "}" * 3000 + "\n", "nested too deeply"),
+    ],
+)
+def test_yaml_the_scene_loader_refuses_is_refused_here_too(tmp_path, text, message) -> None:
+    """Duplicate keys (YAML keeps the last silently) and nesting deep enough to be slow or
+    to reach the recursion limit: a ConfigError naming the file, as for scene files."""
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_config(path, SIM)
+    error = str(caught.value)
+    assert error.startswith(f"{path}: ") and message in error and "\n" not in error
+
+
+def test_a_config_folder_or_non_utf8_file_names_the_file(tmp_path) -> None:
+    with pytest.raises(ConfigError, match=r"is a folder, not a configuration file"):
+        load_config(tmp_path, SIM)
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes(b"survey: {headings: 5} # \xff\n")
+    with pytest.raises(ConfigError, match=r"latin1.yaml: not UTF-8 text"):
+        load_config(path, SIM)

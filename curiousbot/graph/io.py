@@ -36,6 +36,7 @@ from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.relation import Relation
 from curiousbot.graph.safe_text import check_label, check_node_id, shown
+from curiousbot.inputs import read_text
 from curiousbot.outputs import write_text
 
 FORMAT_NAME = "curiousbot.graph"
@@ -338,12 +339,7 @@ def parse_json(text: str) -> Any:
 def load_graph(path: str | Path) -> ObjectGraph:
     """Read a graph JSON file; every problem raises `GraphFormatError` naming the file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise GraphFormatError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GraphFormatError(f"{path}: cannot read ({exc})") from None
+    text = read_text(path, GraphFormatError, "graph file")
     try:
         return graph_from_dict(parse_json(text))
     except GraphFormatError as exc:

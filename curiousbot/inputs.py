@@ -1,0 +1,127 @@
+"""Files a user hands in (scene and configuration YAML, graph JSON): read with every failure
+one error naming the file, whatever the file holds.
+
+`read_text(path, error, what)` reads UTF-8 text: a missing file, a folder, text that is
+not UTF-8 and any other failure to read become `error` ("<path>: file not found", ...).
+`load_yaml(path, error, what)` reads a YAML document with YAML's safe loader, refusing what
+YAML itself would accept silently or choke on: a key given twice in one mapping (YAML
+keeps the last), flow collections (`[`, `{`) nested more than `MAX_FLOW_NESTING` deep
+(PyYAML's scanner is quadratic in the depth) and block nesting that reaches the recursion
+limit. Syntax errors name the line and column. The counterpart of `curiousbot.outputs`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from curiousbot.errors import CuriousbotError
+
+
+def _shown(value: object) -> str:
+    # Imported here: the graph package reads its files through this module.
+    from curiousbot.graph.safe_text import shown
+
+    return shown(value)
+
+
+MAX_FLOW_NESTING = 100
+"""Deepest `[`/`{` nesting read (PyYAML's scanner slows down quadratically beyond)."""
+
+
+def read_text(path: str | Path, error: type[CuriousbotError], what: str = "file") -> str:
+    """The UTF-8 text of `path`; `error` naming the file when it cannot be read as such
+    (`what` names the kind of file: "scene file")."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not a {what}") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise error(f"{_shown(str(path))}: cannot read ({reason})") from None
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing duplicate keys (YAML would keep the last silently)."""
+
+    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict[Any, Any]:
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, yaml.Node] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:
+                    continue  # unhashable: the base class reports it
+                if first is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        None,
+                        None,
+                        f"duplicate key {_shown(key)} (first on line {first.start_mark.line + 1})",
+                        key_node.start_mark,
+                    )
+        return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
+
+
+def flow_nesting(text: str) -> int:
+    """How deeply flow collections (`[...]`, `{...}`) nest, outside quotes and comments
+    (counted up to just over `MAX_FLOW_NESTING`)."""
+    depth = deepest = 0
+    quote = ""
+    previous = "\n"
+    for char in text:
+        if quote:
+            if char == quote or (char == "\n" and quote == "#"):
+                quote = ""
+        elif char in "\"'":
+            quote = char
+        elif char == "#" and previous in " \t\n":
+            quote = "#"
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+            if deepest > MAX_FLOW_NESTING:
+                break
+        elif char in "]}":
+            depth -= 1
+        previous = char
+    return deepest
+
+
+def yaml_problem(exc: yaml.YAMLError) -> str:
+    """A YAML error as one line: where, and what (PyYAML's own text spans 4-8 lines)."""
+    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
+        mark = exc.problem_mark
+        problem = " ".join(str(exc.problem or exc.context or "syntax error").split())
+        return f"at line {mark.line + 1}, column {mark.column + 1} ({problem})"
+    return f"({' '.join(str(exc).split())})"
+
+
+def parse_yaml(text: str, source: str, error: type[CuriousbotError], what: str) -> Any:
+    """The YAML document in `text` (see the module docstring); errors start with `source`
+    and name `what` the document is ("scene")."""
+    if flow_nesting(text) > MAX_FLOW_NESTING:
+        raise error(
+            f"{source}: not valid YAML for a {what} (nested too deeply: more than"
+            f" {MAX_FLOW_NESTING} levels of [ and {{)"
+        )
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        raise error(f"{source}: not valid YAML {yaml_problem(exc)}") from None
+    except RecursionError:
+        raise error(f"{source}: not valid YAML for a {what} (nested too deeply)") from None
+
+
+def load_yaml(path: str | Path, error: type[CuriousbotError], what: str) -> Any:
+    """The YAML document of the file `path`, `what` naming it in errors ("scene")."""
+    return parse_yaml(read_text(path, error, f"{what} file"), str(path), error, what)
