@@ -16,6 +16,7 @@ from rich.markup import escape
 from curiousbot.errors import CuriousbotError
 
 if TYPE_CHECKING:
+    from curiousbot.components import Components
     from curiousbot.config import ExplorerConfig
 
 app = typer.Typer(
@@ -244,13 +245,20 @@ ConfigFile = Annotated[
 ]
 
 
-def _pipeline_config(path: Path | None, overrides: Mapping[str, object]) -> ExplorerConfig:
-    """The configuration of a simulated run: FILE (or the defaults) with the options over it."""
+def _sim_components() -> Components:
+    """What a simulated run can build: the built-in components and the simulator's (whose
+    import checks MUJOCO_GL: call it inside `run_or_exit`)."""
     from curiousbot.components import BUILTIN
-    from curiousbot.config import ExplorerConfig, load_config, with_overrides
     from curiousbot.robots.sim import SIM_COMPONENTS
 
-    components = BUILTIN | SIM_COMPONENTS
+    return BUILTIN | SIM_COMPONENTS
+
+
+def _pipeline_config(path: Path | None, overrides: Mapping[str, object]) -> ExplorerConfig:
+    """The configuration of a simulated run: FILE (or the defaults) with the options over it."""
+    from curiousbot.config import ExplorerConfig, load_config, with_overrides
+
+    components = _sim_components()
     config = ExplorerConfig() if path is None else load_config(path, components)
     return with_overrides(config, overrides, components)
 
@@ -262,12 +270,11 @@ def show_config(config_file: ConfigFile = None) -> None:
     Save it, edit what you need and pass it back with `--config FILE` to `survey` or
     `perceive`. Secrets (an LLM api_key) are never printed: set them in the environment.
     """
-    from curiousbot.components import BUILTIN
     from curiousbot.config import config_to_yaml
-    from curiousbot.robots.sim import SIM_COMPONENTS
 
+    components = run_or_exit(_sim_components)
     config = run_or_exit(lambda: _pipeline_config(config_file, {}))
-    typer.echo(config_to_yaml(config, BUILTIN | SIM_COMPONENTS), nl=False)
+    typer.echo(config_to_yaml(config, components), nl=False)
 
 
 @app.command()

@@ -241,3 +241,14 @@ def test_a_config_folder_or_non_utf8_file_names_the_file(tmp_path) -> None:
     path.write_bytes(b"survey: {headings: 5} # \xff\n")
     with pytest.raises(ConfigError, match=r"latin1.yaml: not UTF-8 text"):
         load_config(path, SIM)
+
+
+def test_an_unknown_mujoco_gl_is_one_line_for_the_config_command_too(tmp_path) -> None:
+    """`config` lists the simulator's detector settings, so it imports the sim backend,
+    which checks MUJOCO_GL: the check's error must be the usual one line, exit 2."""
+    from hostile_helpers import assert_one_line_error, run
+
+    assert_one_line_error(run("config", env={"MUJOCO_GL": "bogus"}), "MUJOCO_GL='bogus'")
+    path = write(tmp_path, "survey: {headings: 3}\n")
+    outcome = run("config", "--config", str(path), env={"MUJOCO_GL": "bogus"})
+    assert_one_line_error(outcome, "MUJOCO_GL='bogus'")
