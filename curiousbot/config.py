@@ -27,9 +27,9 @@ from curiousbot.agent import SurveyConfig
 from curiousbot.components import Components
 from curiousbot.errors import ConfigError
 from curiousbot.inputs import load_yaml
-from curiousbot.mapping import VoxelMapConfig
+from curiousbot.mapping import VoxelMapConfig, VoxelMapError, check_voxel_map_config
 from curiousbot.perception import GraphConstructorConfig
-from curiousbot.planning.factory import PlanningConfig, planner_name
+from curiousbot.planning.factory import PlanningConfig, check_planning_config, planner_name
 from curiousbot.slam import SlamConfig
 
 HEADER = "# curiousbot configuration: every field is optional (`curiousbot config` prints all)\n"
@@ -95,7 +95,18 @@ def _complete(config: ExplorerConfig, components: Components) -> ExplorerConfig:
             raise ConfigError(_describe(exc, f"detector.settings.{name}")) from None
         settings[name] = _plain(model)
     detector = config.detector.model_copy(update={"settings": settings})
+    _check_stages(config)
     return config.model_copy(update={"detector": detector})
+
+
+def _check_stages(config: ExplorerConfig) -> None:
+    """What the stages would refuse only when built, as `ConfigError` naming the field (so
+    that a file's error names it too, and `curiousbot config --config FILE` finds it)."""
+    try:
+        check_voxel_map_config(config.voxel_map)
+    except VoxelMapError as exc:
+        raise ConfigError(f"voxel_map: {exc}") from None
+    check_planning_config(config.planning)
 
 
 def parse_config(data: Any, components: Components, source: str = "config") -> ExplorerConfig:

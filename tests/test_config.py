@@ -252,3 +252,34 @@ def test_an_unknown_mujoco_gl_is_one_line_for_the_config_command_too(tmp_path) -
     path = write(tmp_path, "survey: {headings: 3}\n")
     outcome = run("config", "--config", str(path), env={"MUJOCO_GL": "bogus"})
     assert_one_line_error(outcome, "MUJOCO_GL='bogus'")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("voxel_map: {workspace_min_m: [5, 5, 5]}\n", "voxel_map: workspace box must have max"),
+        ("voxel_map: {workspace_max_m: [1.0e+300, 1, 1]}\n", "voxel_map: grid of 5e+301 x"),
+        ("voxel_map: {voxel_size_m: 1.0e-6}\n", "voxel_map: grid of 3e+06 x 4e+06 x 2e+06"),
+        ("voxel_map: {room_min_m: [2, 2, 2], room_max_m: [1, 1, 1]}\n", "voxel_map: room box"),
+        (
+            "planning: {rule: {extra_affordances: {sofa: sleep}}}\n",
+            "planning.rule: affordance 'sofa' -> 'sleep': unknown skill; valid: open",
+        ),
+        (
+            "planning: {llm: {rules: {extra_synonyms: {ottoman: pouf}}}}\n",
+            "planning.llm.rules: synonym 'ottoman' -> 'pouf'",
+        ),
+        ("planning: {vlm: {examples: 9}}\n", "planning.vlm.examples: 9 is out of range; valid: 0"),
+    ],
+)
+def test_what_a_stage_refuses_when_built_is_found_when_the_file_is_read(
+    tmp_path, text, message
+) -> None:
+    """`curiousbot config --config FILE` checks FILE: values the pydantic models accept but
+    the voxel map or a planner refuse when built are errors naming the file and the field,
+    not a message without either once the world is built (or a numpy traceback)."""
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_config(path, SIM)
+    error = str(caught.value)
+    assert error.startswith(f"{path}: ") and message in error and "\n" not in error

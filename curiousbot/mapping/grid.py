@@ -10,6 +10,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from curiousbot.mapping.errors import VoxelMapError
 
+MAX_VOXELS = 2_000_000_000
+"""The largest grid (one byte a voxel: 2 GB of labels)."""
+
 
 @dataclass(frozen=True)
 class VoxelGrid:
@@ -34,10 +37,15 @@ class VoxelGrid:
             raise VoxelMapError(f"workspace box must have max > min on every axis, got {lo}..{hi}")
         if not (math.isfinite(voxel_size_m) and voxel_size_m > 0):
             raise VoxelMapError(f"voxel_size_m must be > 0, got {voxel_size_m}")
-        counts = np.ceil((hi - lo) / voxel_size_m - 1e-9).astype(np.int64)
+        with np.errstate(over="ignore"):
+            counts = np.ceil((hi - lo) / voxel_size_m - 1e-9)  # float: may be inf
+        if not np.all(np.isfinite(counts)) or float(np.prod(counts)) > MAX_VOXELS:
+            shown = " x ".join(f"{c:.3g}" for c in counts)
+            raise VoxelMapError(
+                f"grid of {shown} voxels is too large (at most {MAX_VOXELS:.0e});"
+                " use a larger voxel_size_m or a smaller workspace"
+            )
         shape = (int(counts[0]), int(counts[1]), int(counts[2]))
-        if math.prod(shape) > 2_000_000_000:
-            raise VoxelMapError(f"grid of {shape} voxels is too large; use a larger voxel_size_m")
         return cls((float(lo[0]), float(lo[1]), float(lo[2])), float(voxel_size_m), shape)
 
     @property

@@ -66,6 +66,26 @@ class VoxelMapConfig(BaseModel):
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
 
 
+def _room_box(config: VoxelMapConfig) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The room box (min and max corner; a missing corner is the workspace's), or None."""
+    if config.room_min_m is None and config.room_max_m is None:
+        return None
+    room_min, room_max = config.room_min_m, config.room_max_m
+    lo = np.asarray(config.workspace_min_m if room_min is None else room_min, dtype=np.float64)
+    hi = np.asarray(config.workspace_max_m if room_max is None else room_max, dtype=np.float64)
+    if not np.all(hi > lo):  # NaN included
+        raise VoxelMapError(f"room box must have max > min on every axis, got {lo}..{hi}")
+    return lo, hi
+
+
+def check_voxel_map_config(config: VoxelMapConfig) -> None:
+    """Raise `VoxelMapError` for what `VoxelMap(config)` would refuse (the workspace box and
+    its voxel count, the room box), without allocating the grid: for configuration files,
+    whose errors should name the field before anything is built."""
+    VoxelGrid.from_bounds(config.workspace_min_m, config.workspace_max_m, config.voxel_size_m)
+    _room_box(config)
+
+
 @dataclass(frozen=True)
 class IntegrationResult:
     """What one depth image changed: the index box tested (None: nothing in view)."""
@@ -86,15 +106,12 @@ class VoxelMap:
         self.labels: NDArray[np.uint8] = np.zeros(self.grid.shape, dtype=np.uint8)
         self._band_m = cfg.voxel_size_m if cfg.surface_band_m is None else cfg.surface_band_m
         self._last_box: IndexBox | None = None
-        self._mark_outside(cfg.room_min_m, cfg.room_max_m)
+        self._mark_outside(_room_box(cfg))
 
-    def _mark_outside(self, room_min: Vector3 | None, room_max: Vector3 | None) -> None:
-        if room_min is None and room_max is None:
+    def _mark_outside(self, room: tuple[NDArray[np.float64], NDArray[np.float64]] | None) -> None:
+        if room is None:
             return
-        lo = np.asarray(room_min if room_min is not None else self.config.workspace_min_m)
-        hi = np.asarray(room_max if room_max is not None else self.config.workspace_max_m)
-        if np.any(hi <= lo):
-            raise VoxelMapError(f"room box must have max > min on every axis, got {lo}..{hi}")
+        lo, hi = room
         inside = np.ones(self.grid.shape, dtype=bool)
         size, origin = self.grid.voxel_size_m, self.grid.origin
         for axis in range(3):

@@ -9,11 +9,14 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from curiousbot.errors import ConfigError
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.planning.affordances import Affordances
 from curiousbot.planning.base import PlanContext, Planner, PlannerError, Task
 from curiousbot.planning.heuristic import HeuristicPlanner
 from curiousbot.planning.llm import LLMPlanner, LLMPlannerConfig
 from curiousbot.planning.memoryless import MemorylessPlanner, MemorylessPlannerConfig
+from curiousbot.planning.prompt import load_examples
 from curiousbot.planning.rule import RulePlanner, RulePlannerConfig
 from curiousbot.planning.vlm import VLMPlanner, VLMPlannerConfig
 
@@ -31,6 +34,30 @@ class PlanningConfig(BaseModel):
     memoryless: MemorylessPlannerConfig = Field(default_factory=MemorylessPlannerConfig)
     llm: LLMPlannerConfig = Field(default_factory=LLMPlannerConfig)
     vlm: VLMPlannerConfig = Field(default_factory=VLMPlannerConfig)
+
+
+def check_planning_config(config: PlanningConfig) -> None:
+    """Raise `ConfigError` naming the field for what a planner refuses only when it is built:
+    extra synonyms and affordances outside the tables, more worked examples than there are.
+    For configuration files, whose errors should name the field before anything is built."""
+    tables = {
+        "rule": config.rule,
+        "memoryless": config.memoryless,
+        "llm.rules": config.llm.rules,
+        "vlm.rules": config.vlm.rules,
+    }
+    for where, rules in tables.items():
+        try:
+            Affordances(rules.extra_synonyms, rules.extra_affordances)
+        except PlannerError as exc:
+            raise ConfigError(f"planning.{where}: {exc}") from None
+    available = len(load_examples())
+    for where, chat in (("llm", config.llm), ("vlm", config.vlm)):
+        if chat.examples > available:
+            raise ConfigError(
+                f"planning.{where}.examples: {chat.examples} is out of range; valid: 0 to"
+                f" {available} (the worked examples there are)"
+            )
 
 
 def planner_name(name: str) -> PlannerName:

@@ -149,6 +149,9 @@ def test_frustum_box_limits_the_work_to_the_view():
 def test_bad_configuration_and_input_raise_clear_errors():
     with pytest.raises(VoxelMapError, match="max > min"):
         VoxelMap(VoxelMapConfig(workspace_min_m=(0, 0, 0), workspace_max_m=(1, -1, 1)))
+    # A box whose voxel count overflows int64 is refused like any grid too large.
+    with pytest.raises(VoxelMapError, match="too large"):
+        VoxelMap(VoxelMapConfig(workspace_max_m=(1e300, 1, 1)))
     vmap = small_map()
     with pytest.raises(VoxelMapError, match="depth image"):
         vmap.integrate(np.ones((10, 10), np.float32), K_SMALL, np.eye(4))
