@@ -15,12 +15,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.perception.constructor import GraphConstructor, UpdateStats
-from curiousbot.perception.detection import Detection, Detector
+from curiousbot.perception.detection import Detector
 from curiousbot.planning.base import (
     ExecutedStep,
     FrameDetection,
@@ -80,10 +79,7 @@ class Explorer:
         stats = self.constructor.update(frame, world_T_camera, detections)
         self.frames_seen += 1
         self.last_step = PerceptionStep(
-            frame,
-            stats,
-            self._frame_detections(frame, world_T_camera, detections),
-            world_T_camera=world_T_camera,
+            frame, stats, _frame_detections(stats), world_T_camera=world_T_camera
         )
         log.info(
             "frame %d: %d detections, %d new nodes, %.1f ms",
@@ -93,24 +89,6 @@ class Explorer:
             stats.total_ms,
         )
         return self.last_step
-
-    def _frame_detections(
-        self, frame: Frame, world_T_camera: ArrayLike, detections: list[Detection]
-    ) -> list[FrameDetection]:
-        """This frame's detections in 3D, without graph memory (for memoryless planners)."""
-        result = []
-        for observation in self.constructor.observe(frame, world_T_camera, detections):
-            low, high = observation.bounds_m
-            result.append(
-                FrameDetection(
-                    label=observation.label,
-                    score=float(observation.detection.score),
-                    centroid_m=tuple(float(v) for v in observation.center_m),  # type: ignore[arg-type]
-                    bounds_min_m=tuple(float(v) for v in low),  # type: ignore[arg-type]
-                    bounds_max_m=tuple(float(v) for v in high),  # type: ignore[arg-type]
-                )
-            )
-        return result
 
     def survey(
         self,
@@ -165,3 +143,21 @@ class Explorer:
             detections=None if last is None else last.detections,
         )
         return self.planner.plan(self.graph, None, self.history, context)
+
+
+def _frame_detections(stats: UpdateStats) -> list[FrameDetection]:
+    """The update's detections in 3D, without graph memory (for memoryless planners): its
+    observations, so that a frame is back-projected once."""
+    result = []
+    for observation in stats.observations:
+        low, high = observation.bounds_m
+        result.append(
+            FrameDetection(
+                label=observation.label,
+                score=float(observation.detection.score),
+                centroid_m=tuple(float(v) for v in observation.center_m),  # type: ignore[arg-type]
+                bounds_min_m=tuple(float(v) for v in low),  # type: ignore[arg-type]
+                bounds_max_m=tuple(float(v) for v in high),  # type: ignore[arg-type]
+            )
+        )
+    return result

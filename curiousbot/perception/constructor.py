@@ -73,6 +73,9 @@ class UpdateStats:
     moved: tuple[NodeId, ...]
     merged: tuple[NodeId, ...]  # duplicates fused away
     removed: tuple[NodeId, ...]  # nodes whose every point was seen through
+    # This frame's confident detections with their world points (what `observe` gives),
+    # for callers that also want the frame's objects without graph memory.
+    observations: tuple[Observation, ...] = ()
 
     @property
     def total_ms(self) -> float:
@@ -139,8 +142,9 @@ class GraphConstructor:
     ) -> list[Observation]:
         """This frame's confident detections with their world points; no graph change.
 
-        The first stage of `update`, for callers that want the frame's objects in 3-D
-        without graph memory. Bad input raises `PerceptionError`.
+        The first stage of `update` (whose `UpdateStats.observations` hold the same), for
+        callers that want the frame's objects in 3-D without graph memory. Bad input raises
+        `PerceptionError`.
         """
         return observe(frame, world_T_camera, detections, self.config)
 
@@ -185,6 +189,7 @@ class GraphConstructor:
             moved=tuple(dict.fromkeys(i for i in touched.moved if i not in gone)),
             merged=tuple(merged),
             removed=tuple(removed),
+            observations=tuple(observations),
         )
 
     def interaction_parent(self, node_id: NodeId) -> tuple[NodeId, Relation] | None:
