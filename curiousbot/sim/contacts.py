@@ -16,6 +16,8 @@ classed by what it is:
 | `movable_furniture` | chair, large box (a base push may move them) | |
 | `object` | small objects, boxes, cloth | |
 
+Furniture is what each object kind's record says (`ObjectKind.furniture`).
+
 `fixed` things do not give way: `SimRobot.move_base` stops when its base presses on one.
 """
 
@@ -30,7 +32,7 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from curiousbot import categories as cat
+from curiousbot.sim.objects import OBJECT_KINDS
 from curiousbot.sim.robot_model import BASE_BODY, PREFIX
 from curiousbot.sim.world import SimWorld
 
@@ -64,17 +66,17 @@ class RobotPart(StrEnum):
     BASE = "base"
 
 
-FIXED_FURNITURE = (cat.CABINET, cat.DRAWER_UNIT, cat.TABLE, cat.SOFA, cat.SHELF, cat.BLANKET)
-MOVABLE_FURNITURE = (cat.CHAIR, cat.LARGE_BOX)
+_FURNITURE_CLASS = {
+    "fixed": ContactClass.FIXED_FURNITURE,
+    "movable": ContactClass.MOVABLE_FURNITURE,
+    None: ContactClass.OBJECT,
+}
 
 
 def contact_class(category: str) -> ContactClass:
-    """The contact class of a scene object category."""
-    if category in FIXED_FURNITURE:
-        return ContactClass.FIXED_FURNITURE
-    if category in MOVABLE_FURNITURE:
-        return ContactClass.MOVABLE_FURNITURE
-    return ContactClass.OBJECT
+    """The contact class of a scene object category: its object kind's `furniture`."""
+    kind = OBJECT_KINDS.get(category)
+    return _FURNITURE_CLASS[None if kind is None else kind.furniture]
 
 
 class ContactConfig(BaseModel):

@@ -87,3 +87,25 @@ def test_parts_carry_their_labels() -> None:
     assert kind.part_label(dresser, f"{dresser.name}/drawer_1/handle") == cat.HANDLE
     with pytest.raises(KeyError, match="no part"):
         kind.part_label(dresser, f"{dresser.name}/drawer_9")
+
+
+def test_what_a_robot_contact_counts_as_comes_from_the_kind_record(monkeypatch) -> None:
+    """Fixed and movable furniture are fields of the records (adding a kind stays one
+    file): the contact monitor classes a new kind by its record."""
+    from curiousbot.sim.contacts import ContactClass, contact_class
+
+    furniture = {c: kind.furniture for c, kind in OBJECT_KINDS.items() if kind.furniture}
+    assert furniture == {
+        cat.CABINET: "fixed",
+        cat.DRAWER_UNIT: "fixed",
+        cat.TABLE: "fixed",
+        cat.SOFA: "fixed",
+        cat.SHELF: "fixed",
+        cat.BLANKET: "fixed",
+        cat.CHAIR: "movable",
+        cat.LARGE_BOX: "movable",
+    }
+    crate = ObjectKind("crate", DEFAULTS, _build, furniture="movable")
+    monkeypatch.setitem(OBJECT_KINDS, "crate", crate)
+    assert contact_class("crate") is ContactClass.MOVABLE_FURNITURE
+    assert contact_class("toy") is ContactClass.OBJECT

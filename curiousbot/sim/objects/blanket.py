@@ -33,4 +33,5 @@ KIND = ObjectKind(
     defaults=CategoryDefaults((0.8, 0.6, 0.01), 0.5, (0.80, 0.25, 0.30)),
     build=build_blanket,
     blocks_floor=False,
+    furniture="fixed",
 )

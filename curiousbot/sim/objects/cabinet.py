@@ -187,4 +187,5 @@ KIND = ObjectKind(
     headroom_m=lambda host: host.size_m[2] - 0.05,
     parts=_parts,
     reveal=_door_angle,
+    furniture="fixed",
 )

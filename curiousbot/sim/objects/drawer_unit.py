@@ -194,4 +194,5 @@ KIND = ObjectKind(
     headroom_m=lambda host: slot_height(host) - 0.05,
     parts=_parts,
     reveal=_drawer_pulled,
+    furniture="fixed",
 )

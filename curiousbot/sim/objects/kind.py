@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -103,6 +103,7 @@ class ObjectKind:
     and `headroom_m` bound what fits (None: no bound). `top_z_m` makes it a support that
     objects may stand on (`on_top_of`). `drop_clearance_m` marks a drape: it is dropped
     this far above the tallest object it hides, and `true_z_m` gives its settled height.
+    `furniture` says what a robot contact with it counts as.
     """
 
     category: str
@@ -120,6 +121,10 @@ class ObjectKind:
     true_z_m: Callable[[PlacedObject, Scene], tuple[float, float] | None] | None = None
     parts: Callable[[PlacedObject], list[PartBox]] | None = None
     reveal: RevealCheck | None = None
+    # Furniture the robot must not touch outside manipulation (`curiousbot.sim.contacts`):
+    # fixed (does not give way: a base pressing on it is blocked) or movable (a push may
+    # move it); None for what the robot may handle (small objects, boxes, cloth).
+    furniture: Literal["fixed", "movable"] | None = None
 
     def __post_init__(self) -> None:
         host_fields = (self.hides, self.revealed_by, self.place_hidden, self.reveal)

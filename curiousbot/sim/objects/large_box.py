@@ -44,4 +44,5 @@ KIND = ObjectKind(
     revealed_by=Skill.PUSH,
     place_hidden=behind,
     reveal=pushed_aside,
+    furniture="movable",
 )

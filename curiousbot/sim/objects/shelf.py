@@ -37,4 +37,5 @@ KIND = ObjectKind(
     defaults=CategoryDefaults((0.8, 0.35, 1.2), 20.0, (0.70, 0.60, 0.45)),
     build=build_shelf,
     top_z_m=top_z,
+    furniture="fixed",
 )

@@ -36,4 +36,5 @@ KIND = ObjectKind(
     category=cat.SOFA,
     defaults=CategoryDefaults((1.8, 0.85, 0.85), 60.0, (0.30, 0.35, 0.45)),
     build=build_sofa,
+    furniture="fixed",
 )

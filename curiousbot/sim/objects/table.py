@@ -96,4 +96,5 @@ KIND = ObjectKind(
     headroom_m=lambda host: host.size_m[2] - 0.06,
     top_z_m=top_z,
     reveal=_camera_below_top,
+    furniture="fixed",
 )
