@@ -73,9 +73,9 @@ def host_of(graph: ObjectGraph, node_id: object, hosts: set) -> object:
 def detections(graph: ObjectGraph) -> tuple[list[FrameDetection], list[object]]:
     dets, ids = [], []
     for node in graph.non_root_nodes():
-        centre = node_center(node)
-        assert centre is not None
-        dets.append(FrameDetection(node.label, 1.0, centre, obstruction=node.obstruction))
+        center = node_center(node)
+        assert center is not None
+        dets.append(FrameDetection(node.label, 1.0, center, obstruction=node.obstruction))
         ids.append(node.id)
     return dets, ids
 
@@ -103,8 +103,8 @@ def run_trial(name: str, seed: int, planner_name: str) -> tuple[bool, int, int, 
         target = ids[step.node_id - 1] if ids else step.node_id  # type: ignore[operator]
         used.append((step.skill, host_of(graph, target, hosts)))
         execute(graph, target)
-        centre = node_center(graph.node(target))
-        history.append(ExecutedStep(PlanStep(step.skill, step.node_id), True, "", centre))
+        center = node_center(graph.node(target))
+        history.append(ExecutedStep(PlanStep(step.skill, step.node_id), True, "", center))
     required = set(required_skills(scene))
     success = required <= set(used)
     extra = len(used) - len(required & set(used))

@@ -17,12 +17,12 @@ from curiousbot.graph.relation import Relation
 def _box(
     node_id: str,
     label: str,
-    centre: tuple[float, float, float],
+    center: tuple[float, float, float],
     size: tuple[float, float, float],
     **kw,
 ) -> ObjectNode:
     half = np.asarray(size) / 2.0
-    c = np.asarray(centre)
+    c = np.asarray(center)
     return ObjectNode(node_id, label, bounds_min=c - half, bounds_max=c + half, centroid=c, **kw)
 
 

@@ -185,7 +185,7 @@ class _Problem:
 # -- the approximation: linear assignment per label -------------------------------------
 
 
-def _neighbourhood(
+def _neighborhood(
     parents: list[tuple[Hashable, Relation]],
     children: list[tuple[str, Relation]],
     grandchildren: list[tuple[str, Relation]],
@@ -221,7 +221,7 @@ def _features(
         return parent_name.get(parent, ("unmatched", parent))
 
     children = graph.children(node_id)
-    return _neighbourhood(
+    return _neighborhood(
         [(name(parent), relation) for parent, relation in graph.parents(node_id)],
         [(label_of[child], relation) for child, relation in children],
         [
@@ -274,7 +274,7 @@ def _pair_by_assignment(
     return list(zip(rows.tolist(), cols.tolist(), strict=True))
 
 
-def _pair_by_neighbourhood(
+def _pair_by_neighborhood(
     pred_features: list[dict[Hashable, float]], gt_features: list[dict[Hashable, float]]
 ) -> list[tuple[int, int]]:
     """For very large labels: identical neighbourhoods first, then the rest in id order."""
@@ -319,7 +319,7 @@ def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
                 pair = (
                     _pair_by_assignment
                     if max(len(pred_ids), len(gt_ids)) <= MAX_ASSIGNMENT_NODES
-                    else _pair_by_neighbourhood
+                    else _pair_by_neighborhood
                 )
                 pairs = pair(pred_features, gt_features)
             else:

@@ -242,11 +242,11 @@ class Affordances:
 
 def xy_distance_m(node: ObjectNode, robot_xy_m: tuple[float, float] | None) -> float:
     """Planar distance from the robot to the node's centre; inf without geometry."""
-    centre = node_center(node)
-    if centre is None:
+    center = node_center(node)
+    if center is None:
         return math.inf
     origin = (0.0, 0.0) if robot_xy_m is None else robot_xy_m
-    return math.hypot(centre[0] - origin[0], centre[1] - origin[1])
+    return math.hypot(center[0] - origin[0], center[1] - origin[1])
 
 
 def node_center(node: ObjectNode) -> tuple[float, float, float] | None:

@@ -104,15 +104,15 @@ class MemorylessPlanner(RulePlanner):
         self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
         """Ids do not survive between frames: match past targets by position instead."""
-        centre = node_center(node)
-        if centre is None:
+        center = node_center(node)
+        if center is None:
             return False
         radius = self.memoryless_config.same_object_radius_m
         failures = 0
         for past in history:
             if past.step.skill != skill or past.target_xyz_m is None:
                 continue
-            if math.dist(centre, past.target_xyz_m) > radius:
+            if math.dist(center, past.target_xyz_m) > radius:
                 continue
             if past.success:
                 return True

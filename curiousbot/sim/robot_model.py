@@ -122,7 +122,7 @@ ARM_READY_Q = tuple(r - s for r, s in zip(ARM_READY_SPOT_RAD, ARM_STOW_SPOT_RAD,
 
 _YELLOW = (0.95, 0.78, 0.05, 1.0)
 _DARK = (0.15, 0.15, 0.17, 1.0)
-_GREY = (0.45, 0.45, 0.48, 1.0)
+_GRAY = (0.45, 0.45, 0.48, 1.0)
 
 # Collision bits (MuJoCo collides a pair when contype of one & conaffinity of the other):
 # world and objects 1/1; robot geoms 2/1 touch the world, not each other; the legs 4/1
@@ -265,7 +265,7 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
                 type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                 size=[0.03, 0.0, 0.0],
                 fromto=[hip[0] + 0.05 * sx, hip[1], -leg_len / 2, hip[0], hip[1], -leg_len],
-                rgba=_GREY,
+                rgba=_GRAY,
             )
 
     # Front RGB-D camera (D455-like), pitched down: forward (cos, 0, -sin), up (sin, 0, cos).
@@ -283,7 +283,7 @@ def _add_base_and_body(spec: mujoco.MjSpec, start: SE2Pose) -> mujoco.MjsBody:
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.013, 0.062, 0.013],
         pos=[FRONT_CAMERA_POS_M[0] - 0.015, 0.0, FRONT_CAMERA_POS_M[2]],
-        rgba=_GREY,
+        rgba=_GRAY,
     )
     return body
 
@@ -435,7 +435,7 @@ def _add_gripper(spec: mujoco.MjSpec, gripper: mujoco.MjsBody) -> None:
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=list(pad_half),
             pos=[pad_half[0], side * pad_half[1], 0.0],
-            rgba=_GREY,
+            rgba=_GRAY,
             mass=0.05,
         )
         pad.friction = [1.5, 0.02, 0.001]

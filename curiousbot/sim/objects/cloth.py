@@ -104,13 +104,13 @@ def _clearance(
     gaps = []
     for name in hidden:
         obj = world.scene.object(name)
-        centre = world.body_pose(name)[:3, 3]
+        center = world.body_pose(name)[:3, 3]
         radius = 0.5 * math.hypot(obj.size_m[0], obj.size_m[1])
-        low = vertices[:, 2] < centre[2] + obj.size_m[2] + 0.15
+        low = vertices[:, 2] < center[2] + obj.size_m[2] + 0.15
         if not low.any():
             gaps.append(np.inf)
             continue
-        distance = np.linalg.norm(vertices[low, :2] - centre[:2], axis=1) - radius
+        distance = np.linalg.norm(vertices[low, :2] - center[:2], axis=1) - radius
         gaps.append(float(distance.min()))
     return RevealMeasure(min(gaps), config.cloth_clear_m, "m")
 
