@@ -131,6 +131,15 @@ def test_bad_commands_raise_robot_error(cabinet_world):
         robot.move_arm(np.eye(3))
 
 
+def test_a_non_finite_gripper_pose_is_named_as_such(cabinet_world):
+    """The shape is right, the values are not: the error says so (it said "got shape (4, 4)")."""
+    robot = noiseless_robot(cabinet_world)
+    pose = np.eye(4)
+    pose[0, 3] = np.nan
+    with pytest.raises(RobotError, match="gripper pose must be a finite 4x4 matrix, got non-fin"):
+        robot.move_arm(pose)
+
+
 def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     from curiousbot.robots.sim import SimRobot, SimRobotConfig
     from curiousbot.sim import load_scene

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy.spatial.transform import Rotation, Slerp
 
 from curiousbot.errors import RobotError
+from curiousbot.geometry import finite_pose
 from curiousbot.robots.base import Frame, GraspResult, Matrix4, MotionResult, SE2Pose
 from curiousbot.robots.sim.arm_ik import ArmIK, ArmIKConfig
 from curiousbot.robots.sim.depth_noise import DepthNoiseConfig, apply_depth_noise
@@ -414,11 +415,7 @@ class SimRobot:
     # -- Robot protocol: arm ---------------------------------------------------------------
     def move_arm(self, world_T_gripper: Matrix4, timeout_s: float = 10.0) -> MotionResult:
         """Move the gripper along a straight Cartesian path to a pose (odometry frame)."""
-        target_odom = np.asarray(world_T_gripper, dtype=float)
-        if target_odom.shape != (4, 4) or not np.all(np.isfinite(target_odom)):
-            raise RobotError(
-                f"gripper pose must be a finite 4x4 matrix, got shape {target_odom.shape}"
-            )
+        target_odom = finite_pose(world_T_gripper, "gripper pose", RobotError)
         rotation = target_odom[:3, :3]
         if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-4):
             raise RobotError("gripper pose rotation is not orthonormal")
