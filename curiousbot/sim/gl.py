@@ -4,8 +4,9 @@ MuJoCo reads `MUJOCO_GL` once, when it is first imported, so the choice must be 
 before any `import mujoco`. `curiousbot.sim` calls `configure_gl()` on import. Libraries
 that load do not prove that a context can be made (a broken or missing Mesa driver fails
 only then), so each backend whose libraries load is probed by rendering one tiny frame in
-a subprocess (about 0.4 s, once per process: the result is cached, and the choice is
-exported in `MUJOCO_GL` so child processes skip the probe). EGL is tried first, then OSMesa.
+a subprocess (once per process: the result is cached, and the choice is exported in
+`MUJOCO_GL` so child processes skip the probe; its cost is in docs/scenes.md). EGL is
+tried first, then OSMesa.
 """
 
 from __future__ import annotations
