@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Literal, cast, get_args
 
@@ -92,10 +93,13 @@ def _parse_xy(text: str) -> tuple[float, float]:
     try:
         if len(parts) != 2:
             raise ValueError
-        return float(parts[0]), float(parts[1])
+        x, y = float(parts[0]), float(parts[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError
+        return x, y
     except ValueError:
         raise PlannerError(
-            f"robot position {text!r} is not 'X,Y' in metres, e.g. '0.5,-1.2'"
+            f"robot position {text!r} is not 'X,Y' in metres (two finite numbers), e.g. '0.5,-1.2'"
         ) from None
 
 

@@ -7,6 +7,7 @@ import io
 import json
 
 import numpy as np
+import pytest
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -82,6 +83,15 @@ def test_plan_bad_input_is_a_one_line_error(tmp_path, monkeypatch) -> None:
         assert message in result.output.replace("\n", " ")
     result = runner.invoke(app, ["plan", str(tmp_path / "missing.json")])
     assert result.exit_code == 2 and "file not found" in result.output
+
+
+@pytest.mark.parametrize("xy", ["nan,1", "1,inf", "-inf,0", "1e400,1"])
+def test_plan_refuses_a_robot_position_that_is_not_finite(tmp_path, xy) -> None:
+    """NaN or an infinite coordinate was taken and planned as "no position"."""
+    path = save_graph(graphs.household(), tmp_path / "g.json")
+    result = runner.invoke(app, ["plan", str(path), "--robot-xy", xy])
+    assert result.exit_code == 2, result.output
+    assert f"robot position '{xy}' is not 'X,Y'" in result.output.replace("\n", " ")
 
 
 def test_plan_with_vlm_sends_the_image_file(tmp_path, llm_server, monkeypatch) -> None:
