@@ -87,6 +87,15 @@ def test_bad_files_name_the_file_and_the_field(tmp_path, text, message) -> None:
     assert error.startswith(f"{path}: ") and message in error and "\n" not in error
 
 
+def assert_file_error(tmp_path: Path, text: str, message: str) -> None:
+    """A file holding `text` is a one-line ConfigError starting with its path, with `message`."""
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_config(path, SIM)
+    error = str(caught.value)
+    assert error.startswith(f"{path}: ") and message in error and "\n" not in error
+
+
 def test_a_missing_file_is_a_config_error(tmp_path) -> None:
     with pytest.raises(ConfigError, match="file not found"):
         load_config(tmp_path / "none.yaml", SIM)
@@ -227,11 +236,7 @@ def test_config_errors_are_curiousbot_errors() -> None:
 def test_yaml_the_scene_loader_refuses_is_refused_here_too(tmp_path, text, message) -> None:
     """Duplicate keys (YAML keeps the last silently) and nesting deep enough to be slow or
     to reach the recursion limit: a ConfigError naming the file, as for scene files."""
-    path = write(tmp_path, text)
-    with pytest.raises(ConfigError) as caught:
-        load_config(path, SIM)
-    error = str(caught.value)
-    assert error.startswith(f"{path}: ") and message in error and "\n" not in error
+    assert_file_error(tmp_path, text, message)
 
 
 def test_a_config_folder_or_non_utf8_file_names_the_file(tmp_path) -> None:
@@ -278,8 +283,4 @@ def test_what_a_stage_refuses_when_built_is_found_when_the_file_is_read(
     """`curiousbot config --config FILE` checks FILE: values the pydantic models accept but
     the voxel map or a planner refuse when built are errors naming the file and the field,
     not a message without either once the world is built (or a numpy traceback)."""
-    path = write(tmp_path, text)
-    with pytest.raises(ConfigError) as caught:
-        load_config(path, SIM)
-    error = str(caught.value)
-    assert error.startswith(f"{path}: ") and message in error and "\n" not in error
+    assert_file_error(tmp_path, text, message)
