@@ -2,12 +2,14 @@
 one error naming the file, whatever the file holds.
 
 `read_text(path, error, what)` reads UTF-8 text: a missing file, a folder, text that is
-not UTF-8 and any other failure to read become `error` ("<path>: file not found", ...).
+not UTF-8, a file over a size limit and any other failure to read become `error`
+("<path>: file not found", ...).
 `load_yaml(path, error, what)` reads a YAML document with YAML's safe loader, refusing what
 YAML itself would accept silently or choke on: a key given twice in one mapping (YAML
 keeps the last), flow collections (`[`, `{`) nested more than `MAX_FLOW_NESTING` deep
 (PyYAML's scanner is quadratic in the depth) and block nesting that reaches the recursion
-limit. Syntax errors name the line and column. The counterpart of `curiousbot.outputs`.
+limit, and files over `MAX_YAML_BYTES`. Syntax errors name the line and column. The
+counterpart of `curiousbot.outputs`.
 """
 
 from __future__ import annotations
@@ -30,22 +32,38 @@ def _shown(value: object) -> str:
 MAX_FLOW_NESTING = 100
 """Deepest `[`/`{` nesting read (PyYAML's scanner slows down quadratically beyond)."""
 
+MAX_YAML_BYTES = 16 * 1024 * 1024
+"""Largest YAML file read (scenes and configurations are a few kB; a path like /dev/zero
+would otherwise be read until memory runs out)."""
 
-def read_text(path: str | Path, error: type[CuriousbotError], what: str = "file") -> str:
-    """The UTF-8 text of `path`; `error` naming the file when it cannot be read as such
-    (`what` names the kind of file: "scene file")."""
+
+def read_text(
+    path: str | Path,
+    error: type[CuriousbotError],
+    what: str = "file",
+    max_bytes: int | None = None,
+) -> str:
+    """The UTF-8 text of `path` (line ends made newlines, as text mode does); `error` naming
+    the file when it cannot be read as such (`what` names the kind of file: "scene file")
+    or holds more than `max_bytes` (None: no limit)."""
     path = Path(path)
     try:
-        return path.read_text(encoding="utf-8")
+        with path.open("rb") as handle:
+            data = handle.read() if max_bytes is None else handle.read(max_bytes + 1)
     except FileNotFoundError:
         raise error(f"{path}: file not found") from None
     except IsADirectoryError:
         raise error(f"{path}: is a folder, not a {what}") from None
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
         raise error(f"{_shown(str(path))}: cannot read ({reason})") from None
+    if max_bytes is not None and len(data) > max_bytes:
+        raise error(f"{path}: larger than {max_bytes} bytes; not a {what}")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -124,4 +142,5 @@ def parse_yaml(text: str, source: str, error: type[CuriousbotError], what: str) 
 
 def load_yaml(path: str | Path, error: type[CuriousbotError], what: str) -> Any:
     """The YAML document of the file `path`, `what` naming it in errors ("scene")."""
-    return parse_yaml(read_text(path, error, f"{what} file"), str(path), error, what)
+    text = read_text(path, error, f"{what} file", max_bytes=MAX_YAML_BYTES)
+    return parse_yaml(text, str(path), error, what)

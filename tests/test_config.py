@@ -284,3 +284,16 @@ def test_what_a_stage_refuses_when_built_is_found_when_the_file_is_read(
     the voxel map or a planner refuse when built are errors naming the file and the field,
     not a message without either once the world is built (or a numpy traceback)."""
     assert_file_error(tmp_path, text, message)
+
+
+def test_a_config_file_larger_than_the_yaml_limit_is_refused_unread(tmp_path, monkeypatch) -> None:
+    """YAML files are read up to a limit (a path like /dev/zero would otherwise be read
+    until memory runs out): beyond it, one line naming the file."""
+    import curiousbot.inputs
+
+    monkeypatch.setattr(curiousbot.inputs, "MAX_YAML_BYTES", 64)
+    assert_file_error(tmp_path, "survey: {headings: 5}\n" + "#" * 100, "larger than 64 bytes")
+    assert load_config(write(tmp_path, "survey: {headings: 5}\n"), SIM).survey.headings == 5
+    if Path("/dev/zero").exists():  # endless: read up to the limit only
+        with pytest.raises(ConfigError, match=r"^/dev/zero: larger than 64 bytes"):
+            load_config("/dev/zero", SIM)

@@ -7,7 +7,7 @@ lists of [x, y, z] are accepted on load. Unknown node fields are kept in the nod
 one line of safe text, ids that print alike, a second edge between the same two nodes,
 NaN, infinite or overflowing numbers, bounds_min above bounds_max, an unknown `format`
 or `version`, duplicate keys, integers of more than 4300 digits, nesting deeper than
-`MAX_NESTING`).
+`MAX_NESTING`), files over `MAX_GRAPH_FILE_BYTES`.
 """
 
 from __future__ import annotations
@@ -43,6 +43,10 @@ FORMAT_NAME = "curiousbot.graph"
 FORMAT_VERSION = 1
 MAX_NESTING = 64
 """Deepest nesting of JSON arrays and objects a graph file may have (the format needs 5)."""
+
+MAX_GRAPH_FILE_BYTES = 256 * 1024 * 1024
+"""Largest graph file read (a path like /dev/zero would otherwise be read until memory runs
+out; a graph of 100 nodes with the constructor's 40,000 points each is about 64 MB)."""
 
 JsonId = Annotated[StrictInt | str, AfterValidator(check_node_id)]
 Label = Annotated[str, AfterValidator(check_label)]
@@ -339,7 +343,7 @@ def parse_json(text: str) -> Any:
 def load_graph(path: str | Path) -> ObjectGraph:
     """Read a graph JSON file; every problem raises `GraphFormatError` naming the file."""
     path = Path(path)
-    text = read_text(path, GraphFormatError, "graph file")
+    text = read_text(path, GraphFormatError, "graph file", max_bytes=MAX_GRAPH_FILE_BYTES)
     try:
         return graph_from_dict(parse_json(text))
     except GraphFormatError as exc:

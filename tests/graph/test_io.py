@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -132,3 +133,22 @@ def test_load_errors_name_the_file(tmp_path) -> None:
     bad.write_text(json.dumps({"root": 1, "nodes": [{"id": 1}]}))
     with pytest.raises(GraphFormatError, match=r"bad.json: nodes\[0\].label"):
         load_graph(bad)
+
+
+def test_a_graph_file_over_the_size_limit_is_refused_unread(tmp_path, monkeypatch) -> None:
+    """Graph files are read up to `MAX_GRAPH_FILE_BYTES` (`serialize /dev/zero` read until
+    memory ran out); beyond it, one error naming the file."""
+    import curiousbot.graph.io as graph_io
+
+    path = save_graph(
+        graph_from_dict({"root": 0, "nodes": [{"id": 0, "label": "room"}]}), tmp_path / "g.json"
+    )
+    monkeypatch.setattr(graph_io, "MAX_GRAPH_FILE_BYTES", len(path.read_bytes()))
+    assert len(load_graph(path)) == 1  # at the limit: read
+    limit = graph_io.MAX_GRAPH_FILE_BYTES
+    path.write_text(path.read_text() + " ")
+    with pytest.raises(GraphFormatError, match=rf"g.json: larger than {limit} bytes; not a graph"):
+        load_graph(path)
+    if Path("/dev/zero").exists():
+        with pytest.raises(GraphFormatError, match=rf"^/dev/zero: larger than {limit} bytes"):
+            load_graph("/dev/zero")
