@@ -54,6 +54,11 @@ HOSTS: dict[str, tuple[str, ...]] = {
     for relation in (Relation.INSIDE, Relation.UNDER, Relation.BEHIND)
 }
 SUPPORTS: tuple[str, ...] = tuple(c for c, kind in OBJECT_KINDS.items() if kind.top_z_m)
+# Scene-file settings of one kind each (`drawers`: drawer_unit) -> the kinds that read them.
+KIND_SETTINGS: dict[str, tuple[str, ...]] = {
+    name: tuple(c for c, kind in OBJECT_KINDS.items() if name in kind.settings)
+    for name in sorted({name for kind in OBJECT_KINDS.values() for name in kind.settings})
+}
 MAX_NAME_CHARS = 48
 MAX_SCENE_NAME_CHARS = 64
 _NAME = re.compile(rf"^[a-z][a-z0-9_]{{0,{MAX_NAME_CHARS - 1}}}$")
@@ -127,9 +132,10 @@ class ObjectSpec(_Model):
     mass_kg: float | None = Field(None, gt=0.0, le=200.0)
     rgb: Vec3 | None = None
     on_top_of: str | None = None  # (not `on`: YAML 1.1 reads a bare `on` as true)
-    drawers: int = Field(3, ge=1, le=5)  # drawer units only
-    upside_down: bool = True  # boxes only: an open-top box lying over what it hides
-    skirt_m: float = Field(0.0, ge=0.0, le=1.0)  # tables only: apron depth below the top
+    # Settings of one kind each (`ObjectKind.settings`), refused on the others:
+    drawers: int = Field(3, ge=1, le=5)  # drawer units
+    upside_down: bool = True  # boxes: an open-top box lying over what it hides
+    skirt_m: float = Field(0.0, ge=0.0, le=1.0)  # tables: apron depth below the top
 
     @field_validator("name")
     @classmethod
@@ -147,6 +153,16 @@ class ObjectSpec(_Model):
         if value is not None and not all(0.02 <= v <= 5.0 for v in value):
             raise ValueError(f"every size must lie in [0.02, 5.0] m, got {list(value)}")
         return value
+
+    @model_validator(mode="after")
+    def _check_kind_settings(self) -> ObjectSpec:
+        own = OBJECT_KINDS[self.category].settings
+        for name in sorted(self.model_fields_set & KIND_SETTINGS.keys() - set(own)):
+            raise ValueError(
+                f"{name} is a setting of {' and '.join(KIND_SETTINGS[name])}, not of"
+                f" {self.category}; remove it"
+            )
+        return self
 
 
 class HiddenSpec(_Model):

@@ -225,3 +225,26 @@ def test_hidden_objects_side_by_side_do_not_overlap(tmp_path):
     radius = 0.5 * math.hypot(*CATEGORY_DEFAULTS["toy"].size_m[:2])
     for a, b in itertools.pairwise(toys):
         assert math.hypot(a.pose.x - b.pose.x, a.pose.y - b.pose.y) >= 2 * radius
+
+
+@pytest.mark.parametrize(
+    ("setting", "expected"),
+    [
+        ("drawers: 4", "objects[0]: drawers is a setting of drawer_unit, not of cabinet"),
+        ("skirt_m: 0.3", "objects[0]: skirt_m is a setting of table, not of cabinet"),
+        ("upside_down: false", "objects[0]: upside_down is a setting of box, not of cabinet"),
+    ],
+)
+def test_a_setting_of_another_kind_is_refused_not_ignored(tmp_path, setting, expected):
+    """`drawers`, `skirt_m` and `upside_down` each belong to one object kind (its record
+    says so); given to another they did nothing, silently."""
+    text = GOOD.replace("category: cabinet,", f"category: cabinet, {setting},")
+    with pytest.raises(SceneError) as caught:
+        load_scene(write(tmp_path, text))
+    assert expected in str(caught.value)
+
+
+def test_a_kind_setting_is_accepted_on_its_own_kind(tmp_path):
+    box1 = "{name: box1, category: box, pose: {x: 2.5, y: 1.0}"
+    text = GOOD.replace(box1, box1 + ", upside_down: false")
+    assert not load_scene(write(tmp_path, text)).object("box1").upside_down

@@ -74,4 +74,5 @@ KIND = ObjectKind(
     inner_floor_m=lambda host: (host.size_m[0] - 2 * WALL_M, host.size_m[1] - 2 * WALL_M),
     headroom_m=lambda host: host.size_m[2] - 0.02,
     reveal=_turned_over,
+    settings=("upside_down",),
 )

@@ -195,4 +195,5 @@ KIND = ObjectKind(
     parts=_parts,
     reveal=_drawer_pulled,
     furniture="fixed",
+    settings=("drawers",),
 )

@@ -103,7 +103,8 @@ class ObjectKind:
     and `headroom_m` bound what fits (None: no bound). `top_z_m` makes it a support that
     objects may stand on (`on_top_of`). `drop_clearance_m` marks a drape: it is dropped
     this far above the tallest object it hides, and `true_z_m` gives its settled height.
-    `furniture` says what a robot contact with it counts as.
+    `furniture` says what a robot contact with it counts as; `settings` names the
+    scene-file fields only this kind reads.
     """
 
     category: str
@@ -125,6 +126,9 @@ class ObjectKind:
     # fixed (does not give way: a base pressing on it is blocked) or movable (a push may
     # move it); None for what the robot may handle (small objects, boxes, cloth).
     furniture: Literal["fixed", "movable"] | None = None
+    # The scene-file settings of `ObjectSpec` only this kind reads (`drawers`); the scene
+    # schema refuses them on other kinds, which would ignore them.
+    settings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         host_fields = (self.hides, self.revealed_by, self.place_hidden, self.reveal)

@@ -97,4 +97,5 @@ KIND = ObjectKind(
     top_z_m=top_z,
     reveal=_camera_below_top,
     furniture="fixed",
+    settings=("skirt_m",),
 )
