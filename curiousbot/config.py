@@ -29,9 +29,10 @@ from curiousbot.agent import SurveyConfig
 from curiousbot.components import Components
 from curiousbot.errors import ConfigError
 from curiousbot.exploration import LoopConfig
-from curiousbot.mapping import VoxelMapConfig
+from curiousbot.inputs import load_yaml
+from curiousbot.mapping import VoxelMapConfig, VoxelMapError, check_voxel_map_config
 from curiousbot.perception import GraphConstructorConfig
-from curiousbot.planning.factory import PlanningConfig, planner_name
+from curiousbot.planning.factory import PlanningConfig, check_planning_config, planner_name
 from curiousbot.skills.library import SkillsConfig
 from curiousbot.skills.navigation import NavigationConfig
 from curiousbot.slam import SlamConfig
@@ -102,7 +103,18 @@ def _complete(config: ExplorerConfig, components: Components) -> ExplorerConfig:
             raise ConfigError(_describe(exc, f"detector.settings.{name}")) from None
         settings[name] = _plain(model)
     detector = config.detector.model_copy(update={"settings": settings})
+    _check_stages(config)
     return config.model_copy(update={"detector": detector})
+
+
+def _check_stages(config: ExplorerConfig) -> None:
+    """What the stages would refuse only when built, as `ConfigError` naming the field (so
+    that a file's error names it too, and `curiousbot config --config FILE` finds it)."""
+    try:
+        check_voxel_map_config(config.voxel_map)
+    except VoxelMapError as exc:
+        raise ConfigError(f"voxel_map: {exc}") from None
+    check_planning_config(config.planning)
 
 
 def parse_config(data: Any, components: Components, source: str = "config") -> ExplorerConfig:
@@ -122,21 +134,9 @@ def parse_config(data: Any, components: Components, source: str = "config") -> E
 
 
 def load_config(path: str | Path, components: Components) -> ExplorerConfig:
-    """Read and validate a YAML configuration file (see the module docstring)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({exc})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = "" if mark is None else f" at line {mark.line + 1}"
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise ConfigError(f"{path}: not valid YAML{where} ({problem})") from None
+    """Read and validate a YAML configuration file (see the module docstring); the file is
+    read as scene files are (`curiousbot.inputs`: duplicate keys and deep nesting refused)."""
+    data = load_yaml(path, ConfigError, "configuration")
     return parse_config(data, components, source=str(path))
 
 

@@ -87,6 +87,15 @@ def test_bad_files_name_the_file_and_the_field(tmp_path, text, message) -> None:
     assert error.startswith(f"{path}: ") and message in error and "\n" not in error
 
 
+def assert_file_error(tmp_path: Path, text: str, message: str) -> None:
+    """A file holding `text` is a one-line ConfigError starting with its path, with `message`."""
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_config(path, SIM)
+    error = str(caught.value)
+    assert error.startswith(f"{path}: ") and message in error and "\n" not in error
+
+
 def test_a_missing_file_is_a_config_error(tmp_path) -> None:
     with pytest.raises(ConfigError, match="file not found"):
         load_config(tmp_path / "none.yaml", SIM)
@@ -212,3 +221,79 @@ def test_a_bad_config_file_exits_2_with_one_line_naming_file_and_field(tmp_path,
 
 def test_config_errors_are_curiousbot_errors() -> None:
     assert issubclass(ConfigError, CuriousbotError)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("survey: {headings: 5, headings: 6}\n", "duplicate key 'headings' (first on line 1)"),
+        ("survey:\n  headings: 5\nsurvey:\n  headings: 6\n", "line 3, column 1"),
+        ("survey: " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply: more than 100"),
+        ("- " * 3000 + "x\n", "not valid YAML for a configuration (nested too deeply)"),
+        ("survey: {a: " * 3000 + "1" + "}" * 3000 + "\n", "nested too deeply"),
+    ],
+)
+def test_yaml_the_scene_loader_refuses_is_refused_here_too(tmp_path, text, message) -> None:
+    """Duplicate keys (YAML keeps the last silently) and nesting deep enough to be slow or
+    to reach the recursion limit: a ConfigError naming the file, as for scene files."""
+    assert_file_error(tmp_path, text, message)
+
+
+def test_a_config_folder_or_non_utf8_file_names_the_file(tmp_path) -> None:
+    with pytest.raises(ConfigError, match=r"is a folder, not a configuration file"):
+        load_config(tmp_path, SIM)
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes(b"survey: {headings: 5} # \xff\n")
+    with pytest.raises(ConfigError, match=r"latin1.yaml: not UTF-8 text"):
+        load_config(path, SIM)
+
+
+def test_an_unknown_mujoco_gl_is_one_line_for_the_config_command_too(tmp_path) -> None:
+    """`config` lists the simulator's detector settings, so it imports the sim backend,
+    which checks MUJOCO_GL: the check's error must be the usual one line, exit 2."""
+    from hostile_helpers import assert_one_line_error, run
+
+    assert_one_line_error(run("config", env={"MUJOCO_GL": "bogus"}), "MUJOCO_GL='bogus'")
+    path = write(tmp_path, "survey: {headings: 3}\n")
+    outcome = run("config", "--config", str(path), env={"MUJOCO_GL": "bogus"})
+    assert_one_line_error(outcome, "MUJOCO_GL='bogus'")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("voxel_map: {workspace_min_m: [5, 5, 5]}\n", "voxel_map: workspace box must have max"),
+        ("voxel_map: {workspace_max_m: [1.0e+300, 1, 1]}\n", "voxel_map: grid of 5e+301 x"),
+        ("voxel_map: {voxel_size_m: 1.0e-6}\n", "voxel_map: grid of 3e+06 x 4e+06 x 2e+06"),
+        ("voxel_map: {room_min_m: [2, 2, 2], room_max_m: [1, 1, 1]}\n", "voxel_map: room box"),
+        (
+            "planning: {rule: {extra_affordances: {sofa: sleep}}}\n",
+            "planning.rule: affordance 'sofa' -> 'sleep': unknown skill; valid: open",
+        ),
+        (
+            "planning: {llm: {rules: {extra_synonyms: {ottoman: pouf}}}}\n",
+            "planning.llm.rules: synonym 'ottoman' -> 'pouf'",
+        ),
+        ("planning: {vlm: {examples: 9}}\n", "planning.vlm.examples: 9 is out of range; valid: 0"),
+    ],
+)
+def test_what_a_stage_refuses_when_built_is_found_when_the_file_is_read(
+    tmp_path, text, message
+) -> None:
+    """`curiousbot config --config FILE` checks FILE: values the pydantic models accept but
+    the voxel map or a planner refuse when built are errors naming the file and the field,
+    not a message without either once the world is built (or a numpy traceback)."""
+    assert_file_error(tmp_path, text, message)
+
+
+def test_a_config_file_larger_than_the_yaml_limit_is_refused_unread(tmp_path, monkeypatch) -> None:
+    """YAML files are read up to a limit (a path like /dev/zero would otherwise be read
+    until memory runs out): beyond it, one line naming the file."""
+    import curiousbot.inputs
+
+    monkeypatch.setattr(curiousbot.inputs, "MAX_YAML_BYTES", 64)
+    assert_file_error(tmp_path, "survey: {headings: 5}\n" + "#" * 100, "larger than 64 bytes")
+    assert load_config(write(tmp_path, "survey: {headings: 5}\n"), SIM).survey.headings == 5
+    if Path("/dev/zero").exists():  # endless: read up to the limit only
+        with pytest.raises(ConfigError, match=r"^/dev/zero: larger than 64 bytes"):
+            load_config("/dev/zero", SIM)

@@ -7,7 +7,7 @@ lists of [x, y, z] are accepted on load. Unknown node fields are kept in the nod
 one line of safe text, ids that print alike, a second edge between the same two nodes,
 NaN, infinite or overflowing numbers, bounds_min above bounds_max, an unknown `format`
 or `version`, duplicate keys, integers of more than 4300 digits, nesting deeper than
-`MAX_NESTING`).
+`MAX_NESTING`), files over `MAX_GRAPH_FILE_BYTES`.
 """
 
 from __future__ import annotations
@@ -36,12 +36,17 @@ from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.relation import Relation
 from curiousbot.graph.safe_text import check_label, check_node_id, shown
+from curiousbot.inputs import read_text
 from curiousbot.outputs import write_text
 
 FORMAT_NAME = "curiousbot.graph"
 FORMAT_VERSION = 1
 MAX_NESTING = 64
 """Deepest nesting of JSON arrays and objects a graph file may have (the format needs 5)."""
+
+MAX_GRAPH_FILE_BYTES = 256 * 1024 * 1024
+"""Largest graph file read (a path like /dev/zero would otherwise be read until memory runs
+out; a graph of 100 nodes with the constructor's 40,000 points each is about 64 MB)."""
 
 JsonId = Annotated[StrictInt | str, AfterValidator(check_node_id)]
 Label = Annotated[str, AfterValidator(check_label)]
@@ -338,12 +343,7 @@ def parse_json(text: str) -> Any:
 def load_graph(path: str | Path) -> ObjectGraph:
     """Read a graph JSON file; every problem raises `GraphFormatError` naming the file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise GraphFormatError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GraphFormatError(f"{path}: cannot read ({exc})") from None
+    text = read_text(path, GraphFormatError, "graph file", max_bytes=MAX_GRAPH_FILE_BYTES)
     try:
         return graph_from_dict(parse_json(text))
     except GraphFormatError as exc:
