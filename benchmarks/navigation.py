@@ -108,7 +108,7 @@ class PlanStats:
 def free_pose(grid: FloorGrid, rng: np.random.Generator, clearance_m: float = 0.8) -> SE2Pose:
     """A random pose on the floor with at least `clearance_m` around it."""
     cells = np.argwhere(grid.clearance_m >= clearance_m)
-    x, y = grid.centre_of(cells[rng.integers(len(cells))])[0]
+    x, y = grid.center_of(cells[rng.integers(len(cells))])[0]
     return SE2Pose(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
 
 

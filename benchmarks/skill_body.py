@@ -127,7 +127,7 @@ def _inside_share(bench: SkillBench, host: str, points: np.ndarray) -> float:
 def _tracked(bench: SkillBench, host: str, node_id: NodeId) -> str:
     """After a push and the look that follows: "yes" if the pushed node is still in the
     graph with most of its points on the object where it went (a partial view's centroid
-    can lie far from the object's centre) and no other node of its label holds more of
+    can lie far from the object's center) and no other node of its label holds more of
     them; else what went wrong."""
     if node_id not in bench.graph:
         return "lost"

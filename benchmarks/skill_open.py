@@ -152,12 +152,12 @@ def _target(bench: SkillBench, host: str, label: str, name: str) -> tuple[NodeId
     handle = world.body_pose(handle_body)
     bar = handle[:3, 3] + 0.035 * handle[:3, 0]
     unit = world.scene.object(unit_body)
-    centre = np.array([unit.pose.x, unit.pose.y, unit.z_m + unit.size_m[2] / 2.0])
+    center = np.array([unit.pose.x, unit.pose.y, unit.z_m + unit.size_m[2] / 2.0])
     if label == cat.CABINET:  # the door's origin is on its hinge line at the floor
         door = world.body_pose(panel_body)
         width, _, height = unit.size_m
         panel = door[:3, 3] + door[:3, 1] * width / 2.0 + np.array([0.0, 0.0, height / 2.0])
-    else:  # a drawer's origin is its tray's bottom: its front's centre is the handle's
+    else:  # a drawer's origin is its tray's bottom: its front's center is the handle's
         panel = bar
     order = NAMES[NAMES.index(name) :]
     for kind in order:
@@ -166,7 +166,7 @@ def _target(bench: SkillBench, host: str, label: str, name: str) -> tuple[NodeId
         elif kind == "panel":
             found = _nearest(bench, (cat.DOOR, cat.DRAWER), panel, 0.15)
         else:
-            found = _nearest(bench, (cat.CABINET, cat.DRAWER_UNIT), centre, 0.6)
+            found = _nearest(bench, (cat.CABINET, cat.DRAWER_UNIT), center, 0.6)
         if found is not None:
             return found, kind
     return None

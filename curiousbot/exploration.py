@@ -198,11 +198,11 @@ class ExplorationLoop:
         return self.explorer.robot
 
     def _look_around(self, headings: int, step_rad: float, facing: float | None = None) -> None:
-        """Views centred on `facing` (world yaw; default: the current heading)."""
+        """Views centerd on `facing` (world yaw; default: the current heading)."""
         here = self._pose_world()
-        centre = here.yaw if facing is None else facing
+        center = here.yaw if facing is None else facing
         for index in range(headings):
-            yaw = centre + (index - (headings - 1) / 2.0) * step_rad
+            yaw = center + (index - (headings - 1) / 2.0) * step_rad
             odom = (
                 np.linalg.inv(self.explorer.world_T_odom()) @ SE2Pose(here.x, here.y, yaw).matrix()
             )
@@ -337,14 +337,14 @@ class ExplorationLoop:
         if step.node_id not in frame_graph:
             return None
         seen = frame_graph.node(step.node_id)
-        centre = node_center(seen)
+        center = node_center(seen)
         same = [n for n in self.explorer.graph.non_root_nodes() if n.label == seen.label]
-        if not same or centre is None:
+        if not same or center is None:
             return None
 
         def distance(node: Any) -> float:
             other = node_center(node)
-            return math.inf if other is None else math.dist(other, centre)
+            return math.inf if other is None else math.dist(other, center)
 
         return min(same, key=distance).id
 
@@ -395,7 +395,7 @@ class ExplorationLoop:
         timings["look"] = time.perf_counter() - started
         self._acted = None
         graph = self.explorer.graph
-        # The looks may have merged the target into another node: then it has no centre.
+        # The looks may have merged the target into another node: then it has no center.
         center = node_center(graph.node(target)) if target is not None and target in graph else None
         self.explorer.history.append(
             ExecutedStep(

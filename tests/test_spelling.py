@@ -18,6 +18,15 @@ BRITISH_STEMS += ("organis", "recognis", "realis", "minimis", "maximis", "summar
 BRITISH_STEMS += ("relocalis", "discretis", "parametris", "randomis", "colouris")
 
 
+# Names other libraries chose (bosdyn-api's protobuf enums); ours follow the rule.
+EXTERNAL = {
+    "STATUS_TRAJECTORY_CANCELLED",
+    "PIXEL_FORMAT_GREYSCALE_U8",
+    "PIXEL_FORMAT_GREYSCALE_U16",
+}
+NOT_BRITISH = {"optimistic"}  # matches a stem, is the same word in both spellings
+
+
 def words(identifier: str) -> list[str]:
     """The lowercase words of a snake_case, CamelCase or UPPER_CASE identifier."""
     spaced = re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", identifier)
@@ -25,6 +34,8 @@ def words(identifier: str) -> list[str]:
 
 
 def is_british(word: str) -> bool:
+    if word in NOT_BRITISH:
+        return False
     return word in BRITISH_WORDS or word.startswith(BRITISH_STEMS)
 
 
@@ -55,7 +66,7 @@ def test_package_identifiers_are_american() -> None:
     british = []
     for path in sorted(PACKAGE.rglob("*.py")):
         names = identifiers(ast.parse(path.read_text(encoding="utf-8")))
-        found = sorted(n for n in names if any(map(is_british, words(n))))
+        found = sorted(n for n in names if n not in EXTERNAL and any(map(is_british, words(n))))
         if found:
             british.append(f"{path.relative_to(PACKAGE.parent)}: {', '.join(found)}")
     assert not british, "\n".join(british)

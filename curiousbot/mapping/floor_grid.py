@@ -1,7 +1,7 @@
 """The 2D free-space map the base plans on, built from the voxel map and the graph's nodes.
 
 Each floor cell stands over a few voxel columns (a cell is a whole number of voxels wide).
-Only voxels whose centres lie in the robot's height band count: from `band_min_m` (what is
+Only voxels whose centers lie in the robot's height band count: from `band_min_m` (what is
 lower passes under the legs, and the floor's own surface voxels lie below it) up to the
 footprint's height. A column is
 
@@ -206,8 +206,8 @@ class FloorGrid:
         points = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         return np.floor((points - self.origin) / self.cell_size_m).astype(np.int64)
 
-    def centre_of(self, cells: ArrayLike) -> NDArray[np.float64]:
-        """World xy (N x 2) of cell centres."""
+    def center_of(self, cells: ArrayLike) -> NDArray[np.float64]:
+        """World xy (N x 2) of cell centers."""
         index = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
         return self.origin + (index + 0.5) * self.cell_size_m
 
@@ -228,30 +228,30 @@ class FloorGrid:
         """Clearance (m) at each point; 0 off the grid."""
         return self.lookup(self.clearance_m, xy, 0.0)
 
-    def _centres_axes(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def _centers_axes(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         nx, ny = self.shape
         xs = self.origin[0] + (np.arange(nx) + 0.5) * self.cell_size_m
         ys = self.origin[1] + (np.arange(ny) + 0.5) * self.cell_size_m
         return xs, ys
 
     def disc(self, x: float, y: float, radius_m: float) -> NDArray[np.bool_]:
-        """Cells whose centres lie within `radius_m` of (x, y)."""
-        xs, ys = self._centres_axes()
+        """Cells whose centers lie within `radius_m` of (x, y)."""
+        xs, ys = self._centers_axes()
         return (xs[:, None] - x) ** 2 + (ys[None, :] - y) ** 2 <= radius_m**2
 
     def box(self, low_xy: ArrayLike, high_xy: ArrayLike) -> NDArray[np.bool_]:
         """Cells that overlap the axis-aligned box [low, high]."""
         low = np.asarray(low_xy, dtype=np.float64)
         high = np.asarray(high_xy, dtype=np.float64)
-        xs, ys = self._centres_axes()
+        xs, ys = self._centers_axes()
         half = self.cell_size_m / 2.0
         in_x = (xs + half > low[0]) & (xs - half < high[0])
         in_y = (ys + half > low[1]) & (ys - half < high[1])
         return in_x[:, None] & in_y[None, :]
 
     def rectangle(self, pose: SE2Pose, length_m: float, width_m: float) -> NDArray[np.bool_]:
-        """Cells whose centres lie in a rectangle centred on `pose`, length along its yaw."""
-        xs, ys = self._centres_axes()
+        """Cells whose centers lie in a rectangle centerd on `pose`, length along its yaw."""
+        xs, ys = self._centers_axes()
         dx, dy = xs[:, None] - pose.x, ys[None, :] - pose.y
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         half = self.cell_size_m / 2.0
@@ -269,10 +269,10 @@ class FloorGrid:
         low, high = points.min(axis=0), points.max(axis=0)
         window = self.box(low, high)
         idx = np.argwhere(window)
-        centres = self.centre_of(idx)
+        centers = self.center_of(idx)
         # Inside (or within half a cell of) every edge: a*x + b*y + c <= tol, |(a, b)| = 1.
         tol = self.cell_size_m / 2.0
-        inside = np.all(centres @ hull.equations[:, :2].T + hull.equations[:, 2] <= tol, axis=1)
+        inside = np.all(centers @ hull.equations[:, :2].T + hull.equations[:, 2] <= tol, axis=1)
         cells = np.zeros(self.shape, dtype=bool)
         cells[idx[inside, 0], idx[inside, 1]] = True
         return cells

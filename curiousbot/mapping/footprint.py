@@ -12,7 +12,7 @@ across its path; the segments and turns are then checked with the rectangle.
 
 Defaults are a Spot-sized body: the simulated robot's collision geometry spans 1.11 m
 (the 1.10 m body, the stowed gripper 0.01 m beyond its front; 1.12 m here) by 0.66 m (the
-legs stand 0.33 m out from the centre line; the body itself is 0.50 m wide) and reaches
+legs stand 0.33 m out from the center line; the body itself is 0.50 m wide) and reaches
 0.78 m above the floor with the arm stowed. A real Spot is 1.10 x 0.50 m with its legs
 under the body; pass its own figures for another robot.
 """
@@ -36,10 +36,10 @@ class Footprint(BaseModel):
 
     @property
     def radius_m(self) -> float:
-        """Clearance the centre needs across the path: half the width plus the margin."""
+        """Clearance the center needs across the path: half the width plus the margin."""
         return self.width_m / 2.0 + self.margin_m
 
     @property
     def turn_radius_m(self) -> float:
-        """Clearance at the centre that lets the body turn all the way round."""
+        """Clearance at the center that lets the body turn all the way round."""
         return math.hypot(self.length_m / 2.0, self.width_m / 2.0) + self.margin_m

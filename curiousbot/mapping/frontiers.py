@@ -5,7 +5,7 @@ the reachable floor; frontier cells are clustered (8-connected) and clusters sma
 `min_cluster_cells` dropped.
 
 Coverage. The reachable floor is every cell within `radius_m` (half the body's width plus
-the margin) of a cell the robot's centre could reach if unexplored floor were free
+the margin) of a cell the robot's center could reach if unexplored floor were free
 (blocked cells, the room's outside and the grid's edge kept out by the footprint), less
 the outside. Its covered part
 is what the map has seen there, free or blocked; coverage is the covered fraction. It
@@ -55,7 +55,7 @@ class FrontierConfig(BaseModel):
     min_cluster_cells: int = Field(5, ge=1)
     cells_per_target: int = Field(25, ge=1)  # one target cell per this many frontier cells
     max_targets_per_cluster: int = Field(4, ge=1)
-    view_distance_m: tuple[float, float] = (1.0, 2.5)  # base centre to the target cell
+    view_distance_m: tuple[float, float] = (1.0, 2.5)  # base center to the target cell
     view_lattice_m: float = Field(0.2, gt=0.0)  # spacing of candidate base positions
     view_yaw_offsets_rad: tuple[float, ...] = (0.0, -0.35, 0.35)  # off facing the target
     view_fov_rad: float = Field(math.radians(80.0), gt=0.0, le=2 * math.pi)
@@ -64,7 +64,7 @@ class FrontierConfig(BaseModel):
     max_candidates_per_target: int = Field(60, ge=1)  # the cheapest to reach
     view_range_m: float = Field(2.5, gt=0.0)  # beyond, grazing rays rarely clear a column
     min_range_m: float = Field(0.4, ge=0.0)
-    camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base centre
+    camera_forward_m: float = Field(0.57, ge=0.0)  # camera ahead of the base center
     strategy: Literal["gain", "nearest"] = "gain"
     cost_scale_m: float = Field(3.0, gt=0.0)
     min_gain_m2: float = Field(0.1, ge=0.0)
@@ -122,11 +122,11 @@ def reachable_floor(grid: FloorGrid, robot_xy: tuple[float, float]) -> NDArray[n
         near = np.argwhere(window)
         if len(near) == 0:
             return np.zeros(grid.shape, dtype=bool)
-        distance = np.hypot(*(grid.centre_of(near) - np.asarray(robot_xy)).T)
+        distance = np.hypot(*(grid.center_of(near) - np.asarray(robot_xy)).T)
         i, j = near[int(np.argmin(distance))]
         label = labels[i, j]
-    centres = labels == label
-    distance_m = ndimage.distance_transform_edt(~centres) * grid.cell_size_m
+    centers = labels == label
+    distance_m = ndimage.distance_transform_edt(~centers) * grid.cell_size_m
     result: NDArray[np.bool_] = (distance_m <= radius) & (grid.state != FloorCell.OUTSIDE)
     return result
 
@@ -157,7 +157,7 @@ def find_frontiers(
         members = np.argwhere(labels == index)
         if len(members) < config.min_cluster_cells:
             continue
-        centroid = grid.centre_of(members).mean(axis=0)
+        centroid = grid.center_of(members).mean(axis=0)
         frontiers.append(Frontier(members, (float(centroid[0]), float(centroid[1]))))
     frontiers.sort(key=lambda f: -f.size)
     return frontiers
@@ -177,22 +177,22 @@ def _fresh(
 
 
 def _lattice_sites(grid: FloorGrid, costs: NDArray, step_m: float) -> NDArray[np.float64]:
-    """Centres (N x 2) of reachable cells on a lattice of about `step_m`."""
+    """Centers (N x 2) of reachable cells on a lattice of about `step_m`."""
     stride = max(1, round(step_m / grid.cell_size_m))
     reachable = np.isfinite(costs)
     lattice = np.zeros(grid.shape, dtype=bool)
     lattice[stride // 2 :: stride, stride // 2 :: stride] = True
-    return grid.centre_of(np.argwhere(reachable & lattice))
+    return grid.center_of(np.argwhere(reachable & lattice))
 
 
 def _targets(grid: FloorGrid, frontier: Frontier, config: FrontierConfig) -> NDArray[np.float64]:
     """World xy of a few target cells along the cluster (medians of equal chunks)."""
-    centres = grid.centre_of(frontier.cells)
+    centers = grid.center_of(frontier.cells)
     count = min(config.max_targets_per_cluster, max(1, frontier.size // config.cells_per_target))
-    spread = centres.max(axis=0) - centres.min(axis=0)
-    order = np.argsort(centres[:, int(np.argmax(spread))], kind="stable")
+    spread = centers.max(axis=0) - centers.min(axis=0)
+    order = np.argsort(centers[:, int(np.argmax(spread))], kind="stable")
     chunks = np.array_split(order, count)
-    return np.array([centres[chunk[len(chunk) // 2]] for chunk in chunks])
+    return np.array([centers[chunk[len(chunk) // 2]] for chunk in chunks])
 
 
 def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfig) -> NDArray:

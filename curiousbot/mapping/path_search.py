@@ -1,7 +1,7 @@
 """Base paths on the floor grid: A* with a clearance cost, then a few straight segments.
 
 1. Search. `pyastar2d` (A* on an 8-connected grid) runs over the cells whose clearance
-   lets the body's centre pass (`radius_m`: half its width plus the margin), with a cost
+   lets the body's center pass (`radius_m`: half its width plus the margin), with a cost
    per cell of 1 plus `clearance_weight` times the shortfall below the preferred clearance
    (the turn radius by default), so paths keep to the middle of gaps, away from furniture.
 2. Simplification. From each vertex the farthest path point in line of sight becomes the
@@ -97,7 +97,7 @@ class PathFailure:
 def _body_points(
     length_mm: int, width_mm: int, cell_mm: int, margin_mm: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Points of a rectangle centred at the origin, length along x (metres), and the
+    """Points of a rectangle centerd at the origin, length along x (metres), and the
     clearance each needs: its outline every half cell needs the margin; a lattice inside
     (spacing s) needs s / sqrt(2), so no obstacle cell hides between the points."""
     length, width, cell = length_mm / 1000.0, width_mm / 1000.0, cell_mm / 1000.0
@@ -128,7 +128,7 @@ def _body_points(
 def rectangles_free(
     grid: FloorGrid, poses: NDArray[np.float64], length_m: float, width_m: float
 ) -> NDArray[np.bool_]:
-    """Whether a rectangle (length along the yaw) centred at each pose (N x 3: x, y, yaw)
+    """Whether a rectangle (length along the yaw) centerd at each pose (N x 3: x, y, yaw)
     keeps the footprint's margin from every obstacle."""
     poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     if len(poses) == 0:
@@ -190,7 +190,7 @@ def _wrap(angle: float) -> float:
 
 # -- costs --------------------------------------------------------------------------------
 def cell_weights(grid: FloorGrid, config: PathConfig) -> NDArray[np.float32]:
-    """A* cost of entering each cell (>= 1; inf where the body's centre cannot pass)."""
+    """A* cost of entering each cell (>= 1; inf where the body's center cannot pass)."""
     foot = grid.footprint
     preferred = config.preferred_clearance_m or foot.turn_radius_m
     clearance = grid.clearance_m
@@ -201,7 +201,7 @@ def cell_weights(grid: FloorGrid, config: PathConfig) -> NDArray[np.float32]:
 
 
 def reachable_from(grid: FloorGrid, cell: tuple[int, int]) -> NDArray[np.bool_]:
-    """Cells the body's centre reaches from `cell` (8-connected, clearance >= radius)."""
+    """Cells the body's center reaches from `cell` (8-connected, clearance >= radius)."""
     usable = grid.clearance_m >= grid.footprint.radius_m
     if not usable[cell]:
         return np.zeros(grid.shape, dtype=bool)
@@ -325,7 +325,7 @@ def _usable(grid: FloorGrid, xy: NDArray[np.float64]) -> bool:
 def _fit_goal(
     grid: FloorGrid, goal: SE2Pose, reach: NDArray[np.bool_], config: PathConfig
 ) -> SE2Pose | None:
-    """The goal, or the nearest reachable cell centre within tolerance where it fits."""
+    """The goal, or the nearest reachable cell center within tolerance where it fits."""
     goal_cell = _cell(grid, np.array([goal.x, goal.y]))
     if reach[goal_cell] and pose_free(grid, goal.x, goal.y, goal.yaw):
         return goal
@@ -335,10 +335,10 @@ def _fit_goal(
     cells = np.argwhere(window)
     if len(cells) == 0:
         return None
-    centres = grid.centre_of(cells)
-    order = np.argsort(np.hypot(centres[:, 0] - goal.x, centres[:, 1] - goal.y), kind="stable")
+    centers = grid.center_of(cells)
+    order = np.argsort(np.hypot(centers[:, 0] - goal.x, centers[:, 1] - goal.y), kind="stable")
     for index in order:
-        x, y = (float(v) for v in centres[index])
+        x, y = (float(v) for v in centers[index])
         if pose_free(grid, x, y, goal.yaw):
             return SE2Pose(x, y, goal.yaw)
     return None
@@ -417,7 +417,7 @@ def _simplify(
     """
     foot = grid.footprint
     goal_xy = np.array([goal.x, goal.y])
-    points = grid.centre_of(cells)
+    points = grid.center_of(cells)
     points[0] = [start.x, start.y]
     if len(points) == 1:
         points = np.vstack([points, goal_xy[None, :]])
@@ -498,13 +498,13 @@ def _escape(
     """
     foot = grid.footprint
     u = np.array([math.cos(start.yaw), math.sin(start.yaw)])
-    centre = np.array([start.x, start.y])
+    center = np.array([start.x, start.y])
     step = grid.cell_size_m
     for distance in np.arange(step, config.escape_max_m + 1e-9, step):
         for sign in (-1.0, 1.0):  # backwards first: skills face what they acted on
-            target = centre + sign * distance * u
+            target = center + sign * distance * u
             x, y = float(target[0]), float(target[1])
-            entered = centre + sign * (foot.length_m + distance) / 2.0 * u
+            entered = center + sign * (foot.length_m + distance) / 2.0 * u
             swept = np.array([[entered[0], entered[1], start.yaw]])
             if not rectangles_free(grid, swept, float(distance), foot.width_m)[0]:
                 continue

@@ -90,14 +90,14 @@ def facing_poses(
     if not (0.0 <= low <= high):
         raise ValueError(f"distance range must be 0 <= min <= max, got {distance_m}")
     distances = np.linspace(low, high, max(1, math.ceil((high - low) / config.distance_step_m) + 1))
-    centre = 0.0 if direction_rad is None else direction_rad
+    center = 0.0 if direction_rad is None else direction_rad
     half = min(math.pi, max_angle_rad) if direction_rad is not None else math.pi
     count = max(1, math.ceil(2 * half / config.angle_step_rad))
     if half >= math.pi:
         offsets = np.linspace(-math.pi, math.pi, count, endpoint=False)
     else:
         offsets = np.linspace(-half, half, count + 1)
-    poses = ring_candidates(target_xy, distances, centre + offsets)
+    poses = ring_candidates(target_xy, distances, center + offsets)
     offs = np.tile(offsets, len(distances))
     dist = np.repeat(distances, len(offsets))
     ok = fitting(grid, poses, costs)

@@ -241,7 +241,7 @@ class Affordances:
 
 
 def xy_distance_m(node: ObjectNode, robot_xy_m: tuple[float, float] | None) -> float:
-    """Planar distance from the robot to the node's centre; inf without geometry."""
+    """Planar distance from the robot to the node's center; inf without geometry."""
     center = node_center(node)
     if center is None:
         return math.inf

@@ -43,7 +43,7 @@ class CameraIntrinsics:
 
     @classmethod
     def from_fov(cls, width: int, height: int, hfov_rad: float) -> CameraIntrinsics:
-        """Square pixels, principal point at the centre, horizontal field of view given."""
+        """Square pixels, principal point at the center, horizontal field of view given."""
         fx = (width / 2.0) / math.tan(hfov_rad / 2.0)
         return cls(width, height, fx, fx, (width - 1) / 2.0, (height - 1) / 2.0)
 

@@ -1,7 +1,7 @@
 """Does an object rest on the blanket? Read from the physics state (evaluation only).
 
 The retrieval goal (`--goal "collect toy"`) is met when the object lies on a blanket: its
-centre inside the blanket's footprint, touching the blanket, at rest and no longer held
+center inside the blanket's footprint, touching the blanket, at rest and no longer held
 by the gripper. The target is a scene object's name or a category label (any object of
 that label counts).
 """
@@ -50,7 +50,7 @@ class GoalState:
     touching: bool
     at_rest: bool
     held: bool
-    distance_m: float  # object centre to blanket centre, horizontally
+    distance_m: float  # object center to blanket center, horizontally
     note: str = ""
 
 

@@ -69,7 +69,7 @@ def grasp_weld_name(body: str) -> str:
 # Dimensions (m) and masses (kg), Spot-like.
 BODY_SIZE_M = (1.10, 0.50, 0.19)
 BODY_MASS_KG = 30.0
-STAND_BODY_HEIGHT_M = 0.52  # body centre above the floor when standing
+STAND_BODY_HEIGHT_M = 0.52  # body center above the floor when standing
 SIT_DROP_M = 0.30  # how far `sit` lowers the body
 ARM_MOUNT_M = (0.29, 0.0, BODY_SIZE_M[2] / 2 + 0.08)  # shoulder, in the body frame
 UPPER_ARM_M = 0.34

@@ -119,7 +119,7 @@ class RobotStart(_Model):
 class ObjectSpec(_Model):
     """A piece of furniture or an object in view.
 
-    `pose` is the centre of its footprint on the floor; its front (doors, drawers, handles)
+    `pose` is the center of its footprint on the floor; its front (doors, drawers, handles)
     faces local +x, turned by `yaw`. `on_top_of` names a table (or shelf) it stands on instead.
     `size_m` (width along local y, depth along local x, height) defaults per category.
     """

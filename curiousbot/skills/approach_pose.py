@@ -37,7 +37,7 @@ def pose_facing(
     target_xy: ArrayLike, direction_xy: ArrayLike, distance_m: float, ahead_m: float = 0.0
 ) -> SE2Pose:
     """The base pose heading along `direction_xy` whose point `ahead_m` in front of the
-    base centre lies `distance_m` short of `target_xy`."""
+    base center lies `distance_m` short of `target_xy`."""
     target = np.asarray(target_xy, dtype=np.float64).reshape(2)
     unit = np.asarray(direction_xy, dtype=np.float64).reshape(2)
     unit = unit / float(np.linalg.norm(unit))
@@ -45,9 +45,9 @@ def pose_facing(
     return SE2Pose(float(x), float(y), math.atan2(unit[1], unit[0]))
 
 
-def _yaw_along(start_yaw: float, goal_yaw: float, travelled_m: float) -> float:
+def _yaw_along(start_yaw: float, goal_yaw: float, traveled_m: float) -> float:
     turn = math.remainder(goal_yaw - start_yaw, math.tau)
-    done = min(abs(turn), YAW_RATE_RPS * travelled_m / SPEED_MPS)
+    done = min(abs(turn), YAW_RATE_RPS * traveled_m / SPEED_MPS)
     return start_yaw + math.copysign(done, turn)
 
 
@@ -65,7 +65,7 @@ def leg_is_clear(
     length = math.hypot(goal.x - start.x, goal.y - start.y)
     a, b = np.array([start.x, start.y]), np.array([goal.x, goal.y])
     reach = math.hypot(max(body.front_m, body.rear_m), body.half_width_m) + margin_m
-    near = [fp for fp in avoid if _segment_distance(fp.centre, a, b) <= reach + fp.radius_m]
+    near = [fp for fp in avoid if _segment_distance(fp.center, a, b) <= reach + fp.radius_m]
     if not near:
         return True
     steps = max(1, math.ceil(length / step_m))
@@ -89,7 +89,7 @@ def _segment_distance(point: FloatArray, a: FloatArray, b: FloatArray) -> float:
 
 def _overlap(a: Footprint, b: Footprint) -> bool:
     """Separating-axis test of two oriented rectangles."""
-    if float(np.linalg.norm(a.centre - b.centre)) > a.radius_m + b.radius_m:
+    if float(np.linalg.norm(a.center - b.center)) > a.radius_m + b.radius_m:
         return False
     ca, cb = a.corners, b.corners
     for axes in (a.axes, b.axes):
@@ -173,7 +173,7 @@ def plan_route(
     points = [np.array([start.x, start.y]), np.array([goal.x, goal.y]), before]
     signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=np.float64)
     for fp in avoid:
-        for corner in fp.centre + (signs * (np.asarray(fp.half_m) + turn_r)) @ fp.axes:
+        for corner in fp.center + (signs * (np.asarray(fp.half_m) + turn_r)) @ fp.axes:
             if all(float(other.distance_to(corner)[0]) >= turn_r - 1e-6 for other in avoid):
                 points.append(corner)
     START, GOAL = 0, 1

@@ -23,10 +23,10 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Footprint:
-    """A gravity-aligned box: centre (x, y) on the floor, `yaw` of its first axis (rad),
+    """A gravity-aligned box: center (x, y) on the floor, `yaw` of its first axis (rad),
     half extents along its two axes (m), and the height range of the points (m)."""
 
-    centre_xy: tuple[float, float]
+    center_xy: tuple[float, float]
     yaw: float
     half_m: tuple[float, float]
     z_min_m: float
@@ -39,12 +39,12 @@ class Footprint:
         return np.array([[c, s], [-s, c]])
 
     @cached_property
-    def centre(self) -> FloatArray:
-        return np.array(self.centre_xy, dtype=np.float64)
+    def center(self) -> FloatArray:
+        return np.array(self.center_xy, dtype=np.float64)
 
     @cached_property
     def radius_m(self) -> float:
-        """Half the diagonal: no point of the rectangle is farther from the centre."""
+        """Half the diagonal: no point of the rectangle is farther from the center."""
         return math.hypot(*self.half_m)
 
     @property
@@ -58,7 +58,7 @@ class Footprint:
 
     def local(self, points_xy: ArrayLike) -> FloatArray:
         """Floor points (N x 2) in the footprint's frame (coordinates along its axes)."""
-        return (np.asarray(points_xy, dtype=np.float64).reshape(-1, 2) - self.centre) @ self.axes.T
+        return (np.asarray(points_xy, dtype=np.float64).reshape(-1, 2) - self.center) @ self.axes.T
 
     def distance_to(self, points_xy: ArrayLike) -> FloatArray:
         """Distance from each floor point to the rectangle (0 inside)."""
@@ -69,7 +69,7 @@ class Footprint:
     def corners(self) -> FloatArray:
         """The 4 corners (x, y), counter-clockwise."""
         signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=np.float64)
-        return np.asarray(self.centre + (signs * self.half_m) @ self.axes, dtype=np.float64)
+        return np.asarray(self.center + (signs * self.half_m) @ self.axes, dtype=np.float64)
 
     def face_normal_near(self, direction: ArrayLike) -> tuple[FloatArray, float]:
         """The face normal closest to `direction` and the angle between them (rad)."""
@@ -90,7 +90,7 @@ class Footprint:
         stretched away from the viewer to the other's length (at most `max_depth_m`):
         chairs and cartons are about as deep as they are wide. The near face stays put.
         """
-        sight = self.centre - np.asarray(viewer_xy, dtype=np.float64).reshape(2)
+        sight = self.center - np.asarray(viewer_xy, dtype=np.float64).reshape(2)
         if float(np.linalg.norm(sight)) < 1e-6:
             return self
         sight = sight / float(np.linalg.norm(sight))
@@ -103,10 +103,10 @@ class Footprint:
         if depth_half <= half[along]:
             return self
         axis = self.axes[along] * np.sign(self.axes[along] @ sight)
-        centre = self.centre + axis * (depth_half - half[along])
+        center = self.center + axis * (depth_half - half[along])
         half[along] = depth_half
         return Footprint(
-            (float(centre[0]), float(centre[1])),
+            (float(center[0]), float(center[1])),
             self.yaw,
             (half[0], half[1]),
             self.z_min_m,
@@ -114,7 +114,7 @@ class Footprint:
         )
 
     def shifted(self, offset_xy: ArrayLike) -> Footprint:
-        x, y = self.centre + np.asarray(offset_xy, dtype=np.float64)
+        x, y = self.center + np.asarray(offset_xy, dtype=np.float64)
         return Footprint((float(x), float(y)), self.yaw, self.half_m, self.z_min_m, self.z_max_m)
 
 
@@ -139,8 +139,8 @@ def min_area_yaw(points_xy: ArrayLike) -> float:
     try:
         hull = xy[ConvexHull(xy).vertices]
     except QhullError:  # collinear or repeated points: the main direction of spread
-        centred = xy - xy.mean(axis=0)
-        _, vectors = np.linalg.eigh(centred.T @ centred)
+        centerd = xy - xy.mean(axis=0)
+        _, vectors = np.linalg.eigh(centerd.T @ centerd)
         return math.atan2(vectors[1, 1], vectors[0, 1]) % (math.pi / 2)
     edges = np.roll(hull, -1, axis=0) - hull
     yaws = np.unique(np.round(np.arctan2(edges[:, 1], edges[:, 0]) % (math.pi / 2), 6))
@@ -201,11 +201,11 @@ def footprint_of(
     local = body[:, :2] @ axes.T
     lo = np.quantile(local, trim, axis=0)
     hi = np.quantile(local, 1.0 - trim, axis=0)
-    centre = ((lo + hi) / 2.0) @ axes
+    center = ((lo + hi) / 2.0) @ axes
     half = (hi - lo) / 2.0
     z_lo, z_hi = np.quantile(array[:, 2], [trim, 1.0 - trim])
     return Footprint(
-        (float(centre[0]), float(centre[1])),
+        (float(center[0]), float(center[1])),
         yaw,
         (float(half[0]), float(half[1])),
         float(z_lo),

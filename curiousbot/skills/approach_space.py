@@ -33,18 +33,18 @@ class RobotBody(BaseModel):
     a 1.1 x 0.5 m body whose underside stands 0.425 m high, legs 0.33 m out to the side)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    front_m: float = Field(0.55, gt=0.0)  # body front ahead of the base centre
+    front_m: float = Field(0.55, gt=0.0)  # body front ahead of the base center
     leg_front_m: float = Field(0.47, gt=0.0)  # front legs: what meets a low object first
     body_bottom_m: float = Field(0.425, gt=0.0)  # underside of the standing body
     rear_m: float = Field(0.55, gt=0.0)
     half_width_m: float = Field(0.33, gt=0.0)
     height_m: float = Field(0.65, gt=0.0)  # top of the standing body (and stowed arm)
-    camera_ahead_m: float = Field(0.57, gt=0.0)  # front camera ahead of the base centre
+    camera_ahead_m: float = Field(0.57, gt=0.0)  # front camera ahead of the base center
     camera_height_m: float = Field(0.55, gt=0.0)  # front camera above the floor, standing
     sit_drop_m: float = Field(0.30, ge=0.0)  # how far sitting lowers the body and camera
 
     def front_against(self, top_m: float) -> float:
-        """How far ahead of the base centre the robot first touches an object `top_m` tall."""
+        """How far ahead of the base center the robot first touches an object `top_m` tall."""
         return self.front_m if top_m > self.body_bottom_m + 0.01 else self.leg_front_m
 
     def footprint(self, pose: SE2Pose, margin_m: float = 0.0) -> Footprint:
@@ -52,8 +52,8 @@ class RobotBody(BaseModel):
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         shift = (self.front_m - self.rear_m) / 2.0
         half = ((self.front_m + self.rear_m) / 2.0 + margin_m, self.half_width_m + margin_m)
-        centre = (pose.x + c * shift, pose.y + s * shift)
-        return Footprint(centre, pose.yaw, half, 0.0, self.height_m)
+        center = (pose.x + c * shift, pose.y + s * shift)
+        return Footprint(center, pose.yaw, half, 0.0, self.height_m)
 
     def with_camera_from(self, frame: Frame, odom_T_base: SE2Pose) -> RobotBody:
         """The same body with the camera's offset measured from a frame taken at
@@ -158,7 +158,7 @@ class Space:
         u = np.linspace(-region.half_m[0], region.half_m[0], counts[0])
         v = np.linspace(-region.half_m[1], region.half_m[1], counts[1])
         local = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
-        return np.asarray(region.centre + local @ region.axes, dtype=np.float64)
+        return np.asarray(region.center + local @ region.axes, dtype=np.float64)
 
     def check(
         self,
@@ -177,7 +177,7 @@ class Space:
             fp = obstacle.footprint
             if fp.z_max_m < z_lo or fp.z_min_m > z_hi:
                 continue
-            if float(np.linalg.norm(fp.centre - region.centre)) > reach + float(
+            if float(np.linalg.norm(fp.center - region.center)) > reach + float(
                 np.hypot(*fp.half_m)
             ):
                 continue
@@ -231,15 +231,15 @@ class Space:
         half_across = start.half_along(across)
         yaw = math.atan2(unit[1], unit[0])
         clear: float | None = None
-        travelled = 0.0
-        while travelled + step_m <= max_m + 1e-9:
-            centre = start.centre + unit * (half_along + travelled + step_m / 2.0)
-            cx, cy = float(centre[0]), float(centre[1])
+        traveled = 0.0
+        while traveled + step_m <= max_m + 1e-9:
+            center = start.center + unit * (half_along + traveled + step_m / 2.0)
+            cx, cy = float(center[0]), float(center[1])
             piece = Footprint((cx, cy), yaw, (step_m / 2.0, half_across), 0.0, 0.0)
             report = self.check(piece, z_range_m=z_range_m)
             if clear is None and report.blocked + 0.7 * report.unknown > tolerance:
-                clear = travelled
+                clear = traveled
             if report.fixed + 0.7 * report.unknown > tolerance:
                 break
-            travelled += step_m
-        return FreeRun(travelled if clear is None else clear, travelled)
+            traveled += step_m
+        return FreeRun(traveled if clear is None else clear, traveled)

@@ -63,10 +63,10 @@ class FlipConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    look_distance_m: float = Field(1.3, gt=0.0)  # base to box centre for the close look
-    body_front_m: float = Field(0.55, gt=0.0)  # base centre to the front of the body
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to box center for the close look
+    body_front_m: float = Field(0.55, gt=0.0)  # base center to the front of the body
     front_clearance_m: float = Field(0.12, ge=0.0)  # body front to the box when parked
-    base_inset_m: float = Field(0.15, ge=0.0)  # base centre inside the edge's line, over the box
+    base_inset_m: float = Field(0.15, ge=0.0)  # base center inside the edge's line, over the box
     staging_m: tuple[float, ...] = (0.5, 0.3, 0.15)  # last stretch, straight along the edge
     grasp_from_corner_m: float = Field(0.08, ge=0.0)  # along the edge from its near corner
     grasp_tilt_rad: float = Field(math.pi / 4, ge=0.0, le=math.pi / 2)  # pinch on the bisector
@@ -237,7 +237,7 @@ def body_rectangle(base: SE2Pose, config: FlipConfig) -> Rectangle:
 
 
 def detour_radius_m(footprint: Footprint, config: FlipConfig) -> float:
-    """How far the base keeps from the box's centre when walking round it."""
+    """How far the base keeps from the box's center when walking round it."""
     return footprint.rect.radius_m + config.body_half_width_m + config.walk_margin_m
 
 
@@ -293,7 +293,7 @@ def plan_flip(
         bodies.append(body_rectangle(staging, config))
         walks: list[tuple[float, tuple[SE2Pose, ...]]] = []
         for way in (1, -1):
-            poses = route_around(robot_xy, plan.staging, footprint.centre_xy, radius, way=way)
+            poses = route_around(robot_xy, plan.staging, footprint.center_xy, radius, way=way)
             walk_m = route_length_m(robot_xy, poses)
             points = [robot_xy, *[np.array([p.x, p.y]) for p in poses]]
             for a, b in itertools.pairwise(points):
@@ -428,7 +428,7 @@ class FlipProgram:
             )
         start = session.base_pose()
         start_xy = np.array([start.x, start.y])
-        look = facing_pose(footprint.centre_xy, start_xy, cfg.look_distance_m)
+        look = facing_pose(footprint.center_xy, start_xy, cfg.look_distance_m)
         moved = session.go_to(look)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
@@ -442,7 +442,7 @@ class FlipProgram:
             "flip %r: footprint %s m at %s, yaw %.3f, top %.3f m (%d points)",
             session.node_id,
             np.round(footprint.size_m, 3),
-            np.round(footprint.centre_xy, 3),
+            np.round(footprint.center_xy, 3),
             footprint.rect.yaw,
             footprint.top_z,
             footprint.num_points,
@@ -618,15 +618,15 @@ class FlipProgram:
         robot first looked from (it stood there)."""
         cfg = self.config
         here = session.base_pose()
-        centre = before.centre_xy
+        center = before.center_xy
         candidates = [
-            facing_pose(centre, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
+            facing_pose(center, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
             first_look,
         ]
         for angle in (0.6, -0.6, 1.2, -1.2):
-            bearing = math.atan2(here.y - centre[1], here.x - centre[0]) + angle
-            away = centre + np.array([math.cos(bearing), math.sin(bearing)])
-            candidates.append(facing_pose(centre, away, cfg.reveal_look_distance_m))
+            bearing = math.atan2(here.y - center[1], here.x - center[0]) + angle
+            away = center + np.array([math.cos(bearing), math.sin(bearing)])
+            candidates.append(facing_pose(center, away, cfg.reveal_look_distance_m))
         for pose in candidates:
             body = body_rectangle(pose, cfg)
             if obstacles.count_in(body) >= cfg.blocked_points or np.any(
@@ -638,7 +638,7 @@ class FlipProgram:
             camera = np.array([pose.x, pose.y]) + cfg.body_front_m * np.array(
                 [math.cos(pose.yaw), math.sin(pose.yaw)]
             )
-            sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (centre - camera)
+            sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (center - camera)
             if not np.any(plan.landing.grown(-cfg.landing_margin_m).contains(sight)):
                 return pose
         return first_look
@@ -658,7 +658,7 @@ class FlipProgram:
         # Round what the box covered (not yet seen, so not an obstacle to any planner).
         here = session.base_pose()
         radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
-        session.walk(route_around((here.x, here.y), goal, before.centre_xy, radius))
+        session.walk(route_around((here.x, here.y), goal, before.center_xy, radius))
         session.look()
         cover_after = self._top_cover(session, before)
         for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then
@@ -667,7 +667,7 @@ class FlipProgram:
         session.measures["top_cover_after"] = round(cover_after, 3)
         after = self._footprint(session)
         if after is not None:
-            shift = float(np.linalg.norm(after.centre_xy - before.centre_xy))
+            shift = float(np.linalg.norm(after.center_xy - before.center_xy))
             session.measures["box_moved_m"] = round(shift, 3)
         if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
             return session.failed(

@@ -86,7 +86,7 @@ class Obstacles:
         """How many obstacle points lie inside `region`."""
         if self._tree is None:
             return 0
-        candidates = self._tree.query_ball_point(region.centre_xy, region.radius_m + 1e-6)
+        candidates = self._tree.query_ball_point(region.center_xy, region.radius_m + 1e-6)
         if not candidates:
             return 0
         return int(np.count_nonzero(region.contains(self.xy[candidates])))
@@ -96,7 +96,7 @@ class Obstacles:
         at most `limit_m`."""
         if self._tree is None:
             return limit_m
-        candidates = self._tree.query_ball_point(region.centre_xy, region.radius_m + limit_m)
+        candidates = self._tree.query_ball_point(region.center_xy, region.radius_m + limit_m)
         if not candidates:
             return limit_m
         distance = float(np.min(region.distance_to(self.xy[candidates])))

@@ -81,7 +81,7 @@ def seen_free_fraction(
     u = (np.arange(cells[0]) + 0.5) / cells[0] * region.size_m[0] - region.half_extents[0]
     v = (np.arange(cells[1]) + 0.5) / cells[1] * region.size_m[1] - region.half_extents[1]
     grid = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
-    xy = region.centre_xy + grid @ region.axes
+    xy = region.center_xy + grid @ region.axes
     samples = np.concatenate([np.column_stack([xy, np.full(len(xy), h)]) for h in heights_m])
     free = np.zeros(len(samples), dtype=bool)
     for frame, world_T_camera in views:

@@ -28,7 +28,7 @@ class Edge:
 
     `normal` points out of the rectangle; `direction` runs along the side (normal turned
     +90 degrees); `half_length` is half the side's length, `half_depth` the distance from
-    the rectangle's centre to the side along `normal`.
+    the rectangle's center to the side along `normal`.
     """
 
     index: int
@@ -55,18 +55,18 @@ class Rectangle:
     second axis.
     """
 
-    centre_xy: Vector2
+    center_xy: Vector2
     yaw: float
     half_extents: Vector2
 
     @classmethod
     def along(
-        cls, centre_xy: ArrayLike, first_axis: ArrayLike, half_first_m: float, half_second_m: float
+        cls, center_xy: ArrayLike, first_axis: ArrayLike, half_first_m: float, half_second_m: float
     ) -> Rectangle:
         """A rectangle whose first axis points along `first_axis`."""
         axis = np.asarray(first_axis, dtype=np.float64).reshape(2)
         return cls(
-            np.asarray(centre_xy, dtype=np.float64).reshape(2),
+            np.asarray(center_xy, dtype=np.float64).reshape(2),
             math.atan2(float(axis[1]), float(axis[0])),
             np.array([half_first_m, half_second_m], dtype=np.float64),
         )
@@ -88,12 +88,12 @@ class Rectangle:
 
     def grown(self, margin_m: float) -> Rectangle:
         """The rectangle with `margin_m` added on every side."""
-        return Rectangle(self.centre_xy, self.yaw, self.half_extents + margin_m)
+        return Rectangle(self.center_xy, self.yaw, self.half_extents + margin_m)
 
     def corners(self) -> NDArray[np.float64]:
         """The four corners (4 x 2), counter-clockwise."""
         signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
-        return np.asarray(self.centre_xy + (signs * self.half_extents) @ self.axes)
+        return np.asarray(self.center_xy + (signs * self.half_extents) @ self.axes)
 
     def edges(self) -> list[Edge]:
         """The four sides, counter-clockwise from the one facing the first axis."""
@@ -108,7 +108,7 @@ class Rectangle:
             out.append(
                 Edge(
                     index=index,
-                    midpoint=self.centre_xy + half_depth * normal,
+                    midpoint=self.center_xy + half_depth * normal,
                     normal=normal,
                     direction=direction,
                     half_length=float(self.half_extents[1 - axis]),
@@ -118,8 +118,8 @@ class Rectangle:
         return out
 
     def local_xy(self, xy: ArrayLike) -> NDArray[np.float64]:
-        """World floor points (N x 2 or 2) in the rectangle's axes, centred on it."""
-        return np.asarray((np.asarray(xy, dtype=np.float64) - self.centre_xy) @ self.axes.T)
+        """World floor points (N x 2 or 2) in the rectangle's axes, centerd on it."""
+        return np.asarray((np.asarray(xy, dtype=np.float64) - self.center_xy) @ self.axes.T)
 
     def contains(self, xy: ArrayLike, margin_m: float = 0.0) -> NDArray[np.bool_]:
         """Whether floor points lie inside the rectangle grown by `margin_m` on every side."""
@@ -142,8 +142,8 @@ class Footprint:
     num_points: int = 0
 
     @property
-    def centre_xy(self) -> Vector2:
-        return self.rect.centre_xy
+    def center_xy(self) -> Vector2:
+        return self.rect.center_xy
 
     @property
     def height_m(self) -> float:
@@ -160,7 +160,7 @@ class Footprint:
 def min_area_rectangle(
     xy: ArrayLike, quantile: float = 0.0
 ) -> tuple[Vector2, float, Vector2] | None:
-    """The smallest-area rectangle around floor points: (centre, yaw, half extents).
+    """The smallest-area rectangle around floor points: (center, yaw, half extents).
 
     Rotating calipers: the best rectangle has a side along an edge of the convex hull, so
     every hull edge direction is tried. With `quantile` > 0 the extents along each
@@ -191,14 +191,14 @@ def min_area_rectangle(
             low, high = local.min(axis=0), local.max(axis=0)
         area = float(np.prod(high - low))
         if best is None or area < best[0]:
-            centre = ((low + high) / 2.0) @ axes
-            best = (area, float(angle), centre, (high - low) / 2.0)
+            center = ((low + high) / 2.0) @ axes
+            best = (area, float(angle), center, (high - low) / 2.0)
     assert best is not None
-    _, angle, centre, half = best
+    _, angle, center, half = best
     if angle >= math.pi / 4:  # fold: the second axis becomes the first
         angle -= math.pi / 2
         half = half[::-1].copy()
-    return centre, angle, half
+    return center, angle, half
 
 
 def footprint_from_points(
@@ -224,10 +224,10 @@ def footprint_from_points(
     fitted = min_area_rectangle(use[:, :2], quantile=quantile if len(use) >= 50 else 0.0)
     if fitted is None:
         return None
-    centre, yaw, half = fitted
+    center, yaw, half = fitted
     top = float(np.quantile(array[:, 2], top_quantile))
     return Footprint(
-        rect=Rectangle(centre, yaw, np.maximum(half, 1e-3)),
+        rect=Rectangle(center, yaw, np.maximum(half, 1e-3)),
         bottom_z=floor_z,
         top_z=max(top, floor_z + 1e-3),
         num_points=len(array),

@@ -57,12 +57,12 @@ def pose_along(pose: SE2Pose, forward_m: float, left_m: float = 0.0) -> SE2Pose:
 def route_around(
     start_xy: ArrayLike,
     goal: SE2Pose,
-    centre_xy: ArrayLike,
+    center_xy: ArrayLike,
     radius_m: float,
     step_rad: float = 0.5,
     way: int = 0,
 ) -> list[SE2Pose]:
-    """Base poses from `start_xy` to `goal` that keep `radius_m` from `centre_xy`.
+    """Base poses from `start_xy` to `goal` that keep `radius_m` from `center_xy`.
 
     The straight line when it stays clear; else along the circle, counter-clockwise for
     `way` = 1, clockwise for -1, the shorter way round for 0, facing the way of travel,
@@ -70,15 +70,15 @@ def route_around(
     path planner would find as well; it keeps a straight-driving base off the object too.
     """
     start = np.asarray(start_xy, dtype=np.float64).reshape(2)
-    centre = np.asarray(centre_xy, dtype=np.float64).reshape(2)
+    center = np.asarray(center_xy, dtype=np.float64).reshape(2)
     end = np.array([goal.x, goal.y])
     delta = end - start
     length_sq = float(delta @ delta)
-    t = 0.0 if length_sq < 1e-12 else float(np.clip((centre - start) @ delta / length_sq, 0, 1))
-    if float(np.linalg.norm(start + t * delta - centre)) >= radius_m:
+    t = 0.0 if length_sq < 1e-12 else float(np.clip((center - start) @ delta / length_sq, 0, 1))
+    if float(np.linalg.norm(start + t * delta - center)) >= radius_m:
         return [goal]
-    a0 = math.atan2(*(start - centre)[::-1])
-    a1 = math.atan2(*(end - centre)[::-1])
+    a0 = math.atan2(*(start - center)[::-1])
+    a1 = math.atan2(*(end - center)[::-1])
     turn = math.remainder(a1 - a0, math.tau)
     if way > 0 and turn < 0.0:
         turn += math.tau
@@ -88,7 +88,7 @@ def route_around(
     out = []
     for k in range(steps + 1):
         angle = a0 + turn * k / steps
-        point = centre + radius_m * np.array([math.cos(angle), math.sin(angle)])
+        point = center + radius_m * np.array([math.cos(angle), math.sin(angle)])
         tangent = math.copysign(1.0, turn) * np.array([-math.sin(angle), math.cos(angle)])
         out.append(SE2Pose(float(point[0]), float(point[1]), math.atan2(tangent[1], tangent[0])))
     out.append(goal)

@@ -31,25 +31,25 @@ from curiousbot.skills.handle_geometry import (
 def points_near(
     frame: Frame,
     world_T_camera: NDArray[np.float64],
-    centre_world: NDArray[np.float64],
+    center_world: NDArray[np.float64],
     radius_m: float,
     *,
     min_depth_m: float = 0.05,
 ) -> NDArray[np.float64]:
-    """World points of the valid depth pixels within `radius_m` of `centre_world`.
+    """World points of the valid depth pixels within `radius_m` of `center_world`.
 
     Only the image window the ball projects to is back-projected (OpenCV camera axes:
     x right, y down, z forward). Empty when the ball is behind the camera or off-image.
     """
     intrinsics = frame.intrinsics
     camera_T_world = np.linalg.inv(np.asarray(world_T_camera, dtype=np.float64))
-    centre_cam = camera_T_world[:3, :3] @ np.asarray(centre_world, dtype=np.float64)
-    centre_cam += camera_T_world[:3, 3]
-    z = float(centre_cam[2])
+    center_cam = camera_T_world[:3, :3] @ np.asarray(center_world, dtype=np.float64)
+    center_cam += camera_T_world[:3, 3]
+    z = float(center_cam[2])
     if z <= min_depth_m:
         return np.zeros((0, 3))
-    u = intrinsics.fx * centre_cam[0] / z + intrinsics.cx
-    v = intrinsics.fy * centre_cam[1] / z + intrinsics.cy
+    u = intrinsics.fx * center_cam[0] / z + intrinsics.cx
+    v = intrinsics.fy * center_cam[1] / z + intrinsics.cy
     near_z = max(z - radius_m, min_depth_m)
     half_u = intrinsics.fx * radius_m / near_z
     half_v = intrinsics.fy * radius_m / near_z
@@ -66,7 +66,7 @@ def points_near(
     camera_points = np.column_stack([x, y, d])
     pose = np.asarray(world_T_camera, dtype=np.float64)
     world = camera_points @ pose[:3, :3].T + pose[:3, 3]
-    keep = np.linalg.norm(world - centre_world, axis=1) <= radius_m
+    keep = np.linalg.norm(world - center_world, axis=1) <= radius_m
     return world[keep]
 
 
@@ -89,8 +89,8 @@ def refine_handle(
     `bar_window_m` of the prior bar (across it; along it, its half length more). None when
     the frames do not show enough of either; the caller keeps the prior then.
     """
-    centre = np.asarray(prior_handle.centre, dtype=np.float64)
-    clouds = [points_near(frame, pose, centre, radius_m) for frame, pose in views]
+    center = np.asarray(prior_handle.center, dtype=np.float64)
+    clouds = [points_near(frame, pose, center, radius_m) for frame, pose in views]
     points = np.concatenate([c for c in clouds if len(c)] or [np.zeros((0, 3))])
     if len(points) < min_points:
         return None
@@ -107,7 +107,7 @@ def refine_handle(
     # Candidates for the bar: proud of the plane, within a window around the prior bar.
     axis = prior_handle.axis
     across = np.cross(plane.normal, axis)
-    relative = points - centre
+    relative = points - center
     along_m = relative @ axis
     across_m = relative @ across
     half_length = 0.5 * max(prior_handle.length_m, 0.04)
@@ -140,10 +140,10 @@ def find_handle(
     (along the plane's tangent, from its point) and `height_m` (z); the points within it
     that stand 12 mm to 15 cm proud of the refit plane are the bar. None if too few."""
     middle = 0.5 * (along_m[0] + along_m[1])
-    centre = prior_plane.point + middle * prior_plane.tangent
-    centre = np.array([centre[0], centre[1], 0.5 * (height_m[0] + height_m[1])])
+    center = prior_plane.point + middle * prior_plane.tangent
+    center = np.array([center[0], center[1], 0.5 * (height_m[0] + height_m[1])])
     radius = 0.5 * float(np.hypot(along_m[1] - along_m[0], height_m[1] - height_m[0])) + 0.05
-    clouds = [points_near(frame, pose, centre, radius) for frame, pose in views]
+    clouds = [points_near(frame, pose, center, radius) for frame, pose in views]
     points = np.concatenate([c for c in clouds if len(c)] or [np.zeros((0, 3))])
     if len(points) < min_points:
         return None

@@ -5,7 +5,7 @@ handle's points gives its axis, the cabinet's points the front normal):
 
 - `fit_front_plane`: the vertical plane of a door or drawer front; its normal points out,
   towards where the points were seen from.
-- `estimate_handle`: the bar's centre, axis and how far it stands out of that plane. Only
+- `estimate_handle`: the bar's center, axis and how far it stands out of that plane. Only
   points standing proud of the plane count (a mask that spills onto the panel behind
   drags the centroid into the door), and the front of the bar is a high percentile of
   their offsets (depth noise spreads them both ways).
@@ -106,39 +106,39 @@ def fit_front_plane(
     if len(p) < min_points:
         return None
     keep = np.ones(len(p), dtype=bool)
-    normal_xy = centre = None
+    normal_xy = center = None
     for _ in range(max(1, iterations)):
         xy = p[keep, :2]
         if len(xy) < min_points:
             return None
-        centre = np.median(xy, axis=0)
-        centred = xy - xy.mean(axis=0)
-        values, vectors = np.linalg.eigh(centred.T @ centred / len(xy))
+        center = np.median(xy, axis=0)
+        centerd = xy - xy.mean(axis=0)
+        values, vectors = np.linalg.eigh(centerd.T @ centerd / len(xy))
         if values[1] < 1e-8 or values[0] > 0.25 * values[1]:
             return None  # a blob, not a front
         normal_xy = vectors[:, 0]
-        offsets = (p[:, :2] - centre) @ normal_xy
+        offsets = (p[:, :2] - center) @ normal_xy
         keep = np.abs(offsets) <= inlier_m
-    assert normal_xy is not None and centre is not None
+    assert normal_xy is not None and center is not None
     view = np.asarray(viewpoint_xy, dtype=np.float64)[:2]
-    if float(np.dot(view - centre, normal_xy)) < 0.0:
+    if float(np.dot(view - center, normal_xy)) < 0.0:
         normal_xy = -normal_xy
     z = float(np.median(p[keep, 2])) if keep.any() else float(np.median(p[:, 2]))
     normal = np.array([normal_xy[0], normal_xy[1], 0.0])
-    return FrontPlane(_unit(normal), np.array([centre[0], centre[1], z]), int(keep.sum()))
+    return FrontPlane(_unit(normal), np.array([center[0], center[1], z]), int(keep.sum()))
 
 
 @dataclass(frozen=True)
 class HandleEstimate:
-    """A bar handle: where its centre is, which way it runs, how far it stands out.
+    """A bar handle: where its center is, which way it runs, how far it stands out.
 
-    `centre` is the middle of the bar (world, metres); `axis` a unit vector along it in the
+    `center` is the middle of the bar (world, metres); `axis` a unit vector along it in the
     panel's plane (pointing up or, when horizontal, along the plane's tangent);
     `standoff_m` how far the bar's front face stands out of the panel; `elongation` the
     ratio of the spread along the axis to the spread across it (large: the axis is sure).
     """
 
-    centre: Vector
+    center: Vector
     axis: Vector
     length_m: float
     standoff_m: float
@@ -188,21 +188,21 @@ def estimate_handle(
     z = bar[:, 2]
     plane_xy = np.column_stack([a, z])
     mid = np.median(plane_xy, axis=0)
-    centred = plane_xy - plane_xy.mean(axis=0)
-    values, vectors = np.linalg.eigh(centred.T @ centred / len(bar))
+    centerd = plane_xy - plane_xy.mean(axis=0)
+    values, vectors = np.linalg.eigh(centerd.T @ centerd / len(bar))
     major = vectors[:, 1]
     spread = np.sqrt(np.maximum(values, 1e-10))
     elongation = float(spread[1] / spread[0])
     axis = major[0] * tangent + major[1] * UP
     if axis[2] < -1e-9 or (abs(axis[2]) <= 1e-9 and major[0] < 0):
         axis = -axis
-    along_axis = centred @ major
+    along_axis = centerd @ major
     length = float(np.percentile(along_axis, 97) - np.percentile(along_axis, 3))
     depth = standoff - bar_half_thickness_m
-    centre = plane.point + mid[0] * tangent + depth * plane.normal
-    centre[2] = mid[1]
+    center = plane.point + mid[0] * tangent + depth * plane.normal
+    center[2] = mid[1]
     return HandleEstimate(
-        centre=centre,
+        center=center,
         axis=_unit(axis),
         length_m=length,
         standoff_m=standoff,
@@ -250,9 +250,9 @@ def estimate_hinge(
     The edges are robust extremes (percentiles) of the panel's points along the plane's
     tangent; the hinge axis lies `hinge_depth_m` behind the front face. Without usable
     panel points the hinge is put `default_radius_m` from the handle, on the side away
-    from the panel's centre if known, else to the tangent's negative side.
+    from the panel's center if known, else to the tangent's negative side.
     """
-    handle_along = float(plane.along_m(handle.centre)[0])
+    handle_along = float(plane.along_m(handle.center)[0])
     p = None if panel_points is None else np.asarray(panel_points, dtype=np.float64).reshape(-1, 3)
     hinge_along: float
     if p is not None and len(p) >= min_points:
@@ -270,8 +270,8 @@ def estimate_hinge(
         hinge_along = handle_along - default_radius_m
     hinge = plane.point + hinge_along * plane.tangent - hinge_depth_m * plane.normal
     hinge_xy = hinge[:2]
-    radius = float(np.linalg.norm(handle.centre[:2] - hinge_xy))
-    return HingeEstimate(hinge_xy, radius, opening_sign(hinge_xy, handle.centre, plane.normal))
+    radius = float(np.linalg.norm(handle.center[:2] - hinge_xy))
+    return HingeEstimate(hinge_xy, radius, opening_sign(hinge_xy, handle.center, plane.normal))
 
 
 def hinge_from_track(

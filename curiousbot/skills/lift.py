@@ -50,7 +50,7 @@ class LiftConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    look_distance_m: float = Field(1.3, gt=0.0)  # base to cloth centre for the close look
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to cloth center for the close look
     grasp_distance_m: float = Field(0.8, gt=0.0)  # base to the grasp point (arm's reach)
     floor_band_m: float = Field(0.012, ge=0.0)  # cloth points lie above this
     peak_radius_m: float = Field(0.07, gt=0.0)  # the peak is read this close to the middle
@@ -132,7 +132,7 @@ def plan_lift(
                 continue
             shift = np.array([end.x, end.y]) - base_xy
             drop = Rectangle(
-                footprint.centre_xy + shift,
+                footprint.center_xy + shift,
                 footprint.rect.yaw,
                 footprint.rect.half_extents + config.drop_margin_m,
             )
@@ -163,10 +163,10 @@ def cloth_peak(
 ) -> NDArray[np.float64]:
     """The grasp point: the footprint's middle, at the height of the cloth there (a high
     quantile of the points within `radius_m`; the footprint's top if none are)."""
-    centre = footprint.centre_xy
-    near = points[np.linalg.norm(points[:, :2] - centre, axis=1) <= radius_m]
+    center = footprint.center_xy
+    near = points[np.linalg.norm(points[:, :2] - center, axis=1) <= radius_m]
     top = float(np.quantile(near[:, 2], 0.9)) if len(near) >= 3 else footprint.top_z
-    return np.array([centre[0], centre[1], top])
+    return np.array([center[0], center[1], top])
 
 
 class LiftProgram:
@@ -220,7 +220,7 @@ class LiftProgram:
                 FailureReason.TARGET_LOST, f"cloth {session.node_id!r} has no usable points"
             )
         start = session.base_pose()
-        look = facing_pose(footprint.centre_xy, (start.x, start.y), cfg.look_distance_m)
+        look = facing_pose(footprint.center_xy, (start.x, start.y), cfg.look_distance_m)
         moved = session.go_to(look)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
@@ -235,7 +235,7 @@ class LiftProgram:
             "lift %r: footprint %s m at %s, peak %.3f m",
             session.node_id,
             np.round(footprint.size_m, 2),
-            np.round(footprint.centre_xy, 3),
+            np.round(footprint.center_xy, 3),
             peak[2],
         )
         cover_before = self._cover(session, footprint)
@@ -324,8 +324,8 @@ class LiftProgram:
         """Look where the cloth lay; check from the depth that its skirt is gone."""
         cfg = self.config
         here = session.base_pose()
-        distance = max(cfg.look_distance_m, math.hypot(*(before.centre_xy - [here.x, here.y])))
-        session.go_to(facing_pose(before.centre_xy, (here.x, here.y), distance))
+        distance = max(cfg.look_distance_m, math.hypot(*(before.center_xy - [here.x, here.y])))
+        session.go_to(facing_pose(before.center_xy, (here.x, here.y), distance))
         session.look()
         cover_after = self._cover(session, before)
         for _ in range(cfg.reveal_looks - 1):

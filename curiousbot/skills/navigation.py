@@ -239,7 +239,7 @@ class PathNavigator:
         ignore: Sequence[NodeId] = (),
     ) -> SE2Pose | None:
         """The best reachable world pose facing `target_xy` from `distance_m` = (min, max)
-        metres (base centre to target), optionally within `max_angle_rad` of the bearing
+        metres (base center to target), optionally within `max_angle_rad` of the bearing
         `direction_rad` from the target (a door's outward normal); None if none fits."""
         grid = self.floor_grid(ignore)
         here = self.pose_world()

@@ -10,7 +10,7 @@ in `open_pull.py`, the release in `open_release.py`):
    unit (`open_target.py`). Nothing openable or no geometry: `TARGET_LOST`.
 2. Walk to a viewing pose in front of the handle (far enough for the camera to see it
    whole) and look `near_looks` times: points from afar are sparse and noisy.
-3. Estimate the front plane (normal out), the handle bar (centre, axis, standoff; refit
+3. Estimate the front plane (normal out), the handle bar (center, axis, standoff; refit
    from the near frames, `handle_depth.py`, or found in them when perception has no
    handle node) and the articulation: a hinged door or a sliding drawer, from the bar's
    axis (a door's hinge runs along its handle) and the panel's and unit's labels. A
@@ -119,7 +119,7 @@ class OpenSkill:
         else:
             message = f"cannot reach a view of {node_id!r}: {moved.message}"
             return self._fail(run, FailureReason.UNREACHABLE, message)
-        centres = {key: self._centre(context, i) for key, i in self._part_items(parts)}
+        centers = {key: self._center(context, i) for key, i in self._part_items(parts)}
         before = {i: self._points(context, i).copy() for _, i in self._part_items(parts)}
         frames = [context.look() for _ in range(self.config.near_looks)]
         # Near points go to the world through the latest correction, the one the arm's
@@ -127,7 +127,7 @@ class OpenSkill:
         # SLAM error of the frame (the base stood still between the looks).
         world_T_odom = context.world_T_odom()
         views = [(frame, world_T_odom @ frame.world_T_camera_odom) for frame in frames]
-        followed = self._follow(context, resolver, parts, centres)
+        followed = self._follow(context, resolver, parts, centers)
         if followed is not None and followed.handle is None and parts.handle is not None:
             # The named handle's node went elsewhere (or away) in the looks, and nothing
             # stands where it was: keep what the graph knew of it (and its panel) before.
@@ -160,7 +160,7 @@ class OpenSkill:
             parts.unit,
             geometry.articulation.value,
             geometry.votes,
-            np.round(geometry.handle.centre, 3),
+            np.round(geometry.handle.center, 3),
             np.round(geometry.handle.axis, 2),
         )
 
@@ -220,7 +220,7 @@ class OpenSkill:
         return [(key, i) for key, i in items if i is not None]
 
     @staticmethod
-    def _centre(context: SkillContext, node_id: NodeId) -> NDArray[np.float64] | None:
+    def _center(context: SkillContext, node_id: NodeId) -> NDArray[np.float64] | None:
         node = context.graph.node(node_id)
         if node.centroid is not None:
             return np.asarray(node.centroid, dtype=np.float64)
@@ -237,12 +237,12 @@ class OpenSkill:
         return np.asarray(context.graph.node(node_id).points, dtype=np.float64)
 
     def _aim_point(self, context: SkillContext, parts: OpenParts) -> NDArray[np.float64] | None:
-        """Where to look: the handle's centre, else the panel's, else the unit's front."""
+        """Where to look: the handle's center, else the panel's, else the unit's front."""
         for node_id in (parts.handle, parts.panel, parts.unit):
             if node_id is not None:
-                centre = self._centre(context, node_id)
-                if centre is not None:
-                    return centre
+                center = self._center(context, node_id)
+                if center is not None:
+                    return center
         return None
 
     def _towards_robot(
@@ -293,7 +293,7 @@ class OpenSkill:
         context: SkillContext,
         resolver: PartResolver,
         parts: OpenParts,
-        centres: dict[str, NDArray[np.float64] | None],
+        centers: dict[str, NDArray[np.float64] | None],
     ) -> OpenParts | None:
         """The parts again after the looks (ids may have merged); a named panel or unit
         that got its handle only now resolves to it."""
@@ -301,7 +301,7 @@ class OpenSkill:
         handle = follow_node(
             graph,
             parts.handle,
-            centres.get("handle"),
+            centers.get("handle"),
             (cat.HANDLE,),
             self.affordances,
             radius_m=0.08,
@@ -310,15 +310,15 @@ class OpenSkill:
         if handle is None and parts.handle is not None:
             # Lost: resolve again only from a panel that still stands where it was.
             panel = follow_node(
-                graph, parts.panel, centres.get("panel"), PANELS, self.affordances, max_jump_m=0.1
+                graph, parts.panel, centers.get("panel"), PANELS, self.affordances, max_jump_m=0.1
             )
             unit = follow_node(
-                graph, parts.unit, centres.get("unit"), UNITS, self.affordances, radius_m=0.3
+                graph, parts.unit, centers.get("unit"), UNITS, self.affordances, radius_m=0.3
             )
             return OpenParts(parts.named, parts.named_category, None, panel, unit)
-        panel = follow_node(graph, parts.panel, centres.get("panel"), PANELS, self.affordances)
+        panel = follow_node(graph, parts.panel, centers.get("panel"), PANELS, self.affordances)
         unit = follow_node(
-            graph, parts.unit, centres.get("unit"), UNITS, self.affordances, radius_m=0.3
+            graph, parts.unit, centers.get("unit"), UNITS, self.affordances, radius_m=0.3
         )
         if handle is None:
             owner = panel if panel is not None else unit
@@ -359,11 +359,11 @@ class OpenSkill:
             handle_points = self._points(context, parts.handle)
             if len(handle_points) == 0:
                 return None
-            centre = handle_points.mean(axis=0)
-            plane_fit = self._plane(context, parts, centre)
+            center = handle_points.mean(axis=0)
+            plane_fit = self._plane(context, parts, center)
             if plane_fit is None:  # no front to fit: face the robot
-                normal = self._towards_robot(context, centre)
-                plane_fit = FrontPlane(normal, centre - 0.04 * normal)
+                normal = self._towards_robot(context, center)
+                plane_fit = FrontPlane(normal, center - 0.04 * normal)
             plane = plane_fit
             bar = estimate_handle(
                 handle_points, plane, bar_half_thickness_m=self.config.bar_half_thickness_m
@@ -376,20 +376,20 @@ class OpenSkill:
             log.debug(
                 "open: bar refined from %d near frame(s): %s -> %s",
                 len(views or ()),
-                np.round(handle.centre, 3),
-                np.round(refined[1].centre, 3),
+                np.round(handle.center, 3),
+                np.round(refined[1].center, 3),
             )
             plane, handle = refined
         votes = self._articulation_votes(context, parts, handle)
         articulation = Articulation.DOOR if sum(votes.values()) > 0 else Articulation.DRAWER
         panel_points = self._points(context, parts.panel)
-        panel_centre = panel_points.mean(axis=0) if len(panel_points) else None
+        panel_center = panel_points.mean(axis=0) if len(panel_points) else None
         hinge = None
         width = None
         if articulation is Articulation.DOOR:
             hinge = estimate_hinge(panel_points, handle, plane)
             width = self._door_width(panel_points, plane, hinge, handle)
-        return OpenGeometry(parts, plane, handle, articulation, hinge, width, panel_centre, votes)
+        return OpenGeometry(parts, plane, handle, articulation, hinge, width, panel_center, votes)
 
     def _handle_on_panel(
         self, context: SkillContext, parts: OpenParts, views: list[tuple[Frame, Matrix]]
@@ -410,7 +410,7 @@ class OpenSkill:
         found = find_handle(views, plane, *extent)
         if found is not None:
             log.info(
-                "open: no handle node for %r; found its bar at %s", parts.panel, found[1].centre
+                "open: no handle node for %r; found its bar at %s", parts.panel, found[1].center
             )
         return found
 
@@ -446,7 +446,7 @@ class OpenSkill:
         if len(panel_points) < 20:
             return radius + 0.08
         hinge_along = float(plane.along_m(np.array([*hinge.hinge_xy, 0.0]))[0])
-        handle_along = float(plane.along_m(handle.centre)[0])
+        handle_along = float(plane.along_m(handle.center)[0])
         direction = 1.0 if handle_along >= hinge_along else -1.0
         along = (plane.along_m(panel_points) - hinge_along) * direction
         return float(max(radius + 0.03, np.percentile(along, 98)))
@@ -458,7 +458,7 @@ class OpenSkill:
         nearby poses clear of the graph's boxes (the unit and the moved parts left out)."""
         cfg = self.config
         n = geometry.plane.normal
-        handle_xy = geometry.handle.centre[:2]
+        handle_xy = geometry.handle.center[:2]
         if geometry.articulation is Articulation.DOOR and geometry.hinge is not None:
             away = horizontal(np.array([*(handle_xy - geometry.hinge.hinge_xy), 0.0]))[:2]
             standoff, side = cfg.door_standoff_m, cfg.door_side_m
@@ -496,7 +496,7 @@ class OpenSkill:
         (the hand camera up) and along the tangent for a horizontal one."""
         handle = geometry.handle
         n = geometry.plane.normal
-        tilt = min(1.2, self._tilt(float(handle.centre[2]), handle.vertical) + variant.tilt_rad)
+        tilt = min(1.2, self._tilt(float(handle.center[2]), handle.vertical) + variant.tilt_rad)
         z = math.cos(tilt) * -n + math.sin(tilt) * -UP
         axis = handle.axis - float(handle.axis @ z) * z
         axis /= max(float(np.linalg.norm(axis)), 1e-9)
@@ -509,7 +509,7 @@ class OpenSkill:
             y = -y
         x = np.cross(y, z)
         position = (
-            handle.centre
+            handle.center
             + (self.config.grasp_depth_m + variant.deeper_m) * z
             + variant.along_m * axis
             + variant.across_m * y

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 class GraspVariant(BaseModel):
     """One set of grasp parameters; retries walk the list in order.
 
-    Offsets are metres relative to the estimated bar centre: `deeper_m` along the approach,
+    Offsets are metres relative to the estimated bar center: `deeper_m` along the approach,
     `along_m` along the bar, `across_m` along the closing axis; `tilt_rad` tilts the
     approach further down; `flip_roll` turns the hand half a turn about the approach.
     """
@@ -43,12 +43,12 @@ class OpenConfig(BaseModel):
 
     # -- approach and the near look
     view_camera_distance_m: float = Field(0.7, gt=0.0)  # camera to handle, horizontally
-    camera_ahead_m: float = Field(0.57, ge=0.0)  # front camera ahead of the base centre
+    camera_ahead_m: float = Field(0.57, ge=0.0)  # front camera ahead of the base center
     camera_height_m: float = Field(0.57, gt=0.0)
     camera_up_view_rad: float = Field(0.27, gt=0.0)  # optical axis to the top of the view
     near_looks: int = Field(2, ge=0, le=5)
     min_panel_points: int = Field(20, ge=3)
-    door_standoff_m: float = Field(1.0, gt=0.3)  # base centre to the handle, along the normal
+    door_standoff_m: float = Field(1.0, gt=0.3)  # base center to the handle, along the normal
     door_side_m: float = Field(0.10)  # ... and sideways, away from the hinge
     drawer_standoff_m: float = Field(0.85, gt=0.3)
     # (out, sideways) offsets tried in turn until the stand is clear of the graph's boxes
@@ -64,7 +64,7 @@ class OpenConfig(BaseModel):
     walk_timeout_s: float = Field(30.0, gt=0.0)  # each walk the navigator makes
 
     # -- grasp
-    grasp_depth_m: float = Field(0.012)  # TCP past the bar centre (fingers wrap the bar)
+    grasp_depth_m: float = Field(0.012)  # TCP past the bar center (fingers wrap the bar)
     bar_half_thickness_m: float = Field(0.008, ge=0.0)
     pregrasp_m: float = Field(0.12, gt=0.0)  # start this far back along the approach
     tilt_start_height_m: float = Field(0.45)  # handles below this get a downward approach

@@ -168,8 +168,8 @@ def face_opening(
     sight clear the swung door and the graph's boxes; else turn on the spot."""
     cfg = run.config
     n = geometry.plane.normal
-    inside = geometry.panel_centre
-    target = np.array(geometry.handle.centre if inside is None else inside, dtype=np.float64)
+    inside = geometry.panel_center
+    target = np.array(geometry.handle.center if inside is None else inside, dtype=np.float64)
     if geometry.articulation is Articulation.DRAWER:
         target = target + run.drawer_shift_m * n[:3]  # the drawer sits out of the unit
         camera_m = cfg.drawer_view_camera_m

@@ -43,7 +43,7 @@ class OpenGeometry:
     articulation: Articulation
     hinge: HingeEstimate | None
     door_width_m: float | None  # hinge to the free edge
-    panel_centre: NDArray[np.float64] | None
+    panel_center: NDArray[np.float64] | None
     votes: dict[str, float]
 
 
@@ -61,7 +61,7 @@ def horizontal(vector: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _box_distance(pose: SE2Pose, box: Box2) -> float:
-    """Distance from the base centre to a floor box (0 inside)."""
+    """Distance from the base center to a floor box (0 inside)."""
     gap = np.maximum(0.0, np.maximum(box.low - [pose.x, pose.y], [pose.x, pose.y] - box.high))
     return float(np.linalg.norm(gap))
 

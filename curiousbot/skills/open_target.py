@@ -7,7 +7,7 @@ the nearest node of the right kind whose box touches stands in. Labels go throug
 planner's affordance table, so a detector's synonyms ("cupboard", "knob") resolve too.
 
 - a handle: that handle;
-- a door or a drawer: its handle (the unexplored one nearest the panel's centre);
+- a door or a drawer: its handle (the unexplored one nearest the panel's center);
 - a unit: one of its handles not yet explored, nearest the robot first (all explored:
   the nearest).
 
@@ -28,8 +28,7 @@ from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph, id_sort_key
 from curiousbot.graph.relation import Relation
 from curiousbot.perception.boxes import box_gap_m
-from curiousbot.planning.affordances import Affordances, part_descendants
-from curiousbot.planning.affordances import node_center as node_centre
+from curiousbot.planning.affordances import Affordances, node_center, part_descendants
 
 PANELS = (cat.DOOR, cat.DRAWER)
 UNITS = (cat.CABINET, cat.DRAWER_UNIT)
@@ -61,10 +60,10 @@ def _gap_m(a: ObjectNode, b: ObjectNode) -> float:
 
 
 def _distance_m(a: ObjectNode, xyz: NDArray[np.float64] | None) -> float:
-    centre = node_centre(a)
-    if centre is None or xyz is None:
+    center = node_center(a)
+    if center is None or xyz is None:
         return math.inf
-    return float(np.linalg.norm(np.asarray(centre)[: len(xyz)] - xyz))
+    return float(np.linalg.norm(np.asarray(center)[: len(xyz)] - xyz))
 
 
 class PartResolver:
@@ -101,10 +100,10 @@ class PartResolver:
         self, node: ObjectNode, categories: tuple[str, ...], gap_m: float | None = None
     ) -> list[ObjectNode]:
         """Nodes of these categories whose box lies within `gap_m` of `node`'s box,
-        nearest box first (centre distance breaks ties)."""
+        nearest box first (center distance breaks ties)."""
         limit = self.touch_gap_m if gap_m is None else gap_m
-        centre = node_centre(node)
-        xyz = None if centre is None else np.asarray(centre)
+        center = node_center(node)
+        xyz = None if center is None else np.asarray(center)
         found = [
             other
             for other in self.graph.non_root_nodes()
@@ -135,7 +134,7 @@ class PartResolver:
 
     def handles_of(self, node_id: NodeId) -> list[ObjectNode]:
         """Handles that belong to a panel or unit: linked `of` it, else touching its box.
-        A panel's handle must sit on it: its centre within the panel's box (widened by
+        A panel's handle must sit on it: its center within the panel's box (widened by
         `touch_gap_m` across, 3 cm up and down), so a sibling drawer's handle never counts."""
         node = self.graph.node(node_id)
         linked = [
@@ -149,12 +148,12 @@ class PartResolver:
         return found
 
     def _sits_on(self, handle: ObjectNode, panel: ObjectNode) -> bool:
-        centre = node_centre(handle)
-        if centre is None:
+        center = node_center(handle)
+        if center is None:
             return False
         assert panel.bounds_min is not None and panel.bounds_max is not None
         widen = np.array([self.touch_gap_m, self.touch_gap_m, 0.03])
-        xyz = np.asarray(centre)
+        xyz = np.asarray(center)
         return bool(
             np.all(xyz >= panel.bounds_min - widen) and np.all(xyz <= panel.bounds_max + widen)
         )
@@ -179,7 +178,7 @@ class PartResolver:
         elif category in PANELS:
             panel = node_id
             node = self.graph.node(node_id)
-            handle = self._pick(self.handles_of(node_id), node_centre(node))
+            handle = self._pick(self.handles_of(node_id), node_center(node))
             unit = self.unit_of(node_id)
         else:
             unit = node_id
@@ -202,7 +201,7 @@ class PartResolver:
 def follow_node(
     graph: ObjectGraph,
     node_id: NodeId | None,
-    centre_world: NDArray[np.float64] | None,
+    center_world: NDArray[np.float64] | None,
     categories: tuple[str, ...],
     affordances: Affordances,
     *,
@@ -210,7 +209,7 @@ def follow_node(
     max_jump_m: float | None = None,
 ) -> NodeId | None:
     """The node `node_id` became after a look: itself if still there with a label of
-    `categories` (and, given `max_jump_m`, not moved farther than that from `centre_world`:
+    `categories` (and, given `max_jump_m`, not moved farther than that from `center_world`:
     a constructor may re-place a part onto a sibling's detection), else the nearest node
     of those categories within `radius_m` of where it was (merged, relabelled)."""
     if (
@@ -219,17 +218,17 @@ def follow_node(
         and affordances.category(graph.node(node_id).label) in categories
     ):
         node = graph.node(node_id)
-        if max_jump_m is None or centre_world is None or node.centroid is None:
+        if max_jump_m is None or center_world is None or node.centroid is None:
             return node_id
-        if float(np.linalg.norm(node.centroid - centre_world)) <= max_jump_m:
+        if float(np.linalg.norm(node.centroid - center_world)) <= max_jump_m:
             return node_id
-    if centre_world is None:
+    if center_world is None:
         return None
     best: tuple[float, NodeId] | None = None
     for node in graph.non_root_nodes():
         if affordances.category(node.label) not in categories or node.id == node_id:
             continue
-        distance = _distance_m(node, centre_world)
+        distance = _distance_m(node, center_world)
         if distance <= radius_m and (best is None or distance < best[0]):
             best = (distance, node.id)
     return None if best is None else best[1]

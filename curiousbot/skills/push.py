@@ -68,7 +68,7 @@ class PushConfig(BaseModel):
     clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     # sweep: the gripper beside the trailing face, the body front short of the near face
-    slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
+    slot_gap_m: float = Field(0.08, gt=0.0)  # gripper center to the trailing face
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
     slot_tries: int = Field(2, ge=1)
     side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
@@ -77,7 +77,7 @@ class PushConfig(BaseModel):
     hand_half_m: tuple[float, float] = (0.05, 0.11)
     front_gap_m: float = Field(0.06, gt=0.0)  # body front to the object's near face
     shallow_weight: float = Field(10.0, ge=0.0)  # per metre the hand falls short of middle
-    reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base centre
+    reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base center
     arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
     min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
     max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
@@ -157,7 +157,7 @@ def sweep_geometry(
     reach = math.sqrt(max(config.reach_m**2 - offset_m**2, 0.0))
     ahead = min(body.front_m + config.front_gap_m + half_h, reach)
     depth = ahead - body.front_m - config.front_gap_m - half_h  # <= 0: short of the middle
-    gripper = footprint.centre - direction * (half_p + config.slot_gap_m) + heading * depth
+    gripper = footprint.center - direction * (half_p + config.slot_gap_m) + heading * depth
     base_xy = gripper - heading * ahead + direction * offset_m
     base = SE2Pose(float(base_xy[0]), float(base_xy[1]), math.atan2(heading[1], heading[0]))
     return base, gripper
@@ -229,7 +229,7 @@ def plan_push(
     module docstring); for the best few, the way there round `avoid` is planned and a
     place the robot cannot reach through seen-free floor counts heavily against it.
     Pushes like one in `tried` (same mode, direction within 0.3 rad) come last."""
-    sight = _unit(footprint.centre - np.asarray(viewer_xy, dtype=np.float64))
+    sight = _unit(footprint.center - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
     body = config.body
@@ -275,7 +275,7 @@ def plan_push(
                 # known to be taken (a narrow gap between two cartons is mostly unseen).
                 seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
                 blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
-                # A hand short of the face's middle pushes off centre: the object turns.
+                # A hand short of the face's middle pushes off center: the object turns.
                 shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
                 extra = 3.0 * stand.unknown + 0.5 * offset + config.shallow_weight * shallow
                 options.append(
@@ -287,12 +287,12 @@ def plan_push(
             modes.append(("sweep", start, blocked, extra, offset))
         front = body.front_against(top)
         half = footprint.half_along(direction)
-        look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
+        look = pose_facing(footprint.center, direction, half + config.look_gap_m, front)
         stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
         sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push)
         # Standing beyond the object (as seen from the viewer) means walking round it
         # and through the space it hides.
-        beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
+        beyond = float((np.array([look.x, look.y]) - footprint.center) @ sight)
         extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
         modes.append(("base", look, max(stand.blocked, sweep), extra, 0.0))
         for mode, start, blocked, extra, offset in modes:
@@ -335,13 +335,13 @@ def plan_push(
 
 
 def _moved_along(before: Footprint, after: Footprint, direction: FloatArray) -> float:
-    """How far a footprint moved along `direction`: the larger of its centre's and its
-    trailing face's shift (a view from another side can bias the centre, not both)."""
-    centre = float((after.centre - before.centre) @ direction)
-    trailing = (float(after.centre @ direction) - after.half_along(direction)) - (
-        float(before.centre @ direction) - before.half_along(direction)
+    """How far a footprint moved along `direction`: the larger of its center's and its
+    trailing face's shift (a view from another side can bias the center, not both)."""
+    center = float((after.center - before.center) @ direction)
+    trailing = (float(after.center @ direction) - after.half_along(direction)) - (
+        float(before.center @ direction) - before.half_along(direction)
     )
-    return max(centre, trailing)
+    return max(center, trailing)
 
 
 def gripper_down(position: FloatArray, closing: FloatArray) -> Matrix4:
@@ -435,7 +435,7 @@ class PushProgram:
                     attempts=attempt,
                 )
             near = near.completed(viewer)
-            sight = _unit(near.centre - viewer)
+            sight = _unit(near.center - viewer)
             if plan.mode == "sweep":
                 stroke = self._sweep(context, near, plan, sight)
             else:
@@ -561,9 +561,9 @@ class PushProgram:
         half = near.half_along(direction)
         length = min(pushed_m, 2.0 * half) * 0.8
         across = _perp(direction)
-        centre = near.centre + direction * (-half + 0.05 + length / 2.0)
+        center = near.center + direction * (-half + 0.05 + length / 2.0)
         band = Footprint(
-            (float(centre[0]), float(centre[1])),
+            (float(center[0]), float(center[1])),
             math.atan2(direction[1], direction[0]),
             (length / 2.0, max(near.half_along(across) - 0.05, 0.05)),
             0.0,
@@ -622,8 +622,8 @@ class PushProgram:
         motion = self._move(context, goal, length / 0.5 + cfg.stroke_slack_s)
         total += motion.duration_s
         now = context.base_pose_world()
-        travelled = float((np.array([now.x - here.x, now.y - here.y])) @ direction)
-        pushed = travelled - cfg.slot_gap_m - extra_gap
+        traveled = float((np.array([now.x - here.x, now.y - here.y])) @ direction)
+        pushed = traveled - cfg.slot_gap_m - extra_gap
         # Let go: off the face, hand up (folding from down there sweeps the object along),
         # fold the arm, open the fingers.
         release = np.array([now.x, now.y]) - direction * 0.05
@@ -682,19 +682,19 @@ class PushProgram:
     def _stroke(
         self, context: SkillContext, near: Footprint, plan: PushPlan, body: RobotBody
     ) -> _Stroke:
-        """Drive through the object's centre line until the front is `push_m` past the
+        """Drive through the object's center line until the front is `push_m` past the
         face; returns how far past the face the front got."""
         direction = plan.direction
         half = near.half_along(direction)
         front = body.front_against(near.z_max_m)
-        face = float(near.centre @ direction) - half  # the near face along the push
-        end = near.centre + direction * (plan.push_m - half - front)
+        face = float(near.center @ direction) - half  # the near face along the push
+        end = near.center + direction * (plan.push_m - half - front)
         yaw = math.atan2(direction[1], direction[0])
         here = context.base_pose_world()
-        offset = np.array([here.x, here.y]) - near.centre
+        offset = np.array([here.x, here.y]) - near.center
         total = 0.0
-        if abs(float(offset @ _perp(direction))) > 0.05:  # line up with the centre first
-            line_up = near.centre + direction * float(offset @ direction)
+        if abs(float(offset @ _perp(direction))) > 0.05:  # line up with the center first
+            line_up = near.center + direction * float(offset @ direction)
             start = SE2Pose(float(line_up[0]), float(line_up[1]), yaw)
             total += self._move(context, start, 3.0).duration_s
         goal = SE2Pose(float(end[0]), float(end[1]), yaw)
@@ -721,8 +721,8 @@ class PushProgram:
         back = np.array([here.x, here.y]) - heading * cfg.back_off_m
         total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
         elapsed = total.duration_s
-        uncovered = near.centre + sight * (near.half_along(sight) + cfg.behind_m)
-        moved_to = near.centre + plan.direction * pushed_m
+        uncovered = near.center + sight * (near.half_along(sight) + cfg.behind_m)
+        moved_to = near.center + plan.direction * pushed_m
         camera = back + heading * cfg.body.camera_ahead_m
         yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
         yaw_moved = math.atan2(*(moved_to - camera)[::-1])

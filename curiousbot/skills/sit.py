@@ -96,7 +96,7 @@ class View:
     side: int
     gap_m: float
     sees: BoolArray = field(repr=False)
-    offset: float = 0.0  # along the side, in half lengths (0: facing the centre)
+    offset: float = 0.0  # along the side, in half lengths (0: facing the center)
 
     @property
     def coverage(self) -> float:
@@ -182,7 +182,7 @@ def floor_samples(shape: TableShape, config: SitConfig) -> FloatArray:
     u = (np.arange(counts[0]) + 0.5) / counts[0] * 2.0 * inner[0] - inner[0]
     v = (np.arange(counts[1]) + 0.5) / counts[1] * 2.0 * inner[1] - inner[1]
     local = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
-    return np.asarray(fp.centre + local @ fp.axes, dtype=np.float64)
+    return np.asarray(fp.center + local @ fp.axes, dtype=np.float64)
 
 
 def visible(
@@ -237,7 +237,7 @@ def candidate_views(
         heading = math.atan2(-normal[1], -normal[0])
         for gap in config.gaps_m:
             for offset in config.offsets:
-                camera = fp.centre + normal * (half_n + gap) + along * (offset * half_t)
+                camera = fp.center + normal * (half_n + gap) + along * (offset * half_t)
                 base_xy = camera + normal * body.camera_ahead_m
                 base = SE2Pose(float(base_xy[0]), float(base_xy[1]), heading)
                 report = space.check(body.footprint(base, 0.05), z_range_m=(0.1, 0.6))
@@ -254,7 +254,7 @@ def choose_views(
     config: SitConfig,
     reachable: Callable[[SE2Pose, SE2Pose], bool] | None = None,
 ) -> list[View]:
-    """The best view (coverage first, the walk second, facing the centre unless off it
+    """The best view (coverage first, the walk second, facing the center unless off it
     sees more), then views that add coverage: along the same side (reached sitting) by
     `min_gain`, round the table (stand up, walk, sit again: about 15 s) by
     `min_gain_round`, and only where `reachable(from, to)` says the robot can walk."""
@@ -317,7 +317,7 @@ class SitProgram:
         obstacles = [
             o
             for o in obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
-            if shape.footprint.distance_to(o.footprint.centre)[0] > 0.0  # not under it
+            if shape.footprint.distance_to(o.footprint.center)[0] > 0.0  # not under it
         ]
         space = Space(obstacles, context.space_map)
         samples = floor_samples(shape, cfg)

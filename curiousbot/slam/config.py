@@ -154,7 +154,7 @@ class RelocalizationConfig(_Strict):
 class PoseGraphConfig(_Strict):
     """Factors of the keyframe pose graph (Open3D global optimization)."""
 
-    # odometry edge standard deviation: floor + growth per metre / radian travelled
+    # odometry edge standard deviation: floor + growth per metre / radian traveled
     odometry_sigma_m: float = Field(0.005, gt=0)
     odometry_sigma_m_per_m: float = Field(0.05, gt=0)
     odometry_sigma_rad: float = Field(math.radians(0.3), gt=0)

@@ -124,7 +124,7 @@ class KeyframeGraph:
     def add_odometry_edge(
         self, source: int, target: int, target_T_source: NDArray[np.float64]
     ) -> None:
-        """An odometry factor whose uncertainty grows with the distance and turn travelled."""
+        """An odometry factor whose uncertainty grows with the distance and turn traveled."""
         information = odometry_information(target_T_source, self.config)
         self._add_edge(source, target, target_T_source, information, uncertain=False)
 

@@ -49,7 +49,7 @@ def test_a_sit_in_the_far_room_counts_as_revealed_after_standing_up():
     for goal in (SE2Pose(3.0, 3.15, 0.0), SE2Pose(5.2, 3.15, 0.0)):
         assert robot.move_base(goal).success
     toy = world.body_pose("toy")[:2, 3]
-    stand_off = 1.5 + 0.57  # camera 1.5 m from the toy, 0.57 m ahead of the base centre
+    stand_off = 1.5 + 0.57  # camera 1.5 m from the toy, 0.57 m ahead of the base center
     assert robot.move_base(SE2Pose(toy[0], toy[1] + stand_off, -math.pi / 2)).success
     assert robot.sit().success
     frame = robot.observe()  # the tracker samples here

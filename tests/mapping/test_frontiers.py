@@ -34,7 +34,7 @@ def half_seen_room() -> tuple[FloorGrid, SE2Pose]:
 def test_frontier_lies_between_free_and_unexplored() -> None:
     grid, _ = half_seen_room()
     (frontier,) = find_frontiers(grid)
-    xs = grid.centre_of(frontier.cells)[:, 0]
+    xs = grid.center_of(frontier.cells)[:, 0]
     assert np.all((xs > 2.9) & (xs < 3.0))
     assert frontier.size == grid.shape[1]  # the whole width of the room
     assert frontier.centroid_xy[1] == pytest.approx(2.0, abs=0.05)

@@ -301,9 +301,9 @@ def test_nothing_beyond_the_far_cut_changes_though_the_index_box_holds_it(backen
     index = np.stack(
         np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), np.arange(k0, k1), indexing="ij"), axis=-1
     ).reshape(-1, 3)
-    centres = vmap.grid.centers(index)
+    centers = vmap.grid.centers(index)
     camera_T_world = np.linalg.inv(pose)
-    cam = centres @ camera_T_world[:3, :3].T + camera_T_world[:3, 3]
+    cam = centers @ camera_T_world[:3, :3].T + camera_T_world[:3, 3]
     z = cam[:, 2]
     u = K_SMALL.fx * cam[:, 0] / np.maximum(z, 1e-6) + K_SMALL.cx
     v = K_SMALL.fy * cam[:, 1] / np.maximum(z, 1e-6) + K_SMALL.cy

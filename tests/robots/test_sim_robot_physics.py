@@ -115,11 +115,11 @@ def test_lifting_the_cloth_makes_the_hidden_toy_visible(world_for):
     robot = noiseless_robot(world)
     assert _pixels(robot, "toy") == 0
     assert robot.move_base(SE2Pose(1.7, 1.5, 0.0)).success
-    centre = world.body_pose("cloth/mesh_40")[:3, 3]  # the cloth's centre vertex
-    grasp = approach_pose(centre, np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]))
+    center = world.body_pose("cloth/mesh_40")[:3, 3]  # the cloth's center vertex
+    grasp = approach_pose(center, np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]))
     assert _grasp(robot, grasp, back_m=0.15).holding
     lifted = grasp.copy()
-    lifted[:3, 3] = [centre[0] - 0.1, centre[1] + 0.35, 0.75]
+    lifted[:3, 3] = [center[0] - 0.1, center[1] + 0.35, 0.75]
     assert robot.move_arm(lifted).success
     assert world.body_pose("cloth/mesh_40")[2, 3] > 0.6  # the cloth came along
     assert robot.move_base(SE2Pose(1.2, 1.5, 0.0)).success

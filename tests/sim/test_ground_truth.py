@@ -89,9 +89,9 @@ def _simulated_bounds(world, segment_id: int, flexes: list[str]) -> np.ndarray |
     model, data = world.model, world.data
     points = []
     for geom in np.flatnonzero(world._geom_segment[:-1] == segment_id):
-        centre, half = model.geom_aabb[geom][:3], model.geom_aabb[geom][3:]
+        center, half = model.geom_aabb[geom][:3], model.geom_aabb[geom][3:]
         signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
-        local = centre + signs * half
+        local = center + signs * half
         points.append(local @ data.geom_xmat[geom].reshape(3, 3).T + data.geom_xpos[geom])
     for name in flexes:
         flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, name)

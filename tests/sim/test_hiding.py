@@ -97,7 +97,7 @@ def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
         for offset_rad in (-0.5, 0.0, 0.5):
             side = towards_start + offset_rad
             for distance_m in (2.2, 1.9, 1.6, 1.3):
-                reach = distance_m + FRONT_CAMERA_POS_M[0]  # camera ahead of the base centre
+                reach = distance_m + FRONT_CAMERA_POS_M[0]  # camera ahead of the base center
                 goal = SE2Pose(
                     toy.pose.x + reach * math.cos(side),
                     toy.pose.y + reach * math.sin(side),

@@ -27,7 +27,7 @@ def _crosses(a, b, c, d) -> bool:
 
 
 def _behind_partition(scene, camera_xy, host: str) -> bool:
-    """A partition wall lies on the line from the camera to the host's centre."""
+    """A partition wall lies on the line from the camera to the host's center."""
     pose = scene.object(host).pose
     return any(
         _crosses(camera_xy, (pose.x, pose.y), wall.start, wall.end)

@@ -117,7 +117,7 @@ def fake_context(graph: ObjectGraph, robot: FakeRobot) -> SkillContext:
 
 
 def box_points(
-    centre: tuple[float, float],
+    center: tuple[float, float],
     yaw: float,
     size: tuple[float, float, float],
     *,
@@ -144,8 +144,8 @@ def box_points(
     local = np.concatenate(out)
     c, s = np.cos(yaw), np.sin(yaw)
     world = local.copy()
-    world[:, 0] = centre[0] + c * local[:, 0] - s * local[:, 1]
-    world[:, 1] = centre[1] + s * local[:, 0] + c * local[:, 1]
+    world[:, 0] = center[0] + c * local[:, 0] - s * local[:, 1]
+    world[:, 1] = center[1] + s * local[:, 0] + c * local[:, 1]
     return world.astype(np.float32)
 
 

@@ -33,7 +33,7 @@ def _front(yaw: float) -> tuple[np.ndarray, np.ndarray]:
 
 def _panel(
     rng: np.random.Generator,
-    centre: np.ndarray,
+    center: np.ndarray,
     yaw: float,
     width: float,
     height: float,
@@ -43,24 +43,24 @@ def _panel(
     normal, tangent = _front(yaw)
     a = rng.uniform(-width / 2, width / 2, count)
     z = rng.uniform(-height / 2, height / 2, count)
-    points = centre + a[:, None] * tangent + z[:, None] * UP
+    points = center + a[:, None] * tangent + z[:, None] * UP
     return points + rng.normal(0.0, noise, (count, 1)) * normal
 
 
 def _bar(
     rng: np.random.Generator,
-    centre: np.ndarray,
+    center: np.ndarray,
     axis: np.ndarray,
     normal: np.ndarray,
     length: float,
     noise: float = 0.003,
     count: int = 120,
 ) -> np.ndarray:
-    """Points on the front face of a 16 mm bar whose centre is `centre`."""
+    """Points on the front face of a 16 mm bar whose center is `center`."""
     s = rng.uniform(-length / 2, length / 2, count)
     across = np.cross(normal, axis)
     w = rng.uniform(-0.008, 0.008, count)
-    face = centre + 0.008 * normal
+    face = center + 0.008 * normal
     points = face + s[:, None] * axis + w[:, None] * across
     return points + rng.normal(0.0, noise, (count, 1)) * normal
 
@@ -68,24 +68,24 @@ def _bar(
 @pytest.mark.parametrize("yaw", [0.0, 1.2, math.pi, -2.4])
 def test_front_plane_normal_points_at_the_viewer(yaw: float) -> None:
     rng = np.random.default_rng(1)
-    centre = np.array([2.0, 1.0, 0.4])
+    center = np.array([2.0, 1.0, 0.4])
     normal, _ = _front(yaw)
-    points = _panel(rng, centre, yaw, 0.6, 0.8)
-    viewer = centre[:2] + 2.0 * normal[:2]
+    points = _panel(rng, center, yaw, 0.6, 0.8)
+    viewer = center[:2] + 2.0 * normal[:2]
     plane = fit_front_plane(points, viewer)
     assert plane is not None
     assert float(plane.normal @ normal) > math.cos(math.radians(1.0))
-    assert abs(float(plane.offsets_m(centre[None])[0])) < 0.005
+    assert abs(float(plane.offsets_m(center[None])[0])) < 0.005
     # Seen from behind, the normal flips.
-    behind = fit_front_plane(points, centre[:2] - 2.0 * normal[:2])
+    behind = fit_front_plane(points, center[:2] - 2.0 * normal[:2])
     assert behind is not None and float(behind.normal @ normal) < -0.99
 
 
 def test_front_plane_ignores_a_side_panel_seen_at_an_angle() -> None:
     rng = np.random.default_rng(2)
-    centre = np.array([1.0, 1.0, 0.4])
-    front = _panel(rng, centre, 0.0, 0.6, 0.8)
-    side = _panel(rng, centre + np.array([-0.2, 0.3, 0.0]), math.pi / 2, 0.4, 0.8, count=400)
+    center = np.array([1.0, 1.0, 0.4])
+    front = _panel(rng, center, 0.0, 0.6, 0.8)
+    side = _panel(rng, center + np.array([-0.2, 0.3, 0.0]), math.pi / 2, 0.4, 0.8, count=400)
     plane = fit_front_plane(np.vstack([front, side]), (3.0, 1.0))
     assert plane is not None
     assert float(plane.normal @ np.array([1.0, 0.0, 0.0])) > math.cos(math.radians(3.0))
@@ -99,19 +99,19 @@ def test_front_plane_needs_points_spread_along_a_line() -> None:
 
 
 @pytest.mark.parametrize("vertical", [True, False])
-def test_handle_bar_centre_and_axis_despite_points_spilt_on_the_panel(vertical: bool) -> None:
+def test_handle_bar_center_and_axis_despite_points_spilt_on_the_panel(vertical: bool) -> None:
     rng = np.random.default_rng(4)
     yaw = 0.7
     normal, tangent = _front(yaw)
-    panel_centre = np.array([1.0, 2.0, 0.4])
-    plane = FrontPlane(normal, panel_centre)
+    panel_center = np.array([1.0, 2.0, 0.4])
+    plane = FrontPlane(normal, panel_center)
     axis = UP if vertical else tangent
-    bar_centre = panel_centre + 0.1 * tangent + 0.035 * normal
-    bar = _bar(rng, bar_centre, axis, normal, 0.14)
-    spill = _panel(rng, panel_centre + 0.1 * tangent, yaw, 0.05, 0.1, count=60)
+    bar_center = panel_center + 0.1 * tangent + 0.035 * normal
+    bar = _bar(rng, bar_center, axis, normal, 0.14)
+    spill = _panel(rng, panel_center + 0.1 * tangent, yaw, 0.05, 0.1, count=60)
     handle = estimate_handle(np.vstack([bar, spill]), plane)
     assert handle is not None
-    assert np.linalg.norm(handle.centre - bar_centre) < 0.01
+    assert np.linalg.norm(handle.center - bar_center) < 0.01
     assert abs(float(handle.axis @ axis)) > math.cos(math.radians(5.0))
     assert handle.vertical is vertical
     assert handle.elongation > 3.0
@@ -133,20 +133,20 @@ def test_handle_without_proud_points_is_none_when_asked() -> None:
 def test_hinge_is_on_the_edge_far_from_the_handle(handle_side: float, yaw: float) -> None:
     rng = np.random.default_rng(6)
     normal, tangent = _front(yaw)
-    door_centre = np.array([3.0, 1.0, 0.4])
-    door = _panel(rng, door_centre, yaw, 0.6, 0.8)
-    plane = fit_front_plane(door, door_centre[:2] + normal[:2])
+    door_center = np.array([3.0, 1.0, 0.4])
+    door = _panel(rng, door_center, yaw, 0.6, 0.8)
+    plane = fit_front_plane(door, door_center[:2] + normal[:2])
     assert plane is not None
-    handle_centre = door_centre + handle_side * 0.24 * tangent + 0.035 * normal
-    handle = estimate_handle(_bar(rng, handle_centre, UP, normal, 0.14), plane)
+    handle_center = door_center + handle_side * 0.24 * tangent + 0.035 * normal
+    handle = estimate_handle(_bar(rng, handle_center, UP, normal, 0.14), plane)
     assert handle is not None
     hinge = estimate_hinge(door, handle, plane)
-    true_hinge = (door_centre - handle_side * 0.3 * tangent)[:2]
+    true_hinge = (door_center - handle_side * 0.3 * tangent)[:2]
     assert np.linalg.norm(hinge.hinge_xy - true_hinge) < 0.03
     assert abs(hinge.radius_m - 0.54) < 0.03
     # Turning the handle the way `sign` says moves it out, towards the viewer.
-    moved = hinge.handle_at(handle.centre[:2], 0.1)
-    assert float((moved - handle.centre[:2]) @ normal[:2]) > 0.04
+    moved = hinge.handle_at(handle.center[:2], 0.1)
+    assert float((moved - handle.center[:2]) @ normal[:2]) > 0.04
 
 
 def test_hinge_without_panel_points_defaults_to_a_radius() -> None:
@@ -231,7 +231,7 @@ def _render_front(
     t_panel = hit(0.0)
     t_bar = hit(bar["front"])
     points = camera_world + t_bar[..., None] * rays
-    rel = points - bar["centre"]
+    rel = points - bar["center"]
     on_bar = (np.abs(rel @ bar["axis"]) <= bar["length"] / 2) & (
         np.abs(rel @ np.cross(normal, bar["axis"])) <= 0.008
     )
@@ -245,31 +245,31 @@ def test_points_near_and_refine_handle_from_a_depth_frame() -> None:
     yaw = 2.0
     normal, tangent = _front(yaw)
     plane_point = np.array([2.0, 2.0, 0.4])
-    bar_centre = plane_point + 0.05 * tangent + 0.035 * normal
-    bar = {"centre": bar_centre, "axis": UP, "length": 0.14, "front": 0.043}
+    bar_center = plane_point + 0.05 * tangent + 0.035 * normal
+    bar = {"center": bar_center, "axis": UP, "length": 0.14, "front": 0.043}
     camera = plane_point + 0.7 * normal + 0.1 * UP
     frame = _render_front(camera, normal, plane_point, bar)
-    near = points_near(frame, frame.world_T_camera_odom, bar_centre, 0.2)
+    near = points_near(frame, frame.world_T_camera_odom, bar_center, 0.2)
     assert len(near) > 100
-    assert np.all(np.linalg.norm(near - bar_centre, axis=1) <= 0.2 + 1e-9)
+    assert np.all(np.linalg.norm(near - bar_center, axis=1) <= 0.2 + 1e-9)
     # A prior 3 cm off along the normal and 2 cm sideways (points from afar) is corrected.
     prior_plane = FrontPlane(normal, plane_point + 0.02 * normal)
     rng = np.random.default_rng(10)
-    prior_bar = _bar(rng, bar_centre + 0.03 * normal + 0.02 * tangent, UP, normal, 0.14)
+    prior_bar = _bar(rng, bar_center + 0.03 * normal + 0.02 * tangent, UP, normal, 0.14)
     prior = estimate_handle(prior_bar, prior_plane)
     assert prior is not None
     refined = refine_handle([(frame, frame.world_T_camera_odom)], prior_plane, prior)
     assert refined is not None
     plane, handle = refined
     assert abs(float(plane.offsets_m(plane_point[None])[0])) < 0.003
-    assert np.linalg.norm(handle.centre - bar_centre) < 0.006
+    assert np.linalg.norm(handle.center - bar_center) < 0.006
     assert handle.vertical
 
 
 def test_points_near_a_point_behind_the_camera_is_empty() -> None:
     normal, _ = _front(0.0)
     plane_point = np.array([0.0, 0.0, 0.4])
-    bar = {"centre": plane_point + 0.04 * normal, "axis": UP, "length": 0.1, "front": 0.043}
+    bar = {"center": plane_point + 0.04 * normal, "axis": UP, "length": 0.1, "front": 0.043}
     frame = _render_front(plane_point + 0.8 * normal, normal, plane_point, bar)
     assert len(points_near(frame, frame.world_T_camera_odom, plane_point + 2 * normal, 0.2)) == 0
 
@@ -278,15 +278,15 @@ def test_find_a_bar_on_a_panel_from_a_depth_frame_alone() -> None:
     """No handle node: the bar is the cluster standing proud of the panel's front."""
     normal, tangent = _front(-0.5)
     plane_point = np.array([1.0, 3.0, 0.5])
-    bar_centre = plane_point - 0.2 * tangent + 0.035 * normal + np.array([0.0, 0.0, -0.05])
+    bar_center = plane_point - 0.2 * tangent + 0.035 * normal + np.array([0.0, 0.0, -0.05])
     axis = tangent  # a drawer's horizontal bar
-    bar = {"centre": bar_centre, "axis": axis, "length": 0.16, "front": 0.043}
+    bar = {"center": bar_center, "axis": axis, "length": 0.16, "front": 0.043}
     frame = _render_front(plane_point + 0.75 * normal, normal, plane_point, bar)
     prior = FrontPlane(normal, plane_point + 0.01 * normal)
     found = find_handle([(frame, frame.world_T_camera_odom)], prior, (-0.3, 0.3), (0.3, 0.7))
     assert found is not None
     _, handle = found
-    assert np.linalg.norm(handle.centre - bar_centre) < 0.01
+    assert np.linalg.norm(handle.center - bar_center) < 0.01
     assert not handle.vertical
     # The panel's extent bounds the search: a window away from the bar finds nothing.
     assert find_handle([(frame, frame.world_T_camera_odom)], prior, (0.0, 0.3), (0.3, 0.7)) is None

@@ -38,7 +38,7 @@ UP = np.array([0.0, 0.0, 1.0])
 # -- the fake world -------------------------------------------------------------------------
 @dataclass
 class FakeDoor:
-    """A vertical-hinged door: its handle bar centre at `bar` when closed, turning about
+    """A vertical-hinged door: its handle bar center at `bar` when closed, turning about
     `hinge_xy` by `sign` (-1 clockwise seen from above) as it opens, up to `max_rad`."""
 
     hinge_xy: np.ndarray
@@ -88,7 +88,7 @@ class FakeRobot:
 
     base: SE2Pose
     articulated: FakeDoor | FakeDrawer | None = None
-    grasp_depth_window_m: tuple[float, float] = (-0.006, 0.02)  # TCP past the bar centre
+    grasp_depth_window_m: tuple[float, float] = (-0.006, 0.02)  # TCP past the bar center
     never_holds: bool = False
     reach_m: float = 1.3
     wall_y: float | None = None  # a wall the graph does not know: the base cannot pass it
@@ -239,12 +239,12 @@ def _plane_points(
 
 
 def _bar_points(
-    rng: np.random.Generator, centre: np.ndarray, axis: np.ndarray, length: float
+    rng: np.random.Generator, center: np.ndarray, axis: np.ndarray, length: float
 ) -> np.ndarray:
     s = rng.uniform(-length / 2, length / 2, 80)
     across = np.cross(np.array([-1.0, 0.0, 0.0]), axis)
     w = rng.uniform(-0.008, 0.008, 80)
-    face = centre + np.array([-0.008, 0.0, 0.0])  # the front face, towards -x
+    face = center + np.array([-0.008, 0.0, 0.0])  # the front face, towards -x
     return face + s[:, None] * axis + w[:, None] * across
 
 
@@ -551,7 +551,7 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     assert geometry is not None
     stand = skill._grasp_stand(OpenRun(context, handle_id, skill.config), geometry)
     assert abs(stand.yaw) < 0.05  # facing +x, into the front
-    handle = geometry.handle.centre
+    handle = geometry.handle.center
     if kind == "door":  # 1.0 m out, 0.1 m past the handle away from the hinge (y = 1.8)
         assert stand.x == pytest.approx(handle[0] - 1.0, abs=0.02)
         assert stand.y == pytest.approx(handle[1] - 0.1, abs=0.02)

@@ -83,8 +83,8 @@ def test_opens_a_low_drawer_named_by_its_unit() -> None:
 
     with skill_bench(str(SCENES / "open_drawers_low.yaml"), 0, width=320, height=240) as bench:
         unit = bench.world.scene.object("low_box")
-        centre = np.array([unit.pose.x, unit.pose.y, 0.17])
-        node_id = _nearest(bench, (cat.DRAWER_UNIT, cat.CABINET, cat.DRAWER), centre)
+        center = np.array([unit.pose.x, unit.pose.y, 0.17])
+        node_id = _nearest(bench, (cat.DRAWER_UNIT, cat.CABINET, cat.DRAWER), center)
         result = _open_and_look(bench, node_id)
         assert result.success, result.message
         bench.world.settle(1.0)

@@ -57,7 +57,7 @@ def test_footprint_of_an_l_shaped_view_finds_the_box(yaw: float) -> None:
     assert fp is not None
     turn = math.remainder(fp.yaw - yaw, math.pi / 2)
     assert abs(turn) < 0.05
-    assert np.allclose(fp.centre, (2.0, 1.0), atol=0.04)
+    assert np.allclose(fp.center, (2.0, 1.0), atol=0.04)
     assert sorted(fp.half_m) == pytest.approx([0.25, 0.3], abs=0.03)
     assert fp.z_max_m == pytest.approx(0.55, abs=0.03)
 
@@ -76,7 +76,7 @@ def test_a_front_only_view_is_completed_away_from_the_viewer() -> None:
     assert fp is not None and min(fp.half_m) < 0.05
     done = fp.completed(np.array([1.0, 0.0]))
     assert done.half_along(np.array([1.0, 0.0])) == pytest.approx(0.3, abs=0.03)
-    assert done.centre[0] == pytest.approx(2.75 + 0.3, abs=0.04)  # near face stays put
+    assert done.center[0] == pytest.approx(2.75 + 0.3, abs=0.04)  # near face stays put
 
 
 def test_footprint_geometry_helpers() -> None:

@@ -29,7 +29,7 @@ from .fakes import FakeRobot, fake_context, graph_with
 
 
 def table_points(
-    centre: tuple[float, float],
+    center: tuple[float, float],
     yaw: float,
     size: tuple[float, float, float],
     skirt: float,
@@ -63,8 +63,8 @@ def table_points(
     local = np.concatenate(parts)
     c, s = math.cos(yaw), math.sin(yaw)
     world = local.copy()
-    world[:, 0] = centre[0] + c * local[:, 0] - s * local[:, 1]
-    world[:, 1] = centre[1] + s * local[:, 0] + c * local[:, 1]
+    world[:, 0] = center[0] + c * local[:, 0] - s * local[:, 1]
+    world[:, 1] = center[1] + s * local[:, 0] + c * local[:, 1]
     return world.astype(np.float32)
 
 
@@ -143,8 +143,8 @@ def test_the_first_view_faces_the_table_from_a_free_side() -> None:
     first = chosen[0]
     assert first.side == 0  # across the narrow depth, from the free long side
     assert first.coverage > 0.5
-    centre_bearing = math.atan2(-first.camera_xy[1], -first.camera_xy[0]) - first.heading
-    assert abs(math.remainder(centre_bearing, math.tau)) < 0.05  # facing the centre
+    center_bearing = math.atan2(-first.camera_xy[1], -first.camera_xy[0]) - first.heading
+    assert abs(math.remainder(center_bearing, math.tau)) < 0.05  # facing the center
 
 
 def test_a_long_table_needs_more_than_one_view() -> None:

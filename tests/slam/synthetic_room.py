@@ -2,7 +2,7 @@
 
 The camera rides on a mocap "base" at a fixed height and pitch, like a robot's body
 camera. Frames are rendered from pixels (RGB + depth); the odometry pose drifts the way
-a wheeled/legged base drifts (scale error and heading bias per metre travelled, plus
+a wheeled/legged base drifts (scale error and heading bias per metre traveled, plus
 random walk), so SLAM has something to correct. Kept in tests/ because library code
 under curiousbot/slam must never touch MuJoCo.
 """
@@ -85,7 +85,7 @@ def _room_xml(rng: np.random.Generator, width: int, height: int, fovy_deg: float
 
 @dataclass(frozen=True)
 class DriftModel:
-    """Odometry error per metre / radian travelled (a base's typical systematic + random)."""
+    """Odometry error per metre / radian traveled (a base's typical systematic + random)."""
 
     scale_error: float = 0.03  # fraction of distance
     yaw_bias_rad_per_m: float = math.radians(1.5)

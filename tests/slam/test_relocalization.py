@@ -25,7 +25,7 @@ CONFIG = RelocalizationConfig()
 
 
 def yawed(world_T_camera: np.ndarray, degrees: float, dx_m: float = 0.0) -> np.ndarray:
-    """Turned about the vertical through the camera centre, and shifted along world x."""
+    """Turned about the vertical through the camera center, and shifted along world x."""
     c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
     out = np.array(world_T_camera)
     out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ out[:3, :3]
@@ -60,13 +60,13 @@ def normals_of(*parts: tuple[np.ndarray, list[float]]) -> tuple[np.ndarray, np.n
 
 
 def test_constraint_ratio_tells_a_corner_from_a_single_wall() -> None:
-    centre = np.array([0.0, 0.0, 0.5])
+    center = np.array([0.0, 0.0, 0.5])
     wall = normals_of((FLOOR, [0, 0, 1]), (WALL_X, [-1, 0, 0]))
     corner = normals_of((FLOOR, [0, 0, 1]), (WALL_X, [-1, 0, 0]), (WALL_Y, [0, -1, 0]))
-    assert constraint_ratio(*wall, centre, planar=True) < 1e-3  # slides along y freely
-    assert constraint_ratio(*corner, centre, planar=True) > CONFIG.min_constraint_ratio
+    assert constraint_ratio(*wall, center, planar=True) < 1e-3  # slides along y freely
+    assert constraint_ratio(*corner, center, planar=True) > CONFIG.min_constraint_ratio
     # in 6-DoF the floor pins z, roll, pitch; the slide along the wall stays free
-    assert constraint_ratio(*wall, centre, planar=False) < 1e-3
+    assert constraint_ratio(*wall, center, planar=False) < 1e-3
 
 
 def test_a_match_that_can_slide_is_refused() -> None:

@@ -22,7 +22,7 @@ class OdometryConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     enabled: bool = True
     translation_sigma_per_sqrt_m: float = Field(0.01, ge=0.0)  # 1 cm after 1 m
-    yaw_sigma_per_sqrt_m: float = Field(0.005, ge=0.0)  # rad per sqrt(m) travelled
+    yaw_sigma_per_sqrt_m: float = Field(0.005, ge=0.0)  # rad per sqrt(m) traveled
     yaw_sigma_per_sqrt_rad: float = Field(0.01, ge=0.0)  # rad per sqrt(rad) turned
 
 

@@ -45,8 +45,8 @@ def decode_rgb(image: image_pb2.Image) -> NDArray[np.uint8]:
     if image.pixel_format == IMAGE.PIXEL_FORMAT_RGBA_U8:
         return np.array(_raw(image, "u1", 4)[..., :3])
     if image.pixel_format == IMAGE.PIXEL_FORMAT_GREYSCALE_U8:
-        grey = _raw(image, "u1", 1)
-        return np.repeat(grey[..., None], 3, axis=2).astype(np.uint8)
+        gray = _raw(image, "u1", 1)
+        return np.repeat(gray[..., None], 3, axis=2).astype(np.uint8)
     raise RobotError(
         f"colour pixel format {IMAGE.PixelFormat.Name(image.pixel_format)} is not handled; "
         "use RGB_U8, RGBA_U8 or GREYSCALE_U8"

@@ -242,7 +242,7 @@ def gripper_job(request: Any) -> tuple[str, Callable[[SimRobot], Any]]:
 
 # -- feedback ----------------------------------------------------------------------------
 def _part_status(job: MotionJob) -> int:
-    if job.state is JobState.CANCELLED:
+    if job.state is JobState.CANCELED:
         return STATUS.STATUS_COMMAND_OVERRIDDEN
     if job.state is JobState.TIMED_OUT:
         return STATUS.STATUS_COMMAND_TIMED_OUT
@@ -291,7 +291,7 @@ def _arm_feedback(part: PartCommand, out: Any) -> None:
     done = job.state is JobState.DONE
     if part.kind == "arm_cartesian":
         feedback = out.arm_cartesian_feedback
-        if job.state in (JobState.CANCELLED, JobState.TIMED_OUT, JobState.FAILED):
+        if job.state in (JobState.CANCELED, JobState.TIMED_OUT, JobState.FAILED):
             feedback.status = CARTESIAN.STATUS_TRAJECTORY_CANCELLED
         elif not done:
             feedback.status = CARTESIAN.STATUS_IN_PROGRESS

@@ -46,7 +46,7 @@ class JobState(enum.Enum):
     QUEUED = "queued"
     RUNNING = "running"
     DONE = "done"  # ran to its end; `outcome` says how it went
-    CANCELLED = "cancelled"  # overridden or stopped before its end
+    CANCELED = "canceled"  # overridden or stopped before its end
     TIMED_OUT = "timed_out"  # its end time passed
     FAILED = "failed"  # raised an error; `message` says which
 
@@ -140,7 +140,7 @@ class SimWorker:
         with self._lock:
             self._stopping = True
             for job in self._motions:
-                job.state = JobState.CANCELLED
+                job.state = JobState.CANCELED
                 job.finished.set()
             self._motions.clear()
             if self._current is not None:
@@ -190,7 +190,7 @@ class SimWorker:
         keep: deque[MotionJob] = deque()
         for job in self._motions:
             if parts is None or job.part in parts:
-                job.state = JobState.CANCELLED
+                job.state = JobState.CANCELED
                 job.finished.set()
             else:
                 keep.append(job)
@@ -249,9 +249,7 @@ class SimWorker:
         except MotionInterrupted:
             timed_out = job.end_time_s is not None and time.time() > job.end_time_s
             state = (
-                JobState.TIMED_OUT
-                if timed_out and not job.cancel.is_set()
-                else (JobState.CANCELLED)
+                JobState.TIMED_OUT if timed_out and not job.cancel.is_set() else (JobState.CANCELED)
             )
             message = "end time passed" if state is JobState.TIMED_OUT else "cancelled"
         except Exception as exc:

@@ -177,7 +177,7 @@ def add_geom(
 def object_body(
     ctx: BuildContext, obj: PlacedObject, z_m: float = 0.0, *, free: bool = False
 ) -> tuple[mujoco.MjsBody, str | None]:
-    """The object's root body at its pose (origin at the footprint centre on its support)."""
+    """The object's root body at its pose (origin at the footprint center on its support)."""
     body = ctx.spec.worldbody.add_body()
     body.name = obj.name
     body.pos = [obj.pose.x, obj.pose.y, z_m]

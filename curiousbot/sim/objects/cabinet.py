@@ -1,6 +1,6 @@
 """Cabinet: a fixed carcass with one hinged door and a bar handle; things hide inside.
 
-Local frame: origin at the footprint centre on the floor, the door on the +x face, hinged
+Local frame: origin at the footprint center on the floor, the door on the +x face, hinged
 on its -y edge about -z so a positive joint angle swings it out.
 """
 

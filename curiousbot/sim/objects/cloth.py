@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from curiousbot.sim.scene import PlacedObject, Scene
     from curiousbot.sim.world import SimWorld
 
-VERTICES_PER_SIDE = 9  # odd, so one vertex sits at the centre (the grasp point)
+VERTICES_PER_SIDE = 9  # odd, so one vertex sits at the center (the grasp point)
 VERTEX_RADIUS_M = 0.015
 DROP_CLEARANCE_M = 0.05  # the cloth starts this far above what it covers
 # A cloth hides only what it drapes over with room to spare: objects up to this tall, and
@@ -50,7 +50,7 @@ _TEMPLATE = """<mujoco><worldbody>
 
 
 def grasp_body(name: str) -> str:
-    """The vertex body at the cloth's centre, which the gripper welds to when lifting."""
+    """The vertex body at the cloth's center, which the gripper welds to when lifting."""
     return f"{name}/mesh_{(VERTICES_PER_SIDE * VERTICES_PER_SIDE) // 2}"
 
 

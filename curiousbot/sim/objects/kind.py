@@ -66,7 +66,7 @@ class HidingRequest:
 @dataclass(frozen=True)
 class PartBox:
     """A part as the ground truth sees it: an axis-aligned box in its object's local frame
-    (origin at the footprint centre on the support, +x the front)."""
+    (origin at the footprint center on the support, +x the front)."""
 
     name: str  # `<object>/door`, `<object>/drawer_0/handle`
     label: str  # curiousbot.categories

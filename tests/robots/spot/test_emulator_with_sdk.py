@@ -166,7 +166,7 @@ def test_owner_script_stands_walks_grasps_sits_and_gets_images(emulator):
         camera = get_a_tform_b(
             color.shot.transforms_snapshot, BODY_FRAME_NAME, color.shot.frame_name_image_sensor
         )
-        assert camera.x > 0.2  # the front camera sits ahead of the body centre
+        assert camera.x > 0.2  # the front camera sits ahead of the body center
 
         # put the toy down, stow, sit, power off
         command_client.robot_command(RobotCommandBuilder.claw_gripper_open_command())
