@@ -29,6 +29,7 @@ from curiousbot.errors import ConfigError
 from curiousbot.mapping import VoxelMapConfig
 from curiousbot.perception import GraphConstructorConfig
 from curiousbot.planning.factory import PlanningConfig, planner_name
+from curiousbot.safe_yaml import parse_yaml
 from curiousbot.slam import SlamConfig
 
 HEADER = "# curiousbot configuration: every field is optional (`curiousbot config` prints all)\n"
@@ -122,14 +123,7 @@ def load_config(path: str | Path, components: Components) -> ExplorerConfig:
         raise ConfigError(f"{path}: file not found") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read ({exc})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = "" if mark is None else f" at line {mark.line + 1}"
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise ConfigError(f"{path}: not valid YAML{where} ({problem})") from None
-    return parse_config(data, components, source=str(path))
+    return parse_config(parse_yaml(text, str(path), ConfigError), components, source=str(path))
 
 
 def _plain(value: Any) -> Any:

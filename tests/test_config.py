@@ -76,7 +76,7 @@ def test_secrets_are_never_written(tmp_path) -> None:
             "detector.settings.sim.miss_rate: Input should be less than or equal to 1, got 2",
         ),
         ("- a list\n", "expected a mapping at the top level, got list"),
-        ("survey: [1\n", "not valid YAML at line 2"),
+        ("survey: [1\n", "not valid YAML (line 2, column 1"),
     ],
 )
 def test_bad_files_name_the_file_and_the_field(tmp_path, text, message) -> None:

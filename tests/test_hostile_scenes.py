@@ -166,3 +166,12 @@ def test_an_unknown_mujoco_gl_in_every_rendering_command(tmp_path) -> None:
         outcome = run(command, "cabinet_corner", "--out", str(out), env={"MUJOCO_GL": "Bogus "})
         assert_one_line_error(outcome, "MUJOCO_GL='Bogus '")
         assert snapshot(out) == before
+
+
+# -- review of issue 11: more of the same families -----------------------------------------
+
+
+def test_an_integer_of_more_than_4300_digits_in_a_scene_file(tmp_path) -> None:
+    path = scene_file(tmp_path, GOOD.replace("x: 1.0, y: 1.5", "x: 1" + "0" * 5000 + ", y: 1.5"))
+    refuse_everywhere(tmp_path, path, path, "not valid YAML", "4300 digits")
+

@@ -17,12 +17,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from curiousbot import categories as cat
 from curiousbot.errors import SceneError
 from curiousbot.graph.relation import Relation
+from curiousbot.safe_yaml import parse_yaml
+from curiousbot.safe_yaml import shown as _shown
 from curiousbot.sim.objects import OBJECT_KINDS
 
 SCENES_DIR = Path(__file__).parent / "scenes"
@@ -389,73 +390,6 @@ def parse_scene_file(data: Any, source: str = "<scene>") -> SceneFile:
         raise SceneError(f"{source}: {location}{message}") from None
 
 
-def _shown(value: object) -> str:
-    """`repr` cut to a readable length, so that an error stays one short line."""
-    text = repr(value)
-    return text if len(text) <= 60 else f"{text[:57]}... ({len(str(value))} characters)"
-
-
-class _SceneLoader(yaml.SafeLoader):
-    """YAML's safe loader, refusing duplicate keys (YAML would keep the last silently)."""
-
-    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict[Any, Any]:
-        if isinstance(node, yaml.MappingNode):
-            seen: dict[Any, yaml.Node] = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue
-                key = self.construct_object(key_node, deep=deep)
-                try:
-                    first = seen.setdefault(key, key_node)
-                except TypeError:
-                    continue  # unhashable: the base class reports it
-                if first is not key_node:
-                    raise yaml.constructor.ConstructorError(
-                        None,
-                        None,
-                        f"duplicate key {_shown(key)} (first on line {first.start_mark.line + 1})",
-                        key_node.start_mark,
-                    )
-        return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
-
-
-MAX_FLOW_NESTING = 100
-"""Deepest `[`/`{` nesting read (PyYAML's scanner is quadratic in it: 3 s at 20,000)."""
-
-
-def _flow_nesting(text: str) -> int:
-    """How deeply flow collections (`[...]`, `{...}`) nest, outside quotes and comments."""
-    depth = deepest = 0
-    quote = ""
-    previous = "\n"
-    for char in text:
-        if quote:
-            if char == quote or (char == "\n" and quote == "#"):
-                quote = ""
-        elif char in "\"'":
-            quote = char
-        elif char == "#" and previous in " \t\n":
-            quote = "#"
-        elif char in "[{":
-            depth += 1
-            deepest = max(deepest, depth)
-            if deepest > MAX_FLOW_NESTING:
-                break
-        elif char in "]}":
-            depth -= 1
-        previous = char
-    return deepest
-
-
-def _yaml_problem(exc: yaml.YAMLError) -> str:
-    """A YAML error as one line: where, and what (PyYAML's own text spans 4-8 lines)."""
-    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
-        mark = exc.problem_mark
-        problem = " ".join(str(exc.problem or exc.context or "syntax error").split())
-        return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
-    return " ".join(str(exc).split())
-
-
 def list_scenes() -> list[str]:
     """Names of the built-in scenes."""
     return sorted(p.stem for p in SCENES_DIR.glob("*.yaml"))
@@ -500,18 +434,7 @@ def read_scene_file(name_or_path: str | Path) -> SceneFile:
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
         raise SceneError(f"{_shown(str(path))}: cannot read ({reason})") from None
-    if _flow_nesting(text) > MAX_FLOW_NESTING:
-        raise SceneError(
-            f"{path}: not valid YAML for a scene (nested too deeply: more than"
-            f" {MAX_FLOW_NESTING} levels of [ and {{)"
-        )
-    try:
-        data = yaml.load(text, Loader=_SceneLoader)  # a SafeLoader subclass
-    except yaml.YAMLError as exc:
-        raise SceneError(f"{path}: not valid YAML ({_yaml_problem(exc)})") from None
-    except RecursionError:
-        raise SceneError(f"{path}: not valid YAML for a scene (nested too deeply)") from None
-    return parse_scene_file(data, source=str(path))
+    return parse_scene_file(parse_yaml(text, str(path), SceneError), source=str(path))
 
 
 def load_scene(name_or_path: str | Path, seed: int = 0) -> Scene:
