@@ -175,3 +175,49 @@ def test_an_integer_of_more_than_4300_digits_in_a_scene_file(tmp_path) -> None:
     path = scene_file(tmp_path, GOOD.replace("x: 1.0, y: 1.5", "x: 1" + "0" * 5000 + ", y: 1.5"))
     refuse_everywhere(tmp_path, path, path, "not valid YAML", "4300 digits")
 
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "shown"),
+    [
+        ("yaw: 3.14}", "yaw: .inf}", "objects[0].pose.yaw", "inf"),
+        ("start: {x: 1.0, y: 1.5}", "start: {x: 1.0, y: 1.5, yaw: .nan}", "robot.start.yaw", "nan"),
+        (
+            "room: {size_m: [4.0, 3.0]}",
+            "room: {size_m: [4.0, 3.0], floor_rgb: [.nan, 0, 0]}",
+            "room.floor_rgb[0]",
+            "nan",
+        ),
+        (
+            "room: {size_m: [4.0, 3.0]}",
+            "room: {size_m: [4.0, 3.0], partitions: [{start: [-.inf, 1], end: [2, 1]}]}",
+            "room.partitions[0].start[0]",
+            "-inf",
+        ),
+    ],
+)
+def test_non_finite_numbers_in_a_scene_file(tmp_path, old, new, field, shown) -> None:
+    path = scene_file(tmp_path, GOOD.replace(old, new))
+    line = assert_one_line_error(invoke("render", path, "--out", str(tmp_path / "o")), path, field)
+    assert "finite" in line and f"got {shown}" in line
+
+
+@pytest.mark.parametrize(
+    ("room", "needles"),
+    [
+        ("{size_m: [4.0, 3.0], floor_rgb: [2.0, 0, 0]}", ("room.floor_rgb[0]", "less than")),
+        ("{size_m: [4.0, 3.0], walls: [north, north]}", ("room.walls", "'north' twice")),
+        (
+            "{size_m: [4.0, 3.0], partitions: [{start: [2, 1], end: [2, 1]}]}",
+            ("room.partitions[0]", "shorter than"),
+        ),
+        (
+            "{size_m: [4.0, 3.0], partitions: [{start: [2, 1], end: [1e300, 1]}]}",
+            ("room.partitions[0].end", "outside the room"),
+        ),
+    ],
+)
+def test_room_walls_and_colours_a_world_cannot_be_built_from(tmp_path, room, needles) -> None:
+    """Refused with the file and the field, before the world is compiled (MuJoCo used to
+    raise on a repeated wall name and name no file for a zero-length partition)."""
+    path = scene_file(tmp_path, GOOD.replace("room: {size_m: [4.0, 3.0]}", f"room: {room}"))
+    refuse_everywhere(tmp_path, path, path, *needles)

@@ -60,11 +60,17 @@ MAX_SCENE_NAME_CHARS = 64
 _NAME = re.compile(rf"^[a-z][a-z0-9_]{{0,{MAX_NAME_CHARS - 1}}}$")
 SCENE_NAME = re.compile(rf"^[a-z0-9_]{{1,{MAX_SCENE_NAME_CHARS}}}$")
 """Scene names (the file's `name:` and the built-in names the CLI takes), docs/scenes.md."""
+MIN_PARTITION_M = 0.05
+"""Shortest partition wall (a shorter one is a typo, and MuJoCo refuses a zero length)."""
 Vec3 = tuple[float, float, float]
+Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+Rgb = tuple[Unit, Unit, Unit]
+"""A colour: red, green, blue in [0, 1]."""
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and infinity are refused in every number (`.inf` in a yaw made math.cos fail).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Pose2(_Model):
@@ -102,9 +108,17 @@ class Room(_Model):
         default_factory=lambda: ["north", "south", "east", "west"]  # type: ignore[arg-type]
     )
     partitions: list[Wall] = Field(default_factory=list)
-    floor_rgb: Vec3 = (0.55, 0.45, 0.35)
-    wall_rgb: Vec3 = (0.82, 0.80, 0.74)
+    floor_rgb: Rgb = (0.55, 0.45, 0.35)
+    wall_rgb: Rgb = (0.82, 0.80, 0.74)
     layout: str = "custom"  # a name for the room layout (reports and listings)
+
+    @field_validator("walls")
+    @classmethod
+    def _walls_once(cls, walls: list[str]) -> list[str]:
+        twice = next((side for i, side in enumerate(walls) if side in walls[:i]), None)
+        if twice is not None:
+            raise ValueError(f"{twice!r} twice; name each of north, south, east, west once")
+        return walls
 
 
 class RobotStart(_Model):
@@ -126,7 +140,7 @@ class ObjectSpec(_Model):
     jitter: Jitter = Jitter()
     size_m: Vec3 | None = None
     mass_kg: float | None = Field(None, gt=0.0, le=200.0)
-    rgb: Vec3 | None = None
+    rgb: Rgb | None = None
     on_top_of: str | None = None  # (not `on`: YAML 1.1 reads a bare `on` as true)
     drawers: int = Field(3, ge=1, le=5)  # drawer units only
     upside_down: bool = True  # boxes only: an open-top box lying over what it hides
@@ -162,7 +176,7 @@ class HiddenSpec(_Model):
     inside: str | list[str] | None = None
     under: str | list[str] | None = None
     behind: str | list[str] | None = None
-    rgb: Vec3 | None = None
+    rgb: Rgb | None = None
 
     @field_validator("name")
     @classmethod
@@ -241,6 +255,20 @@ class SceneFile(_Model):
                 raise ValueError(f"hidden[{index}].name: duplicate name {hidden.name!r}")
             names[hidden.name] = hidden.category
         sx, sy = self.room.size_m
+        for index, wall in enumerate(self.room.partitions):
+            where = f"room.partitions[{index}]"
+            for end in ("start", "end"):
+                x, y = getattr(wall, end)
+                if not (0.0 <= x <= sx and 0.0 <= y <= sy):
+                    raise ValueError(
+                        f"{where}.{end}: ({x}, {y}) lies outside the room [0, {sx}] x [0, {sy}]"
+                    )
+            length = math.dist(wall.start, wall.end)
+            if length < MIN_PARTITION_M:
+                raise ValueError(
+                    f"{where}: from {list(wall.start)} to {list(wall.end)} is {length:.3g} m long,"
+                    f" shorter than {MIN_PARTITION_M} m"
+                )
         for index, obj in enumerate(self.objects):
             where = f"objects[{index}]"
             if obj.on_top_of is not None:
