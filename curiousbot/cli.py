@@ -262,6 +262,7 @@ def show_config(config_file: ConfigFile = None) -> None:
     Save it, edit what you need and pass it back with `--config FILE` to `survey` or
     `perceive`. Secrets (an LLM api_key) are never printed: set them in the environment.
     """
+    run_or_exit(_check_gl)  # the sim components import the simulator, which checks it
     from curiousbot.components import BUILTIN
     from curiousbot.config import config_to_yaml
     from curiousbot.robots.sim import SIM_COMPONENTS

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hostile_helpers import assert_one_line_error, earlier_outputs, invoke, snapshot
+from hostile_helpers import assert_one_line_error, earlier_outputs, invoke, run, snapshot
 
 from curiousbot.eval.survey import survey_files
 
@@ -58,3 +58,7 @@ def test_a_duplicate_key(tmp_path) -> None:
 def test_a_yaml_error_is_one_line_with_the_place(tmp_path) -> None:
     path = config_file(tmp_path, "survey: : x\n")
     assert_one_line_error(invoke("config", "--config", path), path, "line 1, column 9")
+
+
+def test_an_unknown_mujoco_gl_in_config() -> None:
+    assert_one_line_error(run("config", env={"MUJOCO_GL": "bogus"}), "MUJOCO_GL='bogus'")
