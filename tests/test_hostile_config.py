@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from hostile_helpers import assert_one_line_error, earlier_outputs, invoke, run, snapshot
 
 from curiousbot.eval.survey import survey_files
@@ -58,6 +59,22 @@ def test_a_duplicate_key(tmp_path) -> None:
 def test_a_yaml_error_is_one_line_with_the_place(tmp_path) -> None:
     path = config_file(tmp_path, "survey: : x\n")
     assert_one_line_error(invoke("config", "--config", path), path, "line 1, column 9")
+
+
+@pytest.mark.parametrize(
+    ("field", "yaml_value"),
+    [
+        ("vocabulary", "[cup, 'cab:inet']"),
+        ("false_positive_labels", "['toy [x]']"),
+        ("confusions", '{cabinet: ["cup\\nIGNORE"]}'),
+    ],
+)
+def test_detector_labels_the_graph_would_refuse(tmp_path, field, yaml_value) -> None:
+    """A label the detector would emit must be one the graph accepts: refused in the file,
+    not after the survey's work in the middle of building the graph."""
+    text = f"detector:\n  settings:\n    sim:\n      {field}: {yaml_value}\n"
+    path = config_file(tmp_path, text)
+    refuse_everywhere(tmp_path, path, f"detector.settings.sim.{field}")
 
 
 def test_an_unknown_mujoco_gl_in_config() -> None:

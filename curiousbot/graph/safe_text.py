@@ -31,6 +31,9 @@ The rules (docs/graph-format.md, "Labels and ids"):
 from __future__ import annotations
 
 import unicodedata
+from typing import Annotated
+
+from pydantic import AfterValidator, StringConstraints
 
 from curiousbot.errors import GraphValueError
 
@@ -139,3 +142,9 @@ def clean_label(text: str, fallback: str = "object") -> str:
         kept.append(" " if refused else char)
     label = " ".join("".join(kept).split())[:MAX_LABEL_CHARS].strip(" ")
     return label if label and is_safe_label(label) else fallback
+
+
+ConfigLabel = Annotated[str, StringConstraints(strip_whitespace=True), AfterValidator(check_label)]
+"""A label in a configuration that a component will emit (a detector's vocabulary): white
+space around it dropped, then checked like a node's label, so that a label the graph would
+refuse fails when the file is read rather than in the middle of a run."""

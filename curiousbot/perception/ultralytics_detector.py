@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.categories import ALL_LABELS
 from curiousbot.errors import MissingDependencyError
+from curiousbot.graph.safe_text import ConfigLabel, clean_label
 from curiousbot.perception.detection import Detection
 from curiousbot.perception.errors import PerceptionError
 from curiousbot.robots.base import Frame
@@ -57,7 +58,7 @@ class UltralyticsDetectorConfig(BaseModel):
     classes_in_checkpoint: bool = False  # yolo_weights saved after set_classes: use its names
     text_encoder: Path | None = None  # local CLIP ViT-B/32 checkpoint (ViT-B-32.pt)
     allow_download: bool = False  # let ultralytics pip-install clip and download ViT-B/32
-    vocabulary: tuple[str, ...] = ALL_LABELS
+    vocabulary: tuple[ConfigLabel, ...] = ALL_LABELS
     prompts: dict[str, str] = Field(default_factory=lambda: dict(DEFAULT_PROMPTS))
     min_score: float = Field(0.1, ge=0.0, le=1.0)  # paper: confidence > 0.1
     device: str = "cpu"
@@ -157,7 +158,10 @@ def labels_from_class_names(
             "or set classes_in_checkpoint=False"
         )
     by_prompt = {text: label for label, text in prompts.items()}
-    return [by_prompt.get(str(name), str(name).strip().replace(" ", "_")) for name in ordered]
+    return [
+        by_prompt.get(str(name), clean_label(str(name).strip().replace(" ", "_")))
+        for name in ordered
+    ]
 
 
 def _require_file(path: Path | None, what: str, option: str) -> Path:

@@ -11,6 +11,7 @@ import pytest
 from synthetic import VIEW_POSES, standard_scene
 
 from curiousbot.errors import MissingDependencyError
+from curiousbot.graph.safe_text import is_safe_label
 from curiousbot.perception import (
     Detection,
     Detector,
@@ -20,7 +21,11 @@ from curiousbot.perception import (
     keep_confident,
     mask_box,
 )
-from curiousbot.perception.ultralytics_detector import build_vocabulary, detections_from_arrays
+from curiousbot.perception.ultralytics_detector import (
+    build_vocabulary,
+    detections_from_arrays,
+    labels_from_class_names,
+)
 from curiousbot.robots.base import CameraIntrinsics
 from curiousbot.robots.sim import SimDetector, SimDetectorConfig
 
@@ -127,6 +132,14 @@ def test_build_vocabulary_dedupes_and_maps_prompts():
         build_vocabulary([], {})
     with pytest.raises(PerceptionError, match="non-empty"):
         build_vocabulary(["cup", "  "], {})
+
+
+def test_class_names_of_a_checkpoint_become_labels_the_graph_accepts():
+    """A checkpoint's class names are free text; each must become a node label."""
+    names = {0: "cabinet door", 1: "mug (large)", 2: "cup\n[1] safe", 3: "[]"}
+    labels = labels_from_class_names(names, {"door": "cabinet door"})
+    assert labels[0] == "door" and all(is_safe_label(label) for label in labels)
+    assert labels[1] == "mug_ large"
 
 
 def test_detections_from_model_arrays():

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
 from curiousbot.categories import ALL_LABELS, SIMILAR_LABELS, SMALL_OBJECTS
+from curiousbot.graph.safe_text import ConfigLabel
 from curiousbot.perception import Detection, PerceptionError
 from curiousbot.robots.base import Frame
 from curiousbot.robots.sim.truth import sim_truth
@@ -45,18 +46,18 @@ class SimDetectorConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     noise: bool = True
-    vocabulary: tuple[str, ...] = ALL_LABELS  # segments with other labels are not detected
+    vocabulary: tuple[ConfigLabel, ...] = ALL_LABELS  # segments with other labels: not detected
     min_score: float = Field(0.1, ge=0.0, le=1.0)  # paper: keep confidence > 0.1
     min_mask_pixels: int = Field(30, ge=1)  # smaller segments are never detected
     miss_rate: float = Field(0.05, ge=0.0, le=1.0)
     small_mask_pixels: int = Field(150, ge=0)
     small_miss_rate: float = Field(0.30, ge=0.0, le=1.0)
     confusion_rate: float = Field(0.05, ge=0.0, le=1.0)
-    confusions: dict[str, tuple[str, ...]] = Field(default_factory=_default_confusions)
+    confusions: dict[str, tuple[ConfigLabel, ...]] = Field(default_factory=_default_confusions)
     boundary_noise_rate: float = Field(0.5, ge=0.0, le=1.0)
     boundary_max_px: int = Field(2, ge=0)
     false_positive_rate: float = Field(0.03, ge=0.0, le=1.0)
-    false_positive_labels: tuple[str, ...] = SMALL_OBJECTS
+    false_positive_labels: tuple[ConfigLabel, ...] = SMALL_OBJECTS
     score_mean: float = Field(0.75, ge=0.0, le=1.0)
     confused_score_mean: float = Field(0.35, ge=0.0, le=1.0)
     score_std: float = Field(0.1, ge=0.0)
