@@ -205,3 +205,23 @@ def test_a_file_name_with_a_line_break_stays_one_line(tmp_path) -> None:
 def test_rich_markup_in_a_message_is_printed_literally(tmp_path) -> None:
     path = graph_file(tmp_path, '{"root": "[/]", "nodes": []}')
     assert_one_line_error(invoke("serialize", path), path, "root: node id '[/]'")
+
+
+def test_points_beyond_float32_are_refused_not_made_infinite(tmp_path) -> None:
+    """1e300 is finite in JSON but overflows the float32 points: it used to load as an
+    infinite centroid and bounds (with a RuntimeWarning), which the saved file then broke."""
+    path = graph_file(tmp_path, json.dumps(document(points=[[0, 0, 0], [1e300, 0, 0]])))
+    outcome = invoke("serialize", path)
+    line = assert_one_line_error(outcome, path, "nodes[1].points", "float32")
+    assert "1e+300" in line
+
+
+def test_a_node_with_infinite_points_is_refused() -> None:
+    import numpy as np
+    import pytest
+
+    from curiousbot.errors import GraphValueError
+    from curiousbot.graph.node import ObjectNode
+
+    with pytest.raises(GraphValueError, match="node 1: points must be finite"):
+        ObjectNode(1, "cup", points=np.array([[0.0, np.inf, 0.0]]))

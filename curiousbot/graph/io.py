@@ -112,7 +112,15 @@ def _decode_points(model: _PointsModel | list[Vector3] | None, where: str) -> np
     if model is None:
         return np.zeros((0, 3), dtype=np.float32)
     if isinstance(model, list):
-        return np.asarray(model, dtype=np.float32).reshape(-1, 3)
+        values = np.asarray(model, dtype=np.float64).reshape(-1, 3)
+        too_large = np.abs(values) > np.finfo(np.float32).max
+        if too_large.any():
+            row, axis = (int(i) for i in np.argwhere(too_large)[0])
+            raise GraphFormatError(
+                f"{where}.points[{row}][{axis}]: {values[row, axis]:g} does not fit a float32"
+                " (points are stored as float32: |value| <= 3.4e38)"
+            )
+        return values.astype(np.float32)
     if model.dtype != "float32":
         raise GraphFormatError(f"{where}.points.dtype: expected 'float32', got {model.dtype!r}")
     rows, cols = model.shape

@@ -69,6 +69,8 @@ class ObjectNode:
 
     def __post_init__(self) -> None:
         self.points = _as_points(self.points)
+        if not np.isfinite(self.points).all():
+            raise GraphValueError(f"node {self.id!r}: points must be finite")
         for name in ("score", "obstruction_score", "unknown_volume_m3"):
             try:
                 finite = math.isfinite(getattr(self, name))

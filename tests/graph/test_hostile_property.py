@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -93,6 +94,11 @@ def hostile_documents(draw: st.DrawFn) -> dict[str, Any]:
             ]
         if draw(st.booleans()):
             node["centroid"] = [pick(plausible_numbers, hostile_numbers) for _ in range(3)]
+        if draw(st.integers(0, 3)) == 0:
+            node["points"] = [
+                [pick(plausible_numbers, hostile_numbers) for _ in range(3)]
+                for _ in range(draw(st.integers(1, 3)))
+            ]
         node["obstruction"] = draw(st.booleans())
         nodes.append(node)
     if len(nodes) > 1 and mode != "clean" and draw(st.integers(0, 4)) == 0:
@@ -153,6 +159,9 @@ def with_file(text: str) -> ObjectGraph | None:
 
 
 def exercise(graph: ObjectGraph) -> None:
+    for node in graph:  # what loads is finite, so it also saves and loads back
+        for value in (node.bounds_min, node.bounds_max, node.centroid, node.points):
+            assert value is None or np.isfinite(value).all(), (node.id, value)
     check_serialization(graph)
     same = compare_graphs(graph, graph)
     assert same.ged == 0 and same.object_recovery == 1.0
@@ -193,4 +202,24 @@ def test_any_label_either_loads_as_one_line_or_is_refused(label) -> None:
     graph = with_file(json.dumps(document))
     if graph is not None:
         assert graph.node(1).label == label
+        exercise(graph)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=3, max_size=3),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_points_load_finite_or_are_refused(points) -> None:
+    """Finite in JSON is not finite in float32 (1e300): such points are refused."""
+    document = {
+        "root": "r",
+        "nodes": [{"id": "r", "label": "room"}, {"id": 1, "label": "cup", "points": points}],
+        "edges": [],
+    }
+    graph = with_file(json.dumps(document))
+    if graph is not None:
         exercise(graph)
