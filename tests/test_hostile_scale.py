@@ -10,12 +10,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 from hostile_helpers import invoke
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from curiousbot.graph import ObjectGraph, ObjectNode, Relation
 from curiousbot.graph.io import save_graph
+from curiousbot.planning.affordances import nearest_first, open_targets, part_descendants
 from curiousbot.planning.rule import HIDING_RELATIONS, RulePlanner
 
 
@@ -115,3 +117,80 @@ def test_the_one_pass_agrees_with_walking_up_from_each_candidate(data) -> None:
     candidates = set(data.draw(st.sets(st.integers(1, count))))
     expected = {c for c in candidates if walk_up_hiders(g, c) & candidates}
     assert RulePlanner()._blocked(g, candidates) == expected
+
+
+# -- review of issue 11: chains of parts ----------------------------------------------------
+
+
+def part_chain(depth: int, labels: tuple[str, str]) -> ObjectGraph:
+    """A `depth`-deep chain of parts (`door` of `handle` of `door` ...), all obstructions."""
+    g = ObjectGraph()
+    parent = None
+    for i in range(1, depth + 1):
+        g.add_node(ObjectNode(i, labels[i % 2], obstruction=True), parent, "of")
+        parent = i
+    return g
+
+
+def test_plan_on_a_5000_deep_chain_of_parts(tmp_path) -> None:
+    path = save_graph(part_chain(5000, ("drawer_unit", "drawer")), tmp_path / "g.json")
+    outcome = invoke("plan", str(path))
+    assert outcome.exit_code == 0, outcome.stderr
+    step = json.loads(outcome.stdout)
+    assert (step["skill"], step["node_id"]) == ("open", 1)  # no handle: the outermost part
+
+
+def test_the_rule_planner_reads_each_child_list_a_bounded_number_of_times(monkeypatch) -> None:
+    """Linear, not quadratic, in a chain of parts: resolving every door and drawer to its
+    handle used to walk all the parts below each of them (53 s on 5000 nodes)."""
+    graph = part_chain(2000, ("handle", "door"))
+    calls = 0
+    children = ObjectGraph.children
+
+    def counted(self: ObjectGraph, node_id: object) -> object:
+        nonlocal calls
+        calls += 1
+        return children(self, node_id)
+
+    monkeypatch.setattr(ObjectGraph, "children", counted)
+    step = RulePlanner().plan(graph)
+    assert (step.skill, step.node_id) == ("open", 2)  # the handle nearest the top
+    assert calls <= 10 * len(graph)  # the walk from every door made about 1,000,000
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.data())
+def test_open_targets_agree_with_open_target_node_by_node(data) -> None:
+    labels = st.sampled_from(["cabinet", "door", "handle", "drawer_unit", "drawer", "box"])
+    relations = st.sampled_from([Relation.OF, Relation.OF, Relation.INSIDE, Relation.ON])
+    g = ObjectGraph()
+    count = data.draw(st.integers(1, 20))
+    for i in range(1, count + 1):
+        parent = data.draw(st.sampled_from([None, *range(1, i)]))
+        xy = data.draw(st.none() | st.tuples(st.integers(0, 3), st.integers(0, 3)))
+        centroid = None if xy is None else np.array([*xy, 0.5], dtype=float)
+        node = ObjectNode(
+            i, data.draw(labels), centroid=centroid, explored=data.draw(st.booleans())
+        )
+        g.add_node(node, parent, data.draw(relations))
+        if i > 2 and data.draw(st.booleans()):
+            extra = data.draw(st.integers(1, i - 1))
+            if g.relation(extra, i) is None:
+                g.add_edge(extra, i, data.draw(relations))
+    skip = set(data.draw(st.sets(st.integers(1, count))))
+    robot = data.draw(st.none() | st.tuples(st.floats(-1, 4), st.floats(-1, 4)))
+    affordances = RulePlanner().affordances
+    ids = [node.id for node in g.non_root_nodes()]
+    batch = open_targets(g, ids, affordances, robot, skip=skip)
+    assert batch == {i: reference_open_target(g, i, affordances, robot, skip) for i in ids}
+
+
+def reference_open_target(graph, node_id, affordances, robot_xy_m, skip):
+    """The former `open_target`, one walk over the parts per node, as the reference."""
+    if affordances.category(graph.node(node_id).label) == "handle":
+        return node_id
+    handles = [p for p in part_descendants(graph, node_id) if p.label == "handle"]
+    usable = [h for h in handles if not h.explored and h.id not in skip]
+    if usable:
+        return nearest_first(usable, robot_xy_m)[0].id
+    return None if handles else node_id

@@ -280,6 +280,9 @@ def part_descendants(graph: ObjectGraph, node_id: NodeId) -> list[ObjectNode]:
     return found
 
 
+_NearestKey = tuple[float, tuple[int, int, str]]  # (distance to the robot, id order)
+
+
 def open_target(
     graph: ObjectGraph,
     node_id: NodeId,
@@ -294,16 +297,51 @@ def open_target(
     skill then works from the door or drawer geometry). None: every handle it has is
     explored or in `skip`, so nothing is left to open.
     """
-    node = graph.node(node_id)
-    if affordances.category(node.label) == cat.HANDLE:
-        return node_id
+    return open_targets(graph, [node_id], affordances, robot_xy_m, skip)[node_id]
+
+
+def open_targets(
+    graph: ObjectGraph,
+    node_ids: Iterable[NodeId],
+    affordances: Affordances,
+    robot_xy_m: tuple[float, float] | None = None,
+    skip: set[NodeId] | None = None,
+) -> dict[NodeId, NodeId | None]:
+    """`open_target` of each of `node_ids`, in one pass over the graph: O(V + E).
+
+    Walking the parts of every node separately is quadratic in a chain of parts; here
+    each node's nearest usable handle below it (by `of` edges, transitively) and whether
+    it has any handle come from its parts' answers, children before parents.
+    """
     skip = skip or set()
-    handles = [
-        part
-        for part in part_descendants(graph, node_id)
-        if affordances.category(part.label) == cat.HANDLE
-    ]
-    usable = [h for h in handles if not h.explored and h.id not in skip]
-    if usable:
-        return nearest_first(usable, robot_xy_m)[0].id
-    return None if handles else node_id
+    nearest: dict[NodeId, tuple[_NearestKey, NodeId] | None] = {}
+    has_handle: dict[NodeId, bool] = {}
+    for current in reversed(graph.topological_order()):
+        best: tuple[_NearestKey, NodeId] | None = None
+        handles = False
+        for child, relation in graph.children(current):
+            if relation is not Relation.OF:
+                continue
+            options = [nearest[child]]
+            part = graph.node(child)
+            if affordances.category(part.label) == cat.HANDLE:
+                handles = True
+                if not part.explored and child not in skip:
+                    key = (xy_distance_m(part, robot_xy_m), id_sort_key(child))
+                    options.append((key, child))
+            handles = handles or has_handle[child]
+            for option in options:
+                if option is not None and (best is None or option[0] < best[0]):
+                    best = option
+        nearest[current], has_handle[current] = best, handles
+    targets: dict[NodeId, NodeId | None] = {}
+    for node_id in node_ids:
+        node = graph.node(node_id)
+        found = nearest[node_id]
+        if affordances.category(node.label) == cat.HANDLE:
+            targets[node_id] = node_id
+        elif found is not None:
+            targets[node_id] = found[1]
+        else:
+            targets[node_id] = None if has_handle[node_id] else node_id
+    return targets

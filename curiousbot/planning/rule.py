@@ -26,7 +26,7 @@ from curiousbot.graph.skill import EXPLORATION_SKILLS, Skill
 from curiousbot.planning.affordances import (
     Affordances,
     nearest_first,
-    open_target,
+    open_targets,
     xy_distance_m,
 )
 from curiousbot.planning.base import (
@@ -115,8 +115,7 @@ class RulePlanner:
         self, graph: ObjectGraph, history: Sequence[ExecutedStep], context: PlanContext
     ) -> dict[NodeId, tuple[Skill, NodeId]]:
         """Obstruction id -> (skill, target id) for every obstruction still to resolve."""
-        found: dict[NodeId, tuple[Skill, NodeId]] = {}
-        spent_parts: set[NodeId] | None = None  # handles etc. already opened or given up
+        skills: dict[NodeId, Skill] = {}
         for node in graph.non_root_nodes():
             if not node.obstruction or node.explored:
                 continue
@@ -124,25 +123,28 @@ class RulePlanner:
             if skill is None or skill not in EXPLORATION_SKILLS:
                 log.debug("obstruction %r (%s) affords no exploration skill", node.id, node.label)
                 continue
-            target_id = node.id
-            if skill is Skill.OPEN:
-                if spent_parts is None:
-                    spent_parts = {
-                        part.id
-                        for part in graph.non_root_nodes()
-                        if self.is_spent(graph, part, Skill.OPEN, history)
-                    }
-                resolved = open_target(
-                    graph, node.id, self.affordances, context.robot_xy_m, skip=spent_parts
-                )
-                if resolved is None:
-                    log.debug("obstruction %r: every handle was opened or given up", node.id)
-                    continue
-                target_id = resolved
-            if self.is_spent(graph, graph.node(target_id), skill, history):
-                log.debug("obstruction %r: %s on %r done or failed", node.id, skill, target_id)
+            skills[node.id] = skill
+        opening = [node_id for node_id, skill in skills.items() if skill is Skill.OPEN]
+        handles: dict[NodeId, NodeId | None] = {}
+        if opening:
+            spent_parts = {  # handles etc. already opened or given up
+                part.id
+                for part in graph.non_root_nodes()
+                if self.is_spent(graph, part, Skill.OPEN, history)
+            }
+            handles = open_targets(
+                graph, opening, self.affordances, context.robot_xy_m, skip=spent_parts
+            )
+        found: dict[NodeId, tuple[Skill, NodeId]] = {}
+        for node_id, skill in skills.items():
+            target_id: NodeId | None = handles[node_id] if skill is Skill.OPEN else node_id
+            if target_id is None:
+                log.debug("obstruction %r: every handle was opened or given up", node_id)
                 continue
-            found[node.id] = (skill, target_id)
+            if self.is_spent(graph, graph.node(target_id), skill, history):
+                log.debug("obstruction %r: %s on %r done or failed", node_id, skill, target_id)
+                continue
+            found[node_id] = (skill, target_id)
         return found
 
     def _blocked(self, graph: ObjectGraph, candidates: Collection[NodeId]) -> set[NodeId]:
