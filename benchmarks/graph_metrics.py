@@ -15,6 +15,9 @@ Cases:
 - `chain 5000`: a 5000-deep chain of distinct labels (each inside the one before), one
   link broken; `box chain 5000`: the same with one label for all (the worst case for the
   assignment, which sees 5000 identical neighbourhoods).
+- `lattice 40x40`: a dense graph, 40 layers of 40 boxes, each inside every box of the
+  layer above (1600 nodes, 62,400 edges), one edge missed: the wide worst case for the
+  neighbourhood features.
 
 Usage: python benchmarks/graph_metrics.py. The last line reads
 `house_1000_s=<s> house_5000_s=<s> max_s=<s>` (targets: under 10 s each).
@@ -165,6 +168,21 @@ def chain(depth: int, label: Callable[[int], str], broken: bool) -> ObjectGraph:
     return g
 
 
+def lattice(layers: int, width: int, missed: bool) -> ObjectGraph:
+    g = ObjectGraph()
+    above: list[int] = []
+    for layer in range(layers):
+        here = [layer * width + k + 1 for k in range(width)]
+        for node_id in here:
+            g.add_node(ObjectNode(node_id, "box"))
+            for parent in above:
+                g.add_edge(parent, node_id, "inside")
+        above = here
+    if missed:
+        g.remove_edge(1, width + 1)
+    return g
+
+
 def timed(pred: ObjectGraph, gt: ObjectGraph):
     start = time.perf_counter()
     result = compare_graphs(pred, gt)
@@ -199,6 +217,8 @@ def main() -> None:
     gt = chain(5000, lambda i: "box", broken=False)
     pred = chain(5000, lambda i: "box", broken=True)
     times["box_chain_5000_s"] = row("box chain 5000", pred, gt, 1)
+    gt, pred = lattice(40, 40, missed=False), lattice(40, 40, missed=True)
+    times["lattice_40x40_s"] = row("lattice 40x40", pred, gt, 1)
     print(
         f"house_1000_s={times['house_1000_s']:.2f} house_5000_s={times['house_5000_s']:.2f}"
         f" max_s={max(times.values()):.2f}"

@@ -60,6 +60,11 @@ REFINEMENT_ROUNDS = 1
 MAX_GREEDY_CANDIDATES = 32
 """An approximate-label node considers the same-label children of its parents' matches
 only where there are at most this many (else just its assignment match)."""
+MAX_FEATURE_UNITS = 32
+"""A neighbourhood count (children or grandchildren of one label and relation) counts up
+to this many in the assignment's features: a node of a dense graph with thousands of
+alike grandchildren would otherwise make thousands of features (minutes on a lattice of
+3,600 boxes), and beyond it the assignment treats such counts as equal."""
 _DENSE_PAIRS = 400  # below this many pairs a plain double loop beats building sparse matrices
 _OUT_WEIGHT = 0.5  # an out-edge is its child's in-edge too: count it half per endpoint
 
@@ -185,22 +190,34 @@ class _Problem:
 # -- the approximation: linear assignment per label -------------------------------------
 
 
+ChildCounts = dict[NodeId, Counter[tuple[str, Relation]]]
+
+
+def _child_counts(graph: ObjectGraph) -> ChildCounts:
+    """Per node, its children counted by (label, relation): one pass over the edges."""
+    counts: ChildCounts = {node.id: Counter() for node in graph}
+    for edge in graph.edges():
+        counts[edge.parent][(graph.node(edge.child).label, edge.relation)] += 1
+    return counts
+
+
 def _neighbourhood(
-    parents: list[tuple[Hashable, Relation]],
-    children: list[tuple[str, Relation]],
-    grandchildren: list[tuple[str, Relation]],
+    parents: Counter[tuple[Hashable, Relation]],
+    children: Counter[tuple[str, Relation]],
+    grandchildren: Counter[tuple[str, Relation]],
 ) -> dict[Hashable, float]:
-    """Weighted indicator features of a node's neighbourhood. Counts become one feature
-    per unit (`(..., 1)`, `(..., 2)`, ...), so that the weighted symmetric difference of
-    two feature sets is the weighted L1 distance of the counts."""
+    """Weighted indicator features of a node's neighbourhood. Counts (up to
+    `MAX_FEATURE_UNITS`) become one feature per unit (`(..., 1)`, `(..., 2)`, ...), so that
+    the weighted symmetric difference of two feature sets is the weighted L1 distance of
+    the counts."""
     features: dict[Hashable, float] = {}
     for kind, items, weight in (
         ("in", parents, 1.0),
         ("out", children, _OUT_WEIGHT),
         ("out2", grandchildren, _OUT_WEIGHT / 2),
     ):
-        for item, count in Counter(items).items():
-            for unit in range(1, count + 1):
+        for item, count in items.items():
+            for unit in range(1, min(count, MAX_FEATURE_UNITS) + 1):
                 features[(kind, item, unit)] = weight
     return features
 
@@ -210,8 +227,10 @@ def _features(
     node_id: NodeId,
     label_of: dict[NodeId, str],
     parent_name: dict[NodeId, Hashable] | None,
+    child_counts: ChildCounts,
 ) -> dict[Hashable, float]:
-    """The neighbourhood of a node; parents by label, or by `parent_name` (their match)."""
+    """The neighbourhood of a node; parents by label, or by `parent_name` (their match).
+    Grandchildren are summed from the children's counts: O(degree), not O(degree^2)."""
 
     def name(parent: NodeId) -> Hashable:
         if parent == graph.root_id:
@@ -220,15 +239,13 @@ def _features(
             return ("label", label_of[parent])
         return parent_name.get(parent, ("unmatched", parent))
 
-    children = graph.children(node_id)
+    grandchildren: Counter[tuple[str, Relation]] = Counter()
+    for child, _ in graph.children(node_id):
+        grandchildren.update(child_counts[child])
     return _neighbourhood(
-        [(name(parent), relation) for parent, relation in graph.parents(node_id)],
-        [(label_of[child], relation) for child, relation in children],
-        [
-            (label_of[grandchild], relation)
-            for child, _ in children
-            for grandchild, relation in graph.children(child)
-        ],
+        Counter((name(parent), relation) for parent, relation in graph.parents(node_id)),
+        child_counts[node_id],
+        grandchildren,
     )
 
 
@@ -299,6 +316,7 @@ def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
     """A maximal matching per label from neighbourhood similarity: by the labels around
     the nodes first, then `REFINEMENT_ROUNDS` times by the parents' matches."""
     pred, gt = problem.pred, problem.gt
+    pred_counts, gt_counts = _child_counts(pred), _child_counts(gt)
     images: dict[NodeId, Image] | None = None
     for _ in range(REFINEMENT_ROUNDS + 1):
         pred_names: dict[NodeId, Hashable] | None = None
@@ -313,9 +331,12 @@ def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
                 pairs = [(0, 0)]
             elif gt_ids:
                 pred_features = [
-                    _features(pred, n, problem.pred_label, pred_names) for n in pred_ids
+                    _features(pred, n, problem.pred_label, pred_names, pred_counts)
+                    for n in pred_ids
                 ]
-                gt_features = [_features(gt, g, problem.gt_label, gt_names) for g in gt_ids]
+                gt_features = [
+                    _features(gt, g, problem.gt_label, gt_names, gt_counts) for g in gt_ids
+                ]
                 pair = (
                     _pair_by_assignment
                     if max(len(pred_ids), len(gt_ids)) <= MAX_ASSIGNMENT_NODES

@@ -136,3 +136,22 @@ def test_household_example() -> None:
     # missing shoe + its edge (2); toy 8 hangs on the root instead of behind the chair (1)
     assert result.ged == 3
     assert result.object_recovery == pytest.approx(9 / 10)
+
+
+def test_neighbourhood_features_stay_small_in_a_dense_graph() -> None:
+    """A node with 40 cups in each of 40 boxes has 1,600 alike grandchildren: the
+    assignment's features count them up to MAX_FEATURE_UNITS, not one feature each (a
+    60 x 60 lattice of boxes took 281 s to compare with itself)."""
+    from curiousbot.graph.metrics import MAX_FEATURE_UNITS, _child_counts, _features
+
+    g = ObjectGraph()
+    g.add_node(ObjectNode(1, "shelf"))
+    for box in range(2, 42):
+        g.add_node(ObjectNode(box, "box"), 1, "on")
+        for cup in range(40):
+            g.add_node(ObjectNode(box * 100 + cup, "cup"), box, "inside")
+    labels = {node.id: node.label for node in g}
+    features = _features(g, 1, labels, None, _child_counts(g))
+    grandchildren = [key for key in features if key[0] == "out2"]  # type: ignore[index]
+    assert len(grandchildren) == MAX_FEATURE_UNITS
+    assert len(features) == 1 + 2 * MAX_FEATURE_UNITS  # the room, 40 boxes, 1,600 cups
