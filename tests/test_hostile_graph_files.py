@@ -225,3 +225,19 @@ def test_a_node_with_infinite_points_is_refused() -> None:
 
     with pytest.raises(GraphValueError, match="node 1: points must be finite"):
         ObjectNode(1, "cup", points=np.array([[0.0, np.inf, 0.0]]))
+
+
+@pytest.mark.parametrize("xy", ["nan,0", "0,inf", "1e999,1", "-Infinity,2"])
+def test_a_robot_position_that_is_not_finite(tmp_path, xy) -> None:
+    """Used to plan as if the robot had no position, silently."""
+    path = save_graph(household_prediction(), tmp_path / "g.json")
+    outcome = invoke("plan", str(path), f"--robot-xy={xy}")
+    assert_one_line_error(outcome, f"robot position '{xy}'", "finite")
+
+
+def test_an_unknown_relation_of_100000_characters_stays_a_short_line(tmp_path) -> None:
+    data = document()
+    data["edges"] = [{"parent": "r", "child": 1, "relation": "x" * 100_000}]
+    path = graph_file(tmp_path, json.dumps(data))
+    line = assert_one_line_error(invoke("serialize", path), path, "edges[0].relation")
+    assert "(100000 characters)" in line and len(line) < 400

@@ -5,6 +5,7 @@ from __future__ import annotations
 from enum import StrEnum
 
 from curiousbot.errors import GraphFormatError
+from curiousbot.graph.safe_text import shown
 
 
 class Relation(StrEnum):
@@ -30,4 +31,6 @@ class Relation(StrEnum):
             return cls(str(value).strip().lower())
         except ValueError:
             valid = ", ".join(r.value for r in cls)
-            raise GraphFormatError(f"{where}: unknown relation {value!r}; valid: {valid}") from None
+            raise GraphFormatError(
+                f"{where}: unknown relation {shown(value)}; valid: {valid}"
+            ) from None

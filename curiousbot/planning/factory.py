@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Literal, cast, get_args
 
@@ -65,11 +66,14 @@ def _parse_xy(text: str) -> tuple[float, float]:
     try:
         if len(parts) != 2:
             raise ValueError
-        return float(parts[0]), float(parts[1])
+        x, y = float(parts[0]), float(parts[1])
     except ValueError:
         raise PlannerError(
             f"robot position {text!r} is not 'X,Y' in metres, e.g. '0.5,-1.2'"
         ) from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise PlannerError(f"robot position {text!r}: X and Y must be finite numbers of metres")
+    return x, y
 
 
 def load_rgb(path: str | Path) -> NDArray[np.uint8]:
