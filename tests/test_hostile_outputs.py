@@ -153,3 +153,51 @@ def test_the_folder_check_creates_the_folder_and_touches_nothing_else(tmp_path) 
 def test_a_too_long_output_name_is_an_output_error(tmp_path) -> None:
     with pytest.raises(OutputError, match="--out"):
         check_output_dir(tmp_path / ("x" * 300), option="--out")
+
+
+# -- review of issue 11: a failure after the work has begun --------------------------------
+
+
+@pytest.mark.sim
+def test_survey_failing_after_its_look_around_leaves_every_earlier_output(
+    tmp_path, monkeypatch
+) -> None:
+    """The views used to be written while the robot turned: a failure afterwards (here the
+    planner) left this run's views beside the previous run's graph and metrics."""
+    from curiousbot.agent import Explorer
+    from curiousbot.errors import PlannerReplyError
+
+    def failing_plan(self: Explorer, task: str = "explore") -> object:
+        raise PlannerReplyError("the planner failed")
+
+    monkeypatch.setattr(Explorer, "plan", failing_plan)
+    out = earlier_outputs(tmp_path / "out", survey_files(1))
+    before = snapshot(out)
+    args = ["survey", "cabinet_corner", "--headings", "1", "--slam", "odometry"]
+    assert_one_line_error(invoke(*args, "--out", str(out)), "the planner failed")
+    assert snapshot(out) == before
+
+
+@pytest.mark.sim
+def test_render_failing_on_its_second_view_leaves_every_earlier_output(
+    tmp_path, monkeypatch
+) -> None:
+    from curiousbot.errors import SceneError
+    from curiousbot.sim.world import SimWorld
+
+    render = SimWorld.render
+    calls = []
+
+    def second_fails(self: SimWorld, *args: object, **kwargs: object) -> object:
+        calls.append(args)
+        if len(calls) == 2:
+            raise SceneError("the overview camera failed")
+        return render(self, *args, **kwargs)
+
+    monkeypatch.setattr(SimWorld, "render", second_fails)
+    out = earlier_outputs(tmp_path / "out", FIRST_VIEW_FILES)
+    before = snapshot(out)
+    outcome = invoke("render", "cabinet_corner", "--out", str(out), "--width", "32",
+                     "--height", "24")  # fmt: skip
+    assert_one_line_error(outcome, "the overview camera failed")
+    assert snapshot(out) == before

@@ -81,10 +81,10 @@ def run_survey(
     scene = load_scene(scene_name, seed=seed)
     check_output_dir(out_dir, survey_files(config.survey.headings))
     truth: list[np.ndarray] = []
+    views: list[np.ndarray] = []  # written with the other outputs, once all work is done
 
     def record(index: int, step: PerceptionStep) -> None:
-        with atomic_open(out_dir / f"view_{index}.png", "wb") as handle:
-            Image.fromarray(step.frame.rgb).save(handle, format="PNG")
+        views.append(step.frame.rgb.copy())
         truth.append(_true_pose(step))
         if on_view is not None:
             on_view(index, step)
@@ -124,6 +124,9 @@ def run_survey(
         "graph_update_ms": {k: round(v, 2) for k, v in stage_ms.items()},
         "wall_s": round(wall_s, 2),
     }
+    for index, rgb in enumerate(views):
+        with atomic_open(out_dir / f"view_{index}.png", "wb") as handle:
+            Image.fromarray(rgb).save(handle, format="PNG")
     save_graph(graph, out_dir / "graph.json")
     save_graph(gt, out_dir / "gt.json")
     write_text(out_dir / "graph.txt", serialize(graph))

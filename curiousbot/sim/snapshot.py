@@ -85,9 +85,13 @@ def write_view(view: RenderedView, out_dir: Path) -> list[Path]:
 def render_first_view(
     world: SimWorld, out_dir: Path, width: int = 640, height: int = 480
 ) -> list[Path]:
-    """The robot's first front-camera view (and a room overview) written to `out_dir`."""
-    paths = write_view(world.render(FRONT_CAMERA, width, height), out_dir)
+    """The robot's first front-camera view (and a room overview) written to `out_dir`.
+
+    Both views are rendered before the first file is written: a failure leaves the
+    files of an earlier run as they were."""
+    front = world.render(FRONT_CAMERA, width, height)
     overview = world.render(OVERVIEW_CAMERA, width, height)
+    paths = write_view(front, out_dir)
     paths.append(save_png(overview.rgb, out_dir / "overview.png"))
     paths.append(write_text(out_dir / "scene.json", world.scene.model_dump_json(indent=1) + "\n"))
     paths.append(save_graph(world.ground_truth(), out_dir / "gt.json"))
