@@ -87,7 +87,8 @@ def check_label(label: object) -> str:
         raise GraphValueError(f"label must be a string, got {type(label).__name__}")
     if not label:
         raise GraphValueError("label must be a non-empty string")
-    bad = _bad_character(label, spaces=True)
+    # A bad character is the more telling error, but a huge label is not read to its end.
+    bad = _bad_character(label[: MAX_LABEL_CHARS + 1], spaces=True)
     if bad is not None:
         raise GraphValueError(f"label {shown(label)} contains {bad}; {_RULE}")
     if len(label) > MAX_LABEL_CHARS:
@@ -109,7 +110,7 @@ def check_node_id(node_id: object) -> str | int:
         return node_id
     if not node_id:
         raise GraphValueError("node id must not be an empty string")
-    bad = _bad_character(node_id, spaces=False)
+    bad = _bad_character(node_id[: MAX_ID_CHARS + 1], spaces=False)
     if bad is not None:
         raise GraphValueError(f"node id {shown(node_id)} contains {bad}; {_RULE}")
     if len(node_id) > MAX_ID_CHARS:

@@ -66,3 +66,22 @@ def test_clean_label_makes_a_forged_label_acceptable() -> None:
 def test_clean_label_always_gives_an_acceptable_label(text) -> None:
     label = clean_label(text)
     assert is_safe_label(label) and "\n" not in label
+
+
+def test_an_overlong_label_or_id_is_refused_without_reading_every_character(monkeypatch) -> None:
+    """The length is checked first: a 20-million-character label took 19 s to refuse."""
+    from curiousbot.graph import safe_text
+
+    seen = 0
+    category = safe_text.unicodedata.category
+
+    def counted(char: str) -> str:
+        nonlocal seen
+        seen += 1
+        return category(char)
+
+    monkeypatch.setattr(safe_text.unicodedata, "category", counted)
+    for check in (safe_text.check_label, safe_text.check_node_id):
+        with pytest.raises(GraphValueError, match="longer than 100"):
+            check("é" * 100_000)
+    assert seen <= 4 * (safe_text.MAX_LABEL_CHARS + 1)  # two checks, two looks a character
