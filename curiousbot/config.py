@@ -15,6 +15,7 @@ See docs/configuration.md.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from enum import Enum
 from pathlib import Path
@@ -107,11 +108,33 @@ def parse_config(data: Any, components: Components, source: str = "config") -> E
             f"{source}: expected a mapping at the top level, got {type(data).__name__}"
         )
     try:
-        return _complete(ExplorerConfig.model_validate(data), components)
+        config = _complete(ExplorerConfig.model_validate(data), components)
     except ValidationError as exc:
         raise ConfigError(f"{source}: {_describe(exc)}") from None
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
+    found = _first_non_finite(config.model_dump())
+    if found is not None:
+        raise ConfigError(f"{source}: {found[0]}: must be a finite number, got {found[1]}")
+    return config
+
+
+def _first_non_finite(data: Any) -> tuple[str, float] | None:
+    """(field path, value) of the first NaN or infinite number in a dumped config, or None.
+
+    Checked once over the whole configuration rather than field by field: a bound such
+    as `gt=0` lets infinity through, and every stage would fail on it only when built."""
+    stack: list[tuple[str, Any]] = [("", data)]
+    while stack:
+        path, value = stack.pop()
+        if isinstance(value, dict):
+            items = [(f"{path}.{key}" if path else str(key), v) for key, v in value.items()]
+            stack.extend(reversed(items))
+        elif isinstance(value, list | tuple):
+            stack.extend(reversed([(f"{path}[{i}]", v) for i, v in enumerate(value)]))
+        elif isinstance(value, float) and not math.isfinite(value):
+            return path, value
+    return None
 
 
 def load_config(path: str | Path, components: Components) -> ExplorerConfig:

@@ -79,3 +79,21 @@ def test_detector_labels_the_graph_would_refuse(tmp_path, field, yaml_value) -> 
 
 def test_an_unknown_mujoco_gl_in_config() -> None:
     assert_one_line_error(run("config", env={"MUJOCO_GL": "bogus"}), "MUJOCO_GL='bogus'")
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ("voxel_map:\n  voxel_size_m: .inf\n", "voxel_map.voxel_size_m"),
+        ("voxel_map:\n  workspace_max_m: [3.0, .nan, 2.0]\n", "voxel_map.workspace_max_m[1]"),
+        (
+            "detector:\n  settings:\n    sim:\n      score_std: .inf\n",
+            "detector.settings.sim.score_std",
+        ),
+    ],
+)
+def test_non_finite_numbers(tmp_path, text, field) -> None:
+    """Used to pass `curiousbot config` and fail when the pipeline was built, naming
+    neither the file nor the field (`voxel_size_m must be > 0, got inf`)."""
+    path = config_file(tmp_path, text)
+    refuse_everywhere(tmp_path, path, field, "finite")
