@@ -221,3 +221,21 @@ def test_room_walls_and_colours_a_world_cannot_be_built_from(tmp_path, room, nee
     raise on a repeated wall name and name no file for a zero-length partition)."""
     path = scene_file(tmp_path, GOOD.replace("room: {size_m: [4.0, 3.0]}", f"room: {room}"))
     refuse_everywhere(tmp_path, path, path, *needles)
+
+
+@pytest.mark.parametrize("category", ["box", "table", "chair", "drawer_unit"])
+def test_an_object_too_small_to_build(tmp_path, category) -> None:
+    """Within the schema's sizes but too small for its parts: MuJoCo refused to compile
+    the scene ("size 0 must be positive in geom\\nElement name '', id 74"), naming neither
+    the file nor the object."""
+    text = GOOD.replace(
+        "  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+        f"  - {{name: odd, category: {category}, pose: {{x: 1.5, y: 2.6}},"
+        " size_m: [0.02, 0.02, 0.02]}\n  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+    )
+    path = scene_file(tmp_path, text)
+    out = earlier_outputs(tmp_path / "out", FIRST_VIEW_FILES)
+    before = snapshot(out)
+    outcome = invoke("render", path, "--out", str(out), "--width", "32", "--height", "24")
+    assert_one_line_error(outcome, path, f"object 'odd' ({category}, size_m", "too small")
+    assert snapshot(out) == before

@@ -468,16 +468,21 @@ def read_scene_file(name_or_path: str | Path) -> SceneFile:
 def load_scene(name_or_path: str | Path, seed: int = 0) -> Scene:
     """A built-in scene name or a YAML path, with its random choices drawn from `seed`.
 
-    Errors name the file: a bad seed, a bad document, and the layout checks of
-    `layout.realize` (overlaps, the robot's place, hidden objects that do not fit).
+    Errors name the file: a bad seed, a bad document, the layout checks of
+    `layout.realize` (overlaps, the robot's place, hidden objects that do not fit) and
+    objects too small for their parts (`world.build_spec` is run once, without compiling:
+    a few ms).
     """
     from curiousbot.sim.layout import realize
+    from curiousbot.sim.world import build_spec
 
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise SceneError(f"seed {seed!r}: a seed is an integer >= 0")
     path = scene_path(name_or_path)
     scene_file = read_scene_file(path)
     try:
-        return realize(scene_file, np.random.default_rng(seed), int(seed))
+        scene = realize(scene_file, np.random.default_rng(seed), int(seed))
+        build_spec(scene)
     except SceneError as exc:
         raise SceneError(f"{path}: {exc}") from None
+    return scene

@@ -24,7 +24,7 @@ from curiousbot.sim.gl import missing_backend_error
 from curiousbot.sim.objects import build_object
 from curiousbot.sim.objects.base import BuildContext, SimObject
 from curiousbot.sim.robot_model import FRONT_CAMERA, add_robot
-from curiousbot.sim.scene import Scene
+from curiousbot.sim.scene import PlacedObject, Scene
 
 if TYPE_CHECKING:
     from curiousbot.graph import ObjectGraph
@@ -150,11 +150,40 @@ def build_spec(
     _add_room(ctx, scene, config)
     objects: dict[str, SimObject] = {}
     for placed in scene.objects:
+        first_geom = len(spec.geoms)
         objects[placed.name] = build_object(ctx, placed)
+        _check_geom_sizes(spec.geoms[first_geom:], placed)
     start = SE2Pose(scene.robot_start.x, scene.robot_start.y, scene.robot_start.yaw)
     graspable = [body for obj in objects.values() for body in obj.graspable]
     add_robot(spec, start, graspable, leg_collisions=config.leg_collisions)
     return spec, objects
+
+
+_SIZES_USED = {
+    mujoco.mjtGeom.mjGEOM_BOX: 3,
+    mujoco.mjtGeom.mjGEOM_ELLIPSOID: 3,
+    mujoco.mjtGeom.mjGEOM_SPHERE: 1,
+    mujoco.mjtGeom.mjGEOM_CAPSULE: 2,
+    mujoco.mjtGeom.mjGEOM_CYLINDER: 2,
+}
+"""How many of a geom's sizes its type uses (each must be positive for MuJoCo)."""
+
+
+def _check_geom_sizes(geoms: list[mujoco.MjsGeom], placed: PlacedObject) -> None:
+    """A `SceneError` naming the object when a part it built has a size MuJoCo refuses
+    (an object within the schema's sizes but too small for its parts: MuJoCo's own error
+    names neither the object nor the field)."""
+    for geom in geoms:
+        used = _SIZES_USED.get(geom.type, 0)
+        if geom.type in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+            used = 1 if np.isfinite(geom.fromto).all() else used  # fromto gives the length
+        sizes = [float(v) for v in list(geom.size)[:used]]
+        if any(not v > 0.0 for v in sizes):
+            raise SceneError(
+                f"object {placed.name!r} ({placed.category}, size_m {list(placed.size_m)}) is"
+                f" too small to build: one of its parts would have size {sizes}; use a larger"
+                " size_m"
+            )
 
 
 class SimWorld:
