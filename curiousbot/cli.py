@@ -174,7 +174,8 @@ def render(
     width: Annotated[int, typer.Option("--width", min=16, max=4096)] = 640,
     height: Annotated[int, typer.Option("--height", min=16, max=4096)] = 480,
 ) -> None:
-    """Render the robot's first view of SCENE: rgb.png, depth.png, depth.npy, segmentation.png."""
+    """Render the robot's first view of SCENE: rgb.png, depth.png, depth.npy, segmentation.png,
+    segments.json, with overview.png, scene.json and gt.json."""
     from curiousbot.outputs import check_output_dir
 
     run_or_exit(_check_gl)
