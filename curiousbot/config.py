@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from collections.abc import Mapping
 from enum import Enum
 from pathlib import Path
@@ -86,7 +87,9 @@ def _describe(exc: ValidationError, prefix: str = "") -> str:
 
 
 def _complete(config: ExplorerConfig, components: Components) -> ExplorerConfig:
-    """The config with every detector's settings validated and their defaults filled in."""
+    """The config with every detector's settings validated and their defaults filled in;
+    NaN and infinity refused anywhere (a bound such as `gt=0` lets infinity through), then
+    what the stages would refuse when built (`_check_stages`)."""
     try:
         components.detector(config.detector.name)
     except ConfigError as exc:
@@ -102,9 +105,14 @@ def _complete(config: ExplorerConfig, components: Components) -> ExplorerConfig:
         except ValidationError as exc:
             raise ConfigError(_describe(exc, f"detector.settings.{name}")) from None
         settings[name] = _plain(model)
-    detector = config.detector.model_copy(update={"settings": settings})
-    _check_stages(config)
-    return config.model_copy(update={"detector": detector})
+    complete = config.model_copy(
+        update={"detector": config.detector.model_copy(update={"settings": settings})}
+    )
+    found = _first_non_finite(complete.model_dump())
+    if found is not None:
+        raise ConfigError(f"{found[0]}: must be a finite number, got {found[1]}")
+    _check_stages(complete)
+    return complete
 
 
 def _check_stages(config: ExplorerConfig) -> None:
@@ -131,6 +139,24 @@ def parse_config(data: Any, components: Components, source: str = "config") -> E
         raise ConfigError(f"{source}: {_describe(exc)}") from None
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
+
+
+def _first_non_finite(data: Any) -> tuple[str, float] | None:
+    """(field path, value) of the first NaN or infinite number in a dumped config, or None.
+
+    Checked once over the whole configuration rather than field by field: a bound such
+    as `gt=0` lets infinity through, and every stage would fail on it only when built."""
+    stack: list[tuple[str, Any]] = [("", data)]
+    while stack:
+        path, value = stack.pop()
+        if isinstance(value, dict):
+            items = [(f"{path}.{key}" if path else str(key), v) for key, v in value.items()]
+            stack.extend(reversed(items))
+        elif isinstance(value, list | tuple):
+            stack.extend(reversed([(f"{path}[{i}]", v) for i, v in enumerate(value)]))
+        elif isinstance(value, float) and not math.isfinite(value):
+            return path, value
+    return None
 
 
 def load_config(path: str | Path, components: Components) -> ExplorerConfig:

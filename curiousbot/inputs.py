@@ -4,12 +4,21 @@ one error naming the file, whatever the file holds.
 `read_text(path, error, what)` reads UTF-8 text: a missing file, a folder, text that is
 not UTF-8, a file over a size limit and any other failure to read become `error`
 ("<path>: file not found", ...).
-`load_yaml(path, error, what)` reads a YAML document with YAML's safe loader, refusing what
-YAML itself would accept silently or choke on: a key given twice in one mapping (YAML
-keeps the last), flow collections (`[`, `{`) nested more than `MAX_FLOW_NESTING` deep
-(PyYAML's scanner is quadratic in the depth) and block nesting that reaches the recursion
-limit, and files over `MAX_YAML_BYTES`. Syntax errors name the line and column. The
-counterpart of `curiousbot.outputs`.
+`load_yaml(path, error, what)` reads a YAML document with YAML's safe loader (tags stay
+the safe loader's: `!!python/...` is refused), refusing with one line naming the file what
+YAML itself would accept silently or end in a traceback:
+
+- a key given twice in one mapping (YAML would keep the last one silently);
+- flow collections (`[`, `{`) nested more than `MAX_FLOW_NESTING` deep, checked before
+  PyYAML's scanner, which is quadratic in the depth (3 s at 20,000);
+- block nesting deep enough to reach Python's recursion limit (`RecursionError`);
+- integers of more than 4300 digits (Python's conversion limit) and impossible dates
+  (`2001-02-30`): the `ValueError`s PyYAML's constructors let through, with their place;
+- files over `MAX_YAML_BYTES`;
+- every other YAML error, as one line with the line and column (PyYAML's own text spans
+  4-8 lines).
+
+The counterpart of `curiousbot.outputs`.
 """
 
 from __future__ import annotations
@@ -89,6 +98,21 @@ class _UniqueKeyLoader(yaml.SafeLoader):
                     )
         return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
 
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        """The base class's, with a value Python cannot hold (`int()` of over 4300 digits,
+        `datetime(2001, 2, 30)`) a YAML error at the value's place, not a `ValueError`."""
+        try:
+            return super().construct_object(node, deep=deep)
+        except ValueError as exc:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read the value: {_value_problem(exc)}", node.start_mark
+            ) from None
+
+
+def _value_problem(exc: ValueError) -> str:
+    """A `ValueError`'s first clause, as one line (Python's int limit adds advice after ';')."""
+    return " ".join(str(exc).split(";")[0].split())
+
 
 def flow_nesting(text: str) -> int:
     """How deeply flow collections (`[...]`, `{...}`) nest, outside quotes and comments
@@ -120,8 +144,8 @@ def yaml_problem(exc: yaml.YAMLError) -> str:
     if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
         mark = exc.problem_mark
         problem = " ".join(str(exc.problem or exc.context or "syntax error").split())
-        return f"at line {mark.line + 1}, column {mark.column + 1} ({problem})"
-    return f"({' '.join(str(exc).split())})"
+        return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
+    return " ".join(str(exc).split())
 
 
 def parse_yaml(text: str, source: str, error: type[CuriousbotError], what: str) -> Any:
@@ -135,9 +159,13 @@ def parse_yaml(text: str, source: str, error: type[CuriousbotError], what: str) 
     try:
         return yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise error(f"{source}: not valid YAML {yaml_problem(exc)}") from None
+        raise error(f"{source}: not valid YAML ({yaml_problem(exc)})") from None
     except RecursionError:
         raise error(f"{source}: not valid YAML for a {what} (nested too deeply)") from None
+    except ValueError as exc:  # a value outside any node's construction (none known)
+        raise error(
+            f"{source}: not valid YAML for a {what} (cannot read a value: {_value_problem(exc)})"
+        ) from None
 
 
 def load_yaml(path: str | Path, error: type[CuriousbotError], what: str) -> Any:

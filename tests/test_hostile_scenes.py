@@ -166,3 +166,76 @@ def test_an_unknown_mujoco_gl_in_every_rendering_command(tmp_path) -> None:
         outcome = run(command, "cabinet_corner", "--out", str(out), env={"MUJOCO_GL": "Bogus "})
         assert_one_line_error(outcome, "MUJOCO_GL='Bogus '")
         assert snapshot(out) == before
+
+
+# -- review of issue 11: more of the same families -----------------------------------------
+
+
+def test_an_integer_of_more_than_4300_digits_in_a_scene_file(tmp_path) -> None:
+    path = scene_file(tmp_path, GOOD.replace("x: 1.0, y: 1.5", "x: 1" + "0" * 5000 + ", y: 1.5"))
+    refuse_everywhere(tmp_path, path, path, "not valid YAML", "4300 digits")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "shown"),
+    [
+        ("yaw: 3.14}", "yaw: .inf}", "objects[0].pose.yaw", "inf"),
+        ("start: {x: 1.0, y: 1.5}", "start: {x: 1.0, y: 1.5, yaw: .nan}", "robot.start.yaw", "nan"),
+        (
+            "room: {size_m: [4.0, 3.0]}",
+            "room: {size_m: [4.0, 3.0], floor_rgb: [.nan, 0, 0]}",
+            "room.floor_rgb[0]",
+            "nan",
+        ),
+        (
+            "room: {size_m: [4.0, 3.0]}",
+            "room: {size_m: [4.0, 3.0], partitions: [{start: [-.inf, 1], end: [2, 1]}]}",
+            "room.partitions[0].start[0]",
+            "-inf",
+        ),
+    ],
+)
+def test_non_finite_numbers_in_a_scene_file(tmp_path, old, new, field, shown) -> None:
+    path = scene_file(tmp_path, GOOD.replace(old, new))
+    line = assert_one_line_error(invoke("render", path, "--out", str(tmp_path / "o")), path, field)
+    assert "finite" in line and f"got {shown}" in line
+
+
+@pytest.mark.parametrize(
+    ("room", "needles"),
+    [
+        ("{size_m: [4.0, 3.0], floor_rgb: [2.0, 0, 0]}", ("room.floor_rgb[0]", "less than")),
+        ("{size_m: [4.0, 3.0], walls: [north, north]}", ("room.walls", "'north' twice")),
+        (
+            "{size_m: [4.0, 3.0], partitions: [{start: [2, 1], end: [2, 1]}]}",
+            ("room.partitions[0]", "shorter than"),
+        ),
+        (
+            "{size_m: [4.0, 3.0], partitions: [{start: [2, 1], end: [1e300, 1]}]}",
+            ("room.partitions[0].end", "outside the room"),
+        ),
+    ],
+)
+def test_room_walls_and_colours_a_world_cannot_be_built_from(tmp_path, room, needles) -> None:
+    """Refused with the file and the field, before the world is compiled (MuJoCo used to
+    raise on a repeated wall name and name no file for a zero-length partition)."""
+    path = scene_file(tmp_path, GOOD.replace("room: {size_m: [4.0, 3.0]}", f"room: {room}"))
+    refuse_everywhere(tmp_path, path, path, *needles)
+
+
+@pytest.mark.parametrize("category", ["box", "table", "chair", "drawer_unit"])
+def test_an_object_too_small_to_build(tmp_path, category) -> None:
+    """Within the schema's sizes but too small for its parts: MuJoCo refused to compile
+    the scene ("size 0 must be positive in geom\\nElement name '', id 74"), naming neither
+    the file nor the object."""
+    text = GOOD.replace(
+        "  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+        f"  - {{name: odd, category: {category}, pose: {{x: 1.5, y: 2.6}},"
+        " size_m: [0.02, 0.02, 0.02]}\n  - {name: box1, category: box, pose: {x: 2.5, y: 1.0}}",
+    )
+    path = scene_file(tmp_path, text)
+    out = earlier_outputs(tmp_path / "out", FIRST_VIEW_FILES)
+    before = snapshot(out)
+    outcome = invoke("render", path, "--out", str(out), "--width", "32", "--height", "24")
+    assert_one_line_error(outcome, path, f"object 'odd' ({category}, size_m", "too small")
+    assert snapshot(out) == before
