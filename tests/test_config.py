@@ -231,11 +231,20 @@ def test_config_errors_are_curiousbot_errors() -> None:
         ("survey: " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply: more than 100"),
         ("- " * 3000 + "x\n", "not valid YAML for a configuration (nested too deeply)"),
         ("survey: {a: " * 3000 + "1" + "}" * 3000 + "\n", "nested too deeply"),
+        (
+            "survey:\n  headings: 1" + "0" * 5000 + "\n",
+            "not valid YAML (line 2, column 13: cannot read the value: Exceeds the limit (4300",
+        ),
+        (
+            "survey: {when: 2001-02-30}\n",
+            "not valid YAML (line 1, column 16: cannot read the value: day is out of range",
+        ),
     ],
 )
 def test_yaml_the_scene_loader_refuses_is_refused_here_too(tmp_path, text, message) -> None:
-    """Duplicate keys (YAML keeps the last silently) and nesting deep enough to be slow or
-    to reach the recursion limit: a ConfigError naming the file, as for scene files."""
+    """Duplicate keys (YAML keeps the last silently), nesting deep enough to be slow or to
+    reach the recursion limit and values Python cannot hold (a ValueError traceback before):
+    a ConfigError naming the file, and the place where there is one, as for scene files."""
     assert_file_error(tmp_path, text, message)
 
 

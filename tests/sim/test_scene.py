@@ -78,6 +78,8 @@ def test_missing_field_and_bad_yaml_and_unknown_name(tmp_path):
         load_scene(write(tmp_path, GOOD.replace("robot: {start: {x: 1.0, y: 1.5}}", "")))
     with pytest.raises(SceneError, match="not valid YAML"):
         load_scene(write(tmp_path, "name: [unclosed"))
+    with pytest.raises(SceneError, match=r"not valid YAML \(line 2, column 7: cannot read the"):
+        load_scene(write(tmp_path, "name: tiny\nwhen: 2001-02-30\n"))  # an impossible date
     with pytest.raises(SceneError, match=r"built-in scenes: .*household"):
         load_scene("no_such_scene")
 
