@@ -182,6 +182,7 @@ def face_opening(
     if run.door_leaf is not None:  # prefer turning away from the swung door's side
         rel = 0.5 * (run.door_leaf.a + run.door_leaf.b) - target[:2]
         away = -1.0 if float(n[0] * rel[1] - n[1] * rel[0]) > 0 else 1.0
+    views = []
     for extra in (0.0, 0.3):
         for turn in (0.0, 0.3, -0.3, 0.6, -0.6):
             c, s = math.cos(away * turn), math.sin(away * turn)
@@ -189,12 +190,42 @@ def face_opening(
             xy = target[:2] + (base_m + extra) * direction
             goal = SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-direction[1], -direction[0]))
             eye = xy - cfg.camera_ahead_m * direction
-            if sight_clear(eye, target[:2], segments) and run.drive_clear(
-                here, goal, boxes, segments
+            if sight_clear(eye, target[:2], segments):
+                views.append(goal)
+    for goal in views:  # straight there
+        if run.drive_clear(here, goal, boxes, segments):
+            run.go_to(goal)
+            return
+    for goal in views:  # round the swung door: first out of its way, then there
+        for waypoint in _waypoints(here, run.door_leaf):
+            if run.drive_clear(here, waypoint, boxes, segments) and run.drive_clear(
+                waypoint, goal, boxes, segments
             ):
+                run.go_to(waypoint)
                 run.go_to(goal)
                 return
     heading = math.atan2(target[1] - here.y, target[0] - here.x)
     turn_only = SE2Pose(here.x, here.y, heading)
     if run.drive_clear(here, turn_only, boxes, segments):
         run.move_base(turn_only, timeout_s=20.0)
+
+
+def _waypoints(here: SE2Pose, leaf: Segment2 | None) -> list[SE2Pose]:
+    """Places to step to first when the swung door stands between the robot and where it
+    wants to look from: away from the hinge and out past the free edge, at two reaches."""
+    out = []
+    directions = []
+    if leaf is not None:
+        radial = np.array([here.x, here.y]) - leaf.a
+        directions.append(radial / max(float(np.linalg.norm(radial)), 1e-9))
+        beyond = leaf.b + 0.5 * (leaf.b - leaf.a) / max(
+            float(np.linalg.norm(leaf.b - leaf.a)), 1e-9
+        )
+        to_beyond = beyond - [here.x, here.y]
+        directions.append(to_beyond / max(float(np.linalg.norm(to_beyond)), 1e-9))
+    directions.append(np.array([-math.cos(here.yaw), -math.sin(here.yaw)]))
+    for reach in (0.5, 0.9):
+        for direction in directions:
+            xy = np.array([here.x, here.y]) + reach * direction
+            out.append(SE2Pose(float(xy[0]), float(xy[1]), here.yaw))
+    return out
