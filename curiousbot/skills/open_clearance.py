@@ -34,10 +34,13 @@ class Box2:
 
 @dataclass(frozen=True, eq=False)
 class Segment2:
-    """A thin obstacle from `a` to `b` (a door leaf seen from above)."""
+    """A thin obstacle from `a` to `b` (a door leaf seen from above); `clearance_m` more
+    room the robot's body keeps from it than from other things (where it is, is less
+    sure: an estimated leaf's free edge is off by the hinge's error times its length)."""
 
     a: Point
     b: Point
+    clearance_m: float = 0.0
 
 
 def footprint(pose: SE2Pose, half_length_m: float, half_width_m: float) -> Point:
@@ -77,7 +80,10 @@ def polygon_hits_segment(corners: Point, segment: Segment2, margin_m: float = 0.
     a, b = np.asarray(segment.a, dtype=np.float64), np.asarray(segment.b, dtype=np.float64)
     n = len(corners)
     for i in range(n):
-        if segment_distance(corners[i], corners[(i + 1) % n], a, b) <= margin_m:
+        if (
+            segment_distance(corners[i], corners[(i + 1) % n], a, b)
+            <= margin_m + segment.clearance_m
+        ):
             return True
     return _inside_convex(corners, a)
 
@@ -134,19 +140,30 @@ def path_clear(
     margin_m: float = 0.05,
     step_m: float = 0.1,
 ) -> bool:
-    """Is a straight drive from `start` to `goal` (turning on the way) clear? Sampled."""
+    """Is a straight drive from `start` to `goal`, turning on the way, clear? Sampled.
+
+    A base turns and drives at rates of its own, so the heading along the way is not
+    known: the turn is checked done in step with the drive, at three times its pace,
+    first and last.
+    """
     distance = math.hypot(goal.x - start.x, goal.y - start.y)
     turn = math.remainder(goal.yaw - start.yaw, math.tau)
     count = max(2, math.ceil(max(distance / step_m, abs(turn) / 0.2)) + 1)
-    for k in range(count):
-        s = k / (count - 1)
-        pose = SE2Pose(
-            start.x + s * (goal.x - start.x),
-            start.y + s * (goal.y - start.y),
-            start.yaw + s * turn,
-        )
-        if not pose_clear(pose, half_length_m, half_width_m, boxes, segments, margin_m):
-            return False
+    paces = (1.0,) if abs(turn) < 1e-3 else (1.0, 3.0, math.inf, 0.0)
+    for pace in paces:
+        for k in range(count):
+            s = k / (count - 1)
+            if pace == 0.0:
+                done = 1.0 if s >= 1.0 else 0.0
+            else:
+                done = 1.0 if math.isinf(pace) and s > 0 else min(1.0, pace * s)
+            pose = SE2Pose(
+                start.x + s * (goal.x - start.x),
+                start.y + s * (goal.y - start.y),
+                start.yaw + done * turn,
+            )
+            if not pose_clear(pose, half_length_m, half_width_m, boxes, segments, margin_m):
+                return False
     return True
 
 

@@ -89,6 +89,7 @@ class OpenConfig(BaseModel):
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
     body_top_m: float = Field(0.8, gt=0.0)  # what starts higher, the body passes under
     sweep_margin_m: float = Field(0.08, ge=0.0)
+    leaf_clearance_m: float = Field(0.12, ge=0.0)  # the body keeps this more from a swung door
     orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
     max_steps: int = Field(40, ge=1)
 

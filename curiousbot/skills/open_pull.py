@@ -81,11 +81,12 @@ def door_leaf(
     width_m: float,
     sign: float,
     angle_rad: float,
+    clearance_m: float = 0.0,
 ) -> Segment2:
     """The door leaf (hinge to free edge, x and y) turned `angle_rad` open from closed."""
     c, s = math.cos(sign * angle_rad), math.sin(sign * angle_rad)
     edge = np.array([c * closed_dir[0] - s * closed_dir[1], s * closed_dir[0] + c * closed_dir[1]])
-    return Segment2(hinge_xy.copy(), hinge_xy + width_m * edge)
+    return Segment2(hinge_xy.copy(), hinge_xy + width_m * edge, clearance_m)
 
 
 def _leaf_hits_body(run: OpenRun, here: SE2Pose, leaf: Segment2) -> bool:
@@ -205,7 +206,7 @@ def pull_door(
             note = f"door stopped at {already_rad + opened:.2f} rad ({result.message})"
             break
     total = already_rad + opened
-    run.door_leaf = door_leaf(hinge_xy, closed_dir, width, sign, total)
+    run.door_leaf = door_leaf(hinge_xy, closed_dir, width, sign, total, cfg.leaf_clearance_m)
     run.measures["opened_rad"] = round(total, 4)
     run.measures["base_assist_steps"] = run.measures.get("base_assist_steps", 0.0) + assisted
     run.measures["arm_wrapped"] = float(wrapped)
