@@ -442,7 +442,7 @@ class OpenSkill:
         handle: HandleEstimate,
     ) -> float:
         """Hinge to the door's free edge: the far extreme of its points past the handle,
-        and at least 8 cm past the handle (the points of a far edge are often sparse)."""
+        and at least 3 cm past the handle."""
         radius = hinge.radius_m
         if len(panel_points) < 20:
             return radius + 0.08
@@ -450,7 +450,7 @@ class OpenSkill:
         handle_along = float(plane.along_m(handle.centre)[0])
         direction = 1.0 if handle_along >= hinge_along else -1.0
         along = (plane.along_m(panel_points) - hinge_along) * direction
-        return float(max(radius + 0.08, np.percentile(along, 98)))
+        return float(max(radius + 0.03, np.percentile(along, 98)))
 
     # -- approach and grasp --------------------------------------------------------------
     def _grasp_stand(self, run: OpenRun, geometry: OpenGeometry) -> SE2Pose:

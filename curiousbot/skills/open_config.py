@@ -77,6 +77,11 @@ class OpenConfig(BaseModel):
     door_step_arc_m: float = Field(0.06, gt=0.0)  # wide doors: at most this much arc a step
     door_target_rad: float = Field(1.3, gt=0.0, le=2.0)
     door_success_rad: float = Field(0.9, gt=0.0)
+    # True: the arm turns the door as far as it reaches before the base follows round the
+    # hinge, and is brought back round the free edge after (the robot ends nearer the
+    # opening, but letting go swept doors shut in 2 of 6 trials). False: the base takes
+    # over as soon as the arm would wrap round the free edge.
+    door_arm_first: bool = False
     hinge_refit_rad: float = Field(0.15, gt=0.0)  # refit the hinge once turned this far
     drawer_step_m: float = Field(0.05, gt=0.0)
     drawer_max_m: float = Field(0.75, gt=0.0)
@@ -89,7 +94,7 @@ class OpenConfig(BaseModel):
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
     body_top_m: float = Field(0.8, gt=0.0)  # what starts higher, the body passes under
     sweep_margin_m: float = Field(0.08, ge=0.0)
-    leaf_clearance_m: float = Field(0.12, ge=0.0)  # the body keeps this more from a swung door
+    leaf_clearance_m: float = Field(0.06, ge=0.0)  # the body keeps this more from a swung door
     orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
     max_steps: int = Field(40, ge=1)
 

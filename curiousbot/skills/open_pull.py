@@ -156,13 +156,15 @@ def pull_door(
         here = run.base()
         orbit = SE2Pose.from_matrix(rotate_about_axis_z(here.matrix(), hinge_xy, sign * step))
         hits_body = _leaf_hits_body(run, here, leaf)
-        arm_clean = not hits_body and not _wraps(run, here, leaf, hand_next)
+        wraps = _wraps(run, here, leaf, hand_next)
+        arm_clean = not hits_body and (cfg.door_arm_first or not wraps)
         base_ok = not base_stuck and run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
         # Preference: the arm while it stays clean, else the base, else the arm all the
         # same (let go later round the free edge), never the leaf into the body.
         plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []
         if not plan and not hits_body:
-            plan, wrapped = ["arm"], True
+            plan = ["arm"]
+        wrapped = wrapped or (plan[:1] == ["arm"] and wraps)
         if not plan:
             note = f"door stopped at {total:.2f} rad: no room for the base to follow it"
             break
@@ -206,7 +208,11 @@ def pull_door(
             note = f"door stopped at {already_rad + opened:.2f} rad ({result.message})"
             break
     total = already_rad + opened
-    run.door_leaf = door_leaf(hinge_xy, closed_dir, width, sign, total, cfg.leaf_clearance_m)
+    # For what follows (letting go, walking off) the leaf errs long: a far edge's points
+    # are sparse, and a handle sits a few centimetres in from the free edge.
+    radius = float(np.linalg.norm(start[:2, 3] - hinge_xy))
+    long_width = max(width, radius + 0.08)
+    run.door_leaf = door_leaf(hinge_xy, closed_dir, long_width, sign, total, cfg.leaf_clearance_m)
     run.measures["opened_rad"] = round(total, 4)
     run.measures["base_assist_steps"] = run.measures.get("base_assist_steps", 0.0) + assisted
     run.measures["arm_wrapped"] = float(wrapped)

@@ -183,8 +183,8 @@ def face_opening(
         rel = 0.5 * (run.door_leaf.a + run.door_leaf.b) - target[:2]
         away = -1.0 if float(n[0] * rel[1] - n[1] * rel[0]) > 0 else 1.0
     views = []
-    for extra in (0.0, 0.3):
-        for turn in (0.0, 0.3, -0.3, 0.6, -0.6):
+    for extra in (0.0, 0.3, 0.6):
+        for turn in (0.0, 0.3, -0.3, 0.6, -0.6, 0.9, -0.9):
             c, s = math.cos(away * turn), math.sin(away * turn)
             direction = np.array([c * n[0] - s * n[1], s * n[0] + c * n[1]])
             xy = target[:2] + (base_m + extra) * direction
@@ -192,18 +192,29 @@ def face_opening(
             eye = xy - cfg.camera_ahead_m * direction
             if sight_clear(eye, target[:2], segments):
                 views.append(goal)
-    for goal in views:  # straight there
-        if run.drive_clear(here, goal, boxes, segments):
-            run.go_to(goal)
+    # Routes, simplest first: straight there; turn on the spot, then straight there; out
+    # of the swung door's way first (away from the hinge, past the free edge, ...), turn,
+    # then there. Every leg's drive must be clear.
+    routes: list[list[SE2Pose]] = [[goal] for goal in views]
+    routes += [[SE2Pose(here.x, here.y, goal.yaw), goal] for goal in views]
+    front_yaw = math.atan2(-n[1], -n[0])
+    headings = (here.yaw, front_yaw, front_yaw + math.pi / 2, front_yaw - math.pi / 2)
+    for goal in views[:4]:
+        for heading in headings:  # turn on the spot, step aside, turn, go there
+            for waypoint in _waypoints(here, run.door_leaf):
+                first = SE2Pose(here.x, here.y, heading)
+                aside = SE2Pose(waypoint.x, waypoint.y, heading)
+                turned = SE2Pose(waypoint.x, waypoint.y, goal.yaw)
+                routes.append([first, aside, turned, goal])
+    for route in routes:
+        legs = zip([here, *route[:-1]], route, strict=True)
+        if all(run.drive_clear(a, b, boxes, segments) for a, b in legs):
+            log.debug("open: to face the opening: %s", route)
+            for a, b in zip([here, *route[:-1]], route, strict=True):
+                if math.hypot(b.x - a.x, b.y - a.y) > 1e-3 or abs(b.yaw - a.yaw) > 1e-3:
+                    run.go_to(b)
             return
-    for goal in views:  # round the swung door: first out of its way, then there
-        for waypoint in _waypoints(here, run.door_leaf):
-            if run.drive_clear(here, waypoint, boxes, segments) and run.drive_clear(
-                waypoint, goal, boxes, segments
-            ):
-                run.go_to(waypoint)
-                run.go_to(goal)
-                return
+    log.info("open: no clear way to face the opening; turning towards it where it stands")
     heading = math.atan2(target[1] - here.y, target[0] - here.x)
     turn_only = SE2Pose(here.x, here.y, heading)
     if run.drive_clear(here, turn_only, boxes, segments):
@@ -224,6 +235,7 @@ def _waypoints(here: SE2Pose, leaf: Segment2 | None) -> list[SE2Pose]:
         to_beyond = beyond - [here.x, here.y]
         directions.append(to_beyond / max(float(np.linalg.norm(to_beyond)), 1e-9))
     directions.append(np.array([-math.cos(here.yaw), -math.sin(here.yaw)]))
+    directions += [np.array([math.cos(a), math.sin(a)]) for a in np.linspace(0, math.tau, 8, False)]
     for reach in (0.5, 0.9):
         for direction in directions:
             xy = np.array([here.x, here.y]) + reach * direction
