@@ -43,14 +43,6 @@ class Segment2:
     clearance_m: float = 0.0
 
 
-def footprint(pose: SE2Pose, half_length_m: float, half_width_m: float) -> Point:
-    """The 4 corners (4x2) of the robot's rectangle at `pose`."""
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=np.float64)
-    local *= [half_length_m, half_width_m]
-    return local @ np.array([[c, s], [-s, c]]) + [pose.x, pose.y]
-
-
 def segment_distance(p0: Point, p1: Point, q0: Point, q1: Point) -> float:
     """Shortest distance between segments p0-p1 and q0-q1."""
 
@@ -75,42 +67,45 @@ def segment_distance(p0: Point, p1: Point, q0: Point, q1: Point) -> float:
     )
 
 
-def polygon_hits_segment(corners: Point, segment: Segment2, margin_m: float = 0.0) -> bool:
-    """Does the segment come within `margin_m` of the convex polygon (or cross it)?"""
-    a, b = np.asarray(segment.a, dtype=np.float64), np.asarray(segment.b, dtype=np.float64)
-    n = len(corners)
-    for i in range(n):
-        if (
-            segment_distance(corners[i], corners[(i + 1) % n], a, b)
-            <= margin_m + segment.clearance_m
-        ):
-            return True
-    return _inside_convex(corners, a)
-
-
-def _inside_convex(corners: Point, point: Point) -> bool:
-    signs = []
-    n = len(corners)
-    for i in range(n):
-        edge = corners[(i + 1) % n] - corners[i]
-        rel = point - corners[i]
-        signs.append(edge[0] * rel[1] - edge[1] * rel[0])
-    return all(s >= 0 for s in signs) or all(s <= 0 for s in signs)
-
-
-def polygon_hits_box(corners: Point, box: Box2, margin_m: float = 0.0) -> bool:
-    """Separating-axis test of a convex polygon against an inflated axis-aligned box."""
-    low = np.asarray(box.low, dtype=np.float64) - margin_m
-    high = np.asarray(box.high, dtype=np.float64) + margin_m
-    if (corners.max(axis=0) < low).any() or (corners.min(axis=0) > high).any():
-        return False
-    rect = np.array([low, [high[0], low[1]], high, [low[0], high[1]]])
-    n = len(corners)
-    for i in range(n):
-        edge = corners[(i + 1) % n] - corners[i]
-        axis = np.array([-edge[1], edge[0]])
-        pa, pb = corners @ axis, rect @ axis
-        if pa.max() < pb.min() or pb.max() < pa.min():
+def _poses_clear(
+    xs: NDArray[np.float64],
+    ys: NDArray[np.float64],
+    yaws: NDArray[np.float64],
+    half_length_m: float,
+    half_width_m: float,
+    boxes: Iterable[Box2],
+    segments: Iterable[Segment2],
+    margin_m: float,
+) -> bool:
+    """Are the robot's rectangles at all these poses clear? Vectorised over the poses:
+    boxes by the separating-axis test against the box grown by `margin_m`, segments by
+    points every 2 cm along them against the rectangle grown by `margin_m` (and the
+    segment's own clearance), with rounded corners."""
+    c, s = np.cos(yaws), np.sin(yaws)
+    for box in boxes:
+        half = (np.asarray(box.high) - np.asarray(box.low)) / 2.0 + margin_m
+        centre = (np.asarray(box.high) + np.asarray(box.low)) / 2.0
+        dx, dy = centre[0] - xs, centre[1] - ys
+        ac, as_ = np.abs(c), np.abs(s)
+        overlap = (
+            (np.abs(dx) <= ac * half_length_m + as_ * half_width_m + half[0])
+            & (np.abs(dy) <= as_ * half_length_m + ac * half_width_m + half[1])
+            & (np.abs(c * dx + s * dy) <= half_length_m + ac * half[0] + as_ * half[1])
+            & (np.abs(-s * dx + c * dy) <= half_width_m + as_ * half[0] + ac * half[1])
+        )
+        if overlap.any():
+            return False
+    for segment in segments:
+        a, b = np.asarray(segment.a, dtype=np.float64), np.asarray(segment.b, dtype=np.float64)
+        count = max(2, math.ceil(float(np.linalg.norm(b - a)) / 0.02) + 1)
+        t = np.linspace(0.0, 1.0, count)
+        px, py = a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+        dx, dy = px[None, :] - xs[:, None], py[None, :] - ys[:, None]
+        local_x = c[:, None] * dx + s[:, None] * dy
+        local_y = -s[:, None] * dx + c[:, None] * dy
+        out_x = np.maximum(np.abs(local_x) - half_length_m, 0.0)
+        out_y = np.maximum(np.abs(local_y) - half_width_m, 0.0)
+        if (np.hypot(out_x, out_y) <= margin_m + segment.clearance_m).any():
             return False
     return True
 
@@ -124,10 +119,17 @@ def pose_clear(
     margin_m: float = 0.05,
 ) -> bool:
     """Is the robot's rectangle at `pose` clear of every box and segment by `margin_m`?"""
-    corners = footprint(pose, half_length_m, half_width_m)
-    if any(polygon_hits_box(corners, box, margin_m) for box in boxes):
-        return False
-    return not any(polygon_hits_segment(corners, s, margin_m) for s in segments)
+    one = np.array
+    return _poses_clear(
+        one([pose.x]),
+        one([pose.y]),
+        one([pose.yaw]),
+        half_length_m,
+        half_width_m,
+        boxes,
+        segments,
+        margin_m,
+    )
 
 
 def path_clear(
@@ -149,22 +151,15 @@ def path_clear(
     distance = math.hypot(goal.x - start.x, goal.y - start.y)
     turn = math.remainder(goal.yaw - start.yaw, math.tau)
     count = max(2, math.ceil(max(distance / step_m, abs(turn) / 0.2)) + 1)
-    paces = (1.0,) if abs(turn) < 1e-3 else (1.0, 3.0, math.inf, 0.0)
-    for pace in paces:
-        for k in range(count):
-            s = k / (count - 1)
-            if pace == 0.0:
-                done = 1.0 if s >= 1.0 else 0.0
-            else:
-                done = 1.0 if math.isinf(pace) and s > 0 else min(1.0, pace * s)
-            pose = SE2Pose(
-                start.x + s * (goal.x - start.x),
-                start.y + s * (goal.y - start.y),
-                start.yaw + done * turn,
-            )
-            if not pose_clear(pose, half_length_m, half_width_m, boxes, segments, margin_m):
-                return False
-    return True
+    s = np.linspace(0.0, 1.0, count)
+    if abs(turn) < 1e-3:
+        done = [s]
+    else:
+        done = [s, np.minimum(1.0, 3.0 * s), (s > 0).astype(float), (s >= 1.0).astype(float)]
+    xs = np.tile(start.x + s * (goal.x - start.x), len(done))
+    ys = np.tile(start.y + s * (goal.y - start.y), len(done))
+    yaws = start.yaw + turn * np.concatenate(done)
+    return _poses_clear(xs, ys, yaws, half_length_m, half_width_m, boxes, segments, margin_m)
 
 
 def sight_clear(eye: Point, target: Point, segments: Iterable[Segment2]) -> bool:
