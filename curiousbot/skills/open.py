@@ -441,7 +441,8 @@ class OpenSkill:
         hinge: HingeEstimate,
         handle: HandleEstimate,
     ) -> float:
-        """Hinge to the door's free edge (the far extreme of its points past the handle)."""
+        """Hinge to the door's free edge: the far extreme of its points past the handle,
+        and at least 3 cm past the handle."""
         radius = hinge.radius_m
         if len(panel_points) < 20:
             return radius + 0.08
