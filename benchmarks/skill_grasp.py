@@ -42,6 +42,7 @@ configure_gl()
 from curiousbot.sim.reveal_state import host_states  # noqa: E402
 from curiousbot.skills.base import SkillProgram  # noqa: E402
 from curiousbot.skills.flip import FlipProgram  # noqa: E402
+from curiousbot.skills.lift import LiftProgram  # noqa: E402
 from tests.skills.harness import skill_bench  # noqa: E402
 
 SCENES_DIR = ROOT / "tests" / "skills" / "scenes"
@@ -52,12 +53,13 @@ SUITES: dict[str, list[str]] = {
         str(SCENES_DIR / "grasp_box_sizes.yaml"),
         str(SCENES_DIR / "grasp_boxes_tight.yaml"),
     ],
+    "lift": ["lift_cloth", str(SCENES_DIR / "grasp_cloths.yaml")],
 }
 LABELS = {"flip": "box", "lift": "cloth"}
 
 
 def programs() -> dict[str, SkillProgram]:
-    return {"flip": FlipProgram()}
+    return {"flip": FlipProgram(), "lift": LiftProgram()}
 
 
 @dataclass

@@ -507,7 +507,7 @@ class FlipProgram:
         for depth in cfg.grasp_depths_m:
             grasp = plan.grasp_pose(depth, cfg.grasp_tilt_rad)
             pre = along_approach(grasp, -cfg.pregrasp_m)
-            reached = session.move_arm(pre)
+            reached = session.reach(pre)
             if not reached.success:
                 if arm_failure(reached) is FailureReason.UNREACHABLE:
                     session.make_safe(back_off_m=cfg.back_off_m)

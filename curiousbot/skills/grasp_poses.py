@@ -76,3 +76,10 @@ def rotated_about(pose: Pose, pivot_m: ArrayLike, axis: ArrayLike, angle_rad: fl
     out[:3, :3] = rotation @ np.asarray(pose[:3, :3])
     out[:3, 3] = pivot + rotation @ (np.asarray(pose[:3, 3]) - pivot)
     return out
+
+
+def natural_closing_yaw(closing_yaw_rad: float, base_yaw_rad: float) -> float:
+    """The closing yaw of the two twins (`flipped_closing`) nearer to the arm's unrolled
+    wrist, fingers across the robot's heading: less wrist roll, a shorter arm motion."""
+    across = base_yaw_rad + math.pi / 2.0
+    return across + math.remainder(closing_yaw_rad - across, math.pi)

@@ -23,7 +23,11 @@ from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, GraspResult, MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.grasp_poses import along_approach, raised
+from curiousbot.skills.grasp_poses import (
+    along_approach,
+    raised,
+    rotated_about,
+)
 
 log = logging.getLogger(__name__)
 
@@ -231,6 +235,25 @@ class GraspSession:
             result.message,
         )
         return result
+
+    def reach(self, world_T_gripper: NDArray[np.float64], timeout_s: float = 10.0) -> MotionResult:
+        """`move_arm`, but out of the stowed pose the hand first goes to the same place with
+        its fingers across the robot's heading (the unrolled wrist) and turns there: the
+        arm gets there in half the time (measured: 3.8 s instead of 6.9 s for a half-radian
+        turn, the direct path swings the wrist roll round)."""
+        if not self.arm_out:
+            closing = np.asarray(world_T_gripper)[:3, 1]
+            if math.hypot(closing[0], closing[1]) > 0.5:  # a closing axis near horizontal
+                yaw = math.atan2(closing[1], closing[0])
+                across = self.base_pose().yaw + math.pi / 2.0
+                turn = -math.remainder(yaw - across, math.pi)
+                if abs(turn) > 0.2:
+                    pose = np.asarray(world_T_gripper, dtype=np.float64)
+                    unrolled = rotated_about(pose, pose[:3, 3], (0.0, 0.0, 1.0), turn)
+                    first = self.move_arm(unrolled, timeout_s)
+                    if not first.success:
+                        log.debug("%s: unrolled approach: %s", self.skill, first.message)
+        return self.move_arm(world_T_gripper, timeout_s)
 
     def gripper_pose(self) -> NDArray[np.float64]:
         """world_T_gripper now."""

@@ -54,16 +54,15 @@ class LiftConfig(BaseModel):
     grasp_distance_m: float = Field(0.8, gt=0.0)  # base to the grasp point (arm's reach)
     floor_band_m: float = Field(0.012, ge=0.0)  # cloth points lie above this
     peak_radius_m: float = Field(0.07, gt=0.0)  # the peak is read this close to the middle
-    grasp_below_top_m: tuple[float, ...] = (0.01, 0.035)  # TCP under the peak; retries
+    grasp_below_top_m: tuple[float, ...] = (0.035, 0.06)  # TCP under the peak; retries
     retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
     pregrasp_m: float = Field(0.12, gt=0.0)
     lift_m: float = Field(0.45, gt=0.0)  # at least; more for a large cloth
     max_tcp_z_m: float = Field(0.8, gt=0.0)  # the arm's reach, top-down
     hidden_height_m: float = Field(0.15, ge=0.0)  # a cloth covers objects this tall at most
-    carry_m: float = Field(0.8, gt=0.0)  # sideways, at least
-    carry_margin_m: float = Field(0.25, ge=0.0)  # beyond the cloth's and the object's reach
-    lower_to_m: float = Field(0.15, ge=0.0)  # TCP height where the cloth is let go
+    carry_m: float = Field(0.75, gt=0.0)  # sideways, at least
+    carry_margin_m: float = Field(0.4, ge=0.0)  # beyond the cloth's reach: object and margin
     body_front_m: float = Field(0.55, gt=0.0)
     body_rear_m: float = Field(0.55, gt=0.0)
     body_half_width_m: float = Field(0.25, gt=0.0)
@@ -73,6 +72,7 @@ class LiftConfig(BaseModel):
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
     reveal_looks: int = Field(2, ge=1)
+    reveal_distance_m: tuple[float, float] = (1.0, 2.0)  # turning in place is enough here
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
 
 
@@ -94,7 +94,7 @@ def lift_heights(footprint: Footprint, config: LiftConfig) -> tuple[float, float
     about half its diagonal, and what lies on the floor trails behind when carried."""
     reach = footprint.rect.radius_m
     lift = max(config.lift_m, reach + config.hidden_height_m - footprint.top_z + 0.05)
-    carry = max(config.carry_m, 2.0 * reach + config.carry_margin_m)
+    carry = max(config.carry_m, reach + config.carry_margin_m)
     return lift, carry
 
 
@@ -139,9 +139,8 @@ def plan_lift(
             cost = float(np.linalg.norm(base_xy - robot_xy)) + 0.5 * abs(offset)
             if obstacles.count_in(drop) >= config.blocked_points:
                 cost += 10.0
-            if views:
-                for region in (sweep, drop):
-                    cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
+            if views:  # where the cloth lands should have been seen free
+                cost += config.unseen_cost * (1.0 - seen_free_fraction(views, drop))
             plans.append(LiftPlan(base, peak_m.copy(), side, carry, lift, drop, cost))
     plans.sort(key=lambda plan: plan.cost)
     return plans
@@ -278,11 +277,9 @@ class LiftProgram:
             log.info("lift %r: lift stopped: %s", session.node_id, reached.message)
         carried = session.drive(pose_along(session.base_pose(), 0.0, plan.side * plan.carry_m))
         session.measures["carried_m"] = round(plan.carry_m, 3)
-        held = session.gripper_pose()
-        held[2, 3] = max(cfg.lower_to_m, cfg.min_tcp_z_m)
-        session.move_arm(held)
+        # Let go where it hangs: it drops in a heap on the floor below (lowering first costs
+        # two seconds of cloth physics and changes nothing).
         session.open_gripper()
-        session.retract_hand(up_m=0.1, back_m=0.0)
         session.stow()
         if not carried.success:
             log.info("lift %r: carry stopped: %s", session.node_id, carried.message)
@@ -302,7 +299,7 @@ class LiftProgram:
             point[2] = max(cfg.min_tcp_z_m, point[2] - below)
             grasp = top_down_grasp(point, closing_yaw)
             pre = raised(grasp, cfg.pregrasp_m + below)
-            reached = session.move_arm(pre)
+            reached = session.reach(pre)
             if not reached.success and arm_failure(reached) is FailureReason.UNREACHABLE:
                 session.make_safe(back_off_m=0.3)
                 return session.failed(
@@ -324,8 +321,11 @@ class LiftProgram:
         """Look where the cloth lay; check from the depth that its skirt is gone."""
         cfg = self.config
         here = session.base_pose()
-        distance = max(cfg.look_distance_m, math.hypot(*(before.centre_xy - [here.x, here.y])))
-        session.go_to(facing_pose(before.centre_xy, (here.x, here.y), distance))
+        distance = math.hypot(*(before.centre_xy - [here.x, here.y]))
+        if cfg.reveal_distance_m[0] <= distance <= cfg.reveal_distance_m[1]:
+            session.drive(facing_pose(before.centre_xy, (here.x, here.y), distance))  # turn
+        else:
+            session.go_to(facing_pose(before.centre_xy, (here.x, here.y), cfg.look_distance_m))
         session.look()
         cover_after = self._cover(session, before)
         for _ in range(cfg.reveal_looks - 1):

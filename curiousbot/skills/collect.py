@@ -1,0 +1,349 @@
+"""`collect`: pick up a small object and put it on the blanket.
+
+Grounding: the object node's points give its footprint and height (`grasp_geometry`); its
+short side tells how to close the fingers across it, and an object wider than the open
+fingers everywhere (a book lying flat) is not tried. The blanket is the graph node whose
+label means a blanket (`Affordances.category`); without one the skill fails with
+`TARGET_LOST`. The place is a free spot on the blanket, inside its footprint, away from
+what already lies there. A node with points over the object (a table top) means there is
+no way down to it: the skill says so instead of pressing the hand on the furniture.
+
+Motion (paper, Sec. III-D: "grasp it ... then move the end-effector to the designated
+position and place the object onto the blanket"): walk up, take a frame from near to
+refine the object (a frame, not a perception step: see `GraspSession.observe`), grasp top
+down around the middle of its height (retried lower, then turned a quarter), lift it a
+little, carry it with the base to the blanket, set it down there, let go, stow, back off
+and look twice: the object must be seen standing on the blanket.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot import categories as cat
+from curiousbot.graph.node import NodeId, ObjectNode
+from curiousbot.graph.skill import Skill
+from curiousbot.planning.affordances import Affordances
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_depth import points_in
+from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
+from curiousbot.skills.grasp_poses import natural_closing_yaw, raised, top_down_grasp
+from curiousbot.skills.grasp_session import (
+    GraspSession,
+    arm_failure,
+    base_failure,
+    facing_pose,
+)
+
+log = logging.getLogger(__name__)
+
+
+class CollectConfig(BaseModel):
+    """Distances (m) of the collect skill; measured on the sim robot."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    look_distance_m: float = Field(1.3, gt=0.0)  # base to object for the close look
+    grasp_distance_m: float = Field(0.7, gt=0.0)  # base to the object when grasping
+    floor_band_m: float = Field(0.012, ge=0.0)  # object points lie above this
+    refine_margin_m: float = Field(0.06, ge=0.0)
+    max_grip_width_m: float = Field(0.13, gt=0.0)  # the fingers open 0.15 m
+    grasp_height_fraction: float = Field(0.5, gt=0.0, le=1.0)  # TCP this far up the object
+    grasp_below_top_m: float = Field(0.05, ge=0.0)  # ... and at least this far under its top
+    retry_lower_m: float = Field(0.025, ge=0.0)
+    min_tcp_z_m: float = Field(0.015, ge=0.0)  # above the object's bottom
+    pregrasp_m: float = Field(0.12, gt=0.0)
+    carry_lift_m: float = Field(0.12, gt=0.0)  # lifted this much off the floor first
+    carry_ahead_m: float = Field(0.62, gt=0.0)  # then carried this far ahead of the base
+    carry_z_m: float = Field(0.7, gt=0.0)  # ... and this high
+    place_distance_m: float = Field(0.7, gt=0.0)  # base to the place point
+    place_drop_m: float = Field(0.02, ge=0.0)  # the object's bottom above the blanket
+    place_inset_m: float = Field(0.04, ge=0.0)  # from the blanket's edge, beyond the object
+    overhead_margin_m: float = Field(0.05, ge=0.0)  # points this far above it block the way
+    overhead_points: int = Field(5, ge=1)
+    back_off_m: float = Field(0.6, ge=0.0)  # before the look at the blanket
+    reveal_looks: int = Field(2, ge=1)
+    min_seen_points: int = Field(8, ge=1)  # on the blanket, to count the object as there
+
+
+@dataclass(frozen=True)
+class ObjectGrasp:
+    """How to take the object: where, with the fingers closing along which yaw."""
+
+    centre_m: NDArray[np.float64]  # x, y, z of the TCP
+    closing_yaw: float
+    width_m: float  # the object across the fingers
+    bottom_z: float
+    height_m: float
+
+
+def object_grasp(footprint: Footprint, config: CollectConfig) -> ObjectGrasp | None:
+    """Fingers across the short side, around the middle of the height; None when the
+    object is wider than the open fingers both ways."""
+    half = footprint.rect.half_extents
+    short = int(np.argmin(half))
+    width = 2.0 * float(half[short])
+    if width > config.max_grip_width_m:
+        return None
+    axis = footprint.rect.axes[short]
+    height = footprint.height_m
+    z = footprint.bottom_z + min(
+        config.grasp_height_fraction * height, max(height - config.grasp_below_top_m, 0.0)
+    )
+    z = max(z, footprint.bottom_z + config.min_tcp_z_m)
+    centre = np.array([footprint.centre_xy[0], footprint.centre_xy[1], z])
+    return ObjectGrasp(
+        centre, math.atan2(float(axis[1]), float(axis[0])), width, footprint.bottom_z, height
+    )
+
+
+def find_blanket(context: SkillContext, affordances: Affordances) -> ObjectNode | None:
+    """The blanket node with points (the largest one, should there be several)."""
+    blankets = [
+        node
+        for node in context.graph.non_root_nodes()
+        if affordances.category(node.label) == cat.BLANKET and len(node.points) >= 3
+    ]
+    return max(blankets, key=lambda node: len(node.points), default=None)
+
+
+def place_point(
+    blanket: Footprint, occupied_xy: NDArray[np.float64], radius_m: float, inset_m: float
+) -> NDArray[np.float64] | None:
+    """A spot on the blanket for an object of `radius_m`: inside its footprint by the
+    object's radius and `inset_m`, as far as possible from what lies on it already (the
+    middle when nothing does). None if the blanket is too small for the object."""
+    room = blanket.rect.half_extents - radius_m - inset_m
+    if np.any(room < 0.0):
+        return None
+    if len(occupied_xy) == 0:
+        return blanket.centre_xy.copy()
+    u = np.linspace(-room[0], room[0], 9)
+    v = np.linspace(-room[1], room[1], 9)
+    grid = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
+    candidates = blanket.centre_xy + grid @ blanket.rect.axes
+    gaps = np.min(np.linalg.norm(candidates[:, None, :] - occupied_xy[None], axis=2), axis=1)
+    # Far from what is there, and near the middle when that ties.
+    score = np.minimum(gaps, 0.3) - 0.05 * np.linalg.norm(grid, axis=1)
+    return np.asarray(candidates[int(np.argmax(score))])
+
+
+class CollectProgram:
+    """The `collect` skill program (see module docstring)."""
+
+    skill = Skill.COLLECT
+
+    def __init__(
+        self, config: CollectConfig | None = None, affordances: Affordances | None = None
+    ) -> None:
+        self.config = config or CollectConfig()
+        self.affordances = affordances or Affordances()
+
+    def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
+        session = GraspSession(context, self.skill, node_id)
+        result = self._run(session)
+        if session.holding or session.arm_out:  # every path should have stowed already
+            session.make_safe(back_off_m=0.0)
+        return result
+
+    def _footprint(self, points: NDArray[np.floating]) -> Footprint | None:
+        array = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if len(array) < 3:
+            return None
+        bottom = float(np.quantile(array[:, 2], 0.02))
+        floor = 0.0 if bottom < 0.03 else bottom  # on the floor, or on a support
+        return footprint_from_points(array, floor_z=floor, min_height_m=self.config.floor_band_m)
+
+    def _run(self, session: GraspSession) -> SkillResult:
+        cfg = self.config
+        graph = session.context.graph
+        if session.node_id not in graph:
+            return session.failed(FailureReason.TARGET_LOST, f"no node {session.node_id!r}")
+        target = graph.node(session.node_id)
+        footprint = self._footprint(target.points)
+        if footprint is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, f"{target.label} {session.node_id!r} has no points"
+            )
+        blanket_node = find_blanket(session.context, self.affordances)
+        if blanket_node is None:
+            return session.failed(
+                FailureReason.TARGET_LOST, "no blanket in the graph to put things on"
+            )
+        blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
+        if blanket is None:
+            return session.failed(FailureReason.TARGET_LOST, "the blanket has no footprint")
+        overhead = self._overhead(session, footprint)
+        if overhead is not None:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"{target.label} {session.node_id!r} lies under {overhead}: no way down to it"
+                " from above",
+            )
+        start = session.base_pose()
+        look = facing_pose(footprint.centre_xy, (start.x, start.y), cfg.look_distance_m)
+        moved = session.go_to(look)
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
+        session.observe()
+        near = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(cfg.refine_margin_m),
+            footprint.bottom_z + cfg.floor_band_m,
+            footprint.top_z + cfg.refine_margin_m,
+        )
+        refined = self._footprint(near) if len(near) >= 20 else None
+        if refined is not None:
+            footprint = refined
+        grasp = object_grasp(footprint, cfg)
+        session.measures["object_width_m"] = round(float(np.min(footprint.size_m)), 3)
+        if grasp is None:
+            return session.failed(
+                FailureReason.NO_GRASP,
+                f"{target.label} {session.node_id!r} is {np.min(footprint.size_m):.2f} m across"
+                f" at its narrowest; the fingers take {cfg.max_grip_width_m:.2f} m",
+            )
+        here = session.base_pose()
+        base = facing_pose(grasp.centre_m[:2], (here.x, here.y), cfg.grasp_distance_m)
+        moved = session.go_to(base, ignore=(session.node_id,))
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not reach it: {moved.message}")
+        taken = self._grasp(session, grasp)
+        if isinstance(taken, SkillResult):
+            return taken
+        session.move_arm(raised(taken, cfg.carry_lift_m))
+        # Carry it high and close to the body: out of the camera's view (and nearer than its
+        # depth range), so that the look at the blanket does not see it in the hand.
+        base = session.base_pose()
+        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+        carry_xy = np.array([base.x, base.y]) + cfg.carry_ahead_m * heading
+        carry = top_down_grasp(np.array([*carry_xy, cfg.carry_z_m]), grasp.closing_yaw)
+        carry[:3, :3] = session.gripper_pose()[:3, :3]
+        if not session.move_arm(carry).success:
+            log.info("collect %r: carry pose not reached", session.node_id)
+        return self._place(session, blanket_node, footprint, grasp)
+
+    def _overhead(self, session: GraspSession, footprint: Footprint) -> str | None:
+        """The label of a node with points right above the object, if any."""
+        cfg = self.config
+        region = footprint.rect.grown(cfg.overhead_margin_m)
+        for node in session.context.graph.non_root_nodes():
+            if node.id == session.node_id or len(node.points) == 0:
+                continue
+            points = np.asarray(node.points, dtype=np.float64)
+            above = points[points[:, 2] > footprint.top_z + cfg.overhead_margin_m]
+            if int(np.count_nonzero(region.contains(above[:, :2]))) >= cfg.overhead_points:
+                return f"{node.label} {node.id!r}"
+        return None
+
+    def _grasp(
+        self, session: GraspSession, grasp: ObjectGrasp
+    ) -> NDArray[np.float64] | SkillResult:
+        """Close across the object; retry lower, then turned a quarter (if it fits)."""
+        cfg = self.config
+        session.open_gripper()
+        tries = [(0.0, 0.0), (cfg.retry_lower_m, 0.0), (0.0, math.pi / 2.0)]
+        last = "no grasp tried"
+        base_yaw = session.base_pose().yaw
+        for lower, turn in tries:
+            point = grasp.centre_m.copy()
+            point[2] = max(grasp.bottom_z + cfg.min_tcp_z_m, point[2] - lower)
+            pose = top_down_grasp(point, natural_closing_yaw(grasp.closing_yaw + turn, base_yaw))
+            pre = raised(pose, cfg.pregrasp_m)
+            reached = session.reach(pre)
+            if not reached.success and arm_failure(reached) is FailureReason.UNREACHABLE:
+                session.make_safe(back_off_m=0.3)
+                return session.failed(
+                    FailureReason.UNREACHABLE, f"cannot reach the object: {reached.message}"
+                )
+            session.move_arm(pose)
+            closed = session.close_gripper()
+            session.measures["grasp_width_m"] = round(closed.width_m, 4)
+            if closed.holding:
+                return pose
+            last = f"closed on nothing ({lower:.3f} m lower, turned {turn:.2f} rad)"
+            log.info("collect %r: %s; retrying", session.node_id, last)
+            session.open_gripper()
+            session.move_arm(pre)
+        session.make_safe(back_off_m=0.3)
+        return session.failed(FailureReason.NO_GRASP, f"{last} after {session.attempts} attempts")
+
+    def _place(
+        self,
+        session: GraspSession,
+        blanket_node: ObjectNode,
+        footprint: Footprint,
+        grasp: ObjectGrasp,
+    ) -> SkillResult:
+        cfg = self.config
+        graph = session.context.graph
+        # Look at the blanket from near first: the graph may know only a part of it.
+        blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
+        assert blanket is not None
+        here = session.base_pose()
+        moved = session.go_to(facing_pose(blanket.centre_xy, (here.x, here.y), cfg.look_distance_m))
+        if not moved.success:
+            session.make_safe(back_off_m=0.3)  # lets go of the object where it is
+            return session.failed(base_failure(moved), f"could not carry it: {moved.message}")
+        session.look()
+        if blanket_node.id in graph:
+            blanket = (
+                footprint_from_points(graph.node(blanket_node.id).points, min_height_m=1.0)
+                or blanket
+            )
+        session.measures["blanket_area_m2"] = round(float(np.prod(blanket.size_m)), 3)
+        occupied = [
+            np.asarray(node.points, dtype=np.float64)[:, :2]
+            for node in graph.non_root_nodes()
+            if node.id not in (session.node_id, blanket_node.id) and len(node.points)
+        ]
+        others = np.concatenate(occupied) if occupied else np.zeros((0, 2))
+        others = others[blanket.rect.grown(0.1).contains(others)]
+        radius = float(np.linalg.norm(footprint.rect.half_extents))
+        spot = place_point(blanket, others, radius, cfg.place_inset_m)
+        if spot is None:  # a small blanket: its middle, whatever hangs over
+            spot = blanket.centre_xy.copy()
+        here = session.base_pose()
+        base = facing_pose(spot, (here.x, here.y), cfg.place_distance_m)
+        moved = session.go_to(base)
+        if not moved.success:
+            session.make_safe(back_off_m=0.3)  # lets go of the object where it is
+            return session.failed(base_failure(moved), f"could not carry it: {moved.message}")
+        # The TCP holds the object `grasp.centre_m[2] - grasp.bottom_z` above its bottom.
+        hold_m = float(grasp.centre_m[2] - grasp.bottom_z)
+        place_z = blanket.top_z + hold_m + cfg.place_drop_m
+        place = top_down_grasp(np.array([spot[0], spot[1], place_z]), grasp.closing_yaw)
+        place[:3, :3] = session.gripper_pose()[:3, :3]  # as held: keep the hand's turn
+        session.move_arm(raised(place, cfg.pregrasp_m))
+        session.move_arm(place)
+        session.open_gripper()
+        session.retract_hand(up_m=0.12, back_m=0.0)
+        session.back_off(cfg.back_off_m)
+        session.stow()
+        session.measures["placed_x_m"] = round(float(spot[0]), 3)
+        session.measures["placed_y_m"] = round(float(spot[1]), 3)
+        seen = 0
+        for _ in range(cfg.reveal_looks):
+            session.look()
+            around = Rectangle(spot, blanket.rect.yaw, np.array([radius + 0.05, radius + 0.05]))
+            points = points_in(
+                session.view_pairs()[-1:],
+                around,
+                blanket.top_z + 0.02,
+                blanket.top_z + grasp.height_m + 0.05,
+            )
+            seen = max(seen, len(points))
+        session.measures["seen_points"] = float(seen)
+        if seen < cfg.min_seen_points:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"nothing seen on the blanket where {session.node_id!r} was put down",
+                moved=(session.node_id,),
+            )
+        return session.succeeded("put on the blanket", moved=(session.node_id,))
