@@ -623,7 +623,7 @@ class FlipProgram:
             facing_pose(centre, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
             first_look,
         ]
-        for angle in (0.6, -0.6, 1.2, -1.2):
+        for angle in (0.6, -0.6, 1.2, -1.2, 1.8, -1.8, math.pi):
             bearing = math.atan2(here.y - centre[1], here.x - centre[0]) + angle
             away = centre + np.array([math.cos(bearing), math.sin(bearing)])
             candidates.append(facing_pose(centre, away, cfg.reveal_look_distance_m))

@@ -53,7 +53,9 @@ class LiftConfig(BaseModel):
     look_distance_m: float = Field(1.3, gt=0.0)  # base to cloth centre for the close look
     grasp_distance_m: float = Field(0.8, gt=0.0)  # base to the grasp point (arm's reach)
     floor_band_m: float = Field(0.012, ge=0.0)  # cloth points lie above this
-    peak_radius_m: float = Field(0.07, gt=0.0)  # the peak is read this close to the middle
+    peak_radius_m: float = Field(0.07, gt=0.0)  # a flat cloth's height is read this close
+    bump_m: float = Field(0.04, ge=0.0)  # a top this far above the median: draped over something
+    crest_band_m: float = Field(0.015, gt=0.0)  # the crest: points this close to the top
     grasp_below_top_m: tuple[float, ...] = (0.035, 0.06)  # TCP under the peak; retries
     retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
@@ -71,6 +73,7 @@ class LiftConfig(BaseModel):
     blocked_points: int = Field(3, ge=1)
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
+    side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
     reveal_looks: int = Field(2, ge=1)
     reveal_distance_m: tuple[float, float] = (1.0, 2.0)  # turning in place is enough here
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
@@ -139,8 +142,9 @@ def plan_lift(
             cost = float(np.linalg.norm(base_xy - robot_xy)) + 0.5 * abs(offset)
             if obstacles.count_in(drop) >= config.blocked_points:
                 cost += 10.0
-            if views:  # where the cloth lands should have been seen free
-                cost += config.unseen_cost * (1.0 - seen_free_fraction(views, drop))
+            if views:  # where the cloth lands and the body ends up should have been seen free
+                for region in (drop, bodies[1]):
+                    cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
             plans.append(LiftPlan(base, peak_m.copy(), side, carry, lift, drop, cost))
     plans.sort(key=lambda plan: plan.cost)
     return plans
@@ -158,12 +162,20 @@ def _body(pose: SE2Pose, config: LiftConfig) -> Rectangle:
 
 
 def cloth_peak(
-    points: NDArray[np.float64], footprint: Footprint, radius_m: float
+    points: NDArray[np.float64], footprint: Footprint, config: LiftConfig
 ) -> NDArray[np.float64]:
-    """The grasp point: the footprint's middle, at the height of the cloth there (a high
-    quantile of the points within `radius_m`; the footprint's top if none are)."""
+    """The grasp point: the top of the drape where the cloth lies over something (the
+    middle vertex rests there; the far half of such a cloth is often out of sight, so the
+    footprint's middle is not the cloth's), else the footprint's middle at its height."""
+    if len(points) >= 10:
+        z = points[:, 2]
+        top = float(np.quantile(z, 0.98))
+        if top - float(np.median(z)) > config.bump_m:
+            crest = points[z >= top - config.crest_band_m]
+            centre = crest[:, :2].mean(axis=0)
+            return np.array([centre[0], centre[1], top])
     centre = footprint.centre_xy
-    near = points[np.linalg.norm(points[:, :2] - centre, axis=1) <= radius_m]
+    near = points[np.linalg.norm(points[:, :2] - centre, axis=1) <= config.peak_radius_m]
     top = float(np.quantile(near[:, 2], 0.9)) if len(near) >= 3 else footprint.top_z
     return np.array([centre[0], centre[1], top])
 
@@ -228,7 +240,7 @@ class LiftProgram:
         refined = footprint_from_points(near, min_height_m=cfg.floor_band_m)
         if refined is not None and len(near) >= 100:
             footprint = refined
-        peak = cloth_peak(near if len(near) else np.zeros((0, 3)), footprint, cfg.peak_radius_m)
+        peak = cloth_peak(near if len(near) else np.zeros((0, 3)), footprint, cfg)
         session.measures["peak_z_m"] = round(float(peak[2]), 3)
         log.info(
             "lift %r: footprint %s m at %s, peak %.3f m",
@@ -238,6 +250,9 @@ class LiftProgram:
             peak[2],
         )
         cover_before = self._cover(session, footprint)
+        for offset in (cfg.side_look_rad, -cfg.side_look_rad) if cfg.side_look_rad else ():
+            session.drive(SE2Pose(look.x, look.y, look.yaw + offset))  # what is to the sides
+            session.observe()
         obstacles = Obstacles.gather(
             session.context.graph,
             session.view_pairs(),

@@ -22,7 +22,7 @@ from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.mapping import VoxelMap, VoxelMapConfig
 from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
 from curiousbot.planning import make_planner
-from curiousbot.robots.base import Frame, MotionResult, Robot, SE2Pose
+from curiousbot.robots.base import Frame, GraspResult, MotionResult, Robot, SE2Pose
 from curiousbot.skills.base import SkillContext
 from curiousbot.slam import make_pose_estimator
 
@@ -127,3 +127,98 @@ def skill_bench(
             rng=np.random.default_rng(seed),
         )
         yield SkillBench(world, robot, explorer, context)
+
+
+class ScriptedRobot:
+    """A `Robot` without physics, for the failure paths of skill programs.
+
+    Base and arm motions succeed at once (or as `arm_result` says); `close_gripper`
+    reports `holding`; every frame is an empty 64 x 48 view (no depth), so programs
+    fall back on the graph's points. It records the commands it got.
+    """
+
+    def __init__(self, holding: bool = True, arm_result: MotionResult | None = None) -> None:
+        from curiousbot.robots.base import CameraIntrinsics
+
+        self.holding = holding
+        self.arm_result = arm_result or MotionResult(True, "reached", 0.0, 0.5)
+        self.base = SE2Pose(0.0, 0.0, 0.0)
+        self.gripper = np.eye(4)
+        self.t = 0.0
+        self.commands: list[str] = []
+        self.intrinsics = CameraIntrinsics.from_fov(64, 48, math.radians(87.0))
+
+    def cameras(self) -> list[str]:
+        return ["front"]
+
+    def observe(self, camera: str = "front") -> Frame:
+        self.commands.append("observe")
+        return Frame(
+            rgb=np.zeros((48, 64, 3), dtype=np.uint8),
+            depth_m=np.zeros((48, 64), dtype=np.float32),
+            intrinsics=self.intrinsics,
+            t=self.t,
+            world_T_camera_odom=self.base.matrix(0.5),
+        )
+
+    def odometry(self) -> SE2Pose:
+        return self.base
+
+    def move_base(self, goal: SE2Pose, timeout_s: float = 20.0) -> MotionResult:
+        self.commands.append("move_base")
+        self.base = goal
+        self.t += 1.0
+        return MotionResult(True, "reached", 0.0, 1.0)
+
+    def move_arm(self, world_T_gripper: np.ndarray, timeout_s: float = 10.0) -> MotionResult:
+        self.commands.append("move_arm")
+        if self.arm_result.success or not self.arm_result.message.startswith("unreachable"):
+            self.gripper = np.asarray(world_T_gripper, dtype=float)
+        self.t += self.arm_result.duration_s
+        return self.arm_result
+
+    def stow_arm(self) -> MotionResult:
+        self.commands.append("stow_arm")
+        return MotionResult(True, "reached", 0.0, 1.0)
+
+    def open_gripper(self) -> GraspResult:
+        self.commands.append("open_gripper")
+        return GraspResult(False, 0.15, "open")
+
+    def close_gripper(self) -> GraspResult:
+        self.commands.append("close_gripper")
+        if self.holding:
+            return GraspResult(True, 0.05, "holding")
+        return GraspResult(False, 0.0, "closed on nothing")
+
+    def sit(self) -> MotionResult:
+        return MotionResult(True, "reached")
+
+    def stand(self) -> MotionResult:
+        return MotionResult(True, "reached")
+
+    def gripper_pose(self) -> np.ndarray:
+        return self.gripper
+
+
+class ScriptedNavigator:
+    """Moves a `ScriptedRobot` straight to the goal (world = odometry)."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+
+    def go_to(
+        self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
+    ) -> MotionResult:
+        return self.robot.move_base(goal, timeout_s)
+
+
+def scripted_context(graph: ObjectGraph, robot: ScriptedRobot) -> SkillContext:
+    """A `SkillContext` over a scripted robot: looks are plain frames, no correction."""
+    return SkillContext(
+        robot=robot,
+        graph=graph,
+        look=robot.observe,
+        world_T_odom=lambda: np.eye(4),
+        navigator=ScriptedNavigator(robot),
+    )

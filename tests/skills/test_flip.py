@@ -1,0 +1,187 @@
+"""The flip skill: footprint geometry, the plan, the turn's clearance, failure paths, and
+one run from pixels to physics."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curiousbot.graph.node import ObjectNode
+from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.skills.base import FailureReason
+from curiousbot.skills.flip import (
+    FlipConfig,
+    FlipProgram,
+    box_section_m,
+    lift_needed_m,
+    plan_flip,
+    turned_points,
+)
+from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_geometry import Rectangle, footprint_from_points, min_area_rectangle
+from tests.skills.harness import ScriptedRobot, scripted_context
+
+
+def box_points(
+    centre=(2.0, 1.0), yaw=0.4, size=(0.32, 0.28), height=0.22, spacing=0.02, seed=0
+) -> np.ndarray:
+    """Points on the top and on two walls of an upside-down box, with 5 mm noise."""
+    rng = np.random.default_rng(seed)
+    hx, hy = size[0] / 2.0, size[1] / 2.0
+    u = np.arange(-hx, hx + 1e-9, spacing)
+    v = np.arange(-hy, hy + 1e-9, spacing)
+    top = np.array([(a, b, height) for a in u for b in v])
+    z = np.arange(0.02, height, spacing)
+    wall_x = np.array([(-hx, b, h) for b in v for h in z])  # the two walls facing -x, -y
+    wall_y = np.array([(a, -hy, h) for a in u for h in z])
+    local = np.concatenate([top, wall_x, wall_y])
+    c, s = math.cos(yaw), math.sin(yaw)
+    world = local.copy()
+    world[:, 0] = centre[0] + c * local[:, 0] - s * local[:, 1]
+    world[:, 1] = centre[1] + s * local[:, 0] + c * local[:, 1]
+    return world + rng.normal(0.0, 0.005, world.shape)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.3, -0.7, 1.2, 2.9])
+def test_min_area_rectangle_recovers_a_turned_rectangle(yaw: float) -> None:
+    points = box_points(yaw=yaw)[:, :2]
+    fitted = min_area_rectangle(points, quantile=0.01)
+    assert fitted is not None
+    centre, fitted_yaw, half = fitted
+    assert np.allclose(centre, (2.0, 1.0), atol=0.01)
+    assert abs(math.remainder(fitted_yaw - yaw, math.pi / 2)) < 0.05
+    assert np.allclose(np.sort(half * 2), (0.28, 0.32), atol=0.02)
+    assert -math.pi / 4 <= fitted_yaw < math.pi / 4
+
+
+def test_footprint_ignores_the_floor_and_a_few_stray_points() -> None:
+    points = box_points()
+    floor = np.column_stack([np.random.default_rng(1).uniform(1.5, 2.5, (40, 2)), np.zeros(40)])
+    stray = np.array([[2.6, 1.4, 0.1], [1.4, 0.5, 0.15]])
+    footprint = footprint_from_points(np.concatenate([points, floor, stray]))
+    assert footprint is not None
+    assert np.allclose(footprint.centre_xy, (2.0, 1.0), atol=0.02)
+    assert np.allclose(np.sort(footprint.size_m), (0.28, 0.32), atol=0.03)
+    assert abs(footprint.top_z - 0.22) < 0.01
+    assert footprint_from_points(np.zeros((2, 3))) is None
+
+
+def test_edges_face_outwards_and_run_counter_clockwise() -> None:
+    rect = Rectangle(np.array([1.0, 2.0]), 0.3, np.array([0.2, 0.1]))
+    for edge in rect.edges():
+        outside = edge.midpoint + 0.01 * edge.normal
+        inside = edge.midpoint - 0.01 * edge.normal
+        assert not rect.contains(outside) and rect.contains(inside)
+        cross = edge.normal[0] * edge.direction[1] - edge.normal[1] * edge.direction[0]
+        assert np.isclose(cross, 1.0)
+        assert np.isclose(edge.half_depth, np.abs(rect.local_xy(edge.midpoint)).max())
+
+
+def test_the_plan_turns_the_box_onto_free_floor() -> None:
+    footprint = footprint_from_points(box_points(yaw=0.0, size=(0.32, 0.32)))
+    assert footprint is not None
+    # A wall of points just beyond the box's +y side: nothing may land there.
+    wall = np.array([(x, 1.3, z) for x in np.arange(1.0, 3.0, 0.02) for z in (0.1, 0.5)])
+    free = plan_flip(footprint, np.array([0.5, 1.0]), Obstacles.gather(ObjectGraph()))
+    blocked = plan_flip(
+        footprint,
+        np.array([0.5, 1.0]),
+        Obstacles(wall[:, :2]),
+    )
+    assert free and blocked
+    best = blocked[0]
+    assert not best.landing.contains(wall[:, :2]).any()
+    assert best.edge.normal[1] < 0.5  # not towards the wall
+    for plan in free:  # each lands outwards of its edge and parks behind the box
+        outward = (plan.landing.centre_xy - plan.edge.midpoint) @ plan.edge.normal
+        assert outward > 0.0
+        to_box = footprint.centre_xy - np.array([plan.base.x, plan.base.y])
+        assert to_box @ plan.heading > 0.0
+
+
+def test_the_lift_keeps_the_turning_box_above_what_it_covered() -> None:
+    config = FlipConfig()
+    footprint = footprint_from_points(box_points(yaw=0.2))
+    assert footprint is not None
+    plan = plan_flip(footprint, np.array([0.5, 1.0]), Obstacles.gather(ObjectGraph()))[0]
+    grasp = plan.grasp_pose(config.grasp_depths_m[0], config.grasp_tilt_rad)
+    pivot = grasp[:3, 3]
+    angles = np.linspace(0.0, config.turn_rad, 15)
+    hidden_top = footprint.top_z + 0.03
+    lift = lift_needed_m(footprint, plan, pivot, angles, 0.05, hidden_top)
+    section = box_section_m(footprint, plan)
+
+    def lowest_over_footprint(dz: float) -> float:
+        low = np.inf
+        up = np.array([0.0, 0.0, dz])
+        for angle in angles:
+            moved = turned_points(section + up, pivot + up, plan.turn_axis, angle)
+            over = (moved[:, :2] - plan.corner_m[:2]) @ plan.edge.normal <= 0.0
+            low = min(low, moved[over, 2].min()) if over.any() else low
+        return low
+
+    assert lowest_over_footprint(0.0) < footprint.top_z  # turned in place it sweeps the floor
+    assert lowest_over_footprint(lift) >= hidden_top - 1e-6
+
+
+def test_the_grasp_pinches_the_edge_from_outside_and_above() -> None:
+    config = FlipConfig()
+    footprint = footprint_from_points(box_points(yaw=-0.3))
+    assert footprint is not None
+    plan = plan_flip(footprint, np.array([0.5, 1.0]), Obstacles.gather(ObjectGraph()))[0]
+    pose = plan.grasp_pose(0.035, config.grasp_tilt_rad)
+    approach, closing = pose[:3, 2], pose[:3, 1]
+    inward = -plan.outward
+    assert np.isclose(approach @ inward, math.sin(config.grasp_tilt_rad), atol=1e-6)
+    assert np.isclose(approach[2], -math.cos(config.grasp_tilt_rad), atol=1e-6)
+    assert abs(closing @ np.append(plan.edge.direction, 0.0)) < 1e-6  # across the edge
+    assert np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3), atol=1e-9)
+    assert pose[:2, 0] @ plan.heading < 0.0  # the twin with the wrist unrolled
+
+
+def test_a_box_without_points_is_lost() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box"))
+    robot = ScriptedRobot()
+    result = FlipProgram().run(scripted_context(graph, robot), 1)
+    assert result.reason is FailureReason.TARGET_LOST
+    assert FlipProgram().run(scripted_context(graph, robot), 7).reason is FailureReason.TARGET_LOST
+    assert robot.commands == []  # nothing moved
+
+
+def test_a_grasp_on_nothing_is_retried_then_no_grasp_and_the_robot_is_left_safe() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box", points=box_points()))
+    robot = ScriptedRobot(holding=False)
+    result = FlipProgram().run(scripted_context(graph, robot), 1)
+    assert result.reason is FailureReason.NO_GRASP
+    assert result.attempts == len(FlipConfig().grasp_depths_m)
+    assert robot.commands.count("close_gripper") == result.attempts
+    assert robot.commands[-1] == "stow_arm"
+    last_close = max(i for i, c in enumerate(robot.commands) if c == "close_gripper")
+    assert "open_gripper" in robot.commands[last_close:]
+
+
+@pytest.mark.sim
+def test_flip_turns_the_box_over_and_the_toy_is_seen() -> None:
+    from curiousbot.agent import SurveyConfig
+    from curiousbot.sim.reveal_state import host_states
+    from tests.skills.harness import skill_bench
+
+    with skill_bench(
+        "tests/skills/scenes/grasp_test_box.yaml",
+        seed=0,
+        width=320,
+        height=240,
+        survey=SurveyConfig(headings=3),
+    ) as bench:
+        (box,) = bench.nodes("box")
+        bench.explorer.constructor.notify_action("flip", box.id)
+        result = FlipProgram().run(bench.context, box.id)
+        assert result.success, result.message
+        assert host_states(bench.world)["crate"].revealed
+        toy = bench.world.body_pose("toy")[:2, 3]
+        assert any(np.linalg.norm(n.centroid[:2] - toy) < 0.3 for n in bench.nodes("toy"))
+        assert bench.robot.held_body() is None
