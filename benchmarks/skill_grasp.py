@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import statistics
 import sys
 import time
@@ -41,6 +42,7 @@ configure_gl()
 
 from curiousbot.sim.reveal_state import host_states  # noqa: E402
 from curiousbot.skills.base import SkillProgram  # noqa: E402
+from curiousbot.skills.collect import CollectProgram  # noqa: E402
 from curiousbot.skills.flip import FlipProgram  # noqa: E402
 from curiousbot.skills.lift import LiftProgram  # noqa: E402
 from tests.skills.harness import skill_bench  # noqa: E402
@@ -54,12 +56,13 @@ SUITES: dict[str, list[str]] = {
         str(SCENES_DIR / "grasp_boxes_tight.yaml"),
     ],
     "lift": ["lift_cloth", str(SCENES_DIR / "grasp_cloths.yaml")],
+    "collect": [str(SCENES_DIR / "grasp_collect.yaml"), "lift_cloth", "household"],
 }
 LABELS = {"flip": "box", "lift": "cloth"}
 
 
 def programs() -> dict[str, SkillProgram]:
-    return {"flip": FlipProgram(), "lift": LiftProgram()}
+    return {"flip": FlipProgram(), "lift": LiftProgram(), "collect": CollectProgram()}
 
 
 @dataclass
@@ -104,10 +107,76 @@ def _in_graph(bench: object, obj: object) -> bool:
     )
 
 
+COLLECT_ORDER = ("toy", "cup", "ball", "shoe", "bottle")
+
+
+def _collect_target(bench: object, seed: int) -> tuple[str, object | None]:
+    """(object name, node id) for collect: in the variant scene one kind per seed, else
+    the hidden toy (household) or the first small thing lying about."""
+    scene = bench.world.scene  # type: ignore[attr-defined]
+    small = [o for o in scene.objects if o.category in (*COLLECT_ORDER, "book")]
+    names = {o.name for o in small}
+    wanted = COLLECT_ORDER[seed % len(COLLECT_ORDER)]
+    if wanted in names and not scene.object(wanted).hidden:
+        obj = scene.object(wanted)
+    elif any(o.hidden for o in small):
+        obj = next(o for o in small if o.hidden)
+    elif small:
+        obj = small[0]
+    else:
+        return "-", None
+    where = bench.world.body_pose(obj.name)[:2, 3]  # type: ignore[attr-defined]
+    nodes = [
+        n
+        for n in bench.graph.non_root_nodes()  # type: ignore[attr-defined]
+        if n.label == obj.category
+        and n.centroid is not None
+        and float(np.linalg.norm(n.centroid[:2] - where)) < 0.3
+    ]
+    if not nodes:
+        return obj.name, None
+    return obj.name, min(nodes, key=lambda n: float(np.linalg.norm(n.centroid[:2] - where))).id
+
+
+def _look_under_tables(bench: object) -> None:
+    """Household: sit in front of the table that hides something and look, as the `sit`
+    skill would (ground truth picks the spot; this only prepares the collect run)."""
+    world = bench.world  # type: ignore[attr-defined]
+    for obj in world.scene.objects:
+        if not obj.hidden or world.scene.object(str(obj.host)).category != "table":
+            continue
+        bench.walk_to_face((obj.pose.x, obj.pose.y), distance_m=1.45)  # type: ignore[attr-defined]
+        bench.robot.sit()  # type: ignore[attr-defined]
+        for _ in range(3):
+            bench.explorer.perceive()  # type: ignore[attr-defined]
+        bench.robot.stand()  # type: ignore[attr-defined]
+
+
+def on_blanket(world: object, name: str) -> tuple[bool, float]:
+    """Whether the object rests inside a blanket's footprint, and by how much (m; the
+    distance of its centre inside the nearer edge, negative outside)."""
+    scene = world.scene  # type: ignore[attr-defined]
+    pose = world.body_pose(name)  # type: ignore[attr-defined]
+    best = -np.inf
+    for blanket in (o for o in scene.objects if o.category == "blanket"):
+        c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
+        dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
+        local = np.array([c * dx + s * dy, -s * dx + c * dy])
+        half = np.array([blanket.size_m[1], blanket.size_m[0]]) / 2.0
+        best = max(best, float(np.min(half - np.abs(local))))
+    resting = pose[2, 3] < 0.08
+    return bool(best > 0.0 and resting), best
+
+
 def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
     name = Path(scene).stem
     with skill_bench(scene, seed=seed) as bench:
-        host, node_id = _host_target(bench, skill)
+        if skill == "collect":
+            if name == "household":
+                _look_under_tables(bench)
+            host, node_id = _collect_target(bench, seed)
+        else:
+            host, node_id = _host_target(bench, skill)
         if node_id is None:
             return Run(skill, name, seed, host, False, False, "not_seen", 0.0, 0.0, 0, "")
         bench.explorer.constructor.notify_action(skill, node_id)
@@ -115,16 +184,22 @@ def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
         result = program.run(bench.context, node_id)
         wall = time.perf_counter() - t0
         bench.world.settle(0.5)
-        state = host_states(bench.world)[host]
-        note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
-        seen = all(_in_graph(bench, o) for o in bench.world.scene.objects if o.host == host)
+        if skill == "collect":
+            physics, inside = on_blanket(bench.world, host)
+            note = f"{inside:+.2f} m in"
+            seen = _in_graph(bench, bench.world.scene.object(host))
+        else:
+            state = host_states(bench.world)[host]
+            physics = state.revealed
+            note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
+            seen = all(_in_graph(bench, o) for o in bench.world.scene.objects if o.host == host)
         return Run(
             skill,
             name,
             seed,
             host,
             result.success,
-            state.revealed,
+            physics,
             "" if result.reason is None else result.reason.value,
             result.duration_s,
             wall,

@@ -56,12 +56,13 @@ class LiftConfig(BaseModel):
     peak_radius_m: float = Field(0.07, gt=0.0)  # a flat cloth's height is read this close
     bump_m: float = Field(0.04, ge=0.0)  # a top this far above the median: draped over something
     crest_band_m: float = Field(0.015, gt=0.0)  # the crest: points this close to the top
-    grasp_below_top_m: tuple[float, ...] = (0.035, 0.06)  # TCP under the peak; retries
+    grasp_below_top_m: tuple[float, ...] = (0.012, 0.025)  # TCP under the crest seen; retries
     retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
     pregrasp_m: float = Field(0.12, gt=0.0)
-    lift_m: float = Field(0.45, gt=0.0)  # at least; more for a large cloth
-    max_tcp_z_m: float = Field(0.8, gt=0.0)  # the arm's reach, top-down
+    lift_m: float = Field(0.45, gt=0.0)  # the middle is held at least this high
+    hang_clearance_m: float = Field(0.1, ge=0.0)  # the hanging cloth above what it covered
+    max_tcp_z_m: float = Field(0.85, gt=0.0)  # the arm's reach, top-down
     hidden_height_m: float = Field(0.15, ge=0.0)  # a cloth covers objects this tall at most
     carry_m: float = Field(0.75, gt=0.0)  # sideways, at least
     carry_margin_m: float = Field(0.4, ge=0.0)  # beyond the cloth's reach: object and margin
@@ -87,18 +88,21 @@ class LiftPlan:
     grasp_m: NDArray[np.float64]  # x, y, z of the peak
     side: float  # +1: carry to the robot's left, -1: to its right
     carry_m: float
-    lift_m: float
+    hold_z_m: float  # the middle is lifted to this height
     drop: Rectangle  # where the cloth lands
     cost: float
 
 
 def lift_heights(footprint: Footprint, config: LiftConfig) -> tuple[float, float]:
-    """(lift, sideways carry) for a cloth of this footprint: it hangs from its middle by
-    about half its diagonal, and what lies on the floor trails behind when carried."""
+    """(height to hold the middle at, sideways carry) for a cloth of this footprint: it
+    hangs from its middle by about half its diagonal, and must hang clear of what it
+    covered (or it drags it along), as high as the arm reaches; what still lies on the
+    floor trails behind when carried."""
     reach = footprint.rect.radius_m
-    lift = max(config.lift_m, reach + config.hidden_height_m - footprint.top_z + 0.05)
+    hold = footprint.bottom_z + config.hidden_height_m + reach + config.hang_clearance_m
+    hold = min(max(hold, footprint.bottom_z + config.lift_m), config.max_tcp_z_m)
     carry = max(config.carry_m, reach + config.carry_margin_m)
-    return lift, carry
+    return hold, carry
 
 
 def plan_lift(
@@ -112,8 +116,7 @@ def plan_lift(
     """Every approach (round the cloth) and carry side, best first; plans whose body
     poses are taken are left out, a taken landing place costs more than any walk."""
     config = config or LiftConfig()
-    lift, carry = lift_heights(footprint, config)
-    lift = min(lift, config.max_tcp_z_m - float(peak_m[2]))
+    hold, carry = lift_heights(footprint, config)
     here = robot_xy - peak_m[:2]
     bearing0 = math.atan2(here[1], here[0])
     plans = []
@@ -145,7 +148,7 @@ def plan_lift(
             if views:  # where the cloth lands and the body ends up should have been seen free
                 for region in (drop, bodies[1]):
                     cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
-            plans.append(LiftPlan(base, peak_m.copy(), side, carry, lift, drop, cost))
+            plans.append(LiftPlan(base, peak_m.copy(), side, carry, hold, drop, cost))
     plans.sort(key=lambda plan: plan.cost)
     return plans
 
@@ -212,14 +215,15 @@ class LiftProgram:
         )
 
     def _cover(self, session: GraspSession, footprint: Footprint) -> float:
-        """How much of the cloth's flat skirt (its footprint away from the peak) the last
-        view sees raised above the floor."""
-        region = footprint.rect.grown(-0.04)
+        """How much of the middle half of the cloth's footprint (where what it hides lies)
+        the last view sees raised above the floor: all of it under the cloth, the hidden
+        object's own share once the cloth is gone."""
+        region = Rectangle(footprint.centre_xy, footprint.rect.yaw, footprint.rect.half_extents / 2)
         points = points_in(
             session.view_pairs()[-1:],
             region,
             footprint.bottom_z + self.config.floor_band_m,
-            footprint.bottom_z + 0.06,
+            footprint.top_z + 0.05,
         )
         return covered_fraction(points, region)
 
@@ -270,12 +274,12 @@ class LiftProgram:
             )
         plan = plans[0]
         log.info(
-            "lift %r: from %.2f rad, carry %.2f m to the %s, lift %.2f m, cost %.2f",
+            "lift %r: from %.2f rad, carry %.2f m to the %s, held at %.2f m, cost %.2f",
             session.node_id,
             plan.base.yaw,
             plan.carry_m,
             "left" if plan.side > 0 else "right",
-            plan.lift_m,
+            plan.hold_z_m,
             plan.cost,
         )
         moved = session.go_to(plan.base, ignore=(session.node_id,))
@@ -286,8 +290,9 @@ class LiftProgram:
         grasp = self._grasp(session, plan)
         if isinstance(grasp, SkillResult):
             return grasp
-        reached = session.move_arm(raised(grasp, plan.lift_m))
-        session.measures["lift_m"] = round(plan.lift_m, 3)
+        lift = max(0.0, plan.hold_z_m - float(grasp[2, 3]))
+        reached = session.move_arm(raised(grasp, lift))
+        session.measures["lift_m"] = round(lift, 3)
         if not reached.success:
             log.info("lift %r: lift stopped: %s", session.node_id, reached.message)
         carried = session.drive(pose_along(session.base_pose(), 0.0, plan.side * plan.carry_m))
@@ -347,7 +352,7 @@ class LiftProgram:
             session.look()
         session.measures["cover_before"] = round(cover_before, 3)
         session.measures["cover_after"] = round(cover_after, 3)
-        if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
+        if cover_after > cfg.still_there_cover and cover_after > 0.6 * cover_before:
             return session.failed(
                 FailureReason.SLIPPED,
                 f"cloth {session.node_id!r} still lies where it was (seen over"
