@@ -40,6 +40,7 @@ from curiousbot.sim.gl import configure_gl  # noqa: E402
 
 configure_gl()
 
+from curiousbot.agent import SurveyConfig  # noqa: E402
 from curiousbot.sim.reveal_state import host_states  # noqa: E402
 from curiousbot.skills.base import SkillProgram  # noqa: E402
 from curiousbot.skills.collect import CollectProgram  # noqa: E402
@@ -145,7 +146,7 @@ def _look_under_tables(bench: object) -> None:
     for obj in world.scene.objects:
         if not obj.hidden or world.scene.object(str(obj.host)).category != "table":
             continue
-        bench.walk_to_face((obj.pose.x, obj.pose.y), distance_m=1.45)  # type: ignore[attr-defined]
+        bench.walk_to_face((obj.pose.x, obj.pose.y), distance_m=2.0)  # type: ignore[attr-defined]
         bench.robot.sit()  # type: ignore[attr-defined]
         for _ in range(3):
             bench.explorer.perceive()  # type: ignore[attr-defined]
@@ -170,7 +171,10 @@ def on_blanket(world: object, name: str) -> tuple[bool, float]:
 
 def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
     name = Path(scene).stem
-    with skill_bench(scene, seed=seed) as bench:
+    # Collect comes last in a trial: by then the robot has looked all round (the blanket
+    # may be behind it at the start).
+    survey = SurveyConfig(headings=9, step_rad=0.7) if skill == "collect" else None
+    with skill_bench(scene, seed=seed, survey=survey) as bench:
         if skill == "collect":
             if name == "household":
                 _look_under_tables(bench)

@@ -67,6 +67,7 @@ class CollectConfig(BaseModel):
     place_inset_m: float = Field(0.04, ge=0.0)  # from the blanket's edge, beyond the object
     overhead_margin_m: float = Field(0.05, ge=0.0)  # points this far above it block the way
     overhead_points: int = Field(5, ge=1)
+    overhead_clearance_m: float = Field(0.1, ge=0.0)  # a node this much taller around it
     back_off_m: float = Field(0.6, ge=0.0)  # before the look at the blanket
     reveal_looks: int = Field(2, ge=1)
     min_seen_points: int = Field(8, ge=1)  # on the blanket, to count the object as there
@@ -230,15 +231,25 @@ class CollectProgram:
         return self._place(session, blanket_node, footprint, grasp)
 
     def _overhead(self, session: GraspSession, footprint: Footprint) -> str | None:
-        """The label of a node with points right above the object, if any."""
+        """The node over the object, if any: one whose footprint holds the object's middle
+        and whose top is well above the object's (a table it lies under, a box over it),
+        or whose points lie right above it."""
         cfg = self.config
         region = footprint.rect.grown(cfg.overhead_margin_m)
         for node in session.context.graph.non_root_nodes():
-            if node.id == session.node_id or len(node.points) == 0:
+            if node.id == session.node_id or len(node.points) < cfg.overhead_points:
                 continue
             points = np.asarray(node.points, dtype=np.float64)
             above = points[points[:, 2] > footprint.top_z + cfg.overhead_margin_m]
             if int(np.count_nonzero(region.contains(above[:, :2]))) >= cfg.overhead_points:
+                return f"{node.label} {node.id!r}"
+            other = footprint_from_points(points)
+            if (
+                other is not None
+                and other.top_z > footprint.top_z + cfg.overhead_clearance_m
+                and footprint.bottom_z < other.top_z - cfg.overhead_clearance_m
+                and bool(other.rect.contains(footprint.centre_xy))
+            ):
                 return f"{node.label} {node.id!r}"
         return None
 
