@@ -74,7 +74,8 @@ class LiftConfig(BaseModel):
     blocked_points: int = Field(3, ge=1)
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
-    side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
+    side_look_rad: float = Field(0.7, ge=0.0)  # an extra view this far towards the carry side
+    side_look_below: float = Field(0.5, ge=0.0, le=1.0)  # ... if less of its floor was seen
     reveal_looks: int = Field(2, ge=1)
     reveal_distance_m: tuple[float, float] = (1.0, 2.0)  # turning in place is enough here
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
@@ -227,6 +228,25 @@ class LiftProgram:
         )
         return covered_fraction(points, region)
 
+    def _plans(
+        self, session: GraspSession, footprint: Footprint, peak: NDArray[np.float64]
+    ) -> list[LiftPlan]:
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.05),),
+        )
+        here = session.base_pose()
+        return plan_lift(
+            footprint,
+            peak,
+            np.array([here.x, here.y]),
+            obstacles,
+            self.config,
+            session.view_pairs(),
+        )
+
     def _run(self, session: GraspSession) -> SkillResult:
         cfg = self.config
         footprint = self._footprint(session)
@@ -254,19 +274,15 @@ class LiftProgram:
             peak[2],
         )
         cover_before = self._cover(session, footprint)
-        for offset in (cfg.side_look_rad, -cfg.side_look_rad) if cfg.side_look_rad else ():
-            session.drive(SE2Pose(look.x, look.y, look.yaw + offset))  # what is to the sides
-            session.observe()
-        obstacles = Obstacles.gather(
-            session.context.graph,
-            session.view_pairs(),
-            exclude_nodes=(session.node_id,),
-            exclude_regions=(footprint.rect.grown(0.05),),
-        )
-        here = session.base_pose()
-        plans = plan_lift(
-            footprint, peak, np.array([here.x, here.y]), obstacles, cfg, session.view_pairs()
-        )
+        plans = self._plans(session, footprint, peak)
+        if plans and cfg.side_look_rad:
+            # The floor the body ends up on, beside and behind it, is mostly out of the first
+            # view: look that way once and plan again (a wall there stops the carry).
+            end = pose_along(plans[0].base, 0.0, plans[0].side * plans[0].carry_m)
+            if seen_free_fraction(session.view_pairs(), _body(end, cfg)) < cfg.side_look_below:
+                session.drive(SE2Pose(look.x, look.y, look.yaw + plans[0].side * cfg.side_look_rad))
+                session.observe()
+                plans = self._plans(session, footprint, peak)
         if not plans:
             return session.failed(
                 FailureReason.UNREACHABLE,
