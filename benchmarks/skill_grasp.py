@@ -57,7 +57,11 @@ SUITES: dict[str, list[str]] = {
         str(SCENES_DIR / "grasp_boxes_tight.yaml"),
     ],
     "lift": ["lift_cloth", str(SCENES_DIR / "grasp_cloths.yaml")],
-    "collect": [str(SCENES_DIR / "grasp_collect.yaml"), "lift_cloth", "household"],
+    "collect": [
+        str(SCENES_DIR / "grasp_collect.yaml"),
+        str(SCENES_DIR / "grasp_collect_corner.yaml"),
+        "household",
+    ],
 }
 LABELS = {"flip": "box", "lift": "cloth"}
 
@@ -118,12 +122,13 @@ def _collect_target(bench: object, seed: int) -> tuple[str, object | None]:
     small = [o for o in scene.objects if o.category in (*COLLECT_ORDER, "book")]
     names = {o.name for o in small}
     wanted = COLLECT_ORDER[seed % len(COLLECT_ORDER)]
-    if wanted in names and not scene.object(wanted).hidden:
+    visible = [o for o in small if not o.hidden]
+    if scene.task == "household" and any(o.hidden for o in small):
+        obj = next(o for o in small if o.hidden)  # the goal: the toy under the table
+    elif wanted in names and not scene.object(wanted).hidden:
         obj = scene.object(wanted)
-    elif any(o.hidden for o in small):
-        obj = next(o for o in small if o.hidden)
-    elif small:
-        obj = small[0]
+    elif visible:
+        obj = visible[0]
     else:
         return "-", None
     where = bench.world.body_pose(obj.name)[:2, 3]  # type: ignore[attr-defined]
@@ -165,7 +170,9 @@ def on_blanket(world: object, name: str) -> tuple[bool, float]:
         local = np.array([c * dx + s * dy, -s * dx + c * dy])
         half = np.array([blanket.size_m[1], blanket.size_m[0]]) / 2.0
         best = max(best, float(np.min(half - np.abs(local))))
-    resting = pose[2, 3] < 0.08
+    body = world.model.body(name).id  # type: ignore[attr-defined]
+    centre_z = float(world.data.xipos[body][2])  # type: ignore[attr-defined]
+    resting = centre_z < scene.object(name).size_m[2]  # lying there, not held up
     return bool(best > 0.0 and resting), best
 
 

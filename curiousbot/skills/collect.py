@@ -30,7 +30,9 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
+from curiousbot.robots.base import SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import points_in
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import natural_closing_yaw, raised, top_down_grasp
@@ -50,7 +52,13 @@ class CollectConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     look_distance_m: float = Field(1.3, gt=0.0)  # base to object for the close look
-    grasp_distance_m: float = Field(0.7, gt=0.0)  # base to the object when grasping
+    grasp_distances_m: tuple[float, ...] = (0.7, 0.8, 0.9, 1.0)  # base to object, nearest free
+    approach_offsets_rad: tuple[float, ...] = (0.0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6)
+    low_grasp_z_m: float = Field(0.08, ge=0.0)  # a grasp this low ...
+    low_reach_m: float = Field(0.8, gt=0.0)  # ... reaches this far at most
+    body_front_m: float = Field(0.48, gt=0.0)  # the legs reach 0.43 m forward, below the body
+    body_margin_m: float = Field(0.05, ge=0.0)
+    blocked_points: int = Field(3, ge=1)
     floor_band_m: float = Field(0.012, ge=0.0)  # object points lie above this
     refine_margin_m: float = Field(0.06, ge=0.0)
     max_grip_width_m: float = Field(0.13, gt=0.0)  # the fingers open 0.15 m
@@ -63,7 +71,7 @@ class CollectConfig(BaseModel):
     carry_ahead_m: float = Field(0.62, gt=0.0)  # then carried this far ahead of the base
     carry_z_m: float = Field(0.7, gt=0.0)  # ... and this high
     place_distance_m: float = Field(0.7, gt=0.0)  # base to the place point
-    place_drop_m: float = Field(0.02, ge=0.0)  # the object's bottom above the blanket
+    place_drop_m: float = Field(0.005, ge=0.0)  # the object's bottom above the blanket
     place_inset_m: float = Field(0.04, ge=0.0)  # from the blanket's edge, beyond the object
     overhead_margin_m: float = Field(0.05, ge=0.0)  # points this far above it block the way
     overhead_points: int = Field(5, ge=1)
@@ -210,8 +218,12 @@ class CollectProgram:
                 f"{target.label} {session.node_id!r} is {np.min(footprint.size_m):.2f} m across"
                 f" at its narrowest; the fingers take {cfg.max_grip_width_m:.2f} m",
             )
-        here = session.base_pose()
-        base = facing_pose(grasp.centre_m[:2], (here.x, here.y), cfg.grasp_distance_m)
+        base = self._grasp_base(session, footprint, grasp)
+        if base is None:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"no free floor to stand on within reach of {target.label} {session.node_id!r}",
+            )
         moved = session.go_to(base, ignore=(session.node_id,))
         if not moved.success:
             return session.failed(base_failure(moved), f"could not reach it: {moved.message}")
@@ -229,6 +241,35 @@ class CollectProgram:
         if not session.move_arm(carry).success:
             log.info("collect %r: carry pose not reached", session.node_id)
         return self._place(session, blanket_node, footprint, grasp)
+
+    def _grasp_base(
+        self, session: GraspSession, footprint: Footprint, grasp: ObjectGrasp
+    ) -> SE2Pose | None:
+        """Where to stand to grasp: facing the object, as near as the body fits (a table
+        it stands on, a wall, a sofa keep it further), from the robot's side if possible."""
+        cfg = self.config
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.03),),
+        )
+        here = session.base_pose()
+        bearing = math.atan2(here.y - grasp.centre_m[1], here.x - grasp.centre_m[0])
+        low = grasp.centre_m[2] < cfg.low_grasp_z_m  # the arm reaches less far down low
+        distances = [d for d in cfg.grasp_distances_m if not (low and d > cfg.low_reach_m)]
+        options = [(d, o) for d in distances for o in cfg.approach_offsets_rad]
+        for distance, offset in sorted(
+            options, key=lambda option: option[0] + 0.3 * abs(option[1])
+        ):
+            away = grasp.centre_m[:2] + np.array(
+                [math.cos(bearing + offset), math.sin(bearing + offset)]
+            )
+            base = facing_pose(grasp.centre_m[:2], away, distance)
+            body = body_rectangle(base, front_m=cfg.body_front_m, margin_m=cfg.body_margin_m)
+            if obstacles.count_in(body) < cfg.blocked_points:
+                return base
+        return None
 
     def _overhead(self, session: GraspSession, footprint: Footprint) -> str | None:
         """The node over the object, if any: one whose footprint holds the object's middle
@@ -342,14 +383,15 @@ class CollectProgram:
         seen = 0
         for _ in range(cfg.reveal_looks):
             session.look()
-            around = Rectangle(spot, blanket.rect.yaw, np.array([radius + 0.05, radius + 0.05]))
+            # round the spot (a ball rolls a little), on the blanket
+            around = Rectangle(spot, blanket.rect.yaw, np.array([radius + 0.12, radius + 0.12]))
             points = points_in(
                 session.view_pairs()[-1:],
                 around,
                 blanket.top_z + 0.02,
                 blanket.top_z + grasp.height_m + 0.05,
             )
-            seen = max(seen, len(points))
+            seen = max(seen, int(np.count_nonzero(blanket.rect.contains(points[:, :2]))))
         session.measures["seen_points"] = float(seen)
         if seen < cfg.min_seen_points:
             return session.failed(

@@ -34,6 +34,7 @@ from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import body_rectangle as body_footprint
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import (
@@ -224,15 +225,14 @@ def lift_for(
     return max(config.min_lift_m, need)
 
 
-def body_rectangle(base: SE2Pose, config: FlipConfig) -> Rectangle:
-    """The floor the robot's body covers at `base`, with the margin."""
-    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
-    half_length = (config.body_front_m + config.body_rear_m) / 2.0
-    return Rectangle.along(
-        np.array([base.x, base.y]) + (config.body_front_m - half_length) * heading,
-        heading,
-        half_length + config.body_margin_m,
-        config.body_half_width_m + config.body_margin_m,
+def body_rectangle(pose: SE2Pose, config: FlipConfig) -> Rectangle:
+    """The floor the robot's body covers at `pose`, with the margin."""
+    return body_footprint(
+        pose,
+        config.body_front_m,
+        config.body_rear_m,
+        config.body_half_width_m,
+        config.body_margin_m,
     )
 
 

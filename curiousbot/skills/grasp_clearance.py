@@ -11,6 +11,7 @@ this rectangle" and "how far is the nearest one".
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -20,7 +21,7 @@ from scipy.spatial import cKDTree
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.object_graph import ObjectGraph
-from curiousbot.robots.base import Frame
+from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.grasp_depth import depth_points_world
 from curiousbot.skills.grasp_geometry import Rectangle
 
@@ -114,3 +115,21 @@ class Obstacles:
             return False
         corridor = Rectangle.along((start + end) / 2.0, delta, length / 2.0, half_width_m)
         return self.count_in(corridor) >= min_points
+
+
+def body_rectangle(
+    pose: SE2Pose,
+    front_m: float = 0.55,
+    rear_m: float = 0.55,
+    half_width_m: float = 0.25,
+    margin_m: float = 0.05,
+) -> Rectangle:
+    """The floor the robot's body covers at a base pose (world frame), with a margin."""
+    heading = np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
+    half_length = (front_m + rear_m) / 2.0
+    return Rectangle.along(
+        np.array([pose.x, pose.y]) + (front_m - half_length) * heading,
+        heading,
+        half_length + margin_m,
+        half_width_m + margin_m,
+    )

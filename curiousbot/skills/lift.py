@@ -30,7 +30,7 @@ from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import raised, top_down_grasp
@@ -155,13 +155,12 @@ def plan_lift(
 
 
 def _body(pose: SE2Pose, config: LiftConfig) -> Rectangle:
-    heading = np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
-    half_length = (config.body_front_m + config.body_rear_m) / 2.0
-    return Rectangle.along(
-        np.array([pose.x, pose.y]) + (config.body_front_m - half_length) * heading,
-        heading,
-        half_length + config.body_margin_m,
-        config.body_half_width_m + config.body_margin_m,
+    return body_rectangle(
+        pose,
+        config.body_front_m,
+        config.body_rear_m,
+        config.body_half_width_m,
+        config.body_margin_m,
     )
 
 
