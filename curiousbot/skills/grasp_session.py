@@ -283,7 +283,7 @@ class GraspSession:
 
     def make_safe(self, *, keep_grasp: bool = False, back_off_m: float = 0.3) -> None:
         """Leave the robot safe: gripper open (unless `keep_grasp`), hand clear, base backed
-        off, arm stowed, gripper closed empty for travel."""
+        off, arm stowed."""
         if not keep_grasp:
             self.open_gripper()
         if self.arm_out:
