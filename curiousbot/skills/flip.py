@@ -639,7 +639,7 @@ class FlipProgram:
                 [math.cos(pose.yaw), math.sin(pose.yaw)]
             )
             sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (centre - camera)
-            if not np.any(plan.landing.grown(-cfg.landing_margin_m).contains(sight)):
+            if not np.any(plan.landing.grown(cfg.landing_margin_m).contains(sight)):
                 return pose
         return first_look
 

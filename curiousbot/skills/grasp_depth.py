@@ -51,20 +51,31 @@ def points_in(
     return np.concatenate(chunks, axis=0)
 
 
-def covered_fraction(points: ArrayLike, region: Rectangle, cell_m: float = 0.03) -> float:
+def covered_fraction(
+    points: ArrayLike,
+    region: Rectangle,
+    cell_m: float = 0.03,
+    hole: Rectangle | None = None,
+) -> float:
     """Share of a rectangle's floor cells (`cell_m` squares) holding at least one point:
-    how much of a surface a view saw there (0 when the rectangle is empty)."""
+    how much of a surface a view saw there (0 when the rectangle is empty). Cells whose
+    middle lies in `hole` do not count (a ring: the skirt of a cloth round what it hides)."""
     xy = np.asarray(points, dtype=np.float64).reshape(-1, 3)[:, :2]
     cells_per_axis = np.maximum(1, np.ceil(region.size_m / cell_m).astype(int))
-    total = int(np.prod(cells_per_axis))
+    u = (np.arange(cells_per_axis[0]) + 0.5) / cells_per_axis[0] * region.size_m[0]
+    v = (np.arange(cells_per_axis[1]) + 0.5) / cells_per_axis[1] * region.size_m[1]
+    grid = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
+    middles = region.centre_xy + (grid - region.half_extents) @ region.axes
+    counted = np.ones(len(middles), dtype=bool) if hole is None else ~hole.contains(middles)
+    total = int(np.count_nonzero(counted))
     local = region.local_xy(xy) + region.half_extents
     inside = np.all((local >= 0.0) & (local < region.size_m), axis=1)
-    if not inside.any():
+    if not inside.any() or total == 0:
         return 0.0
     index = np.floor(local[inside] / region.size_m * cells_per_axis).astype(int)
     index = np.minimum(index, cells_per_axis - 1)
-    occupied = np.unique(index[:, 0] * cells_per_axis[1] + index[:, 1]).size
-    return occupied / total
+    flat = np.unique(index[:, 0] * cells_per_axis[1] + index[:, 1])
+    return int(np.count_nonzero(counted[flat])) / total
 
 
 def seen_free_fraction(

@@ -57,7 +57,8 @@ class LiftConfig(BaseModel):
     bump_m: float = Field(0.04, ge=0.0)  # a top this far above the median: draped over something
     crest_band_m: float = Field(0.015, gt=0.0)  # the crest: points this close to the top
     grasp_below_top_m: tuple[float, ...] = (0.012, 0.025)  # TCP under the crest seen; retries
-    retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
+    crest_shift_m: float = Field(0.02, ge=0.0)  # the seen crest lies on the near slope
+    retry_shift_m: float = Field(0.03, ge=0.0)  # a try further beyond the crest
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
     pregrasp_m: float = Field(0.12, gt=0.0)
     lift_m: float = Field(0.45, gt=0.0)  # the middle is held at least this high
@@ -78,7 +79,10 @@ class LiftConfig(BaseModel):
     side_look_below: float = Field(0.5, ge=0.0, le=1.0)  # ... if less of its floor was seen
     reveal_looks: int = Field(2, ge=1)
     reveal_distance_m: tuple[float, float] = (1.0, 2.0)  # turning in place is enough here
-    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
+    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # skirt still seen over this share
+    skirt_inset_m: float = Field(0.02, ge=0.0)  # the skirt: inside the footprint by this ...
+    skirt_width_m: float = Field(0.12, gt=0.0)  # ... out to this far from its edge
+    skirt_height_m: float = Field(0.06, gt=0.0)  # and lower than this
 
 
 @dataclass(frozen=True)
@@ -215,17 +219,19 @@ class LiftProgram:
         )
 
     def _cover(self, session: GraspSession, footprint: Footprint) -> float:
-        """How much of the middle half of the cloth's footprint (where what it hides lies)
-        the last view sees raised above the floor: all of it under the cloth, the hidden
-        object's own share once the cloth is gone."""
-        region = Rectangle(footprint.centre_xy, footprint.rect.yaw, footprint.rect.half_extents / 2)
+        """How much of the cloth's skirt (its footprint but the middle, where what it hides
+        lies; a cloth hides things with 0.12 m to spare on every side) the last view sees
+        raised off the floor."""
+        cfg = self.config
+        outer = footprint.rect.grown(-cfg.skirt_inset_m)
+        inner = footprint.rect.grown(-cfg.skirt_width_m)
         points = points_in(
             session.view_pairs()[-1:],
-            region,
-            footprint.bottom_z + self.config.floor_band_m,
-            footprint.top_z + 0.05,
+            outer,
+            footprint.bottom_z + cfg.floor_band_m,
+            footprint.bottom_z + cfg.skirt_height_m,
         )
-        return covered_fraction(points, region)
+        return covered_fraction(points, outer, hole=inner)
 
     def _plans(
         self, session: GraspSession, footprint: Footprint, peak: NDArray[np.float64]
@@ -325,9 +331,13 @@ class LiftProgram:
         cfg = self.config
         session.open_gripper()
         closing_yaw = plan.base.yaw + math.pi / 2.0  # fingers across the robot's view
-        toward_robot = -np.array([math.cos(plan.base.yaw), math.sin(plan.base.yaw), 0.0])
-        tries = [(below, np.zeros(3)) for below in cfg.grasp_below_top_m]
-        tries.append((cfg.grasp_below_top_m[0], cfg.retry_shift_m * toward_robot))
+        # The view sees the drape's near slope: the crest it finds lies a little short of
+        # the middle vertex, which rests on top of what the cloth covers.
+        away = np.array([math.cos(plan.base.yaw), math.sin(plan.base.yaw), 0.0])
+        first, *lower = cfg.grasp_below_top_m
+        tries = [(first, cfg.crest_shift_m * away)]
+        tries.append((first, (cfg.crest_shift_m + cfg.retry_shift_m) * away))
+        tries += [(below, cfg.crest_shift_m * away) for below in lower]
         last = "no grasp tried"
         for below, shift in tries:
             point = plan.grasp_m + shift
@@ -367,7 +377,7 @@ class LiftProgram:
             session.look()
         session.measures["cover_before"] = round(cover_before, 3)
         session.measures["cover_after"] = round(cover_after, 3)
-        if cover_after > cfg.still_there_cover and cover_after > 0.6 * cover_before:
+        if cover_before > 0.2 and cover_after > cfg.still_there_cover * cover_before:
             return session.failed(
                 FailureReason.SLIPPED,
                 f"cloth {session.node_id!r} still lies where it was (seen over"

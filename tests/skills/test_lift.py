@@ -123,3 +123,25 @@ def test_lift_carries_the_cloth_off_the_toy() -> None:
         assert result.success, result.message
         assert host_states(bench.world)["sheet"].revealed
         assert bench.robot.held_body() is None
+
+
+def test_the_skirt_cover_tells_a_cloth_from_what_it_hid() -> None:
+    from curiousbot.skills.grasp_depth import covered_fraction
+    from curiousbot.skills.grasp_geometry import Rectangle
+
+    points = cloth_points(size=0.45)
+    footprint = footprint_from_points(points, min_height_m=0.012)
+    assert footprint is not None
+    outer, inner = footprint.rect.grown(-0.02), footprint.rect.grown(-0.12)
+    cloth = covered_fraction(points, outer, hole=inner)
+    toy = np.array(
+        [
+            (2.55 + a, 1.5 + b, 0.1)
+            for a in np.arange(-0.06, 0.06, 0.01)
+            for b in np.arange(-0.05, 0.05, 0.01)
+        ]
+    )
+    revealed = covered_fraction(toy, outer, hole=inner)
+    assert cloth > 0.9 and revealed == 0.0
+    whole = Rectangle(outer.centre_xy, outer.yaw, outer.half_extents)
+    assert covered_fraction(toy, whole) > 0.1  # the whole footprint would count the toy
