@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 Vector2 = NDArray[np.float64]
 
@@ -157,18 +157,31 @@ class Footprint:
         return self.rect.edges()
 
 
+def isolated(xy: NDArray[np.float64], radius_m: float, neighbours: int) -> NDArray[np.bool_]:
+    """Points with fewer than `neighbours` others within `radius_m` (stray points)."""
+    tree = cKDTree(xy)
+    counts = np.array([len(found) - 1 for found in tree.query_ball_point(xy, radius_m)])
+    return np.asarray(counts < neighbours)
+
+
 def min_area_rectangle(
-    xy: ArrayLike, quantile: float = 0.0
+    xy: ArrayLike, quantile: float = 0.0, stray_radius_m: float = 0.05, stray_neighbours: int = 3
 ) -> tuple[Vector2, float, Vector2] | None:
     """The smallest-area rectangle around floor points: (centre, yaw, half extents).
 
     Rotating calipers: the best rectangle has a side along an edge of the convex hull, so
-    every hull edge direction is tried. With `quantile` > 0 the extents along each
-    direction are taken between the `quantile` and `1 - quantile` quantiles of all the
-    points, which trims stray points. None for fewer than three points or a degenerate
-    (collinear) set. The yaw is folded into [-pi/4, pi/4) (a rectangle has four).
+    every hull edge direction is tried, each with the points' full extent. Isolated
+    points (fewer than `stray_neighbours` others within `stray_radius_m`) are left out
+    first. With `quantile` > 0 the extents along the chosen direction are then taken
+    between the `quantile` and `1 - quantile` quantiles, which trims what is left of stray
+    points (trimmed extents do not choose the direction: they favour a diagonal of an
+    evenly filled square). None for fewer than three points or a degenerate (collinear)
+    set. The yaw is folded into [-pi/4, pi/4) (a rectangle has four).
     """
     points = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(points) > 20:
+        kept = points[~isolated(points, stray_radius_m, stray_neighbours)]
+        points = kept if len(kept) >= 3 else points
     if len(points) < 3:
         return None
     try:
@@ -178,23 +191,25 @@ def min_area_rectangle(
     vertices = points[hull.vertices]
     edges = np.roll(vertices, -1, axis=0) - vertices
     angles = np.unique(np.round(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), math.pi / 2), 6))
-    best: tuple[float, float, Vector2, Vector2] | None = None
-    source = points if quantile > 0.0 else vertices
+    best: tuple[float, float] | None = None
     for angle in angles:
         c, s = math.cos(angle), math.sin(angle)
-        axes = np.array([[c, s], [-s, c]])
-        local = source @ axes.T
-        if quantile > 0.0:
-            low = np.quantile(local, quantile, axis=0)
-            high = np.quantile(local, 1.0 - quantile, axis=0)
-        else:
-            low, high = local.min(axis=0), local.max(axis=0)
-        area = float(np.prod(high - low))
+        local = vertices @ np.array([[c, s], [-s, c]]).T
+        area = float(np.prod(local.max(axis=0) - local.min(axis=0)))
         if best is None or area < best[0]:
-            centre = ((low + high) / 2.0) @ axes
-            best = (area, float(angle), centre, (high - low) / 2.0)
+            best = (area, float(angle))
     assert best is not None
-    _, angle, centre, half = best
+    angle = best[1]
+    c, s = math.cos(angle), math.sin(angle)
+    axes = np.array([[c, s], [-s, c]])
+    local = points @ axes.T
+    if quantile > 0.0:
+        low = np.quantile(local, quantile, axis=0)
+        high = np.quantile(local, 1.0 - quantile, axis=0)
+    else:
+        low, high = local.min(axis=0), local.max(axis=0)
+    centre = ((low + high) / 2.0) @ axes
+    half = (high - low) / 2.0
     if angle >= math.pi / 4:  # fold: the second axis becomes the first
         angle -= math.pi / 2
         half = half[::-1].copy()

@@ -136,7 +136,7 @@ def test_the_skirt_cover_tells_a_cloth_from_what_it_hid() -> None:
     cloth = covered_fraction(points, outer, hole=inner)
     toy = np.array(
         [
-            (2.55 + a, 1.5 + b, 0.1)
+            (2.5 + a, 1.5 + b, 0.1)
             for a in np.arange(-0.06, 0.06, 0.01)
             for b in np.arange(-0.05, 0.05, 0.01)
         ]
