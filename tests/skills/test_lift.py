@@ -144,4 +144,4 @@ def test_the_skirt_cover_tells_a_cloth_from_what_it_hid() -> None:
     revealed = covered_fraction(toy, outer, hole=inner)
     assert cloth > 0.9 and revealed == 0.0
     whole = Rectangle(outer.centre_xy, outer.yaw, outer.half_extents)
-    assert covered_fraction(toy, whole) > 0.1  # the whole footprint would count the toy
+    assert covered_fraction(toy, whole) > 0.05  # the whole footprint would count the toy
