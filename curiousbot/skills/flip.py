@@ -80,7 +80,7 @@ class FlipConfig(BaseModel):
     max_pivot_z_m: float = Field(0.78, gt=0.0)  # highest the hand turns a box (arm's reach)
     carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
-    turn_step_rad: float = Field(0.15, gt=0.0)
+    turn_step_rad: float = Field(0.35, gt=0.0)  # waypoints of the turn (each stops to settle)
     min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
     shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
     place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
@@ -211,7 +211,7 @@ def lift_for(
     config: FlipConfig,
 ) -> float:
     """The lift the config asks for a grasp at `pivot_m` and a carry of `carry_m`."""
-    angles = np.arange(0.0, config.turn_rad + 1e-9, config.turn_step_rad / 2.0)
+    angles = np.linspace(0.0, config.turn_rad, max(2, math.ceil(config.turn_rad / 0.05) + 1))
     hidden = min(footprint.top_z, footprint.bottom_z + config.hidden_height_m)
     need = lift_needed_m(
         footprint,
