@@ -14,8 +14,10 @@ sees only the graph and its frames.
     PYTHONPATH=. .venv/bin/python benchmarks/skill_grasp.py --skills flip --seeds 0-3
 
 The table has one row per run; the last lines read
-`skill=<name> success_rate=<physics> reported_rate=<skill's own> wall_s_mean=<s> ...`,
-one per skill, then `skill=all ...`.
+`skill=<name> success_rate=<physics> reported_rate=<skill's own> seen_rate=<graph>
+wall_s_mean=<s> robot_s_mean=<s> runs=<n>`, one per skill, then `skill=all ...` (the
+household collect runs, whose toy cannot come out from under its table, are reported on
+their own as `collect_household` and left out of `all`).
 """
 
 from __future__ import annotations
@@ -286,9 +288,14 @@ def main() -> None:
                     f" reported={run.success} {run.reason} {run.wall_s:.1f} s"
                 )
     console.print(table)
-    for skill in dict.fromkeys(r.skill for r in runs):
-        print(summary(skill, [r for r in runs if r.skill == skill]))
-    print(summary("all", runs))
+    # The household toy is caged under its table (docs/skills.md): reported on its own.
+    caged = [r for r in runs if r.skill == "collect" and r.scene == "household"]
+    rest = [r for r in runs if r not in caged]
+    if caged:
+        print(summary("collect_household", caged))
+    for skill in dict.fromkeys(r.skill for r in rest):
+        print(summary(skill, [r for r in rest if r.skill == skill]))
+    print(summary("all", rest))
 
 
 if __name__ == "__main__":

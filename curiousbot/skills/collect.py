@@ -5,15 +5,18 @@ short side tells how to close the fingers across it, and an object wider than th
 fingers everywhere (a book lying flat) is not tried. The blanket is the graph node whose
 label means a blanket (`Affordances.category`); without one the skill fails with
 `TARGET_LOST`. The place is a free spot on the blanket, inside its footprint, away from
-what already lies there. A node with points over the object (a table top) means there is
-no way down to it: the skill says so instead of pressing the hand on the furniture.
+what already lies there. A node over the object (a table it lies under, a box over it)
+means there is no way down to it: the skill says so instead of pressing the hand on the
+furniture.
 
 Motion (paper, Sec. III-D: "grasp it ... then move the end-effector to the designated
 position and place the object onto the blanket"): walk up, take a frame from near to
 refine the object (a frame, not a perception step: see `GraspSession.observe`), grasp top
-down around the middle of its height (retried lower, then turned a quarter), lift it a
-little, carry it with the base to the blanket, set it down there, let go, stow, back off
-and look twice: the object must be seen standing on the blanket.
+down around the middle of its height from where the body fits (retried lower, then
+turned a quarter), lift it, carry it high and close to the body (out of the camera's
+view) to the blanket, look at the blanket (the graph may know only part of it), set the
+object down on a free spot, let go, stow, back off and look twice: the object must be
+seen on the blanket. See docs/skills.md for the measurements.
 """
 
 from __future__ import annotations

@@ -1,20 +1,22 @@
 """`flip`: turn an upside-down box onto its side so that what it covered is in view.
 
 Grounding: the box node's points give its footprint (an oriented rectangle) and its top
-(`grasp_geometry`). The robot walks up, looks again from near to refine them, and picks
-one top edge and a side to stand on: it parks beside the box facing along that edge, so
-that the box, turned about the edge, swings out sideways onto free floor (the graph and
-the depth it saw say what is free) and the floor it covered stays in view.
+(`grasp_geometry`), refined from frames taken near it (frames, not perception steps: see
+`GraspSession.observe`). The robot picks one top edge and a side to stand on: it parks
+beside the box facing along that edge, so that the box, turned about the edge, swings out
+sideways onto free floor (the graph and the depth it saw say what is free and what was
+seen) and the floor it covered stays in view.
 
 Motion (paper, Sec. III-D: "approaches the open box from above in a top-down pose, then
 pushes the box down on its side"): the gripper comes down on the edge near its corner,
-tilted a quarter turn towards the box so that its fingers close on the top and on the
-wall at once (a pinch of the edge), lifts the box high enough for its diagonal to clear
-the floor while turning, turns it about the edge in small steps until it hangs on its
-side, moves it a little further out, sets it down (until the floor blocks the hand),
-lets go, pulls the hand back and backs off. A missed grasp is retried deeper, then
-shallower. A last look from where the robot first stood shows what the box covered and
-checks that the box has moved.
+tilted towards the box so that its fingers close on the top and on the wall at once (a
+pinch of the edge), lifts the box until, turning, it clears the floor and, over its old
+footprint, whatever it covered (the base carries a box too large to lift that high out
+first), turns it about the edge to just short of a quarter turn, moves it a little
+further out, sets it down (until the floor blocks the hand), lets go, pulls the hand back
+and backs off. A missed grasp is retried deeper, then shallower. A last look from a free
+spot round the old footprint shows what the box covered and checks that its top is gone.
+See docs/skills.md for the measurements behind each choice.
 """
 
 from __future__ import annotations
@@ -92,17 +94,12 @@ class FlipConfig(BaseModel):
     walk_margin_m: float = Field(0.25, ge=0.0)  # between body and box when walking round it
     side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
     unseen_cost: float = Field(4.0, ge=0.0)  # per region no view saw free, as metres walked
-    yaw_offsets_rad: tuple[float, ...] = (
-        0.0,
-        0.3,
-        -0.3,
-        0.55,
-        -0.55,
-    )  # base turned about the grasp point
+    # the base turned about the grasp point (only towards the box side: the arm's reach)
+    yaw_offsets_rad: tuple[float, ...] = (0.0, 0.3, -0.3, 0.55, -0.55)
     yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
     max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
     max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
-    back_off_m: float = Field(0.35, ge=0.0)
+    back_off_m: float = Field(0.35, ge=0.0)  # after a failure
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     extra_reveal_looks: int = Field(1, ge=0)
     reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from

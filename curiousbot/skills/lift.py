@@ -1,18 +1,19 @@
 """`lift`: take a cloth off what it covers: grasp it near its middle, lift, carry it aside.
 
-Grounding: the cloth node's points give its footprint (`grasp_geometry`) and its highest
-point near the middle, where it drapes over what it hides. The robot walks up, takes a
-frame from near to refine both (a frame, not a perception step: see
-`GraspSession.observe`), and picks the side to carry the cloth to: the cloth's footprint
-moved that far must lie on free floor (the graph and the depth say what is there; a
-cloth dropped on another object would hide it), and so must the robot's body on its way.
+Grounding: the cloth node's points give its footprint (`grasp_geometry`); a frame from
+near (a frame, not a perception step: see `GraspSession.observe`) gives the grasp point,
+the crest of the drape where the cloth lies over something, else its middle. The robot
+picks where to stand and the side to carry the cloth to: the cloth's footprint moved
+that far must lie on free floor (the graph and the depth say what is there; a cloth
+dropped on another object would hide it), and so must the robot's body at the end (one
+side view when the first saw too little of that floor).
 
 Motion (paper, Sec. III-D: "approaches the cloth and grasps its center of mass using the
-top-down pose"): top-down over the middle, fingers closing across the draped peak, lift
-until the hanging cloth clears what it covered, drive the base sideways (the arm alone
-cannot carry it far enough; lifting in place leaves the object covered), lower it, let
-go, stow, and look at where the cloth lay (twice: a small object is missed now and then).
-A missed grasp is retried lower, then beside the peak.
+top-down pose"): top-down at the crest, lift until the hanging cloth clears what it
+covered, drive the base sideways (the arm alone cannot carry it far enough; lifting in
+place leaves the object covered), let go, stow, and look at where the cloth lay (twice:
+a small object is missed now and then); its skirt gone from there is success. A missed
+grasp is retried beyond the crest, then lower. See docs/skills.md for the measurements.
 """
 
 from __future__ import annotations
