@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
-from curiousbot.robots.base import Frame, SE2Pose
+from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
 from curiousbot.skills.grasp_clearance import body_rectangle as body_footprint
@@ -100,6 +100,7 @@ class FlipConfig(BaseModel):
     max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
     max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
     back_off_m: float = Field(0.35, ge=0.0)  # after a failure
+    max_plans: int = Field(3, ge=1)  # walks tried before giving up
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     extra_reveal_looks: int = Field(1, ge=0)
     reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
@@ -459,30 +460,10 @@ class FlipProgram:
                 FailureReason.UNREACHABLE,
                 f"no free side to turn box {session.node_id!r} onto (or to stand at)",
             )
-        plan = plans[0]
-        log.info(
-            "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
-            session.node_id,
-            plan.edge.index,
-            plan.base.yaw,
-            np.round(plan.corner_m, 3),
-            plan.cost,
-        )
-        moved = session.walk(plan.route)
-        if not moved.success:
-            return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
-        # From here the box is in view, near and ahead: refine it once more, in the frame
-        # the robot acts from (the walk round it drifted the odometry).
-        session.observe()
-        footprint = self._refined(session, footprint)
-        plan = matching_plan(footprint, plan, cfg)
-        moved = session.go_to(plan.base, ignore=(session.node_id,))
-        if not moved.success:
-            session.back_off(cfg.back_off_m)
-            return session.failed(
-                base_failure(moved), f"could not park by the box: {moved.message}"
-            )
-
+        parked = self._park(session, footprint, plans)
+        if isinstance(parked, SkillResult):
+            return parked
+        footprint, plan = parked
         grasped = self._grasp(session, plan)
         if isinstance(grasped, SkillResult):
             return grasped
@@ -495,6 +476,46 @@ class FlipProgram:
         session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
         session.stow()
         return self._reveal(session, footprint, plan, obstacles, look)
+
+    def _park(
+        self, session: GraspSession, footprint: Footprint, plans: list[FlipPlan]
+    ) -> tuple[Footprint, FlipPlan] | SkillResult:
+        """Walk round the box to a plan's staging pose, refine the box from there and park;
+        a walk that fails (a wall nobody saw, a detour that does not fit) falls back on
+        the next plan, from where the robot got to."""
+        cfg = self.config
+        moved = MotionResult(False, "no plan tried")
+        for attempt, plan in enumerate(plans[: cfg.max_plans]):
+            log.info(
+                "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
+                session.node_id,
+                plan.edge.index,
+                plan.base.yaw,
+                np.round(plan.corner_m, 3),
+                plan.cost,
+            )
+            route = plan.route
+            if attempt:
+                here = session.base_pose()
+                radius = detour_radius_m(footprint, cfg)
+                route = tuple(
+                    route_around((here.x, here.y), plan.staging, footprint.centre_xy, radius)
+                )
+            moved = session.walk(route)
+            if not moved.success:
+                log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
+                continue
+            # From here the box is in view, near and ahead: refine it once more, in the
+            # frame the robot acts from (the walk round it drifted the odometry).
+            session.observe()
+            nearer = self._refined(session, footprint)
+            refined_plan = matching_plan(nearer, plan, cfg)
+            moved = session.go_to(refined_plan.base, ignore=(session.node_id,))
+            if moved.success:
+                return nearer, refined_plan
+            log.info("flip %r: parking failed (%s); next plan", session.node_id, moved.message)
+            session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
+        return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
 
     def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
         """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""

@@ -185,3 +185,28 @@ def test_flip_turns_the_box_over_and_the_toy_is_seen() -> None:
         toy = bench.world.body_pose("toy")[:2, 3]
         assert any(np.linalg.norm(n.centroid[:2] - toy) < 0.3 for n in bench.nodes("toy"))
         assert bench.robot.held_body() is None
+
+
+def test_a_walk_that_fails_falls_back_on_the_next_plan() -> None:
+    from curiousbot.robots.base import MotionResult
+    from tests.skills.harness import ScriptedNavigator
+
+    class StuckOnce(ScriptedNavigator):
+        """Stops short on the second walk (the first goes to the look pose)."""
+
+        calls = 0
+
+        def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
+            StuckOnce.calls += 1
+            if StuckOnce.calls == 2:
+                return MotionResult(False, "timeout after 12.0 s, 0.1 m from the goal", 0.1, 12)
+            return super().go_to(goal, ignore=ignore, timeout_s=timeout_s)
+
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box", points=box_points()))
+    robot = ScriptedRobot()
+    context = scripted_context(graph, robot)
+    context.navigator = StuckOnce(robot)
+    result = FlipProgram().run(context, 1)
+    assert result.success, result.message
+    assert robot.commands.count("close_gripper") == 1
