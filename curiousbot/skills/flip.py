@@ -99,6 +99,8 @@ class FlipConfig(BaseModel):
     yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
     max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
     max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
+    max_away_box_height_m: float = Field(0.3, gt=0.0)  # the base turned away: low boxes only
+    max_away_reach_m: float = Field(0.78, gt=0.0)  # ... held this near
     back_off_m: float = Field(0.35, ge=0.0)  # after a failure
     max_plans: int = Field(3, ge=1)  # walks tried before giving up
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
@@ -158,7 +160,7 @@ def flip_plan(
     yaw = math.atan2(heading[1], heading[0]) + yaw_offset
     base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
     if yaw_offset:  # a turned body swings a front corner towards the box: move it clear
-        base = _clear_of_box(footprint, base, grasp_xy, -normal, config)
+        base = _clear_of_box(footprint, base, grasp_xy, -normal, config, yaw_offset)
     out = footprint.height_m + config.shift_out_m
     landing = Rectangle.along(
         edge.midpoint + (out / 2.0) * normal,
@@ -182,6 +184,7 @@ def _clear_of_box(
     grasp_xy: NDArray[np.float64],
     inward: NDArray[np.float64],
     config: FlipConfig,
+    yaw_offset: float = 0.0,
 ) -> SE2Pose:
     """`base` stepped back and away from the box side until the body clears the box,
     keeping the grasp point within the arm's reach; `base` itself if nothing works."""
@@ -189,12 +192,14 @@ def _clear_of_box(
     heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
     left = np.array([-heading[1], heading[0]])
     away = -math.copysign(1.0, float(left @ inward))  # +1: the box is on the right
+    # turned away from the box side, the arm reaches less far forward
+    reach = config.max_reach_ahead_m if yaw_offset * away <= 0.0 else config.max_away_reach_m
     moves = [(back, aside) for back in np.arange(0.0, 0.16, 0.03) for aside in (0.0, 0.05, 0.1)]
     for back, aside in sorted(moves, key=lambda move: move[0] + move[1]):
         moved = pose_along(base, -back, away * aside)
         offset = grasp_xy - np.array([moved.x, moved.y])
         ahead, lateral = float(offset @ heading), float(offset @ left)
-        if ahead > config.max_reach_ahead_m or abs(lateral) > config.max_reach_aside_m:
+        if ahead > reach or abs(lateral) > config.max_reach_aside_m:
             continue
         if not np.any(body_rectangle(moved, config).contains(outline)):
             return moved
@@ -266,9 +271,11 @@ def plan_flip(
     for edge, side, offset in candidates:
         heading = side * edge.direction
         # The arm reaches the turn with the base turned towards the box side (0.6 rad
-        # worked), hardly away from it (0.3 rad failed for tall boxes): only towards.
+        # worked), away from it only for a low box held near (0.6 rad worked 0.75 m ahead
+        # for a 0.22 m box, failed for a 0.42 m one and 0.84 m ahead).
         box_left = float(np.array([-heading[1], heading[0]]) @ -edge.normal)
-        if offset * math.copysign(1.0, box_left) < 0.0:
+        away = offset * math.copysign(1.0, box_left) < 0.0
+        if away and footprint.height_m > config.max_away_box_height_m:
             continue
         plan = flip_plan(footprint, edge, side, config, offset)
         carried = SE2Pose(
