@@ -21,7 +21,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,7 @@ from curiousbot.skills.grasp_session import (
     base_failure,
     facing_pose,
     pose_along,
+    route_around,
 )
 
 log = logging.getLogger(__name__)
@@ -58,7 +59,7 @@ class LiftConfig(BaseModel):
     bump_m: float = Field(0.04, ge=0.0)  # a top this far above the median: draped over something
     crest_band_m: float = Field(0.015, gt=0.0)  # the crest: points this close to the top
     grasp_below_top_m: tuple[float, ...] = (0.012, 0.025)  # TCP under the crest seen; retries
-    crest_shift_m: float = Field(0.02, ge=0.0)  # the seen crest lies on the near slope
+    crest_shift_m: float = Field(0.025, ge=0.0)  # the seen crest lies short, on the near slope
     retry_shift_m: float = Field(0.03, ge=0.0)  # a try further beyond the crest
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
     pregrasp_m: float = Field(0.12, gt=0.0)
@@ -75,6 +76,8 @@ class LiftConfig(BaseModel):
     drop_margin_m: float = Field(0.1, ge=0.0)  # free floor around where the cloth lands
     blocked_points: int = Field(3, ge=1)
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
+    relook_rad: float = Field(0.3, ge=0.0)  # approached from further round: look again
+    walk_margin_m: float = Field(0.25, ge=0.0)  # between body and cloth when walking round
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
     side_look_rad: float = Field(0.7, ge=0.0)  # an extra view this far towards the carry side
     side_look_below: float = Field(0.5, ge=0.0, le=1.0)  # ... if less of its floor was seen
@@ -304,6 +307,7 @@ class LiftProgram:
             plan.hold_z_m,
             plan.cost,
         )
+        plan = self._approach(session, footprint, plan, look)
         moved = session.go_to(plan.base, ignore=(session.node_id,))
         if not moved.success:
             return session.failed(
@@ -326,6 +330,33 @@ class LiftProgram:
         if not carried.success:
             log.info("lift %r: carry stopped: %s", session.node_id, carried.message)
         return self._reveal(session, footprint, cover_before)
+
+    def _approach(
+        self, session: GraspSession, footprint: Footprint, plan: LiftPlan, look: SE2Pose
+    ) -> LiftPlan:
+        """From another side than the first look: walk round the cloth (over it the legs
+        would hit what it hides) to look again from that side, and take the crest from
+        there (the walk drifted the odometry; the crest seen lies on the near slope)."""
+        cfg = self.config
+        bearing = math.atan2(plan.base.y - plan.grasp_m[1], plan.base.x - plan.grasp_m[0])
+        first = math.atan2(look.y - plan.grasp_m[1], look.x - plan.grasp_m[0])
+        if abs(math.remainder(bearing - first, math.tau)) < cfg.relook_rad:
+            return plan
+        away = plan.grasp_m[:2] + np.array([math.cos(bearing), math.sin(bearing)])
+        again = facing_pose(plan.grasp_m[:2], away, cfg.look_distance_m)
+        here = session.base_pose()
+        radius = footprint.rect.radius_m + cfg.body_half_width_m + cfg.walk_margin_m
+        moved = session.walk(route_around((here.x, here.y), again, plan.grasp_m[:2], radius))
+        if not moved.success:
+            return plan
+        session.observe()
+        near = self._near_points(session, footprint)
+        if len(near) < 10:
+            return plan
+        peak = cloth_peak(near, footprint, cfg)
+        base_xy = peak[:2] + cfg.grasp_distance_m * np.array([math.cos(bearing), math.sin(bearing)])
+        base = SE2Pose(float(base_xy[0]), float(base_xy[1]), plan.base.yaw)
+        return replace(plan, grasp_m=peak, base=base)
 
     def _grasp(self, session: GraspSession, plan: LiftPlan) -> NDArray[np.float64] | SkillResult:
         """Close on the peak; retry lower, then beside it. The grasp pose or a failure."""
