@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
+from scipy.spatial import ConvexHull, QhullError
 
 from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
@@ -113,6 +114,16 @@ def object_grasp(footprint: Footprint, config: CollectConfig) -> ObjectGrasp | N
     return ObjectGrasp(
         centre, math.atan2(float(axis[1]), float(axis[0])), width, footprint.bottom_z, height
     )
+
+
+def in_hull(xy: NDArray[np.float64], point: NDArray[np.float64]) -> bool:
+    """Whether `point` lies inside the convex hull of the floor points `xy` (all of them:
+    a table seen at a grazing angle has few points on its top, most on its legs)."""
+    try:
+        hull = ConvexHull(np.asarray(xy, dtype=np.float64))
+    except (QhullError, ValueError):
+        return False
+    return bool(np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] <= 1e-9))
 
 
 def find_blanket(context: SkillContext, affordances: Affordances) -> ObjectNode | None:
@@ -287,12 +298,11 @@ class CollectProgram:
             above = points[points[:, 2] > footprint.top_z + cfg.overhead_margin_m]
             if int(np.count_nonzero(region.contains(above[:, :2]))) >= cfg.overhead_points:
                 return f"{node.label} {node.id!r}"
-            other = footprint_from_points(points)
+            top = float(np.quantile(points[:, 2], 0.97))
             if (
-                other is not None
-                and other.top_z > footprint.top_z + cfg.overhead_clearance_m
-                and footprint.bottom_z < other.top_z - cfg.overhead_clearance_m
-                and bool(other.rect.contains(footprint.centre_xy))
+                top > footprint.top_z + cfg.overhead_clearance_m
+                and footprint.bottom_z < top - cfg.overhead_clearance_m
+                and in_hull(points[:, :2], footprint.centre_xy)
             ):
                 return f"{node.label} {node.id!r}"
         return None

@@ -159,9 +159,10 @@ class Footprint:
 
 def isolated(xy: NDArray[np.float64], radius_m: float, neighbours: int) -> NDArray[np.bool_]:
     """Points with fewer than `neighbours` others within `radius_m` (stray points)."""
-    tree = cKDTree(xy)
-    counts = np.array([len(found) - 1 for found in tree.query_ball_point(xy, radius_m)])
-    return np.asarray(counts < neighbours)
+    if len(xy) <= neighbours:
+        return np.ones(len(xy), dtype=bool)
+    distances, _ = cKDTree(xy).query(xy, k=neighbours + 1, distance_upper_bound=radius_m)
+    return np.asarray(~np.isfinite(distances[:, -1]))  # the k-th other is out of reach
 
 
 def min_area_rectangle(

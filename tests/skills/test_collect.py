@@ -177,3 +177,11 @@ def test_collect_puts_the_toy_on_the_blanket() -> None:
         assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
         assert pose[2, 3] < 0.05  # resting on it, not held
         assert bench.robot.held_body() is None
+
+
+def test_in_hull() -> None:
+    from curiousbot.skills.collect import in_hull
+
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]], dtype=float)
+    assert in_hull(square, np.array([0.5, 0.2])) and not in_hull(square, np.array([1.2, 0.5]))
+    assert not in_hull(np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([0.5, 0.5]))
