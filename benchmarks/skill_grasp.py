@@ -14,14 +14,17 @@ sees only the graph and its frames.
     PYTHONPATH=. .venv/bin/python benchmarks/skill_grasp.py --skills flip --seeds 0-3
 
 The table has one row per run; the last lines read
-`skill=<name> success_rate=<physics> reported_rate=<skill's own> wall_s_mean=<s> ...`,
-one per skill, then `skill=all ...`.
+`skill=<name> success_rate=<physics> reported_rate=<skill's own> seen_rate=<graph>
+wall_s_mean=<s> robot_s_mean=<s> runs=<n>`, one per skill, then `skill=all ...` (the
+household collect runs, whose toy cannot come out from under its table, are reported on
+their own as `collect_household` and left out of `all`).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import math
 import statistics
 import sys
 import time
@@ -39,9 +42,12 @@ from curiousbot.sim.gl import configure_gl  # noqa: E402
 
 configure_gl()
 
+from curiousbot.agent import SurveyConfig  # noqa: E402
 from curiousbot.sim.reveal_state import host_states  # noqa: E402
 from curiousbot.skills.base import SkillProgram  # noqa: E402
+from curiousbot.skills.collect import CollectProgram  # noqa: E402
 from curiousbot.skills.flip import FlipProgram  # noqa: E402
+from curiousbot.skills.lift import LiftProgram  # noqa: E402
 from tests.skills.harness import skill_bench  # noqa: E402
 
 SCENES_DIR = ROOT / "tests" / "skills" / "scenes"
@@ -52,12 +58,18 @@ SUITES: dict[str, list[str]] = {
         str(SCENES_DIR / "grasp_box_sizes.yaml"),
         str(SCENES_DIR / "grasp_boxes_tight.yaml"),
     ],
+    "lift": ["lift_cloth", str(SCENES_DIR / "grasp_cloths.yaml")],
+    "collect": [
+        str(SCENES_DIR / "grasp_collect.yaml"),
+        str(SCENES_DIR / "grasp_collect_corner.yaml"),
+        "household",
+    ],
 }
 LABELS = {"flip": "box", "lift": "cloth"}
 
 
 def programs() -> dict[str, SkillProgram]:
-    return {"flip": FlipProgram()}
+    return {"flip": FlipProgram(), "lift": LiftProgram(), "collect": CollectProgram()}
 
 
 @dataclass
@@ -102,10 +114,82 @@ def _in_graph(bench: object, obj: object) -> bool:
     )
 
 
+COLLECT_ORDER = ("toy", "cup", "ball", "shoe", "bottle")
+
+
+def _collect_target(bench: object, seed: int) -> tuple[str, object | None]:
+    """(object name, node id) for collect: in the variant scene one kind per seed, else
+    the hidden toy (household) or the first small thing lying about."""
+    scene = bench.world.scene  # type: ignore[attr-defined]
+    small = [o for o in scene.objects if o.category in (*COLLECT_ORDER, "book")]
+    names = {o.name for o in small}
+    wanted = COLLECT_ORDER[seed % len(COLLECT_ORDER)]
+    visible = [o for o in small if not o.hidden]
+    if scene.task == "household" and any(o.hidden for o in small):
+        obj = next(o for o in small if o.hidden)  # the goal: the toy under the table
+    elif wanted in names and not scene.object(wanted).hidden:
+        obj = scene.object(wanted)
+    elif visible:
+        obj = visible[0]
+    else:
+        return "-", None
+    where = bench.world.body_pose(obj.name)[:2, 3]  # type: ignore[attr-defined]
+    nodes = [
+        n
+        for n in bench.graph.non_root_nodes()  # type: ignore[attr-defined]
+        if n.label == obj.category
+        and n.centroid is not None
+        and float(np.linalg.norm(n.centroid[:2] - where)) < 0.3
+    ]
+    if not nodes:
+        return obj.name, None
+    return obj.name, min(nodes, key=lambda n: float(np.linalg.norm(n.centroid[:2] - where))).id
+
+
+def _look_under_tables(bench: object) -> None:
+    """Household: sit in front of the table that hides something and look, as the `sit`
+    skill would (ground truth picks the spot; this only prepares the collect run)."""
+    world = bench.world  # type: ignore[attr-defined]
+    for obj in world.scene.objects:
+        if not obj.hidden or world.scene.object(str(obj.host)).category != "table":
+            continue
+        bench.walk_to_face((obj.pose.x, obj.pose.y), distance_m=2.0)  # type: ignore[attr-defined]
+        bench.robot.sit()  # type: ignore[attr-defined]
+        for _ in range(3):
+            bench.explorer.perceive()  # type: ignore[attr-defined]
+        bench.robot.stand()  # type: ignore[attr-defined]
+
+
+def on_blanket(world: object, name: str) -> tuple[bool, float]:
+    """Whether the object rests inside a blanket's footprint, and by how much (m; the
+    distance of its center inside the nearer edge, negative outside)."""
+    scene = world.scene  # type: ignore[attr-defined]
+    pose = world.body_pose(name)  # type: ignore[attr-defined]
+    best = -np.inf
+    for blanket in (o for o in scene.objects if o.category == "blanket"):
+        c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
+        dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
+        local = np.array([c * dx + s * dy, -s * dx + c * dy])
+        half = np.array([blanket.size_m[1], blanket.size_m[0]]) / 2.0
+        best = max(best, float(np.min(half - np.abs(local))))
+    body = world.model.body(name).id  # type: ignore[attr-defined]
+    center_z = float(world.data.xipos[body][2])  # type: ignore[attr-defined]
+    resting = center_z < scene.object(name).size_m[2]  # lying there, not held up
+    return bool(best > 0.0 and resting), best
+
+
 def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
     name = Path(scene).stem
-    with skill_bench(scene, seed=seed) as bench:
-        host, node_id = _host_target(bench, skill)
+    # Collect comes last in a trial: by then the robot has looked all round (the blanket
+    # may be behind it at the start).
+    survey = SurveyConfig(headings=9, step_rad=0.7) if skill == "collect" else None
+    with skill_bench(scene, seed=seed, survey=survey) as bench:
+        if skill == "collect":
+            if name == "household":
+                _look_under_tables(bench)
+            host, node_id = _collect_target(bench, seed)
+        else:
+            host, node_id = _host_target(bench, skill)
         if node_id is None:
             return Run(skill, name, seed, host, False, False, "not_seen", 0.0, 0.0, 0, "")
         bench.explorer.constructor.notify_action(skill, node_id)
@@ -113,16 +197,22 @@ def run_one(skill: str, scene: str, seed: int, program: SkillProgram) -> Run:
         result = program.run(bench.context, node_id)
         wall = time.perf_counter() - t0
         bench.world.settle(0.5)
-        state = host_states(bench.world)[host]
-        note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
-        seen = all(_in_graph(bench, o) for o in bench.world.scene.objects if o.host == host)
+        if skill == "collect":
+            physics, inside = on_blanket(bench.world, host)
+            note = f"{inside:+.2f} m in"
+            seen = _in_graph(bench, bench.world.scene.object(host))
+        else:
+            state = host_states(bench.world)[host]
+            physics = state.revealed
+            note = f"{state.measure:.2f}/{state.threshold:.2f} {state.unit}"
+            seen = all(_in_graph(bench, o) for o in bench.world.scene.objects if o.host == host)
         return Run(
             skill,
             name,
             seed,
             host,
             result.success,
-            state.revealed,
+            physics,
             "" if result.reason is None else result.reason.value,
             result.duration_s,
             wall,
@@ -198,9 +288,14 @@ def main() -> None:
                     f" reported={run.success} {run.reason} {run.wall_s:.1f} s"
                 )
     console.print(table)
-    for skill in dict.fromkeys(r.skill for r in runs):
-        print(summary(skill, [r for r in runs if r.skill == skill]))
-    print(summary("all", runs))
+    # The household toy is caged under its table (docs/skills.md): reported on its own.
+    caged = [r for r in runs if r.skill == "collect" and r.scene == "household"]
+    rest = [r for r in runs if r not in caged]
+    if caged:
+        print(summary("collect_household", caged))
+    for skill in dict.fromkeys(r.skill for r in rest):
+        print(summary(skill, [r for r in rest if r.skill == skill]))
+    print(summary("all", rest))
 
 
 if __name__ == "__main__":

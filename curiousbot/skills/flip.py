@@ -1,20 +1,22 @@
 """`flip`: turn an upside-down box onto its side so that what it covered is in view.
 
 Grounding: the box node's points give its footprint (an oriented rectangle) and its top
-(`grasp_geometry`). The robot walks up, looks again from near to refine them, and picks
-one top edge and a side to stand on: it parks beside the box facing along that edge, so
-that the box, turned about the edge, swings out sideways onto free floor (the graph and
-the depth it saw say what is free) and the floor it covered stays in view.
+(`grasp_geometry`), refined from frames taken near it (frames, not perception steps: see
+`GraspSession.observe`). The robot picks one top edge and a side to stand on: it parks
+beside the box facing along that edge, so that the box, turned about the edge, swings out
+sideways onto free floor (the graph and the depth it saw say what is free and what was
+seen) and the floor it covered stays in view.
 
 Motion (paper, Sec. III-D: "approaches the open box from above in a top-down pose, then
 pushes the box down on its side"): the gripper comes down on the edge near its corner,
-tilted a quarter turn towards the box so that its fingers close on the top and on the
-wall at once (a pinch of the edge), lifts the box high enough for its diagonal to clear
-the floor while turning, turns it about the edge in small steps until it hangs on its
-side, moves it a little further out, sets it down (until the floor blocks the hand),
-lets go, pulls the hand back and backs off. A missed grasp is retried deeper, then
-shallower. A last look from where the robot first stood shows what the box covered and
-checks that the box has moved.
+tilted towards the box so that its fingers close on the top and on the wall at once (a
+pinch of the edge), lifts the box until, turning, it clears the floor and, over its old
+footprint, whatever it covered (the base carries a box too large to lift that high out
+first), turns it about the edge to just short of a quarter turn, moves it a little
+further out, sets it down (until the floor blocks the hand), lets go, pulls the hand back
+and backs off. A missed grasp is retried deeper, then shallower. A last look from a free
+spot round the old footprint shows what the box covered and checks that its top is gone.
+See docs/skills.md for the measurements behind each choice.
 """
 
 from __future__ import annotations
@@ -31,9 +33,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
-from curiousbot.robots.base import Frame, SE2Pose
+from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import body_rectangle as body_footprint
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import (
@@ -79,7 +82,7 @@ class FlipConfig(BaseModel):
     max_pivot_z_m: float = Field(0.78, gt=0.0)  # highest the hand turns a box (arm's reach)
     carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
-    turn_step_rad: float = Field(0.15, gt=0.0)
+    turn_step_rad: float = Field(0.35, gt=0.0)  # waypoints of the turn (each stops to settle)
     min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
     shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
     place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
@@ -91,17 +94,15 @@ class FlipConfig(BaseModel):
     walk_margin_m: float = Field(0.25, ge=0.0)  # between body and box when walking round it
     side_look_rad: float = Field(0.7, ge=0.0)  # extra views this far left and right
     unseen_cost: float = Field(4.0, ge=0.0)  # per region no view saw free, as metres walked
-    yaw_offsets_rad: tuple[float, ...] = (
-        0.0,
-        0.3,
-        -0.3,
-        0.55,
-        -0.55,
-    )  # base turned about the grasp point
+    # the base turned about the grasp point (only towards the box side: the arm's reach)
+    yaw_offsets_rad: tuple[float, ...] = (0.0, 0.3, -0.3, 0.55, -0.55)
     yaw_offset_cost: float = Field(1.0, ge=0.0)  # per radian, as metres walked
     max_reach_ahead_m: float = Field(0.84, gt=0.0)  # grasp point from the base, forward
     max_reach_aside_m: float = Field(0.3, gt=0.0)  # ... and sideways
-    back_off_m: float = Field(0.35, ge=0.0)
+    max_away_box_height_m: float = Field(0.3, gt=0.0)  # the base turned away: low boxes only
+    max_away_reach_m: float = Field(0.78, gt=0.0)  # ... held this near
+    back_off_m: float = Field(0.35, ge=0.0)  # after a failure
+    max_plans: int = Field(3, ge=1)  # walks tried before giving up
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     extra_reveal_looks: int = Field(1, ge=0)
     reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
@@ -159,7 +160,7 @@ def flip_plan(
     yaw = math.atan2(heading[1], heading[0]) + yaw_offset
     base = SE2Pose(float(base_xy[0]), float(base_xy[1]), yaw)
     if yaw_offset:  # a turned body swings a front corner towards the box: move it clear
-        base = _clear_of_box(footprint, base, grasp_xy, -normal, config)
+        base = _clear_of_box(footprint, base, grasp_xy, -normal, config, yaw_offset)
     out = footprint.height_m + config.shift_out_m
     landing = Rectangle.along(
         edge.midpoint + (out / 2.0) * normal,
@@ -183,6 +184,7 @@ def _clear_of_box(
     grasp_xy: NDArray[np.float64],
     inward: NDArray[np.float64],
     config: FlipConfig,
+    yaw_offset: float = 0.0,
 ) -> SE2Pose:
     """`base` stepped back and away from the box side until the body clears the box,
     keeping the grasp point within the arm's reach; `base` itself if nothing works."""
@@ -190,12 +192,14 @@ def _clear_of_box(
     heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
     left = np.array([-heading[1], heading[0]])
     away = -math.copysign(1.0, float(left @ inward))  # +1: the box is on the right
+    # turned away from the box side, the arm reaches less far forward
+    reach = config.max_reach_ahead_m if yaw_offset * away <= 0.0 else config.max_away_reach_m
     moves = [(back, aside) for back in np.arange(0.0, 0.16, 0.03) for aside in (0.0, 0.05, 0.1)]
     for back, aside in sorted(moves, key=lambda move: move[0] + move[1]):
         moved = pose_along(base, -back, away * aside)
         offset = grasp_xy - np.array([moved.x, moved.y])
         ahead, lateral = float(offset @ heading), float(offset @ left)
-        if ahead > config.max_reach_ahead_m or abs(lateral) > config.max_reach_aside_m:
+        if ahead > reach or abs(lateral) > config.max_reach_aside_m:
             continue
         if not np.any(body_rectangle(moved, config).contains(outline)):
             return moved
@@ -210,7 +214,7 @@ def lift_for(
     config: FlipConfig,
 ) -> float:
     """The lift the config asks for a grasp at `pivot_m` and a carry of `carry_m`."""
-    angles = np.arange(0.0, config.turn_rad + 1e-9, config.turn_step_rad / 2.0)
+    angles = np.linspace(0.0, config.turn_rad, max(2, math.ceil(config.turn_rad / 0.05) + 1))
     hidden = min(footprint.top_z, footprint.bottom_z + config.hidden_height_m)
     need = lift_needed_m(
         footprint,
@@ -224,15 +228,14 @@ def lift_for(
     return max(config.min_lift_m, need)
 
 
-def body_rectangle(base: SE2Pose, config: FlipConfig) -> Rectangle:
-    """The floor the robot's body covers at `base`, with the margin."""
-    heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
-    half_length = (config.body_front_m + config.body_rear_m) / 2.0
-    return Rectangle.along(
-        np.array([base.x, base.y]) + (config.body_front_m - half_length) * heading,
-        heading,
-        half_length + config.body_margin_m,
-        config.body_half_width_m + config.body_margin_m,
+def body_rectangle(pose: SE2Pose, config: FlipConfig) -> Rectangle:
+    """The floor the robot's body covers at `pose`, with the margin."""
+    return body_footprint(
+        pose,
+        config.body_front_m,
+        config.body_rear_m,
+        config.body_half_width_m,
+        config.body_margin_m,
     )
 
 
@@ -268,9 +271,11 @@ def plan_flip(
     for edge, side, offset in candidates:
         heading = side * edge.direction
         # The arm reaches the turn with the base turned towards the box side (0.6 rad
-        # worked), hardly away from it (0.3 rad failed for tall boxes): only towards.
+        # worked), away from it only for a low box held near (0.6 rad worked 0.75 m ahead
+        # for a 0.22 m box, failed for a 0.42 m one and 0.84 m ahead).
         box_left = float(np.array([-heading[1], heading[0]]) @ -edge.normal)
-        if offset * math.copysign(1.0, box_left) < 0.0:
+        away = offset * math.copysign(1.0, box_left) < 0.0
+        if away and footprint.height_m > config.max_away_box_height_m:
             continue
         plan = flip_plan(footprint, edge, side, config, offset)
         carried = SE2Pose(
@@ -462,30 +467,10 @@ class FlipProgram:
                 FailureReason.UNREACHABLE,
                 f"no free side to turn box {session.node_id!r} onto (or to stand at)",
             )
-        plan = plans[0]
-        log.info(
-            "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
-            session.node_id,
-            plan.edge.index,
-            plan.base.yaw,
-            np.round(plan.corner_m, 3),
-            plan.cost,
-        )
-        moved = session.walk(plan.route)
-        if not moved.success:
-            return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
-        # From here the box is in view, near and ahead: refine it once more, in the frame
-        # the robot acts from (the walk round it drifted the odometry).
-        session.observe()
-        footprint = self._refined(session, footprint)
-        plan = matching_plan(footprint, plan, cfg)
-        moved = session.go_to(plan.base, ignore=(session.node_id,))
-        if not moved.success:
-            session.back_off(cfg.back_off_m)
-            return session.failed(
-                base_failure(moved), f"could not park by the box: {moved.message}"
-            )
-
+        parked = self._park(session, footprint, plans)
+        if isinstance(parked, SkillResult):
+            return parked
+        footprint, plan = parked
         grasped = self._grasp(session, plan)
         if isinstance(grasped, SkillResult):
             return grasped
@@ -499,6 +484,46 @@ class FlipProgram:
         session.stow()
         return self._reveal(session, footprint, plan, obstacles, look)
 
+    def _park(
+        self, session: GraspSession, footprint: Footprint, plans: list[FlipPlan]
+    ) -> tuple[Footprint, FlipPlan] | SkillResult:
+        """Walk round the box to a plan's staging pose, refine the box from there and park;
+        a walk that fails (a wall nobody saw, a detour that does not fit) falls back on
+        the next plan, from where the robot got to."""
+        cfg = self.config
+        moved = MotionResult(False, "no plan tried")
+        for attempt, plan in enumerate(plans[: cfg.max_plans]):
+            log.info(
+                "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
+                session.node_id,
+                plan.edge.index,
+                plan.base.yaw,
+                np.round(plan.corner_m, 3),
+                plan.cost,
+            )
+            route = plan.route
+            if attempt:
+                here = session.base_pose()
+                radius = detour_radius_m(footprint, cfg)
+                route = tuple(
+                    route_around((here.x, here.y), plan.staging, footprint.center_xy, radius)
+                )
+            moved = session.walk(route)
+            if not moved.success:
+                log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
+                continue
+            # From here the box is in view, near and ahead: refine it once more, in the
+            # frame the robot acts from (the walk round it drifted the odometry).
+            session.observe()
+            nearer = self._refined(session, footprint)
+            refined_plan = matching_plan(nearer, plan, cfg)
+            moved = session.go_to(refined_plan.base, ignore=(session.node_id,))
+            if moved.success:
+                return nearer, refined_plan
+            log.info("flip %r: parking failed (%s); next plan", session.node_id, moved.message)
+            session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
+        return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
+
     def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
         """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""
         cfg = self.config
@@ -507,7 +532,7 @@ class FlipProgram:
         for depth in cfg.grasp_depths_m:
             grasp = plan.grasp_pose(depth, cfg.grasp_tilt_rad)
             pre = along_approach(grasp, -cfg.pregrasp_m)
-            reached = session.move_arm(pre)
+            reached = session.reach(pre)
             if not reached.success:
                 if arm_failure(reached) is FailureReason.UNREACHABLE:
                     session.make_safe(back_off_m=cfg.back_off_m)
@@ -623,7 +648,7 @@ class FlipProgram:
             facing_pose(center, np.array([here.x, here.y]), cfg.reveal_look_distance_m),
             first_look,
         ]
-        for angle in (0.6, -0.6, 1.2, -1.2):
+        for angle in (0.6, -0.6, 1.2, -1.2, 1.8, -1.8, math.pi):
             bearing = math.atan2(here.y - center[1], here.x - center[0]) + angle
             away = center + np.array([math.cos(bearing), math.sin(bearing)])
             candidates.append(facing_pose(center, away, cfg.reveal_look_distance_m))
@@ -639,7 +664,7 @@ class FlipProgram:
                 [math.cos(pose.yaw), math.sin(pose.yaw)]
             )
             sight = camera + np.linspace(0.0, 1.0, 20)[:, None] * (center - camera)
-            if not np.any(plan.landing.grown(-cfg.landing_margin_m).contains(sight)):
+            if not np.any(plan.landing.grown(cfg.landing_margin_m).contains(sight)):
                 return pose
         return first_look
 

@@ -1,18 +1,19 @@
 """`lift`: take a cloth off what it covers: grasp it near its middle, lift, carry it aside.
 
-Grounding: the cloth node's points give its footprint (`grasp_geometry`) and its highest
-point near the middle, where it drapes over what it hides. The robot walks up, takes a
-frame from near to refine both (a frame, not a perception step: see
-`GraspSession.observe`), and picks the side to carry the cloth to: the cloth's footprint
-moved that far must lie on free floor (the graph and the depth say what is there; a
-cloth dropped on another object would hide it), and so must the robot's body on its way.
+Grounding: the cloth node's points give its footprint (`grasp_geometry`); a frame from
+near (a frame, not a perception step: see `GraspSession.observe`) gives the grasp point,
+the crest of the drape where the cloth lies over something, else its middle. The robot
+picks where to stand and the side to carry the cloth to: the cloth's footprint moved
+that far must lie on free floor (the graph and the depth say what is there; a cloth
+dropped on another object would hide it), and so must the robot's body at the end (one
+side view when the first saw too little of that floor).
 
 Motion (paper, Sec. III-D: "approaches the cloth and grasps its center of mass using the
-top-down pose"): top-down over the middle, fingers closing across the draped peak, lift
-until the hanging cloth clears what it covered, drive the base sideways (the arm alone
-cannot carry it far enough; lifting in place leaves the object covered), lower it, let
-go, stow, and look at where the cloth lay (twice: a small object is missed now and then).
-A missed grasp is retried lower, then beside the peak.
+top-down pose"): top-down at the crest, lift until the hanging cloth clears what it
+covered, drive the base sideways (the arm alone cannot carry it far enough; lifting in
+place leaves the object covered), let go, stow, and look at where the cloth lay (twice:
+a small object is missed now and then); its skirt gone from there is success. A missed
+grasp is retried beyond the crest, then lower. See docs/skills.md for the measurements.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +31,7 @@ from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import raised, top_down_grasp
@@ -40,6 +41,7 @@ from curiousbot.skills.grasp_session import (
     base_failure,
     facing_pose,
     pose_along,
+    route_around,
 )
 
 log = logging.getLogger(__name__)
@@ -53,17 +55,20 @@ class LiftConfig(BaseModel):
     look_distance_m: float = Field(1.3, gt=0.0)  # base to cloth center for the close look
     grasp_distance_m: float = Field(0.8, gt=0.0)  # base to the grasp point (arm's reach)
     floor_band_m: float = Field(0.012, ge=0.0)  # cloth points lie above this
-    peak_radius_m: float = Field(0.07, gt=0.0)  # the peak is read this close to the middle
-    grasp_below_top_m: tuple[float, ...] = (0.01, 0.035)  # TCP under the peak; retries
-    retry_shift_m: float = Field(0.03, ge=0.0)  # a last try beside the peak, towards the robot
+    peak_radius_m: float = Field(0.07, gt=0.0)  # a flat cloth's height is read this close
+    bump_m: float = Field(0.04, ge=0.0)  # a top this far above the median: draped over something
+    crest_band_m: float = Field(0.015, gt=0.0)  # the crest: points this close to the top
+    grasp_below_top_m: tuple[float, ...] = (0.012, 0.025)  # TCP under the crest seen; retries
+    crest_shift_m: float = Field(0.025, ge=0.0)  # the seen crest lies short, on the near slope
+    retry_shift_m: float = Field(0.03, ge=0.0)  # a try further beyond the crest
     min_tcp_z_m: float = Field(0.012, ge=0.0)  # fingertips stay off the floor
     pregrasp_m: float = Field(0.12, gt=0.0)
-    lift_m: float = Field(0.45, gt=0.0)  # at least; more for a large cloth
-    max_tcp_z_m: float = Field(0.8, gt=0.0)  # the arm's reach, top-down
+    lift_m: float = Field(0.45, gt=0.0)  # the middle is held at least this high
+    hang_clearance_m: float = Field(0.1, ge=0.0)  # the hanging cloth above what it covered
+    max_tcp_z_m: float = Field(0.85, gt=0.0)  # the arm's reach, top-down
     hidden_height_m: float = Field(0.15, ge=0.0)  # a cloth covers objects this tall at most
-    carry_m: float = Field(0.8, gt=0.0)  # sideways, at least
-    carry_margin_m: float = Field(0.25, ge=0.0)  # beyond the cloth's and the object's reach
-    lower_to_m: float = Field(0.15, ge=0.0)  # TCP height where the cloth is let go
+    carry_m: float = Field(0.75, gt=0.0)  # sideways, at least
+    carry_margin_m: float = Field(0.4, ge=0.0)  # beyond the cloth's reach: object and margin
     body_front_m: float = Field(0.55, gt=0.0)
     body_rear_m: float = Field(0.55, gt=0.0)
     body_half_width_m: float = Field(0.25, gt=0.0)
@@ -71,9 +76,17 @@ class LiftConfig(BaseModel):
     drop_margin_m: float = Field(0.1, ge=0.0)  # free floor around where the cloth lands
     blocked_points: int = Field(3, ge=1)
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
+    relook_rad: float = Field(0.3, ge=0.0)  # approached from further round: look again
+    walk_margin_m: float = Field(0.25, ge=0.0)  # between body and cloth when walking round
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
+    side_look_rad: float = Field(0.7, ge=0.0)  # an extra view this far towards the carry side
+    side_look_below: float = Field(0.5, ge=0.0, le=1.0)  # ... if less of its floor was seen
     reveal_looks: int = Field(2, ge=1)
-    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # cloth still seen over this share
+    reveal_distance_m: tuple[float, float] = (1.0, 2.0)  # turning in place is enough here
+    still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # skirt still seen over this share
+    skirt_inset_m: float = Field(0.02, ge=0.0)  # the skirt: inside the footprint by this ...
+    skirt_width_m: float = Field(0.12, gt=0.0)  # ... out to this far from its edge
+    skirt_height_m: float = Field(0.06, gt=0.0)  # and lower than this
 
 
 @dataclass(frozen=True)
@@ -84,18 +97,21 @@ class LiftPlan:
     grasp_m: NDArray[np.float64]  # x, y, z of the peak
     side: float  # +1: carry to the robot's left, -1: to its right
     carry_m: float
-    lift_m: float
+    hold_z_m: float  # the middle is lifted to this height
     drop: Rectangle  # where the cloth lands
     cost: float
 
 
 def lift_heights(footprint: Footprint, config: LiftConfig) -> tuple[float, float]:
-    """(lift, sideways carry) for a cloth of this footprint: it hangs from its middle by
-    about half its diagonal, and what lies on the floor trails behind when carried."""
+    """(height to hold the middle at, sideways carry) for a cloth of this footprint: it
+    hangs from its middle by about half its diagonal, and must hang clear of what it
+    covered (or it drags it along), as high as the arm reaches; what still lies on the
+    floor trails behind when carried."""
     reach = footprint.rect.radius_m
-    lift = max(config.lift_m, reach + config.hidden_height_m - footprint.top_z + 0.05)
-    carry = max(config.carry_m, 2.0 * reach + config.carry_margin_m)
-    return lift, carry
+    hold = footprint.bottom_z + config.hidden_height_m + reach + config.hang_clearance_m
+    hold = min(max(hold, footprint.bottom_z + config.lift_m), config.max_tcp_z_m)
+    carry = max(config.carry_m, reach + config.carry_margin_m)
+    return hold, carry
 
 
 def plan_lift(
@@ -109,8 +125,7 @@ def plan_lift(
     """Every approach (round the cloth) and carry side, best first; plans whose body
     poses are taken are left out, a taken landing place costs more than any walk."""
     config = config or LiftConfig()
-    lift, carry = lift_heights(footprint, config)
-    lift = min(lift, config.max_tcp_z_m - float(peak_m[2]))
+    hold, carry = lift_heights(footprint, config)
     here = robot_xy - peak_m[:2]
     bearing0 = math.atan2(here[1], here[0])
     plans = []
@@ -139,32 +154,39 @@ def plan_lift(
             cost = float(np.linalg.norm(base_xy - robot_xy)) + 0.5 * abs(offset)
             if obstacles.count_in(drop) >= config.blocked_points:
                 cost += 10.0
-            if views:
-                for region in (sweep, drop):
+            if views:  # where the cloth lands and the body ends up should have been seen free
+                for region in (drop, bodies[1]):
                     cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
-            plans.append(LiftPlan(base, peak_m.copy(), side, carry, lift, drop, cost))
+            plans.append(LiftPlan(base, peak_m.copy(), side, carry, hold, drop, cost))
     plans.sort(key=lambda plan: plan.cost)
     return plans
 
 
 def _body(pose: SE2Pose, config: LiftConfig) -> Rectangle:
-    heading = np.array([math.cos(pose.yaw), math.sin(pose.yaw)])
-    half_length = (config.body_front_m + config.body_rear_m) / 2.0
-    return Rectangle.along(
-        np.array([pose.x, pose.y]) + (config.body_front_m - half_length) * heading,
-        heading,
-        half_length + config.body_margin_m,
-        config.body_half_width_m + config.body_margin_m,
+    return body_rectangle(
+        pose,
+        config.body_front_m,
+        config.body_rear_m,
+        config.body_half_width_m,
+        config.body_margin_m,
     )
 
 
 def cloth_peak(
-    points: NDArray[np.float64], footprint: Footprint, radius_m: float
+    points: NDArray[np.float64], footprint: Footprint, config: LiftConfig
 ) -> NDArray[np.float64]:
-    """The grasp point: the footprint's middle, at the height of the cloth there (a high
-    quantile of the points within `radius_m`; the footprint's top if none are)."""
+    """The grasp point: the top of the drape where the cloth lies over something (the
+    middle vertex rests there; the far half of such a cloth is often out of sight, so the
+    footprint's middle is not the cloth's), else the footprint's middle at its height."""
+    if len(points) >= 10:
+        z = points[:, 2]
+        top = float(np.quantile(z, 0.98))
+        if top - float(np.median(z)) > config.bump_m:
+            crest = points[z >= top - config.crest_band_m]
+            center = crest[:, :2].mean(axis=0)
+            return np.array([center[0], center[1], top])
     center = footprint.center_xy
-    near = points[np.linalg.norm(points[:, :2] - center, axis=1) <= radius_m]
+    near = points[np.linalg.norm(points[:, :2] - center, axis=1) <= config.peak_radius_m]
     top = float(np.quantile(near[:, 2], 0.9)) if len(near) >= 3 else footprint.top_z
     return np.array([center[0], center[1], top])
 
@@ -201,16 +223,38 @@ class LiftProgram:
         )
 
     def _cover(self, session: GraspSession, footprint: Footprint) -> float:
-        """How much of the cloth's flat skirt (its footprint away from the peak) the last
-        view sees raised above the floor."""
-        region = footprint.rect.grown(-0.04)
+        """How much of the cloth's skirt (its footprint but the middle, where what it hides
+        lies; a cloth hides things with 0.12 m to spare on every side) the last view sees
+        raised off the floor."""
+        cfg = self.config
+        outer = footprint.rect.grown(-cfg.skirt_inset_m)
+        inner = footprint.rect.grown(-cfg.skirt_width_m)
         points = points_in(
             session.view_pairs()[-1:],
-            region,
-            footprint.bottom_z + self.config.floor_band_m,
-            footprint.bottom_z + 0.06,
+            outer,
+            footprint.bottom_z + cfg.floor_band_m,
+            footprint.bottom_z + cfg.skirt_height_m,
         )
-        return covered_fraction(points, region)
+        return covered_fraction(points, outer, hole=inner)
+
+    def _plans(
+        self, session: GraspSession, footprint: Footprint, peak: NDArray[np.float64]
+    ) -> list[LiftPlan]:
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.05),),
+        )
+        here = session.base_pose()
+        return plan_lift(
+            footprint,
+            peak,
+            np.array([here.x, here.y]),
+            obstacles,
+            self.config,
+            session.view_pairs(),
+        )
 
     def _run(self, session: GraspSession) -> SkillResult:
         cfg = self.config
@@ -229,7 +273,7 @@ class LiftProgram:
         refined = footprint_from_points(near, min_height_m=cfg.floor_band_m)
         if refined is not None and len(near) >= 100:
             footprint = refined
-        peak = cloth_peak(near if len(near) else np.zeros((0, 3)), footprint, cfg.peak_radius_m)
+        peak = cloth_peak(near if len(near) else np.zeros((0, 3)), footprint, cfg)
         session.measures["peak_z_m"] = round(float(peak[2]), 3)
         log.info(
             "lift %r: footprint %s m at %s, peak %.3f m",
@@ -239,16 +283,15 @@ class LiftProgram:
             peak[2],
         )
         cover_before = self._cover(session, footprint)
-        obstacles = Obstacles.gather(
-            session.context.graph,
-            session.view_pairs(),
-            exclude_nodes=(session.node_id,),
-            exclude_regions=(footprint.rect.grown(0.05),),
-        )
-        here = session.base_pose()
-        plans = plan_lift(
-            footprint, peak, np.array([here.x, here.y]), obstacles, cfg, session.view_pairs()
-        )
+        plans = self._plans(session, footprint, peak)
+        if plans and cfg.side_look_rad:
+            # The floor the body ends up on, beside and behind it, is mostly out of the first
+            # view: look that way once and plan again (a wall there stops the carry).
+            end = pose_along(plans[0].base, 0.0, plans[0].side * plans[0].carry_m)
+            if seen_free_fraction(session.view_pairs(), _body(end, cfg)) < cfg.side_look_below:
+                session.drive(SE2Pose(look.x, look.y, look.yaw + plans[0].side * cfg.side_look_rad))
+                session.observe()
+                plans = self._plans(session, footprint, peak)
         if not plans:
             return session.failed(
                 FailureReason.UNREACHABLE,
@@ -256,14 +299,15 @@ class LiftProgram:
             )
         plan = plans[0]
         log.info(
-            "lift %r: from %.2f rad, carry %.2f m to the %s, lift %.2f m, cost %.2f",
+            "lift %r: from %.2f rad, carry %.2f m to the %s, held at %.2f m, cost %.2f",
             session.node_id,
             plan.base.yaw,
             plan.carry_m,
             "left" if plan.side > 0 else "right",
-            plan.lift_m,
+            plan.hold_z_m,
             plan.cost,
         )
+        plan = self._approach(session, footprint, plan, look)
         moved = session.go_to(plan.base, ignore=(session.node_id,))
         if not moved.success:
             return session.failed(
@@ -272,37 +316,67 @@ class LiftProgram:
         grasp = self._grasp(session, plan)
         if isinstance(grasp, SkillResult):
             return grasp
-        reached = session.move_arm(raised(grasp, plan.lift_m))
-        session.measures["lift_m"] = round(plan.lift_m, 3)
+        lift = max(0.0, plan.hold_z_m - float(grasp[2, 3]))
+        reached = session.move_arm(raised(grasp, lift))
+        session.measures["lift_m"] = round(lift, 3)
         if not reached.success:
             log.info("lift %r: lift stopped: %s", session.node_id, reached.message)
         carried = session.drive(pose_along(session.base_pose(), 0.0, plan.side * plan.carry_m))
         session.measures["carried_m"] = round(plan.carry_m, 3)
-        held = session.gripper_pose()
-        held[2, 3] = max(cfg.lower_to_m, cfg.min_tcp_z_m)
-        session.move_arm(held)
+        # Let go where it hangs: it drops in a heap on the floor below (lowering first costs
+        # two seconds of cloth physics and changes nothing).
         session.open_gripper()
-        session.retract_hand(up_m=0.1, back_m=0.0)
         session.stow()
         if not carried.success:
             log.info("lift %r: carry stopped: %s", session.node_id, carried.message)
         return self._reveal(session, footprint, cover_before)
+
+    def _approach(
+        self, session: GraspSession, footprint: Footprint, plan: LiftPlan, look: SE2Pose
+    ) -> LiftPlan:
+        """From another side than the first look: walk round the cloth (over it the legs
+        would hit what it hides) to look again from that side, and take the crest from
+        there (the walk drifted the odometry; the crest seen lies on the near slope)."""
+        cfg = self.config
+        bearing = math.atan2(plan.base.y - plan.grasp_m[1], plan.base.x - plan.grasp_m[0])
+        first = math.atan2(look.y - plan.grasp_m[1], look.x - plan.grasp_m[0])
+        if abs(math.remainder(bearing - first, math.tau)) < cfg.relook_rad:
+            return plan
+        away = plan.grasp_m[:2] + np.array([math.cos(bearing), math.sin(bearing)])
+        again = facing_pose(plan.grasp_m[:2], away, cfg.look_distance_m)
+        here = session.base_pose()
+        radius = footprint.rect.radius_m + cfg.body_half_width_m + cfg.walk_margin_m
+        moved = session.walk(route_around((here.x, here.y), again, plan.grasp_m[:2], radius))
+        if not moved.success:
+            return plan
+        session.observe()
+        near = self._near_points(session, footprint)
+        if len(near) < 10:
+            return plan
+        peak = cloth_peak(near, footprint, cfg)
+        base_xy = peak[:2] + cfg.grasp_distance_m * np.array([math.cos(bearing), math.sin(bearing)])
+        base = SE2Pose(float(base_xy[0]), float(base_xy[1]), plan.base.yaw)
+        return replace(plan, grasp_m=peak, base=base)
 
     def _grasp(self, session: GraspSession, plan: LiftPlan) -> NDArray[np.float64] | SkillResult:
         """Close on the peak; retry lower, then beside it. The grasp pose or a failure."""
         cfg = self.config
         session.open_gripper()
         closing_yaw = plan.base.yaw + math.pi / 2.0  # fingers across the robot's view
-        toward_robot = -np.array([math.cos(plan.base.yaw), math.sin(plan.base.yaw), 0.0])
-        tries = [(below, np.zeros(3)) for below in cfg.grasp_below_top_m]
-        tries.append((cfg.grasp_below_top_m[0], cfg.retry_shift_m * toward_robot))
+        # The view sees the drape's near slope: the crest it finds lies a little short of
+        # the middle vertex, which rests on top of what the cloth covers.
+        away = np.array([math.cos(plan.base.yaw), math.sin(plan.base.yaw), 0.0])
+        first, *lower = cfg.grasp_below_top_m
+        tries = [(first, cfg.crest_shift_m * away)]
+        tries.append((first, (cfg.crest_shift_m + cfg.retry_shift_m) * away))
+        tries += [(below, cfg.crest_shift_m * away) for below in lower]
         last = "no grasp tried"
         for below, shift in tries:
             point = plan.grasp_m + shift
             point[2] = max(cfg.min_tcp_z_m, point[2] - below)
             grasp = top_down_grasp(point, closing_yaw)
             pre = raised(grasp, cfg.pregrasp_m + below)
-            reached = session.move_arm(pre)
+            reached = session.reach(pre)
             if not reached.success and arm_failure(reached) is FailureReason.UNREACHABLE:
                 session.make_safe(back_off_m=0.3)
                 return session.failed(
@@ -324,8 +398,11 @@ class LiftProgram:
         """Look where the cloth lay; check from the depth that its skirt is gone."""
         cfg = self.config
         here = session.base_pose()
-        distance = max(cfg.look_distance_m, math.hypot(*(before.center_xy - [here.x, here.y])))
-        session.go_to(facing_pose(before.center_xy, (here.x, here.y), distance))
+        distance = math.hypot(*(before.center_xy - [here.x, here.y]))
+        if cfg.reveal_distance_m[0] <= distance <= cfg.reveal_distance_m[1]:
+            session.drive(facing_pose(before.center_xy, (here.x, here.y), distance))  # turn
+        else:
+            session.go_to(facing_pose(before.center_xy, (here.x, here.y), cfg.look_distance_m))
         session.look()
         cover_after = self._cover(session, before)
         for _ in range(cfg.reveal_looks - 1):

@@ -84,8 +84,8 @@ def _poses_clear(
     c, s = np.cos(yaws), np.sin(yaws)
     for box in boxes:
         half = (np.asarray(box.high) - np.asarray(box.low)) / 2.0 + margin_m
-        centre = (np.asarray(box.high) + np.asarray(box.low)) / 2.0
-        dx, dy = centre[0] - xs, centre[1] - ys
+        center = (np.asarray(box.high) + np.asarray(box.low)) / 2.0
+        dx, dy = center[0] - xs, center[1] - ys
         ac, as_ = np.abs(c), np.abs(s)
         overlap = (
             (np.abs(dx) <= ac * half_length_m + as_ * half_width_m + half[0])
