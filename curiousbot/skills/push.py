@@ -385,6 +385,8 @@ class PushProgram:
         footprint = self._footprint(context, node_id)
         if footprint is None:
             return failed(FailureReason.TARGET_LOST, self._lost_message(context, node_id))
+        label = context.graph.node(node_id).label
+        target = node_id  # the object's node; perception may merge or replace it on the way
         here = context.base_pose_world()
         body = cfg.body
         viewer = np.array([here.x, here.y]) + body.camera_ahead_m * np.array(
@@ -396,11 +398,11 @@ class PushProgram:
         measures: dict[str, float] = {}
         for attempt in range(1, cfg.attempts + 1):
             attempts = attempt
-            obstacles = obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
+            obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
-            target = footprint.completed(viewer)
-            avoid = [target, *(o.footprint for o in obstacles)]
-            plan = plan_push(target, viewer, space, cfg, here, avoid, tried)
+            whole = footprint.completed(viewer)
+            avoid = [whole, *(o.footprint for o in obstacles)]
+            plan = plan_push(whole, viewer, space, cfg, here, avoid, tried)
             log.info(
                 "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
                 node_id,
@@ -427,7 +429,10 @@ class PushProgram:
                 )
             frame = context.look()
             body = body.with_camera_from(frame, context.robot.odometry())
-            near = self._footprint(context, node_id, known)
+            near = self._footprint(context, target, known)
+            if near is None:  # merged into another node, or carved and seen anew
+                target = self._relocate(context, label, footprint) or target
+                near = self._footprint(context, target, known)
             if near is None:
                 return failed(
                     FailureReason.TARGET_LOST,
@@ -461,14 +466,14 @@ class PushProgram:
                     FailureReason.BLOCKED,
                     f"the push stopped {stroke.pushed_m:.2f} m in ({stroke.message})",
                     attempts=attempt,
-                    moved=(node_id,) if stroke.pushed_m > 0.05 else (),
+                    moved=(target,) if stroke.pushed_m > 0.05 else (),
                     measures=measures,
                 )
-            if context.notify_action is None or node_id not in context.graph:
+            if context.notify_action is None or target not in context.graph:
                 break  # a look now could drop the moved node as "seen through": leave it
-            context.notify_action(Skill.PUSH, node_id)
+            context.notify_action(Skill.PUSH, target)
             frame = context.look()
-            after = self._footprint(context, node_id, known)
+            after = self._footprint(context, target, known)
             shift = None if after is None else _moved_along(near, after, plan.direction)
             vacated = self._vacated(context, frame, near, plan.direction, stroke.pushed_m)
             log.info(
@@ -506,7 +511,7 @@ class PushProgram:
             node_id,
             True,
             message=f"pushed {pushed_total:.2f} m",
-            moved=(node_id,),
+            moved=(target,),
             duration_s=elapsed,
             attempts=attempts,
             measures=measures,
@@ -583,6 +588,20 @@ class PushProgram:
             return None
         labels = np.asarray(context.space_map.labels_at(points[in_view]))
         return float(np.mean(labels == VoxelLabel.FREE))
+
+    def _relocate(self, context: SkillContext, label: str, last: Footprint) -> NodeId | None:
+        """The node that now holds the object last seen at `last`: of its label, with
+        most of its points within 0.15 m of that footprint."""
+        best: tuple[float, NodeId] | None = None
+        for node in context.graph.non_root_nodes():
+            if node.label != label or len(node.points) < self.config.min_points:
+                continue
+            share = float(np.mean(last.distance_to(node.points[:, :2]) < 0.15))
+            if share >= 0.5 and (best is None or share > best[0]):
+                best = (share, node.id)
+        if best is not None:
+            log.info("push: the object's node is now %r", best[1])
+        return None if best is None else best[1]
 
     def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
         if node_id not in context.graph:
