@@ -19,11 +19,15 @@ hides something and needs `push` or `sit`, in name order, in the same world:
 and judges from the physics (`curiousbot.sim.reveal_state`): a push reveals when the
 object moved >= 0.3 m; a sit reveals when, at some frame taken during the skill, the
 camera was below the table top, near and facing what hides under it. `disturbed` counts
-other free objects the run moved more than 5 cm (furniture the robot bumped). The table
-has one row per skill run; the last line is
+other free objects the run moved more than 5 cm (the pushed object may shove a neighbour
+or what hid behind it), `touched` the objects other than the target the robot itself
+touched (contacts of its geoms, per physics tick), `tracked` whether the pushed object's
+node still holds it after the look that follows (one node, most points on the object),
+`seen` how many hidden objects the graph now holds. The table has one row per skill run;
+the last line is
 
     skill=<name|all> success_rate=<skill's own report> revealed_rate=<physics>
-    wall_s_mean=<per run> robot_s_mean=<per run> disturbed=<total>
+    wall_s_mean=<per run> robot_s_mean=<per run> disturbed=<total> touched=<total>
 """
 
 from __future__ import annotations
@@ -70,7 +74,8 @@ class Run:
     reason: str
     robot_s: float
     wall_s: float
-    disturbed: int
+    disturbed: int  # other free objects that moved more than 5 cm
+    touched: int  # objects other than the target the robot itself touched
     tracked: str  # push: the node still stands where the object went (one node)
     seen: str  # hidden objects of the host with a node of their label near them / all
     detail: str
@@ -99,6 +104,22 @@ def node_for_host(bench: SkillBench, host: str) -> NodeId | None:
         if distance < 1.0 and (best is None or distance < best[0]):
             best = (distance, node.id)
     return None if best is None else best[1]
+
+
+def _robot_contacts(bench: SkillBench) -> set[str]:
+    """Objects (scene names) a robot geom touches now; the room (world body) is left out."""
+    model, data = bench.world.model, bench.world.data
+    out = set()
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        b1, b2 = (int(model.geom_bodyid[g]) for g in (contact.geom1, contact.geom2))
+        n1, n2 = model.body(b1).name, model.body(b2).name
+        if n1.startswith("robot/") == n2.startswith("robot/"):
+            continue
+        other, other_id = (n2, b2) if n1.startswith("robot/") else (n1, b1)
+        if other_id != 0:
+            out.add(other.split("/")[0])
+    return out
 
 
 def free_body_positions(bench: SkillBench) -> dict[str, np.ndarray]:
@@ -195,6 +216,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                         0.0,
                         0.0,
                         0,
+                        0,
                         "",
                         "",
                         "no node of its label within 1 m",
@@ -203,11 +225,21 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                 continue
             program: SkillProgram = PROGRAMS[reveal.skill]()
             bench.context.look = judged_look
+            touched: set[str] = set()
+            inner_tick = bench.robot._tick
+
+            def touching_tick(inner=inner_tick, touched=touched) -> None:
+                inner()
+                touched.update(_robot_contacts(bench))
+
+            bench.robot._tick = touching_tick
             t0, wall0 = bench.world.data.time, time.perf_counter()
             try:
                 result: SkillResult = program.run(bench.context, node_id)
             finally:
                 bench.context.look = inner_look
+                bench.robot._tick = inner_tick
+            touched.discard(reveal.host)
             wall = time.perf_counter() - wall0
             robot_s = bench.world.data.time - t0
             if node_id in bench.graph:
@@ -232,6 +264,8 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                 detail += f"; {result.message}"
             if bumped:
                 detail += f"; moved {', '.join(bumped)}"
+            if touched:
+                detail += f"; robot touched {', '.join(sorted(touched))}"
             runs.append(
                 Run(
                     name,
@@ -244,6 +278,7 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
                     robot_s,
                     wall,
                     disturbed,
+                    len(touched),
                     tracked,
                     seen,
                     detail,
@@ -287,6 +322,7 @@ def main() -> None:
         "robot s",
         "wall s",
         "disturbed",
+        "touched",
         "tracked",
         "seen",
         "measure; message",
@@ -304,6 +340,7 @@ def main() -> None:
             f"{run.robot_s:.1f}",
             f"{run.wall_s:.2f}",
             str(run.disturbed),
+            str(run.touched),
             run.tracked,
             run.seen,
             run.detail,
@@ -317,6 +354,7 @@ def main() -> None:
     wall = statistics.mean(r.wall_s for r in runs)
     robot = statistics.mean(r.robot_s for r in runs)
     disturbed = sum(r.disturbed for r in runs)
+    touched = sum(r.touched for r in runs)
     for skill in sorted({r.skill for r in runs}):
         mine = [r for r in runs if r.skill == skill]
         console.print(
@@ -328,6 +366,7 @@ def main() -> None:
     print(
         f"skill={args.skill} success_rate={success:.3f} revealed_rate={revealed:.3f} "
         f"wall_s_mean={wall:.2f} robot_s_mean={robot:.1f} disturbed={disturbed}"
+        f" touched={touched}"
     )
 
 
