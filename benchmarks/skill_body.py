@@ -242,8 +242,9 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
             touched.discard(reveal.host)
             wall = time.perf_counter() - wall0
             robot_s = bench.world.data.time - t0
-            if node_id in bench.graph:
-                bench.explorer.constructor.notify_action(reveal.skill, node_id)
+            acted = result.moved[0] if result.moved else node_id
+            if acted in bench.graph:
+                bench.explorer.constructor.notify_action(reveal.skill, acted)
             bench.context.look()
             states.append(host_states(bench.world)[reveal.host])
             revealed = any(s.revealed for s in states)
@@ -258,7 +259,8 @@ def run_scene(scene: str, seed: int, skills: set[str], width: int, height: int) 
             seen = _seen(bench, reveal.hidden)
             tracked = ""
             if reveal.skill == Skill.PUSH.value:
-                tracked = _tracked(bench, reveal.host, node_id)
+                moved = result.moved[0] if result.moved else node_id  # it may have a new id
+                tracked = _tracked(bench, reveal.host, moved)
             detail = f"{best.measure:.2f} {best.unit}" + (f" ({best.note})" if best.note else "")
             if result.message:
                 detail += f"; {result.message}"
