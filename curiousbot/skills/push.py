@@ -15,8 +15,8 @@ what has the strength):
   length of floor beside the object, but pushes low objects (under the gripper's reach)
   and ones too deep for the arm to reach their middle.
 
-Candidate directions fan out from straight across the line of sight (and the face
-normals near it). Each (mode, direction) is scored by how far the object would slide
+Candidate directions are the object's four face normals and a fan round straight across
+the line of sight. Each (mode, direction) is scored (`PushScore`) by how far the object would slide
 across the line of sight into free floor (the graph's other objects and the voxel map:
 walls, space beyond the room and unseen space stop it; shoving a chair or a carton on the
 way counts against it), whether the robot's floor along its motion is free, seen and
@@ -58,6 +58,28 @@ FloatArray = NDArray[np.float64]
 Mode = Literal["sweep", "base"]
 
 
+class PushScore(BaseModel):
+    """How `plan_push` weighs a candidate (lower is better): the payoff is the distance
+    the object slides across the line of sight; the rest are costs."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    effect: float = 8.0  # per metre across the line of sight (up to push_m): the payoff
+    shove: float = 6.0  # per metre of the push spent shoving a chair or carton on the way
+    off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
+    corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
+    too_short: float = 10.0  # across the line of sight less than min_push_m
+    blocked: float = 20.0  # times the largest share of the robot's floor taken
+    blocked_max: float = 0.02  # ... beyond which the candidate is out
+    infeasible: float = 100.0
+    unknown: float = 3.0  # times the share of the robot's standing floor never seen free
+    arm_offset: float = 0.5  # per metre the arm reaches out to the side
+    shallow: float = 10.0  # per metre the hand falls short of the trailing face's middle
+    beyond: float = 2.0  # per metre the base push stands beyond the object (walk round)
+    base_mode: float = 0.5  # prefer the sweep when both work: it stays in seen space
+    unreachable: float = 50.0  # no way there through seen-free floor
+    walk_per_s: float = 0.1  # per second of walking there
+
+
 class PushConfig(BaseModel):
     """How far and how to push. Distances in metres along the push direction."""
 
@@ -76,16 +98,13 @@ class PushConfig(BaseModel):
     # side faces the object), half its width across, each with a margin.
     hand_half_m: tuple[float, float] = (0.05, 0.11)
     front_gap_m: float = Field(0.06, gt=0.0)  # body front to the object's near face
-    shallow_weight: float = Field(10.0, ge=0.0)  # per metre the hand falls short of middle
     reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base centre
     arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
     min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
     max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
     # base: the body front meets the face
     look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
-    base_penalty: float = Field(0.5, ge=0.0)  # prefer the sweep when both work
     back_off_m: float = Field(0.35, ge=0.0)
-    corner_weight: float = Field(6.0, ge=0.0)  # per radian off square to a face
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
     routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
@@ -95,6 +114,7 @@ class PushConfig(BaseModel):
     vacated_min: float = Field(0.15, ge=0.0)  # ... or this much of its old place seen free
     attempts: int = Field(2, ge=1)
     stroke_slack_s: float = Field(3.0, gt=0.0)
+    score: PushScore = PushScore()
 
 
 @dataclass(frozen=True)
@@ -216,6 +236,73 @@ def _sweep_blocked(
     return worst
 
 
+def _sweep_option(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    push_m: float,
+    space: Space,
+    config: PushConfig,
+) -> tuple[SE2Pose, float, float, float]:
+    """The sweep along `direction`: start pose, the share of the robot's or the hand's
+    floor that is taken (objects, walls, a slot not seen free), the extra cost, and the
+    arm's offset to the side (the smallest that fits: the arm reaches furthest)."""
+    body, weights = config.body, config.score
+    height = contact_height_m(footprint.z_max_m)
+    options = []
+    for offset in config.arm_offsets_m:
+        start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
+        stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
+        sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push_m)
+        hand = Footprint(
+            (float(gripper[0]), float(gripper[1])),
+            math.atan2(direction[1], direction[0]),
+            config.hand_half_m,
+            0.0,
+            0.0,
+        )
+        slot = space.check(hand, z_range_m=(0.1, max(0.15, height)), levels=2)
+        # The hand goes down into the slot: it must be seen free, not just not known to
+        # be taken (a narrow gap between two cartons is mostly unseen).
+        seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
+        blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
+        # A hand short of the face's middle pushes off centre: the object turns.
+        shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
+        extra = (
+            weights.unknown * stand.unknown
+            + weights.arm_offset * offset
+            + weights.shallow * shallow
+        )
+        options.append((blocked > weights.blocked_max, blocked, extra, start, offset))
+        if blocked <= weights.blocked_max:
+            break
+    _, blocked, extra, start, offset = min(options, key=lambda o: (o[0], o[1] + 0.1 * o[2]))
+    return start, blocked, extra, offset
+
+
+def _base_option(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    push_m: float,
+    space: Space,
+    config: PushConfig,
+) -> tuple[SE2Pose, float, float]:
+    """The base push along `direction`: the pose the robot looks from before it drives
+    through, the share of its floor taken on the way, the extra cost."""
+    body, weights = config.body, config.score
+    front = body.front_against(footprint.z_max_m)
+    half = footprint.half_along(direction)
+    look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
+    stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
+    sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push_m)
+    # Standing beyond the object (as seen from the viewer) means walking round it and
+    # through the space it hides.
+    beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
+    extra = weights.unknown * stand.unknown + weights.beyond * max(0.0, beyond)
+    return look, max(stand.blocked, sweep), extra + weights.base_mode
+
+
 def plan_push(
     footprint: Footprint,
     viewer_xy: FloatArray,
@@ -226,13 +313,14 @@ def plan_push(
     tried: list[tuple[Mode, FloatArray]] | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
-    module docstring); for the best few, the way there round `avoid` is planned and a
-    place the robot cannot reach through seen-free floor counts heavily against it.
-    Pushes like one in `tried` (same mode, direction within 0.3 rad) come last."""
+    module docstring and `PushScore`); for the best few, the way there round `avoid` is
+    planned and a place the robot cannot reach through seen-free floor counts heavily
+    against it. Pushes like one in `tried` (same mode, direction within 0.3 rad) come
+    last."""
     sight = _unit(footprint.centre - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
-    body = config.body
+    weights = config.score
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
     plans: list[PushPlan] = []
@@ -248,57 +336,27 @@ def plan_push(
             push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
             shove = push - clean
         effect = push * lateral
-        common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
-        common += config.corner_weight * max(0.0, corner_angle(footprint, direction) - 0.1)
-        if effect < config.min_push_m:
-            common += 10.0
+        common = (
+            weights.shove * shove
+            - weights.effect * min(effect, config.push_m)
+            + weights.off_sight * (1.0 - lateral)
+            + weights.corner * max(0.0, corner_angle(footprint, direction) - 0.1)
+            + (weights.too_short if effect < config.min_push_m else 0.0)
+        )
         modes: list[tuple[Mode, SE2Pose, float, float, float]] = []
         if top >= config.min_sweep_top_m:
-            height = contact_height_m(top)
-            options = []
-            for offset in config.arm_offsets_m:
-                start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
-                stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
-                sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
-                slot = space.check(
-                    Footprint(
-                        (float(gripper[0]), float(gripper[1])),
-                        math.atan2(direction[1], direction[0]),
-                        config.hand_half_m,
-                        0,
-                        0,
-                    ),
-                    z_range_m=(0.1, max(0.15, height)),
-                    levels=2,
-                )
-                # The hand goes down into the slot: it must be seen free, not just not
-                # known to be taken (a narrow gap between two cartons is mostly unseen).
-                seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
-                blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
-                # A hand short of the face's middle pushes off centre: the object turns.
-                shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
-                extra = 3.0 * stand.unknown + 0.5 * offset + config.shallow_weight * shallow
-                options.append(
-                    (blocked > 0.02, blocked + 0.1 * extra, start, blocked, extra, offset)
-                )
-                if blocked <= 0.02:
-                    break  # the smallest offset that fits: the arm reaches furthest
-            _, _, start, blocked, extra, offset = min(options, key=lambda o: (o[0], o[1]))
+            start, blocked, extra, offset = _sweep_option(
+                footprint, direction, sight, push, space, config
+            )
             modes.append(("sweep", start, blocked, extra, offset))
-        front = body.front_against(top)
-        half = footprint.half_along(direction)
-        look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
-        stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
-        sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push)
-        # Standing beyond the object (as seen from the viewer) means walking round it
-        # and through the space it hides.
-        beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)
-        extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
-        modes.append(("base", look, max(stand.blocked, sweep), extra, 0.0))
+        look, blocked, extra = _base_option(footprint, direction, sight, push, space, config)
+        modes.append(("base", look, blocked, extra, 0.0))
         for mode, start, blocked, extra, offset in modes:
-            score = common + 20.0 * blocked + (100.0 if blocked > 0.02 else 0.0) + extra
+            score = common + extra + weights.blocked * blocked
+            if blocked > weights.blocked_max:
+                score += weights.infeasible
             if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
-                score += 200.0
+                score += 2.0 * weights.infeasible
             log.debug(
                 "push %s towards %s: %.2f m (clear %.2f, to fixed %.2f), lateral %.2f,"
                 " blocked %.3f: %.2f",
@@ -322,10 +380,10 @@ def plan_push(
         score = plan.score
         route = None
         if avoid is not None:
-            route = plan_route(here, plan.start, avoid, body, space.space_map)
+            route = plan_route(here, plan.start, avoid, config.body, space.space_map)
             if route is None:
-                score += 50.0
-        score += 0.1 * travel_time_s(here, route or [plan.start])
+                score += weights.unreachable
+        score += weights.walk_per_s * travel_time_s(here, route or [plan.start])
         if best is None or score < best.score:
             best = replace(plan, score=score)
         if index + 1 < len(plans) and best.score <= plans[index + 1].score:

@@ -19,6 +19,7 @@ from curiousbot.skills.base import FailureReason, SkillProgram
 from curiousbot.skills.push import (
     PushConfig,
     PushProgram,
+    PushScore,
     candidate_directions,
     plan_push,
     sweep_geometry,
@@ -217,7 +218,7 @@ def test_a_gripper_that_cannot_reach_beside_the_object_fails_blocked_and_stows()
     graph = graph_with((1, "large_box", points))
     robot = FakeRobot(pose=SE2Pose(0.8, 0.0, 0.0), arm_message="unreachable: IK")
     context = fake_context(graph, robot)
-    result = PushProgram(PushConfig(base_penalty=20.0)).run(context, 1)
+    result = PushProgram(PushConfig(score=PushScore(base_mode=20.0))).run(context, 1)
     assert not result.success and result.reason is FailureReason.BLOCKED
     assert "gripper" in result.message
     assert robot.calls[-1] != "move_arm" and "stow_arm" in robot.calls
