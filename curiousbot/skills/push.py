@@ -69,7 +69,7 @@ class PushScore(BaseModel):
     corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
     too_short: float = 10.0  # across the line of sight less than min_push_m
     blocked: float = 20.0  # times the largest share of the robot's floor taken
-    blocked_max: float = 0.02  # ... beyond which the candidate is out
+    blocked_max: float = 0.005  # ... beyond which the candidate is out
     infeasible: float = 100.0
     unknown: float = 3.0  # times the share of the robot's standing floor never seen free
     arm_offset: float = 0.5  # per metre the arm reaches out to the side
@@ -89,6 +89,7 @@ class PushConfig(BaseModel):
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
     clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
+    margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
     # sweep: the gripper beside the trailing face, the body front short of the near face
     slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
@@ -222,7 +223,12 @@ def corner_angle(footprint: Footprint, direction: FloatArray) -> float:
 
 
 def _sweep_blocked(
-    space: Space, body: RobotBody, start: SE2Pose, motion: FloatArray, length_m: float
+    space: Space,
+    body: RobotBody,
+    start: SE2Pose,
+    motion: FloatArray,
+    length_m: float,
+    margin_m: float,
 ) -> float:
     """The largest share of the robot's floor taken by objects or walls (not the target,
     which `space` leaves out) as it moves `length_m` along `motion` from `start`."""
@@ -231,7 +237,7 @@ def _sweep_blocked(
     for i in range(steps + 1):
         t = length_m * i / steps
         pose = SE2Pose(start.x + motion[0] * t, start.y + motion[1] * t, start.yaw)
-        report = space.check(body.footprint(pose, 0.02), z_range_m=(0.1, 0.5), levels=2)
+        report = space.check(body.footprint(pose, margin_m), z_range_m=(0.1, 0.5), levels=2)
         worst = max(worst, report.blocked)
     return worst
 
@@ -252,8 +258,10 @@ def _sweep_option(
     options = []
     for offset in config.arm_offsets_m:
         start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
-        stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
-        sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push_m)
+        stand = space.check(body.footprint(start, config.margin_m), z_range_m=(0.1, 0.6))
+        sweep = _sweep_blocked(
+            space, body, start, direction, config.slot_gap_m + push_m, config.margin_m
+        )
         hand = Footprint(
             (float(gripper[0]), float(gripper[1])),
             math.atan2(direction[1], direction[0]),
@@ -294,8 +302,10 @@ def _base_option(
     front = body.front_against(footprint.z_max_m)
     half = footprint.half_along(direction)
     look = pose_facing(footprint.centre, direction, half + config.look_gap_m, front)
-    stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
-    sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push_m)
+    stand = space.check(body.footprint(look, config.margin_m), z_range_m=(0.1, 0.6))
+    sweep = _sweep_blocked(
+        space, body, look, direction, config.look_gap_m + push_m, config.margin_m
+    )
     # Standing beyond the object (as seen from the viewer) means walking round it and
     # through the space it hides.
     beyond = float((np.array([look.x, look.y]) - footprint.centre) @ sight)

@@ -73,6 +73,7 @@ class SitConfig(BaseModel):
     min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
     min_coverage: float = Field(0.3, ge=0.0)  # below this the skill reports failure
     min_points: int = Field(20, ge=3)
+    margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
 
 
 @dataclass(frozen=True)
@@ -240,8 +241,8 @@ def candidate_views(
                 camera = fp.centre + normal * (half_n + gap) + along * (offset * half_t)
                 base_xy = camera + normal * body.camera_ahead_m
                 base = SE2Pose(float(base_xy[0]), float(base_xy[1]), heading)
-                report = space.check(body.footprint(base, 0.05), z_range_m=(0.1, 0.6))
-                if report.blocked > 0.02 or report.unknown > 0.3:
+                report = space.check(body.footprint(base, config.margin_m), z_range_m=(0.1, 0.6))
+                if report.blocked > 0.005 or report.unknown > 0.3:
                     continue
                 sees = visible(camera, heading, sit_camera, shape, samples, occluders, config)
                 views.append(View(base, camera, heading, side, gap, sees, offset))
