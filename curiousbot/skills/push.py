@@ -108,7 +108,7 @@ class PushConfig(BaseModel):
     back_off_m: float = Field(0.35, ge=0.0)
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
-    routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
+    routed_candidates: int = Field(10, ge=1)  # best candidates whose way there is planned
     behind_m: float = Field(0.35, gt=0.0)  # how far behind the object to look afterwards
     min_points: int = Field(20, ge=3)
     moved_min_m: float = Field(0.2, ge=0.0)  # the node must have moved this far ...

@@ -64,8 +64,8 @@ class RoutedNavigator:
     navigator, from the robot's own perception (never the simulator's). It plans with
     `curiousbot.skills.approach_pose.plan_route` round the nodes' footprints (except
     `ignore`) and the map's walls and unseen space, then turns in place towards each leg,
-    drives it and turns to the goal heading at the end. Without a clear way it drives
-    straight, as `DirectNavigator` does."""
+    drives it and turns to the goal heading at the end. Without a clear way it fails, as
+    a path planner does, and the robot stays put."""
 
     def __init__(
         self, robot: Robot, tracking: _Tracking, graph: ObjectGraph, space_map: VoxelMap
@@ -89,17 +89,24 @@ class RoutedNavigator:
         avoid = [o.footprint for o in obstacles_of(self.graph, ignore, np.array(viewer))]
         route = plan_route(here, goal, avoid, self.body, self.space_map)
         self.last_route = route
-        if route is None:
-            return self._move(goal, timeout_s)
+        if route is None:  # as a path planner would: no way through what it knows
+            distance = math.hypot(goal.x - here.x, goal.y - here.y)
+            return MotionResult(False, "unreachable: no free way there", distance, 0.0)
         total = 0.0
-        for leg in route:
+        for leg in route:  # turn towards the leg, drive it heading along it
             here = self._world_pose()
-            for target in (SE2Pose(here.x, here.y, leg.yaw), leg):
+            length = math.hypot(leg.x - here.x, leg.y - here.y)
+            along = math.atan2(leg.y - here.y, leg.x - here.x) if length > 0.05 else here.yaw
+            for target in (SE2Pose(here.x, here.y, along), SE2Pose(leg.x, leg.y, along)):
                 motion = self._move(target, 2.0 * travel_time_s(here, [target]) + 3.0)
                 total += motion.duration_s
                 if not motion.success:
                     return MotionResult(False, motion.message, motion.position_error_m, total)
                 here = target
+        motion = self._move(goal, 2.0 * travel_time_s(here, [goal]) + 3.0)  # goal heading
+        total += motion.duration_s
+        if not motion.success:
+            return MotionResult(False, motion.message, motion.position_error_m, total)
         return MotionResult(True, "reached", 0.0, total)
 
 
