@@ -75,7 +75,7 @@ class PushScore(BaseModel):
     arm_offset: float = 0.5  # per metre the arm reaches out to the side
     shallow: float = 10.0  # per metre the hand falls short of the trailing face's middle
     beyond: float = 2.0  # per metre the base push stands beyond the object (walk round)
-    base_mode: float = 0.5  # prefer the sweep when both work: it stays in seen space
+    base_mode: float = 1.5  # prefer the sweep when both work: it stays in seen space
     unreachable: float = 50.0  # no way there through seen-free floor
     walk_per_s: float = 0.1  # per second of walking there
 
@@ -85,11 +85,12 @@ class PushConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     body: RobotBody = RobotBody()
-    push_m: float = Field(0.5, gt=0.0)  # how far the object should slide
+    push_m: float = Field(0.6, gt=0.0)  # how far the object should slide
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
-    clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
+    clean_push_m: float = Field(0.4, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
+    tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
     # sweep: the gripper beside the trailing face, the body front short of the near face
     slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
@@ -471,6 +472,12 @@ class PushProgram:
             whole = footprint.completed(viewer)
             avoid = [whole, *(o.footprint for o in obstacles)]
             plan = plan_push(whole, viewer, space, cfg, here, avoid, tried)
+            if not self._feasible(plan) and cfg.tight_margin_m < cfg.margin_m:
+                tight = cfg.model_copy(update={"margin_m": cfg.tight_margin_m})
+                plan = min(
+                    (plan, plan_push(whole, viewer, space, tight, here, avoid, tried)),
+                    key=lambda p: (not self._feasible(p), p.score),
+                )
             log.info(
                 "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
                 node_id,
@@ -480,7 +487,7 @@ class PushProgram:
                 plan.clear_m,
                 plan.score,
             )
-            if plan.push_m < cfg.min_push_m or plan.blocked > 0.02:
+            if not self._feasible(plan):
                 why = (
                     f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
                     f" {plan.mode} towards {np.round(plan.direction, 2).tolist()}"
@@ -657,6 +664,11 @@ class PushProgram:
         labels = np.asarray(context.space_map.labels_at(points[in_view]))
         return float(np.mean(labels == VoxelLabel.FREE))
 
+    def _feasible(self, plan: PushPlan) -> bool:
+        return (
+            plan.push_m >= self.config.min_push_m and plan.blocked <= self.config.score.blocked_max
+        )
+
     def _relocate(self, context: SkillContext, label: str, last: Footprint) -> NodeId | None:
         """The node that now holds the object last seen at `last`: of its label, with
         most of its points within 0.15 m of that footprint."""
@@ -801,11 +813,15 @@ class PushProgram:
         sight: FloatArray,
     ) -> float:
         """Back off, then turn to face the object's new place and the floor it uncovered
-        (behind its old place along `sight`)."""
+        (behind its old place along `sight`). After a base push the robot stands in the
+        object's old place, next to what hid behind it: it backs off towards the side it
+        looked from as well before it turns (a turn sweeps a disc round the base)."""
         cfg = self.config
         here = context.base_pose_world()
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
         back = np.array([here.x, here.y]) - heading * cfg.back_off_m
+        if plan.mode == "base":
+            back = back - sight * cfg.back_off_m
         total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
         elapsed = total.duration_s
         uncovered = near.centre + sight * (near.half_along(sight) + cfg.behind_m)
