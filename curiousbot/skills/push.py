@@ -815,13 +815,18 @@ class PushProgram:
         """Back off, then turn to face the object's new place and the floor it uncovered
         (behind its old place along `sight`). After a base push the robot stands in the
         object's old place, next to what hid behind it: it backs off towards the side it
-        looked from as well before it turns (a turn sweeps a disc round the base)."""
+        looked from as well before it turns (a turn sweeps a disc round the base). After
+        a sweep it stands in front of the object's new place: it goes back along the push
+        to where it began."""
         cfg = self.config
         here = context.base_pose_world()
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
         back = np.array([here.x, here.y]) - heading * cfg.back_off_m
         if plan.mode == "base":
             back = back - sight * cfg.back_off_m
+        else:  # walked along with the object: back to where the sweep began, so that
+            # the object, now further along, no longer stands between robot and floor
+            back = back - plan.direction * pushed_m
         total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
         elapsed = total.duration_s
         uncovered = near.centre + sight * (near.half_along(sight) + cfg.behind_m)
