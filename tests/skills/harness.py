@@ -3,7 +3,10 @@
 The robot looks around with the real perception stack (rendered pixels, the noisy sim
 detector, SLAM, the graph constructor with its voxel map), so a skill is grounded on a
 graph built from pixels. Only the bench itself and the test's final check read
-simulator state; the skill program gets a `SkillContext` and nothing else.
+simulator state; the skill program gets a `SkillContext` and nothing else: the robot, the
+graph, `look`, the SLAM correction, a navigator (`RoutedNavigator` round what the graph
+and the voxel map know, by default; `DirectNavigator` drives straight), the voxel map as
+`space_map` and the constructor's `notify_action`.
 """
 
 from __future__ import annotations
