@@ -49,7 +49,7 @@ from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
 from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import RobotBody, Space, obstacles_of
+from curiousbot.skills.approach_space import RobotBody, Space, SpaceReport, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 
 log = logging.getLogger(__name__)
@@ -74,6 +74,7 @@ class PushScore(BaseModel):
     unknown: float = 3.0  # times the share of the robot's standing floor never seen free
     arm_offset: float = 0.5  # per metre the arm reaches out to the side
     shallow: float = 10.0  # per metre the hand falls short of the trailing face's middle
+    unseen_slot: float = 6.0  # times the share of the hand's slot short of slot_seen_min
     beyond: float = 2.0  # per metre the base push stands beyond the object (walk round)
     base_mode: float = 1.5  # prefer the sweep when both work: it stays in seen space
     unreachable: float = 50.0  # no way there through seen-free floor
@@ -95,6 +96,7 @@ class PushConfig(BaseModel):
     slot_gap_m: float = Field(0.08, gt=0.0)  # gripper centre to the trailing face
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
     slot_tries: int = Field(2, ge=1)
+    slot_seen_min: float = Field(0.5, ge=0.0, le=1.0)  # of the slot seen free to go in
     side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
     # side faces the object), half its width across, each with a margin.
@@ -243,6 +245,20 @@ def _sweep_blocked(
     return worst
 
 
+def slot_space(
+    space: Space, gripper: FloatArray, direction: FloatArray, height_m: float, config: PushConfig
+) -> SpaceReport:
+    """What the floor in the hand's slot is, from the floor up to the contact height."""
+    hand = Footprint(
+        (float(gripper[0]), float(gripper[1])),
+        math.atan2(direction[1], direction[0]),
+        config.hand_half_m,
+        0.0,
+        0.0,
+    )
+    return space.check(hand, z_range_m=(0.1, max(0.15, height_m)), levels=2)
+
+
 def _sweep_option(
     footprint: Footprint,
     direction: FloatArray,
@@ -263,24 +279,19 @@ def _sweep_option(
         sweep = _sweep_blocked(
             space, body, start, direction, config.slot_gap_m + push_m, config.margin_m
         )
-        hand = Footprint(
-            (float(gripper[0]), float(gripper[1])),
-            math.atan2(direction[1], direction[0]),
-            config.hand_half_m,
-            0.0,
-            0.0,
-        )
-        slot = space.check(hand, z_range_m=(0.1, max(0.15, height)), levels=2)
+        slot = slot_space(space, gripper, direction, height, config)
         # The hand goes down into the slot: it must be seen free, not just not known to
-        # be taken (a narrow gap between two cartons is mostly unseen).
+        # be taken (a narrow gap between two cartons is mostly unseen). A slot not seen
+        # yet may show from the start pose: it costs, and is checked there.
         seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
-        blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
+        blocked = max(stand.blocked, sweep, slot.blocked)
         # A hand short of the face's middle pushes off centre: the object turns.
         shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
         extra = (
             weights.unknown * stand.unknown
             + weights.arm_offset * offset
             + weights.shallow * shallow
+            + weights.unseen_slot * max(0.0, config.slot_seen_min - seen_free)
         )
         options.append((blocked > weights.blocked_max, blocked, extra, start, offset))
         if blocked <= weights.blocked_max:
@@ -516,6 +527,17 @@ class PushProgram:
                 )
             near = near.completed(viewer)
             sight = _unit(near.centre - viewer)
+            if plan.mode == "sweep" and not self._slot_ok(context, near, plan, sight, target):
+                tried.append((plan.mode, plan.direction))
+                if attempt < cfg.attempts:
+                    log.info("push %r: the slot beside the object is not free; another way", target)
+                    footprint, here = near, context.base_pose_world()
+                    continue
+                return failed(
+                    FailureReason.BLOCKED,
+                    "no free slot beside the object for the hand",
+                    attempts=attempt,
+                )
             if plan.mode == "sweep":
                 stroke = self._sweep(context, near, plan, sight)
             else:
@@ -663,6 +685,29 @@ class PushProgram:
             return None
         labels = np.asarray(context.space_map.labels_at(points[in_view]))
         return float(np.mean(labels == VoxelLabel.FREE))
+
+    def _slot_ok(
+        self,
+        context: SkillContext,
+        near: Footprint,
+        plan: PushPlan,
+        sight: FloatArray,
+        target: NodeId,
+    ) -> bool:
+        """Seen from the start pose, is the hand's slot free (and seen)?"""
+        if context.space_map is None:
+            return True
+        cfg = self.config
+        _, gripper = sweep_geometry(near, plan.direction, sight, cfg, plan.arm_offset_m)
+        obstacles = obstacles_of(context.graph, ignore=(target,))
+        slot = slot_space(
+            Space(obstacles, context.space_map),
+            gripper,
+            plan.direction,
+            contact_height_m(near.z_max_m),
+            cfg,
+        )
+        return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
 
     def _feasible(self, plan: PushPlan) -> bool:
         return (
