@@ -115,10 +115,18 @@ def _turn_clear(
 
 
 def _band_clear(
-    space: SpaceQuery | None, a: SE2Pose, b: SE2Pose, body: RobotBody, *, unknown_max: float
+    space: SpaceQuery | None,
+    a: SE2Pose,
+    b: SE2Pose,
+    body: RobotBody,
+    *,
+    unknown_max: float,
+    exempt: Footprint | None = None,
 ) -> bool:
     """Whether the floor the body sweeps from `a` to `b` (heading along the leg) is inside
-    the room and seen free enough: no `OUTSIDE` sample, few `UNKNOWN` ones, at mid height."""
+    the room and seen free enough: no `OUTSIDE` sample, few `UNKNOWN` ones, at mid height.
+    Samples in `exempt` (where the robot stands now: its own camera never sees that
+    floor, and it is free) do not count as unknown."""
     if space is None:
         return True
     length = math.hypot(b.x - a.x, b.y - a.y)
@@ -134,6 +142,8 @@ def _band_clear(
     if np.any(labels == VoxelLabel.OUTSIDE):
         return False
     unknown = labels == VoxelLabel.UNKNOWN
+    if exempt is not None:
+        unknown &= (exempt.distance_to(grid.reshape(-1, 2)) > 0.0).reshape(unknown.shape)
     # A wall across the way is a thin row of unknown samples: no slice may be mostly so.
     return float(np.mean(unknown)) <= unknown_max and bool(np.all(unknown.mean(axis=1) < 0.6))
 
@@ -167,6 +177,7 @@ def plan_route(
         and not _overlap(body.footprint(start, margin_m), fp)
         and not _overlap(body.footprint(goal, margin_m), fp)
     ]
+    here = body.footprint(start, 0.1)
     turn_r = math.hypot(max(body.front_m, body.rear_m), body.half_width_m) + margin_m
     heading = np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
     before = np.array([goal.x, goal.y]) - approach_m * heading
@@ -192,7 +203,7 @@ def plan_route(
             return False
         if not leg_is_clear(a, b, avoid, body, margin_m=margin_m, step_m=0.15):
             return False
-        return _band_clear(space, a, b, body, unknown_max=unknown_max)
+        return _band_clear(space, a, b, body, unknown_max=unknown_max, exempt=here)
 
     graph = nx.DiGraph()
     for i in range(len(points)):

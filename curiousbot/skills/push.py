@@ -98,6 +98,7 @@ class PushConfig(BaseModel):
     slot_tries: int = Field(2, ge=1)
     slot_seen_min: float = Field(0.5, ge=0.0, le=1.0)  # of the slot seen free to go in
     side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
+    approach_m: float = Field(0.3, ge=0.0)  # the navigator stops this far short of the start
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
     # side faces the object), half its width across, each with a margin.
     hand_half_m: tuple[float, float] = (0.05, 0.11)
@@ -402,7 +403,13 @@ def plan_push(
         score = plan.score
         route = None
         if avoid is not None:
-            route = plan_route(here, plan.start, avoid, config.body, space.space_map)
+            goal = plan.start
+            if plan.mode == "sweep":
+                c, s = math.cos(goal.yaw), math.sin(goal.yaw)
+                goal = SE2Pose(
+                    goal.x - config.approach_m * c, goal.y - config.approach_m * s, goal.yaw
+                )
+            route = plan_route(here, goal, avoid, config.body, space.space_map)
             if route is None:
                 score += weights.unreachable
         score += weights.walk_per_s * travel_time_s(here, route or [plan.start])
@@ -505,7 +512,7 @@ class PushProgram:
                     + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
                 )
                 return failed(FailureReason.BLOCKED, why, attempts=attempt)
-            motion = drive(context, [plan.start])
+            motion = drive(context, [self._approach(plan)])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
                 return failed(
@@ -709,6 +716,17 @@ class PushProgram:
         )
         return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
 
+    def _approach(self, plan: PushPlan) -> SE2Pose:
+        """Where the navigator takes the robot: a sweep's start pulled back `approach_m`
+        (the start itself is a few cm from the object, closer than a navigator keeps from
+        what it knows; the last stretch is a straight base motion after the near look,
+        which also sees more of the object from there)."""
+        if plan.mode != "sweep":
+            return plan.start
+        back = self.config.approach_m
+        c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
+        return SE2Pose(plan.start.x - back * c, plan.start.y - back * s, plan.start.yaw)
+
     def _feasible(self, plan: PushPlan) -> bool:
         return (
             plan.push_m >= self.config.min_push_m and plan.blocked <= self.config.score.blocked_max
@@ -748,8 +766,8 @@ class PushProgram:
         start, gripper = sweep_geometry(near, direction, sight, cfg, plan.arm_offset_m)
         total = 0.0
         here = context.base_pose_world()
-        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
-            total += self._move(context, start, 4.0).duration_s
+        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:  # straight in
+            total += self._move(context, start, 2.0 * travel_time_s(here, [start]) + 2.0).duration_s
         robot.close_gripper()
         heading = sweep_heading(direction, sight)
         reached, total_arm, slot = self._hand_into_slot(context, near, gripper, heading, direction)
