@@ -249,3 +249,14 @@ def test_push_moves_the_chair_so_the_toy_behind_it_shows() -> None:
         assert chair in bench.graph and len(bench.nodes("chair")) == 1  # not lost
         toys = bench.nodes("toy")
         assert toys, "the toy behind the chair was not seen after the push"
+
+
+def test_route_leaves_the_unseen_floor_the_robot_stands_on() -> None:
+    body = RobotBody()
+    # The robot's own camera never sees where it stands: that floor reads unknown.
+    room = BoxSpace((-2, -2, 6, 2), unknown=[(-0.5, -0.4, 0.5, 0.4)])
+    route = plan_route(SE2Pose(0, 0, 0), SE2Pose(3, 0, 0), [], body, room)
+    assert route is not None and route[-1] == SE2Pose(3, 0, 0)
+    # Unseen floor further on still closes the way.
+    blocked = BoxSpace((-2, -2, 6, 2), unknown=[(1.5, -2.0, 1.8, 2.0)])
+    assert plan_route(SE2Pose(0, 0, 0), SE2Pose(3, 0, 0), [], body, blocked) is None
