@@ -15,8 +15,8 @@ what has the strength):
   length of floor beside the object, but pushes low objects (under the gripper's reach)
   and ones too deep for the arm to reach their middle.
 
-Candidate directions fan out from straight across the line of sight (and the face
-normals near it). Each (mode, direction) is scored by how far the object would slide
+Candidate directions are the object's four face normals and a fan round straight across
+the line of sight. Each (mode, direction) is scored (`PushScore`) by how far the object would slide
 across the line of sight into free floor (the graph's other objects and the voxel map:
 walls, space beyond the room and unseen space stop it; shoving a chair or a carton on the
 way counts against it), whether the robot's floor along its motion is free, seen and
@@ -49,7 +49,7 @@ from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
 from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import RobotBody, Space, obstacles_of
+from curiousbot.skills.approach_space import RobotBody, Space, SpaceReport, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 
 log = logging.getLogger(__name__)
@@ -58,43 +58,68 @@ FloatArray = NDArray[np.float64]
 Mode = Literal["sweep", "base"]
 
 
+class PushScore(BaseModel):
+    """How `plan_push` weighs a candidate (lower is better): the payoff is the distance
+    the object slides across the line of sight; the rest are costs."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    effect: float = 8.0  # per metre across the line of sight (up to push_m): the payoff
+    shove: float = 6.0  # per metre of the push spent shoving a chair or carton on the way
+    off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
+    corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
+    too_short: float = 10.0  # across the line of sight less than min_push_m
+    blocked: float = 20.0  # times the largest share of the robot's floor taken
+    blocked_max: float = 0.005  # ... beyond which the candidate is out
+    infeasible: float = 100.0
+    unknown: float = 3.0  # times the share of the robot's standing floor never seen free
+    arm_offset: float = 0.5  # per metre the arm reaches out to the side
+    shallow: float = 10.0  # per metre the hand falls short of the trailing face's middle
+    unseen_slot: float = 6.0  # times the share of the hand's slot short of slot_seen_min
+    beyond: float = 2.0  # per metre the base push stands beyond the object (walk round)
+    base_mode: float = 1.5  # prefer the sweep when both work: it stays in seen space
+    unreachable: float = 50.0  # no way there through seen-free floor
+    walk_per_s: float = 0.1  # per second of walking there
+
+
 class PushConfig(BaseModel):
     """How far and how to push. Distances in metres along the push direction."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     body: RobotBody = RobotBody()
-    push_m: float = Field(0.5, gt=0.0)  # how far the object should slide
+    push_m: float = Field(0.6, gt=0.0)  # how far the object should slide
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
-    clean_push_m: float = Field(0.35, gt=0.0)  # enough free floor: push no further
+    clean_push_m: float = Field(0.4, gt=0.0)  # enough free floor: push no further
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
+    margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
+    tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
     # sweep: the gripper beside the trailing face, the body front short of the near face
     slot_gap_m: float = Field(0.08, gt=0.0)  # gripper center to the trailing face
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
     slot_tries: int = Field(2, ge=1)
+    slot_seen_min: float = Field(0.5, ge=0.0, le=1.0)  # of the slot seen free to go in
     side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
+    approach_m: float = Field(0.3, ge=0.0)  # the navigator stops this far short of the start
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
     # side faces the object), half its width across, each with a margin.
     hand_half_m: tuple[float, float] = (0.05, 0.11)
     front_gap_m: float = Field(0.06, gt=0.0)  # body front to the object's near face
-    shallow_weight: float = Field(10.0, ge=0.0)  # per metre the hand falls short of middle
     reach_m: float = Field(0.92, gt=0.0)  # farthest gripper from the base center
     arm_offsets_m: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)  # gripper to the side
     min_sweep_top_m: float = Field(0.2, gt=0.0)  # lower objects: the base pushes
     max_pre_height_m: float = Field(0.7, gt=0.0)  # the arm reaches over the slot up to here
     # base: the body front meets the face
     look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
-    base_penalty: float = Field(0.5, ge=0.0)  # prefer the sweep when both work
     back_off_m: float = Field(0.35, ge=0.0)
-    corner_weight: float = Field(6.0, ge=0.0)  # per radian off square to a face
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
-    routed_candidates: int = Field(5, ge=1)  # best candidates whose way there is planned
+    routed_candidates: int = Field(10, ge=1)  # best candidates whose way there is planned
     behind_m: float = Field(0.35, gt=0.0)  # how far behind the object to look afterwards
     min_points: int = Field(20, ge=3)
     moved_min_m: float = Field(0.2, ge=0.0)  # the node must have moved this far ...
     vacated_min: float = Field(0.15, ge=0.0)  # ... or this much of its old place seen free
     attempts: int = Field(2, ge=1)
     stroke_slack_s: float = Field(3.0, gt=0.0)
+    score: PushScore = PushScore()
 
 
 @dataclass(frozen=True)
@@ -202,7 +227,12 @@ def corner_angle(footprint: Footprint, direction: FloatArray) -> float:
 
 
 def _sweep_blocked(
-    space: Space, body: RobotBody, start: SE2Pose, motion: FloatArray, length_m: float
+    space: Space,
+    body: RobotBody,
+    start: SE2Pose,
+    motion: FloatArray,
+    length_m: float,
+    margin_m: float,
 ) -> float:
     """The largest share of the robot's floor taken by objects or walls (not the target,
     which `space` leaves out) as it moves `length_m` along `motion` from `start`."""
@@ -211,9 +241,89 @@ def _sweep_blocked(
     for i in range(steps + 1):
         t = length_m * i / steps
         pose = SE2Pose(start.x + motion[0] * t, start.y + motion[1] * t, start.yaw)
-        report = space.check(body.footprint(pose, 0.02), z_range_m=(0.1, 0.5), levels=2)
+        report = space.check(body.footprint(pose, margin_m), z_range_m=(0.1, 0.5), levels=2)
         worst = max(worst, report.blocked)
     return worst
+
+
+def slot_space(
+    space: Space, gripper: FloatArray, direction: FloatArray, height_m: float, config: PushConfig
+) -> SpaceReport:
+    """What the floor in the hand's slot is, from the floor up to the contact height."""
+    hand = Footprint(
+        (float(gripper[0]), float(gripper[1])),
+        math.atan2(direction[1], direction[0]),
+        config.hand_half_m,
+        0.0,
+        0.0,
+    )
+    return space.check(hand, z_range_m=(0.1, max(0.15, height_m)), levels=2)
+
+
+def _sweep_option(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    push_m: float,
+    space: Space,
+    config: PushConfig,
+) -> tuple[SE2Pose, float, float, float]:
+    """The sweep along `direction`: start pose, the share of the robot's or the hand's
+    floor that is taken (objects, walls, a slot not seen free), the extra cost, and the
+    arm's offset to the side (the smallest that fits: the arm reaches furthest)."""
+    body, weights = config.body, config.score
+    height = contact_height_m(footprint.z_max_m)
+    options = []
+    for offset in config.arm_offsets_m:
+        start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
+        stand = space.check(body.footprint(start, config.margin_m), z_range_m=(0.1, 0.6))
+        sweep = _sweep_blocked(
+            space, body, start, direction, config.slot_gap_m + push_m, config.margin_m
+        )
+        slot = slot_space(space, gripper, direction, height, config)
+        # The hand goes down into the slot: it must be seen free, not just not known to
+        # be taken (a narrow gap between two cartons is mostly unseen). A slot not seen
+        # yet may show from the start pose: it costs, and is checked there.
+        seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
+        blocked = max(stand.blocked, sweep, slot.blocked)
+        # A hand short of the face's middle pushes off center: the object turns.
+        shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
+        extra = (
+            weights.unknown * stand.unknown
+            + weights.arm_offset * offset
+            + weights.shallow * shallow
+            + weights.unseen_slot * max(0.0, config.slot_seen_min - seen_free)
+        )
+        options.append((blocked > weights.blocked_max, blocked, extra, start, offset))
+        if blocked <= weights.blocked_max:
+            break
+    _, blocked, extra, start, offset = min(options, key=lambda o: (o[0], o[1] + 0.1 * o[2]))
+    return start, blocked, extra, offset
+
+
+def _base_option(
+    footprint: Footprint,
+    direction: FloatArray,
+    sight: FloatArray,
+    push_m: float,
+    space: Space,
+    config: PushConfig,
+) -> tuple[SE2Pose, float, float]:
+    """The base push along `direction`: the pose the robot looks from before it drives
+    through, the share of its floor taken on the way, the extra cost."""
+    body, weights = config.body, config.score
+    front = body.front_against(footprint.z_max_m)
+    half = footprint.half_along(direction)
+    look = pose_facing(footprint.center, direction, half + config.look_gap_m, front)
+    stand = space.check(body.footprint(look, config.margin_m), z_range_m=(0.1, 0.6))
+    sweep = _sweep_blocked(
+        space, body, look, direction, config.look_gap_m + push_m, config.margin_m
+    )
+    # Standing beyond the object (as seen from the viewer) means walking round it and
+    # through the space it hides.
+    beyond = float((np.array([look.x, look.y]) - footprint.center) @ sight)
+    extra = weights.unknown * stand.unknown + weights.beyond * max(0.0, beyond)
+    return look, max(stand.blocked, sweep), extra + weights.base_mode
 
 
 def plan_push(
@@ -226,13 +336,14 @@ def plan_push(
     tried: list[tuple[Mode, FloatArray]] | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
-    module docstring); for the best few, the way there round `avoid` is planned and a
-    place the robot cannot reach through seen-free floor counts heavily against it.
-    Pushes like one in `tried` (same mode, direction within 0.3 rad) come last."""
+    module docstring and `PushScore`); for the best few, the way there round `avoid` is
+    planned and a place the robot cannot reach through seen-free floor counts heavily
+    against it. Pushes like one in `tried` (same mode, direction within 0.3 rad) come
+    last."""
     sight = _unit(footprint.center - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
-    body = config.body
+    weights = config.score
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
     plans: list[PushPlan] = []
@@ -248,57 +359,27 @@ def plan_push(
             push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
             shove = push - clean
         effect = push * lateral
-        common = 6.0 * shove - 8.0 * min(effect, config.push_m) + 2.0 * (1.0 - lateral)
-        common += config.corner_weight * max(0.0, corner_angle(footprint, direction) - 0.1)
-        if effect < config.min_push_m:
-            common += 10.0
+        common = (
+            weights.shove * shove
+            - weights.effect * min(effect, config.push_m)
+            + weights.off_sight * (1.0 - lateral)
+            + weights.corner * max(0.0, corner_angle(footprint, direction) - 0.1)
+            + (weights.too_short if effect < config.min_push_m else 0.0)
+        )
         modes: list[tuple[Mode, SE2Pose, float, float, float]] = []
         if top >= config.min_sweep_top_m:
-            height = contact_height_m(top)
-            options = []
-            for offset in config.arm_offsets_m:
-                start, gripper = sweep_geometry(footprint, direction, sight, config, offset)
-                stand = space.check(body.footprint(start, 0.05), z_range_m=(0.1, 0.6))
-                sweep = _sweep_blocked(space, body, start, direction, config.slot_gap_m + push)
-                slot = space.check(
-                    Footprint(
-                        (float(gripper[0]), float(gripper[1])),
-                        math.atan2(direction[1], direction[0]),
-                        config.hand_half_m,
-                        0,
-                        0,
-                    ),
-                    z_range_m=(0.1, max(0.15, height)),
-                    levels=2,
-                )
-                # The hand goes down into the slot: it must be seen free, not just not
-                # known to be taken (a narrow gap between two cartons is mostly unseen).
-                seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
-                blocked = max(stand.blocked, sweep, slot.blocked, 0.5 - seen_free)
-                # A hand short of the face's middle pushes off center: the object turns.
-                shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
-                extra = 3.0 * stand.unknown + 0.5 * offset + config.shallow_weight * shallow
-                options.append(
-                    (blocked > 0.02, blocked + 0.1 * extra, start, blocked, extra, offset)
-                )
-                if blocked <= 0.02:
-                    break  # the smallest offset that fits: the arm reaches furthest
-            _, _, start, blocked, extra, offset = min(options, key=lambda o: (o[0], o[1]))
+            start, blocked, extra, offset = _sweep_option(
+                footprint, direction, sight, push, space, config
+            )
             modes.append(("sweep", start, blocked, extra, offset))
-        front = body.front_against(top)
-        half = footprint.half_along(direction)
-        look = pose_facing(footprint.center, direction, half + config.look_gap_m, front)
-        stand = space.check(body.footprint(look, 0.05), z_range_m=(0.1, 0.6))
-        sweep = _sweep_blocked(space, body, look, direction, config.look_gap_m + push)
-        # Standing beyond the object (as seen from the viewer) means walking round it
-        # and through the space it hides.
-        beyond = float((np.array([look.x, look.y]) - footprint.center) @ sight)
-        extra = 3.0 * stand.unknown + 2.0 * max(0.0, beyond) + config.base_penalty
-        modes.append(("base", look, max(stand.blocked, sweep), extra, 0.0))
+        look, blocked, extra = _base_option(footprint, direction, sight, push, space, config)
+        modes.append(("base", look, blocked, extra, 0.0))
         for mode, start, blocked, extra, offset in modes:
-            score = common + 20.0 * blocked + (100.0 if blocked > 0.02 else 0.0) + extra
+            score = common + extra + weights.blocked * blocked
+            if blocked > weights.blocked_max:
+                score += weights.infeasible
             if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
-                score += 200.0
+                score += 2.0 * weights.infeasible
             log.debug(
                 "push %s towards %s: %.2f m (clear %.2f, to fixed %.2f), lateral %.2f,"
                 " blocked %.3f: %.2f",
@@ -322,10 +403,16 @@ def plan_push(
         score = plan.score
         route = None
         if avoid is not None:
-            route = plan_route(here, plan.start, avoid, body, space.space_map)
+            goal = plan.start
+            if plan.mode == "sweep":
+                c, s = math.cos(goal.yaw), math.sin(goal.yaw)
+                goal = SE2Pose(
+                    goal.x - config.approach_m * c, goal.y - config.approach_m * s, goal.yaw
+                )
+            route = plan_route(here, goal, avoid, config.body, space.space_map)
             if route is None:
-                score += 50.0
-        score += 0.1 * travel_time_s(here, route or [plan.start])
+                score += weights.unreachable
+        score += weights.walk_per_s * travel_time_s(here, route or [plan.start])
         if best is None or score < best.score:
             best = replace(plan, score=score)
         if index + 1 < len(plans) and best.score <= plans[index + 1].score:
@@ -385,6 +472,8 @@ class PushProgram:
         footprint = self._footprint(context, node_id)
         if footprint is None:
             return failed(FailureReason.TARGET_LOST, self._lost_message(context, node_id))
+        label = context.graph.node(node_id).label
+        target = node_id  # the object's node; perception may merge or replace it on the way
         here = context.base_pose_world()
         body = cfg.body
         viewer = np.array([here.x, here.y]) + body.camera_ahead_m * np.array(
@@ -396,11 +485,17 @@ class PushProgram:
         measures: dict[str, float] = {}
         for attempt in range(1, cfg.attempts + 1):
             attempts = attempt
-            obstacles = obstacles_of(context.graph, ignore=(node_id,), viewer_xy=viewer)
+            obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
-            target = footprint.completed(viewer)
-            avoid = [target, *(o.footprint for o in obstacles)]
-            plan = plan_push(target, viewer, space, cfg, here, avoid, tried)
+            whole = footprint.completed(viewer)
+            avoid = [whole, *(o.footprint for o in obstacles)]
+            plan = plan_push(whole, viewer, space, cfg, here, avoid, tried)
+            if not self._feasible(plan) and cfg.tight_margin_m < cfg.margin_m:
+                tight = cfg.model_copy(update={"margin_m": cfg.tight_margin_m})
+                plan = min(
+                    (plan, plan_push(whole, viewer, space, tight, here, avoid, tried)),
+                    key=lambda p: (not self._feasible(p), p.score),
+                )
             log.info(
                 "push %r: %s towards %s, %.2f m (clear %.2f m, score %.2f)",
                 node_id,
@@ -410,14 +505,14 @@ class PushProgram:
                 plan.clear_m,
                 plan.score,
             )
-            if plan.push_m < cfg.min_push_m or plan.blocked > 0.02:
+            if not self._feasible(plan):
                 why = (
                     f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
                     f" {plan.mode} towards {np.round(plan.direction, 2).tolist()}"
                     + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
                 )
                 return failed(FailureReason.BLOCKED, why, attempts=attempt)
-            motion = drive(context, [plan.start])
+            motion = drive(context, [self._approach(plan)])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
                 return failed(
@@ -427,7 +522,10 @@ class PushProgram:
                 )
             frame = context.look()
             body = body.with_camera_from(frame, context.robot.odometry())
-            near = self._footprint(context, node_id, known)
+            near = self._footprint(context, target, known)
+            if near is None:  # merged into another node, or carved and seen anew
+                target = self._relocate(context, label, footprint) or target
+                near = self._footprint(context, target, known)
             if near is None:
                 return failed(
                     FailureReason.TARGET_LOST,
@@ -436,6 +534,17 @@ class PushProgram:
                 )
             near = near.completed(viewer)
             sight = _unit(near.center - viewer)
+            if plan.mode == "sweep" and not self._slot_ok(context, near, plan, sight, target):
+                tried.append((plan.mode, plan.direction))
+                if attempt < cfg.attempts:
+                    log.info("push %r: the slot beside the object is not free; another way", target)
+                    footprint, here = near, context.base_pose_world()
+                    continue
+                return failed(
+                    FailureReason.BLOCKED,
+                    "no free slot beside the object for the hand",
+                    attempts=attempt,
+                )
             if plan.mode == "sweep":
                 stroke = self._sweep(context, near, plan, sight)
             else:
@@ -461,14 +570,14 @@ class PushProgram:
                     FailureReason.BLOCKED,
                     f"the push stopped {stroke.pushed_m:.2f} m in ({stroke.message})",
                     attempts=attempt,
-                    moved=(node_id,) if stroke.pushed_m > 0.05 else (),
+                    moved=(target,) if stroke.pushed_m > 0.05 else (),
                     measures=measures,
                 )
-            if context.notify_action is None or node_id not in context.graph:
+            if context.notify_action is None or target not in context.graph:
                 break  # a look now could drop the moved node as "seen through": leave it
-            context.notify_action(Skill.PUSH, node_id)
+            context.notify_action(Skill.PUSH, target)
             frame = context.look()
-            after = self._footprint(context, node_id, known)
+            after = self._footprint(context, target, known)
             shift = None if after is None else _moved_along(near, after, plan.direction)
             vacated = self._vacated(context, frame, near, plan.direction, stroke.pushed_m)
             log.info(
@@ -506,7 +615,7 @@ class PushProgram:
             node_id,
             True,
             message=f"pushed {pushed_total:.2f} m",
-            moved=(node_id,),
+            moved=(target,),
             duration_s=elapsed,
             attempts=attempts,
             measures=measures,
@@ -584,6 +693,59 @@ class PushProgram:
         labels = np.asarray(context.space_map.labels_at(points[in_view]))
         return float(np.mean(labels == VoxelLabel.FREE))
 
+    def _slot_ok(
+        self,
+        context: SkillContext,
+        near: Footprint,
+        plan: PushPlan,
+        sight: FloatArray,
+        target: NodeId,
+    ) -> bool:
+        """Seen from the start pose, is the hand's slot free (and seen)?"""
+        if context.space_map is None:
+            return True
+        cfg = self.config
+        _, gripper = sweep_geometry(near, plan.direction, sight, cfg, plan.arm_offset_m)
+        obstacles = obstacles_of(context.graph, ignore=(target,))
+        slot = slot_space(
+            Space(obstacles, context.space_map),
+            gripper,
+            plan.direction,
+            contact_height_m(near.z_max_m),
+            cfg,
+        )
+        return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
+
+    def _approach(self, plan: PushPlan) -> SE2Pose:
+        """Where the navigator takes the robot: a sweep's start pulled back `approach_m`
+        (the start itself is a few cm from the object, closer than a navigator keeps from
+        what it knows; the last stretch is a straight base motion after the near look,
+        which also sees more of the object from there)."""
+        if plan.mode != "sweep":
+            return plan.start
+        back = self.config.approach_m
+        c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
+        return SE2Pose(plan.start.x - back * c, plan.start.y - back * s, plan.start.yaw)
+
+    def _feasible(self, plan: PushPlan) -> bool:
+        return (
+            plan.push_m >= self.config.min_push_m and plan.blocked <= self.config.score.blocked_max
+        )
+
+    def _relocate(self, context: SkillContext, label: str, last: Footprint) -> NodeId | None:
+        """The node that now holds the object last seen at `last`: of its label, with
+        most of its points within 0.15 m of that footprint."""
+        best: tuple[float, NodeId] | None = None
+        for node in context.graph.non_root_nodes():
+            if node.label != label or len(node.points) < self.config.min_points:
+                continue
+            share = float(np.mean(last.distance_to(node.points[:, :2]) < 0.15))
+            if share >= 0.5 and (best is None or share > best[0]):
+                best = (share, node.id)
+        if best is not None:
+            log.info("push: the object's node is now %r", best[1])
+        return None if best is None else best[1]
+
     def _lost_message(self, context: SkillContext, node_id: NodeId) -> str:
         if node_id not in context.graph:
             return f"no node {node_id!r} in the graph"
@@ -604,8 +766,8 @@ class PushProgram:
         start, gripper = sweep_geometry(near, direction, sight, cfg, plan.arm_offset_m)
         total = 0.0
         here = context.base_pose_world()
-        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:
-            total += self._move(context, start, 4.0).duration_s
+        if math.hypot(start.x - here.x, start.y - here.y) > 0.04:  # straight in
+            total += self._move(context, start, 2.0 * travel_time_s(here, [start]) + 2.0).duration_s
         robot.close_gripper()
         heading = sweep_heading(direction, sight)
         reached, total_arm, slot = self._hand_into_slot(context, near, gripper, heading, direction)
@@ -714,11 +876,20 @@ class PushProgram:
         sight: FloatArray,
     ) -> float:
         """Back off, then turn to face the object's new place and the floor it uncovered
-        (behind its old place along `sight`)."""
+        (behind its old place along `sight`). After a base push the robot stands in the
+        object's old place, next to what hid behind it: it backs off towards the side it
+        looked from as well before it turns (a turn sweeps a disc round the base). After
+        a sweep it stands in front of the object's new place: it goes back along the push
+        to where it began."""
         cfg = self.config
         here = context.base_pose_world()
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
         back = np.array([here.x, here.y]) - heading * cfg.back_off_m
+        if plan.mode == "base":
+            back = back - sight * cfg.back_off_m
+        else:  # walked along with the object: back to where the sweep began, so that
+            # the object, now further along, no longer stands between robot and floor
+            back = back - plan.direction * pushed_m
         total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
         elapsed = total.duration_s
         uncovered = near.center + sight * (near.half_along(sight) + cfg.behind_m)
