@@ -32,9 +32,11 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
-from curiousbot.agent import Explorer
+from curiousbot.agent import Explorer, PerceptionStep
 from curiousbot.errors import CuriousbotError, RobotError
+from curiousbot.graph.io import graph_to_dict
 from curiousbot.graph.node import NodeId
+from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import node_center
 from curiousbot.planning.base import ExecutedStep, PlanContext, Planner, PlanStep
@@ -72,6 +74,15 @@ class LoopConfig(BaseModel):
     navigation_timeout_s: float = Field(60.0, gt=0.0, description="Robot time per walk.")
 
 
+def graph_summary(graph: ObjectGraph) -> dict[str, Any]:
+    """The graph as JSON (`curiousbot.graph.io` format) without the nodes' points: small
+    enough to keep one per step, and still loadable with `graph_from_dict`."""
+    data = graph_to_dict(graph)
+    for node in data["nodes"]:
+        node.pop("points", None)
+    return data
+
+
 class ExplorationNavigator(Protocol):
     """What the loop asks of the navigator (`curiousbot.skills.navigation.PathNavigator`)."""
 
@@ -92,7 +103,10 @@ class StepRecord:
     """One planner step as the run files keep it (`steps.jsonl`).
 
     `index` counts planner steps from 1; `before_rgb` / `after_rgb` are the camera images
-    before the skill and after the look at its effect (not serialized).
+    before the skill and after the look at its effect (not serialized). `graph_seen` is the
+    graph the planner decided on (`graph_summary`: no points; for a planner without graph
+    memory, its one-frame graph) and `robot_start_s` the robot clock when the step began:
+    what the failure attribution of `curiousbot.eval.attribution` compares with the truth.
     """
 
     index: int
@@ -105,6 +119,8 @@ class StepRecord:
     planner_record: dict[str, Any] | None = None
     before_rgb: NDArray[np.uint8] | None = None
     after_rgb: NDArray[np.uint8] | None = None
+    graph_seen: dict[str, Any] | None = None
+    robot_start_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -116,6 +132,8 @@ class StepRecord:
             "timings_s": {k: round(v, 4) for k, v in self.timings_s.items()},
             "robot_time_s": round(self.robot_time_s, 3),
             "planner_record": self.planner_record,
+            "robot_start_s": None if self.robot_start_s is None else round(self.robot_start_s, 3),
+            "graph_seen": self.graph_seen,
         }
 
 
@@ -133,15 +151,19 @@ class LoopState:
     coverage: float | None = None
     path_xy: list[tuple[float, float]] = field(default_factory=list)  # base, world frame
     wall_s: float = 0.0  # wall time of the run so far, across resumes
+    # The planner's "done" step, the graph it saw and the robot clock then (None until done).
+    final_plan: dict[str, Any] | None = None
 
 
 @dataclass
 class LoopEvents:
-    """Callbacks of a run (all optional): progress for displays, steps for the run files."""
+    """Callbacks of a run (all optional): progress for displays, steps for the run files,
+    every perceived frame for recordings (`curiousbot.viz.recording`)."""
 
     on_phase: Callable[[Phase, str], None] | None = None
     on_step: Callable[[StepRecord, LoopState], None] | None = None
     on_viewpoint: Callable[[LoopState], None] | None = None
+    on_frame: Callable[[PerceptionStep], None] | None = None
 
 
 @dataclass(frozen=True)
@@ -177,6 +199,7 @@ class ExplorationLoop:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self._clock = clock or (lambda: 0.0)
         self._acted: tuple[Skill, NodeId] | None = None
+        self._events = LoopEvents()
 
     # -- perception helpers ---------------------------------------------------------
     @property
@@ -185,9 +208,7 @@ class ExplorationLoop:
 
     def _look(self) -> Frame:
         step = self.explorer.perceive()
-        self.state.frames += 1
-        pose = self._pose_world()
-        self.state.path_xy.append((round(pose.x, 3), round(pose.y, 3)))
+        self._count_frame()
         return step.frame
 
     def _pose_world(self) -> SE2Pose:
@@ -235,6 +256,7 @@ class ExplorationLoop:
         the state to save; a run continued from a saved state never repeats a step.
         """
         events = events or LoopEvents()
+        self._events = events
         cfg = self.config
         started = time.perf_counter()
         wall_before = self.state.wall_s
@@ -257,6 +279,11 @@ class ExplorationLoop:
                     break
                 step = self._plan(events)
                 if step.done:
+                    self.state.final_plan = {
+                        "plan": step.to_dict(),
+                        "graph_seen": self._graph_seen(),
+                        "robot_time_s": round(self._clock(), 3),
+                    }
                     self._finish(step.reason, done=True)
                     save()
                     break
@@ -279,6 +306,15 @@ class ExplorationLoop:
         self.state.frames += 1
         pose = self._pose_world()
         self.state.path_xy.append((round(pose.x, 3), round(pose.y, 3)))
+        if self._events.on_frame is not None and self.explorer.last_step is not None:
+            self._events.on_frame(self.explorer.last_step)
+
+    def _graph_seen(self) -> dict[str, Any]:
+        """The graph the planner just decided on, as `graph_summary` keeps it."""
+        frame_graph = getattr(self.planner, "last_frame", None)
+        if isinstance(frame_graph, ObjectGraph):
+            return graph_summary(frame_graph)
+        return graph_summary(self.explorer.graph)
 
     def _finish(self, reason: str, done: bool) -> None:
         self.state.done = True
@@ -352,6 +388,7 @@ class ExplorationLoop:
         """Run one step's skill, look at its effect, record it in the history."""
         timings: dict[str, float] = {}
         robot_start = self._clock()
+        graph_seen = self._graph_seen()
         before = self.explorer.last_step.frame.rgb if self.explorer.last_step else None
         self.state.steps += 1
         index = self.state.steps
@@ -417,6 +454,8 @@ class ExplorationLoop:
             planner_record=None if record_of_plan is None else record_of_plan.to_dict(),
             before_rgb=before,
             after_rgb=self.explorer.last_step.frame.rgb if self.explorer.last_step else None,
+            graph_seen=graph_seen,
+            robot_start_s=robot_start,
         )
 
     def _notify(self, skill: Skill, node_id: NodeId) -> None:

@@ -10,10 +10,11 @@ path navigator into an `ExplorationLoop` and writes, in its folder, as the run g
 - `graph.json`, `graph.txt`: the graph after the latest step;
 - `checkpoint/`: the state to continue from (`curiousbot.checkpoint`).
 
-`finish` adds `metrics.json` (robot-agnostic figures; evaluation adds success and scores)
-and `map.npz` (the voxel map's top-down labels and the robot's path, for reports). Every
-file is written atomically; a run resumed from its folder rewrites the step log from the
-checkpoint, so no step is lost or counted twice.
+`finish` adds `metrics.json` (robot-agnostic figures, with the planner's final "done" step
+and the graph it saw; evaluation adds success and scores) and `map.npz` (the voxel map's
+top-down labels and the robot's path, for reports). Every file is written atomically; a
+run resumed from its folder rewrites the step log from the checkpoint, so no step is lost
+or counted twice.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from typing import Any, Literal
 import numpy as np
 from PIL import Image
 
-from curiousbot.agent import Explorer
+from curiousbot.agent import Explorer, PerceptionStep
 from curiousbot.checkpoint import RunCheckpoint
 from curiousbot.exploration import (
     ExplorationLoop,
@@ -93,6 +94,7 @@ class ExplorationRun:
         clock: Callable[[], float] | None = None,
         on_phase: Callable[[Phase, str, LoopState], None] | None = None,
         extra_state: Mapping[str, Any] | None = None,
+        on_frame: Callable[[PerceptionStep], None] | None = None,
     ) -> None:
         self.explorer = explorer
         self.extra_state = dict(extra_state or {})
@@ -121,6 +123,7 @@ class ExplorationRun:
         self.identity["goal"] = None if self.goal is None else self.goal.category
         self.checkpoints = RunCheckpoint(self.out_dir)
         self._on_phase = on_phase
+        self._on_frame = on_frame
         self._robot_clock = clock
 
     # -- checkpoints -----------------------------------------------------------------
@@ -198,6 +201,7 @@ class ExplorationRun:
         events = LoopEvents(
             on_phase=self._status,
             on_step=self._on_step,
+            on_frame=self._on_frame,
         )
 
         def checkpoint(state: LoopState) -> None:
@@ -226,6 +230,7 @@ class ExplorationRun:
             "planner": self.explorer.planner.name,
             "wall_s": round(state.wall_s, 2),
             "peak_rss_mb": round(peak_rss_mb(), 1),
+            "final_plan": state.final_plan,
         }
         if self._robot_clock is not None:
             metrics["robot_time_s"] = round(self._robot_clock(), 2)

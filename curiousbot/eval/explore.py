@@ -6,7 +6,8 @@ only the `Robot` protocol), then judges it: success from the physics (every host
 at some frame, or for a goal the object at rest on the blanket: `curiousbot.eval.judge`),
 Object Recovery and GED against the scene's ground-truth graph, the robot's furniture
 contacts. It writes everything `ExplorationRun` writes plus `gt.json`, `metrics.json` with
-the scores, and `report.html`.
+the scores, and `report.html`; with `record`, a rerun recording (`recording.rrd`,
+`curiousbot.viz.recording`).
 """
 
 from __future__ import annotations
@@ -72,12 +73,14 @@ def run_explore(
     on_phase: Callable[[Phase, str, LoopState], None] | None = None,
     report: bool = True,
     robot_config: SimRobotConfig | None = None,
+    record: bool = False,
 ) -> dict[str, Any]:
     """Explore a simulated scene; write the run files in `out_dir`; return the metrics.
 
     Without `resume`, a previous run in `out_dir` is replaced; with it, the run continues
     from the folder's checkpoint (the same scene, seed, planner, goal and configuration).
-    `robot_config` sets the sim robot (default: front camera only, 640 x 480).
+    `robot_config` sets the sim robot (default: front camera only, 640 x 480). `record`
+    writes `recording.rrd` (rerun) of the frames this call runs.
     """
     from curiousbot.robots.sim import SIM_COMPONENTS
     from curiousbot.sim.ground_truth import ground_truth
@@ -89,7 +92,9 @@ def run_explore(
         BUILTIN | SIM_COMPONENTS,
     )
     scene = load_scene(scene_name, seed=seed)
-    check_output_dir(out_dir, EXPLORE_FILES, option="--out")
+    check_output_dir(
+        out_dir, (*EXPLORE_FILES, "recording.rrd") if record else EXPLORE_FILES, option="--out"
+    )
     if not resume:
         for stale in ("checkpoint", "images"):
             shutil.rmtree(out_dir / stale, ignore_errors=True)
@@ -108,7 +113,12 @@ def run_explore(
         "planner": config.planning.planner,
         "config": config_fingerprint(config),
     }
-    with sim_session(scene, config, seed=seed, robot_config=robot_config) as session:
+    from curiousbot.viz.recording import recording
+
+    with (
+        sim_session(scene, config, seed=seed, robot_config=robot_config) as session,
+        recording(out_dir if record else None, session.explorer) as recorder,
+    ):
         robot, world = session.robot, session.world
         windows: list[SkillWindow] = []
         skills = {
@@ -127,6 +137,7 @@ def run_explore(
             clock=lambda: world.time_s,
             on_phase=on_phase,
             extra_state={"windows": windows},
+            on_frame=None if recorder is None else recorder.on_frame,
         )
         if resume:
             restored = run.resume()
