@@ -417,17 +417,23 @@ def explore(
         Path | None,
         typer.Option("--ca-file", help="CA certificate of the robot (default: Boston Dynamics')."),
     ] = None,
+    record: Annotated[
+        bool, typer.Option("--record", help="Write a rerun recording, OUT/recording.rrd (sim).")
+    ] = False,
 ) -> None:
     """Explore a scene: cover it, plan, act through physics, find what is hidden.
 
     Writes in OUT: graph.json, graph.txt, gt.json, metrics.json, steps.jsonl, images of
-    every skill, checkpoint/ and report.html. `--resume DIR` continues a killed run.
+    every skill, checkpoint/ and report.html (and with `--record`, recording.rrd: open it
+    with `rerun`). `--resume DIR` continues a killed run.
     `--robot spot` drives a Spot (or the emulator: `curiousbot spot-emulator`) with the
     same loop; SCENE then gives the room's size, and the run has no ground truth to score.
     """
     run_or_exit(_check_gl)
     if robot not in ("sim", "spot"):
         run_or_exit(lambda: _fail(f"--robot: unknown robot {robot!r}; valid: sim, spot"))
+    if robot == "spot" and record:
+        run_or_exit(lambda: _fail("--record: recordings are of simulated runs (--robot sim)"))
     if robot == "spot":
         result = run_or_exit(
             lambda: _explore_spot(
@@ -481,6 +487,7 @@ def explore(
                 config=config,
                 resume=resume is not None,
                 on_phase=display.update,
+                record=record,
             )
         metrics["out"] = str(run_dir)
         return metrics
@@ -506,6 +513,79 @@ def explore(
     }
     _dump(summary)
     typer.echo(f"Report: {run_dir / 'report.html'}")
+
+
+@app.command()
+def bench(
+    scenes: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--scenes",
+            help="Built-in scenes, scene files or folders of them, comma-separated or "
+            "repeated (default: the five task families).",
+        ),
+    ] = None,
+    trials: Annotated[
+        int, typer.Option("--trials", min=1, max=1000, help="Trials per scene: seeds 0..N-1.")
+    ] = 10,
+    planners: Annotated[
+        list[str] | None,
+        typer.Option("--planners", help="Comma-separated (default: rule,heuristic,memoryless)."),
+    ] = None,
+    examples: Annotated[
+        list[str] | None,
+        typer.Option("--examples", help="llm: prompt examples per run, e.g. 7,5,3,1 (Table II)."),
+    ] = None,
+    workers: Annotated[
+        int, typer.Option("--workers", min=1, max=256, help="Trials in parallel processes.")
+    ] = 2,
+    ray_address: Annotated[
+        str | None,
+        typer.Option("--ray", help="Run trials as Ray tasks: auto, local or a cluster address."),
+    ] = None,
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs/bench"),
+    max_steps: Annotated[
+        int | None,
+        typer.Option("--max-steps", min=0, max=10_000, help="Skill steps (default: 30)."),
+    ] = None,
+    camera: Annotated[
+        str, typer.Option("--camera", help="Robot camera WIDTHxHEIGHT (default 640x480).")
+    ] = "640x480",
+    config_file: ConfigFile = None,
+) -> None:
+    """Run scenes x trials x planners; write results, Table I, the failure breakdown, reports.
+
+    Trial k of a scene is seed k for every planner. Each finished trial is its own file in
+    OUT/results: run the same command again after an interruption and only the missing
+    trials run; other options against the same OUT are refused. Writes results.csv,
+    results.json, table.md, failures.png and report.html (see docs/benchmark.md).
+    """
+    from curiousbot.eval.bench import bench_options, make_runner, run_bench
+    from curiousbot.viz.bench_progress import BenchProgress
+
+    run_or_exit(_check_gl)
+
+    def run() -> str:
+        options = bench_options(
+            scenes=scenes,
+            trials=trials,
+            planners=planners,
+            examples=examples,
+            max_steps=max_steps,
+            camera=camera,
+        )
+        runner = make_runner(workers, ray_address)
+        config = _pipeline_config(config_file, {})
+        with BenchProgress(err_console, f"bench {out}") as progress:
+            summary = run_bench(
+                options, out, config=config, runner=runner, progress=progress.update
+            )
+        return summary.speed_line()
+
+    speed = run_or_exit(run)
+    typer.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)
+    typer.echo(f"Report: {out / 'report.html'}")
+    typer.echo(speed)
 
 
 @app.command("spot-emulator")

@@ -6,8 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-APT_PACKAGES=(libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6 libusb-1.0-0 libgomp1)
-EXTRAS="${CURIOUSBOT_EXTRAS:-dev,bench,spot}"
+APT_PACKAGES=(libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6 libusb-1.0-0 libgomp1 chromium)
+EXTRAS="${CURIOUSBOT_EXTRAS:-dev,bench,spot,viz,ray}"
 PYTHON="${PYTHON:-python3}"
 
 missing=()

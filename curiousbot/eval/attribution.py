@@ -134,10 +134,13 @@ class TrialRecord:
     def from_run_dir(cls, run_dir: str | Path) -> TrialRecord:
         """Read an `explore` run folder (gt.json, steps.jsonl, metrics.json)."""
         run_dir = Path(run_dir)
+        steps_file = run_dir / "steps.jsonl"  # absent when the planner was done at once
         try:
             gt = load_graph(run_dir / "gt.json")
             metrics = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-            lines = (run_dir / "steps.jsonl").read_text(encoding="utf-8").splitlines()
+            lines = (
+                steps_file.read_text(encoding="utf-8").splitlines() if steps_file.exists() else []
+            )
         except (OSError, ValueError, CuriousbotError) as exc:
             raise AttributionError(f"{run_dir}: cannot read the run files ({exc})") from None
         hosts = metrics.get("judgement", {}).get("hosts", [])

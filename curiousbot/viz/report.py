@@ -1,9 +1,11 @@
-"""The HTML report of one run: a single self-contained file (images inlined).
+"""The HTML report of one run: a single self-contained file (images inlined, no script).
 
-It shows the metrics, the serialized graph, the top-down map with the robot's path and,
-per step, the plan, the skill's outcome and the camera before and after. It reads only
-the run folder's files (`curiousbot.run`), so it can be rebuilt from any finished or
-interrupted run.
+It shows the metrics, the final graph drawn as a tree with relations and obstruction
+marks (`curiousbot.viz.graph_tree`) beside the ground truth's, the serialized graph, the
+top-down map of the voxel map with the robot's path, the failure attribution of a
+benchmark trial (`attribution.json`) and, per step, the plan, the skill's outcome and the
+camera before and after. It reads only the run folder's files (`curiousbot.run`), so it
+can be rebuilt from any finished or interrupted run.
 """
 
 from __future__ import annotations
@@ -18,7 +20,10 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from curiousbot.errors import CuriousbotError
+from curiousbot.graph.io import load_graph
 from curiousbot.outputs import write_text
+from curiousbot.viz.graph_tree import graph_svg
 from curiousbot.viz.topdown import COLORS, topdown_rgb
 
 _STYLE = """
@@ -29,6 +34,8 @@ table{border-collapse:collapse} td,th{border:1px solid #ccc;padding:3px 8px;text
 pre{background:#f6f6f2;padding:.6em;overflow-x:auto}
 img{max-width:100%} .pair img{width:320px;margin-right:6px}
 .legend span{display:inline-block;padding:0 .5em;margin-right:.4em}
+.tree{overflow-x:auto;border:1px solid #ddd;padding:4px;background:#fcfcfa}
+.attribution{border-left:4px solid #c0282d;padding:.3em .8em;background:#fbf3f3}
 """
 
 
@@ -61,6 +68,39 @@ def _steps(path: Path) -> list[dict[str, Any]]:
         except ValueError:
             continue
     return rows
+
+
+def _trees(run_dir: Path) -> list[str]:
+    """The final graph as a tree, and the ground truth's (folded) when the run has one."""
+    parts = []
+    for name, title, folded in (
+        ("graph.json", "Object graph (final)", False),
+        ("gt.json", "Ground-truth graph", True),
+    ):
+        try:
+            graph = load_graph(run_dir / name)
+        except CuriousbotError:
+            continue
+        svg = f"<div class='tree'>{graph_svg(graph, title)}</div>"
+        if folded:
+            parts.append(f"<details><summary>{html.escape(title)}</summary>{svg}</details>")
+        else:
+            parts.append(f"<h2>{html.escape(title)}</h2>{svg}")
+    return parts
+
+
+def _attribution(path: Path) -> list[str]:
+    """A benchmark trial's failure cause (`curiousbot.eval.attribution`), if it has one."""
+    data = _read_json(path)
+    if not isinstance(data, dict) or not data.get("category"):
+        return []
+    e = html.escape
+    return [
+        f"<h2>Failure attribution</h2><p class='attribution'><b>{e(str(data['category']))}"
+        f"</b>: {e(str(data.get('reason', '')))}"
+        + (f" (step {e(str(data['step']))})" if data.get("step") is not None else "")
+        + "</p>"
+    ]
 
 
 def render_run_report(run_dir: Path) -> str:
@@ -122,9 +162,13 @@ def render_run_report(run_dir: Path) -> str:
             f"<img alt='top-down map' src='{_png(picture)}'>"
         )
 
+    parts.extend(_attribution(run_dir / "attribution.json"))
+    parts.extend(_trees(run_dir))
     graph_text = run_dir / "graph.txt"
     if graph_text.is_file():
-        parts.append(f"<h2>Object graph</h2><pre>{e(graph_text.read_text(encoding='utf-8'))}</pre>")
+        parts.append(
+            f"<h2>Serialized graph</h2><pre>{e(graph_text.read_text(encoding='utf-8'))}</pre>"
+        )
 
     steps = _steps(run_dir / "steps.jsonl")
     parts.append(f"<h2>Steps ({len(steps)})</h2>")
