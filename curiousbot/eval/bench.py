@@ -83,7 +83,10 @@ class BenchOptions(BaseModel):
     @field_validator("planners")
     @classmethod
     def _known_planners(cls, value: list[str]) -> list[str]:
-        chosen: list[str] = [planner_name(name) for name in value]
+        try:
+            chosen: list[str] = [planner_name(name) for name in value]
+        except CuriousbotError as exc:
+            raise ValueError(str(exc)) from None
         if len(set(chosen)) != len(chosen):
             raise ValueError(f"a planner is named twice in {value}")
         return chosen
