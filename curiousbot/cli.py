@@ -537,7 +537,10 @@ def bench(
         typer.Option("--examples", help="llm: prompt examples per run, e.g. 7,5,3,1 (Table II)."),
     ] = None,
     workers: Annotated[
-        int, typer.Option("--workers", min=1, max=256, help="Trials in parallel processes.")
+        int,
+        typer.Option(
+            "--workers", min=0, max=256, help="Trials in parallel processes (0: in this one)."
+        ),
     ] = 2,
     ray_address: Annotated[
         str | None,

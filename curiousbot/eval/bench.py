@@ -34,7 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from curiousbot.config import ExplorerConfig, config_fingerprint
 from curiousbot.errors import CuriousbotError, OutputError
-from curiousbot.eval.bench_runner import BenchError, LocalRunner, TrialRunner
+from curiousbot.eval.bench_runner import BenchError, InlineRunner, LocalRunner, TrialRunner
 from curiousbot.eval.bench_trial import TrialSettings, TrialSpec
 from curiousbot.outputs import check_output_dir, write_text
 from curiousbot.planning.factory import PLANNER_NAMES, planner_name
@@ -183,12 +183,13 @@ def bench_options(
 
 
 def make_runner(workers: int = 2, ray_address: str | None = None) -> TrialRunner:
-    """Worker processes, or Ray tasks when `ray_address` is given (auto, local, address)."""
+    """Worker processes (0: this process), or Ray tasks when `ray_address` is given (auto,
+    local, an address; then `workers` is the CPU count of a local Ray)."""
     if ray_address is None:
-        return LocalRunner(workers)
+        return InlineRunner() if workers == 0 else LocalRunner(workers)
     from curiousbot.eval.ray_runner import RayRunner
 
-    return RayRunner(ray_address, num_cpus=workers)
+    return RayRunner(ray_address, num_cpus=workers or None)
 
 
 # -- scenes ------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Benchmark trials in parallel worker processes on this machine (`--workers N`).
+"""Benchmark trials in parallel worker processes on this machine (`--workers N`), or one
+after the other in the calling process (`--workers 0`: for debugging and tests).
 
 Each worker is a fresh (spawned) Python process that imports the simulator once and runs
 trial after trial (`curiousbot.eval.bench_trial.run_trial`) straight into the benchmark's
@@ -85,7 +86,7 @@ class LocalRunner:
 
     def __init__(self, workers: int = 2) -> None:
         if workers < 1:
-            raise BenchError(f"--workers {workers}: give 1 or more worker processes")
+            raise BenchError(f"--workers {workers}: give 1 or more worker processes (0: none)")
         self.workers = workers
 
     def run(
@@ -122,3 +123,20 @@ class LocalRunner:
                             "again to finish the rest"
                         ) from None
                     on_done(spec, row)
+
+
+class InlineRunner:
+    """Every trial in this process, one after the other (a debugger sees them; no worker
+    starts)."""
+
+    name = "inline"
+
+    def run(
+        self,
+        specs: Sequence[TrialSpec],
+        settings: TrialSettings,
+        out_root: Path,
+        on_done: OnDone,
+    ) -> None:
+        for spec in specs:
+            on_done(spec, run_trial(spec, settings, str(out_root)))

@@ -74,11 +74,17 @@ class KilledBench:
 
 
 @pytest.fixture(scope="module")
-def killed(tmp_path_factory: pytest.TempPathFactory) -> KilledBench:
-    root = tmp_path_factory.mktemp("bench")
-    config = root / "tiny.yaml"
+def tiny_config(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Loop budgets for a trial of a few seconds: one frontier stop, short looks."""
+    config = tmp_path_factory.mktemp("config") / "tiny.yaml"
     config.write_text(TINY_CONFIG)
-    out = root / "out"
+    return config
+
+
+@pytest.fixture(scope="module")
+def killed(tmp_path_factory: pytest.TempPathFactory, tiny_config: Path) -> KilledBench:
+    config = tiny_config
+    out = tmp_path_factory.mktemp("bench") / "out"
     args = bench_args(out, config, "--trials", "2", "--planners", "rule", "--workers", "1")
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
@@ -201,9 +207,7 @@ def test_ray_runs_the_same_trials_to_the_same_result_files(
         assert (tmp_path / name).is_file()
 
 
-def test_the_prompt_ablation_talks_to_an_openai_compatible_server(
-    killed: KilledBench, tmp_path: Path
-) -> None:
+def test_the_prompt_ablation_talks_to_an_openai_compatible_server(tmp_path: Path) -> None:
     server = GraphReadingServer()
     config = tmp_path / "llm.yaml"
     config.write_text(
@@ -214,10 +218,10 @@ def test_the_prompt_ablation_talks_to_an_openai_compatible_server(
         args = bench_args(
             tmp_path / "out", config, "--trials", "1", "--planners", "llm", "--examples", "7,1"
         )
-        result = subprocess.run(command(args), capture_output=True, text=True, timeout=600)
+        result = CliRunner().invoke(app, [*args, "--workers", "0"])  # trials in this process
     finally:
         server.close()
-    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.exit_code == 0, result.output
     sizes = {len(request["messages"]) for request in server.requests}
     assert sizes == {2 + 2 * 7, 2 + 2 * 1}  # system, the examples as turns, the query
     table = (tmp_path / "out" / "table.md").read_text()
@@ -225,14 +229,15 @@ def test_the_prompt_ablation_talks_to_an_openai_compatible_server(
     assert "| Metric | 7 examples | 1 examples | paper: 7 examples |" in table
     rows = json.loads((tmp_path / "out" / "results.json").read_text())
     assert sorted(r["planner_label"] for r in rows) == ["llm-1ex", "llm-7ex"]
+    assert result.output.strip().splitlines()[-1].startswith("trials=2 minutes=")
 
 
 def test_explore_record_writes_a_recording_that_reads_back(
-    killed: KilledBench, tmp_path: Path
+    tiny_config: Path, tmp_path: Path
 ) -> None:
     chunk = pytest.importorskip("rerun.chunk")
     out = tmp_path / "run"
-    args = ["explore", SCENE, "--max-steps", "1", "--config", str(killed.config)]
+    args = ["explore", SCENE, "--max-steps", "1", "--config", str(tiny_config)]
     result = CliRunner().invoke(app, [*args, "--record", "--out", str(out)])
     assert result.exit_code == 0, result.output
     entities = set(chunk.RrdReader(str(out / "recording.rrd")).store().schema().entity_paths())
