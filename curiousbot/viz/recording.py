@@ -107,6 +107,8 @@ class RunRecorder:
         self.path = Path(path)
         self.explorer = explorer
         self.config = config or RecordingConfig()
+        for stale in self.path.parent.glob(f".{self.path.name}.*.tmp"):  # a killed run's
+            stale.unlink(missing_ok=True)
         self._temp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         self._stream = self._rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self._stream.save(str(self._temp))
