@@ -57,6 +57,8 @@ from curiousbot.planning.rule import HIDING_RELATIONS, RulePlanner
 
 HOST_ATTRIBUTE = "reveals_with"  # ground truth: the skill that reveals what a host hides
 HIDDEN_ATTRIBUTE = "hidden"
+FRAME_GRAPH_PLANNERS = ("memoryless",)
+"""Planners that decide on a one-frame graph (`graph_seen` is that graph)."""
 
 
 class FailureCategory(StrEnum):
@@ -121,7 +123,9 @@ class TrialRecord:
 
     `revealed_at_s`: per host of `gt`, the robot time the physics first saw it revealed
     (None: never). `steps` ends with the "done" step when the planner said done.
-    `crashed` holds the error of a trial that did not run to its end.
+    `crashed` holds the error of a trial that did not run to its end. `frame_graphs`: the
+    planner decided on one-frame graphs (the memoryless baseline), whose node ids do not
+    last from one frame to the next, so past targets are matched by position.
     """
 
     gt: ObjectGraph
@@ -129,6 +133,7 @@ class TrialRecord:
     steps: tuple[TrialStep, ...]
     success: bool
     crashed: str = ""
+    frame_graphs: bool = False  # the planner saw one-frame graphs (ids do not last)
 
     @classmethod
     def from_run_dir(cls, run_dir: str | Path) -> TrialRecord:
@@ -184,7 +189,8 @@ class TrialRecord:
                     end_s=t,
                 )
             )
-        return cls(gt, revealed, tuple(steps), bool(metrics.get("success")))
+        frame_graphs = metrics.get("planner") in FRAME_GRAPH_PLANNERS
+        return cls(gt, revealed, tuple(steps), bool(metrics.get("success")), "", frame_graphs)
 
 
 # -- the result -----------------------------------------------------------------------------
@@ -464,7 +470,11 @@ def attribute(record: TrialRecord, config: AttributionConfig | None = None) -> A
         )
     grounding = _Grounding(record.gt, config, affordances)
     truth_rules = RulePlanner()
-    seen_rules = _RulesWithPositions(config.same_target_radius_m)
+    # The rule planner on the seen graphs keeps its history as the planner did: by node id,
+    # or by position for one-frame graphs.
+    seen_rules = (
+        _RulesWithPositions(config.same_target_radius_m) if record.frame_graphs else RulePlanner()
+    )
     history: list[ExecutedStep] = []
     verdicts: list[StepVerdict] = []
     waiting: dict[int, set[str]] = {}  # step index -> unrevealed hosts that were right then

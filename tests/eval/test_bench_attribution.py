@@ -353,3 +353,20 @@ def test_run_files_without_the_seen_graphs_are_refused(tmp_path: Path) -> None:
     (tmp_path / "steps.jsonl").write_text(json.dumps({"index": 1, "plan": {}}) + "\n")
     with pytest.raises(AttributionError, match="no graph_seen"):
         TrialRecord.from_run_dir(tmp_path)
+
+
+def test_one_frame_graphs_match_past_targets_by_position() -> None:
+    gt = ground_truth()  # a memoryless planner: every frame numbers its objects anew
+    first = seen(gt)
+    renumbered = seen(
+        gt, visible=("chair", "carton", "cabinet", "cabinet/door", "cabinet/door/handle")
+    )
+    steps = (
+        step(1, "open", IDS["handle"], first, 10.0, ok=True),
+        step(2, "open", 5, renumbered, 20.0, ok=True),  # the same handle, now id 5
+    )
+    revealed = {"cabinet": 12.0, "chair": None}
+    by_position = attribute(TrialRecord(gt, revealed, steps, success=False, frame_graphs=True))
+    by_id = attribute(TrialRecord(gt, revealed, steps, success=False))
+    assert by_position.steps[1].category is D  # its own history shows the handle done
+    assert by_id.steps[1].category is P  # with ids, the rule planner would open "5" too
