@@ -3,6 +3,7 @@
 `run_trial` is what a worker process (or a Ray task) runs: `run_explore` in the trial's
 own folder, then the failure attribution (`curiousbot.eval.attribution`) written beside it
 (`attribution.json`) and into the trial's `report.html`, and the row of `results.csv`.
+The run's checkpoint is removed at the end: a finished trial is never resumed.
 An ordinary error inside the trial becomes a row with `crashed` set (category `other`)
 and `error.txt` in its folder: a benchmark reports every trial, broken ones too.
 """
@@ -158,6 +159,9 @@ def run_trial(spec: TrialSpec, settings: TrialSettings, out_root: str) -> dict[s
     width, height = settings.camera
     with trial_log(run_dir):
         metrics, attribution = _explore(spec, settings, run_dir, width, height)
+    # A finished trial is never resumed (a cut-off one starts over): its checkpoint, tens
+    # of MB, would only fill the disk.
+    shutil.rmtree(run_dir / "checkpoint", ignore_errors=True)
     try:
         write_run_report(run_dir)
     except Exception as exc:  # a report is no reason to lose the trial's row

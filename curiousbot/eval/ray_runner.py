@@ -2,7 +2,7 @@
 
 Each trial is one task (one CPU) running `curiousbot.eval.bench_trial.run_trial` in a
 temporary folder on whichever node it lands; the task sends back the row and the trial
-folder as a compressed archive (without its checkpoint), and the driver unpacks it into
+folder as a compressed archive, and the driver unpacks it into
 the benchmark's folder. The result files are the same as with `--workers`, and the nodes
 need no shared file system: only curiousbot installed (`pip install 'curiousbot[ray]'`),
 the same version, and `CURIOUSBOT_LLM_*` in their environment for the LLM planner.
@@ -25,8 +25,6 @@ from curiousbot.eval.bench_trial import TrialSettings, TrialSpec, run_trial
 
 log = logging.getLogger(__name__)
 
-_SKIPPED = ("checkpoint",)  # a finished run needs no checkpoint to go on from
-
 
 def _ray() -> Any:
     try:
@@ -39,14 +37,12 @@ def _ray() -> Any:
 
 
 def pack(folder: Path) -> bytes:
-    """`folder`'s files (without the skipped ones) as a gzipped tar, paths relative."""
+    """`folder`'s files as a gzipped tar, paths relative to it."""
     buffer = io.BytesIO()
     with tarfile.open(fileobj=buffer, mode="w:gz") as archive:
         for path in sorted(folder.rglob("*")):
-            relative = path.relative_to(folder)
-            if relative.parts[0] in _SKIPPED or not path.is_file():
-                continue
-            archive.add(path, arcname=str(relative), recursive=False)
+            if path.is_file():
+                archive.add(path, arcname=str(path.relative_to(folder)), recursive=False)
     return buffer.getvalue()
 
 

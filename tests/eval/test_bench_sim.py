@@ -200,9 +200,9 @@ def test_ray_runs_the_same_trials_to_the_same_result_files(
         expected = {
             p.relative_to(killed.out / trial)
             for p in (killed.out / trial).rglob("*")
-            if p.is_file() and "checkpoint" not in p.parts
+            if p.is_file()
         }
-        assert files == expected
+        assert files == expected and not any("checkpoint" in f.parts for f in files)
     for name in ("results.csv", "table.md", "failures.png", "report.html"):
         assert (tmp_path / name).is_file()
 
