@@ -212,9 +212,12 @@ def resolve_scenes(scenes: Sequence[str]) -> list[SceneRef]:
             refs.append(item)
     resolved: list[SceneRef] = []
     seen: dict[str, str] = {}
-    for ref in refs:
+    for given in refs:
+        path = scene_path(given)
+        # A file by its absolute path (workers may start elsewhere), a built-in by its name.
+        ref = str(path.resolve()) if path.is_file() and given != path.stem else given
         scene = load_scene(ref, seed=0)
-        digest = hashlib.sha256(scene_path(ref).read_bytes()).hexdigest()[:16]
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
         if scene.name in seen:
             raise BenchError(
                 f"--scenes: {ref!r} and {seen[scene.name]!r} are both scene {scene.name!r}; "
@@ -389,7 +392,13 @@ def run_bench(
             progress(len(rows), len(specs), successes(), row)
 
     settings = TrialSettings(config=config, max_steps=options.max_steps, camera=options.camera)
-    (runner or LocalRunner()).run(pending, settings, out_dir, on_done)
+    try:
+        (runner or LocalRunner()).run(pending, settings, out_dir, on_done)
+    except KeyboardInterrupt:
+        raise BenchError(
+            f"interrupted with {len(rows)} of {len(specs)} trials finished; run the same "
+            "command again to finish the rest"
+        ) from None
     ordered = [rows[spec.trial_id] for spec in specs]
     minutes = (time.perf_counter() - started) / 60.0
     summary = BenchSummary(ordered, len(pending), skipped, minutes, out_dir)

@@ -73,6 +73,7 @@ def quiet_worker() -> None:
 
 def _init_worker(parent_pid: int) -> None:
     die_with_parent(parent_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
     quiet_worker()
     from curiousbot.sim.gl import configure_gl
 
@@ -99,30 +100,45 @@ class LocalRunner:
         if not specs:
             return
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(
+        pool = ProcessPoolExecutor(
             max_workers=min(self.workers, len(specs)),
             mp_context=context,
             initializer=_init_worker,
             initargs=(os.getpid(),),
-        ) as pool:
-            pending: dict[Future[dict[str, Any]], TrialSpec] = {
-                pool.submit(run_trial, spec, settings, str(out_root)): spec for spec in specs
-            }
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    spec = pending.pop(future)
-                    try:
-                        row = future.result()
-                    except BrokenProcessPool:
-                        for other in pending:
-                            other.cancel()
-                        raise BenchError(
-                            f"a worker process died during {spec.trial_id} (killed, or out of "
-                            "memory); the finished trials are kept: run the same command "
-                            "again to finish the rest"
-                        ) from None
-                    on_done(spec, row)
+        )
+        try:
+            self._run(pool, specs, settings, out_root, on_done)
+        except BaseException:
+            # Interrupted (Ctrl-C) or failed: no queued trial starts; the running ones end
+            # with this process (their workers die with it).
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
+
+    @staticmethod
+    def _run(
+        pool: ProcessPoolExecutor,
+        specs: Sequence[TrialSpec],
+        settings: TrialSettings,
+        out_root: Path,
+        on_done: OnDone,
+    ) -> None:
+        pending: dict[Future[dict[str, Any]], TrialSpec] = {
+            pool.submit(run_trial, spec, settings, str(out_root)): spec for spec in specs
+        }
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in finished:
+                spec = pending.pop(future)
+                try:
+                    row = future.result()
+                except BrokenProcessPool:
+                    raise BenchError(
+                        f"a worker process died during {spec.trial_id} (killed, or out of "
+                        "memory); the finished trials are kept: run the same command again "
+                        "to finish the rest"
+                    ) from None
+                on_done(spec, row)
 
 
 class InlineRunner:
