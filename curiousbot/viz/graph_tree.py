@@ -78,16 +78,20 @@ def _layout(
     return places, edges + extra
 
 
-def _curve(a: _Place, b: _Place) -> tuple[str, float, float]:
-    """An S-curve from the right of box a to the left of box b, and its middle."""
+def _curve(a: _Place, b: _Place) -> tuple[str, float, float, str]:
+    """An S-curve from the right of box a to the left of box b, and where its relation
+    goes: just before box b (one row per child, so siblings' labels never overlap)."""
     x0, y0 = a.x + BOX_W, a.y + BOX_H / 2
     x1, y1 = b.x, b.y + BOX_H / 2
     if x1 <= x0:  # an extra edge going back left: leave from the bottom instead
         x0, y0 = a.x + BOX_W / 2, a.y + BOX_H
         x1, y1 = b.x + BOX_W / 2, b.y
+        mx = (x0 + x1) / 2
+        path = f"M{x0:.1f},{y0:.1f} C{x0:.1f},{y1:.1f} {x1:.1f},{y0:.1f} {x1:.1f},{y1:.1f}"
+        return path, mx, (y0 + y1) / 2, "middle"
     mx = (x0 + x1) / 2
     path = f"M{x0:.1f},{y0:.1f} C{mx:.1f},{y0:.1f} {mx:.1f},{y1:.1f} {x1:.1f},{y1:.1f}"
-    return path, mx, (y0 + y1) / 2
+    return path, x1 - 4, y1, "end"
 
 
 def graph_svg(graph: ObjectGraph, title: str = "object graph") -> str:
@@ -104,11 +108,11 @@ def graph_svg(graph: ObjectGraph, title: str = "object graph") -> str:
     for parent, child, relation, dashed in edges:
         if parent not in places or child not in places:
             continue
-        path, mx, my = _curve(places[parent], places[child])
+        path, lx, ly, anchor = _curve(places[parent], places[child])
         dash = " stroke-dasharray='5,4'" if dashed else ""
         parts.append(
             f"<path d='{path}' fill='none' stroke='{COLORS['edge']}' stroke-width='1.4'{dash}/>"
-            f"<text x='{mx:.1f}' y='{my - 3:.1f}' text-anchor='middle' fill='#555' "
+            f"<text x='{lx:.1f}' y='{ly - 3:.1f}' text-anchor='{anchor}' fill='#555' "
             f"font-size='10' class='relation'>{e(relation)}</text>"
         )
     for node in graph:
