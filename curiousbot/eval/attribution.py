@@ -17,7 +17,7 @@ failed trial. The rule is written out, with examples, in docs/benchmark.md; in s
 - A wrong choice is a *perception* failure when the rule planner would have made it too on
   the graph the planner saw (the graph misled a correct planner), else a *decision* failure.
 - A right choice after which the physics does not show the host revealed is an *action*
-  failure, or a *perception* failure when the seen target's centre lay more than
+  failure, or a *perception* failure when the seen target's center lay more than
   `geometry_tolerance_m` outside the true object's box (the skill was grounded on wrong
   geometry).
 - Each host never revealed gets a cause: its last right-but-failed attempt; else the last
@@ -82,7 +82,7 @@ class AttributionConfig(BaseModel):
         0.25, gt=0.0, description="A seen node is a true one within this of its box."
     )
     geometry_tolerance_m: float = Field(
-        0.10, gt=0.0, description="A target's centre this far outside the true box is wrong."
+        0.10, gt=0.0, description="A target's center this far outside the true box is wrong."
     )
     same_target_radius_m: float = Field(
         0.15, gt=0.0, description="Past targets this close count as the same (history)."
@@ -356,13 +356,13 @@ def true_graph(
 
 
 def _box_distance_m(point: Sequence[float], node: ObjectNode) -> float:
-    """Distance from a point to a node's box (its centre when it has no box)."""
+    """Distance from a point to a node's box (its center when it has no box)."""
     p = np.asarray(point, dtype=np.float64)
     if node.bounds_min is not None and node.bounds_max is not None:
         low, high = np.asarray(node.bounds_min), np.asarray(node.bounds_max)
         return float(np.linalg.norm(p - np.clip(p, low, high)))
-    centre = node_center(node)
-    return math.inf if centre is None else math.dist(p, centre)
+    center = node_center(node)
+    return math.inf if center is None else math.dist(p, center)
 
 
 class _Grounding:
@@ -377,18 +377,18 @@ class _Grounding:
         self.hosts = hosts_of(gt)
 
     def node(self, seen: ObjectNode) -> tuple[NodeId, float] | None:
-        """The true node and the seen centre's distance to its box, or None."""
-        centre = node_center(seen)
-        if centre is None:
+        """The true node and the seen center's distance to its box, or None."""
+        center = node_center(seen)
+        if center is None:
             return None
         category = self.affordances.category(seen.label)
         best: tuple[float, float, NodeId] | None = None
         for node in self.gt.non_root_nodes():
             if self.affordances.category(node.label) != category:
                 continue
-            distance = _box_distance_m(centre, node)
-            true_centre = node_center(node)
-            tie = math.inf if true_centre is None else math.dist(centre, true_centre)
+            distance = _box_distance_m(center, node)
+            true_center = node_center(node)
+            tie = math.inf if true_center is None else math.dist(center, true_center)
             if distance <= self.config.match_radius_m and (
                 best is None or (distance, tie) < best[:2]
             ):
@@ -417,14 +417,14 @@ class _RulesWithPositions(RulePlanner):
     def is_spent(
         self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
-        centre = node_center(node)
+        center = node_center(node)
         failures = 0
         for past in history:
             if past.step.skill != skill:
                 continue
             same = past.step.node_id == node.id
-            if not same and centre is not None and past.target_xyz_m is not None:
-                same = math.dist(centre, past.target_xyz_m) <= self.radius_m
+            if not same and center is not None and past.target_xyz_m is not None:
+                same = math.dist(center, past.target_xyz_m) <= self.radius_m
             if not same:
                 continue
             if past.success:
@@ -446,8 +446,8 @@ def rule_choices(
             break
         chosen.append((str(step.skill), step.node_id))
         target = graph.node(step.node_id) if step.node_id in graph else None
-        centre = None if target is None else node_center(target)
-        past.append(ExecutedStep(step, True, target_xyz_m=centre))
+        center = None if target is None else node_center(target)
+        past.append(ExecutedStep(step, True, target_xyz_m=center))
     return chosen or [(DONE, None)]
 
 

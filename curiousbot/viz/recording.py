@@ -10,7 +10,7 @@ it logs, on the timelines `frame` (a count) and `robot_time` (the robot's clock)
 - `world/objects/<id>`: each node's points and box in its own colour (a node's colour
   stays the same over the whole recording), labelled with label, id and `[obstruction]`;
   nodes merged away are cleared;
-- `world/graph_edges`: the graph's edges as lines from parent to child centre, and
+- `world/graph_edges`: the graph's edges as lines from parent to child center, and
   `graph`: the same graph as a node-link diagram (rerun's graph view);
 - every `voxel_every` frames and at the end, `world/voxel_map/unknown` (the occluded
   voxels as points) and `map/topdown` (the top-down picture of `curiousbot.viz.topdown`).
@@ -279,10 +279,10 @@ class RunRecorder:
         if len(index) > self.config.max_voxel_points:
             keep = np.linspace(0, len(index) - 1, self.config.max_voxel_points).astype(np.int64)
             index = index[keep]
-        centres: NDArray[np.float64] = np.asarray(grid.origin) + (index + 0.5) * grid.voxel_size_m
+        centers: NDArray[np.float64] = np.asarray(grid.origin) + (index + 0.5) * grid.voxel_size_m
         self._log(
             "world/voxel_map/unknown",
-            rr.Points3D(centres, colors=[(214, 120, 60)], radii=grid.voxel_size_m / 2.0),
+            rr.Points3D(centers, colors=[(214, 120, 60)], radii=grid.voxel_size_m / 2.0),
         )
         picture = topdown_rgb(
             space_map.labels,

@@ -154,7 +154,7 @@ def test_a_right_skill_the_physics_shows_failed_is_an_action_failure() -> None:
 
 def test_an_action_on_wrongly_placed_geometry_is_a_perception_failure() -> None:
     gt = ground_truth()
-    g = seen(gt, shift_m={"chair": (0.0, -0.45, 0.0)})  # its centre 0.2 m off the chair
+    g = seen(gt, shift_m={"chair": (0.0, -0.45, 0.0)})  # its center 0.2 m off the chair
     steps = (step(1, "push", IDS["chair"], g, 10.0, ok=False),)
     record = TrialRecord(gt, {"cabinet": 2.0, "chair": None}, steps, success=False)
     attribution = attribute(record)

@@ -21,8 +21,8 @@ from curiousbot.graph.serialize import serialize
 from curiousbot.mapping.labels import VoxelLabel
 
 
-def node(node_id, label, centre, *, obstruction=False, explored=False) -> ObjectNode:
-    c = np.array(centre, float)
+def node(node_id, label, center, *, obstruction=False, explored=False) -> ObjectNode:
+    c = np.array(center, float)
     return ObjectNode(
         node_id,
         label,
