@@ -20,7 +20,8 @@ from curiousbot.skills.collect import (
     place_point,
 )
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
-from tests.skills.harness import ScriptedRobot, scripted_context
+
+from .harness import ScriptedRobot, scripted_context
 
 
 def block_points(center, size, height, yaw=0.0, bottom=0.0, spacing=0.015) -> np.ndarray:
@@ -155,7 +156,8 @@ def test_a_flat_book_is_not_tried() -> None:
 @pytest.mark.sim
 def test_collect_puts_the_toy_on_the_blanket() -> None:
     from curiousbot.agent import SurveyConfig
-    from tests.skills.harness import skill_bench
+
+    from .harness import skill_bench
 
     with skill_bench(
         "tests/skills/scenes/grasp_test_collect.yaml",

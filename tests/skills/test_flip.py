@@ -21,7 +21,8 @@ from curiousbot.skills.flip import (
 )
 from curiousbot.skills.grasp_clearance import Obstacles
 from curiousbot.skills.grasp_geometry import Rectangle, footprint_from_points, min_area_rectangle
-from tests.skills.harness import ScriptedRobot, scripted_context
+
+from .harness import ScriptedRobot, scripted_context
 
 
 def box_points(
@@ -168,7 +169,8 @@ def test_a_grasp_on_nothing_is_retried_then_no_grasp_and_the_robot_is_left_safe(
 def test_flip_turns_the_box_over_and_the_toy_is_seen() -> None:
     from curiousbot.agent import SurveyConfig
     from curiousbot.sim.reveal_state import host_states
-    from tests.skills.harness import skill_bench
+
+    from .harness import skill_bench
 
     with skill_bench(
         "tests/skills/scenes/grasp_test_box.yaml",
@@ -189,7 +191,8 @@ def test_flip_turns_the_box_over_and_the_toy_is_seen() -> None:
 
 def test_a_walk_that_fails_falls_back_on_the_next_plan() -> None:
     from curiousbot.robots.base import MotionResult
-    from tests.skills.harness import ScriptedNavigator
+
+    from .harness import ScriptedNavigator
 
     class StuckOnce(ScriptedNavigator):
         """Stops short on the second walk (the first goes to the look pose)."""

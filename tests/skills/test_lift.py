@@ -14,7 +14,8 @@ from curiousbot.skills.base import FailureReason
 from curiousbot.skills.grasp_clearance import Obstacles
 from curiousbot.skills.grasp_geometry import footprint_from_points
 from curiousbot.skills.lift import LiftConfig, LiftProgram, cloth_peak, lift_heights, plan_lift
-from tests.skills.harness import ScriptedRobot, scripted_context
+
+from .harness import ScriptedRobot, scripted_context
 
 
 def cloth_points(
@@ -108,7 +109,8 @@ def test_a_grasp_on_nothing_is_retried_then_no_grasp() -> None:
 def test_lift_carries_the_cloth_off_the_toy() -> None:
     from curiousbot.agent import SurveyConfig
     from curiousbot.sim.reveal_state import host_states
-    from tests.skills.harness import skill_bench
+
+    from .harness import skill_bench
 
     with skill_bench(
         "tests/skills/scenes/grasp_test_cloth.yaml",

@@ -17,7 +17,8 @@ import pytest
 from curiousbot import categories as cat
 from curiousbot.graph.relation import Relation
 from curiousbot.skills.open import OpenSkill
-from tests.skills.harness import SkillBench, skill_bench
+
+from .harness import SkillBench, skill_bench
 
 pytestmark = pytest.mark.sim
 
