@@ -14,10 +14,10 @@ Cases:
 - `unique 1000`: 1000 objects with distinct labels on the floor, 10 of them misplaced.
 - `chain 5000`: a 5000-deep chain of distinct labels (each inside the one before), one
   link broken; `box chain 5000`: the same with one label for all (the worst case for the
-  assignment, which sees 5000 identical neighbourhoods).
+  assignment, which sees 5000 identical neighborhoods).
 - `lattice 40x40`: a dense graph, 40 layers of 40 boxes, each inside every box of the
   layer above (1600 nodes, 62,400 edges), one edge missed: the wide worst case for the
-  neighbourhood features.
+  neighborhood features.
 
 Usage: python benchmarks/graph_metrics.py. The last line reads
 `house_1000_s=<s> house_5000_s=<s> max_s=<s>` (targets: under 10 s each).

@@ -19,7 +19,7 @@ hides something and needs `push` or `sit`, in name order, in the same world:
 and judges from the physics (`curiousbot.sim.reveal_state`): a push reveals when the
 object moved >= 0.3 m; a sit reveals when, at some frame taken during the skill, the
 camera was below the table top, near and facing what hides under it. `disturbed` counts
-other free objects the run moved more than 5 cm (the pushed object may shove a neighbour
+other free objects the run moved more than 5 cm (the pushed object may shove a neighbor
 or what hid behind it), `touched` the objects other than the target the robot itself
 touched (contacts of its geoms, per physics tick), `tracked` whether the pushed object's
 node still holds it after the look that follows (one node, most points on the object),

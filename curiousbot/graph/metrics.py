@@ -18,7 +18,7 @@ scale past a dozen nodes. Two facts make an exact search cheap here:
 At scale (the graphs of a long house exploration: thousands of nodes, hundreds of handles
 and drawers) the search is bounded (docs/graph-format.md, "At scale"):
 
-- A first matching comes from a linear assignment per label on the nodes' neighbourhoods
+- A first matching comes from a linear assignment per label on the nodes' neighborhoods
   (the bipartite approximation of GED of Riesen and Bunke, 2009), refined once with the
   parents' matches, then top-down: a node takes the true node whose in-edges are exactly
   its own under the matches so far. Its edit cost is an upper bound and seeds the search.
@@ -55,13 +55,13 @@ APPROXIMATE_EXPANSION_BUDGET = 20_000
 then only improves the approximation and stops after this many expansions."""
 MAX_ASSIGNMENT_NODES = 600
 """Labels with more nodes than this (in either graph) are paired by identical
-neighbourhoods, then in id order, instead of by a linear assignment (O(n^3))."""
+neighborhoods, then in id order, instead of by a linear assignment (O(n^3))."""
 REFINEMENT_ROUNDS = 1
 MAX_GREEDY_CANDIDATES = 32
 """An approximate-label node considers the same-label children of its parents' matches
 only where there are at most this many (else just its assignment match)."""
 MAX_FEATURE_UNITS = 32
-"""A neighbourhood count (children or grandchildren of one label and relation) counts up
+"""A neighborhood count (children or grandchildren of one label and relation) counts up
 to this many in the assignment's features: a node of a dense graph with thousands of
 alike grandchildren would otherwise make thousands of features (minutes on a lattice of
 3,600 boxes), and beyond it the assignment treats such counts as equal."""
@@ -206,7 +206,7 @@ def _neighborhood(
     children: Counter[tuple[str, Relation]],
     grandchildren: Counter[tuple[str, Relation]],
 ) -> dict[Hashable, float]:
-    """Weighted indicator features of a node's neighbourhood. Counts (up to
+    """Weighted indicator features of a node's neighborhood. Counts (up to
     `MAX_FEATURE_UNITS`) become one feature per unit (`(..., 1)`, `(..., 2)`, ...), so that
     the weighted symmetric difference of two feature sets is the weighted L1 distance of
     the counts."""
@@ -229,7 +229,7 @@ def _features(
     parent_name: dict[NodeId, Hashable] | None,
     child_counts: ChildCounts,
 ) -> dict[Hashable, float]:
-    """The neighbourhood of a node; parents by label, or by `parent_name` (their match).
+    """The neighborhood of a node; parents by label, or by `parent_name` (their match).
     Grandchildren are summed from the children's counts: O(degree), not O(degree^2)."""
 
     def name(parent: NodeId) -> Hashable:
@@ -294,7 +294,7 @@ def _pair_by_assignment(
 def _pair_by_neighborhood(
     pred_features: list[dict[Hashable, float]], gt_features: list[dict[Hashable, float]]
 ) -> list[tuple[int, int]]:
-    """For very large labels: identical neighbourhoods first, then the rest in id order."""
+    """For very large labels: identical neighborhoods first, then the rest in id order."""
     waiting: dict[frozenset[Hashable], list[int]] = defaultdict(list)
     for j, features in enumerate(gt_features):
         waiting[frozenset(features)].append(j)
@@ -313,7 +313,7 @@ def _pair_by_neighborhood(
 
 
 def _assignment_matching(problem: _Problem) -> dict[NodeId, Image]:
-    """A maximal matching per label from neighbourhood similarity: by the labels around
+    """A maximal matching per label from neighborhood similarity: by the labels around
     the nodes first, then `REFINEMENT_ROUNDS` times by the parents' matches."""
     pred, gt = problem.pred, problem.gt
     pred_counts, gt_counts = _child_counts(pred), _child_counts(gt)

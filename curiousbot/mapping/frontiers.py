@@ -1,6 +1,6 @@
 """Frontier exploration on the floor grid: frontiers, coverage, the next viewpoint.
 
-Frontiers. A frontier cell is a `FREE` cell next to an `UNEXPLORED` one (8-neighbours) on
+Frontiers. A frontier cell is a `FREE` cell next to an `UNEXPLORED` one (8-neighbors) on
 the reachable floor; frontier cells are clustered (8-connected) and clusters smaller than
 `min_cluster_cells` dropped.
 

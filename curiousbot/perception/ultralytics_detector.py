@@ -133,7 +133,7 @@ def detections_from_arrays(
 
 
 def _resize_mask(mask: NDArray[np.bool_], height: int, width: int) -> NDArray[np.bool_]:
-    """Nearest-neighbour resize of a boolean mask to the image size."""
+    """Nearest-neighbor resize of a boolean mask to the image size."""
     image = Image.fromarray(mask.astype(np.uint8) * 255)
     return np.asarray(image.resize((width, height), Image.Resampling.NEAREST)) > 127
 

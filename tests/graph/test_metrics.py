@@ -138,7 +138,7 @@ def test_household_example() -> None:
     assert result.object_recovery == pytest.approx(9 / 10)
 
 
-def test_neighbourhood_features_stay_small_in_a_dense_graph() -> None:
+def test_neighborhood_features_stay_small_in_a_dense_graph() -> None:
     """A node with 40 cups in each of 40 boxes has 1,600 alike grandchildren: the
     assignment's features count them up to MAX_FEATURE_UNITS, not one feature each (a
     60 x 60 lattice of boxes took 281 s to compare with itself)."""

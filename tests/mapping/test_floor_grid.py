@@ -86,7 +86,7 @@ def test_node_boxes_block_unless_ignored_or_traversable() -> None:
     assert ignored.traversable[cell[0], cell[1]]
 
 
-def test_an_ignored_node_frees_its_voxel_surfaces_but_not_its_neighbours() -> None:
+def test_an_ignored_node_frees_its_voxel_surfaces_but_not_its_neighbors() -> None:
     vmap = room(4.0, 3.0)
     solid(vmap, (1.0, 1.0), (1.6, 1.6), top_m=0.8)  # the chair a push acts on
     solid(vmap, (1.8, 1.0), (2.2, 1.6), top_m=0.8)  # the table beside it

@@ -241,14 +241,14 @@ def test_fast_path_equals_reference_on_structured_views_with_dropouts():
     assert maps[0].count(VoxelLabel.FREE) > 100_000
 
 
-def test_isolated_dropouts_take_the_nearest_neighbour_depth():
+def test_isolated_dropouts_take_the_nearest_neighbor_depth():
     from curiousbot.mapping.depth_labeling import fill_dropouts
 
     depth = np.full((5, 6), 2.0, dtype=np.float32)
-    depth[2, 2] = 0.0  # isolated: filled with the nearest of its four neighbours
+    depth[2, 2] = 0.0  # isolated: filled with the nearest of its four neighbors
     depth[1, 2] = 1.5
     depth[4, 5] = np.nan  # on the border: left invalid
-    depth[2, 4] = depth[3, 4] = 0.0  # a pair: neither has four valid neighbours
+    depth[2, 4] = depth[3, 4] = 0.0  # a pair: neither has four valid neighbors
     filled = fill_dropouts(depth, 6.0)
     assert filled[2, 2] == 1.5
     assert np.isnan(filled[4, 5]) and filled[2, 4] == 0.0 and filled[3, 4] == 0.0

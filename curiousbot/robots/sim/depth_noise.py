@@ -23,7 +23,7 @@ class DepthNoiseConfig(BaseModel):
     sigma_per_m2: float = Field(0.005, ge=0.0)  # sigma_m = sigma_per_m2 * depth_m**2
     min_range_m: float = Field(0.4, ge=0.0)
     max_range_m: float = Field(6.0, gt=0.0)
-    # A pixel is dropped when the depth spread in its 3x3 neighbourhood exceeds this
+    # A pixel is dropped when the depth spread in its 3x3 neighborhood exceeds this
     # fraction of its depth (a depth edge).
     edge_relative_jump: float = Field(0.05, gt=0.0)
     dropout_fraction: float = Field(0.002, ge=0.0, le=1.0)  # random invalid pixels
@@ -37,7 +37,7 @@ def apply_depth_noise(
         return depth_m.astype(np.float32, copy=True)
     depth = depth_m.astype(np.float32, copy=True)
     valid = (depth >= config.min_range_m) & (depth <= config.max_range_m)
-    # Edges: the spread of the 3x3 neighbourhood, with invalid neighbours counted as far.
+    # Edges: the spread of the 3x3 neighborhood, with invalid neighbors counted as far.
     filled = np.where(depth > 0, depth, np.float32(config.max_range_m * 2))
     spread = ndimage.maximum_filter(filled, size=3) - ndimage.minimum_filter(filled, size=3)
     valid &= spread <= config.edge_relative_jump * depth

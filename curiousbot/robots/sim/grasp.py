@@ -62,7 +62,7 @@ class GraspWelds:
         if flex < 0:
             return -1
         # A flex (cloth) is one object: touching it near its graspable vertex counts as
-        # touching that vertex (the pads touch neighbouring elements as often as the vertex).
+        # touching that vertex (the pads touch neighboring elements as often as the vertex).
         graspable = self._flex_graspable[flex]
         if graspable is not None:
             distance = float(np.linalg.norm(data.xpos[graspable] - contact.pos))
