@@ -200,6 +200,10 @@ class ExplorationLoop:
         self._clock = clock or (lambda: 0.0)
         self._acted: tuple[Skill, NodeId] | None = None
         self._events = LoopEvents()
+        # The view planners without graph memory (memoryless, vlm) are given: of the frames
+        # since the last skill began, the one that detected the most (the robot "faces the
+        # room" when it asks; the last frame of a frontier walk may face a bare wall).
+        self._planning_view: PerceptionStep | None = None
 
     # -- perception helpers ---------------------------------------------------------
     @property
@@ -304,6 +308,12 @@ class ExplorationLoop:
 
     def _count_frame(self) -> None:
         self.state.frames += 1
+        latest = self.explorer.last_step
+        if latest is not None and (
+            self._planning_view is None
+            or len(latest.detections or ()) >= len(self._planning_view.detections or ())
+        ):
+            self._planning_view = latest
         pose = self._pose_world()
         self.state.path_xy.append((round(pose.x, 3), round(pose.y, 3)))
         if self._events.on_frame is not None and self.explorer.last_step is not None:
@@ -353,7 +363,7 @@ class ExplorationLoop:
 
     def _plan(self, events: LoopEvents) -> PlanStep:
         pose = self._pose_world()
-        last = self.explorer.last_step
+        last = self._planning_view or self.explorer.last_step
         context = PlanContext(
             robot_xy_m=(pose.x, pose.y),
             task=self.task,
@@ -418,6 +428,7 @@ class ExplorationLoop:
                     if known in graph:
                         graph.node(known).explored = was
         timings["skill"] = time.perf_counter() - started
+        self._planning_view = None  # the room may have changed: views from here on
         target = None if node_id is None or node_id not in self.explorer.graph else node_id
         started = time.perf_counter()
         acted = result.success or bool(result.moved)

@@ -12,6 +12,7 @@ import json
 import re
 import threading
 import time
+from collections.abc import Callable
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
@@ -37,9 +38,13 @@ def choose(graph_text: str) -> dict[str, Any]:
 
 
 class GraphReadingServer:
-    def __init__(self) -> None:
+    """The endpoint; `choose` maps the last user message's text to the reply (default: the
+    graph-reading model above; a vision test passes one that answers from the turn count)."""
+
+    def __init__(self, choose: Callable[[str], dict[str, Any]] = choose) -> None:
         self.requests: list[dict[str, Any]] = []
         self.replies: list[dict[str, Any]] = []
+        self.choose = choose
         server = self
 
         class Handler(BaseHTTPRequestHandler):
@@ -54,7 +59,7 @@ class GraphReadingServer:
                 content = users[-1]["content"] if users else ""
                 if isinstance(content, list):  # vision-style parts
                     content = " ".join(p.get("text", "") for p in content if isinstance(p, dict))
-                reply = choose(str(content))
+                reply = server.choose(str(content))
                 server.replies.append(reply)
                 payload = {
                     "id": "chatcmpl-test",

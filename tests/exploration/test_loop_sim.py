@@ -124,3 +124,64 @@ def test_a_run_killed_mid_skill_resumes_and_succeeds(tmp_path: Path) -> None:
     indices = [s["index"] for s in steps_of(out)]
     assert indices == list(range(1, len(indices) + 1))  # no step lost or run twice
     assert metrics["steps"] == len(indices)
+
+
+def _endpoint(server: GraphReadingServer, planner: str) -> ExplorerConfig:
+    return with_overrides(
+        ExplorerConfig(),
+        {
+            f"planning.{planner}.endpoint.base_url": server.base_url,
+            f"planning.{planner}.endpoint.model": "scripted",
+            f"planning.{planner}.endpoint.api_key": "sk-test",
+        },
+        BUILTIN | SIM_COMPONENTS,
+    )
+
+
+def test_the_vlm_planner_plans_from_the_camera_image_in_the_loop(tmp_path: Path) -> None:
+    # A vision model stand-in: it names the cabinet's door it "sees" once, then says done.
+    turns: list[str] = []
+
+    def answer(text: str) -> dict:
+        turns.append(text)
+        if len(turns) == 1:
+            return {"skill": "open", "object": "door", "reason": "a closed cabinet door"}
+        return {"skill": "done", "object": None, "reason": "nothing hides space"}
+
+    server = GraphReadingServer(answer)
+    try:
+        metrics = run_explore(
+            "cabinet_corner",
+            tmp_path,
+            seed=0,
+            planner="vlm",
+            max_steps=3,
+            config=_endpoint(server, "vlm"),
+            robot_config=SMALL,
+        )
+    finally:
+        server.close()
+    first = server.requests[0]["messages"][-1]["content"]
+    assert any(part.get("type") == "image_url" for part in first)  # it was shown the frame
+    steps = steps_of(tmp_path)
+    assert steps[0]["plan"]["planner"] == "vlm" and steps[0]["plan"]["skill"] == "open"
+    graph = json.loads((tmp_path / "graph.json").read_text())
+    target = next(n for n in graph["nodes"] if n["id"] == steps[0]["plan"]["node_id"])
+    # The label grounded on a node of the graph: the door, or the handle it is opened by.
+    assert target["label"] in ("door", "handle")
+    assert metrics["success"], metrics["failure"]
+
+
+@pytest.mark.parametrize("planner", ["heuristic", "memoryless"])
+def test_the_baselines_run_in_the_loop(tmp_path: Path, planner: str) -> None:
+    metrics = run_explore(
+        "cabinet_corner", tmp_path, seed=0, planner=planner, max_steps=2, robot_config=SMALL
+    )
+    steps = steps_of(tmp_path)
+    assert steps and all(s["plan"]["planner"] == planner for s in steps)
+    acted = [s for s in steps if s["result"] is not None]
+    assert acted, "the baseline never acted"
+    graph = json.loads((tmp_path / "graph.json").read_text())
+    ids = {n["id"] for n in graph["nodes"]}
+    assert all(s["plan"]["node_id"] in ids for s in acted)  # grounded on the loop's graph
+    assert metrics["steps"] == len(steps) <= 2
