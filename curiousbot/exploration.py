@@ -24,7 +24,8 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -153,6 +154,16 @@ class LoopState:
     wall_s: float = 0.0  # wall time of the run so far, across resumes
     # The planner's "done" step, the graph it saw and the robot clock then (None until done).
     final_plan: dict[str, Any] | None = None
+    # Wall seconds spent per part of the loop, across resumes: survey, cover (frontier
+    # walks and their looks), plan, skill, look (after a skill), checkpoint (the saves).
+    phase_s: dict[str, float] = field(default_factory=dict)
+
+    def add_phase_time(self, phase: str, seconds: float) -> None:
+        """Add `seconds` of wall time to `phase` (states restored from older checkpoints
+        have no `phase_s` yet)."""
+        if not hasattr(self, "phase_s"):
+            self.phase_s = {}
+        self.phase_s[phase] = self.phase_s.get(phase, 0.0) + seconds
 
 
 @dataclass
@@ -237,6 +248,15 @@ class ExplorationLoop:
         if events.on_phase is not None:
             events.on_phase(phase, what)
 
+    @contextmanager
+    def _timed(self, phase: str) -> Iterator[None]:
+        """Adds the wall time of the block to `phase` in the state's `phase_s`."""
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.state.add_phase_time(phase, time.perf_counter() - started)
+
     def _coverage(self) -> float | None:
         try:
             return float(self.navigator.coverage().fraction)
@@ -264,12 +284,14 @@ class ExplorationLoop:
         def save() -> None:
             self.state.wall_s = wall_before + time.perf_counter() - started
             if checkpoint is not None:
-                checkpoint(self.state)
+                with self._timed("checkpoint"):
+                    checkpoint(self.state)
 
         try:
             if not self.state.surveyed:
                 self._phase("survey", "looking around from the start", events)
-                self.explorer.survey(on_view=lambda index, step: self._count_frame())
+                with self._timed("survey"):
+                    self.explorer.survey(on_view=lambda index, step: self._count_frame())
                 self.state.surveyed = True
                 save()
             while not self.state.done:
@@ -277,7 +299,8 @@ class ExplorationLoop:
                 if self.state.steps >= cfg.max_steps:
                     self._finish(f"step budget of {cfg.max_steps} spent", done=False)
                     break
-                step = self._plan(events)
+                with self._timed("plan"):
+                    step = self._plan(events)
                 if step.done:
                     self.state.final_plan = {
                         "plan": step.to_dict(),
@@ -291,7 +314,8 @@ class ExplorationLoop:
                 self.state.records.append(record.to_dict())
                 self.state.coverage = record.coverage
                 if events.on_step is not None:
-                    events.on_step(record, self.state)
+                    with self._timed("files"):
+                        events.on_step(record, self.state)
                 save()
         except RobotError as exc:
             self._finish(f"robot error: {exc}", done=False)
@@ -329,27 +353,36 @@ class ExplorationLoop:
         for _ in range(cfg.viewpoints_per_round):
             if self.state.viewpoints >= cfg.max_viewpoints:
                 return
-            covered = self._coverage()
-            self.state.coverage = covered
-            if covered is not None and covered >= cfg.coverage_target:
-                return
-            goal = self.navigator.next_viewpoint()
-            if goal is None:
-                return
-            self.state.viewpoints += 1
-            self._phase(
-                "viewpoint",
-                f"frontier stop {self.state.viewpoints} at ({goal.x:.2f}, {goal.y:.2f}), "
-                f"coverage {0.0 if covered is None else covered:.2f}",
-                events,
-            )
-            result = self.navigator.go_to(goal, timeout_s=cfg.navigation_timeout_s)
-            if not result.success:
-                log.info("frontier stop not reached: %s", result.message)
-            self._look_around(cfg.viewpoint_headings, cfg.viewpoint_step_rad)
+            with self._timed("cover"):
+                if not self._visit_viewpoint(events):
+                    return
             if events.on_viewpoint is not None:
                 events.on_viewpoint(self.state)
             save()
+
+    def _visit_viewpoint(self, events: LoopEvents) -> bool:
+        """Walk to the next frontier viewpoint and look around there; False if the room
+        is covered or no viewpoint is left."""
+        cfg = self.config
+        covered = self._coverage()
+        self.state.coverage = covered
+        if covered is not None and covered >= cfg.coverage_target:
+            return False
+        goal = self.navigator.next_viewpoint()
+        if goal is None:
+            return False
+        self.state.viewpoints += 1
+        self._phase(
+            "viewpoint",
+            f"frontier stop {self.state.viewpoints} at ({goal.x:.2f}, {goal.y:.2f}), "
+            f"coverage {0.0 if covered is None else covered:.2f}",
+            events,
+        )
+        result = self.navigator.go_to(goal, timeout_s=cfg.navigation_timeout_s)
+        if not result.success:
+            log.info("frontier stop not reached: %s", result.message)
+        self._look_around(cfg.viewpoint_headings, cfg.viewpoint_step_rad)
+        return True
 
     def _plan(self, events: LoopEvents) -> PlanStep:
         pose = self._pose_world()
@@ -418,6 +451,7 @@ class ExplorationLoop:
                     if known in graph:
                         graph.node(known).explored = was
         timings["skill"] = time.perf_counter() - started
+        self.state.add_phase_time("skill", timings["skill"])
         target = None if node_id is None or node_id not in self.explorer.graph else node_id
         started = time.perf_counter()
         acted = result.success or bool(result.moved)
@@ -430,6 +464,7 @@ class ExplorationLoop:
             self._phase("look", f"looking at {target!r}", events)
             self._look_at(target)
         timings["look"] = time.perf_counter() - started
+        self.state.add_phase_time("look", timings["look"])
         self._acted = None
         graph = self.explorer.graph
         # The looks may have merged the target into another node: then it has no center.

@@ -229,6 +229,7 @@ class ExplorationRun:
             "goal": None if self.goal is None else self.goal.text,
             "planner": self.explorer.planner.name,
             "wall_s": round(state.wall_s, 2),
+            "phase_s": {k: round(v, 3) for k, v in getattr(state, "phase_s", {}).items()},
             "peak_rss_mb": round(peak_rss_mb(), 1),
             "final_plan": state.final_plan,
         }

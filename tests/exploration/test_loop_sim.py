@@ -46,6 +46,10 @@ def test_the_loop_opens_the_cabinet_and_finds_the_bottle(tmp_path: Path) -> None
     for name in ("graph.txt", "gt.json", "metrics.json", "report.html", "map.npz"):
         assert (tmp_path / name).is_file(), name
     assert (tmp_path / "images" / "step_1_before.png").is_file()
+    phases = metrics["phase_s"]  # where the wall time went, for benchmarks/loop_speed.py
+    for phase in ("survey", "plan", "skill", "look", "checkpoint", "files"):
+        assert phases[phase] > 0.0, phase
+    assert sum(phases.values()) <= metrics["wall_s"] + 0.05
 
 
 def test_the_llm_planner_runs_in_the_loop(tmp_path: Path) -> None:
