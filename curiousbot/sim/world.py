@@ -53,6 +53,11 @@ class WorldConfig(BaseModel):
     # The robot's legs collide (push or stop at what it walks into); off lets it straddle
     # low objects as if they were not there.
     leg_collisions: bool = True
+    # MuJoCo's sleeping: objects that have come to rest (boxes, chairs, a draped cloth)
+    # are not simulated until something touches them or a weld ties them to the robot,
+    # which never sleeps (actuated). Most of a run's physics is objects at rest: sleeping
+    # cuts its cost several times (docs/scenes.md, "Physics").
+    sleep: bool = True
 
 
 @dataclass(frozen=True)
@@ -140,6 +145,8 @@ def build_spec(
     spec.compiler.degree = False  # every angle in radians
     spec.option.timestep = config.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    if config.sleep:
+        spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
     spec.visual.quality.shadowsize = 0 if not config.shadows else 2048
     spec.visual.quality.offsamples = config.multisamples
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]

@@ -50,9 +50,11 @@ def test_move_base_still_pushes_a_chair_and_stalls_when_it_is_stuck(world_for):
     world = world_for("chair")  # the chair at x = 2.6 m, the east wall at 4.5 m
     robot = noiseless_robot(world, width=32, height=24)
     before = world.body_pose("chair")[:2, 3].copy()
+    chair = world.model.body("chair").id
+    assert world.data.body_awake[chair] == 0  # at rest it sleeps (WorldConfig.sleep) ...
     result = robot.move_base(SE2Pose(2.6, 1.5, 0.0))
     assert result.success, result.message
-    assert world.body_pose("chair")[0, 3] - before[0] > 0.3  # pushed along
+    assert world.body_pose("chair")[0, 3] - before[0] > 0.3  # ... the base's push wakes it
     classes = {(e.part, e.other_class) for e in robot.contacts.events}
     assert (RobotPart.BASE, ContactClass.MOVABLE_FURNITURE) in classes
     assert not any(e.other_class.is_fixed for e in robot.contacts.events)
