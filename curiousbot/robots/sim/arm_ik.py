@@ -27,6 +27,10 @@ class ArmIKConfig(BaseModel):
     step_s: float = Field(0.1, gt=0.0)  # integration step of one IK iteration
     position_tolerance_m: float = Field(0.003, gt=0.0)
     orientation_tolerance_rad: float = Field(0.01, gt=0.0)
+    # An iteration that moves no joint by more than this has reached a fixed point (a pose
+    # out of reach, the arm pressed into its limits: every further iteration would repeat
+    # it), so the solve stops there instead of at `max_iterations`.
+    fixed_point_rad: float = Field(1e-6, ge=0.0)
     orientation_cost: float = Field(0.5, ge=0.0)
     posture_cost: float = Field(1e-3, ge=0.0)
     damping: float = Field(1e-3, ge=0.0)
@@ -104,6 +108,8 @@ class ArmIK:
                 self._configuration, tasks, cfg.step_s, "daqp", cfg.damping, limits=self._limits
             )
             self._configuration.integrate_inplace(velocity, cfg.step_s)
+            if float(np.max(np.abs(velocity))) * cfg.step_s < cfg.fixed_point_rad:
+                break  # a fixed point: out of reach from this seed
         converged = pos_err < cfg.position_tolerance_m and rot_err < cfg.orientation_tolerance_rad
         q_arm = self._configuration.q[self._qadr].copy()
         return IKSolution(q_arm, pos_err, rot_err, converged)
