@@ -49,3 +49,16 @@ def test_disabled_returns_depth_unchanged():
     depth = _flat(7.5)
     out = apply_depth_noise(depth, DepthNoiseConfig(enabled=False), np.random.default_rng(0))
     assert np.array_equal(out, depth) and out is not depth
+
+
+def test_the_neighborhood_spread_is_scipys_3x3_max_minus_min():
+    from scipy import ndimage
+
+    from curiousbot.robots.sim.depth_noise import neighborhood_spread
+
+    rng = np.random.default_rng(3)
+    for shape in ((1, 1), (2, 5), (48, 64)):
+        image = rng.uniform(0.3, 6.0, shape).astype(np.float32)
+        image[rng.random(shape) < 0.2] = 12.0  # invalid pixels count as far
+        expected = ndimage.maximum_filter(image, size=3) - ndimage.minimum_filter(image, size=3)
+        assert np.array_equal(neighborhood_spread(image), expected)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
-from scipy import ndimage
 
 
 class DepthNoiseConfig(BaseModel):
@@ -29,6 +28,22 @@ class DepthNoiseConfig(BaseModel):
     dropout_fraction: float = Field(0.002, ge=0.0, le=1.0)  # random invalid pixels
 
 
+def _extreme_3x3(padded: NDArray[np.float32], pick: np.ufunc) -> NDArray[np.float32]:
+    """The max or min (`pick`) of every 3x3 neighbourhood of an image padded by one pixel."""
+    rows = pick(pick(padded[:-2], padded[1:-1]), padded[2:])
+    result: NDArray[np.float32] = pick(pick(rows[:, :-2], rows[:, 1:-1]), rows[:, 2:])
+    return result
+
+
+def neighborhood_spread(image: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Max minus min of every pixel's 3x3 neighbourhood, edge pixels repeated beyond the
+    border: what `scipy.ndimage.maximum_filter(image, size=3)` minus `minimum_filter` give
+    (their default border mode mirrors, which for 3x3 repeats the edge), several times
+    faster (two strided passes per extreme instead of a generic filter)."""
+    padded = np.pad(image, 1, mode="edge")
+    return _extreme_3x3(padded, np.maximum) - _extreme_3x3(padded, np.minimum)
+
+
 def apply_depth_noise(
     depth_m: NDArray[np.float32], config: DepthNoiseConfig, rng: np.random.Generator
 ) -> NDArray[np.float32]:
@@ -39,7 +54,7 @@ def apply_depth_noise(
     valid = (depth >= config.min_range_m) & (depth <= config.max_range_m)
     # Edges: the spread of the 3x3 neighbourhood, with invalid neighbours counted as far.
     filled = np.where(depth > 0, depth, np.float32(config.max_range_m * 2))
-    spread = ndimage.maximum_filter(filled, size=3) - ndimage.minimum_filter(filled, size=3)
+    spread = neighborhood_spread(filled)
     valid &= spread <= config.edge_relative_jump * depth
     if config.dropout_fraction > 0:
         valid &= rng.random(depth.shape) >= config.dropout_fraction
