@@ -68,8 +68,10 @@ class ControlConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     control_dt_s: float = Field(0.01, gt=0.0)  # one control tick (several physics steps)
+    # Spot walks up to 1.6 m/s and turns about 1.5 rad/s. The base servo's damping against
+    # its force limit leaves about 0.65 m/s (docs/robot.md): 0.5 keeps headroom for pushes.
     base_speed_mps: float = Field(0.5, gt=0.0)
-    base_yaw_rate_rps: float = Field(0.8, gt=0.0)
+    base_yaw_rate_rps: float = Field(1.5, gt=0.0)
     base_tolerance_m: float = Field(0.03, gt=0.0)
     base_yaw_tolerance_rad: float = Field(0.04, gt=0.0)
     # A base that trails its setpoint by more than this much travel time (at the speeds
