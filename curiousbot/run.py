@@ -62,8 +62,10 @@ def peak_rss_mb() -> float:
 
 
 def png_bytes(rgb: np.ndarray) -> bytes:
+    """Lossless PNG at zlib level 1: about twice as fast to write as the default level 6,
+    for files about a fifth larger (two images per step)."""
     buffer = io.BytesIO()
-    Image.fromarray(rgb).save(buffer, format="PNG")
+    Image.fromarray(rgb).save(buffer, format="PNG", compress_level=1)
     return buffer.getvalue()
 
 
