@@ -59,8 +59,10 @@ class VoxelMapConfig(BaseModel):
     max_depth_m: float = Field(6.0, gt=0.0)  # depth beyond this is treated as invalid
     surface_band_m: float | None = Field(None, ge=0.0)  # None: one voxel
     # How far behind a measured surface voxels may be called unknown (None: as far as the
-    # frustum reaches). A limit leaves far-occluded space unexplored; it saves no time.
-    unknown_depth_m: float | None = Field(None, gt=0.0)
+    # frustum reaches). A limit leaves far-occluded space unexplored, so the room behind a
+    # partition wall stays open to frontier exploration (docs/mapping.md); 1 m still holds
+    # what hides inside, behind or under furniture. It saves no time.
+    unknown_depth_m: float | None = Field(1.0, gt=0.0)
     fill_dropouts: bool = True  # isolated invalid pixels take their neighbors' nearest depth
     backend: Literal["numba", "numpy"] = "numba"
     obstruction: ObstructionConfig = Field(default_factory=ObstructionConfig)
