@@ -78,14 +78,32 @@ def _body_geoms(world: SimWorld, name: str) -> set[int]:
     return set(world.objects[name].geom_ids)
 
 
+# Geoms this close (m) touch: resting contact sits at about zero distance or in slight
+# penetration (negative distance).
+_TOUCH_DISTANCE_M = 1e-3
+
+
 def _touching(world: SimWorld, a: set[int], b: set[int]) -> bool:
+    """Do geoms of `a` and of `b` touch? The contact list says so while either is awake;
+    two sleeping bodies (MuJoCo's sleeping, `WorldConfig.sleep`), or a sleeping body on a
+    static one, get no contact rows, so their geoms' distance decides."""
     data = world.data
-    if not data.ncon:
-        return False
-    geoms = data.contact.geom[: data.ncon]
-    first = np.isin(geoms[:, 0], list(a)) & np.isin(geoms[:, 1], list(b))
-    second = np.isin(geoms[:, 1], list(a)) & np.isin(geoms[:, 0], list(b))
-    return bool((first | second).any())
+    if data.ncon:
+        geoms = data.contact.geom[: data.ncon]
+        first = np.isin(geoms[:, 0], list(a)) & np.isin(geoms[:, 1], list(b))
+        second = np.isin(geoms[:, 1], list(a)) & np.isin(geoms[:, 0], list(b))
+        if bool((first | second).any()):
+            return True
+    model = world.model
+    fromto = np.zeros(6)
+    for geom_a in sorted(a):
+        for geom_b in sorted(b):
+            distance = mujoco.mj_geomDistance(
+                model, data, geom_a, geom_b, 2 * _TOUCH_DISTANCE_M, fromto
+            )
+            if distance <= _TOUCH_DISTANCE_M:
+                return True
+    return False
 
 
 def _held(world: SimWorld, name: str) -> bool:
