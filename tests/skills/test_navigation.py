@@ -307,7 +307,9 @@ def test_frontier_exploration_drives_the_sim_robot_without_touching_anything(sce
         covered = nav.coverage().fraction
         assert bench.contacts.touched == {}
         assert covered > max(0.9, start + 0.1)
-        assert driven > 1.0
+        # It walked; how far depends on which frontier comes first (push_boxes seed 0
+        # covered its room after 0.94 m once objects at rest sleep and the base turns faster).
+        assert driven > 0.5
         # The count is live: driving straight at the far wall, bypassing the planner, touches.
         here = bench.robot.odometry()
         bench.robot.move_base(SE2Pose(here.x, here.y + 6.0, math.pi / 2), 10.0)
