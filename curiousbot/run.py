@@ -62,8 +62,10 @@ def peak_rss_mb() -> float:
 
 
 def png_bytes(rgb: np.ndarray) -> bytes:
+    """Lossless PNG at zlib level 1: about twice as fast to write as the default level 6,
+    for files about a fifth larger (two images per step)."""
     buffer = io.BytesIO()
-    Image.fromarray(rgb).save(buffer, format="PNG")
+    Image.fromarray(rgb).save(buffer, format="PNG", compress_level=1)
     return buffer.getvalue()
 
 
@@ -229,6 +231,7 @@ class ExplorationRun:
             "goal": None if self.goal is None else self.goal.text,
             "planner": self.explorer.planner.name,
             "wall_s": round(state.wall_s, 2),
+            "phase_s": {k: round(v, 3) for k, v in getattr(state, "phase_s", {}).items()},
             "peak_rss_mb": round(peak_rss_mb(), 1),
             "final_plan": state.final_plan,
         }
