@@ -14,7 +14,7 @@ correction the pose estimator gave.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Protocol, runtime_checkable
@@ -103,6 +103,17 @@ class Navigator(Protocol):
     def go_to(
         self, goal: SE2Pose, *, ignore: tuple[NodeId, ...] = (), timeout_s: float = 60.0
     ) -> MotionResult: ...
+
+
+@runtime_checkable
+class RouteQuery(Protocol):
+    """A navigator that can also say, without moving, how far the way to each goal is
+    (None: it could not plan one). `curiousbot.skills.navigation.PathNavigator`
+    implements it; a skill ranks places to stand by it where the navigator offers it."""
+
+    def path_lengths_m(
+        self, goals: Sequence[SE2Pose], *, ignore: Sequence[NodeId] = ()
+    ) -> list[float | None]: ...
 
 
 @runtime_checkable

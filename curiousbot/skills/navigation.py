@@ -229,6 +229,26 @@ class PathNavigator:
         """A path from where the robot is to a world-frame goal, without moving."""
         return plan_path(self.floor_grid(ignore), self.pose_world(), goal, self.config.path)
 
+    def path_lengths_m(
+        self, goals: Sequence[SE2Pose], *, ignore: Sequence[NodeId] = ()
+    ) -> list[float | None]:
+        """How far the robot would drive to each world-frame goal (None: `go_to` would
+        fail to plan), on one floor grid of the current map, without moving.
+
+        A goal that `go_to` would move (within the goal tolerance, to where the body
+        fits) counts with its path to the moved goal plus the move: the skills use this to
+        rank places to stand by the way there the navigator will actually take.
+        """
+        if not goals:
+            return []
+        grid = self.floor_grid(ignore)
+        here = self.pose_world()
+        out: list[float | None] = []
+        for goal in goals:
+            plan = plan_path(grid, here, goal, self.config.path)
+            out.append(None if isinstance(plan, PathFailure) else plan.length_m + plan.goal_moved_m)
+        return out
+
     def facing_pose(
         self,
         target_xy: tuple[float, float],

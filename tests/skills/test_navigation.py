@@ -18,7 +18,7 @@ import pytest
 from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.mapping.voxel_map import VoxelMap
 from curiousbot.robots.base import MotionResult, SE2Pose
-from curiousbot.skills.base import FailureReason, Navigator
+from curiousbot.skills.base import FailureReason, Navigator, RouteQuery
 from curiousbot.skills.navigation import MotionConfig, NavigationConfig, PathNavigator
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "mapping"))
@@ -200,6 +200,22 @@ def test_a_walled_off_goal_is_unreachable_and_the_robot_stays() -> None:
     assert result.reason is FailureReason.UNREACHABLE
     assert result.message.startswith("unreachable:")
     assert robot.commands == []
+
+
+def test_path_lengths_rank_goals_by_the_way_there_without_moving() -> None:
+    vmap = room(6.0, 4.0)
+    solid(vmap, (3.0, 0.0), (3.1, 2.4))  # a wall with a gap at its north end
+    robot = KinematicRobot(SE2Pose(1.0, 1.0, 0.0))
+    nav = navigator(robot, vmap)
+    assert isinstance(nav, RouteQuery)
+    near, round_the_wall, walled_in = nav.path_lengths_m(
+        [SE2Pose(2.0, 1.0, 0.0), SE2Pose(4.5, 1.0, 0.0), SE2Pose(3.05, 1.0, 0.0)]
+    )
+    assert near == pytest.approx(1.0, abs=0.1)
+    assert round_the_wall is not None and round_the_wall > 4.0  # round the wall's end
+    assert walled_in is None  # the goal is inside the wall
+    assert robot.commands == []  # nothing moved
+    assert nav.path_lengths_m([]) == []
 
 
 def test_running_out_of_time_is_a_timeout() -> None:
