@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -47,7 +48,13 @@ from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
+from curiousbot.skills.approach_pose import (
+    SPEED_MPS,
+    drive,
+    pose_facing,
+    travel_time_s,
+    walk_lengths_m,
+)
 from curiousbot.skills.approach_shape import Footprint, footprint_of
 from curiousbot.skills.approach_space import RobotBody, Space, SpaceReport, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
@@ -332,14 +339,15 @@ def plan_push(
     space: Space,
     config: PushConfig,
     here: SE2Pose | None = None,
-    avoid: list[Footprint] | None = None,
+    walk_m: Callable[[Sequence[SE2Pose]], list[float | None]] | None = None,
     tried: list[tuple[Mode, FloatArray]] | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
-    module docstring and `PushScore`); for the best few, the way there round `avoid` is
-    planned and a place the robot cannot reach through seen-free floor counts heavily
-    against it. Pushes like one in `tried` (same mode, direction within 0.3 rad) come
-    last."""
+    module docstring and `PushScore`). For the best few, `walk_m` (the navigator's path
+    lengths from where the robot is, None where it finds no way) prices the walk to where
+    the navigator takes the robot (`approach_pose`), and a place it cannot reach counts
+    heavily against the push. Pushes like one in `tried` (same mode, direction within
+    0.3 rad) come last."""
     sight = _unit(footprint.center - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
@@ -399,26 +407,37 @@ def plan_push(
     if here is None:
         return plans[0]
     best: PushPlan | None = None
-    for index, plan in enumerate(plans[: config.routed_candidates]):
-        score = plan.score
-        route = None
-        if avoid is not None:
-            goal = plan.start
-            if plan.mode == "sweep":
-                c, s = math.cos(goal.yaw), math.sin(goal.yaw)
-                goal = SE2Pose(
-                    goal.x - config.approach_m * c, goal.y - config.approach_m * s, goal.yaw
-                )
-            route = plan_route(here, goal, avoid, config.body, space.space_map)
-            if route is None:
+    candidates = plans[: config.routed_candidates]
+    batch = 3  # one floor grid per batch of path queries
+    for first in range(0, len(candidates), batch):
+        chunk = candidates[first : first + batch]
+        goals = [approach_pose(plan, config.approach_m) for plan in chunk]
+        lengths = walk_m(goals) if walk_m is not None else [None] * len(chunk)
+        for plan, goal, length in zip(chunk, goals, lengths, strict=True):
+            score = plan.score
+            if walk_m is not None and length is None:
                 score += weights.unreachable
-        score += weights.walk_per_s * travel_time_s(here, route or [plan.start])
-        if best is None or score < best.score:
-            best = replace(plan, score=score)
-        if index + 1 < len(plans) and best.score <= plans[index + 1].score:
+            walk_s = travel_time_s(here, [goal]) if length is None else length / SPEED_MPS + 0.5
+            score += weights.walk_per_s * walk_s
+            if best is None or score < best.score:
+                best = replace(plan, score=score)
+        after = first + len(chunk)
+        if best is not None and after < len(plans) and best.score <= plans[after].score:
             break  # no candidate left can beat it
     assert best is not None
     return best
+
+
+def approach_pose(plan: PushPlan, approach_m: float) -> SE2Pose:
+    """Where the navigator takes the robot for `plan`: a sweep's start pulled back
+    `approach_m` along the heading (the start itself is a few cm from the object, closer
+    than a navigator keeps from what it knows; the last stretch is a straight base motion
+    after the near look, which also sees more of the object from there), a base push's
+    look pose as it is."""
+    if plan.mode != "sweep":
+        return plan.start
+    c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
+    return SE2Pose(plan.start.x - approach_m * c, plan.start.y - approach_m * s, plan.start.yaw)
 
 
 def _moved_along(before: Footprint, after: Footprint, direction: FloatArray) -> float:
@@ -483,17 +502,20 @@ class PushProgram:
         pushed_total, moved_m, attempts = 0.0, None, 0
         tried: list[tuple[Mode, FloatArray]] = []
         measures: dict[str, float] = {}
+
+        def walk(goals: Sequence[SE2Pose]) -> list[float | None]:
+            return walk_lengths_m(context, goals)
+
         for attempt in range(1, cfg.attempts + 1):
             attempts = attempt
             obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
             whole = footprint.completed(viewer)
-            avoid = [whole, *(o.footprint for o in obstacles)]
-            plan = plan_push(whole, viewer, space, cfg, here, avoid, tried)
+            plan = plan_push(whole, viewer, space, cfg, here, walk, tried)
             if not self._feasible(plan) and cfg.tight_margin_m < cfg.margin_m:
                 tight = cfg.model_copy(update={"margin_m": cfg.tight_margin_m})
                 plan = min(
-                    (plan, plan_push(whole, viewer, space, tight, here, avoid, tried)),
+                    (plan, plan_push(whole, viewer, space, tight, here, walk, tried)),
                     key=lambda p: (not self._feasible(p), p.score),
                 )
             log.info(
@@ -512,7 +534,7 @@ class PushProgram:
                     + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
                 )
                 return failed(FailureReason.BLOCKED, why, attempts=attempt)
-            motion = drive(context, [self._approach(plan)])
+            motion = drive(context, [approach_pose(plan, cfg.approach_m)])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
                 return failed(
@@ -715,17 +737,6 @@ class PushProgram:
             cfg,
         )
         return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
-
-    def _approach(self, plan: PushPlan) -> SE2Pose:
-        """Where the navigator takes the robot: a sweep's start pulled back `approach_m`
-        (the start itself is a few cm from the object, closer than a navigator keeps from
-        what it knows; the last stretch is a straight base motion after the near look,
-        which also sees more of the object from there)."""
-        if plan.mode != "sweep":
-            return plan.start
-        back = self.config.approach_m
-        c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
-        return SE2Pose(plan.start.x - back * c, plan.start.y - back * s, plan.start.yaw)
 
     def _feasible(self, plan: PushPlan) -> bool:
         return (

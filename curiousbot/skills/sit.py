@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,7 +39,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, plan_route, travel_time_s
+from curiousbot.skills.approach_pose import SPEED_MPS, drive, travel_time_s, walk_lengths_m
 from curiousbot.skills.approach_shape import Footprint, footprint_of
 from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
@@ -68,6 +68,7 @@ class SitConfig(BaseModel):
     gaps_m: tuple[float, ...] = (0.5, 0.7, 0.9, 1.1, 1.3, 1.5)  # camera to the near edge
     offsets: tuple[float, ...] = (0.0, -0.5, 0.5, -1.0, 1.0)  # along the side, x half
     max_views: int = Field(3, ge=1)
+    reach_checks: int = Field(12, ge=1)  # best first views whose way there is planned
     enough_coverage: float = Field(0.9, gt=0.0, le=1.0)
     min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
     min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
@@ -253,22 +254,44 @@ def choose_views(
     views: list[View],
     here: SE2Pose,
     config: SitConfig,
-    reachable: Callable[[SE2Pose, SE2Pose], bool] | None = None,
+    walk_m: Callable[[Sequence[SE2Pose]], list[float | None]] | None = None,
 ) -> list[View]:
     """The best view (coverage first, the walk second, facing the center unless off it
     sees more), then views that add coverage: along the same side (reached sitting) by
     `min_gain`, round the table (stand up, walk, sit again: about 15 s) by
-    `min_gain_round`, and only where `reachable(from, to)` says the robot can walk."""
+    `min_gain_round`. With `walk_m` (the navigator's path lengths from where the robot
+    is, None where it finds no way), the first view and those round the table are
+    only ones the navigator reaches, and the first view's walk is its path."""
     if not views:
         return []
 
-    def first_score(view: View) -> float:
-        walk = travel_time_s(here, [view.base])
+    def first_score(view: View, walk_s: float | None = None) -> float:
+        walk = travel_time_s(here, [view.base]) if walk_s is None else walk_s
         return view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
 
-    chosen = [max(views, key=first_score)]
-    seen = chosen[0].sees.copy()
+    ranked = sorted(views, key=first_score, reverse=True)
     refused: set[int] = set()
+    if walk_m is None:
+        chosen = [ranked[0]]
+    else:
+        chosen = []
+        for start in range(0, min(len(ranked), config.reach_checks), 4):
+            chunk = ranked[start : start + 4]
+            lengths = walk_m([view.base for view in chunk])
+            scored = [
+                (first_score(view, length / SPEED_MPS + 0.5), view)
+                for view, length in zip(chunk, lengths, strict=True)
+                if length is not None
+            ]
+            refused.update(
+                id(view) for view, length in zip(chunk, lengths, strict=True) if length is None
+            )
+            if scored:
+                chosen = [max(scored, key=lambda item: item[0])[1]]
+                break
+        if not chosen:
+            return []
+    seen = chosen[0].sees.copy()
     while len(chosen) < config.max_views and float(np.mean(seen)) < config.enough_coverage:
         last = chosen[-1]
 
@@ -281,7 +304,7 @@ def choose_views(
         ranked = sorted((v for v in views if id(v) not in refused), key=gain, reverse=True)
         best = None
         for view in ranked[:8]:
-            if view.side == last.side or reachable is None or reachable(last.base, view.base):
+            if view.side == last.side or walk_m is None or walk_m([view.base])[0] is not None:
                 best = view
                 break
             refused.add(id(view))
@@ -322,13 +345,12 @@ class SitProgram:
         ]
         space = Space(obstacles, context.space_map)
         samples = floor_samples(shape, cfg)
-        avoid = [shape.footprint, *(o.footprint for o in obstacles)]
 
-        def reachable(start: SE2Pose, goal: SE2Pose) -> bool:
-            return plan_route(start, goal, avoid, body, context.space_map) is not None
+        def walk_m(goals: Sequence[SE2Pose]) -> list[float | None]:
+            return walk_lengths_m(context, goals)
 
         views = choose_views(
-            candidate_views(shape, samples, space, obstacles, cfg, body), here, cfg, reachable
+            candidate_views(shape, samples, space, obstacles, cfg, body), here, cfg, walk_m
         )
         seen = np.zeros(len(samples), dtype=bool)
         for view in views:

@@ -3,8 +3,8 @@ and one run through the simulator judged by the physics."""
 
 from __future__ import annotations
 
-import itertools
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -12,14 +12,15 @@ import pytest
 from curiousbot.graph.skill import Skill
 from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import SE2Pose
-from curiousbot.skills.approach_pose import leg_is_clear, plan_route, pose_facing
+from curiousbot.skills.approach_pose import pose_facing, walk_lengths_m
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import Obstacle, RobotBody, Space, obstacles_of
+from curiousbot.skills.approach_space import Obstacle, Space, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillProgram
 from curiousbot.skills.push import (
     PushConfig,
     PushProgram,
     PushScore,
+    approach_pose,
     candidate_directions,
     plan_push,
     sweep_geometry,
@@ -138,24 +139,6 @@ def test_pose_facing_puts_the_point_ahead_at_the_distance() -> None:
     assert np.linalg.norm(ahead - (2.0, 1.0)) == pytest.approx(0.8)
 
 
-def test_route_goes_round_a_box_on_the_straight_way() -> None:
-    body = RobotBody()
-    box = Footprint((2.5, 0.0), 0.0, (0.3, 0.3), 0.0, 0.6)
-    start, goal = SE2Pose(0.0, 0.0, 0.0), SE2Pose(5.0, 0.0, 0.0)
-    assert not leg_is_clear(start, goal, [box], body)
-    route = plan_route(start, goal, [box], body)
-    assert route is not None and len(route) >= 2 and route[-1] == goal
-    legs = [start, *route]
-    for a, b in itertools.pairwise(legs):
-        assert leg_is_clear(SE2Pose(a.x, a.y, b.yaw), b, [box], body)
-
-
-def test_route_is_none_when_walls_close_the_way() -> None:
-    body = RobotBody()
-    room = BoxSpace((-1, -1, 6, 1.0), unknown=[(2.4, -1.0, 2.6, 1.0)])  # a wall across
-    assert plan_route(SE2Pose(0, 0, 0), SE2Pose(5, 0, 0), [], body, room) is None
-
-
 # -- the plan ------------------------------------------------------------------------------
 
 
@@ -178,6 +161,47 @@ def test_plan_keeps_clear_of_fixed_furniture_and_prefers_a_clean_push() -> None:
     space = Space([sofa], BoxSpace((-1, -3, 6, 3)))
     plan = plan_push(carton, np.array([0.0, 0.0]), space, PushConfig())
     assert plan.direction[1] > 0.9
+
+
+def test_a_push_whose_place_the_navigator_cannot_reach_loses_to_one_it_can() -> None:
+    # A carton in the open: pushing it north or south across the line of sight both work.
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    space = Space([], BoxSpace((-1, -3, 6, 3)))
+    here, viewer = SE2Pose(0.5, 0.0, 0.0), np.array([1.07, 0.0])
+    free = plan_push(carton, viewer, space, PushConfig(), here, lambda goals: [1.0] * len(goals))
+    asked: list[SE2Pose] = []
+
+    def walk_m(goals):  # the navigator finds no way to the side the free choice took
+        asked.extend(goals)
+        side = float(free.direction[1])
+        return [None if (g.y - carton.center[1]) * side < 0 else 1.0 for g in goals]
+
+    plan = plan_push(carton, viewer, space, PushConfig(), here, walk_m)
+    assert asked, "the navigator was never asked"
+    assert float(plan.direction[1]) * float(free.direction[1]) < 0  # the other side
+    assert plan.lateral >= 0.8 and plan.score < free.score + PushScore().unreachable
+    # A sweep's way ends short of its start: the navigator keeps a margin from objects.
+    sweep = replace(plan, mode="sweep")
+    goal = approach_pose(sweep, 0.3)
+    assert math.hypot(goal.x - plan.start.x, goal.y - plan.start.y) == pytest.approx(0.3)
+    assert goal.yaw == plan.start.yaw
+
+
+def test_walk_lengths_ask_a_route_query_navigator_or_fall_back_on_distance() -> None:
+    robot = FakeRobot(pose=SE2Pose(1.0, 0.0, 0.0))
+    context = fake_context(graph_with(), robot)
+    goals = [SE2Pose(4.0, 4.0, 0.0), SE2Pose(1.0, 2.0, 0.0)]
+    assert walk_lengths_m(context, goals) == pytest.approx([5.0, 2.0])
+
+    class Walled:
+        def go_to(self, goal, *, ignore=(), timeout_s=60.0):
+            raise AssertionError("asking must not move the robot")
+
+        def path_lengths_m(self, goals, *, ignore=()):
+            return [None if g.x > 3.0 else 9.0 for g in goals]
+
+    context.navigator = Walled()
+    assert walk_lengths_m(context, goals) == [None, 9.0]
 
 
 def test_sweep_puts_the_gripper_beside_the_trailing_face_within_reach() -> None:
@@ -249,14 +273,3 @@ def test_push_moves_the_chair_so_the_toy_behind_it_shows() -> None:
         assert chair in bench.graph and len(bench.nodes("chair")) == 1  # not lost
         toys = bench.nodes("toy")
         assert toys, "the toy behind the chair was not seen after the push"
-
-
-def test_route_leaves_the_unseen_floor_the_robot_stands_on() -> None:
-    body = RobotBody()
-    # The robot's own camera never sees where it stands: that floor reads unknown.
-    room = BoxSpace((-2, -2, 6, 2), unknown=[(-0.5, -0.4, 0.5, 0.4)])
-    route = plan_route(SE2Pose(0, 0, 0), SE2Pose(3, 0, 0), [], body, room)
-    assert route is not None and route[-1] == SE2Pose(3, 0, 0)
-    # Unseen floor further on still closes the way.
-    blocked = BoxSpace((-2, -2, 6, 2), unknown=[(1.5, -2.0, 1.8, 2.0)])
-    assert plan_route(SE2Pose(0, 0, 0), SE2Pose(3, 0, 0), [], body, blocked) is None

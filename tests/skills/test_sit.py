@@ -147,6 +147,29 @@ def test_the_first_view_faces_the_table_from_a_free_side() -> None:
     assert abs(math.remainder(center_bearing, math.tau)) < 0.05  # facing the center
 
 
+def test_views_the_navigator_cannot_reach_are_not_chosen() -> None:
+    config, body = SitConfig(), RobotBody()
+    shape = _shape()
+    samples = floor_samples(shape, config)
+    views = candidate_views(shape, samples, Space([]), [], config, body)
+    here = SE2Pose(-3.0, 0.0, 0.0)
+    free = choose_views(views, here, config)[0]
+    asked: list[SE2Pose] = []
+
+    def walk_m(goals):  # no way to the side the free choice took (a wall the map knows)
+        asked.extend(goals)
+        return [None if views_side(g) == free.side else 2.0 for g in goals]
+
+    def views_side(goal: SE2Pose) -> int:
+        return next(v.side for v in views if v.base == goal)
+
+    chosen = choose_views(views, here, config, walk_m)
+    assert asked and chosen
+    assert all(view.side != free.side for view in chosen)
+    assert chosen[0].coverage > 0.3
+    assert choose_views(views, here, config, lambda goals: [None] * len(goals)) == []
+
+
 def test_a_long_table_needs_more_than_one_view() -> None:
     config, body = SitConfig(), RobotBody()
     shape = _shape(half=(0.3, 2.0), top=0.72, apron=0.68)
