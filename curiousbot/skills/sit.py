@@ -69,6 +69,7 @@ class SitConfig(BaseModel):
     offsets: tuple[float, ...] = (0.0, -0.5, 0.5, -1.0, 1.0)  # along the side, x half
     max_views: int = Field(3, ge=1)
     reach_checks: int = Field(12, ge=1)  # best first views whose way there is planned
+    closer_m: tuple[float, ...] = (0.9, 1.3)  # camera to the table's edge for a closer look
     enough_coverage: float = Field(0.9, gt=0.0, le=1.0)
     min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
     min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
@@ -373,6 +374,14 @@ class SitProgram:
         if plan is None:
             return failed(FailureReason.TARGET_LOST, self._lost_message(context, node_id))
         if not plan.views:
+            # Seen from afar, the floor round the table is mostly unseen (its own shadow,
+            # a wall's): walk up to where the navigator can take the robot, look, plan again.
+            closer = self._closer_look(context, plan.shape, node_id)
+            if closer is not None:
+                elapsed += closer.duration_s
+                again = self.plan(context, node_id, body)
+                plan = again if again is not None else plan
+        if not plan.views:
             return failed(FailureReason.UNREACHABLE, "no free place to sit facing the table")
         log.info(
             "sit at %r: %d view(s), coverage %.2f, top %.2f m, apron to %.2f m",
@@ -453,6 +462,41 @@ class SitProgram:
             attempts=1,
             measures=measures,
         )
+
+    def _closer_look(
+        self, context: SkillContext, shape: TableShape, node_id: NodeId
+    ) -> MotionResult | None:
+        """Walk to the nearest place facing the table from `closer_m` that the navigator
+        reaches and whose floor is not taken (objects, walls), and look from there; None
+        when there is none (the robot has not moved)."""
+        cfg = self.config
+        body = cfg.body
+        here = context.base_pose_world()
+        fp = shape.footprint
+        obstacles = obstacles_of(context.graph, ignore=(node_id,))
+        space = Space(obstacles, context.space_map)
+        poses = []
+        for distance in cfg.closer_m:
+            for bearing in np.arange(0.0, math.tau, math.pi / 8):
+                ray = np.array([math.cos(bearing), math.sin(bearing)])
+                camera = fp.center + ray * (fp.half_along(ray) + distance)
+                base_xy = camera + ray * body.camera_ahead_m
+                base = SE2Pose(float(base_xy[0]), float(base_xy[1]), float(bearing + math.pi))
+                report = space.check(body.footprint(base, cfg.margin_m), z_range_m=(0.1, 0.6))
+                if report.blocked <= 0.005:
+                    poses.append(base)
+        poses.sort(key=lambda p: math.hypot(p.x - here.x, p.y - here.y))
+        for start in range(0, min(len(poses), cfg.reach_checks), 4):
+            chunk = poses[start : start + 4]
+            lengths = walk_lengths_m(context, chunk)
+            reachable = [p for p, length in zip(chunk, lengths, strict=True) if length is not None]
+            if not reachable:
+                continue
+            log.info("sit at %r: no view yet; a closer look first", node_id)
+            motion = self._walk(context, reachable[0], fp, node_id)
+            context.look()
+            return motion
+        return None
 
     def _walk(
         self, context: SkillContext, goal: SE2Pose, table: Footprint, node_id: NodeId
