@@ -72,6 +72,9 @@ class PushScore(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     effect: float = 8.0  # per metre across the line of sight (up to push_m): the payoff
     shove: float = 6.0  # per metre of the push spent shoving a chair or carton on the way
+    # ... and per metre pushed against an object of the target's own label: two cartons
+    # pressed together become one node to perception, and the other's hiding place with it
+    same_label: float = 30.0
     off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
     corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
     too_short: float = 10.0  # across the line of sight less than min_push_m
@@ -341,34 +344,42 @@ def plan_push(
     here: SE2Pose | None = None,
     walk_m: Callable[[Sequence[SE2Pose]], list[float | None]] | None = None,
     tried: list[tuple[Mode, FloatArray]] | None = None,
+    label: str | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
     module docstring and `PushScore`). For the best few, `walk_m` (the navigator's path
     lengths from where the robot is, None where it finds no way) prices the walk to where
     the navigator takes the robot (`approach_pose`), and a place it cannot reach counts
     heavily against the push. Pushes like one in `tried` (same mode, direction within
-    0.3 rad) come last."""
+    0.3 rad) come last. With the target's `label`, pushing it against another object of
+    that label counts heavily against it (`PushScore.same_label`)."""
     sight = _unit(footprint.center - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
     weights = config.score
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
+    kin = [o for o in space.obstacles if label is not None and o.label == label]
+    kin_space = Space(kin, None) if kin else None
     plans: list[PushPlan] = []
     for direction in candidate_directions(footprint, sight, config):
         lateral = math.sqrt(max(0.0, 1.0 - float(direction @ sight) ** 2))
-        run = space.free_run(
-            footprint, direction, config.push_m + config.clearance_m, z_range_m=z_range
-        )
+        reach = config.push_m + config.clearance_m
+        run = space.free_run(footprint, direction, reach, z_range_m=z_range)
         clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
         if clean >= config.clean_push_m:
             push, shove = clean, 0.0  # into free floor only
         else:  # shove what is in the way, up to walls and fixed furniture
             push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
             shove = push - clean
+        against_kin = 0.0
+        if kin_space is not None and shove > 0.0:
+            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
+            against_kin = max(0.0, push - max(0.0, kin_run.clear_m - config.clearance_m))
         effect = push * lateral
         common = (
             weights.shove * shove
+            + weights.same_label * against_kin
             - weights.effect * min(effect, config.push_m)
             + weights.off_sight * (1.0 - lateral)
             + weights.corner * max(0.0, corner_angle(footprint, direction) - 0.1)
@@ -511,11 +522,11 @@ class PushProgram:
             obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
             whole = footprint.completed(viewer)
-            plan = plan_push(whole, viewer, space, cfg, here, walk, tried)
+            plan = plan_push(whole, viewer, space, cfg, here, walk, tried, label)
             if not self._feasible(plan) and cfg.tight_margin_m < cfg.margin_m:
                 tight = cfg.model_copy(update={"margin_m": cfg.tight_margin_m})
                 plan = min(
-                    (plan, plan_push(whole, viewer, space, tight, here, walk, tried)),
+                    (plan, plan_push(whole, viewer, space, tight, here, walk, tried, label)),
                     key=lambda p: (not self._feasible(p), p.score),
                 )
             log.info(

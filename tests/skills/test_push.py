@@ -163,6 +163,27 @@ def test_plan_keeps_clear_of_fixed_furniture_and_prefers_a_clean_push() -> None:
     assert plan.direction[1] > 0.9
 
 
+@pytest.mark.parametrize("carton_side", [1.0, -1.0])
+def test_a_carton_is_not_pushed_against_another_carton(carton_side: float) -> None:
+    # As in push_boxes seed 0: a carton between another carton and a chair, 0.35 m from
+    # each. Pressed against the other carton, the two became one node and the other's
+    # hiding place was never explored: shoving the chair is the lesser evil.
+    target = Footprint((3.1, 2.0), 0.0, (0.3, 0.3), 0.0, 0.54)
+    other = Footprint((3.1, 2.0 + carton_side * 0.95), 0.0, (0.3, 0.3), 0.0, 0.54)
+    chair = Footprint((3.1, 2.0 - carton_side * 0.95), 0.0, (0.3, 0.3), 0.0, 0.85)
+    obstacles = [Obstacle("a", "large_box", other), Obstacle("c", "chair", chair)]
+    space = Space(obstacles, BoxSpace((0, 0, 5, 5)))
+    viewer = np.array([1.45, 2.0])
+    plan = plan_push(target, viewer, space, PushConfig(), label="large_box")
+    assert plan.direction[1] * carton_side < -0.7, plan  # towards the chair
+    assert plan.lateral > 0.9 and plan.push_m >= PushConfig().min_push_m
+    # Without another carton near, the label changes nothing.
+    alone = Space([Obstacle("c", "chair", chair)], BoxSpace((0, 0, 5, 5)))
+    a = plan_push(target, viewer, alone, PushConfig())
+    b = plan_push(target, viewer, alone, PushConfig(), label="large_box")
+    assert np.allclose(a.direction, b.direction) and a.score == pytest.approx(b.score)
+
+
 def test_a_push_whose_place_the_navigator_cannot_reach_loses_to_one_it_can() -> None:
     # A carton in the open: pushing it north or south across the line of sight both work.
     carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
