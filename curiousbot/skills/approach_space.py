@@ -71,9 +71,13 @@ MOVABLE_LABELS: frozenset[str] = frozenset({cat.CHAIR, cat.LARGE_BOX, cat.BOX, *
 
 @dataclass(frozen=True)
 class Obstacle:
+    """A node as a footprint; `pending`: an obstruction no skill has explored yet (what
+    it hides is still to be revealed, so a push should not shove it about)."""
+
     node_id: NodeId
     label: str
     footprint: Footprint
+    pending: bool = False
 
     @property
     def movable(self) -> bool:
@@ -125,7 +129,8 @@ def obstacles_of(
         if footprint is not None and viewer_xy is not None:
             footprint = footprint.completed(viewer_xy)
         if footprint is not None:
-            out.append(Obstacle(node.id, node.label, footprint))
+            pending = bool(node.obstruction) and not node.explored
+            out.append(Obstacle(node.id, node.label, footprint, pending))
     return out
 
 

@@ -56,7 +56,7 @@ from curiousbot.skills.approach_pose import (
     walk_lengths_m,
 )
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import RobotBody, Space, SpaceReport, obstacles_of
+from curiousbot.skills.approach_space import FreeRun, RobotBody, Space, SpaceReport, obstacles_of
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 
 log = logging.getLogger(__name__)
@@ -72,8 +72,9 @@ class PushScore(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     effect: float = 8.0  # per metre across the line of sight (up to push_m): the payoff
     shove: float = 6.0  # per metre of the push spent shoving a chair or carton on the way
-    # ... and per metre pushed against an object of the target's own label: two cartons
-    # pressed together become one node to perception, and the other's hiding place with it
+    # ... and per metre pushed against an object of the target's own label (two cartons
+    # pressed together become one node to perception, and the other's hiding place with
+    # it) or an obstruction still to explore (shoved, it hides its place, blocks its push)
     same_label: float = 30.0
     off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
     corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
@@ -99,6 +100,7 @@ class PushConfig(BaseModel):
     push_m: float = Field(0.6, gt=0.0)  # how far the object should slide
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
     clean_push_m: float = Field(0.4, gt=0.0)  # enough free floor: push no further
+    short_push_m: float = Field(0.35, gt=0.0)  # stopping short of what is in the way
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
     tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
@@ -336,6 +338,39 @@ def _base_option(
     return look, max(stand.blocked, sweep), extra + weights.base_mode
 
 
+def _push_lengths(
+    footprint: Footprint,
+    sight: FloatArray,
+    space: Space,
+    kin_space: Space | None,
+    config: PushConfig,
+    z_range: tuple[float, float],
+) -> list[tuple[FloatArray, float, float, float, FreeRun]]:
+    """For each candidate direction, how far to push: into free floor only when that is
+    `clean_push_m`; else shoving what is in the way up to walls and fixed furniture, and
+    also, where the free floor still allows `short_push_m` with `tight_margin_m` kept, a
+    push that stops short of what is in the way. Each with the metres shoved, the metres
+    pushed against `kin_space`'s objects and the free run."""
+    out = []
+    reach = config.push_m + config.clearance_m
+    for direction in candidate_directions(footprint, sight, config):
+        run = space.free_run(footprint, direction, reach, z_range_m=z_range)
+        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
+        if clean >= config.clean_push_m:
+            out.append((direction, clean, 0.0, 0.0, run))  # into free floor only
+            continue
+        push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
+        kin_clear = math.inf
+        if kin_space is not None and push > clean:
+            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
+            kin_clear = max(0.0, kin_run.clear_m - config.clearance_m)
+        out.append((direction, push, push - clean, max(0.0, push - kin_clear), run))
+        short = min(config.push_m, run.clear_m - config.tight_margin_m)
+        if push > clean and short >= config.short_push_m:
+            out.append((direction, short, 0.0, max(0.0, short - kin_clear), run))
+    return out
+
+
 def plan_push(
     footprint: Footprint,
     viewer_xy: FloatArray,
@@ -359,23 +394,13 @@ def plan_push(
     weights = config.score
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
-    kin = [o for o in space.obstacles if label is not None and o.label == label]
+    kin = [o for o in space.obstacles if o.pending or (label is not None and o.label == label)]
     kin_space = Space(kin, None) if kin else None
     plans: list[PushPlan] = []
-    for direction in candidate_directions(footprint, sight, config):
+    for direction, push, shove, against_kin, run in _push_lengths(
+        footprint, sight, space, kin_space, config, z_range
+    ):
         lateral = math.sqrt(max(0.0, 1.0 - float(direction @ sight) ** 2))
-        reach = config.push_m + config.clearance_m
-        run = space.free_run(footprint, direction, reach, z_range_m=z_range)
-        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
-        if clean >= config.clean_push_m:
-            push, shove = clean, 0.0  # into free floor only
-        else:  # shove what is in the way, up to walls and fixed furniture
-            push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
-            shove = push - clean
-        against_kin = 0.0
-        if kin_space is not None and shove > 0.0:
-            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
-            against_kin = max(0.0, push - max(0.0, kin_run.clear_m - config.clearance_m))
         effect = push * lateral
         common = (
             weights.shove * shove

@@ -184,6 +184,22 @@ def test_a_carton_is_not_pushed_against_another_carton(carton_side: float) -> No
     assert np.allclose(a.direction, b.direction) and a.score == pytest.approx(b.score)
 
 
+def test_a_push_stops_short_of_an_obstruction_still_to_explore() -> None:
+    # A chair 0.45 m north of the carton hides something of its own: shoved along, it
+    # would stand in its own way. A wall 0.2 m south leaves only the north.
+    config = PushConfig()
+    target = Footprint((3.1, 2.0), 0.0, (0.3, 0.3), 0.0, 0.54)
+    chair = Footprint((3.1, 3.05), 0.0, (0.3, 0.3), 0.0, 0.85)
+    room = BoxSpace((0, 1.5, 5, 5))
+    viewer = np.array([1.45, 2.0])
+    pending = Space([Obstacle("c", "chair", chair, pending=True)], room)
+    plan = plan_push(target, viewer, pending, config)
+    assert plan.direction[1] > 0.9
+    assert config.short_push_m <= plan.push_m <= 0.45 - config.tight_margin_m + 1e-6
+    explored = Space([Obstacle("c", "chair", chair)], room)
+    assert plan_push(target, viewer, explored, config).push_m >= plan.push_m
+
+
 def test_a_push_whose_place_the_navigator_cannot_reach_loses_to_one_it_can() -> None:
     # A carton in the open: pushing it north or south across the line of sight both work.
     carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
