@@ -186,15 +186,20 @@ class RulePlanner:
         free = [graph.node(node_id) for node_id in candidates if node_id not in hidden]
 
         # Distance to what the skill acts on: for `open`, the handle the robot walks to.
-        def key(node: ObjectNode) -> tuple[float, float, tuple[int, int, str]]:
-            target = graph.node(candidates[node.id][1])
+        # A target that failed before comes after those that did not: what failed may
+        # work once the others are done (a carton boxed in by obstructions still to push).
+        def key(node: ObjectNode) -> tuple[int, float, float, tuple[int, int, str]]:
+            skill, target_id = candidates[node.id]
+            target = graph.node(target_id)
             target_m = xy_distance_m(target, context.robot_xy_m)
             host_m = xy_distance_m(node, context.robot_xy_m)
-            return (target_m if math.isfinite(target_m) else host_m, host_m, id_sort_key(node.id))
+            failed = failure_count(history, skill, target_id)
+            near_m = target_m if math.isfinite(target_m) else host_m
+            return (failed, near_m, host_m, id_sort_key(node.id))
 
         host = min(free, key=key)
         skill, target_id = candidates[host.id]
-        distance = key(host)[0]
+        distance = key(host)[1]
         where = f"{distance:.2f} m away" if distance != float("inf") else "no position"
         reason = f"{host.label} {host.id!r} is the nearest unresolved obstruction ({where})"
         reason += f"; {_SKILL_PHRASES[skill]}"

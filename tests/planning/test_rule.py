@@ -180,8 +180,17 @@ def test_failed_targets_are_given_up_after_the_configured_attempts() -> None:
     graph = graphs.push_boxes()
     planner = RulePlanner(RulePlannerConfig(max_failures_per_node=2))
     fail = ExecutedStep(PlanStep("push", 1), success=False)
-    assert planner.plan(graph, history=[fail]).node_id == 1
     assert planner.plan(graph, history=[fail, fail]).node_id == 2
+    other_done = ExecutedStep(PlanStep("push", 2), success=True)
+    assert planner.plan(graph, history=[fail, other_done]).node_id == 1  # tried again
+    assert planner.plan(graph, history=[fail, fail, other_done]).done
+
+
+def test_a_failed_target_waits_until_the_others_are_tried() -> None:
+    graph = graphs.push_boxes()  # node 1 is the nearer one
+    assert RulePlanner().plan(graph).node_id == 1
+    fail = ExecutedStep(PlanStep("push", 1), success=False)
+    assert RulePlanner().plan(graph, history=[fail]).node_id == 2
 
 
 def test_a_success_in_history_is_not_repeated_even_if_still_flagged() -> None:
