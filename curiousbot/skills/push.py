@@ -56,7 +56,14 @@ from curiousbot.skills.approach_pose import (
     walk_lengths_m,
 )
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import FreeRun, RobotBody, Space, SpaceReport, obstacles_of
+from curiousbot.skills.approach_space import (
+    FreeRun,
+    Obstacle,
+    RobotBody,
+    Space,
+    SpaceReport,
+    obstacles_of,
+)
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 
 log = logging.getLogger(__name__)
@@ -101,6 +108,9 @@ class PushConfig(BaseModel):
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
     clean_push_m: float = Field(0.4, gt=0.0)  # enough free floor: push no further
     short_push_m: float = Field(0.35, gt=0.0)  # stopping short of what is in the way
+    # kept from an object of the target's label or an obstruction still to explore: the
+    # footprints of objects seen from one side are 0.1 m off, and touching costs dearly
+    kin_clearance_m: float = Field(0.2, ge=0.0)
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
     tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
@@ -363,7 +373,7 @@ def _push_lengths(
         kin_clear = math.inf
         if kin_space is not None and push > clean:
             kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
-            kin_clear = max(0.0, kin_run.clear_m - config.clearance_m)
+            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
         out.append((direction, push, push - clean, max(0.0, push - kin_clear), run))
         short = min(config.push_m, run.clear_m - config.tight_margin_m)
         if push > clean and short >= config.short_push_m:
@@ -464,6 +474,22 @@ def plan_push(
     return best
 
 
+def pressed_against(
+    footprint: Footprint, plan: PushPlan, obstacles: list[Obstacle], config: PushConfig
+) -> Obstacle | None:
+    """The movable obstruction still to explore (`Obstacle.pending`) that `plan` would push
+    the object into or within `kin_clearance_m` of, if any."""
+    for obstacle in obstacles:
+        if not (obstacle.pending and obstacle.movable):
+            continue
+        run = Space([obstacle], None).free_run(
+            footprint, plan.direction, plan.push_m + config.kin_clearance_m
+        )
+        if run.clear_m < plan.push_m + config.kin_clearance_m - 1e-6:
+            return obstacle
+    return None
+
+
 def approach_pose(plan: PushPlan, approach_m: float) -> SE2Pose:
     """Where the navigator takes the robot for `plan`: a sweep's start pulled back
     `approach_m` along the heading (the start itself is a few cm from the object, closer
@@ -513,6 +539,9 @@ class PushProgram:
 
     def __init__(self, config: PushConfig | None = None) -> None:
         self.config = config or PushConfig()
+        # Targets whose push was put off once because it would press them against an
+        # obstruction still to explore: the next time they are pushed anyway.
+        self.deferred: set[NodeId] = set()
 
     def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
         cfg = self.config
@@ -570,6 +599,17 @@ class PushProgram:
                     + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
                 )
                 return failed(FailureReason.BLOCKED, why, attempts=attempt)
+            in_way = pressed_against(whole, plan, obstacles, cfg)
+            if attempt == 1 and in_way is not None and node_id not in self.deferred:
+                # Boxed in by chairs or cartons that hide something themselves: shoved,
+                # they would stand in their own way. Put it off until they are pushed.
+                self.deferred.add(node_id)
+                return failed(
+                    FailureReason.BLOCKED,
+                    f"every push presses it against {in_way.label} {in_way.node_id!r},"
+                    " an obstruction still to explore: push that first",
+                    attempts=attempt,
+                )
             motion = drive(context, [approach_pose(plan, cfg.approach_m)])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:

@@ -274,6 +274,29 @@ def test_a_missing_node_or_one_without_points_is_target_lost() -> None:
     assert robot.calls == []  # nothing moved
 
 
+def test_a_carton_boxed_in_by_obstructions_to_explore_is_put_off_once() -> None:
+    graph = graph_with(
+        (1, "large_box", box_points((2.5, 0.0), 0.0, (0.5, 0.6, 0.55))),
+        (2, "chair", box_points((2.5, 0.95), 0.0, (0.5, 0.5, 0.85))),
+        (3, "large_box", box_points((2.5, -0.95), 0.0, (0.5, 0.5, 0.55))),
+    )
+    for neighbor in (2, 3):
+        graph.node(neighbor).obstruction = True
+    robot = FakeRobot(pose=SE2Pose(0.8, 0.0, 0.0))
+    config = PushConfig(fan_rad=0.0)  # straight across only: into a neighbor either way
+    program = PushProgram(config)
+    first = program.run(fake_context(graph, robot), 1)
+    assert not first.success and first.reason is FailureReason.BLOCKED
+    assert "still to explore" in first.message and "move_base" not in robot.calls
+    second = program.run(fake_context(graph, robot), 1)  # the planner came back to it
+    assert "still to explore" not in second.message and "move_base" in robot.calls
+    # Once the neighbors are explored, nothing is put off.
+    for neighbor in (2, 3):
+        graph.node(neighbor).explored = True
+    third = PushProgram(config).run(fake_context(graph, FakeRobot(pose=SE2Pose(0.8, 0, 0))), 1)
+    assert "still to explore" not in third.message
+
+
 def test_a_gripper_that_cannot_reach_beside_the_object_fails_blocked_and_stows() -> None:
     points = box_points((2.5, 0.0), 0.0, (0.5, 0.6, 0.55))
     graph = graph_with((1, "large_box", points))
