@@ -186,16 +186,23 @@ class RulePlanner:
         free = [graph.node(node_id) for node_id in candidates if node_id not in hidden]
 
         # Distance to what the skill acts on: for `open`, the handle the robot walks to.
-        # A target that failed before comes after those that did not: what failed may
+        # A target whose skill was blocked before comes after those that were not: it may
         # work once the others are done (a carton boxed in by obstructions still to push).
         def key(node: ObjectNode) -> tuple[int, float, float, tuple[int, int, str]]:
             skill, target_id = candidates[node.id]
             target = graph.node(target_id)
             target_m = xy_distance_m(target, context.robot_xy_m)
             host_m = xy_distance_m(node, context.robot_xy_m)
-            failed = failure_count(history, skill, target_id)
+            blocked = sum(
+                1
+                for h in history
+                if not h.success
+                and h.step.skill == skill
+                and h.step.node_id == target_id
+                and h.note.startswith("blocked")
+            )
             near_m = target_m if math.isfinite(target_m) else host_m
-            return (failed, near_m, host_m, id_sort_key(node.id))
+            return (blocked, near_m, host_m, id_sort_key(node.id))
 
         host = min(free, key=key)
         skill, target_id = candidates[host.id]

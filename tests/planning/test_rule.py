@@ -186,11 +186,13 @@ def test_failed_targets_are_given_up_after_the_configured_attempts() -> None:
     assert planner.plan(graph, history=[fail, fail, other_done]).done
 
 
-def test_a_failed_target_waits_until_the_others_are_tried() -> None:
+def test_a_blocked_target_waits_until_the_others_are_tried() -> None:
     graph = graphs.push_boxes()  # node 1 is the nearer one
     assert RulePlanner().plan(graph).node_id == 1
-    fail = ExecutedStep(PlanStep("push", 1), success=False)
-    assert RulePlanner().plan(graph, history=[fail]).node_id == 2
+    missed = ExecutedStep(PlanStep("push", 1), success=False, note="unreachable: no path")
+    assert RulePlanner().plan(graph, history=[missed]).node_id == 1  # again at once
+    blocked = ExecutedStep(PlanStep("push", 1), success=False, note="blocked: boxed in")
+    assert RulePlanner().plan(graph, history=[blocked]).node_id == 2
 
 
 def test_a_success_in_history_is_not_repeated_even_if_still_flagged() -> None:
