@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -47,9 +48,22 @@ from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import Frame, Matrix4, MotionResult, SE2Pose
-from curiousbot.skills.approach_pose import drive, plan_route, pose_facing, travel_time_s
+from curiousbot.skills.approach_pose import (
+    SPEED_MPS,
+    drive,
+    pose_facing,
+    travel_time_s,
+    walk_lengths_m,
+)
 from curiousbot.skills.approach_shape import Footprint, footprint_of
-from curiousbot.skills.approach_space import RobotBody, Space, SpaceReport, obstacles_of
+from curiousbot.skills.approach_space import (
+    FreeRun,
+    Obstacle,
+    RobotBody,
+    Space,
+    SpaceReport,
+    obstacles_of,
+)
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 
 log = logging.getLogger(__name__)
@@ -65,6 +79,10 @@ class PushScore(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     effect: float = 8.0  # per metre across the line of sight (up to push_m): the payoff
     shove: float = 6.0  # per metre of the push spent shoving a chair or carton on the way
+    # ... and per metre pushed against an object of the target's own label (two cartons
+    # pressed together become one node to perception, and the other's hiding place with
+    # it) or an obstruction still to explore (shoved, it hides its place, blocks its push)
+    same_label: float = 30.0
     off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
     corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
     too_short: float = 10.0  # across the line of sight less than min_push_m
@@ -89,6 +107,10 @@ class PushConfig(BaseModel):
     push_m: float = Field(0.6, gt=0.0)  # how far the object should slide
     min_push_m: float = Field(0.3, gt=0.0)  # less does not clear the view
     clean_push_m: float = Field(0.4, gt=0.0)  # enough free floor: push no further
+    short_push_m: float = Field(0.35, gt=0.0)  # stopping short of what is in the way
+    # kept from an object of the target's label or an obstruction still to explore: the
+    # footprints of objects seen from one side are 0.1 m off, and touching costs dearly
+    kin_clearance_m: float = Field(0.2, ge=0.0)
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
     tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
@@ -326,41 +348,73 @@ def _base_option(
     return look, max(stand.blocked, sweep), extra + weights.base_mode
 
 
+def _push_lengths(
+    footprint: Footprint,
+    sight: FloatArray,
+    space: Space,
+    kin_space: Space | None,
+    config: PushConfig,
+    z_range: tuple[float, float],
+) -> list[tuple[FloatArray, float, float, float, FreeRun]]:
+    """For each candidate direction, how far to push: into free floor only when that is
+    `clean_push_m`; else shoving what is in the way up to walls and fixed furniture, and
+    also, where the free floor still allows `short_push_m` with `tight_margin_m` kept, a
+    push that stops short of what is in the way. Each with the metres shoved, the metres
+    pushed against `kin_space`'s objects and the free run."""
+    out = []
+    reach = config.push_m + config.clearance_m
+    for direction in candidate_directions(footprint, sight, config):
+        run = space.free_run(footprint, direction, reach, z_range_m=z_range)
+        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
+        if clean >= config.clean_push_m:
+            out.append((direction, clean, 0.0, 0.0, run))  # into free floor only
+            continue
+        push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
+        kin_clear = math.inf
+        if kin_space is not None and push > clean:
+            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
+            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
+        out.append((direction, push, push - clean, max(0.0, push - kin_clear), run))
+        short = min(config.push_m, run.clear_m - config.tight_margin_m)
+        if push > clean and short >= config.short_push_m:
+            out.append((direction, short, 0.0, max(0.0, short - kin_clear), run))
+    return out
+
+
 def plan_push(
     footprint: Footprint,
     viewer_xy: FloatArray,
     space: Space,
     config: PushConfig,
     here: SE2Pose | None = None,
-    avoid: list[Footprint] | None = None,
+    walk_m: Callable[[Sequence[SE2Pose]], list[float | None]] | None = None,
     tried: list[tuple[Mode, FloatArray]] | None = None,
+    label: str | None = None,
 ) -> PushPlan:
     """The best push of `footprint` out of the line of sight from `viewer_xy` (see the
-    module docstring and `PushScore`); for the best few, the way there round `avoid` is
-    planned and a place the robot cannot reach through seen-free floor counts heavily
-    against it. Pushes like one in `tried` (same mode, direction within 0.3 rad) come
-    last."""
+    module docstring and `PushScore`). For the best few, `walk_m` (the navigator's path
+    lengths from where the robot is, None where it finds no way) prices the walk to where
+    the navigator takes the robot (`approach_pose`), and a place it cannot reach counts
+    heavily against the push. Pushes like one in `tried` (same mode, direction within
+    0.3 rad) come last. With the target's `label`, pushing it against another object of
+    that label counts heavily against it (`PushScore.same_label`)."""
     sight = _unit(footprint.center - np.asarray(viewer_xy, dtype=np.float64))
     if float(np.linalg.norm(sight)) < 0.5:
         sight = np.array([1.0, 0.0])
     weights = config.score
     top = footprint.z_max_m
     z_range = (0.1, max(0.15, min(top, 0.6)))
+    kin = [o for o in space.obstacles if o.pending or (label is not None and o.label == label)]
+    kin_space = Space(kin, None) if kin else None
     plans: list[PushPlan] = []
-    for direction in candidate_directions(footprint, sight, config):
+    for direction, push, shove, against_kin, run in _push_lengths(
+        footprint, sight, space, kin_space, config, z_range
+    ):
         lateral = math.sqrt(max(0.0, 1.0 - float(direction @ sight) ** 2))
-        run = space.free_run(
-            footprint, direction, config.push_m + config.clearance_m, z_range_m=z_range
-        )
-        clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
-        if clean >= config.clean_push_m:
-            push, shove = clean, 0.0  # into free floor only
-        else:  # shove what is in the way, up to walls and fixed furniture
-            push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
-            shove = push - clean
         effect = push * lateral
         common = (
             weights.shove * shove
+            + weights.same_label * against_kin
             - weights.effect * min(effect, config.push_m)
             + weights.off_sight * (1.0 - lateral)
             + weights.corner * max(0.0, corner_angle(footprint, direction) - 0.1)
@@ -399,26 +453,53 @@ def plan_push(
     if here is None:
         return plans[0]
     best: PushPlan | None = None
-    for index, plan in enumerate(plans[: config.routed_candidates]):
-        score = plan.score
-        route = None
-        if avoid is not None:
-            goal = plan.start
-            if plan.mode == "sweep":
-                c, s = math.cos(goal.yaw), math.sin(goal.yaw)
-                goal = SE2Pose(
-                    goal.x - config.approach_m * c, goal.y - config.approach_m * s, goal.yaw
-                )
-            route = plan_route(here, goal, avoid, config.body, space.space_map)
-            if route is None:
+    candidates = plans[: config.routed_candidates]
+    batch = 3  # one floor grid per batch of path queries
+    for first in range(0, len(candidates), batch):
+        chunk = candidates[first : first + batch]
+        goals = [approach_pose(plan, config.approach_m) for plan in chunk]
+        lengths = walk_m(goals) if walk_m is not None else [None] * len(chunk)
+        for plan, goal, length in zip(chunk, goals, lengths, strict=True):
+            score = plan.score
+            if walk_m is not None and length is None:
                 score += weights.unreachable
-        score += weights.walk_per_s * travel_time_s(here, route or [plan.start])
-        if best is None or score < best.score:
-            best = replace(plan, score=score)
-        if index + 1 < len(plans) and best.score <= plans[index + 1].score:
+            walk_s = travel_time_s(here, [goal]) if length is None else length / SPEED_MPS + 0.5
+            score += weights.walk_per_s * walk_s
+            if best is None or score < best.score:
+                best = replace(plan, score=score)
+        after = first + len(chunk)
+        if best is not None and after < len(plans) and best.score <= plans[after].score:
             break  # no candidate left can beat it
     assert best is not None
     return best
+
+
+def pressed_against(
+    footprint: Footprint, plan: PushPlan, obstacles: list[Obstacle], config: PushConfig
+) -> Obstacle | None:
+    """The movable obstruction still to explore (`Obstacle.pending`) that `plan` would push
+    the object into or within `kin_clearance_m` of, if any."""
+    for obstacle in obstacles:
+        if not (obstacle.pending and obstacle.movable):
+            continue
+        run = Space([obstacle], None).free_run(
+            footprint, plan.direction, plan.push_m + config.kin_clearance_m
+        )
+        if run.clear_m < plan.push_m + config.kin_clearance_m - 1e-6:
+            return obstacle
+    return None
+
+
+def approach_pose(plan: PushPlan, approach_m: float) -> SE2Pose:
+    """Where the navigator takes the robot for `plan`: a sweep's start pulled back
+    `approach_m` along the heading (the start itself is a few cm from the object, closer
+    than a navigator keeps from what it knows; the last stretch is a straight base motion
+    after the near look, which also sees more of the object from there), a base push's
+    look pose as it is."""
+    if plan.mode != "sweep":
+        return plan.start
+    c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
+    return SE2Pose(plan.start.x - approach_m * c, plan.start.y - approach_m * s, plan.start.yaw)
 
 
 def _moved_along(before: Footprint, after: Footprint, direction: FloatArray) -> float:
@@ -458,6 +539,9 @@ class PushProgram:
 
     def __init__(self, config: PushConfig | None = None) -> None:
         self.config = config or PushConfig()
+        # Targets whose push was put off once because it would press them against an
+        # obstruction still to explore: the next time they are pushed anyway.
+        self.deferred: set[NodeId] = set()
 
     def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
         cfg = self.config
@@ -483,17 +567,20 @@ class PushProgram:
         pushed_total, moved_m, attempts = 0.0, None, 0
         tried: list[tuple[Mode, FloatArray]] = []
         measures: dict[str, float] = {}
+
+        def walk(goals: Sequence[SE2Pose]) -> list[float | None]:
+            return walk_lengths_m(context, goals)
+
         for attempt in range(1, cfg.attempts + 1):
             attempts = attempt
             obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
             whole = footprint.completed(viewer)
-            avoid = [whole, *(o.footprint for o in obstacles)]
-            plan = plan_push(whole, viewer, space, cfg, here, avoid, tried)
+            plan = plan_push(whole, viewer, space, cfg, here, walk, tried, label)
             if not self._feasible(plan) and cfg.tight_margin_m < cfg.margin_m:
                 tight = cfg.model_copy(update={"margin_m": cfg.tight_margin_m})
                 plan = min(
-                    (plan, plan_push(whole, viewer, space, tight, here, avoid, tried)),
+                    (plan, plan_push(whole, viewer, space, tight, here, walk, tried, label)),
                     key=lambda p: (not self._feasible(p), p.score),
                 )
             log.info(
@@ -512,7 +599,18 @@ class PushProgram:
                     + (", and the robot's way is taken" if plan.blocked > 0.02 else "")
                 )
                 return failed(FailureReason.BLOCKED, why, attempts=attempt)
-            motion = drive(context, [self._approach(plan)])
+            in_way = pressed_against(whole, plan, obstacles, cfg)
+            if attempt == 1 and in_way is not None and node_id not in self.deferred:
+                # Boxed in by chairs or cartons that hide something themselves: shoved,
+                # they would stand in their own way. Put it off until they are pushed.
+                self.deferred.add(node_id)
+                return failed(
+                    FailureReason.BLOCKED,
+                    f"every push presses it against {in_way.label} {in_way.node_id!r},"
+                    " an obstruction still to explore: push that first",
+                    attempts=attempt,
+                )
+            motion = drive(context, [approach_pose(plan, cfg.approach_m)])
             elapsed += motion.duration_s
             if not motion.success and motion.position_error_m > 0.15:
                 return failed(
@@ -715,17 +813,6 @@ class PushProgram:
             cfg,
         )
         return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
-
-    def _approach(self, plan: PushPlan) -> SE2Pose:
-        """Where the navigator takes the robot: a sweep's start pulled back `approach_m`
-        (the start itself is a few cm from the object, closer than a navigator keeps from
-        what it knows; the last stretch is a straight base motion after the near look,
-        which also sees more of the object from there)."""
-        if plan.mode != "sweep":
-            return plan.start
-        back = self.config.approach_m
-        c, s = math.cos(plan.start.yaw), math.sin(plan.start.yaw)
-        return SE2Pose(plan.start.x - back * c, plan.start.y - back * s, plan.start.yaw)
 
     def _feasible(self, plan: PushPlan) -> bool:
         return (
