@@ -60,12 +60,7 @@ class ExplorerConfig(BaseModel):
     detector: DetectorConfig = Field(default_factory=DetectorConfig)
     slam: SlamConfig = Field(default_factory=SlamConfig)
     constructor: GraphConstructorConfig = Field(default_factory=GraphConstructorConfig)
-    # Unknown space ends 1 m behind a measured surface: what lies further behind a wall
-    # stays unexplored, so frontiers lead through a doorway into the next room (with no
-    # limit, the whole room behind a partition counted as seen). The obstruction regions
-    # (inside, behind: up to 0.9 m from the near face, under) lie mostly within 1 m of
-    # the surface that hides them.
-    voxel_map: VoxelMapConfig = Field(default_factory=lambda: VoxelMapConfig(unknown_depth_m=1.0))
+    voxel_map: VoxelMapConfig = Field(default_factory=VoxelMapConfig)
     planning: PlanningConfig = Field(default_factory=PlanningConfig)
     survey: SurveyConfig = Field(default_factory=SurveyConfig)
     loop: LoopConfig = Field(default_factory=LoopConfig)
