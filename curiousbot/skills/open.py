@@ -43,7 +43,7 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
-from curiousbot.robots.base import Frame, MotionResult, SE2Pose
+from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.handle_depth import find_handle, refine_handle
 from curiousbot.skills.handle_geometry import (
@@ -55,6 +55,7 @@ from curiousbot.skills.handle_geometry import (
     estimate_hinge,
     fit_front_plane,
 )
+from curiousbot.skills.open_approach import walk_to_stand, walk_to_view
 from curiousbot.skills.open_clearance import pose_clear
 from curiousbot.skills.open_config import GraspVariant, OpenConfig
 from curiousbot.skills.open_pull import pull
@@ -112,11 +113,8 @@ class OpenSkill:
         normal = (
             plane_guess.normal if plane_guess is not None else self._towards_robot(context, aim)
         )
-        for view in self._view_poses(aim, normal):
-            moved = run.go_to(view)
-            if self._near(context, view, moved):
-                break
-        else:
+        view, moved = walk_to_view(run, aim, normal, self._view_poses(aim, normal))
+        if view is None:
             message = f"cannot reach a view of {node_id!r}: {moved.message}"
             return self._fail(run, FailureReason.UNREACHABLE, message)
         centers = {key: self._center(context, i) for key, i in self._part_items(parts)}
@@ -165,9 +163,8 @@ class OpenSkill:
         )
 
         # Step in, grasp, pull, let go.
-        stand = self._grasp_stand(run, geometry)
-        moved = run.go_to(stand)
-        if not self._near(context, stand, moved):
+        stand, moved = walk_to_stand(run, geometry, self._grasp_stands(run, geometry))
+        if stand is None:
             return self._fail(
                 run, FailureReason.UNREACHABLE, f"cannot stand at the handle: {moved.message}"
             )
@@ -281,12 +278,6 @@ class OpenSkill:
             xy = aim[:2] + (camera_m + cfg.camera_ahead_m) * normal[:2]
             poses.append(SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-normal[1], -normal[0])))
         return poses
-
-    def _near(self, context: SkillContext, goal: SE2Pose, result: MotionResult) -> bool:
-        if result.success:
-            return True
-        here = context.base_pose_world()
-        return math.hypot(here.x - goal.x, here.y - goal.y) <= self.config.navigation_tolerance_m
 
     def _follow(
         self,
@@ -453,10 +444,11 @@ class OpenSkill:
         return float(max(radius + 0.03, np.percentile(along, 98)))
 
     # -- approach and grasp --------------------------------------------------------------
-    def _grasp_stand(self, run: OpenRun, geometry: OpenGeometry) -> SE2Pose:
-        """Where the base stands to grasp: facing the front, `*_standoff_m` out from the
-        handle (a door: `door_side_m` past it, away from the hinge); the first of a few
-        nearby poses clear of the graph's boxes (the unit and the moved parts left out)."""
+    def _grasp_stands(self, run: OpenRun, geometry: OpenGeometry) -> list[SE2Pose]:
+        """Where the base may stand to grasp, best first: facing the front, `*_standoff_m`
+        out from the handle (a door: `door_side_m` past it, away from the hinge), shifted
+        by each of `stand_offsets_m`; those clear of the graph's boxes (the unit and the
+        moved parts left out) first, the square one last of all if none is."""
         cfg = self.config
         n = geometry.plane.normal
         handle_xy = geometry.handle.center[:2]
@@ -469,15 +461,16 @@ class OpenSkill:
         yaw = math.atan2(-n[1], -n[0])
         boxes = [b for node_id, b in run.boxes(geometry) if node_id != geometry.parts.unit]
         half = (cfg.body_half_length_m, cfg.body_half_width_m)
-        first: SE2Pose | None = None
+        clear: list[SE2Pose] = []
         for extra_out, extra_side in cfg.stand_offsets_m:
             xy = handle_xy + (standoff + extra_out) * n[:2] + (side + extra_side) * away
             pose = SE2Pose(float(xy[0]), float(xy[1]), yaw)
-            first = first or pose
             if pose_clear(pose, *half, boxes, (), cfg.clearance_margin_m):
-                return pose
-        assert first is not None
-        return first
+                clear.append(pose)
+        if clear:
+            return clear
+        xy = handle_xy + standoff * n[:2] + side * away
+        return [SE2Pose(float(xy[0]), float(xy[1]), yaw)]
 
     def _tilt(self, height_m: float, vertical_bar: bool) -> float:
         """How far the approach tilts down for a low handle. Only for a vertical bar: a

@@ -61,6 +61,12 @@ class OpenConfig(BaseModel):
         (0.1, -0.15),
     )
     navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
+    # the square view out of reach: other views this much nearer or farther, this far round
+    view_range_m: float = Field(0.25, ge=0.0)
+    view_max_angle_rad: float = Field(0.75, ge=0.0, le=1.5)
+    # from this near, the base drives to the stand itself, straight, where that is clear
+    straight_leg_max_m: float = Field(1.2, ge=0.0)
+    leg_check_heights_m: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)  # walls, for that leg
     walk_timeout_s: float = Field(30.0, gt=0.0)  # each walk the navigator makes
 
     # -- grasp

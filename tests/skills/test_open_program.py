@@ -549,7 +549,7 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     assert parts is not None
     geometry = skill._estimate(context, parts)
     assert geometry is not None
-    stand = skill._grasp_stand(OpenRun(context, handle_id, skill.config), geometry)
+    stand = skill._grasp_stands(OpenRun(context, handle_id, skill.config), geometry)[0]
     assert abs(stand.yaw) < 0.05  # facing +x, into the front
     handle = geometry.handle.center
     if kind == "door":  # 1.0 m out, 0.1 m past the handle away from the hinge (y = 1.8)
