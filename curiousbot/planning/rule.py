@@ -5,9 +5,9 @@ an obstruction hidden under/inside/behind another obstruction waits for that one
 the chair before opening the cabinet behind it); resting `on` an obstruction or being a
 part `of` one does not make a node wait (a box on a table is flipped without sitting
 first). Among the rest the nearest to the robot goes first. Parts resolve to what
-opens: a cabinet is opened through its handle. With `task="collect"`, small objects are
-gathered onto the blanket once nothing is left to explore (an object counts as
-collected when it hangs on the blanket or is explored).
+opens: a cabinet is opened through its handle, a stack of drawers from the bottom up.
+With `task="collect"`, small objects are gathered onto the blanket once nothing is left
+to explore (an object counts as collected when it hangs on the blanket or is explored).
 """
 
 from __future__ import annotations
@@ -26,7 +26,9 @@ from curiousbot.graph.skill import EXPLORATION_SKILLS, Skill
 from curiousbot.planning.affordances import (
     Affordances,
     nearest_first,
+    node_center,
     open_targets,
+    part_descendants,
     xy_distance_m,
 )
 from curiousbot.planning.base import (
@@ -65,6 +67,9 @@ class RulePlannerConfig(BaseModel):
     )
     max_failures_per_node: int = Field(
         2, ge=1, description="Failed attempts on one target before it is given up."
+    )
+    stack_radius_m: float = Field(
+        0.25, ge=0.0, description="Handles this near from above are one stack (bottom first)."
     )
 
 
@@ -195,6 +200,11 @@ class RulePlanner:
         host = min(free, key=key)
         skill, target_id = candidates[host.id]
         distance = key(host)[0]
+        if skill is Skill.OPEN:
+            # What may go first: the other open candidates' handles, the host's own.
+            options = {t for n, (s, t) in candidates.items() if s is Skill.OPEN and n not in hidden}
+            options |= {part.id for part in part_descendants(graph, host.id)}
+            target_id = self._lowest_in_stack(graph, target_id, options, history)
         where = f"{distance:.2f} m away" if distance != float("inf") else "no position"
         reason = f"{host.label} {host.id!r} is the nearest unresolved obstruction ({where})"
         reason += f"; {_SKILL_PHRASES[skill]}"
@@ -205,6 +215,35 @@ class RulePlanner:
         if blocked:
             reason += f"; {blocked} obstruction(s) wait behind others"
         return PlanStep(skill=skill, node_id=target_id, reason=reason, planner=self.name)
+
+    def _lowest_in_stack(
+        self,
+        graph: ObjectGraph,
+        handle_id: NodeId,
+        options: Collection[NodeId],
+        history: Sequence[ExecutedStep],
+    ) -> NodeId:
+        """The lowest handle of `options` still to open in the stack `handle_id` is in
+        (handles within `stack_radius_m` of it, seen from above): drawers open bottom-up,
+        since one pulled out stands in the way of the robot's body and arm to those below."""
+        handle = graph.node(handle_id)
+        center = node_center(handle)
+        if center is None or self.affordances.category(handle.label) != cat.HANDLE:
+            return handle_id
+        best, best_z = handle_id, center[2]
+        for node_id in options:
+            node = graph.node(node_id)
+            if node.explored or self.affordances.category(node.label) != cat.HANDLE:
+                continue
+            other = node_center(node)
+            if other is None or other[2] >= best_z - 0.05:
+                continue
+            if math.hypot(other[0] - center[0], other[1] - center[1]) > self.config.stack_radius_m:
+                continue
+            if self.is_spent(graph, node, Skill.OPEN, history):
+                continue
+            best, best_z = node.id, other[2]
+        return best
 
     # -- collection ---------------------------------------------------------------------
     def _collected(self, graph: ObjectGraph, node: ObjectNode) -> bool:

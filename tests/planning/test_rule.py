@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from curiousbot.graph import ObjectGraph, ObjectNode, Relation
@@ -61,8 +62,30 @@ def test_drawers_each_an_obstruction_are_all_opened() -> None:
     for drawer in (2, 4, 6):
         graph.node(drawer).obstruction = True
     steps = run_to_done(graph, RulePlanner(), PlanContext(robot_xy_m=(1.5, 0.12)))
-    assert [s.node_id for s in steps] == [7, 5, 3]  # nearest handle first from y=0.12
+    # One stack: bottom up, though the top handle (y = 0.1) is the nearest from y = 0.12
+    # (a drawer pulled out stands in the way of those below it).
+    assert [s.node_id for s in steps] == [3, 5, 7]
     assert {s.skill for s in steps} == {"open"}
+
+
+def test_handles_side_by_side_open_nearest_first_and_a_stack_bottom_up() -> None:
+    graph = graphs.open_drawers()
+    graph.node(1).obstruction = False
+    for drawer in (2, 4, 6):
+        graph.node(drawer).obstruction = True
+    graph.node(3).centroid = np.array([1.55, 0.6, 0.2])  # the low one 0.6 m aside
+    steps = run_to_done(graph, RulePlanner(), PlanContext(robot_xy_m=(1.5, 0.12)))
+    assert [s.node_id for s in steps] == [5, 7, 3]  # the stack of two bottom up, then 0.6 m off
+
+
+def test_a_lower_handle_of_a_unit_goes_first_but_never_one_that_hides_nothing() -> None:
+    graph = graphs.open_drawers()  # the unit is the obstruction: any of its handles
+    first = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.5, 0.12)))
+    assert first.node_id == 3
+    graph.node(1).obstruction = False
+    graph.node(6).obstruction = True  # only the top drawer hides something
+    only = RulePlanner().plan(graph, context=PlanContext(robot_xy_m=(1.5, 0.12)))
+    assert only.node_id == 7
 
 
 def test_household_pushes_the_chair_before_the_cabinet_behind_it() -> None:
