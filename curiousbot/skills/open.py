@@ -56,7 +56,6 @@ from curiousbot.skills.handle_geometry import (
     fit_front_plane,
 )
 from curiousbot.skills.open_approach import walk_to_stand, walk_to_view
-from curiousbot.skills.open_clearance import pose_clear
 from curiousbot.skills.open_config import GraspVariant, OpenConfig
 from curiousbot.skills.open_pull import pull
 from curiousbot.skills.open_release import release
@@ -460,12 +459,11 @@ class OpenSkill:
             standoff, side = cfg.drawer_standoff_m, 0.0
         yaw = math.atan2(-n[1], -n[0])
         boxes = [b for node_id, b in run.boxes(geometry) if node_id != geometry.parts.unit]
-        half = (cfg.body_half_length_m, cfg.body_half_width_m)
         clear: list[SE2Pose] = []
         for extra_out, extra_side in cfg.stand_offsets_m:
             xy = handle_xy + (standoff + extra_out) * n[:2] + (side + extra_side) * away
             pose = SE2Pose(float(xy[0]), float(xy[1]), yaw)
-            if pose_clear(pose, *half, boxes, (), cfg.clearance_margin_m):
+            if run.body_clear(pose, boxes, []):
                 clear.append(pose)
         if clear:
             return clear

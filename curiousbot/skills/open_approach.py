@@ -157,23 +157,26 @@ def walk_to_stand(
 
 def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal: SE2Pose) -> bool:
     """Is a straight drive from `start` to `goal` clear of the graph's boxes (`drive_clear`)
-    and of the walls and measured surfaces of the voxel map (`space_clear`)?"""
+    and of the walls and measured surfaces of the voxel map (`space_clear`: below the
+    body's underside by the legs, above it by the body)?"""
     boxes, segments = run.obstacles(geometry)
     if not run.drive_clear(start, goal, boxes, segments):
+        log.debug("open: a straight leg to %s meets the graph's boxes", goal)
         return False
     space = run.context.space_map
     if space is None:
         return True
     cfg = run.config
-    return space_clear(
-        space,
-        start,
-        goal,
-        cfg.body_half_length_m,
-        cfg.body_half_width_m,
-        cfg.clearance_margin_m,
-        heights_m=cfg.leg_check_heights_m,
+    low = [h for h in cfg.leg_check_heights_m if h < cfg.body_bottom_m]
+    high = [h for h in cfg.leg_check_heights_m if h >= cfg.body_bottom_m]
+    legs = min(cfg.leg_half_length_m, cfg.body_half_length_m)
+    width, margin = cfg.body_half_width_m, cfg.clearance_margin_m
+    clear = space_clear(space, start, goal, legs, width, margin, heights_m=low) and space_clear(
+        space, start, goal, cfg.body_half_length_m, width, margin, heights_m=high
     )
+    if not clear:
+        log.debug("open: a straight leg to %s meets a wall or a seen surface", goal)
+    return clear
 
 
 def space_clear(
@@ -191,8 +194,8 @@ def space_clear(
     """Does the body (a rectangle grown by `margin_m`), driven straight from `start` to
     `goal` and turning on the way, stay inside the room (no `OUTSIDE` voxel) and off
     measured surfaces (no floor column with `min_unknown` or more `UNKNOWN` voxels at
-    `heights_m`: single noisy voxels do not count)? Floor under the body at `start` is
-    exempt: the robot stands there, and its own camera never sees it. Unexplored space
+    `heights_m`: single noisy voxels do not count)? The body's place at `start` (with
+    the margin) is exempt: the robot stands there, and its own camera never sees it. Unexplored space
     passes: the graph's boxes answer for objects the robot has seen."""
     distance = math.hypot(goal.x - start.x, goal.y - start.y)
     turn = math.remainder(goal.yaw - start.yaw, math.tau)
@@ -213,11 +216,11 @@ def space_clear(
     xy = np.concatenate(columns)
     c, si = math.cos(start.yaw), math.sin(start.yaw)
     rel = xy - [start.x, start.y]
-    own = (np.abs(c * rel[:, 0] + si * rel[:, 1]) <= half_length_m) & (
-        np.abs(-si * rel[:, 0] + c * rel[:, 1]) <= half_width_m
+    own = (np.abs(c * rel[:, 0] + si * rel[:, 1]) <= half_length_m + margin_m + 1e-6) & (
+        np.abs(-si * rel[:, 0] + c * rel[:, 1]) <= half_width_m + margin_m + 1e-6
     )
     xy = xy[~own]
-    if len(xy) == 0:
+    if len(xy) == 0 or len(heights_m) == 0:
         return True
     heights = np.asarray(heights_m, dtype=np.float64)
     points = np.column_stack([np.repeat(xy, len(heights), axis=0), np.tile(heights, len(xy))])

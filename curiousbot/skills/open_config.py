@@ -66,7 +66,8 @@ class OpenConfig(BaseModel):
     view_max_angle_rad: float = Field(0.75, ge=0.0, le=1.5)
     # from this near, the base drives to the stand itself, straight, where that is clear
     straight_leg_max_m: float = Field(1.2, ge=0.0)
-    leg_check_heights_m: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)  # walls, for that leg
+    # heights the voxel map is read at for that leg (walls, seen surfaces)
+    leg_check_heights_m: tuple[float, ...] = (0.1, 0.2, 0.3, 0.45, 0.55, 0.65)
     walk_timeout_s: float = Field(30.0, gt=0.0)  # each walk the navigator makes
 
     # -- grasp
@@ -99,6 +100,8 @@ class OpenConfig(BaseModel):
     body_half_length_m: float = Field(0.55, gt=0.0)  # the robot's footprint, for the door
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
     body_top_m: float = Field(0.8, gt=0.0)  # what starts higher, the body passes under
+    body_bottom_m: float = Field(0.425, ge=0.0)  # what ends lower, the body passes over ...
+    leg_half_length_m: float = Field(0.47, gt=0.0)  # ... and only the legs meet
     sweep_margin_m: float = Field(0.08, ge=0.0)
     leaf_clearance_m: float = Field(0.06, ge=0.0)  # the body keeps this more from a swung door
     orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already

@@ -175,6 +175,30 @@ class OpenRun:
         segments = [self.door_leaf] if self.door_leaf is not None else []
         return boxes, segments
 
+    def half_length_for(self, box: Box2) -> float:
+        """Half the robot's length that meets `box`: the body's, or for a box the body
+        passes over (a pulled-out low drawer, its handle) the legs' only."""
+        cfg = self.config
+        if box.z_high < cfg.body_bottom_m - cfg.clearance_margin_m:
+            return min(cfg.leg_half_length_m, cfg.body_half_length_m)
+        return cfg.body_half_length_m
+
+    def body_clear(
+        self,
+        pose: SE2Pose,
+        boxes: list[Box2],
+        segments: list[Segment2],
+        margin_m: float | None = None,
+    ) -> bool:
+        """Is the robot at `pose` clear of the boxes (low ones by its legs, `half_length_for`)
+        and the segments (by its whole body)?"""
+        cfg = self.config
+        margin = cfg.clearance_margin_m if margin_m is None else margin_m
+        width = cfg.body_half_width_m
+        return all(
+            pose_clear(pose, self.half_length_for(b), width, [b], (), margin) for b in boxes
+        ) and pose_clear(pose, cfg.body_half_length_m, width, (), segments, margin)
+
     def drive_clear(
         self,
         start: SE2Pose,
@@ -185,16 +209,20 @@ class OpenRun:
     ) -> bool:
         """Is a straight drive from `start` to `goal` clear? The goal must be clear of
         everything, but what the start already touches (the robot stands right at the
-        furniture it acts on) it may keep touching while moving away from it."""
+        furniture it acts on) it may keep touching while moving away from it. Boxes the
+        body passes over meet its legs only (`half_length_for`)."""
         cfg = self.config
         margin = cfg.clearance_margin_m if margin_m is None else margin_m
-        half = (cfg.body_half_length_m, cfg.body_half_width_m)
+        width = cfg.body_half_width_m
         boxes = [b for b in boxes if b.z_low < cfg.body_top_m]  # the body passes under
-        free_box = [b for b in boxes if pose_clear(start, *half, [b], (), margin)]
-        free_seg = [s for s in segments if pose_clear(start, *half, (), [s], margin)]
+        free_box = [b for b in boxes if self.body_clear(start, [b], [], margin)]
+        free_seg = [s for s in segments if self.body_clear(start, [], [s], margin)]
         for box in boxes:
             if box not in free_box and _box_distance(goal, box) < _box_distance(start, box):
                 return False
-        if not pose_clear(goal, *half, free_box, free_seg, margin):
+        if not self.body_clear(goal, free_box, free_seg, margin):
             return False
-        return path_clear(start, goal, *half, free_box, free_seg, margin)
+        return all(
+            path_clear(start, goal, self.half_length_for(b), width, [b], (), margin)
+            for b in free_box
+        ) and path_clear(start, goal, cfg.body_half_length_m, width, (), free_seg, margin)
