@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from curiousbot.mapping.labels import VoxelLabel
 from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.open_approach import space_clear
 from curiousbot.skills.open_clearance import (
     Box2,
     Segment2,
@@ -81,3 +83,46 @@ def test_segment_distance_and_sight() -> None:
     door = Segment2(np.array([0.5, -1.0]), np.array([0.5, 1.0]))
     assert not sight_clear(np.array([0.0, 0.0]), np.array([1.0, 0.0]), [door])
     assert sight_clear(np.array([0.0, 2.0]), np.array([1.0, 2.0]), [door])
+
+
+class RoomSpace:
+    """A voxel map stand-in: a room y >= 0 (OUTSIDE below), a wall's measured surface in
+    its first 4 cm (UNKNOWN), a low slab's surface (UNKNOWN up to `slab_top_m`) across
+    x in [2.0, 2.3], free elsewhere."""
+
+    def __init__(self, slab_top_m: float = 0.3) -> None:
+        self.slab_top_m = slab_top_m
+
+    def labels_at(self, points_world: np.ndarray) -> np.ndarray:
+        p = np.asarray(points_world, dtype=np.float64)
+        out = np.full(len(p), VoxelLabel.FREE, dtype=np.uint8)
+        out[(p[:, 0] >= 2.0) & (p[:, 0] <= 2.3) & (p[:, 2] <= self.slab_top_m)] = VoxelLabel.UNKNOWN
+        out[p[:, 1] < 0.04] = VoxelLabel.UNKNOWN
+        out[p[:, 1] < 0.0] = VoxelLabel.OUTSIDE
+        return out
+
+
+def test_a_straight_leg_keeps_off_the_wall_and_its_legs_off_a_low_slab() -> None:
+    space = RoomSpace()
+    low, high = (0.1, 0.2), (0.45, 0.55)
+    start = SE2Pose(0.5, 0.6, 0.0)
+    # Along the wall, 0.6 - 0.33 = 0.27 m off it: clear; 0.07 m off it: the 5 cm margin
+    # reaches into its surface.
+    assert space_clear(space, start, SE2Pose(1.3, 0.6, 0.0), *HALF, 0.05, heights_m=low)
+    assert not space_clear(space, start, SE2Pose(1.3, 0.40, 0.0), *HALF, 0.05, heights_m=low)
+    # Ending 0.3 m short of the slab: the body's front (0.55 m) hangs over it at its height,
+    # the legs (0.47 m) stop short of it.
+    goal = SE2Pose(2.0 - 0.3 - 0.47 + 0.2, 0.6, 0.0)  # legs 0.1 m short of the slab
+    assert space_clear(space, start, goal, 0.47, 0.33, 0.05, heights_m=low)
+    assert space_clear(space, start, goal, 0.55, 0.33, 0.05, heights_m=high)
+    assert not space_clear(space, start, SE2Pose(1.6, 0.6, 0.0), 0.47, 0.33, 0.05, heights_m=low)
+    # A tall obstacle there meets the body too.
+    tall = RoomSpace(slab_top_m=1.0)
+    assert not space_clear(tall, start, goal, 0.55, 0.33, 0.05, heights_m=high)
+
+
+def test_a_straight_leg_may_leave_the_wall_it_starts_against() -> None:
+    space = RoomSpace()
+    start = SE2Pose(0.5, 0.40, 0.3)  # turned: a corner's margin reaches into the wall
+    assert not space_clear(space, SE2Pose(0.5, 0.8, 0.3), start, *HALF, 0.05)  # not into it
+    assert space_clear(space, start, SE2Pose(0.5, 0.7, 0.3), *HALF, 0.05, heights_m=(0.1, 0.2))

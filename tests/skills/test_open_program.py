@@ -568,3 +568,74 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     else:
         assert abs(float(z @ UP)) < 1e-6  # a horizontal bar: never tilted
     assert float((pose[:3, 3] - handle) @ z) == pytest.approx(skill.config.grasp_depth_m)
+
+
+# -- reaching the view and the stand --------------------------------------------------------
+class PickyNavigator:
+    """A path navigator that reaches only the poses its own pose search names (the square
+    view and every stand have no path for its footprint), and records what it was asked."""
+
+    def __init__(self, robot: FakeRobot, found: SE2Pose | None) -> None:
+        self.robot, self.found = robot, found
+        self.goals: list[SE2Pose] = []
+        self.searches = 0
+
+    def go_to(self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0) -> MotionResult:
+        self.goals.append(goal)
+        if (
+            self.found is not None
+            and math.hypot(goal.x - self.found.x, goal.y - self.found.y) < 1e-6
+        ):
+            return self.robot.move_base(goal, timeout_s)
+        return MotionResult(False, "unreachable: no path for the footprint", 1.0, 0.0)
+
+    def facing_pose(
+        self,
+        target_xy: tuple[float, float],
+        distance_m: tuple[float, float],
+        *,
+        direction_rad: float | None = None,
+        max_angle_rad: float = math.pi,
+        ignore: tuple = (),
+    ) -> SE2Pose | None:
+        self.searches += 1
+        assert distance_m[0] < 1.27 < distance_m[1]  # about as far as the square view
+        assert (
+            direction_rad is not None
+            and abs(math.remainder(direction_rad - math.pi, math.tau)) < 0.1
+        )
+        return self.found
+
+
+def test_a_view_and_a_stand_the_navigator_cannot_plan_into_are_reached_another_way() -> None:
+    """The square view is out of the navigator's reach: the robot views from the pose its
+    search names (0.5 rad off the normal), then drives the short last leg to the stand
+    itself, straight."""
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    robot = FakeRobot(START, drawer)
+    handle = bars[0][:2]
+    off = 1.27 * np.array([-math.cos(0.5), math.sin(0.5)])
+    found = SE2Pose(*(handle + off), math.atan2(-off[1], -off[0]))
+    navigator = PickyNavigator(robot, found)
+    context = _context(robot, graph)
+    context.navigator = navigator
+    result = OpenSkill().run(context, 22)
+    assert result.success, result.message
+    assert navigator.searches == 1
+    assert navigator.goals[0].y == pytest.approx(handle[1], abs=0.03)  # the square view first
+    assert drawer.out_m == pytest.approx(0.3, abs=0.01)
+    _check_safe(robot)
+
+
+def test_no_view_anywhere_is_unreachable_and_the_robot_stays_put() -> None:
+    graph, bars = drawer_graph()
+    robot = FakeRobot(START, FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3))
+    navigator = PickyNavigator(robot, None)
+    context = _context(robot, graph)
+    context.navigator = navigator
+    result = OpenSkill().run(context, 22)
+    assert not result.success and result.reason is FailureReason.UNREACHABLE
+    assert "view" in result.message
+    assert len(navigator.goals) > 3  # the fan round the normal was tried too
+    assert robot.base == START
