@@ -195,8 +195,8 @@ def space_clear(
     `goal` and turning on the way, stay inside the room (no `OUTSIDE` voxel) and off
     measured surfaces (no floor column with `min_unknown` or more `UNKNOWN` voxels at
     `heights_m`: single noisy voxels do not count)? The body's place at `start` (with
-    the margin) is exempt: the robot stands there, and its own camera never sees it. Unexplored space
-    passes: the graph's boxes answer for objects the robot has seen."""
+    the margin) is exempt: the robot stands there, and its own camera never sees it.
+    Unexplored space passes: the graph's boxes answer for objects the robot has seen."""
     distance = math.hypot(goal.x - start.x, goal.y - start.y)
     turn = math.remainder(goal.yaw - start.yaw, math.tau)
     count = max(2, math.ceil(max(distance / 0.1, abs(turn) / 0.2)) + 1)
