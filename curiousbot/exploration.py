@@ -24,9 +24,9 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol, runtime_checkable
+from typing import Any, Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -93,14 +93,6 @@ class ExplorationNavigator(Protocol):
     def next_viewpoint(self, avoid: Any = ()) -> SE2Pose | None: ...
 
     def coverage(self) -> Any: ...
-
-
-@runtime_checkable
-class TurnChecker(Protocol):
-    """A navigator that can tell whether the body may turn in place to each heading
-    (`PathNavigator.turns_clear`): look-arounds skip the turns it refuses."""
-
-    def turns_clear(self, yaws_world: Sequence[float]) -> list[bool]: ...
 
 
 Phase = Literal["survey", "viewpoint", "plan", "skill", "look", "done"]
@@ -230,21 +222,14 @@ class ExplorationLoop:
         """Views centerd on `facing` (world yaw; default: the current heading)."""
         here = self._pose_world()
         center = here.yaw if facing is None else facing
-        yaws = [center + (index - (headings - 1) / 2.0) * step_rad for index in range(headings)]
-        if isinstance(self.navigator, TurnChecker) and yaws:
-            clear = self.navigator.turns_clear(yaws)
-            if not all(clear):
-                log.info(
-                    "look-around: %d of %d turns not clear here", clear.count(False), len(yaws)
-                )
-            yaws = [yaw for yaw, ok in zip(yaws, clear, strict=True) if ok] or [here.yaw]
-        for yaw in yaws:
+        for index in range(headings):
+            yaw = center + (index - (headings - 1) / 2.0) * step_rad
             odom = (
                 np.linalg.inv(self.explorer.world_T_odom()) @ SE2Pose(here.x, here.y, yaw).matrix()
             )
             result = self.robot.move_base(SE2Pose.from_matrix(odom), 10.0)
             if not result.success:
-                log.debug("look-around turn to %.2f rad: %s", yaw, result.message)
+                log.debug("look-around turn %d: %s", index, result.message)
             self._look()
 
     def _phase(self, phase: Phase, what: str, events: LoopEvents) -> None:
