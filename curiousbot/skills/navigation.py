@@ -51,7 +51,6 @@ from curiousbot.mapping.path_search import (
     cost_to_go,
     first_plannable,
     plan_path,
-    turn_free,
 )
 from curiousbot.mapping.viewpoints import ViewpointConfig, facing_poses
 from curiousbot.mapping.voxel_map import VoxelMap
@@ -280,15 +279,6 @@ class PathNavigator:
 
     def forget_viewpoints(self) -> None:
         self.viewpoints_given.clear()
-
-    def turns_clear(self, yaws_world: Sequence[float]) -> list[bool]:
-        """For each world heading, whether the body can turn in place to it from its
-        heading now without leaving the free floor (the margin kept): a robot in a
-        corridor's corner must not sweep its corners into the wall to look around."""
-        grid = self.floor_grid()
-        here = self.pose_world()
-        step = self.config.path.yaw_step_rad
-        return [turn_free(grid, here.x, here.y, here.yaw, yaw, step) for yaw in yaws_world]
 
     def coverage(self) -> Coverage:
         """Covered fraction of the reachable floor (see `curiousbot.mapping.frontiers`)."""
