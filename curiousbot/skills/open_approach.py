@@ -102,6 +102,11 @@ def walk_to_view(
             return False
         tried.append(pose)
         moved = run.go_to(pose)
+        if near(run, pose, moved):
+            return True
+        # The navigator may not get the robot out of a tight spot it stands in (a
+        # corridor's corner after the last open) where a short straight leg does.
+        moved = straight_leg(run, None, pose) or moved
         return near(run, pose, moved)
 
     for pose in square[:1]:
@@ -136,15 +141,11 @@ def walk_to_stand(
 ) -> tuple[SE2Pose | None, MotionResult]:
     """Get the base to the first reachable stand of `stands` (see the module docstring):
     the stand reached (None if none) and the last motion."""
-    cfg = run.config
     moved = MotionResult(False, "no stand pose")
     for stand in stands:
-        here = run.base()
-        distance = math.hypot(stand.x - here.x, stand.y - here.y)
-        if distance <= cfg.straight_leg_max_m and leg_clear(run, geometry, here, stand):
-            turn = abs(math.remainder(stand.yaw - here.yaw, math.tau))
-            timeout = 2.0 * (distance / 0.5 + turn / 0.8) + 2.0
-            moved = run.move_base(stand, timeout_s=timeout)
+        leg = straight_leg(run, geometry, stand)
+        if leg is not None:
+            moved = leg
             if near(run, stand, moved):
                 return stand, moved
             log.info("open: the straight leg to %s stopped (%s)", stand, moved.message)
@@ -153,6 +154,18 @@ def walk_to_stand(
             return stand, moved
         log.info("open: cannot stand at %s (%s); trying the next stand", stand, moved.message)
     return None, moved
+
+
+def straight_leg(run: OpenRun, geometry: OpenGeometry | None, goal: SE2Pose) -> MotionResult | None:
+    """Drive straight to `goal` (the base turning on the way) if it is within
+    `straight_leg_max_m` and the way is clear (`leg_clear`); None if not tried."""
+    cfg = run.config
+    here = run.base()
+    distance = math.hypot(goal.x - here.x, goal.y - here.y)
+    if distance > cfg.straight_leg_max_m or not leg_clear(run, geometry, here, goal):
+        return None
+    turn = abs(math.remainder(goal.yaw - here.yaw, math.tau))
+    return run.move_base(goal, timeout_s=2.0 * (distance / 0.5 + turn / 0.8) + 2.0)
 
 
 def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal: SE2Pose) -> bool:

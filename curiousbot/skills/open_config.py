@@ -118,3 +118,4 @@ class OpenConfig(BaseModel):
     door_view_camera_m: float = Field(0.85, gt=0.0)  # camera to the opening, for the look
     drawer_view_camera_m: float = Field(0.6, gt=0.0)
     inside_depth_m: float = Field(0.15, ge=0.0)  # what to look at: this far in from the front
+    look_turn_room_rad: float = Field(0.35, ge=0.0)  # the loop's look turns about this far

@@ -10,7 +10,8 @@ in front of the body; only then the arm stows. All checks are against the graph'
 (at their heights, for the hand), the pulled drawer and the door as the pull left them.
 
 Then the robot walks to face the opening (`face_opening`) so that the loop's look after
-`notify_action` sees inside; the skill itself does not look after acting.
+`notify_action` sees inside, preferring a place where that look can turn the robot about
+(`turn_room`); the skill itself does not look after acting.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.open_approach import leg_clear
 from curiousbot.skills.open_clearance import Box2, Segment2, segment_distance, sight_clear
 from curiousbot.skills.open_run import Articulation, OpenGeometry, OpenRun, horizontal
 
@@ -192,6 +194,10 @@ def face_opening(
             eye = xy - cfg.camera_ahead_m * direction
             if sight_clear(eye, target[:2], segments):
                 views.append(goal)
+    # Where the loop's look can turn the robot about (beside a wall, turning in place
+    # sweeps the body's corners into it) first.
+    roomy = [goal for goal in views if turn_room(run, geometry, goal)]
+    views = roomy + [goal for goal in views if goal not in roomy]
     # Routes, simplest first: straight there; turn on the spot, then straight there; out
     # of the swung door's way first (away from the hinge, past the free edge, ...), turn,
     # then there. Every leg's drive must be clear.
@@ -219,6 +225,16 @@ def face_opening(
     turn_only = SE2Pose(here.x, here.y, heading)
     if run.drive_clear(here, turn_only, boxes, segments):
         run.move_base(turn_only, timeout_s=20.0)
+
+
+def turn_room(run: OpenRun, geometry: OpenGeometry, pose: SE2Pose) -> bool:
+    """Can the robot turn in place at `pose` by `look_turn_room_rad` either way, clear of
+    the graph's boxes and the voxel map's walls (`leg_clear`)?"""
+    turn = run.config.look_turn_room_rad
+    return all(
+        leg_clear(run, geometry, pose, SE2Pose(pose.x, pose.y, pose.yaw + sign * turn))
+        for sign in (1.0, -1.0)
+    )
 
 
 def _waypoints(here: SE2Pose, leaf: Segment2 | None) -> list[SE2Pose]:

@@ -571,6 +571,9 @@ def test_approach_and_grasp_poses(kind: str) -> None:
 
 
 # -- reaching the view and the stand --------------------------------------------------------
+FAR = SE2Pose(-1.0, 1.5, 0.0)  # too far from the views for a straight leg (1.2 m)
+
+
 class PickyNavigator:
     """A path navigator that reaches only the poses its own pose search names (the square
     view and every stand have no path for its footprint), and records what it was asked."""
@@ -608,12 +611,12 @@ class PickyNavigator:
 
 
 def test_a_view_and_a_stand_the_navigator_cannot_plan_into_are_reached_another_way() -> None:
-    """The square view is out of the navigator's reach: the robot views from the pose its
-    search names (0.5 rad off the normal), then drives the short last leg to the stand
-    itself, straight."""
+    """The square view is out of the navigator's reach (and too far for a straight leg):
+    the robot views from the pose its search names (0.5 rad off the normal), then drives
+    the short last leg to the stand itself, straight."""
     graph, bars = drawer_graph()
     drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
-    robot = FakeRobot(START, drawer)
+    robot = FakeRobot(FAR, drawer)
     handle = bars[0][:2]
     off = 1.27 * np.array([-math.cos(0.5), math.sin(0.5)])
     found = SE2Pose(*(handle + off), math.atan2(-off[1], -off[0]))
@@ -630,7 +633,7 @@ def test_a_view_and_a_stand_the_navigator_cannot_plan_into_are_reached_another_w
 
 def test_no_view_anywhere_is_unreachable_and_the_robot_stays_put() -> None:
     graph, bars = drawer_graph()
-    robot = FakeRobot(START, FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3))
+    robot = FakeRobot(FAR, FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3))
     navigator = PickyNavigator(robot, None)
     context = _context(robot, graph)
     context.navigator = navigator
@@ -638,4 +641,4 @@ def test_no_view_anywhere_is_unreachable_and_the_robot_stays_put() -> None:
     assert not result.success and result.reason is FailureReason.UNREACHABLE
     assert "view" in result.message
     assert len(navigator.goals) > 3  # the fan round the normal was tried too
-    assert robot.base == START
+    assert robot.base == FAR  # every view too far for a straight leg of its own
