@@ -24,12 +24,15 @@ Point = NDArray[np.float64]
 @dataclass(frozen=True, eq=False)
 class Box2:
     """An axis-aligned floor rectangle (a node's bounds seen from above) and the heights
-    it spans (for what passes over it, like a hand)."""
+    it spans (for what passes over it, like a hand). `oriented` (center, half sizes along
+    its own axes, yaw of its first axis), when given, is the tighter rectangle the body's
+    checks use: a unit at an oblique yaw fills only part of its axis-aligned bounds."""
 
     low: Point
     high: Point
     z_low: float = -math.inf
     z_high: float = math.inf
+    oriented: tuple[Point, Point, float] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,11 +84,19 @@ def _poses_clear(
     boxes by the separating-axis test against the box grown by `margin_m`, segments by
     points every 2 cm along them against the rectangle grown by `margin_m` (and the
     segment's own clearance), with rounded corners."""
-    c, s = np.cos(yaws), np.sin(yaws)
     for box in boxes:
-        half = (np.asarray(box.high) - np.asarray(box.low)) / 2.0 + margin_m
-        center = (np.asarray(box.high) + np.asarray(box.low)) / 2.0
-        dx, dy = center[0] - xs, center[1] - ys
+        if box.oriented is None:
+            half = (np.asarray(box.high) - np.asarray(box.low)) / 2.0 + margin_m
+            center = (np.asarray(box.high) + np.asarray(box.low)) / 2.0
+            box_yaw = 0.0
+        else:
+            center, half, box_yaw = box.oriented
+            half = np.asarray(half, dtype=np.float64) + margin_m
+        # In the box's own frame (axis-aligned there): the robot's offset and heading.
+        cb, sb = math.cos(box_yaw), math.sin(box_yaw)
+        wx, wy = center[0] - xs, center[1] - ys
+        dx, dy = cb * wx + sb * wy, -sb * wx + cb * wy
+        c, s = np.cos(yaws - box_yaw), np.sin(yaws - box_yaw)
         ac, as_ = np.abs(c), np.abs(s)
         overlap = (
             (np.abs(dx) <= ac * half_length_m + as_ * half_width_m + half[0])
@@ -95,6 +106,7 @@ def _poses_clear(
         )
         if overlap.any():
             return False
+    c, s = np.cos(yaws), np.sin(yaws)
     for segment in segments:
         a, b = np.asarray(segment.a, dtype=np.float64), np.asarray(segment.b, dtype=np.float64)
         count = max(2, math.ceil(float(np.linalg.norm(b - a)) / 0.02) + 1)

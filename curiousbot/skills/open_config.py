@@ -91,7 +91,9 @@ class OpenConfig(BaseModel):
     door_arm_first: bool = False
     hinge_refit_rad: float = Field(0.15, gt=0.0)  # refit the hinge once turned this far
     drawer_step_m: float = Field(0.05, gt=0.0)
-    drawer_max_m: float = Field(0.75, gt=0.0)
+    # the longest pull: half the travel (the reveal) of any drawer up to 1.07 m deep; a
+    # drawer pulled further stands in the way of the robot's legs to those above it
+    drawer_max_m: float = Field(0.4, gt=0.0)
     drawer_success_m: float = Field(0.12, gt=0.0)  # pulled at least this far
     drawer_turn_is_door_rad: float = Field(0.06, gt=0.0)  # a pulled handle turning: a door
     drawer_clear_m: float = Field(0.15, ge=0.0)  # handle this close to the body: base steps back

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from curiousbot.graph.node import NodeId
 from curiousbot.robots.base import MotionResult, SE2Pose
+from curiousbot.skills.approach_shape import footprint_of
 from curiousbot.skills.base import SkillContext
 from curiousbot.skills.handle_geometry import UP, FrontPlane, HandleEstimate, HingeEstimate
 from curiousbot.skills.open_clearance import Box2, Segment2, path_clear, pose_clear
@@ -142,7 +143,8 @@ class OpenRun:
     # -- what is in the way --------------------------------------------------------------
     def boxes(self, geometry: OpenGeometry | None) -> list[tuple[NodeId, Box2]]:
         """Boxes of the graph's nodes but the handle and panel the skill moves and flat
-        things (a blanket, a cloth: the legs step over them)."""
+        things (a blanket, a cloth: the legs step over them); each with the oriented
+        rectangle of its points (`footprint_of`) for the body's checks."""
         moved = set(geometry.parts.ids) - {geometry.parts.unit} if geometry is not None else set()
         out: list[tuple[NodeId, Box2]] = []
         for node in self.context.graph.non_root_nodes():
@@ -152,7 +154,11 @@ class OpenRun:
             if float(node.bounds_max[2]) < self.config.floor_clear_m:
                 continue
             low, high = node.bounds_min, node.bounds_max
-            box = Box2(low[:2].copy(), high[:2].copy(), float(low[2]), float(high[2]))
+            oriented = None
+            shape = footprint_of(node.points) if len(node.points) >= 8 else None
+            if shape is not None:
+                oriented = (shape.center, np.asarray(shape.half_m, dtype=np.float64), shape.yaw)
+            box = Box2(low[:2].copy(), high[:2].copy(), float(low[2]), float(high[2]), oriented)
             out.append((node.id, box))
         return out
 

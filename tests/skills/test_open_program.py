@@ -425,10 +425,19 @@ def test_a_long_pull_moves_the_base_when_the_arm_runs_out() -> None:
     graph, bars = drawer_graph()
     drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.6)
     robot = FakeRobot(START, drawer, reach_m=1.0)
-    result = OpenSkill().run(_context(robot, graph), 22)
+    result = OpenSkill(OpenConfig(drawer_max_m=0.75)).run(_context(robot, graph), 22)
     assert result.success, result.message
     assert drawer.out_m > 0.55
     assert result.measures["base_assist_steps"] >= 1
+
+
+def test_a_long_drawer_is_pulled_only_as_far_as_drawer_max_m() -> None:
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.6)
+    robot = FakeRobot(START, drawer)
+    result = OpenSkill().run(_context(robot, graph), 22)
+    assert result.success, result.message
+    assert drawer.out_m == pytest.approx(OpenConfig().drawer_max_m, abs=0.01)
 
 
 def test_a_missed_grasp_is_retried_with_the_next_parameters() -> None:
