@@ -126,3 +126,20 @@ def test_a_straight_leg_may_leave_the_wall_it_starts_against() -> None:
     start = SE2Pose(0.5, 0.40, 0.3)  # turned: a corner's margin reaches into the wall
     assert not space_clear(space, SE2Pose(0.5, 0.8, 0.3), start, *HALF, 0.05)  # not into it
     assert space_clear(space, start, SE2Pose(0.5, 0.7, 0.3), *HALF, 0.05, heights_m=(0.1, 0.2))
+
+
+def test_an_oriented_box_is_checked_by_its_own_rectangle_not_its_bounds() -> None:
+    """A 1.0 x 0.2 m slab turned 45 degrees: its axis-aligned bounds (0.85 m square)
+    reach the robot standing off its corner, the slab itself does not."""
+    yaw = math.pi / 4
+    center, half = np.array([2.0, 2.0]), np.array([0.5, 0.1])
+    reach = abs(half[0] * math.cos(yaw)) + abs(half[1] * math.sin(yaw))
+    low, high = center - reach, center + reach
+    slab = Box2(low, high, oriented=(center, half, yaw))
+    bounds = Box2(low, high)
+    robot = SE2Pose(2.0 + 0.35 + 0.33, 2.0 - 0.35 - 0.33, math.pi / 4)  # off the slab's side
+    assert not pose_clear(robot, *HALF, [bounds], margin_m=0.05)
+    assert pose_clear(robot, *HALF, [slab], margin_m=0.05)
+    # Moved onto the slab's side it is a hit either way.
+    onto = SE2Pose(2.0 + 0.2, 2.0 - 0.2, math.pi / 4)
+    assert not pose_clear(onto, *HALF, [slab], margin_m=0.05)
