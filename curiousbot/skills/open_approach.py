@@ -176,6 +176,15 @@ def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal:
     if not run.drive_clear(start, goal, boxes, segments):
         log.debug("open: a straight leg to %s meets the graph's boxes", goal)
         return False
+    clear = walls_clear(run, start, goal)
+    if not clear:
+        log.debug("open: a straight leg to %s meets a wall or a seen surface", goal)
+    return clear
+
+
+def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose) -> bool:
+    """The voxel map's part of `leg_clear`: below the body's underside by the legs, above
+    it by the body (`space_clear`); True without a voxel map."""
     space = run.context.space_map
     if space is None:
         return True
@@ -184,12 +193,9 @@ def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal:
     high = [h for h in cfg.leg_check_heights_m if h >= cfg.body_bottom_m]
     legs = min(cfg.leg_half_length_m, cfg.body_half_length_m)
     width, margin = cfg.body_half_width_m, cfg.clearance_margin_m
-    clear = space_clear(space, start, goal, legs, width, margin, heights_m=low) and space_clear(
+    return space_clear(space, start, goal, legs, width, margin, heights_m=low) and space_clear(
         space, start, goal, cfg.body_half_length_m, width, margin, heights_m=high
     )
-    if not clear:
-        log.debug("open: a straight leg to %s meets a wall or a seen surface", goal)
-    return clear
 
 
 def space_clear(

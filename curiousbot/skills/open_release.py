@@ -217,8 +217,12 @@ def face_opening(
         if all(run.drive_clear(a, b, boxes, segments) for a, b in legs):
             log.debug("open: to face the opening: %s", route)
             for a, b in zip([here, *route[:-1]], route, strict=True):
-                if math.hypot(b.x - a.x, b.y - a.y) > 1e-3 or abs(b.yaw - a.yaw) > 1e-3:
-                    run.go_to(b)
+                distance = math.hypot(b.x - a.x, b.y - a.y)
+                turn = abs(math.remainder(b.yaw - a.yaw, math.tau))
+                if distance > 1e-3 or turn > 1e-3:
+                    # Straight, as checked: the navigator does not know the swung door
+                    # (the graph still has it closed) and may plan round into it.
+                    run.move_base(b, timeout_s=2.0 * (distance / 0.5 + turn / 0.8) + 2.0)
             return
     log.info("open: no clear way to face the opening; turning towards it where it stands")
     heading = math.atan2(target[1] - here.y, target[0] - here.x)
