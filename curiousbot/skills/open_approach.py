@@ -182,9 +182,10 @@ def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal:
     return clear
 
 
-def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose) -> bool:
+def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose, margin_m: float | None = None) -> bool:
     """The voxel map's part of `leg_clear`: below the body's underside by the legs, above
-    it by the body (`space_clear`); True without a voxel map."""
+    it by the body (`space_clear`, `margin_m` default `clearance_margin_m`); True without
+    a voxel map."""
     space = run.context.space_map
     if space is None:
         return True
@@ -192,7 +193,8 @@ def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose) -> bool:
     low = [h for h in cfg.leg_check_heights_m if h < cfg.body_bottom_m]
     high = [h for h in cfg.leg_check_heights_m if h >= cfg.body_bottom_m]
     legs = min(cfg.leg_half_length_m, cfg.body_half_length_m)
-    width, margin = cfg.body_half_width_m, cfg.clearance_margin_m
+    width = cfg.body_half_width_m
+    margin = cfg.clearance_margin_m if margin_m is None else margin_m
     return space_clear(space, start, goal, legs, width, margin, heights_m=low) and space_clear(
         space, start, goal, cfg.body_half_length_m, width, margin, heights_m=high
     )

@@ -35,7 +35,6 @@ from curiousbot.skills.handle_geometry import (
     rotate_about_axis_z,
     turn_about_z,
 )
-from curiousbot.skills.open_approach import walls_clear
 from curiousbot.skills.open_clearance import Segment2, pose_clear, segment_distance
 from curiousbot.skills.open_run import Articulation, Matrix, OpenGeometry, OpenRun
 
@@ -159,11 +158,7 @@ def pull_door(
         hits_body = _leaf_hits_body(run, here, leaf)
         wraps = _wraps(run, here, leaf, hand_next)
         arm_clean = not hits_body and (cfg.door_arm_first or not wraps)
-        base_ok = (
-            not base_stuck
-            and run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
-            and walls_clear(run, here, orbit)  # the graph has no walls
-        )
+        base_ok = not base_stuck and run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
         # Preference: the arm while it stays clean, else the base, else the arm all the
         # same (let go later round the free edge), never the leaf into the body.
         plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []
