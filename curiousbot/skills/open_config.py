@@ -61,6 +61,13 @@ class OpenConfig(BaseModel):
         (0.1, -0.15),
     )
     navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
+    # the square view out of reach: other views this much nearer or farther, this far round
+    view_range_m: float = Field(0.25, ge=0.0)
+    view_max_angle_rad: float = Field(0.75, ge=0.0, le=1.5)
+    # from this near, the base drives to the stand itself, straight, where that is clear
+    straight_leg_max_m: float = Field(1.2, ge=0.0)
+    # heights the voxel map is read at for that leg (walls, seen surfaces)
+    leg_check_heights_m: tuple[float, ...] = (0.1, 0.2, 0.3, 0.45, 0.55, 0.65)
     walk_timeout_s: float = Field(30.0, gt=0.0)  # each walk the navigator makes
 
     # -- grasp
@@ -84,7 +91,9 @@ class OpenConfig(BaseModel):
     door_arm_first: bool = False
     hinge_refit_rad: float = Field(0.15, gt=0.0)  # refit the hinge once turned this far
     drawer_step_m: float = Field(0.05, gt=0.0)
-    drawer_max_m: float = Field(0.75, gt=0.0)
+    # the longest pull: half the travel (the reveal) of any drawer up to 1.07 m deep; a
+    # drawer pulled further stands in the way of the robot's legs to those above it
+    drawer_max_m: float = Field(0.4, gt=0.0)
     drawer_success_m: float = Field(0.12, gt=0.0)  # pulled at least this far
     drawer_turn_is_door_rad: float = Field(0.06, gt=0.0)  # a pulled handle turning: a door
     drawer_clear_m: float = Field(0.15, ge=0.0)  # handle this close to the body: base steps back
@@ -93,6 +102,8 @@ class OpenConfig(BaseModel):
     body_half_length_m: float = Field(0.55, gt=0.0)  # the robot's footprint, for the door
     body_half_width_m: float = Field(0.33, gt=0.0)  # sweep (legs included)
     body_top_m: float = Field(0.8, gt=0.0)  # what starts higher, the body passes under
+    body_bottom_m: float = Field(0.425, ge=0.0)  # what ends lower, the body passes over ...
+    leg_half_length_m: float = Field(0.47, gt=0.0)  # ... and only the legs meet
     sweep_margin_m: float = Field(0.08, ge=0.0)
     leaf_clearance_m: float = Field(0.06, ge=0.0)  # the body keeps this more from a swung door
     orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
@@ -109,3 +120,4 @@ class OpenConfig(BaseModel):
     door_view_camera_m: float = Field(0.85, gt=0.0)  # camera to the opening, for the look
     drawer_view_camera_m: float = Field(0.6, gt=0.0)
     inside_depth_m: float = Field(0.15, ge=0.0)  # what to look at: this far in from the front
+    look_turn_room_rad: float = Field(0.35, ge=0.0)  # the loop's look turns about this far

@@ -10,7 +10,8 @@ in front of the body; only then the arm stows. All checks are against the graph'
 (at their heights, for the hand), the pulled drawer and the door as the pull left them.
 
 Then the robot walks to face the opening (`face_opening`) so that the loop's look after
-`notify_action` sees inside; the skill itself does not look after acting.
+`notify_action` sees inside, preferring a place where that look can turn the robot about
+(`turn_room`); the skill itself does not look after acting.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.open_approach import leg_clear
 from curiousbot.skills.open_clearance import Box2, Segment2, segment_distance, sight_clear
 from curiousbot.skills.open_run import Articulation, OpenGeometry, OpenRun, horizontal
 
@@ -192,6 +194,10 @@ def face_opening(
             eye = xy - cfg.camera_ahead_m * direction
             if sight_clear(eye, target[:2], segments):
                 views.append(goal)
+    # Where the loop's look can turn the robot about (beside a wall, turning in place
+    # sweeps the body's corners into it) first.
+    roomy = [goal for goal in views if turn_room(run, geometry, goal)]
+    views = roomy + [goal for goal in views if goal not in roomy]
     # Routes, simplest first: straight there; turn on the spot, then straight there; out
     # of the swung door's way first (away from the hinge, past the free edge, ...), turn,
     # then there. Every leg's drive must be clear.
@@ -211,14 +217,28 @@ def face_opening(
         if all(run.drive_clear(a, b, boxes, segments) for a, b in legs):
             log.debug("open: to face the opening: %s", route)
             for a, b in zip([here, *route[:-1]], route, strict=True):
-                if math.hypot(b.x - a.x, b.y - a.y) > 1e-3 or abs(b.yaw - a.yaw) > 1e-3:
-                    run.go_to(b)
+                distance = math.hypot(b.x - a.x, b.y - a.y)
+                turn = abs(math.remainder(b.yaw - a.yaw, math.tau))
+                if distance > 1e-3 or turn > 1e-3:
+                    # Straight, as checked: the navigator does not know the swung door
+                    # (the graph still has it closed) and may plan round into it.
+                    run.move_base(b, timeout_s=2.0 * (distance / 0.5 + turn / 0.8) + 2.0)
             return
     log.info("open: no clear way to face the opening; turning towards it where it stands")
     heading = math.atan2(target[1] - here.y, target[0] - here.x)
     turn_only = SE2Pose(here.x, here.y, heading)
     if run.drive_clear(here, turn_only, boxes, segments):
         run.move_base(turn_only, timeout_s=20.0)
+
+
+def turn_room(run: OpenRun, geometry: OpenGeometry, pose: SE2Pose) -> bool:
+    """Can the robot turn in place at `pose` by `look_turn_room_rad` either way, clear of
+    the graph's boxes and the voxel map's walls (`leg_clear`)?"""
+    turn = run.config.look_turn_room_rad
+    return all(
+        leg_clear(run, geometry, pose, SE2Pose(pose.x, pose.y, pose.yaw + sign * turn))
+        for sign in (1.0, -1.0)
+    )
 
 
 def _waypoints(here: SE2Pose, leaf: Segment2 | None) -> list[SE2Pose]:

@@ -425,10 +425,19 @@ def test_a_long_pull_moves_the_base_when_the_arm_runs_out() -> None:
     graph, bars = drawer_graph()
     drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.6)
     robot = FakeRobot(START, drawer, reach_m=1.0)
-    result = OpenSkill().run(_context(robot, graph), 22)
+    result = OpenSkill(OpenConfig(drawer_max_m=0.75)).run(_context(robot, graph), 22)
     assert result.success, result.message
     assert drawer.out_m > 0.55
     assert result.measures["base_assist_steps"] >= 1
+
+
+def test_a_long_drawer_is_pulled_only_as_far_as_drawer_max_m() -> None:
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.6)
+    robot = FakeRobot(START, drawer)
+    result = OpenSkill().run(_context(robot, graph), 22)
+    assert result.success, result.message
+    assert drawer.out_m == pytest.approx(OpenConfig().drawer_max_m, abs=0.01)
 
 
 def test_a_missed_grasp_is_retried_with_the_next_parameters() -> None:
@@ -549,7 +558,7 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     assert parts is not None
     geometry = skill._estimate(context, parts)
     assert geometry is not None
-    stand = skill._grasp_stand(OpenRun(context, handle_id, skill.config), geometry)
+    stand = skill._grasp_stands(OpenRun(context, handle_id, skill.config), geometry)[0]
     assert abs(stand.yaw) < 0.05  # facing +x, into the front
     handle = geometry.handle.center
     if kind == "door":  # 1.0 m out, 0.1 m past the handle away from the hinge (y = 1.8)
@@ -568,3 +577,77 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     else:
         assert abs(float(z @ UP)) < 1e-6  # a horizontal bar: never tilted
     assert float((pose[:3, 3] - handle) @ z) == pytest.approx(skill.config.grasp_depth_m)
+
+
+# -- reaching the view and the stand --------------------------------------------------------
+FAR = SE2Pose(-1.0, 1.5, 0.0)  # too far from the views for a straight leg (1.2 m)
+
+
+class PickyNavigator:
+    """A path navigator that reaches only the poses its own pose search names (the square
+    view and every stand have no path for its footprint), and records what it was asked."""
+
+    def __init__(self, robot: FakeRobot, found: SE2Pose | None) -> None:
+        self.robot, self.found = robot, found
+        self.goals: list[SE2Pose] = []
+        self.searches = 0
+
+    def go_to(self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0) -> MotionResult:
+        self.goals.append(goal)
+        if (
+            self.found is not None
+            and math.hypot(goal.x - self.found.x, goal.y - self.found.y) < 1e-6
+        ):
+            return self.robot.move_base(goal, timeout_s)
+        return MotionResult(False, "unreachable: no path for the footprint", 1.0, 0.0)
+
+    def facing_pose(
+        self,
+        target_xy: tuple[float, float],
+        distance_m: tuple[float, float],
+        *,
+        direction_rad: float | None = None,
+        max_angle_rad: float = math.pi,
+        ignore: tuple = (),
+    ) -> SE2Pose | None:
+        self.searches += 1
+        assert distance_m[0] < 1.27 < distance_m[1]  # about as far as the square view
+        assert (
+            direction_rad is not None
+            and abs(math.remainder(direction_rad - math.pi, math.tau)) < 0.1
+        )
+        return self.found
+
+
+def test_a_view_and_a_stand_the_navigator_cannot_plan_into_are_reached_another_way() -> None:
+    """The square view is out of the navigator's reach (and too far for a straight leg):
+    the robot views from the pose its search names (0.5 rad off the normal), then drives
+    the short last leg to the stand itself, straight."""
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    robot = FakeRobot(FAR, drawer)
+    handle = bars[0][:2]
+    off = 1.27 * np.array([-math.cos(0.5), math.sin(0.5)])
+    found = SE2Pose(*(handle + off), math.atan2(-off[1], -off[0]))
+    navigator = PickyNavigator(robot, found)
+    context = _context(robot, graph)
+    context.navigator = navigator
+    result = OpenSkill().run(context, 22)
+    assert result.success, result.message
+    assert navigator.searches == 1
+    assert navigator.goals[0].y == pytest.approx(handle[1], abs=0.03)  # the square view first
+    assert drawer.out_m == pytest.approx(0.3, abs=0.01)
+    _check_safe(robot)
+
+
+def test_no_view_anywhere_is_unreachable_and_the_robot_stays_put() -> None:
+    graph, bars = drawer_graph()
+    robot = FakeRobot(FAR, FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3))
+    navigator = PickyNavigator(robot, None)
+    context = _context(robot, graph)
+    context.navigator = navigator
+    result = OpenSkill().run(context, 22)
+    assert not result.success and result.reason is FailureReason.UNREACHABLE
+    assert "view" in result.message
+    assert len(navigator.goals) > 3  # the fan round the normal was tried too
+    assert robot.base == FAR  # every view too far for a straight leg of its own
