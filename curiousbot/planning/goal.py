@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
@@ -106,14 +106,40 @@ class GoalPlanner:
             step = self._clear_way(graph, target, history, context)
             if step is not None:
                 return step
-        # Not found yet (or every known one given up): explore with the wrapped planner.
-        step = self.inner.plan(graph, text, history, context)
+        # Not found yet (or every known one given up): explore with the wrapped planner, for
+        # exploring only: collecting every other small object (a rule planner's `collect`
+        # task) does not bring the goal nearer.
+        step = self.inner.plan(graph, text, history, replace(context, task="explore"))
         self.last_record = self.inner.last_record
-        if step.done:
-            return PlanStep.finished(
-                f"no {self.goal.category} found: {step.reason}", planner=self.name
-            )
+        if step.done or (step.skill == Skill.COLLECT and not self._is_goal(graph, step.node_id)):
+            return PlanStep.finished(self._not_found(graph, history, step.reason), planner=self.name)
         return PlanStep(step.skill, step.node_id, step.reason, planner=f"{self.name}")
+
+    def _not_found(
+        self, graph: ObjectGraph, history: Sequence[ExecutedStep], reason: str
+    ) -> str:
+        """Why the run ends without the goal: none found, or the known ones given up."""
+        given_up = [
+            node.id
+            for node in graph.non_root_nodes()
+            if self.affordances.category(node.label) == self.goal.category
+        ]
+        if not given_up:
+            return f"no {self.goal.category} found: {reason}"
+        last = next(
+            (
+                h.note
+                for h in reversed(history)
+                if h.step.skill == Skill.COLLECT and h.step.node_id in given_up and not h.success
+            ),
+            "",
+        )
+        found = ", ".join(repr(node_id) for node_id in given_up)
+        return (
+            f"{self.goal.category} {found} found but not collected"
+            + (f" ({last})" if last else "")
+            + f"; nothing else to explore: {reason}"
+        )
 
     def _is_goal(self, graph: ObjectGraph, node_id: NodeId | None) -> bool:
         if node_id is None or node_id not in graph:

@@ -318,6 +318,13 @@ def plan_flip(
     return plans
 
 
+def _same_place(a: SE2Pose, b: SE2Pose, within_m: float = 0.15, within_rad: float = 0.4) -> bool:
+    """Two base poses the navigator would treat alike (a walk to one failed: so would the
+    other's)."""
+    near = math.hypot(a.x - b.x, a.y - b.y) <= within_m
+    return near and abs(math.remainder(a.yaw - b.yaw, math.tau)) <= within_rad
+
+
 def rectangle_outline(rect: Rectangle, spacing_m: float = 0.02) -> NDArray[np.float64]:
     """Points along a rectangle's sides, `spacing_m` apart (N x 2)."""
     corners = rect.corners()
@@ -492,7 +499,13 @@ class FlipProgram:
         the next plan, from where the robot got to."""
         cfg = self.config
         moved = MotionResult(False, "no plan tried")
-        for attempt, plan in enumerate(plans[: cfg.max_plans]):
+        tried: list[SE2Pose] = []
+        for plan in plans:
+            if len(tried) >= cfg.max_plans:
+                break
+            if any(_same_place(plan.staging, other) for other in tried):
+                continue  # the walk there failed already
+            tried.append(plan.staging)
             log.info(
                 "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
                 session.node_id,
@@ -501,14 +514,7 @@ class FlipProgram:
                 np.round(plan.corner_m, 3),
                 plan.cost,
             )
-            route = plan.route
-            if attempt:
-                here = session.base_pose()
-                radius = detour_radius_m(footprint, cfg)
-                route = tuple(
-                    route_around((here.x, here.y), plan.staging, footprint.center_xy, radius)
-                )
-            moved = session.walk(route)
+            moved = self._walk_to(session, footprint, plan.staging)
             if not moved.success:
                 log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
                 continue
@@ -523,6 +529,23 @@ class FlipProgram:
             log.info("flip %r: parking failed (%s); next plan", session.node_id, moved.message)
             session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
         return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
+
+    def _walk_to(self, session: GraspSession, footprint: Footprint, goal: SE2Pose) -> MotionResult:
+        """Walk to `goal` near the box: the navigator plans round the box (a node of the
+        graph) and whatever else it knows; the detour round the box (`route_around`) is the
+        fallback. The detour alone failed in the loop: its waypoints face along the circle,
+        and between boxes 0.3 m apart the body cannot turn to them (no path for the
+        footprint, 4 of 10 flip_boxes seeds)."""
+        moved = session.go_to(goal)
+        if moved.success:
+            return moved
+        here = session.base_pose()
+        radius = detour_radius_m(footprint, self.config)
+        route = route_around((here.x, here.y), goal, footprint.center_xy, radius)
+        if len(route) < 2:
+            return moved  # the detour is the straight walk the navigator refused
+        log.info("flip %r: navigator failed (%s); round the box", session.node_id, moved.message)
+        return session.walk(route)
 
     def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
         """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from curiousbot.graph import Relation
+from curiousbot.graph import ObjectNode, Relation
 from curiousbot.graph.skill import Skill
 from curiousbot.planning import ExecutedStep, PlanContext, PlannerError, PlanStep, RulePlanner
 from curiousbot.planning.goal import Goal, GoalPlanner
@@ -98,3 +98,32 @@ def test_a_goal_that_failed_too_often_is_given_up() -> None:
     assert step.skill is Skill.COLLECT
     step = planner.plan(graph, None, [failed, failed], PlanContext())
     assert step.done
+
+
+def test_the_inner_planner_explores_but_never_collects_other_objects() -> None:
+    graph = toy_in_box_in_cabinet()
+    graph.remove_node(5)
+    for node in graph.non_root_nodes():
+        node.explored, node.obstruction = True, False
+    graph.add_node(ObjectNode(id=7, label="shoe", centroid=(1.0, 1.0, 0.05)))
+    # a rule planner on the collect task would gather the shoe; the goal planner stops
+    collect = PlanContext(robot_xy_m=(0.0, 0.0), task="collect")
+    assert RulePlanner().plan(graph, None, [], collect).skill is Skill.COLLECT
+    step = GoalPlanner(RulePlanner(), Goal.parse("collect toy")).plan(graph, None, [], collect)
+    assert step.done and "no toy found" in step.reason
+
+
+def test_a_found_but_caged_object_ends_the_run_with_its_failure() -> None:
+    graph = toy_in_box_in_cabinet()
+    for node in graph.non_root_nodes():
+        node.explored, node.obstruction = True, False
+    caged = ExecutedStep(
+        PlanStep(Skill.COLLECT, 5),
+        success=False,
+        note="unreachable: toy 5 lies under table 9: no way down to it from above",
+    )
+    planner = GoalPlanner(RulePlanner(), Goal.parse("collect toy"), max_failures=2)
+    step = planner.plan(graph, None, [caged, caged], PlanContext(task="collect"))
+    assert step.done
+    assert "toy 5 found but not collected" in step.reason
+    assert "no way down to it" in step.reason
