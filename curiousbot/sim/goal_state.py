@@ -98,7 +98,7 @@ def _state(world: SimWorld, target: str, name: str, blanket: str, config: GoalCo
     blanket_pose = world.body_pose(blanket)
     width, depth, _ = world.scene.object(blanket).size_m
     local = np.linalg.inv(blanket_pose) @ obj_pose[:, 3]
-    inside = abs(local[0]) <= depth / 2.0 and abs(local[1]) <= width / 2.0
+    inside = bool(abs(local[0]) <= depth / 2.0 and abs(local[1]) <= width / 2.0)
     touching = _touching(world, _body_geoms(world, name), _body_geoms(world, blanket))
     joint = world.objects[name].free_joint
     at_rest = True

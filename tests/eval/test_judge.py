@@ -3,6 +3,8 @@ sitting), the goal object at rest on the blanket, contacts attributed to skills.
 
 from __future__ import annotations
 
+import json
+
 import math
 
 import numpy as np
@@ -101,6 +103,7 @@ def test_the_goal_holds_only_for_an_object_at_rest_on_the_blanket():
     assert state.inside_footprint and state.touching and state.at_rest and not state.held
     verdict = judge(robot, goal="collect the toy")
     assert verdict.success and verdict.goal is not None and verdict.goal.satisfied
+    assert json.loads(json.dumps(verdict.to_dict()))["goal"]["inside_footprint"] is True
 
     robot._welds.activate(world.data, world.model.body("toy").id)  # in the gripper
     assert goal_state(world, "toy").note == "'toy': still held by the gripper"
