@@ -103,6 +103,7 @@ class FlipConfig(BaseModel):
     max_away_reach_m: float = Field(0.78, gt=0.0)  # ... held this near
     back_off_m: float = Field(0.35, ge=0.0)  # after a failure
     max_plans: int = Field(3, ge=1)  # walks tried before giving up
+    max_refusals: int = Field(8, ge=0)  # staging poses the navigator refused (nothing moved)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     extra_reveal_looks: int = Field(1, ge=0)
     reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
@@ -494,14 +495,17 @@ class FlipProgram:
     def _park(
         self, session: GraspSession, footprint: Footprint, plans: list[FlipPlan]
     ) -> tuple[Footprint, FlipPlan] | SkillResult:
-        """Walk round the box to a plan's staging pose, refine the box from there and park;
-        a walk that fails (a wall nobody saw, a detour that does not fit) falls back on
-        the next plan, from where the robot got to."""
+        """Walk to a plan's staging pose (the navigator plans round the box and what else it
+        knows), refine the box from there and park. A goal the navigator refuses outright
+        (no path, no room for the body: nothing moved) costs a plan query, so up to
+        `max_refusals` of those are passed over; a walk or a parking that moves and fails
+        falls back on the next plan (up to `max_plans`), from where the robot got to."""
         cfg = self.config
         moved = MotionResult(False, "no plan tried")
         tried: list[SE2Pose] = []
+        walks = refusals = 0
         for plan in plans:
-            if len(tried) >= cfg.max_plans:
+            if walks >= cfg.max_plans or refusals >= cfg.max_refusals:
                 break
             if any(_same_place(plan.staging, other) for other in tried):
                 continue  # the walk there failed already
@@ -514,10 +518,14 @@ class FlipProgram:
                 np.round(plan.corner_m, 3),
                 plan.cost,
             )
-            moved = self._walk_to(session, footprint, plan.staging)
+            moved = session.go_to(plan.staging)
             if not moved.success:
+                refused = moved.duration_s <= 0.0
+                refusals += refused
+                walks += not refused
                 log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
                 continue
+            walks += 1
             # From here the box is in view, near and ahead: refine it once more, in the
             # frame the robot acts from (the walk round it drifted the odometry).
             session.observe()
@@ -529,23 +537,6 @@ class FlipProgram:
             log.info("flip %r: parking failed (%s); next plan", session.node_id, moved.message)
             session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))
         return session.failed(base_failure(moved), f"could not reach the box: {moved.message}")
-
-    def _walk_to(self, session: GraspSession, footprint: Footprint, goal: SE2Pose) -> MotionResult:
-        """Walk to `goal` near the box: the navigator plans round the box (a node of the
-        graph) and whatever else it knows; the detour round the box (`route_around`) is the
-        fallback. The detour alone failed in the loop: its waypoints face along the circle,
-        and between boxes 0.3 m apart the body cannot turn to them (no path for the
-        footprint, 4 of 10 flip_boxes seeds)."""
-        moved = session.go_to(goal)
-        if moved.success:
-            return moved
-        here = session.base_pose()
-        radius = detour_radius_m(footprint, self.config)
-        route = route_around((here.x, here.y), goal, footprint.center_xy, radius)
-        if len(route) < 2:
-            return moved  # the detour is the straight walk the navigator refused
-        log.info("flip %r: navigator failed (%s); round the box", session.node_id, moved.message)
-        return session.walk(route)
 
     def _grasp(self, session: GraspSession, plan: FlipPlan) -> NDArray[np.float64] | SkillResult:
         """Pinch the edge; retry other depths. Returns the grasp pose or a failed result."""

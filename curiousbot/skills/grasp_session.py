@@ -198,6 +198,22 @@ class GraspSession:
                 return result
         return result
 
+    def walk_round(self, goal: SE2Pose, center_xy: ArrayLike, radius_m: float) -> MotionResult:
+        """Walk to `goal` near the target at `center_xy`: the navigator plans round the
+        target (a node of the graph) and whatever else it knows; the detour that keeps
+        `radius_m` from `center_xy` (`route_around`) is the fallback. The detour alone
+        failed in the loop: its waypoints face along the circle, and between boxes 0.3 m
+        apart the body cannot turn to them ("no path for the footprint")."""
+        moved = self.go_to(goal)
+        if moved.success:
+            return moved
+        here = self.base_pose()
+        route = route_around((here.x, here.y), goal, center_xy, radius_m)
+        if len(route) < 2:
+            return moved  # the detour is the straight walk the navigator refused
+        log.info("%s %r: round the target instead (%s)", self.skill, self.node_id, moved.message)
+        return self.walk(route)
+
     def drive(self, goal: SE2Pose, timeout_s: float | None = None) -> MotionResult:
         """Drive the base straight to a world-frame pose (short moves next to the target,
         where the navigator's clearance would refuse: backing off, carrying a grasp).

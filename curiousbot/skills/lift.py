@@ -41,7 +41,6 @@ from curiousbot.skills.grasp_session import (
     base_failure,
     facing_pose,
     pose_along,
-    route_around,
 )
 
 log = logging.getLogger(__name__)
@@ -344,9 +343,8 @@ class LiftProgram:
             return plan
         away = plan.grasp_m[:2] + np.array([math.cos(bearing), math.sin(bearing)])
         again = facing_pose(plan.grasp_m[:2], away, cfg.look_distance_m)
-        here = session.base_pose()
         radius = footprint.rect.radius_m + cfg.body_half_width_m + cfg.walk_margin_m
-        moved = session.walk(route_around((here.x, here.y), again, plan.grasp_m[:2], radius))
+        moved = session.walk_round(again, plan.grasp_m[:2], radius)
         if not moved.success:
             return plan
         session.observe()
