@@ -186,6 +186,8 @@ class Associator:
                 distance = float(np.linalg.norm(np.asarray(reference) - center))
                 if distance > self.config.moved_search_radius_m:
                     continue
+                if _nearer_other(pending, observation.label, center, distance):
+                    continue  # a view of that one (a neighbouring box), not of this
                 candidate = (distance, node_id, True)
             if best is None or candidate[0] < best[0]:
                 best = candidate
@@ -212,3 +214,16 @@ class Associator:
             if inside >= self.config.similar_containment:
                 found.append(node.id)
         return found[0] if len(found) == 1 else None
+
+
+def _nearer_other(
+    pending: PendingAction, label: str, center: NDArray[np.floating], distance_m: float
+) -> bool:
+    """Whether another node of `label` stood nearer `center` than `distance_m` when the
+    skill began. After a flip in the loop, a view of the next box (its IoU with that box's
+    node below the threshold) took the flipped box's place as "moved", and the next box
+    was never flipped."""
+    return any(
+        other_label == label and float(np.linalg.norm(centroid - center)) < distance_m
+        for other_label, centroid in pending.others
+    )

@@ -43,6 +43,10 @@ class PendingAction:
     anchor_max: NDArray[np.float64] | None
     moving: set[NodeId] = field(default_factory=set)  # the target and its parts
     moved: set[NodeId] = field(default_factory=set)  # already re-placed once
+    # where every other node was when the skill began (label, centroid): a detection nearer
+    # one of those than the moving node's old place is that other node, even once carving
+    # has removed it
+    others: list[tuple[str, NDArray[np.float64]]] = field(default_factory=list)
     edge_updates_left: int = 0
     move_updates_left: int = 0
 
@@ -87,6 +91,11 @@ class InteractionTracker:
             anchor_min=None if target_node.bounds_min is None else target_node.bounds_min.copy(),
             anchor_max=None if target_node.bounds_max is None else target_node.bounds_max.copy(),
             moving=moving,
+            others=[
+                (node.label, np.asarray(node.centroid, dtype=np.float64).copy())
+                for node in graph.non_root_nodes()
+                if node.id not in moving and node.centroid is not None
+            ],
             edge_updates_left=self._config.relations.interaction_window_updates,
             move_updates_left=self._config.moved_window_updates,
         )

@@ -411,3 +411,30 @@ def test_objects_revealed_by_flip_and_lift_get_their_interaction_edges(
     assert parent_of(graph, hidden_node.id) == (cover, relation)
     assert constructor.interaction_parent(hidden_node.id) == (cover_node.id, relation)
     assert graph.node(cover_node.id).explored
+
+
+def test_a_flipped_box_does_not_take_the_next_box_seen_off_its_node():
+    """After a flip, a view of the neighbouring box that overlaps its node too little for
+    the IoU rule (a drifted or partial view) is that box, not the flipped one (which
+    landed out of this view): the flipped box keeps its node, the neighbour stays."""
+
+    def room(b_y: float, with_a: bool) -> BoxScene:
+        scene = BoxScene()
+        if with_a:
+            scene.add(1, "box", (1.2, 2.0, 0.0), (1.6, 2.4, 0.25))
+        scene.add(2, "box", (1.2, b_y, 0.0), (1.6, b_y + 0.4, 0.25))
+        return scene
+
+    pose = look_at([1.4, 0.6, 1.4], [1.4, 2.8, 0.0])
+    constructor = GraphConstructor(space_map=VoxelMap())
+    before = room(2.9, with_a=True).render(pose, K)
+    constructor.update(before, pose, EXACT.detect(before.rgb, before))
+    a, b = sorted(nodes_by_label(constructor.graph)["box"], key=lambda n: n.centroid[1])
+    a_center = a.centroid.copy()
+
+    constructor.notify_action("flip", a.id)
+    after = room(3.35, with_a=False).render(pose, K)  # box b seen 0.45 m off its node
+    constructor.update(after, pose, EXACT.detect(after.rgb, after))
+    graph = constructor.graph
+    assert np.linalg.norm(graph.node(a.id).centroid[:2] - a_center[:2]) < 0.2
+    assert all(n.centroid[1] > 2.7 for n in nodes_by_label(graph)["box"] if n.id != a.id)
