@@ -56,6 +56,7 @@ from curiousbot.skills.grasp_session import (
     pose_along,
     route_around,
     route_length_m,
+    same_place,
 )
 
 log = logging.getLogger(__name__)
@@ -319,13 +320,6 @@ def plan_flip(
     return plans
 
 
-def _same_place(a: SE2Pose, b: SE2Pose, within_m: float = 0.15, within_rad: float = 0.4) -> bool:
-    """Two base poses the navigator would treat alike (a walk to one failed: so would the
-    other's)."""
-    near = math.hypot(a.x - b.x, a.y - b.y) <= within_m
-    return near and abs(math.remainder(a.yaw - b.yaw, math.tau)) <= within_rad
-
-
 def rectangle_outline(rect: Rectangle, spacing_m: float = 0.02) -> NDArray[np.float64]:
     """Points along a rectangle's sides, `spacing_m` apart (N x 2)."""
     corners = rect.corners()
@@ -507,7 +501,7 @@ class FlipProgram:
         for plan in plans:
             if walks >= cfg.max_plans or refusals >= cfg.max_refusals:
                 break
-            if any(_same_place(plan.staging, other) for other in tried):
+            if any(same_place(plan.staging, other) for other in tried):
                 continue  # the walk there failed already
             tried.append(plan.staging)
             log.info(

@@ -99,6 +99,12 @@ def route_around(
     return out
 
 
+def same_place(a: SE2Pose, b: SE2Pose, within_m: float = 0.15, within_rad: float = 0.4) -> bool:
+    """Two base poses a navigator treats alike (a walk to one failed: so would the other)."""
+    near = math.hypot(a.x - b.x, a.y - b.y) <= within_m
+    return near and abs(math.remainder(a.yaw - b.yaw, math.tau)) <= within_rad
+
+
 def route_length_m(start_xy: ArrayLike, route: list[SE2Pose]) -> float:
     """Length of the polyline from `start_xy` through the route's poses."""
     points = [np.asarray(start_xy, dtype=np.float64).reshape(2)]

@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
-from curiousbot.robots.base import Frame, SE2Pose
+from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
@@ -41,6 +41,7 @@ from curiousbot.skills.grasp_session import (
     base_failure,
     facing_pose,
     pose_along,
+    same_place,
 )
 
 log = logging.getLogger(__name__)
@@ -75,6 +76,7 @@ class LiftConfig(BaseModel):
     drop_margin_m: float = Field(0.1, ge=0.0)  # free floor around where the cloth lands
     blocked_points: int = Field(3, ge=1)
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.7, -0.7, 1.4, -1.4)  # round the cloth
+    max_refusals: int = Field(6, ge=0)  # bases the navigator refused (nothing moved)
     relook_rad: float = Field(0.3, ge=0.0)  # approached from further round: look again
     walk_margin_m: float = Field(0.25, ge=0.0)  # between body and cloth when walking round
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
@@ -296,18 +298,29 @@ class LiftProgram:
                 FailureReason.UNREACHABLE,
                 f"no free floor to carry cloth {session.node_id!r} to (or to stand on)",
             )
-        plan = plans[0]
-        log.info(
-            "lift %r: from %.2f rad, carry %.2f m to the %s, held at %.2f m, cost %.2f",
-            session.node_id,
-            plan.base.yaw,
-            plan.carry_m,
-            "left" if plan.side > 0 else "right",
-            plan.hold_z_m,
-            plan.cost,
-        )
-        plan = self._approach(session, footprint, plan, look)
-        moved = session.go_to(plan.base, ignore=(session.node_id,))
+        # The navigator may refuse a plan's base (no room for the body there, or no way to
+        # it): that costs a plan query and nothing moves, so the next plans are tried.
+        moved = MotionResult(False, "no plan tried")
+        tried: list[SE2Pose] = []
+        for candidate in plans:
+            if len(tried) > cfg.max_refusals:
+                break
+            if any(same_place(candidate.base, other) for other in tried):
+                continue  # the same base, carried the other way
+            tried.append(candidate.base)
+            log.info(
+                "lift %r: from %.2f rad, carry %.2f m to the %s, held at %.2f m, cost %.2f",
+                session.node_id,
+                candidate.base.yaw,
+                candidate.carry_m,
+                "left" if candidate.side > 0 else "right",
+                candidate.hold_z_m,
+                candidate.cost,
+            )
+            plan = self._approach(session, footprint, candidate, look)
+            moved = session.go_to(plan.base, ignore=(session.node_id,))
+            if moved.success or moved.duration_s > 0.0:
+                break  # there, or it walked and stopped: the walk failed
         if not moved.success:
             return session.failed(
                 base_failure(moved), f"could not reach the cloth: {moved.message}"
