@@ -253,7 +253,7 @@ def plan_path(
     options: list[Callable[[], SE2Pose | None]] = [
         lambda: start if free else None,
         lambda: _escape(grid, start, config, require_turn=True),
-        lambda: None if free else _escape(grid, start, config),
+        lambda: None if free else _escape(grid, start, config, sideways=True),
     ]
     tried, goal_fits = 0, 0
     last = start
@@ -280,7 +280,7 @@ def plan_path(
             f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
             f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
             f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
-            "along its heading frees it",
+            "along or across its heading frees it",
         )
     if goal_fits == 0:
         return PathFailure(
@@ -489,24 +489,47 @@ def _drive_yaw(
 
 
 def _escape(
-    grid: FloorGrid, start: SE2Pose, config: PathConfig, *, require_turn: bool = False
+    grid: FloorGrid,
+    start: SE2Pose,
+    config: PathConfig,
+    *,
+    require_turn: bool = False,
+    sideways: bool = False,
 ) -> SE2Pose | None:
-    """The nearest pose straight back or ahead along the heading where the body fits
-    (and, with `require_turn`, can turn all the way round), reached through clear space.
+    """The nearest pose straight back or ahead along the heading (or, with `sideways`,
+    across it too) where the body fits (and, with `require_turn`, can turn all the way
+    round), reached through clear space. Sideways, for a start where the body does not
+    fit: a robot left between furniture ahead and a box it had just flipped behind it (in
+    the loop) had neither way along its heading; the bases (Spot's, the sim's) drive
+    sideways.
 
     Only the space the robot moves into is tested: the region it stands in now is free.
     """
     foot = grid.footprint
     u = np.array([math.cos(start.yaw), math.sin(start.yaw)])
+    left = np.array([-u[1], u[0]])
     center = np.array([start.x, start.y])
     step = grid.cell_size_m
     for distance in np.arange(step, config.escape_max_m + 1e-9, step):
-        for sign in (-1.0, 1.0):  # backwards first: skills face what they acted on
-            target = center + sign * distance * u
+        d = float(distance)
+        # backwards first (skills face what they acted on), then ahead, then either side;
+        # the space entered: a rectangle (along the heading x across it) beyond the body
+        moves = [
+            (u, -1.0, foot.length_m, (d, foot.width_m)),
+            (u, 1.0, foot.length_m, (d, foot.width_m)),
+        ]
+        if sideways:  # its ends stand within the margin of what it is wedged between
+            along_m = max(foot.length_m - 2.0 * foot.margin_m, step)
+            moves += [
+                (left, 1.0, foot.width_m, (along_m, d)),
+                (left, -1.0, foot.width_m, (along_m, d)),
+            ]
+        for axis, sign, body_m, entered_m in moves:
+            target = center + sign * d * axis
             x, y = float(target[0]), float(target[1])
-            entered = center + sign * (foot.length_m + distance) / 2.0 * u
+            entered = center + sign * (body_m + d) / 2.0 * axis
             swept = np.array([[entered[0], entered[1], start.yaw]])
-            if not rectangles_free(grid, swept, float(distance), foot.width_m)[0]:
+            if not rectangles_free(grid, swept, *entered_m)[0]:
                 continue
             if not (_usable(grid, target) and pose_free(grid, x, y, start.yaw)):
                 continue

@@ -173,6 +173,24 @@ def test_a_robot_facing_a_cabinet_backs_off_before_it_turns() -> None:
     assert pose_free(grid, first.x, first.y, first.yaw)
 
 
+def test_a_robot_between_a_cabinet_ahead_and_a_box_behind_steps_sideways() -> None:
+    vmap = room(6.0, 4.0)
+    # facing a cabinet, a flipped box just behind: neither way along the heading is free
+    start = SE2Pose(3.0, 2.0, math.pi / 2)
+    graph = graph_with(
+        ("cabinet", (2.7, 2.0 + 0.56 + 0.05, 0.0), (3.3, 3.2, 0.8)),
+        ("box", (2.85, 2.0 - 0.56 - 0.3, 0.0), (3.15, 2.0 - 0.6, 0.3)),
+    )
+    grid = build(vmap, graph, start)
+    assert not pose_free(grid, start.x, start.y, start.yaw)
+    path = plan_path(grid, start, SE2Pose(1.0, 1.0, math.pi))
+    assert isinstance(path, PlannedPath), path
+    first = path.waypoints[0]
+    assert first.yaw == pytest.approx(start.yaw)  # no turn before the first move
+    assert first.y == pytest.approx(start.y) and abs(first.x - start.x) > 0.1  # sideways
+    assert pose_free(grid, first.x, first.y, first.yaw)
+
+
 def test_a_start_overlapping_an_obstacle_by_rounding_still_plans() -> None:
     vmap = room(6.0, 4.0)
     start = SE2Pose(2.0, 2.0, 0.3)
