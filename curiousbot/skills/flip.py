@@ -111,6 +111,8 @@ class FlipConfig(BaseModel):
     refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
     refine_min_points: int = Field(200, ge=3)
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # top still seen over this share
+    rocked_search_m: float = Field(0.2, ge=0.0)  # a box that rocked back lands this near
+    rocked_band_m: float = Field(0.03, gt=0.0)  # its top within this of the old top's height
 
 
 @dataclass(frozen=True)
@@ -638,6 +640,31 @@ class FlipProgram:
         )
         return covered_fraction(points, footprint.rect.grown(-0.03))
 
+    def _top_nearby(self, session: GraspSession, footprint: Footprint) -> float:
+        """How much of the box's top (as a share of its own area) the last view sees at
+        the old top's height round where it stood, other nodes left out. A turn stopped
+        at 1.05 rad let a crate rock back onto its rim 0.18 m away, upside down still:
+        its top was gone from the old footprint, not from the room. On its side, only
+        the box's walls cross that height."""
+        cfg = self.config
+        area = footprint.rect.grown(cfg.rocked_search_m)
+        points = points_in(
+            session.view_pairs()[-1:],
+            area,
+            footprint.top_z - cfg.rocked_band_m,
+            footprint.top_z + cfg.rocked_band_m,
+        )
+        graph = session.context.graph
+        for node in graph.non_root_nodes():
+            if node.id == session.node_id or not node.has_bounds or not len(points):
+                continue
+            assert node.bounds_min is not None and node.bounds_max is not None
+            lo, hi = node.bounds_min[:2] - 0.02, node.bounds_max[:2] + 0.02
+            points = points[~np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)]
+        top_area = float(np.prod(footprint.rect.size_m))
+        seen = covered_fraction(points, area) * float(np.prod(area.size_m))
+        return seen / top_area if top_area > 0.0 else 0.0
+
     def _reveal_pose(
         self,
         session: GraspSession,
@@ -707,6 +734,15 @@ class FlipProgram:
                 FailureReason.SLIPPED,
                 f"box {session.node_id!r} still stands where it was (its top seen over"
                 f" {cover_after:.0%} of the footprint, {cover_before:.0%} before)",
+                moved=(session.node_id,),
+            )
+        nearby = self._top_nearby(session, before)
+        session.measures["top_nearby"] = round(nearby, 3)
+        if cover_before > 0.2 and nearby > cfg.still_there_cover * cover_before:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"box {session.node_id!r} rocked back upside down (a top at its height seen"
+                f" round where it stood, {nearby:.0%} of its area)",
                 moved=(session.node_id,),
             )
         return session.succeeded("box turned onto its side", moved=(session.node_id,))
