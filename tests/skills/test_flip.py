@@ -213,3 +213,51 @@ def test_a_walk_that_fails_falls_back_on_the_next_plan() -> None:
     result = FlipProgram().run(context, 1)
     assert result.success, result.message
     assert robot.commands.count("close_gripper") == 1
+
+
+def _top_down_view(top_center_xy, size=(0.32, 0.28), yaw=0.4, top_z=0.22):
+    """A frame from 1.5 m straight above (2.0, 1.0) that sees a box top at `top_center_xy`
+    (None: bare floor), with its world camera pose."""
+    from curiousbot.robots.base import CameraIntrinsics, Frame
+    from curiousbot.skills.grasp_session import View
+
+    k = CameraIntrinsics.from_fov(160, 120, math.radians(90.0))
+    camera = np.eye(4)
+    camera[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    camera[:3, 3] = (2.0, 1.0, 1.5)
+    rows, cols = np.mgrid[0 : k.height, 0 : k.width]
+    rays = np.stack([(cols - k.cx) / k.fx, (rows - k.cy) / k.fy, np.ones_like(cols)], axis=-1)
+    depth = np.full((k.height, k.width), 1.5, dtype=np.float32)
+    if top_center_xy is not None:
+        xy = camera[:2, 3] + (rays * (1.5 - top_z)) @ camera[:3, :3].T[:, :2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        d = xy - np.asarray(top_center_xy)
+        local = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], -1)
+        on_top = np.all(np.abs(local) <= np.asarray(size) / 2.0, axis=-1)
+        depth[on_top] = 1.5 - top_z
+    frame = Frame(
+        rgb=np.zeros((k.height, k.width, 3), dtype=np.uint8),
+        depth_m=depth,
+        intrinsics=k,
+        t=0.0,
+        world_T_camera_odom=camera,
+    )
+    return View(frame, camera)
+
+
+@pytest.mark.parametrize(
+    ("top_at", "rocked_back"),
+    [((2.15, 1.08), True), (None, False)],
+)
+def test_a_box_that_rocked_back_upside_down_shows_its_top_near(top_at, rocked_back) -> None:
+    from curiousbot.graph.skill import Skill
+    from curiousbot.skills.grasp_session import GraspSession
+
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box", points=box_points()))
+    context = scripted_context(graph, ScriptedRobot())
+    session = GraspSession(context, Skill.FLIP, 1)
+    session.views.append(_top_down_view(top_at))
+    before = footprint_from_points(box_points())
+    nearby = FlipProgram()._top_nearby(session, before)
+    assert (nearby > 0.5) is rocked_back, nearby
