@@ -84,7 +84,9 @@ class FlipConfig(BaseModel):
     carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
     turn_step_rad: float = Field(0.35, gt=0.0)  # waypoints of the turn (each stops to settle)
-    min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
+    fine_turn_step_rad: float = Field(0.1, gt=0.0)  # from where a waypoint was out of reach
+    min_turn_rad: float = Field(1.2, gt=0.0)  # a turn stopped before this failed (at 1.05
+    # rad the crate rocked back onto its rim, upside down)
     shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
     place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
     landing_margin_m: float = Field(0.04, ge=0.0)  # free floor around where it lands
@@ -588,14 +590,17 @@ class FlipProgram:
             lifted = session.gripper_pose()
         pivot = lifted[:3, 3]
         turned = 0.0
-        angle = 0.0
-        while angle < cfg.turn_rad - 1e-9:
-            angle = min(cfg.turn_rad, angle + cfg.turn_step_rad)
+        step_rad = cfg.turn_step_rad
+        while turned < cfg.turn_rad - 1e-9:
+            angle = min(cfg.turn_rad, turned + step_rad)
             step = session.move_arm(rotated_about(lifted, pivot, plan.turn_axis, angle))
             if not step.success:
                 log.info(
                     "flip %r: turn stopped at %.2f rad: %s", session.node_id, angle, step.message
                 )
+                if step_rad > cfg.fine_turn_step_rad + 1e-9:
+                    step_rad = cfg.fine_turn_step_rad  # the arm's reach ends in between
+                    continue
                 break
             turned = angle
         session.measures["turned_rad"] = round(turned, 3)
