@@ -708,6 +708,37 @@ class FlipProgram:
                 return pose
         return first_look
 
+    def _reveal_route(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        goal: SE2Pose,
+    ) -> list[SE2Pose]:
+        """The shorter way round the old footprint to `goal` whose stops keep the body off
+        the landed box and what the graph knew; none if neither way does. Round the
+        landing side, the detour led the robot between the landed box and a wall, where no
+        walk could start from again (flip_boxes seed 8)."""
+        cfg = self.config
+        here = session.base_pose()
+        here_xy = np.array([here.x, here.y])
+        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
+        landed = rectangle_outline(plan.landing.grown(cfg.landing_margin_m))
+        best: tuple[float, list[SE2Pose]] | None = None
+        for way in (1, -1):
+            route = route_around(here_xy, goal, before.center_xy, radius, way=way)
+            bodies = [body_rectangle(pose, cfg) for pose in route[:-1]]
+            if any(
+                obstacles.count_in(body) >= cfg.blocked_points or np.any(body.contains(landed))
+                for body in bodies
+            ):
+                continue
+            length = route_length_m(here_xy, route)
+            if best is None or length < best[0]:
+                best = (length, route)
+        return [] if best is None else best[1]
+
     def _reveal(
         self,
         session: GraspSession,
@@ -721,9 +752,13 @@ class FlipProgram:
         cover_before = self._top_cover(session, before)
         goal = self._reveal_pose(session, before, plan, obstacles, first_look)
         # Round what the box covered (not yet seen, so not an obstacle to any planner).
-        here = session.base_pose()
-        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
-        session.walk(route_around((here.x, here.y), goal, before.center_xy, radius))
+        route = self._reveal_route(session, before, plan, obstacles, goal)
+        if route:
+            session.walk(route)
+        else:  # no way round that keeps off the landed box: turn to it from here
+            here = session.base_pose()
+            distance = math.hypot(*(before.center_xy - [here.x, here.y]))
+            session.drive(facing_pose(before.center_xy, (here.x, here.y), distance))
         session.look()
         cover_after = self._top_cover(session, before)
         for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then
