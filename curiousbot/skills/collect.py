@@ -209,9 +209,7 @@ class CollectProgram:
                 f"{target.label} {session.node_id!r} lies under {overhead}: no way down to it"
                 " from above",
             )
-        start = session.base_pose()
-        look = facing_pose(footprint.center_xy, (start.x, start.y), cfg.look_distance_m)
-        moved = session.go_to(look)
+        moved, _ = session.walk_up(footprint.center_xy, cfg.look_distance_m)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
         session.observe()

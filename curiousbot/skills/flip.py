@@ -437,10 +437,7 @@ class FlipProgram:
             return session.failed(
                 FailureReason.TARGET_LOST, f"box {session.node_id!r} has no usable points"
             )
-        start = session.base_pose()
-        start_xy = np.array([start.x, start.y])
-        look = facing_pose(footprint.center_xy, start_xy, cfg.look_distance_m)
-        moved = session.go_to(look)
+        moved, look = session.walk_up(footprint.center_xy, cfg.look_distance_m)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
         session.observe()

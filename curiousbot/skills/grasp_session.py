@@ -31,6 +31,9 @@ from curiousbot.skills.grasp_poses import (
 
 log = logging.getLogger(__name__)
 
+# Bearings (from the target, relative to the robot's) of the look poses `walk_up` tries.
+LOOK_OFFSETS_RAD = (0.0, 0.6, -0.6, 1.2, -1.2, 1.9, -1.9, math.pi)
+
 
 @dataclass(frozen=True)
 class View:
@@ -203,6 +206,34 @@ class GraspSession:
             if not result.success:
                 return result
         return result
+
+    def walk_up(
+        self,
+        target_xy: ArrayLike,
+        distance_m: float,
+        offsets_rad: Sequence[float] = LOOK_OFFSETS_RAD,
+    ) -> tuple[MotionResult, SE2Pose]:
+        """Walk to a pose facing `target_xy` from `distance_m`, on the robot's side first,
+        then further round (`offsets_rad`, bearings from the target) and a quarter further
+        out: a pose the navigator refuses without moving (no room there for the body, no
+        way to it from here: a box just flipped beside the robot) costs a plan query. The
+        first that is reached, or that the robot walked towards and stopped short of, ends
+        it; returns the motion and the pose."""
+        target = np.asarray(target_xy, dtype=np.float64).reshape(2)
+        here = self.base_pose()
+        bearing = math.atan2(here.y - target[1], here.x - target[0])
+        moved = MotionResult(False, "no look pose tried")
+        first: SE2Pose | None = None
+        for scale in (1.0, 1.25):
+            for offset in offsets_rad:
+                away = target + np.array([math.cos(bearing + offset), math.sin(bearing + offset)])
+                pose = facing_pose(target, away, distance_m * scale)
+                first = first or pose
+                moved = self.go_to(pose)
+                if moved.success or moved.duration_s > 0.0:
+                    return moved, pose
+        assert first is not None
+        return moved, first
 
     def walk_round(self, goal: SE2Pose, center_xy: ArrayLike, radius_m: float) -> MotionResult:
         """Walk to `goal` near the target at `center_xy`: the navigator plans round the
