@@ -112,12 +112,11 @@ class GoalPlanner:
         step = self.inner.plan(graph, text, history, replace(context, task="explore"))
         self.last_record = self.inner.last_record
         if step.done or (step.skill == Skill.COLLECT and not self._is_goal(graph, step.node_id)):
-            return PlanStep.finished(self._not_found(graph, history, step.reason), planner=self.name)
+            reason = self._not_found(graph, history, step.reason)
+            return PlanStep.finished(reason, planner=self.name)
         return PlanStep(step.skill, step.node_id, step.reason, planner=f"{self.name}")
 
-    def _not_found(
-        self, graph: ObjectGraph, history: Sequence[ExecutedStep], reason: str
-    ) -> str:
+    def _not_found(self, graph: ObjectGraph, history: Sequence[ExecutedStep], reason: str) -> str:
         """Why the run ends without the goal: none found, or the known ones given up."""
         given_up = [
             node.id

@@ -4,7 +4,6 @@ sitting), the goal object at rest on the blanket, contacts attributed to skills.
 from __future__ import annotations
 
 import json
-
 import math
 
 import numpy as np

@@ -429,7 +429,7 @@ def test_a_flipped_box_does_not_take_the_next_box_seen_off_its_node():
     constructor = GraphConstructor(space_map=VoxelMap())
     before = room(2.9, with_a=True).render(pose, K)
     constructor.update(before, pose, EXACT.detect(before.rgb, before))
-    a, b = sorted(nodes_by_label(constructor.graph)["box"], key=lambda n: n.centroid[1])
+    a, _ = sorted(nodes_by_label(constructor.graph)["box"], key=lambda n: n.centroid[1])
     a_center = a.centroid.copy()
 
     constructor.notify_action("flip", a.id)
