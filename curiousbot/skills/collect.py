@@ -34,7 +34,7 @@ from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
-from curiousbot.robots.base import SE2Pose
+from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import points_in
@@ -45,6 +45,7 @@ from curiousbot.skills.grasp_session import (
     arm_failure,
     base_failure,
     facing_pose,
+    same_place,
 )
 
 log = logging.getLogger(__name__)
@@ -58,6 +59,7 @@ class CollectConfig(BaseModel):
     look_distance_m: float = Field(1.3, gt=0.0)  # base to object for the close look
     grasp_distances_m: tuple[float, ...] = (0.7, 0.8, 0.9, 1.0)  # base to object, nearest free
     approach_offsets_rad: tuple[float, ...] = (0.0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6)
+    max_refusals: int = Field(8, ge=0)  # grasp bases the navigator refused (nothing moved)
     low_grasp_z_m: float = Field(0.08, ge=0.0)  # a grasp this low ...
     low_reach_m: float = Field(0.8, gt=0.0)  # ... reaches this far at most
     body_front_m: float = Field(0.48, gt=0.0)  # the legs reach 0.43 m forward, below the body
@@ -230,13 +232,25 @@ class CollectProgram:
                 f"{target.label} {session.node_id!r} is {np.min(footprint.size_m):.2f} m across"
                 f" at its narrowest; the fingers take {cfg.max_grip_width_m:.2f} m",
             )
-        base = self._grasp_base(session, footprint, grasp)
-        if base is None:
+        bases = self._grasp_bases(session, footprint, grasp)
+        if not bases:
             return session.failed(
                 FailureReason.UNREACHABLE,
                 f"no free floor to stand on within reach of {target.label} {session.node_id!r}",
             )
-        moved = session.go_to(base, ignore=(session.node_id,))
+        # A base the navigator refuses without moving (its body and margin are wider than
+        # this check; the lifted cloth left beside the toy) passes to the next one.
+        moved = MotionResult(False, "no base tried")
+        tried: list[SE2Pose] = []
+        for base in bases:
+            if len(tried) > cfg.max_refusals:
+                break
+            if any(same_place(base, other) for other in tried):
+                continue
+            tried.append(base)
+            moved = session.go_to(base, ignore=(session.node_id,))
+            if moved.success or moved.duration_s > 0.0:
+                break
         if not moved.success:
             return session.failed(base_failure(moved), f"could not reach it: {moved.message}")
         taken = self._grasp(session, grasp)
@@ -254,11 +268,12 @@ class CollectProgram:
             log.info("collect %r: carry pose not reached", session.node_id)
         return self._place(session, blanket_node, footprint, grasp)
 
-    def _grasp_base(
+    def _grasp_bases(
         self, session: GraspSession, footprint: Footprint, grasp: ObjectGrasp
-    ) -> SE2Pose | None:
-        """Where to stand to grasp: facing the object, as near as the body fits (a table
-        it stands on, a wall, a sofa keep it further), from the robot's side if possible."""
+    ) -> list[SE2Pose]:
+        """Where to stand to grasp, best first: facing the object, as near as the body fits
+        (a table it stands on, a wall, a sofa keep it further), from the robot's side if
+        possible."""
         cfg = self.config
         obstacles = Obstacles.gather(
             session.context.graph,
@@ -271,6 +286,7 @@ class CollectProgram:
         low = grasp.center_m[2] < cfg.low_grasp_z_m  # the arm reaches less far down low
         distances = [d for d in cfg.grasp_distances_m if not (low and d > cfg.low_reach_m)]
         options = [(d, o) for d in distances for o in cfg.approach_offsets_rad]
+        bases = []
         for distance, offset in sorted(
             options, key=lambda option: option[0] + 0.3 * abs(option[1])
         ):
@@ -280,8 +296,8 @@ class CollectProgram:
             base = facing_pose(grasp.center_m[:2], away, distance)
             body = body_rectangle(base, front_m=cfg.body_front_m, margin_m=cfg.body_margin_m)
             if obstacles.count_in(body) < cfg.blocked_points:
-                return base
-        return None
+                bases.append(base)
+        return bases
 
     def _overhead(self, session: GraspSession, footprint: Footprint) -> str | None:
         """The node over the object, if any: one whose footprint holds the object's middle
@@ -349,8 +365,7 @@ class CollectProgram:
         # Look at the blanket from near first: the graph may know only a part of it.
         blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
         assert blanket is not None
-        here = session.base_pose()
-        moved = session.go_to(facing_pose(blanket.center_xy, (here.x, here.y), cfg.look_distance_m))
+        moved, _ = session.walk_up(blanket.center_xy, cfg.look_distance_m)
         if not moved.success:
             session.make_safe(back_off_m=0.3)  # lets go of the object where it is
             return session.failed(base_failure(moved), f"could not carry it: {moved.message}")
