@@ -26,11 +26,11 @@ objects:
     jitter: {x_m: 0.15, y_m: 0.15, yaw_rad: 1.0}
   - name: crate
     category: box
-    pose: {x: 4.2, y: 2.9}
+    pose: {x: 3.9, y: 3.0}
     jitter: {x_m: 0.1, y_m: 0.1, yaw_rad: 0.8}
   - name: blanket
     category: blanket
-    pose: {x: 0.9, y: 3.3}
+    pose: {x: 1.1, y: 2.9}
     jitter: {x_m: 0.1, y_m: 0.1, yaw_rad: 0.3}
 hidden:
   - name: toy
