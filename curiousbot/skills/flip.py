@@ -498,12 +498,14 @@ class FlipProgram:
         cfg = self.config
         moved = MotionResult(False, "no plan tried")
         tried: list[SE2Pose] = []
+        refused: set[tuple[int, bool]] = set()  # edge and heading of refused stagings
         walks = refusals = 0
         for plan in plans:
             if walks >= cfg.max_plans or refusals >= cfg.max_refusals:
                 break
-            if any(same_place(plan.staging, other) for other in tried):
-                continue  # the walk there failed already
+            approach = (plan.edge.index, bool(plan.heading @ plan.edge.direction > 0.0))
+            if approach in refused or any(same_place(plan.staging, o) for o in tried):
+                continue  # the walk there failed already (the base only turned a little)
             tried.append(plan.staging)
             log.info(
                 "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
@@ -515,9 +517,11 @@ class FlipProgram:
             )
             moved = session.go_to(plan.staging)
             if not moved.success:
-                refused = moved.duration_s <= 0.0
-                refusals += refused
-                walks += not refused
+                if moved.duration_s <= 0.0:  # the navigator searched round it already
+                    refused.add(approach)
+                    refusals += 1
+                else:
+                    walks += 1
                 log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
                 continue
             walks += 1
