@@ -56,6 +56,7 @@ from curiousbot.skills.grasp_session import (
     pose_along,
     route_around,
     route_length_m,
+    same_place,
 )
 
 log = logging.getLogger(__name__)
@@ -83,7 +84,9 @@ class FlipConfig(BaseModel):
     carry_steps_m: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # base moved outwards
     turn_rad: float = Field(1.4, gt=0.0, le=math.pi)  # short of a quarter: it tips outwards
     turn_step_rad: float = Field(0.35, gt=0.0)  # waypoints of the turn (each stops to settle)
-    min_turn_rad: float = Field(1.0, gt=0.0)  # a turn stopped before this failed
+    fine_turn_step_rad: float = Field(0.1, gt=0.0)  # from where a waypoint was out of reach
+    min_turn_rad: float = Field(1.2, gt=0.0)  # a turn stopped before this failed (at 1.05
+    # rad the crate rocked back onto its rim, upside down)
     shift_out_m: float = Field(0.04, ge=0.0)  # further out before setting it down
     place_press_m: float = Field(0.04, ge=0.0)  # aim this far into the floor: set down
     landing_margin_m: float = Field(0.04, ge=0.0)  # free floor around where it lands
@@ -103,12 +106,15 @@ class FlipConfig(BaseModel):
     max_away_reach_m: float = Field(0.78, gt=0.0)  # ... held this near
     back_off_m: float = Field(0.35, ge=0.0)  # after a failure
     max_plans: int = Field(3, ge=1)  # walks tried before giving up
+    max_refusals: int = Field(8, ge=0)  # staging poses the navigator refused (nothing moved)
     reveal_look_distance_m: float = Field(1.3, gt=0.0)
     extra_reveal_looks: int = Field(1, ge=0)
     reveal_seen_free: float = Field(0.6, ge=0.0, le=1.0)  # of the body's floor, to look from
     refine_margin_m: float = Field(0.08, ge=0.0)  # depth this far around the node is the box
     refine_min_points: int = Field(200, ge=3)
     still_there_cover: float = Field(0.5, ge=0.0, le=1.0)  # top still seen over this share
+    rocked_search_m: float = Field(0.2, ge=0.0)  # a box that rocked back lands this near
+    rocked_band_m: float = Field(0.03, gt=0.0)  # its top within this of the old top's height
 
 
 @dataclass(frozen=True)
@@ -431,10 +437,7 @@ class FlipProgram:
             return session.failed(
                 FailureReason.TARGET_LOST, f"box {session.node_id!r} has no usable points"
             )
-        start = session.base_pose()
-        start_xy = np.array([start.x, start.y])
-        look = facing_pose(footprint.center_xy, start_xy, cfg.look_distance_m)
-        moved = session.go_to(look)
+        moved, look = session.walk_up(footprint.center_xy, cfg.look_distance_m)
         if not moved.success:
             return session.failed(base_failure(moved), f"could not walk up: {moved.message}")
         session.observe()
@@ -487,12 +490,23 @@ class FlipProgram:
     def _park(
         self, session: GraspSession, footprint: Footprint, plans: list[FlipPlan]
     ) -> tuple[Footprint, FlipPlan] | SkillResult:
-        """Walk round the box to a plan's staging pose, refine the box from there and park;
-        a walk that fails (a wall nobody saw, a detour that does not fit) falls back on
-        the next plan, from where the robot got to."""
+        """Walk to a plan's staging pose (the navigator plans round the box and what else it
+        knows), refine the box from there and park. A goal the navigator refuses outright
+        (no path, no room for the body: nothing moved) costs a plan query, so up to
+        `max_refusals` of those are passed over; a walk or a parking that moves and fails
+        falls back on the next plan (up to `max_plans`), from where the robot got to."""
         cfg = self.config
         moved = MotionResult(False, "no plan tried")
-        for attempt, plan in enumerate(plans[: cfg.max_plans]):
+        tried: list[SE2Pose] = []
+        refused: set[tuple[int, bool]] = set()  # edge and heading of refused stagings
+        walks = refusals = 0
+        for plan in plans:
+            if walks >= cfg.max_plans or refusals >= cfg.max_refusals:
+                break
+            approach = (plan.edge.index, bool(plan.heading @ plan.edge.direction > 0.0))
+            if approach in refused or any(same_place(plan.staging, o) for o in tried):
+                continue  # the walk there failed already (the base only turned a little)
+            tried.append(plan.staging)
             log.info(
                 "flip %r: edge %d, heading %.2f rad, grasp at %s, cost %.2f",
                 session.node_id,
@@ -501,17 +515,16 @@ class FlipProgram:
                 np.round(plan.corner_m, 3),
                 plan.cost,
             )
-            route = plan.route
-            if attempt:
-                here = session.base_pose()
-                radius = detour_radius_m(footprint, cfg)
-                route = tuple(
-                    route_around((here.x, here.y), plan.staging, footprint.center_xy, radius)
-                )
-            moved = session.walk(route)
+            moved = session.go_to(plan.staging)
             if not moved.success:
+                if moved.duration_s <= 0.0:  # the navigator searched round it already
+                    refused.add(approach)
+                    refusals += 1
+                else:
+                    walks += 1
                 log.info("flip %r: walk failed (%s); next plan", session.node_id, moved.message)
                 continue
+            walks += 1
             # From here the box is in view, near and ahead: refine it once more, in the
             # frame the robot acts from (the walk round it drifted the odometry).
             session.observe()
@@ -578,14 +591,17 @@ class FlipProgram:
             lifted = session.gripper_pose()
         pivot = lifted[:3, 3]
         turned = 0.0
-        angle = 0.0
-        while angle < cfg.turn_rad - 1e-9:
-            angle = min(cfg.turn_rad, angle + cfg.turn_step_rad)
+        step_rad = cfg.turn_step_rad
+        while turned < cfg.turn_rad - 1e-9:
+            angle = min(cfg.turn_rad, turned + step_rad)
             step = session.move_arm(rotated_about(lifted, pivot, plan.turn_axis, angle))
             if not step.success:
                 log.info(
                     "flip %r: turn stopped at %.2f rad: %s", session.node_id, angle, step.message
                 )
+                if step_rad > cfg.fine_turn_step_rad + 1e-9:
+                    step_rad = cfg.fine_turn_step_rad  # the arm's reach ends in between
+                    continue
                 break
             turned = angle
         session.measures["turned_rad"] = round(turned, 3)
@@ -630,6 +646,31 @@ class FlipProgram:
         )
         return covered_fraction(points, footprint.rect.grown(-0.03))
 
+    def _top_nearby(self, session: GraspSession, footprint: Footprint) -> float:
+        """How much of the box's top (as a share of its own area) the last view sees at
+        the old top's height round where it stood, other nodes left out. A turn stopped
+        at 1.05 rad let a crate rock back onto its rim 0.18 m away, upside down still:
+        its top was gone from the old footprint, not from the room. On its side, only
+        the box's walls cross that height."""
+        cfg = self.config
+        area = footprint.rect.grown(cfg.rocked_search_m)
+        points = points_in(
+            session.view_pairs()[-1:],
+            area,
+            footprint.top_z - cfg.rocked_band_m,
+            footprint.top_z + cfg.rocked_band_m,
+        )
+        graph = session.context.graph
+        for node in graph.non_root_nodes():
+            if node.id == session.node_id or not node.has_bounds or not len(points):
+                continue
+            assert node.bounds_min is not None and node.bounds_max is not None
+            lo, hi = node.bounds_min[:2] - 0.02, node.bounds_max[:2] + 0.02
+            points = points[~np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)]
+        top_area = float(np.prod(footprint.rect.size_m))
+        seen = covered_fraction(points, area) * float(np.prod(area.size_m))
+        return seen / top_area if top_area > 0.0 else 0.0
+
     def _reveal_pose(
         self,
         session: GraspSession,
@@ -668,6 +709,37 @@ class FlipProgram:
                 return pose
         return first_look
 
+    def _reveal_route(
+        self,
+        session: GraspSession,
+        before: Footprint,
+        plan: FlipPlan,
+        obstacles: Obstacles,
+        goal: SE2Pose,
+    ) -> list[SE2Pose]:
+        """The shorter way round the old footprint to `goal` whose stops keep the body off
+        the landed box and what the graph knew; none if neither way does. Round the
+        landing side, the detour led the robot between the landed box and a wall, where no
+        walk could start from again (flip_boxes seed 8)."""
+        cfg = self.config
+        here = session.base_pose()
+        here_xy = np.array([here.x, here.y])
+        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
+        landed = rectangle_outline(plan.landing.grown(cfg.landing_margin_m))
+        best: tuple[float, list[SE2Pose]] | None = None
+        for way in (1, -1):
+            route = route_around(here_xy, goal, before.center_xy, radius, way=way)
+            bodies = [body_rectangle(pose, cfg) for pose in route[:-1]]
+            if any(
+                obstacles.count_in(body) >= cfg.blocked_points or np.any(body.contains(landed))
+                for body in bodies
+            ):
+                continue
+            length = route_length_m(here_xy, route)
+            if best is None or length < best[0]:
+                best = (length, route)
+        return [] if best is None else best[1]
+
     def _reveal(
         self,
         session: GraspSession,
@@ -681,9 +753,13 @@ class FlipProgram:
         cover_before = self._top_cover(session, before)
         goal = self._reveal_pose(session, before, plan, obstacles, first_look)
         # Round what the box covered (not yet seen, so not an obstacle to any planner).
-        here = session.base_pose()
-        radius = detour_radius_m(before, cfg) + 0.5 * before.height_m
-        session.walk(route_around((here.x, here.y), goal, before.center_xy, radius))
+        route = self._reveal_route(session, before, plan, obstacles, goal)
+        if route:
+            session.walk(route)
+        else:  # no way round that keeps off the landed box: turn to it from here
+            here = session.base_pose()
+            distance = math.hypot(*(before.center_xy - [here.x, here.y]))
+            session.drive(facing_pose(before.center_xy, (here.x, here.y), distance))
         session.look()
         cover_after = self._top_cover(session, before)
         for _ in range(cfg.extra_reveal_looks):  # a small object is missed now and then
@@ -699,6 +775,15 @@ class FlipProgram:
                 FailureReason.SLIPPED,
                 f"box {session.node_id!r} still stands where it was (its top seen over"
                 f" {cover_after:.0%} of the footprint, {cover_before:.0%} before)",
+                moved=(session.node_id,),
+            )
+        nearby = self._top_nearby(session, before)
+        session.measures["top_nearby"] = round(nearby, 3)
+        if cover_before > 0.2 and nearby > cfg.still_there_cover * cover_before:
+            return session.failed(
+                FailureReason.SLIPPED,
+                f"box {session.node_id!r} rocked back upside down (a top at its height seen"
+                f" round where it stood, {nearby:.0%} of its area)",
                 moved=(session.node_id,),
             )
         return session.succeeded("box turned onto its side", moved=(session.node_id,))

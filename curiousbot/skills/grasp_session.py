@@ -31,6 +31,9 @@ from curiousbot.skills.grasp_poses import (
 
 log = logging.getLogger(__name__)
 
+# Bearings (from the target, relative to the robot's) of the look poses `walk_up` tries.
+LOOK_OFFSETS_RAD = (0.0, 0.6, -0.6, 1.2, -1.2, 1.9, -1.9, math.pi)
+
 
 @dataclass(frozen=True)
 class View:
@@ -97,6 +100,12 @@ def route_around(
         out.append(SE2Pose(float(point[0]), float(point[1]), math.atan2(tangent[1], tangent[0])))
     out.append(goal)
     return out
+
+
+def same_place(a: SE2Pose, b: SE2Pose, within_m: float = 0.15, within_rad: float = 0.4) -> bool:
+    """Two base poses a navigator treats alike (a walk to one failed: so would the other)."""
+    near = math.hypot(a.x - b.x, a.y - b.y) <= within_m
+    return near and abs(math.remainder(a.yaw - b.yaw, math.tau)) <= within_rad
 
 
 def route_length_m(start_xy: ArrayLike, route: list[SE2Pose]) -> float:
@@ -197,6 +206,50 @@ class GraspSession:
             if not result.success:
                 return result
         return result
+
+    def walk_up(
+        self,
+        target_xy: ArrayLike,
+        distance_m: float,
+        offsets_rad: Sequence[float] = LOOK_OFFSETS_RAD,
+    ) -> tuple[MotionResult, SE2Pose]:
+        """Walk to a pose facing `target_xy` from `distance_m`, on the robot's side first,
+        then further round (`offsets_rad`, bearings from the target) and a quarter further
+        out: a pose the navigator refuses without moving (no room there for the body, no
+        way to it from here: a box just flipped beside the robot) costs a plan query. The
+        first that is reached, or that the robot walked towards and stopped short of, ends
+        it; returns the motion and the pose."""
+        target = np.asarray(target_xy, dtype=np.float64).reshape(2)
+        here = self.base_pose()
+        bearing = math.atan2(here.y - target[1], here.x - target[0])
+        moved = MotionResult(False, "no look pose tried")
+        first: SE2Pose | None = None
+        for scale in (1.0, 1.25):
+            for offset in offsets_rad:
+                away = target + np.array([math.cos(bearing + offset), math.sin(bearing + offset)])
+                pose = facing_pose(target, away, distance_m * scale)
+                first = first or pose
+                moved = self.go_to(pose)
+                if moved.success or moved.duration_s > 0.0:
+                    return moved, pose
+        assert first is not None
+        return moved, first
+
+    def walk_round(self, goal: SE2Pose, center_xy: ArrayLike, radius_m: float) -> MotionResult:
+        """Walk to `goal` near the target at `center_xy`: the navigator plans round the
+        target (a node of the graph) and whatever else it knows; the detour that keeps
+        `radius_m` from `center_xy` (`route_around`) is the fallback. The detour alone
+        failed in the loop: its waypoints face along the circle, and between boxes 0.3 m
+        apart the body cannot turn to them ("no path for the footprint")."""
+        moved = self.go_to(goal)
+        if moved.success:
+            return moved
+        here = self.base_pose()
+        route = route_around((here.x, here.y), goal, center_xy, radius_m)
+        if len(route) < 2:
+            return moved  # the detour is the straight walk the navigator refused
+        log.info("%s %r: round the target instead (%s)", self.skill, self.node_id, moved.message)
+        return self.walk(route)
 
     def drive(self, goal: SE2Pose, timeout_s: float | None = None) -> MotionResult:
         """Drive the base straight to a world-frame pose (short moves next to the target,
