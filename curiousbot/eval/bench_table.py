@@ -54,6 +54,12 @@ CSV_COLUMNS = (
     "report",
 )
 METRICS = (("Success ↑", "success"), ("OR ↑", "object_recovery"), ("GED ↓", "ged"))
+AVERAGE = "<average>"  # not a task name: the group keys of the two average blocks
+ALL_SCENES = "<all scenes>"
+GROUP_TITLES = {
+    AVERAGE: "Average",
+    ALL_SCENES: "Average, all scenes",
+}
 
 
 @dataclass(frozen=True)
@@ -115,8 +121,16 @@ def _shown(metric: str, value: float | None) -> str:
     return _number(value)
 
 
-def _paper(metric: str, value: PaperCell | None) -> str:
-    return "–" if value is None else _shown(metric, getattr(value, metric))
+def _paper(metric: str, value: PaperCell | None, ged_digits: int | None = None) -> str:
+    """A figure of the paper as the paper prints it: percentages and Table I's GED with
+    the digits it gives (`80%`, `14.4%`, `2.3`, `2`), Table II's GED with `ged_digits`
+    (`1.00`)."""
+    if value is None:
+        return "–"
+    number = float(getattr(value, metric))
+    if metric != "ged":
+        return f"{round(100.0 * number, 6):g}%"
+    return f"{number:.{ged_digits}f}" if ged_digits is not None else f"{round(number, 6):g}"
 
 
 def planner_labels(rows: Sequence[dict[str, Any]]) -> list[str]:
@@ -136,11 +150,18 @@ def table_i(rows: Sequence[dict[str, Any]]) -> Table:
     header = ("Task", "Metric", *labels, *(f"paper: {m}" for m in PAPER_METHODS))
     body: list[tuple[str, ...]] = []
     groups = [(t, [r for r in rows if r["task"] == t]) for t in tasks_of(rows)]
-    groups.append(("average", list(rows)))
+    # The paper's Average is over its five tasks: ours beside it over the paper's tasks
+    # only (other scenes get their own block and an average of all scenes of their own).
+    papers = [r for r in rows if r["task"] in TASK_TITLES]
+    others = len(papers) < len(rows)
+    if papers:
+        groups.append((AVERAGE, papers))
+    if others:
+        groups.append((ALL_SCENES, list(rows)))
     for task, group in groups:
         ours = {label: cell([r for r in group if r["planner_label"] == label]) for label in labels}
-        paper = TABLE_I_AVERAGE if task == "average" else TABLE_I.get(task, {})
-        title = "Average" if task == "average" else TASK_TITLES.get(task, task)
+        paper = TABLE_I_AVERAGE if task == AVERAGE else TABLE_I.get(task, {})
+        title = GROUP_TITLES.get(task) or TASK_TITLES.get(task, task)
         for index, (name, metric) in enumerate(METRICS):
             body.append(
                 (
@@ -161,8 +182,9 @@ def table_i(rows: Sequence[dict[str, Any]]) -> Table:
     note = (
         f"Ours: this benchmark, in simulation (trials per planner: {counts}). "
         "Columns headed *paper:* are the figures published in the paper's Table I "
-        "(a real Spot, ten trials per task), printed for reference only; its Average is over "
-        f"its five tasks. Closest counterparts: {beside}."
+        "(a real Spot, ten trials per task) as it prints them, for reference only; its Average "
+        "is over its five tasks, and so is ours beside it (other scenes: their own block and "
+        f"'Average, all scenes'). Closest counterparts: {beside}."
     )
     return Table("Table I: success, Object Recovery, GED", header, tuple(body), note)
 
@@ -183,7 +205,7 @@ def table_ii(rows: Sequence[dict[str, Any]]) -> Table | None:
         (
             name,
             *(_shown(metric, getattr(cells[k], metric)) for k in counts),
-            *(_paper(metric, TABLE_II[k]) for k in sorted(TABLE_II, reverse=True)),
+            *(_paper(metric, TABLE_II[k], ged_digits=2) for k in sorted(TABLE_II, reverse=True)),
         )
         for name, metric in METRICS
     )

@@ -208,13 +208,67 @@ def test_table_i_has_our_figures_and_the_papers_beside_them() -> None:
     assert drawers[1][2:4] == ("75.0%", "50.0%")  # OR over the trials that scored a graph
     assert drawers[2][2:4] == ("1.50", "2.00")
     ours = table.header.index("paper: Ours")
-    assert drawers[0][ours] == "80%" and drawers[1][ours] == "88.0%" and drawers[2][ours] == "2.40"
+    assert drawers[0][ours] == "80%" and drawers[1][ours] == "88%" and drawers[2][ours] == "2.4"
     household = rows[3:6]
     assert household[0][0] == "household" and household[0][ours] == "–"  # not in the paper
-    average = rows[6:9]
-    assert average[0][:4] == ("Average", "Success ↑", "67%", "0%")
-    assert average[0][ours] == "82%" and average[2][ours] == "1.28"
+    average = rows[6:9]  # beside the paper's Average: over the paper's tasks only
+    assert average[0][:4] == ("Average", "Success ↑", "50%", "0%")
+    assert average[0][ours] == "82%" and average[1][ours] == "81.6%"
+    assert average[2][ours] == "1.28"
+    every = rows[9:12]
+    assert every[0][:4] == ("Average, all scenes", "Success ↑", "67%", "0%")
+    assert every[0][ours] == "–"
+    assert len(rows) == 12
     assert "paper" in table.note and "reference" in table.note
+
+
+# The paper's Table I (reference/000_d2267dfd3a40e398.txt), row by row as it prints them:
+# LLaVa, Gemini, GPT-4o, Heuristics, Ours.
+PAPER_TABLE_I = {
+    "Flipping Boxes": (
+        ("0%", "0%", "0%", "0%", "80%"),
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("2.3", "2.3", "2.1", "2", "1"),
+    ),
+    "Opening Drawers": (
+        ("40%", "80%", "60%", "60%", "80%"),
+        ("60%", "90%", "80%", "72%", "88%"),
+        ("7.5", "5.9", "6.1", "3", "2.4"),
+    ),
+    "Checking Underneath": (
+        ("60%", "40%", "0%", "0%", "90%"),
+        ("60%", "40%", "0%", "0%", "90%"),
+        ("2.2", "2.7", "3.2", "3.1", "1.5"),
+    ),
+    "Pushing Boxes": (
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("4.1", "4.3", "4", "4", "1.2"),
+    ),
+    "Lifting Cloth": (
+        ("10%", "40%", "100%", "0%", "90%"),
+        ("10%", "40%", "100%", "0%", "90%"),
+        ("2", "1.9", "1.2", "2.2", "0.3"),
+    ),
+    "Average": (
+        ("22%", "32%", "32%", "12%", "82%"),
+        ("26%", "34%", "36%", "14.4%", "81.6%"),
+        ("3.62", "3.42", "3.32", "2.86", "1.28"),
+    ),
+}
+
+
+def test_the_paper_columns_are_the_papers_table_i_as_printed() -> None:
+    rows = [row(task, "rule", 0, True, 1.0, 0.0) for task in TASK_FAMILIES]
+    table = table_i(rows)
+    assert table.header[-5:] == tuple(
+        f"paper: {m}" for m in ("LLaVa", "Gemini", "GPT-4o", "Heuristics", "Ours")
+    )
+    blocks = {
+        table.rows[i][0]: tuple(r[-5:] for r in table.rows[i : i + 3])
+        for i in range(0, len(table.rows), 3)
+    }
+    assert blocks == PAPER_TABLE_I
 
 
 def test_table_ii_only_with_the_ablation_and_labelled() -> None:
@@ -235,7 +289,9 @@ def test_table_ii_only_with_the_ablation_and_labelled() -> None:
         "paper: 1 examples",
     )
     assert table.rows[0] == ("Success ↑", "100%", "0%", "89%", "67%", "56%", "11%")
+    assert table.rows[1][3:] == ("89%", "67%", "56%", "11%")  # the paper's Table II
     assert table.rows[2][1:3] == ("0.00", "3.00")
+    assert table.rows[2][3:] == ("0.33", "0.89", "1.00", "2.67")
 
 
 def test_failures_are_counted_per_planner_and_cause() -> None:
