@@ -33,7 +33,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from curiousbot.config import ExplorerConfig, config_fingerprint
-from curiousbot.errors import CuriousbotError, OutputError
+from curiousbot.errors import CuriousbotError, MissingDependencyError, OutputError
 from curiousbot.eval.bench_runner import BenchError, InlineRunner, LocalRunner, TrialRunner
 from curiousbot.eval.bench_trial import TrialSettings, TrialSpec
 from curiousbot.outputs import check_output_dir, write_text
@@ -260,13 +260,17 @@ def _endpoint_identity(config: ExplorerConfig, planners: Sequence[str]) -> dict[
         settings = getattr(config.planning, name).endpoint
         try:
             endpoint = ChatEndpoint(settings)
-        except CuriousbotError as exc:
+        except MissingDependencyError as exc:
+            # No endpoint at all: name the settings once (the client's own hint names the
+            # explore command's options, not the benchmark's).
+            why = "no LLM endpoint configured" if exc.what == "an LLM endpoint" else str(exc)
             raise BenchError(
-                f"--planners {name}: no LLM endpoint configured ({exc}); set "
-                f"planning.{name}.endpoint.base_url in --config, or CURIOUSBOT_LLM_BASE_URL "
-                "(a local OpenAI-compatible server) or CURIOUSBOT_LLM_API_KEY / "
-                "OPENAI_API_KEY (OpenAI) in the environment"
+                f"--planners {name}: {why}; set planning.{name}.endpoint.base_url in "
+                "--config, or CURIOUSBOT_LLM_BASE_URL (a local OpenAI-compatible server) or "
+                "CURIOUSBOT_LLM_API_KEY / OPENAI_API_KEY (OpenAI) in the environment"
             ) from None
+        except CuriousbotError as exc:
+            raise BenchError(f"--planners {name}: the LLM endpoint: {exc}") from None
         identity[name] = {"base_url": safe_url(endpoint.base_url), "model": endpoint.model}
     return identity
 

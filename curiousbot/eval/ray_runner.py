@@ -13,11 +13,13 @@ from __future__ import annotations
 import io
 import logging
 import shutil
+import socket
 import tarfile
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlsplit
 
 from curiousbot.errors import MissingDependencyError
 from curiousbot.eval.bench_runner import BenchError, OnDone, quiet_worker
@@ -34,6 +36,32 @@ def _ray() -> Any:
             "Ray (for --ray)", "install it with pip install 'curiousbot[ray]'"
         ) from None
     return ray
+
+
+def check_address(address: str, timeout_s: float = 5.0) -> None:
+    """Fail at once, with one line, when a cluster address (`host:port`, `ray://host:port`)
+    does not answer: `ray.init` would retry it for a minute or more before giving up.
+    `auto` and `local` are left to `ray.init`."""
+    if address in ("auto", "local"):
+        return
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host, port = None, None
+    if not host or port is None:
+        raise BenchError(
+            f"--ray {address!r}: give auto (a running cluster), local (start one here), "
+            "or a cluster address HOST:PORT (or ray://HOST:PORT)"
+        )
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise BenchError(
+            f"--ray {address}: nothing answers at {host}:{port} ({exc.strerror or exc}); "
+            "give 'local' to start Ray on this machine, 'auto' for a running cluster, or "
+            "its address"
+        ) from None
 
 
 def pack(folder: Path) -> bytes:
@@ -76,6 +104,8 @@ class RayRunner:
     name = "ray"
 
     def __init__(self, address: str = "auto", num_cpus: int | None = None) -> None:
+        _ray()  # a missing extra fails here, before the benchmark touches its folder
+        check_address(address)
         self.address = address
         self.num_cpus = num_cpus
 

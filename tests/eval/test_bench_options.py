@@ -158,7 +158,8 @@ def test_the_llm_bench_without_an_endpoint_stops_at_once(
     assert result.exit_code == 2
     message = " ".join(result.output.split())
     for setting in ("planning.llm.endpoint.base_url", "CURIOUSBOT_LLM_BASE_URL", "OPENAI_API_KEY"):
-        assert setting in message, message
+        assert message.count(setting) == 1, message  # named once, in one line
+    assert len(result.output.strip().splitlines()) == 1
     assert not (out / "trials").exists()
 
 
@@ -310,3 +311,33 @@ def test_results_csv_has_one_row_per_trial() -> None:
 def test_the_speed_line_is_the_issues() -> None:
     summary = BenchSummary([], ran=30, skipped=0, minutes=12.5, out_dir=Path("."))
     assert summary.speed_line() == "trials=30 minutes=12.50 trials_per_minute=2.40"
+
+
+def _closed_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@pytest.mark.parametrize(
+    ("address", "message"),
+    [
+        ("127.0.0.1:{port}", "nothing answers at 127.0.0.1:{port}"),
+        ("ray://127.0.0.1:{port}", "nothing answers at 127.0.0.1:{port}"),
+        ("somewhere", "give auto (a running cluster)"),
+    ],
+)
+def test_a_ray_address_that_does_not_answer_stops_at_once(
+    tmp_path: Path, address: str, message: str
+) -> None:
+    pytest.importorskip("ray")
+    port = _closed_port()
+    out = tmp_path / "bench"
+    args = ["bench", "--scenes", "flip_boxes", "--ray", address.format(port=port)]
+    result = CliRunner().invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 2
+    assert message.format(port=port) in " ".join(result.output.split())
+    assert len(result.output.strip().splitlines()) == 1
+    assert not out.exists()  # refused before the benchmark touched its folder
