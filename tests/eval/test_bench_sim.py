@@ -39,6 +39,7 @@ loop: {max_viewpoints: 1, viewpoints_per_round: 1, viewpoint_headings: 1, look_h
 survey: {headings: 2}
 """
 TINY = ["--scenes", SCENE, "--max-steps", "1", "--camera", "320x240"]
+HALF_WRITTEN = "half_written.txt"
 DETERMINISTIC = ("success", "steps", "skills_text", "object_recovery", "ged", "failure_category")
 
 
@@ -71,6 +72,7 @@ class KilledBench:
     metrics_mtime_ns: dict[str, int]  # trial folder -> its metrics.json mtime then
     survivors: list[int]
     rerun: subprocess.CompletedProcess[str]
+    cut_off: list[str]  # the folders of the trials the kill cut off, relative to `out`
 
 
 @pytest.fixture(scope="module")
@@ -117,8 +119,18 @@ def killed(tmp_path_factory: pytest.TempPathFactory, tiny_config: Path) -> Kille
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(process.pid, signal.SIGKILL)
+    # What a trial cut off half way leaves (the kill may come before its worker made its
+    # folder): a file the run again must not keep.
+    done = {json.loads(c)["report"].rsplit("/", 1)[0] for c in finished.values()}
+    planner_dirs = list((out / "trials").glob("*/rule"))
+    assert len(planner_dirs) == 1, planner_dirs
+    relative = planner_dirs[0].relative_to(out).as_posix()
+    cut = [f"{relative}/seed_{k}" for k in (0, 1) if f"{relative}/seed_{k}" not in done]
+    for folder in cut:
+        (out / folder).mkdir(parents=True, exist_ok=True)
+        (out / folder / HALF_WRITTEN).write_text("left by the killed run\n")
     rerun = subprocess.run(command(args), env=env, capture_output=True, text=True, timeout=600)
-    return KilledBench(out, config, finished, mtimes, survivors, rerun)
+    return KilledBench(out, config, finished, mtimes, survivors, rerun, cut)
 
 
 def test_the_killed_bench_left_no_worker_running(killed: KilledBench) -> None:
@@ -140,6 +152,12 @@ def test_running_again_finishes_without_rerunning_a_finished_trial(killed: Kille
             assert (Path(folder) / "metrics.json").stat().st_mtime_ns == mtime
     rows = json.loads((killed.out / "results.json").read_text())
     assert sorted(r["seed"] for r in rows) == [0, 1]
+    assert len(killed.cut_off) == 1
+    for folder in killed.cut_off:  # the cut-off trial ran again in a clean folder
+        assert not (killed.out / folder / HALF_WRITTEN).exists()
+        assert (killed.out / folder / "metrics.json").is_file()
+    leftovers = [p for p in killed.out.rglob("*.tmp") if p.is_file()]
+    assert leftovers == []  # no half-written file of either run remains
     assert all(r["failure_category"] in (None, "perception", "decision", "action") for r in rows)
     for name in ("results.csv", "table.md", "failures.png", "report.html", "bench.json"):
         assert (killed.out / name).is_file(), name

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from collections import Counter
 from pathlib import Path
 
 from curiousbot.viz.graph_tree import graph_svg
@@ -57,3 +58,37 @@ def test_the_run_report_holds_every_part(tmp_path: Path) -> None:
         assert part in page, part
     assert page.count("data:image/png;base64,") == 1 + 4  # the map and two image pairs
     assert "<script" not in page
+
+
+def external_references(page: str) -> list[str]:
+    """Every reference of a page that leaves it: a URL with a scheme other than `data:`,
+    a protocol-relative or absolute path (`src`, `href`, CSS `url(...)`, `@import`)."""
+    refs = re.findall(r"""(?:src|href)\s*=\s*['"]([^'"]*)['"]""", page)
+    refs += re.findall(r"""url\(\s*['"]?([^'")]*)""", page)
+    refs += re.findall(r"""@import\s+['"]([^'"]*)""", page)
+    leaving = re.compile(r"^(?!data:)[a-zA-Z][a-zA-Z0-9+.-]*:|^//|^/")
+    return [ref for ref in refs if leaving.match(ref.strip())]
+
+
+def test_the_reports_are_self_contained(tmp_path: Path) -> None:
+    from curiousbot.eval.bench import BenchSummary
+    from curiousbot.eval.bench_table import failure_table, table_i
+    from curiousbot.viz.bench_report import render_bench_report
+    from curiousbot.viz.failure_chart import failure_chart_png
+
+    from .test_reports_browser import bench_rows
+
+    assert external_references("<img src='https://x/a.png'><a href='//cdn/x'>") == [
+        "https://x/a.png",
+        "//cdn/x",
+    ]
+    run_page = render_run_report(make_run_folder(tmp_path / "run"))
+    rows = bench_rows()
+    summary = BenchSummary(rows, ran=4, skipped=0, minutes=2.0, out_dir=tmp_path)
+    chart = failure_chart_png({"rule": Counter(success=1, action=1)})
+    bench_page = render_bench_report(rows, [table_i(rows)], failure_table(rows), chart, summary)
+    for page in (run_page, bench_page):
+        assert external_references(page) == []
+        assert "<script" not in page and "<link" not in page
+    links = re.findall(r"href='([^']*)'", bench_page)
+    assert links == [row["report"] for row in rows]  # relative: the folder can move
