@@ -2,7 +2,7 @@
 
 The layout is the depth-first tree of `ObjectGraph.dfs` read left to right: the root on
 the left, each level one column further right, leaves one row each in DFS order and every
-parent centerd beside its children. Edges carry their relation (`on`, `of`, `inside`,
+parent centered beside its children. Edges carry their relation (`on`, `of`, `inside`,
 ...); an edge to a node already placed under another parent is drawn dashed. A node that
 is an obstruction has a thick red border and a red `obstruction` tag, an explored node a
 green fill. The SVG is plain text for a self-contained HTML page (no script).

@@ -118,8 +118,8 @@ def test_no_folder_means_no_recording(tmp_path: Path) -> None:
         assert recorder is None
 
 
-def test_node_colours_are_stable_and_distinct() -> None:
+def test_node_colors_are_stable_and_distinct() -> None:
     assert node_color(3) == node_color(3)
-    colours = {node_color(i) for i in range(12)}
-    assert len(colours) >= 10
-    assert all(max(c) >= 200 for c in colours)  # saturated enough to see on a dark view
+    colors = {node_color(i) for i in range(12)}
+    assert len(colors) >= 10
+    assert all(max(c) >= 200 for c in colors)  # saturated enough to see on a dark view

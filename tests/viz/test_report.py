@@ -36,7 +36,7 @@ def test_children_sit_right_of_their_parent_and_between_each_other() -> None:
     assert chair[1] == toy[1]  # a single child beside its parent
     rows = sorted({y for _, y in boxes.values()})
     assert len(rows) == 3  # one row per leaf: handle, toy, cup
-    assert boxes["room (root)"][1] == rows[1]  # the root centerd beside its children
+    assert boxes["room (root)"][1] == rows[1]  # the root centered beside its children
 
 
 def test_the_run_report_holds_every_part(tmp_path: Path) -> None:
