@@ -295,6 +295,16 @@ def check_manifest(out_dir: Path, identity: dict[str, Any]) -> None:
     """Write `bench.json`, or check that the one there holds the same options."""
     path = out_dir / MANIFEST
     if not path.exists():
+        # A benchmark writes its manifest before anything else: a folder holding files
+        # but none is something else (an explore run, a project), whose report.html and
+        # tables the benchmark would overwrite.
+        present = sorted(p.name for p in out_dir.iterdir() if not p.name.startswith("."))
+        if present:
+            shown = ", ".join(present[:5]) + (", ..." if len(present) > 5 else "")
+            raise OutputError(
+                f"--out {out_dir}: holds {shown} but no {MANIFEST}, so it is not a "
+                "benchmark's folder; give a new or empty folder"
+            )
         manifest = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "options": identity}
         write_text(path, json.dumps(manifest, indent=2) + "\n")
         return

@@ -120,6 +120,20 @@ def test_a_folder_with_other_options_is_refused(tmp_path: Path) -> None:
     assert "give another --out" in message
 
 
+def test_a_folder_that_is_not_a_benchmarks_is_refused(tmp_path: Path) -> None:
+    run = tmp_path / "explore_run"
+    run.mkdir()
+    (run / "report.html").write_text("an explore run's report")
+    result = CliRunner().invoke(
+        app, ["bench", "--scenes", "flip_boxes", "--planners", "rule", "--out", str(run)]
+    )
+    assert result.exit_code == 2
+    message = " ".join(result.output.split())
+    assert "holds report.html but no bench.json" in message and "new or empty folder" in message
+    assert sorted(p.name for p in run.iterdir()) == ["report.html"]  # nothing written
+    assert (run / "report.html").read_text() == "an explore run's report"
+
+
 def test_a_broken_or_foreign_result_file_means_the_trial_runs_again(tmp_path: Path) -> None:
     spec = trial_specs(
         BenchOptions(scenes=["flip_boxes"], trials=1), resolve_scenes(["flip_boxes"])
