@@ -355,3 +355,26 @@ def test_a_ray_address_that_does_not_answer_stops_at_once(
     assert message.format(port=port) in " ".join(result.output.split())
     assert len(result.output.strip().splitlines()) == 1
     assert not out.exists()  # refused before the benchmark touched its folder
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--scenes", "no_such_scene"], "unknown scene 'no_such_scene'; built-in scenes:"),
+        (["--scenes", "{tmp}/missing.yaml"], "missing.yaml: file not found"),
+        (["--scenes", "flip_boxes", "--planners", "rule,dreamer"], "unknown planner 'dreamer'"),
+        (["--scenes", "flip_boxes", "--examples", "7,5"], "add llm to --planners"),
+        (["--scenes", "flip_boxes", "--camera", "wide"], "--camera 'wide': give WIDTHxHEIGHT"),
+        (["--scenes", "flip_boxes", "--out", "{tmp}/a_file/out"], "part of the path is a file"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    (tmp_path / "a_file").write_text("not a folder")
+    out = ["--out", str(tmp_path / "out")] if "--out" not in args else []
+    given = [a.format(tmp=tmp_path) for a in args]
+    result = CliRunner().invoke(app, ["bench", "--workers", "0", *given, *out])
+    assert result.exit_code == 2, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
+    assert message in lines[0]
+    assert not (tmp_path / "out").exists()
