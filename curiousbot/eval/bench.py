@@ -320,14 +320,33 @@ def check_manifest(out_dir: Path, identity: dict[str, Any]) -> None:
         key for key in sorted(set(before) | set(identity)) if before.get(key) != identity.get(key)
     ]
     if changed:
-        what = "; ".join(
-            f"{key}: {_shown(before.get(key))} there, {_shown(identity.get(key))} now"
-            for key in changed
-        )
+        what = "; ".join(_difference(key, before.get(key), identity.get(key)) for key in changed)
         raise BenchError(
             f"--out {out_dir} holds a benchmark run with other options ({what}); run it "
             "again with the same options to finish it, or give another --out"
         )
+
+
+def _difference(key: str, before: Any, now: Any) -> str:
+    """One option's difference, readable: scenes by name (and which scene file changed),
+    the rest as their values."""
+    if key == "scenes" and isinstance(before, list) and isinstance(now, list):
+        try:
+            names_before = [str(s["name"]) for s in before]
+            names_now = [str(s["name"]) for s in now]
+            if names_before == names_now:
+                edited = [
+                    f"{n['name']} ({n['scene']})"
+                    for b, n in zip(before, now, strict=True)
+                    if b != n
+                ]
+                return f"scenes: the scene file of {', '.join(edited)} changed since"
+            return (
+                f"scenes: {_shown(','.join(names_before))} there, {_shown(','.join(names_now))} now"
+            )
+        except (KeyError, TypeError):
+            pass
+    return f"{key}: {_shown(before)} there, {_shown(now)} now"
 
 
 def _shown(value: Any) -> str:

@@ -14,10 +14,12 @@ import pytest
 from typer.testing import CliRunner
 
 from curiousbot.cli import app
+from curiousbot.config import ExplorerConfig
 from curiousbot.eval.bench import (
     TASK_FAMILIES,
     BenchOptions,
     BenchSummary,
+    bench_identity,
     bench_options,
     check_manifest,
     read_result,
@@ -35,6 +37,7 @@ from curiousbot.eval.bench_table import (
 )
 
 SCENE_FILE = Path(__file__).resolve().parents[1] / "robots" / "scenes" / "box.yaml"
+CONFIG = ExplorerConfig()
 LLM_ENV = ("CURIOUSBOT_LLM_BASE_URL", "OPENAI_BASE_URL", "CURIOUSBOT_LLM_API_KEY", "OPENAI_API_KEY")
 
 
@@ -118,6 +121,26 @@ def test_a_folder_with_other_options_is_refused(tmp_path: Path) -> None:
     assert "trials: 2 there, 3 now" in message
     assert 'planners: ["rule"] there, ["rule", "llm"] now' in message
     assert "give another --out" in message
+
+
+def test_an_edited_scene_file_is_named_when_refused(tmp_path: Path) -> None:
+    scene = tmp_path / "mine.yaml"
+    scene.write_text(SCENE_FILE.read_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    options = BenchOptions(scenes=[str(scene)], trials=1)
+
+    def check(options: BenchOptions) -> None:
+        check_manifest(out, bench_identity(options, resolve_scenes(options.scenes), CONFIG))
+
+    check(options)  # writes bench.json
+    scene.write_text(SCENE_FILE.read_text() + "\n# edited\n")
+    with pytest.raises(BenchError) as refused:
+        check(options)
+    message = str(refused.value)
+    assert f"scenes: the scene file of robot_test_box ({scene}) changed since" in message
+    with pytest.raises(BenchError, match=r'scenes: "robot_test_box" there, "flip_boxes" now'):
+        check(BenchOptions(scenes=["flip_boxes"], trials=1))
 
 
 def test_a_folder_that_is_not_a_benchmarks_is_refused(tmp_path: Path) -> None:
