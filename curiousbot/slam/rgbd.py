@@ -119,6 +119,14 @@ class RgbdSlam:
         self._points: dict[int, NDArray[np.float64]] = {}  # keyframe node -> camera points
         self._map: tuple[tuple[int, int], PointMap | None] | None = None  # cache key, map
 
+    def __getstate__(self) -> dict[str, object]:
+        """The state for a checkpoint, without the fused-map cache: its Open3D point cloud
+        does not pickle (a run that had tried a relocalization crashed on its next
+        checkpoint), and it is rebuilt from the keyframes when next needed."""
+        state = self.__dict__.copy()
+        state["_map"] = None
+        return state
+
     # ------------------------------------------------------------------ public
     def estimate(self, frame: Frame) -> NDArray[np.float64]:
         with open3d_threads(self.config.threads):

@@ -259,3 +259,22 @@ def test_keyframes_made_early_in_a_stretch_join_its_epoch() -> None:
     slam._log_fallback(1.4, "test")  # reanchor_after_fallbacks = 3: a new epoch
     assert [k.epoch for k in slam._keyframes] == [0, 0, 1]
     assert not slam._tied
+
+
+def test_a_slam_with_its_fused_map_cached_pickles_for_a_checkpoint() -> None:
+    import pickle
+
+    from curiousbot.slam.config import SlamConfig
+    from curiousbot.slam.relocalization import build_map
+    from curiousbot.slam.rgbd import RgbdSlam
+
+    slam = RgbdSlam()
+    config = SlamConfig().relocalization
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-1.0, 1.0, (5000, 3))
+    point_map = build_map([(0, np.eye(4), points)], config)
+    assert point_map is not None  # an Open3D point cloud inside
+    slam._map = ((0, 0), point_map)
+    restored = pickle.loads(pickle.dumps(slam))
+    assert restored._map is None  # a cache: rebuilt from the keyframes when needed
+    assert slam._map is not None  # the running estimator keeps its own
