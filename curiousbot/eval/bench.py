@@ -33,7 +33,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from curiousbot.config import ExplorerConfig, config_fingerprint
-from curiousbot.errors import CuriousbotError, OutputError
+from curiousbot.errors import CuriousbotError, MissingDependencyError, OutputError
 from curiousbot.eval.bench_runner import BenchError, InlineRunner, LocalRunner, TrialRunner
 from curiousbot.eval.bench_trial import TrialSettings, TrialSpec
 from curiousbot.outputs import check_output_dir, write_text
@@ -260,13 +260,17 @@ def _endpoint_identity(config: ExplorerConfig, planners: Sequence[str]) -> dict[
         settings = getattr(config.planning, name).endpoint
         try:
             endpoint = ChatEndpoint(settings)
-        except CuriousbotError as exc:
+        except MissingDependencyError as exc:
+            # No endpoint at all: name the settings once (the client's own hint names the
+            # explore command's options, not the benchmark's).
+            why = "no LLM endpoint configured" if exc.what == "an LLM endpoint" else str(exc)
             raise BenchError(
-                f"--planners {name}: no LLM endpoint configured ({exc}); set "
-                f"planning.{name}.endpoint.base_url in --config, or CURIOUSBOT_LLM_BASE_URL "
-                "(a local OpenAI-compatible server) or CURIOUSBOT_LLM_API_KEY / "
-                "OPENAI_API_KEY (OpenAI) in the environment"
+                f"--planners {name}: {why}; set planning.{name}.endpoint.base_url in "
+                "--config, or CURIOUSBOT_LLM_BASE_URL (a local OpenAI-compatible server) or "
+                "CURIOUSBOT_LLM_API_KEY / OPENAI_API_KEY (OpenAI) in the environment"
             ) from None
+        except CuriousbotError as exc:
+            raise BenchError(f"--planners {name}: the LLM endpoint: {exc}") from None
         identity[name] = {"base_url": safe_url(endpoint.base_url), "model": endpoint.model}
     return identity
 
@@ -291,6 +295,16 @@ def check_manifest(out_dir: Path, identity: dict[str, Any]) -> None:
     """Write `bench.json`, or check that the one there holds the same options."""
     path = out_dir / MANIFEST
     if not path.exists():
+        # A benchmark writes its manifest before anything else: a folder holding files
+        # but none is something else (an explore run, a project), whose report.html and
+        # tables the benchmark would overwrite.
+        present = sorted(p.name for p in out_dir.iterdir() if not p.name.startswith("."))
+        if present:
+            shown = ", ".join(present[:5]) + (", ..." if len(present) > 5 else "")
+            raise OutputError(
+                f"--out {out_dir}: holds {shown} but no {MANIFEST}, so it is not a "
+                "benchmark's folder; give a new or empty folder"
+            )
         manifest = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "options": identity}
         write_text(path, json.dumps(manifest, indent=2) + "\n")
         return
@@ -306,14 +320,33 @@ def check_manifest(out_dir: Path, identity: dict[str, Any]) -> None:
         key for key in sorted(set(before) | set(identity)) if before.get(key) != identity.get(key)
     ]
     if changed:
-        what = "; ".join(
-            f"{key}: {_shown(before.get(key))} there, {_shown(identity.get(key))} now"
-            for key in changed
-        )
+        what = "; ".join(_difference(key, before.get(key), identity.get(key)) for key in changed)
         raise BenchError(
             f"--out {out_dir} holds a benchmark run with other options ({what}); run it "
             "again with the same options to finish it, or give another --out"
         )
+
+
+def _difference(key: str, before: Any, now: Any) -> str:
+    """One option's difference, readable: scenes by name (and which scene file changed),
+    the rest as their values."""
+    if key == "scenes" and isinstance(before, list) and isinstance(now, list):
+        try:
+            names_before = [str(s["name"]) for s in before]
+            names_now = [str(s["name"]) for s in now]
+            if names_before == names_now:
+                edited = [
+                    f"{n['name']} ({n['scene']})"
+                    for b, n in zip(before, now, strict=True)
+                    if b != n
+                ]
+                return f"scenes: the scene file of {', '.join(edited)} changed since"
+            return (
+                f"scenes: {_shown(','.join(names_before))} there, {_shown(','.join(names_now))} now"
+            )
+        except (KeyError, TypeError):
+            pass
+    return f"{key}: {_shown(before)} there, {_shown(now)} now"
 
 
 def _shown(value: Any) -> str:

@@ -14,10 +14,12 @@ import pytest
 from typer.testing import CliRunner
 
 from curiousbot.cli import app
+from curiousbot.config import ExplorerConfig
 from curiousbot.eval.bench import (
     TASK_FAMILIES,
     BenchOptions,
     BenchSummary,
+    bench_identity,
     bench_options,
     check_manifest,
     read_result,
@@ -35,6 +37,7 @@ from curiousbot.eval.bench_table import (
 )
 
 SCENE_FILE = Path(__file__).resolve().parents[1] / "robots" / "scenes" / "box.yaml"
+CONFIG = ExplorerConfig()
 LLM_ENV = ("CURIOUSBOT_LLM_BASE_URL", "OPENAI_BASE_URL", "CURIOUSBOT_LLM_API_KEY", "OPENAI_API_KEY")
 
 
@@ -120,6 +123,40 @@ def test_a_folder_with_other_options_is_refused(tmp_path: Path) -> None:
     assert "give another --out" in message
 
 
+def test_an_edited_scene_file_is_named_when_refused(tmp_path: Path) -> None:
+    scene = tmp_path / "mine.yaml"
+    scene.write_text(SCENE_FILE.read_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    options = BenchOptions(scenes=[str(scene)], trials=1)
+
+    def check(options: BenchOptions) -> None:
+        check_manifest(out, bench_identity(options, resolve_scenes(options.scenes), CONFIG))
+
+    check(options)  # writes bench.json
+    scene.write_text(SCENE_FILE.read_text() + "\n# edited\n")
+    with pytest.raises(BenchError) as refused:
+        check(options)
+    message = str(refused.value)
+    assert f"scenes: the scene file of robot_test_box ({scene}) changed since" in message
+    with pytest.raises(BenchError, match=r'scenes: "robot_test_box" there, "flip_boxes" now'):
+        check(BenchOptions(scenes=["flip_boxes"], trials=1))
+
+
+def test_a_folder_that_is_not_a_benchmarks_is_refused(tmp_path: Path) -> None:
+    run = tmp_path / "explore_run"
+    run.mkdir()
+    (run / "report.html").write_text("an explore run's report")
+    result = CliRunner().invoke(
+        app, ["bench", "--scenes", "flip_boxes", "--planners", "rule", "--out", str(run)]
+    )
+    assert result.exit_code == 2
+    message = " ".join(result.output.split())
+    assert "holds report.html but no bench.json" in message and "new or empty folder" in message
+    assert sorted(p.name for p in run.iterdir()) == ["report.html"]  # nothing written
+    assert (run / "report.html").read_text() == "an explore run's report"
+
+
 def test_a_broken_or_foreign_result_file_means_the_trial_runs_again(tmp_path: Path) -> None:
     spec = trial_specs(
         BenchOptions(scenes=["flip_boxes"], trials=1), resolve_scenes(["flip_boxes"])
@@ -158,7 +195,8 @@ def test_the_llm_bench_without_an_endpoint_stops_at_once(
     assert result.exit_code == 2
     message = " ".join(result.output.split())
     for setting in ("planning.llm.endpoint.base_url", "CURIOUSBOT_LLM_BASE_URL", "OPENAI_API_KEY"):
-        assert setting in message, message
+        assert message.count(setting) == 1, message  # named once, in one line
+    assert len(result.output.strip().splitlines()) == 1
     assert not (out / "trials").exists()
 
 
@@ -208,13 +246,67 @@ def test_table_i_has_our_figures_and_the_papers_beside_them() -> None:
     assert drawers[1][2:4] == ("75.0%", "50.0%")  # OR over the trials that scored a graph
     assert drawers[2][2:4] == ("1.50", "2.00")
     ours = table.header.index("paper: Ours")
-    assert drawers[0][ours] == "80%" and drawers[1][ours] == "88.0%" and drawers[2][ours] == "2.40"
+    assert drawers[0][ours] == "80%" and drawers[1][ours] == "88%" and drawers[2][ours] == "2.4"
     household = rows[3:6]
     assert household[0][0] == "household" and household[0][ours] == "–"  # not in the paper
-    average = rows[6:9]
-    assert average[0][:4] == ("Average", "Success ↑", "67%", "0%")
-    assert average[0][ours] == "82%" and average[2][ours] == "1.28"
+    average = rows[6:9]  # beside the paper's Average: over the paper's tasks only
+    assert average[0][:4] == ("Average", "Success ↑", "50%", "0%")
+    assert average[0][ours] == "82%" and average[1][ours] == "81.6%"
+    assert average[2][ours] == "1.28"
+    every = rows[9:12]
+    assert every[0][:4] == ("Average, all scenes", "Success ↑", "67%", "0%")
+    assert every[0][ours] == "–"
+    assert len(rows) == 12
     assert "paper" in table.note and "reference" in table.note
+
+
+# The paper's Table I (reference/000_d2267dfd3a40e398.txt), row by row as it prints them:
+# LLaVa, Gemini, GPT-4o, Heuristics, Ours.
+PAPER_TABLE_I = {
+    "Flipping Boxes": (
+        ("0%", "0%", "0%", "0%", "80%"),
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("2.3", "2.3", "2.1", "2", "1"),
+    ),
+    "Opening Drawers": (
+        ("40%", "80%", "60%", "60%", "80%"),
+        ("60%", "90%", "80%", "72%", "88%"),
+        ("7.5", "5.9", "6.1", "3", "2.4"),
+    ),
+    "Checking Underneath": (
+        ("60%", "40%", "0%", "0%", "90%"),
+        ("60%", "40%", "0%", "0%", "90%"),
+        ("2.2", "2.7", "3.2", "3.1", "1.5"),
+    ),
+    "Pushing Boxes": (
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("0%", "0%", "0%", "0%", "70%"),
+        ("4.1", "4.3", "4", "4", "1.2"),
+    ),
+    "Lifting Cloth": (
+        ("10%", "40%", "100%", "0%", "90%"),
+        ("10%", "40%", "100%", "0%", "90%"),
+        ("2", "1.9", "1.2", "2.2", "0.3"),
+    ),
+    "Average": (
+        ("22%", "32%", "32%", "12%", "82%"),
+        ("26%", "34%", "36%", "14.4%", "81.6%"),
+        ("3.62", "3.42", "3.32", "2.86", "1.28"),
+    ),
+}
+
+
+def test_the_paper_columns_are_the_papers_table_i_as_printed() -> None:
+    rows = [row(task, "rule", 0, True, 1.0, 0.0) for task in TASK_FAMILIES]
+    table = table_i(rows)
+    assert table.header[-5:] == tuple(
+        f"paper: {m}" for m in ("LLaVa", "Gemini", "GPT-4o", "Heuristics", "Ours")
+    )
+    blocks = {
+        table.rows[i][0]: tuple(r[-5:] for r in table.rows[i : i + 3])
+        for i in range(0, len(table.rows), 3)
+    }
+    assert blocks == PAPER_TABLE_I
 
 
 def test_table_ii_only_with_the_ablation_and_labelled() -> None:
@@ -235,7 +327,9 @@ def test_table_ii_only_with_the_ablation_and_labelled() -> None:
         "paper: 1 examples",
     )
     assert table.rows[0] == ("Success ↑", "100%", "0%", "89%", "67%", "56%", "11%")
+    assert table.rows[1][3:] == ("89%", "67%", "56%", "11%")  # the paper's Table II
     assert table.rows[2][1:3] == ("0.00", "3.00")
+    assert table.rows[2][3:] == ("0.33", "0.89", "1.00", "2.67")
 
 
 def test_failures_are_counted_per_planner_and_cause() -> None:
@@ -254,3 +348,56 @@ def test_results_csv_has_one_row_per_trial() -> None:
 def test_the_speed_line_is_the_issues() -> None:
     summary = BenchSummary([], ran=30, skipped=0, minutes=12.5, out_dir=Path("."))
     assert summary.speed_line() == "trials=30 minutes=12.50 trials_per_minute=2.40"
+
+
+def _closed_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@pytest.mark.parametrize(
+    ("address", "message"),
+    [
+        ("127.0.0.1:{port}", "nothing answers at 127.0.0.1:{port}"),
+        ("ray://127.0.0.1:{port}", "nothing answers at 127.0.0.1:{port}"),
+        ("somewhere", "give auto (a running cluster)"),
+    ],
+)
+def test_a_ray_address_that_does_not_answer_stops_at_once(
+    tmp_path: Path, address: str, message: str
+) -> None:
+    pytest.importorskip("ray")
+    port = _closed_port()
+    out = tmp_path / "bench"
+    args = ["bench", "--scenes", "flip_boxes", "--ray", address.format(port=port)]
+    result = CliRunner().invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 2
+    assert message.format(port=port) in " ".join(result.output.split())
+    assert len(result.output.strip().splitlines()) == 1
+    assert not out.exists()  # refused before the benchmark touched its folder
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--scenes", "no_such_scene"], "unknown scene 'no_such_scene'; built-in scenes:"),
+        (["--scenes", "{tmp}/missing.yaml"], "missing.yaml: file not found"),
+        (["--scenes", "flip_boxes", "--planners", "rule,dreamer"], "unknown planner 'dreamer'"),
+        (["--scenes", "flip_boxes", "--examples", "7,5"], "add llm to --planners"),
+        (["--scenes", "flip_boxes", "--camera", "wide"], "--camera 'wide': give WIDTHxHEIGHT"),
+        (["--scenes", "flip_boxes", "--out", "{tmp}/a_file/out"], "part of the path is a file"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    (tmp_path / "a_file").write_text("not a folder")
+    out = ["--out", str(tmp_path / "out")] if "--out" not in args else []
+    given = [a.format(tmp=tmp_path) for a in args]
+    result = CliRunner().invoke(app, ["bench", "--workers", "0", *given, *out])
+    assert result.exit_code == 2, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
+    assert message in lines[0]
+    assert not (tmp_path / "out").exists()
