@@ -187,7 +187,7 @@ class Associator:
                 if distance > self.config.moved_search_radius_m:
                     continue
                 if _nearer_other(pending, observation.label, center, distance):
-                    continue  # a view of that one (a neighbouring box), not of this
+                    continue  # a view of that one (a neighboring box), not of this
                 candidate = (distance, node_id, True)
             if best is None or candidate[0] < best[0]:
                 best = candidate

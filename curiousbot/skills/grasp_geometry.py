@@ -157,22 +157,22 @@ class Footprint:
         return self.rect.edges()
 
 
-def isolated(xy: NDArray[np.float64], radius_m: float, neighbours: int) -> NDArray[np.bool_]:
-    """Points with fewer than `neighbours` others within `radius_m` (stray points)."""
-    if len(xy) <= neighbours:
+def isolated(xy: NDArray[np.float64], radius_m: float, neighbors: int) -> NDArray[np.bool_]:
+    """Points with fewer than `neighbors` others within `radius_m` (stray points)."""
+    if len(xy) <= neighbors:
         return np.ones(len(xy), dtype=bool)
-    distances, _ = cKDTree(xy).query(xy, k=neighbours + 1, distance_upper_bound=radius_m)
+    distances, _ = cKDTree(xy).query(xy, k=neighbors + 1, distance_upper_bound=radius_m)
     return np.asarray(~np.isfinite(distances[:, -1]))  # the k-th other is out of reach
 
 
 def min_area_rectangle(
-    xy: ArrayLike, quantile: float = 0.0, stray_radius_m: float = 0.05, stray_neighbours: int = 3
+    xy: ArrayLike, quantile: float = 0.0, stray_radius_m: float = 0.05, stray_neighbors: int = 3
 ) -> tuple[Vector2, float, Vector2] | None:
     """The smallest-area rectangle around floor points: (center, yaw, half extents).
 
     Rotating calipers: the best rectangle has a side along an edge of the convex hull, so
     every hull edge direction is tried, each with the points' full extent. Isolated
-    points (fewer than `stray_neighbours` others within `stray_radius_m`) are left out
+    points (fewer than `stray_neighbors` others within `stray_radius_m`) are left out
     first. With `quantile` > 0 the extents along the chosen direction are then taken
     between the `quantile` and `1 - quantile` quantiles, which trims what is left of stray
     points (trimmed extents do not choose the direction: they favour a diagonal of an
@@ -181,7 +181,7 @@ def min_area_rectangle(
     """
     points = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     if len(points) > 20:
-        kept = points[~isolated(points, stray_radius_m, stray_neighbours)]
+        kept = points[~isolated(points, stray_radius_m, stray_neighbors)]
         points = kept if len(kept) >= 3 else points
     if len(points) < 3:
         return None

@@ -414,7 +414,7 @@ def test_objects_revealed_by_flip_and_lift_get_their_interaction_edges(
 
 
 def test_a_flipped_box_does_not_take_the_next_box_seen_off_its_node():
-    """After a flip, a view of the neighbouring box that overlaps its node too little for
+    """After a flip, a view of the neighboring box that overlaps its node too little for
     the IoU rule (a drifted or partial view) is that box, not the flipped one (which
     landed out of this view): the flipped box keeps its node, the neighbour stays."""
 
