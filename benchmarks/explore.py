@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
 import time
 import traceback
@@ -64,6 +65,9 @@ def trial(scene: str, seed: int, out: str, planner: str, goal: str | None) -> di
             "trial_s": time.perf_counter() - started,
         }
     metrics["trial_s"] = time.perf_counter() - started
+    # A finished trial's checkpoint (tens of MB of keyframes) is only for resuming it: a
+    # 70-trial sweep would keep gigabytes. The run's other files stay.
+    shutil.rmtree(Path(out) / "checkpoint", ignore_errors=True)
     return metrics
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from curiousbot.errors import CuriousbotError
-from curiousbot.outputs import write_bytes
+from curiousbot.outputs import make_dir, write_bytes
 from curiousbot.robots.base import SupportsCheckpoint
 from curiousbot.slam.registration import PreparedFrame
 
@@ -77,7 +77,7 @@ class _KeyframeStore:
             self._next += 1
         key = str(self._next)
         self._next += 1
-        self.directory.mkdir(parents=True, exist_ok=True)
+        make_dir(self.directory)
         write_bytes(self.directory / f"{key}.pkl", pickle.dumps(obj, pickle.HIGHEST_PROTOCOL))
         self._keys[id(obj)] = (key, obj)
         return key
@@ -121,7 +121,7 @@ class RunCheckpoint:
         }
         buffer = io.BytesIO()
         _Pickler(buffer, self._store).dump(payload)
-        self.directory.mkdir(parents=True, exist_ok=True)
+        make_dir(self.directory)
         write_bytes(self.path, buffer.getvalue())
 
     def load(self, robot: object, identity: dict[str, Any]) -> dict[str, Any]:

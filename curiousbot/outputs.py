@@ -128,6 +128,17 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
     return Path(path)
 
 
+def make_dir(path: str | Path) -> Path:
+    """Create the folder `path` (and its parents) if missing; `OutputError` naming it and
+    why (a full disk, a file in the way) instead of an `OSError`."""
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{folder}: cannot create the folder ({_reason(exc)})") from None
+    return folder
+
+
 def check_output_dir(
     out_dir: str | Path, names: Iterable[str] = (), *, option: str = "output folder"
 ) -> Path:

@@ -46,7 +46,7 @@ from curiousbot.graph.io import save_graph
 from curiousbot.graph.serialize import serialize
 from curiousbot.graph.skill import Skill
 from curiousbot.mapping import VoxelMap
-from curiousbot.outputs import write_bytes, write_text
+from curiousbot.outputs import make_dir, write_bytes, write_text
 from curiousbot.planning.goal import Goal, GoalPlanner
 from curiousbot.skills.base import SkillProgram
 from curiousbot.skills.navigation import NavigationConfig, PathNavigator
@@ -190,7 +190,7 @@ class ExplorationRun:
 
     def _on_step(self, record: StepRecord, state: LoopState) -> None:
         images = self.out_dir / "images"
-        images.mkdir(parents=True, exist_ok=True)
+        make_dir(images)
         for when, rgb in (("before", record.before_rgb), ("after", record.after_rgb)):
             if rgb is not None:
                 write_bytes(images / f"step_{record.index}_{when}.png", png_bytes(rgb))

@@ -19,7 +19,7 @@ from hostile_helpers import (
 
 from curiousbot.errors import OutputError
 from curiousbot.eval.survey import survey_files
-from curiousbot.outputs import atomic_open, check_output_dir, write_text
+from curiousbot.outputs import atomic_open, check_output_dir, make_dir, write_text
 from curiousbot.sim.snapshot import FIRST_VIEW_FILES
 
 DEMO_FILES = ("gt.json", "graph.json", "graph.txt", "metrics.json")
@@ -201,3 +201,12 @@ def test_render_failing_on_its_second_view_leaves_every_earlier_output(
                      "--height", "24")  # fmt: skip
     assert_one_line_error(outcome, "the overview camera failed")
     assert snapshot(out) == before
+
+
+def test_a_folder_that_cannot_be_made_is_an_output_error_naming_it(tmp_path) -> None:
+    blocker = tmp_path / "checkpoint"
+    blocker.write_text("a file where the folder goes")
+    with pytest.raises(OutputError, match=r"checkpoint/keyframes: cannot create the folder"):
+        make_dir(blocker / "keyframes")
+    assert make_dir(tmp_path / "a" / "b").is_dir()
+    assert make_dir(tmp_path / "a" / "b").is_dir()  # already there: fine
