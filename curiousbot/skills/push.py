@@ -83,6 +83,10 @@ class PushScore(BaseModel):
     # pressed together become one node to perception, and the other's hiding place with
     # it) or an obstruction still to explore (shoved, it hides its place, blocks its push)
     same_label: float = 30.0
+    # per metre the push brings the object nearer an obstruction still to explore, within
+    # `stand_room_m` of it: where the robot will stand to open, flip or lift that one (a
+    # chair pushed into the cabinet's stand left no place to open it from)
+    approach: float = 6.0
     off_sight: float = 2.0  # times (1 - share of the push across the line of sight)
     corner: float = 6.0  # per radian off square to a face (beyond 0.1 rad): it turns
     too_short: float = 10.0  # across the line of sight less than min_push_m
@@ -111,6 +115,7 @@ class PushConfig(BaseModel):
     # kept from an object of the target's label or an obstruction still to explore: the
     # footprints of objects seen from one side are 0.1 m off, and touching costs dearly
     kin_clearance_m: float = Field(0.2, ge=0.0)
+    stand_room_m: float = Field(1.0, ge=0.0)  # the room kept before an obstruction to explore
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
     tight_margin_m: float = Field(0.04, ge=0.0)  # ... when no push fits with that margin
@@ -381,6 +386,34 @@ def _push_lengths(
     return out
 
 
+def _gap_m(a: Footprint, center_xy: NDArray[np.float64], b: Footprint) -> float:
+    """Clearance between footprint `a` moved to `center_xy` and `b`, along the line
+    between their centers (support functions: exact for boxes side by side)."""
+    between = b.center - center_xy
+    distance = float(np.linalg.norm(between))
+    if distance < 1e-9:
+        return 0.0
+    return distance - a.half_along(between) - b.half_along(between)
+
+
+def _approach_loss(
+    footprint: Footprint,
+    direction: NDArray[np.float64],
+    push_m: float,
+    pending: list[Obstacle],
+    config: PushConfig,
+) -> float:
+    """How much nearer (m) the push brings the object to the obstructions still to
+    explore, counted only within `stand_room_m` of each (the floor the robot will need)."""
+    after = footprint.center + push_m * np.asarray(direction, dtype=np.float64)
+    loss = 0.0
+    for obstacle in pending:
+        before_m = min(_gap_m(footprint, footprint.center, obstacle.footprint), config.stand_room_m)
+        after_m = _gap_m(footprint, after, obstacle.footprint)
+        loss += max(0.0, before_m - max(after_m, 0.0))
+    return loss
+
+
 def plan_push(
     footprint: Footprint,
     viewer_xy: FloatArray,
@@ -406,6 +439,7 @@ def plan_push(
     z_range = (0.1, max(0.15, min(top, 0.6)))
     kin = [o for o in space.obstacles if o.pending or (label is not None and o.label == label)]
     kin_space = Space(kin, None) if kin else None
+    kin_pending = [o for o in space.obstacles if o.pending]
     plans: list[PushPlan] = []
     for direction, push, shove, against_kin, run in _push_lengths(
         footprint, sight, space, kin_space, config, z_range
@@ -415,6 +449,7 @@ def plan_push(
         common = (
             weights.shove * shove
             + weights.same_label * against_kin
+            + weights.approach * _approach_loss(footprint, direction, push, kin_pending, config)
             - weights.effect * min(effect, config.push_m)
             + weights.off_sight * (1.0 - lateral)
             + weights.corner * max(0.0, corner_angle(footprint, direction) - 0.1)

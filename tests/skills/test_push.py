@@ -200,6 +200,22 @@ def test_a_push_stops_short_of_an_obstruction_still_to_explore() -> None:
     assert plan_push(target, viewer, explored, config).push_m >= plan.push_m
 
 
+def test_a_push_keeps_out_of_the_floor_before_an_obstruction_still_to_explore() -> None:
+    # As in household: a chair 0.6 m south-west of a closed cabinet's front. Pushed north
+    # it would stand where the robot must stand to open the cabinet; south is as good a view.
+    chair = Footprint((3.6, 1.0), 0.0, (0.25, 0.25), 0.0, 0.85)
+    cabinet = Footprint((4.75, 1.8), 0.0, (0.25, 0.45), 0.0, 0.9)
+    room = BoxSpace((0, -1.5, 5.0, 4.5))
+    viewer = np.array([1.6, 1.0])
+    pending = Space([Obstacle("k", "cabinet", cabinet, pending=True)], room)
+    plan = plan_push(chair, viewer, pending, PushConfig())
+    assert plan.direction[1] < -0.7, plan  # away from the cabinet's front
+    # Once the cabinet is explored, its floor is no longer kept.
+    explored = Space([Obstacle("k", "cabinet", cabinet)], room)
+    free = plan_push(chair, viewer, explored, PushConfig())
+    assert free.score <= plan.score
+
+
 def test_a_push_whose_place_the_navigator_cannot_reach_loses_to_one_it_can() -> None:
     # A carton in the open: pushing it north or south across the line of sight both work.
     carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
