@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from curiousbot.errors import OutputError
 from curiousbot.outputs import write_text
 
 if TYPE_CHECKING:
@@ -185,6 +186,10 @@ def _explore(
             robot_config=SimRobotConfig(width=width, height=height, hand_camera=False),
             report=False,
         )
+    except OutputError:
+        # The machine, not the trial (a full disk): no row, so that the benchmark stops
+        # with the error and a run again, once it is fixed, runs this trial again.
+        raise
     except Exception as exc:  # every trial gets a row, broken ones too
         log.warning("trial %s crashed: %s", spec.trial_id, exc)
         write_text(run_dir / "error.txt", traceback.format_exc())

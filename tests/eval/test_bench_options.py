@@ -401,3 +401,32 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], messa
     assert len(lines) == 1 and lines[0].startswith("error: "), result.output
     assert message in lines[0]
     assert not (tmp_path / "out").exists()
+
+
+def test_a_full_disk_stops_the_trial_without_a_row_but_a_crash_is_a_row(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import curiousbot.eval.explore as explore
+    from curiousbot.errors import OutputError
+    from curiousbot.eval.bench_trial import TrialSettings, run_trial
+
+    spec = trial_specs(
+        BenchOptions(scenes=["flip_boxes"], trials=1, planners=["rule"]),
+        resolve_scenes(["flip_boxes"]),
+    )[0]
+    settings = TrialSettings(config=CONFIG)
+
+    def full_disk(*args: object, **kwargs: object) -> dict:
+        raise OutputError("x.pkl: cannot write (No space left on device)")
+
+    monkeypatch.setattr(explore, "run_explore", full_disk)
+    with pytest.raises(OutputError, match="No space left"):
+        run_trial(spec, settings, str(tmp_path))  # no row: a run again retries it
+
+    def broken(*args: object, **kwargs: object) -> dict:
+        raise ValueError("a bug in the trial")
+
+    monkeypatch.setattr(explore, "run_explore", broken)
+    row = run_trial(spec, settings, str(tmp_path))
+    assert row["crashed"] == "ValueError: a bug in the trial"
+    assert row["failure_category"] == "other" and row["success"] is False
