@@ -24,7 +24,9 @@ range x angle step x range step).
 `strategy="gain"` (default) takes the candidate with the largest
 gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
 utility); `strategy="nearest"` the cheapest candidate whose gain reaches
-`min_gain_m2`. None when the coverage reaches `coverage_target` or no frontier has a
+`min_gain_m2`. Stops where the body cannot turn all the way round (the loop looks
+around at each stop) count `cramped_factor` of their gain (`nearest`: come after the
+roomy ones). None when the coverage reaches `coverage_target` or no frontier has a
 useful reachable viewpoint. The best `max_plan_checks` candidates are tried with the path
 planner in order, and the first it reaches (turning to face the frontier included) wins.
 """
@@ -72,6 +74,10 @@ class FrontierConfig(BaseModel):
     avoid_radius_m: float = Field(0.4, ge=0.0)  # near a pose to avoid (it looked already)
     avoid_angle_rad: float = Field(0.6, ge=0.0)  # ... and facing within this of its yaw
     max_plan_checks: int = Field(8, ge=1)  # best candidates tried with the path planner
+    # A stop where the body cannot turn all the way round counts this share of its gain:
+    # the loop looks around there (turning in place), and a robot left where it cannot
+    # turn makes every later route and skill harder.
+    cramped_factor: float = Field(0.25, ge=0.0, le=1.0)
 
 
 @dataclass(frozen=True)
@@ -271,10 +277,13 @@ def next_viewpoint(
     useful = gains >= config.min_gain_m2
     if not np.any(useful):
         return None
+    roomy = grid.clearance_at(poses[:, :2]) >= grid.footprint.turn_radius_m
+    room = np.where(roomy, 1.0, config.cramped_factor)
     if config.strategy == "gain":
-        order = np.argsort(-(gains * np.exp(-cost / config.cost_scale_m)), kind="stable")
+        utility = gains * room * np.exp(-cost / config.cost_scale_m)
+        order = np.argsort(-utility, kind="stable")
     else:
-        order = np.argsort(cost, kind="stable")
+        order = np.lexsort((cost, ~roomy))
     order = order[useful[order]]
     goals = [SE2Pose(*(float(v) for v in poses[index])) for index in order]
     found = first_plannable(grid, robot, goals, path_config, config.max_plan_checks)

@@ -56,6 +56,7 @@ class PathConfig(BaseModel):
     goal_tolerance_m: float = Field(0.25, ge=0.0)  # how far a blocked goal may move
     yaw_step_rad: float = Field(0.08, gt=0.0)  # resolution of turn-in-place checks
     reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
+    sideways_max_m: float = Field(1.5, ge=0.0)  # longest segment driven holding the heading
     escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
     approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
     branching: int = Field(2, ge=1)  # segment options tried per vertex before backtracking
@@ -446,6 +447,16 @@ def _simplify(
                 return
         if fallback is not None:
             yield fallback
+        # Last, a slide holding the heading, to the farthest point where the body can turn
+        # (or the goal): out of a spot where the turns above do not fit.
+        for j in range(last, i, -1):
+            if not (j == last or turnable[j]):
+                continue
+            if not budget.spend():
+                return
+            if _slide(grid, points[i], points[j], heading, config):
+                yield j, heading
+                return
 
     def search(i: int, heading: float) -> list[SE2Pose] | None:
         if i == last:
@@ -486,6 +497,33 @@ def _drive_yaw(
     ):
         return backward
     return None
+
+
+def _slide(
+    grid: FloorGrid,
+    a_xy: NDArray[np.float64],
+    b_xy: NDArray[np.float64],
+    heading: float,
+    config: PathConfig,
+) -> bool:
+    """Whether a -> b may be driven holding `heading` (a holonomic base, as Spot's and the
+    sim's: sideways or at a slant), within `sideways_max_m`."""
+    length = float(np.linalg.norm(b_xy - a_xy))
+    return length <= config.sideways_max_m and slide_free(grid, a_xy, b_xy, heading)
+
+
+def slide_free(
+    grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64], yaw: float
+) -> bool:
+    """Whether the body, holding `yaw`, can translate straight from a to b: its footprint
+    at poses along the segment at most two cells apart keeps the margin (an obstacle
+    between two of them would lie within the margin of one)."""
+    length = float(np.linalg.norm(b_xy - a_xy))
+    count = max(2, math.ceil(length / (2.0 * grid.cell_size_m)) + 1)
+    t = np.linspace(0.0, 1.0, count)[:, None]
+    xy = a_xy[None, :] + t * (b_xy - a_xy)[None, :]
+    poses = np.column_stack([xy, np.full(count, yaw)])
+    return bool(np.all(poses_free(grid, poses)))
 
 
 def _escape(

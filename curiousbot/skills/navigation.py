@@ -362,7 +362,13 @@ class PathNavigator:
                         goal=plan.goal,
                     )
                 replans += 1
-                reach = self.config.footprint.length_m / 2.0 + motion.bump_radius_m
+                foot = self.config.footprint
+                slant = stop.heading - at.yaw  # motion direction in the body frame
+                reach = (
+                    abs(math.cos(slant)) * foot.length_m / 2.0
+                    + abs(math.sin(slant)) * foot.width_m / 2.0
+                    + motion.bump_radius_m
+                )
                 bumps.append(
                     (
                         at.x + reach * math.cos(stop.heading),

@@ -18,6 +18,7 @@ from curiousbot.mapping.path_search import (
     plan_path,
     pose_free,
     segment_free,
+    slide_free,
     turn_free,
 )
 from curiousbot.robots.base import SE2Pose
@@ -30,7 +31,8 @@ def build(vmap, graph=None, pose=None) -> FloorGrid:  # type: ignore[no-untyped-
 
 
 def assert_drivable(grid: FloorGrid, start: SE2Pose, path: PlannedPath) -> None:
-    """Every segment is clear for the body with its heading along it, every turn too."""
+    """Every segment is clear for the body with its heading along it (or, a slide, with
+    the heading held and the body swept that way clear), every turn too."""
     here, heading = np.array([start.x, start.y]), start.yaw
     waypoints = list(path.waypoints)
     if not pose_free(grid, start.x, start.y, start.yaw):
@@ -45,8 +47,11 @@ def assert_drivable(grid: FloorGrid, start: SE2Pose, path: PlannedPath) -> None:
         if np.linalg.norm(there - here) > 1e-6:
             direction = math.atan2(*(there - here)[::-1])
             off = abs((waypoint.yaw - direction + math.pi) % (2 * math.pi) - math.pi)
-            assert min(off, math.pi - off) < 1e-6  # the heading lies along the segment
-            assert segment_free(grid, here, there)
+            if min(off, math.pi - off) < 1e-6:  # the heading lies along the segment
+                assert segment_free(grid, here, there)
+            else:  # a slide holding the heading
+                assert waypoint.yaw == pytest.approx(heading)
+                assert slide_free(grid, here, there, heading)
         here, heading = there, waypoint.yaw
     assert turn_free(grid, float(here[0]), float(here[1]), heading, path.goal.yaw, 0.05)
     assert np.allclose(here, [path.goal.x, path.goal.y])
@@ -189,6 +194,26 @@ def test_a_robot_between_a_cabinet_ahead_and_a_box_behind_steps_sideways() -> No
     assert first.yaw == pytest.approx(start.yaw)  # no turn before the first move
     assert first.y == pytest.approx(start.y) and abs(first.x - start.x) > 0.1  # sideways
     assert pose_free(grid, first.x, first.y, first.yaw)
+
+
+def test_a_robot_in_a_niche_it_cannot_turn_in_slides_out_sideways() -> None:
+    vmap = room(6.0, 4.0)
+    # a niche 1.4 m wide and 1.0 m deep, open to the south: the body fits across it facing
+    # east, but turning needs 1.5 m and neither way along the heading leads out
+    solid(vmap, (2.2, 2.5), (2.3, 4.0))
+    solid(vmap, (3.7, 2.5), (3.8, 4.0))
+    start = SE2Pose(3.0, 3.5, 0.0)
+    grid = build(vmap, pose=start)
+    assert pose_free(grid, start.x, start.y, start.yaw)
+    assert not turn_free(grid, start.x, start.y, 0.0, math.pi / 2, 0.05)
+    goal = SE2Pose(3.0, 1.0, -math.pi / 2)
+    path = plan_path(grid, start, goal)
+    assert isinstance(path, PlannedPath), path
+    assert_drivable(grid, start, path)
+    first = path.waypoints[0]
+    assert first.yaw == pytest.approx(start.yaw)  # slid, holding the heading
+    assert first.y < 2.6  # out of the niche
+    assert isinstance(plan_path(grid, start, goal, PathConfig(sideways_max_m=0.0)), PathFailure)
 
 
 def test_a_start_overlapping_an_obstacle_by_rounding_still_plans() -> None:
