@@ -139,3 +139,22 @@ def test_viewpoints_respect_the_path_config() -> None:
     grid, robot = half_seen_room()
     viewpoint = next_viewpoint(grid, robot, path_config=PathConfig(clearance_weight=0.0))
     assert viewpoint is not None and viewpoint.cost_m > 0.0
+
+
+def test_a_stop_where_the_body_can_turn_wins_over_a_cramped_one() -> None:
+    vmap = room(8.0, 4.0)
+    unexplored(vmap, (5.0, 0.0), (8.0, 4.0))
+    # a shelf row short of the north wall: its end, next to the wall, sees the most of
+    # the frontier but leaves no room to turn (the loop looks around at every stop)
+    solid(vmap, (3.6, 0.0), (3.9, 3.0))
+    robot = SE2Pose(1.0, 2.0, 0.0)
+    grid = FloorGrid.build(vmap, robot_pose=robot, config=CONFIG)
+    turn_m = grid.footprint.turn_radius_m
+
+    def room_at(config: FrontierConfig) -> float:
+        viewpoint = next_viewpoint(grid, robot, config)
+        assert viewpoint is not None
+        return float(grid.clearance_at([[viewpoint.pose.x, viewpoint.pose.y]])[0])
+
+    assert room_at(FrontierConfig(cramped_factor=1.0)) < turn_m  # gain alone: cramped
+    assert room_at(FrontierConfig()) >= turn_m
