@@ -57,6 +57,7 @@ class PathConfig(BaseModel):
     yaw_step_rad: float = Field(0.08, gt=0.0)  # resolution of turn-in-place checks
     reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
     sideways_max_m: float = Field(1.5, ge=0.0)  # longest segment driven holding the heading
+    slide_approaches: int = Field(6, ge=0)  # turn spots tried to slide into a cramped goal
     escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
     approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
     branching: int = Field(2, ge=1)  # segment options tried per vertex before backtracking
@@ -398,7 +399,39 @@ def _plan_to(
             head = _plan_to(grid, weights, start, pre, config, budget, approach=False)
             if head is not None:
                 return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
+    # Or turn to the goal heading where the body can turn all the way round, nearby, and
+    # slide into the goal holding it (a holonomic base).
+    for pre_xy in _turn_spots(grid, goal_xy, config)[: config.slide_approaches]:
+        if budget.left <= 0:
+            return None
+        if not slide_free(grid, pre_xy, goal_xy, goal.yaw):
+            continue
+        pre = SE2Pose(float(pre_xy[0]), float(pre_xy[1]), goal.yaw)
+        head = _plan_to(grid, weights, start, pre, config, budget, approach=False)
+        if head is not None:
+            return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
     return None
+
+
+def _turn_spots(
+    grid: FloorGrid, xy: NDArray[np.float64], config: PathConfig
+) -> NDArray[np.float64]:
+    """Cell centers within `sideways_max_m` of `xy` where the body can turn all the way
+    round, nearest first (at most one per 0.1 m ring step: neighbors add nothing)."""
+    if config.sideways_max_m <= 0:
+        return np.zeros((0, 2))
+    window = grid.disc(float(xy[0]), float(xy[1]), config.sideways_max_m)
+    window &= grid.clearance_m >= grid.footprint.turn_radius_m
+    cells = np.argwhere(window)
+    if len(cells) == 0:
+        return np.zeros((0, 2))
+    centers = grid.center_of(cells)
+    distance = np.hypot(centers[:, 0] - xy[0], centers[:, 1] - xy[1])
+    order = np.argsort(distance, kind="stable")
+    centers, distance = centers[order], distance[order]
+    _, first = np.unique(np.floor(distance / 0.1), return_index=True)
+    result: NDArray[np.float64] = centers[np.sort(first)]
+    return result
 
 
 def _simplify(
