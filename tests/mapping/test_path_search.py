@@ -49,9 +49,8 @@ def assert_drivable(grid: FloorGrid, start: SE2Pose, path: PlannedPath) -> None:
             off = abs((waypoint.yaw - direction + math.pi) % (2 * math.pi) - math.pi)
             if min(off, math.pi - off) < 1e-6:  # the heading lies along the segment
                 assert segment_free(grid, here, there)
-            else:  # a slide holding the heading
-                assert waypoint.yaw == pytest.approx(heading)
-                assert slide_free(grid, here, there, heading)
+            else:  # a slide holding the heading it turned to
+                assert slide_free(grid, here, there, waypoint.yaw)
         here, heading = there, waypoint.yaw
     assert turn_free(grid, float(here[0]), float(here[1]), heading, path.goal.yaw, 0.05)
     assert np.allclose(here, [path.goal.x, path.goal.y])
@@ -214,6 +213,28 @@ def test_a_robot_in_a_niche_it_cannot_turn_in_slides_out_sideways() -> None:
     assert first.yaw == pytest.approx(start.yaw)  # slid, holding the heading
     assert first.y < 2.6  # out of the niche
     assert isinstance(plan_path(grid, start, goal, PathConfig(sideways_max_m=0.0)), PathFailure)
+
+
+def test_a_goal_between_two_boxes_is_reached_by_turning_nearby_and_sliding_in() -> None:
+    vmap = room(6.0, 4.0)
+    # facing south between a box ahead and one behind: no room to turn there, nor to
+    # drive in along the heading; the body turns in the open and slides in sideways
+    graph = graph_with(
+        ("box", (2.6, 0.8, 0.0), (3.4, 1.3, 0.5)),
+        ("box", (2.6, 2.75, 0.0), (3.4, 3.2, 0.5)),
+    )
+    start = SE2Pose(5.0, 2.0, math.pi)
+    goal = SE2Pose(3.0, 2.0, -math.pi / 2)
+    grid = build(vmap, graph, start)
+    assert pose_free(grid, goal.x, goal.y, goal.yaw)
+    assert not turn_free(grid, goal.x, goal.y, math.pi, goal.yaw, 0.05)
+    path = plan_path(grid, start, goal)
+    assert isinstance(path, PlannedPath), path
+    assert path.goal_moved_m == 0.0
+    assert_drivable(grid, start, path)
+    assert path.waypoints[-1].yaw == pytest.approx(goal.yaw)  # slid in, already facing
+    strict = PathConfig(sideways_max_m=0.0, goal_tolerance_m=0.0)
+    assert isinstance(plan_path(grid, start, goal, strict), PathFailure)
 
 
 def test_a_start_overlapping_an_obstacle_by_rounding_still_plans() -> None:
