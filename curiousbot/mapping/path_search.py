@@ -12,13 +12,16 @@
    points (`branching` per vertex) when the robot cannot go on from a vertex or turn to
    the goal heading at the end, within `max_checks` footprint tests per query. A segment
    up to `reverse_max_m` long may be driven backwards when turning to face it is blocked
-   but turning to face away is not (backing out of a niche).
+   but turning to face away is not (backing out of a niche). Where neither turn fits,
+   a segment up to `sideways_max_m` may be driven holding the heading (a holonomic base
+   slides sideways or at a slant) to a point where the body can turn, or to the goal.
 3. Ends. A start where the body does not fit (the robot stands close to a cabinet it
    just opened) first backs off or moves forward along its heading, whichever frees it
    first. A goal in an obstacle or unknown space moves to the nearest cell within
    `goal_tolerance_m` where the body fits at the goal's heading and that the start
    reaches. When the robot cannot turn to the goal heading where it arrives, the last
-   segment becomes a straight approach along the goal heading.
+   segment becomes a straight approach along the goal heading, or failing that, a slide
+   into the goal from a nearby spot where the body turns to the goal heading.
 
 `cost_to_go` gives the path cost from one cell to every other one (Dijkstra, same cost),
 for ranking many candidate goals (viewpoints) in one pass.
