@@ -485,7 +485,7 @@ def _simplify(
             yield fallback
         # Last, a slide holding the heading, to the farthest point where the body can turn
         # (or the goal): out of a spot where the turns above do not fit.
-        for j in range(last, i, -1):
+        for j in range(last, i, -1) if config.sideways_max_m > 0 else ():
             if not (j == last or turnable[j]):
                 continue
             if not budget.spend():
