@@ -181,8 +181,9 @@ class Exploration:
 
 def explore(scene: str, seed: int, width: int, height: int, max_stops: int) -> Exploration:
     from curiousbot.mapping.voxel_map import VoxelMap as Map
-    from curiousbot.perception import GraphConstructor, SimDetector, SimDetectorConfig
+    from curiousbot.perception import GraphConstructor
     from curiousbot.planning import make_planner
+    from curiousbot.robots.sim.detector import SimDetector, SimDetectorConfig
     from curiousbot.robots.sim.robot import SimRobot, SimRobotConfig
     from curiousbot.sim.scene import load_scene
     from curiousbot.sim.world import SimWorld
