@@ -26,9 +26,11 @@ gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-bes
 utility); `strategy="nearest"` the cheapest candidate whose gain reaches
 `min_gain_m2`. Stops where the body cannot turn all the way round (the loop looks
 around at each stop) count `cramped_factor` of their gain (`nearest`: come after the
-roomy ones). None when the coverage reaches `coverage_target` or no frontier has a
-useful reachable viewpoint. The best `max_plan_checks` candidates are tried with the path
-planner in order, and the first it reaches (turning to face the frontier included) wins.
+roomy ones), and one that cannot turn `look_turn_rad` either way (the loop's
+look-around) is not a candidate. None when the coverage reaches `coverage_target` or no
+frontier has a useful reachable viewpoint. The best `max_plan_checks` candidates are
+tried with the path planner in order, and the first it reaches (turning to face the
+frontier included) wins.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
 from curiousbot.mapping.floor_grid import FloorCell, FloorGrid
-from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable
+from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable, poses_free
 from curiousbot.mapping.viewpoints import fitting
 from curiousbot.robots.base import SE2Pose
 
@@ -78,6 +80,10 @@ class FrontierConfig(BaseModel):
     # the loop looks around there (turning in place), and a robot left where it cannot
     # turn makes every later route and skill harder.
     cramped_factor: float = Field(0.25, ge=0.0, le=1.0)
+    # ... and must leave room to turn this far either way: the loop's look-around at a
+    # stop (`ExplorationConfig.viewpoint_step_rad`); a doorway stop whose look-around
+    # turned the body into the jambs left it wedged there.
+    look_turn_rad: float = Field(0.5, ge=0.0, le=math.pi)
 
 
 @dataclass(frozen=True)
@@ -224,6 +230,19 @@ def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfi
     return result
 
 
+def _look_turns_free(
+    grid: FloorGrid, poses: NDArray[np.float64], turn_rad: float, step_rad: float = 0.08
+) -> NDArray[np.bool_]:
+    """Whether the body at each pose (N x 3) can turn `turn_rad` either way in place."""
+    if turn_rad <= 0 or len(poses) == 0:
+        return np.ones(len(poses), dtype=bool)
+    offsets = np.linspace(-turn_rad, turn_rad, 2 * math.ceil(turn_rad / step_rad) + 1)
+    swept = np.repeat(poses, len(offsets), axis=0)
+    swept[:, 2] += np.tile(offsets, len(poses))
+    result: NDArray[np.bool_] = poses_free(grid, swept).reshape(len(poses), -1).all(axis=1)
+    return result
+
+
 def next_viewpoint(
     grid: FloorGrid,
     robot: SE2Pose,
@@ -278,6 +297,12 @@ def next_viewpoint(
     if not np.any(useful):
         return None
     roomy = grid.clearance_at(poses[:, :2]) >= grid.footprint.turn_radius_m
+    lookable = roomy.copy()
+    check = ~roomy & useful
+    lookable[check] = _look_turns_free(grid, poses[check], config.look_turn_rad)
+    useful &= lookable
+    if not np.any(useful):
+        return None
     room = np.where(roomy, 1.0, config.cramped_factor)
     if config.strategy == "gain":
         utility = gains * room * np.exp(-cost / config.cost_scale_m)

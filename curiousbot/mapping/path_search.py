@@ -61,6 +61,7 @@ class PathConfig(BaseModel):
     reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
     sideways_max_m: float = Field(1.5, ge=0.0)  # longest segment driven holding the heading
     slide_approaches: int = Field(6, ge=0)  # turn spots tried to slide into a cramped goal
+    max_turn_escape_rad: float = Field(1.0, ge=0.0)  # turn tried to free a wedged start
     escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
     approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
     branching: int = Field(2, ge=1)  # segment options tried per vertex before backtracking
@@ -259,6 +260,7 @@ def plan_path(
         lambda: start if free else None,
         lambda: _escape(grid, start, config, require_turn=True),
         lambda: None if free else _escape(grid, start, config, sideways=True),
+        lambda: None if free else _turn_escape(grid, start, config),
     ]
     tried, goal_fits = 0, 0
     last = start
@@ -285,7 +287,8 @@ def plan_path(
             f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
             f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
             f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
-            "along or across its heading frees it",
+            f"along or across its heading, nor a turn within {config.max_turn_escape_rad} "
+            "rad, frees it",
         )
     if goal_fits == 0:
         return PathFailure(
@@ -560,6 +563,21 @@ def slide_free(
     xy = a_xy[None, :] + t * (b_xy - a_xy)[None, :]
     poses = np.column_stack([xy, np.full(count, yaw)])
     return bool(np.all(poses_free(grid, poses)))
+
+
+def _turn_escape(grid: FloorGrid, start: SE2Pose, config: PathConfig) -> SE2Pose | None:
+    """The smallest turn in place (up to `max_turn_escape_rad` either way) after which the
+    body fits: a robot turned askew in a doorway, its corners against the jambs, turns
+    back into line with the gap before it can move."""
+    if not _usable(grid, np.array([start.x, start.y])):
+        return None
+    step = config.yaw_step_rad
+    for delta in np.arange(step, config.max_turn_escape_rad + 1e-9, step):
+        for sign in (1.0, -1.0):
+            yaw = _wrap(start.yaw + sign * float(delta))
+            if pose_free(grid, start.x, start.y, yaw):
+                return SE2Pose(start.x, start.y, yaw)
+    return None
 
 
 def _escape(

@@ -237,6 +237,28 @@ def test_a_goal_between_two_boxes_is_reached_by_turning_nearby_and_sliding_in() 
     assert isinstance(plan_path(grid, start, goal, strict), PathFailure)
 
 
+def test_a_robot_turned_askew_in_a_doorway_turns_back_into_line_first() -> None:
+    vmap = room(6.0, 4.0)
+    wall_with_door(vmap, 3.0, (1.5, 2.5))
+    # its corners against the jambs, a box ahead and one behind along its heading
+    start = SE2Pose(3.05, 2.0, 0.5)
+    graph = graph_with(
+        ("box", (3.9, 2.3, 0.0), (4.3, 3.0, 0.5)),
+        ("box", (1.8, 1.0, 0.0), (2.2, 1.7, 0.5)),
+    )
+    grid = build(vmap, graph, start)
+    assert not pose_free(grid, start.x, start.y, start.yaw)
+    goal = SE2Pose(5.0, 2.0, 0.0)
+    path = plan_path(grid, start, goal)
+    assert isinstance(path, PlannedPath), path
+    first = path.waypoints[0]
+    assert (first.x, first.y) == (start.x, start.y)  # a turn in place, nearer the gap's line
+    assert abs(first.yaw) < start.yaw
+    assert pose_free(grid, first.x, first.y, first.yaw)
+    no_turn = PathConfig(max_turn_escape_rad=0.0)
+    assert isinstance(plan_path(grid, start, goal, no_turn), PathFailure)
+
+
 def test_a_start_overlapping_an_obstacle_by_rounding_still_plans() -> None:
     vmap = room(6.0, 4.0)
     start = SE2Pose(2.0, 2.0, 0.3)
