@@ -11,24 +11,23 @@ the outside. Its covered part
 is what the map has seen there, free or blocked; coverage is the covered fraction. It
 rises as unexplored floor is seen, and reaches 1 when nothing reachable is unexplored.
 
-Next viewpoint. For each cluster a few target cells are taken (the medians of equal chunks
-along the cluster's longer extent); candidate base poses are the reachable cells on a
-lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or turned
-`view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may fit where
-the full one does not), where the footprint fits; the `max_candidates_per_target`
-cheapest to reach are kept. Each candidate's information gain is
-the unexplored floor area its camera would see: rays over `view_fov_rad` from the camera
-(`camera_forward_m` ahead of the base) stop at the first blocked cell and count the
-unexplored area they cross from `min_range_m` to `view_range_m` (each sample weighs
-range x angle step x range step).
-`strategy="gain"` (default) takes the candidate with the largest
-gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
-utility); `strategy="nearest"` the cheapest candidate whose gain reaches
-`min_gain_m2`. Stops where the body cannot turn all the way round (the loop looks
-around at each stop) count `cramped_factor` of their gain (`nearest`: come after the
-roomy ones), and one that cannot turn `look_turn_rad` either way (the loop's
-look-around) is not a candidate. None when the coverage reaches `coverage_target` or no
-frontier has a useful reachable viewpoint. The best `max_plan_checks` candidates are
+Next viewpoint. For each cluster a few target cells are taken (the medians of equal
+chunks along the cluster's longer extent); candidate base poses are the reachable cells
+on a lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or
+turned `view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may
+fit where the full one does not), where the footprint fits; the
+`max_candidates_per_target` cheapest to reach are kept. Each candidate's information
+gain is the unexplored floor area its camera would see: rays over `view_fov_rad` from
+the camera (`camera_forward_m` ahead of the base) stop at the first blocked cell and
+count the unexplored area they cross from `min_range_m` to `view_range_m` (each sample
+weighs range x angle step x range step). `strategy="gain"` (default) takes the candidate
+with the largest gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's
+next-best-view utility); `strategy="nearest"` the cheapest candidate whose gain reaches
+`min_gain_m2`. Stops where the body cannot turn all the way round (the loop looks around
+at each stop) count `cramped_factor` of their gain (`nearest`: come after the roomy
+ones), and one that cannot turn `look_turn_rad` either way (the loop's look-around) is
+not a candidate while any other is. None when the coverage reaches `coverage_target` or
+no frontier has a useful reachable viewpoint. The best `max_plan_checks` candidates are
 tried with the path planner in order, and the first it reaches (turning to face the
 frontier included) wins.
 """
@@ -80,9 +79,9 @@ class FrontierConfig(BaseModel):
     # the loop looks around there (turning in place), and a robot left where it cannot
     # turn makes every later route and skill harder.
     cramped_factor: float = Field(0.25, ge=0.0, le=1.0)
-    # ... and must leave room to turn this far either way: the loop's look-around at a
-    # stop (`ExplorationConfig.viewpoint_step_rad`); a doorway stop whose look-around
-    # turned the body into the jambs left it wedged there.
+    # ... and must leave room to turn this far either way (the loop's look-around at a
+    # stop, `ExplorationConfig.viewpoint_step_rad`; a doorway stop whose look-around
+    # turned the body into the jambs left it wedged there), unless no stop does.
     look_turn_rad: float = Field(0.5, ge=0.0, le=math.pi)
 
 
@@ -300,9 +299,8 @@ def next_viewpoint(
     lookable = roomy.copy()
     check = ~roomy & useful
     lookable[check] = _look_turns_free(grid, poses[check], config.look_turn_rad)
-    useful &= lookable
-    if not np.any(useful):
-        return None
+    if np.any(useful & lookable):  # else, a doorway into unseen space: the cramped ones
+        useful &= lookable
     room = np.where(roomy, 1.0, config.cramped_factor)
     if config.strategy == "gain":
         utility = gains * room * np.exp(-cost / config.cost_scale_m)
