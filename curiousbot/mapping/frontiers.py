@@ -238,7 +238,8 @@ def _look_turns_free(
     offsets = np.linspace(-turn_rad, turn_rad, 2 * math.ceil(turn_rad / step_rad) + 1)
     swept = np.repeat(poses, len(offsets), axis=0)
     swept[:, 2] += np.tile(offsets, len(poses))
-    result: NDArray[np.bool_] = poses_free(grid, swept).reshape(len(poses), -1).all(axis=1)
+    free = poses_free(grid, swept).reshape(len(poses), -1)
+    result: NDArray[np.bool_] = np.all(free, axis=1)
     return result
 
 
