@@ -11,22 +11,25 @@ the outside. Its covered part
 is what the map has seen there, free or blocked; coverage is the covered fraction. It
 rises as unexplored floor is seen, and reaches 1 when nothing reachable is unexplored.
 
-Next viewpoint. For each cluster a few target cells are taken (the medians of equal chunks
-along the cluster's longer extent); candidate base poses are the reachable cells on a
-lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or turned
-`view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may fit where
-the full one does not), where the footprint fits; the `max_candidates_per_target`
-cheapest to reach are kept. Each candidate's information gain is
-the unexplored floor area its camera would see: rays over `view_fov_rad` from the camera
-(`camera_forward_m` ahead of the base) stop at the first blocked cell and count the
-unexplored area they cross from `min_range_m` to `view_range_m` (each sample weighs
-range x angle step x range step).
-`strategy="gain"` (default) takes the candidate with the largest
-gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's next-best-view
-utility); `strategy="nearest"` the cheapest candidate whose gain reaches
-`min_gain_m2`. None when the coverage reaches `coverage_target` or no frontier has a
-useful reachable viewpoint. The best `max_plan_checks` candidates are tried with the path
-planner in order, and the first it reaches (turning to face the frontier included) wins.
+Next viewpoint. For each cluster a few target cells are taken (the medians of equal
+chunks along the cluster's longer extent); candidate base poses are the reachable cells
+on a lattice of `view_lattice_m` within `view_distance_m` of a target, facing it (or
+turned `view_yaw_offsets_rad` off it: the target stays in view, and a smaller turn may
+fit where the full one does not), where the footprint fits; the
+`max_candidates_per_target` cheapest to reach are kept. Each candidate's information
+gain is the unexplored floor area its camera would see: rays over `view_fov_rad` from
+the camera (`camera_forward_m` ahead of the base) stop at the first blocked cell and
+count the unexplored area they cross from `min_range_m` to `view_range_m` (each sample
+weighs range x angle step x range step). `strategy="gain"` (default) takes the candidate
+with the largest gain * exp(-path cost / `cost_scale_m`) (González-Baños and Latombe's
+next-best-view utility); `strategy="nearest"` the cheapest candidate whose gain reaches
+`min_gain_m2`. Stops where the body cannot turn all the way round (the loop looks around
+at each stop) count `cramped_factor` of their gain (`nearest`: come after the roomy
+ones), and one that cannot turn `look_turn_rad` either way (the loop's look-around) is
+not a candidate while any other is. None when the coverage reaches `coverage_target` or
+no frontier has a useful reachable viewpoint. The best `max_plan_checks` candidates are
+tried with the path planner in order, and the first it reaches (turning to face the
+frontier included) wins.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
 from curiousbot.mapping.floor_grid import FloorCell, FloorGrid
-from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable
+from curiousbot.mapping.path_search import PathConfig, cost_to_go, first_plannable, poses_free
 from curiousbot.mapping.viewpoints import fitting
 from curiousbot.robots.base import SE2Pose
 
@@ -72,6 +75,14 @@ class FrontierConfig(BaseModel):
     avoid_radius_m: float = Field(0.4, ge=0.0)  # near a pose to avoid (it looked already)
     avoid_angle_rad: float = Field(0.6, ge=0.0)  # ... and facing within this of its yaw
     max_plan_checks: int = Field(8, ge=1)  # best candidates tried with the path planner
+    # A stop where the body cannot turn all the way round counts this share of its gain:
+    # the loop looks around there (turning in place), and a robot left where it cannot
+    # turn makes every later route and skill harder.
+    cramped_factor: float = Field(0.25, ge=0.0, le=1.0)
+    # ... and must leave room to turn this far either way (the loop's look-around at a
+    # stop, `ExplorationConfig.viewpoint_step_rad`; a doorway stop whose look-around
+    # turned the body into the jambs left it wedged there), unless no stop does.
+    look_turn_rad: float = Field(0.5, ge=0.0, le=math.pi)
 
 
 @dataclass(frozen=True)
@@ -218,6 +229,20 @@ def view_gain(grid: FloorGrid, poses: NDArray[np.float64], config: FrontierConfi
     return result
 
 
+def _look_turns_free(
+    grid: FloorGrid, poses: NDArray[np.float64], turn_rad: float, step_rad: float = 0.08
+) -> NDArray[np.bool_]:
+    """Whether the body at each pose (N x 3) can turn `turn_rad` either way in place."""
+    if turn_rad <= 0 or len(poses) == 0:
+        return np.ones(len(poses), dtype=bool)
+    offsets = np.linspace(-turn_rad, turn_rad, 2 * math.ceil(turn_rad / step_rad) + 1)
+    swept = np.repeat(poses, len(offsets), axis=0)
+    swept[:, 2] += np.tile(offsets, len(poses))
+    free = poses_free(grid, swept).reshape(len(poses), -1)
+    result: NDArray[np.bool_] = np.all(free, axis=1)
+    return result
+
+
 def next_viewpoint(
     grid: FloorGrid,
     robot: SE2Pose,
@@ -271,10 +296,18 @@ def next_viewpoint(
     useful = gains >= config.min_gain_m2
     if not np.any(useful):
         return None
+    roomy = grid.clearance_at(poses[:, :2]) >= grid.footprint.turn_radius_m
+    lookable = roomy.copy()
+    check = ~roomy & useful
+    lookable[check] = _look_turns_free(grid, poses[check], config.look_turn_rad)
+    if np.any(useful & lookable):  # else, a doorway into unseen space: the cramped ones
+        useful &= lookable
+    room = np.where(roomy, 1.0, config.cramped_factor)
     if config.strategy == "gain":
-        order = np.argsort(-(gains * np.exp(-cost / config.cost_scale_m)), kind="stable")
+        utility = gains * room * np.exp(-cost / config.cost_scale_m)
+        order = np.argsort(-utility, kind="stable")
     else:
-        order = np.argsort(cost, kind="stable")
+        order = np.lexsort((cost, ~roomy))
     order = order[useful[order]]
     goals = [SE2Pose(*(float(v) for v in poses[index])) for index in order]
     found = first_plannable(grid, robot, goals, path_config, config.max_plan_checks)

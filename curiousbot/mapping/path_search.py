@@ -12,13 +12,16 @@
    points (`branching` per vertex) when the robot cannot go on from a vertex or turn to
    the goal heading at the end, within `max_checks` footprint tests per query. A segment
    up to `reverse_max_m` long may be driven backwards when turning to face it is blocked
-   but turning to face away is not (backing out of a niche).
+   but turning to face away is not (backing out of a niche). Where neither turn fits,
+   a segment up to `sideways_max_m` may be driven holding the heading (a holonomic base
+   slides sideways or at a slant) to a point where the body can turn, or to the goal.
 3. Ends. A start where the body does not fit (the robot stands close to a cabinet it
    just opened) first backs off or moves forward along its heading, whichever frees it
    first. A goal in an obstacle or unknown space moves to the nearest cell within
    `goal_tolerance_m` where the body fits at the goal's heading and that the start
    reaches. When the robot cannot turn to the goal heading where it arrives, the last
-   segment becomes a straight approach along the goal heading.
+   segment becomes a straight approach along the goal heading, or failing that, a slide
+   into the goal from a nearby spot where the body turns to the goal heading.
 
 `cost_to_go` gives the path cost from one cell to every other one (Dijkstra, same cost),
 for ranking many candidate goals (viewpoints) in one pass.
@@ -56,6 +59,9 @@ class PathConfig(BaseModel):
     goal_tolerance_m: float = Field(0.25, ge=0.0)  # how far a blocked goal may move
     yaw_step_rad: float = Field(0.08, gt=0.0)  # resolution of turn-in-place checks
     reverse_max_m: float = Field(1.0, ge=0.0)  # longest segment driven backwards
+    sideways_max_m: float = Field(1.5, ge=0.0)  # longest segment driven holding the heading
+    slide_approaches: int = Field(6, ge=0)  # turn spots tried to slide into a cramped goal
+    max_turn_escape_rad: float = Field(1.0, ge=0.0)  # turn tried to free a wedged start
     escape_max_m: float = Field(1.2, ge=0.0)  # longest straight move to free the start
     approach_m: tuple[float, ...] = (0.4, 0.7, 1.0)  # straight final approaches tried
     branching: int = Field(2, ge=1)  # segment options tried per vertex before backtracking
@@ -254,6 +260,7 @@ def plan_path(
         lambda: start if free else None,
         lambda: _escape(grid, start, config, require_turn=True),
         lambda: None if free else _escape(grid, start, config, sideways=True),
+        lambda: None if free else _turn_escape(grid, start, config),
     ]
     tried, goal_fits = 0, 0
     last = start
@@ -280,7 +287,8 @@ def plan_path(
             f"the robot at ({start.x:.2f}, {start.y:.2f}) has "
             f"{grid.clearance_at([start_xy])[0]:.2f} m clearance (needs "
             f"{foot.radius_m:.2f} m) and no straight move within {config.escape_max_m} m "
-            "along or across its heading frees it",
+            f"along or across its heading, nor a turn within {config.max_turn_escape_rad} "
+            "rad, frees it",
         )
     if goal_fits == 0:
         return PathFailure(
@@ -397,7 +405,39 @@ def _plan_to(
             head = _plan_to(grid, weights, start, pre, config, budget, approach=False)
             if head is not None:
                 return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
+    # Or turn to the goal heading where the body can turn all the way round, nearby, and
+    # slide into the goal holding it (a holonomic base).
+    for pre_xy in _turn_spots(grid, goal_xy, config)[: config.slide_approaches]:
+        if budget.left <= 0:
+            return None
+        if not slide_free(grid, pre_xy, goal_xy, goal.yaw):
+            continue
+        pre = SE2Pose(float(pre_xy[0]), float(pre_xy[1]), goal.yaw)
+        head = _plan_to(grid, weights, start, pre, config, budget, approach=False)
+        if head is not None:
+            return [*head, SE2Pose(goal.x, goal.y, goal.yaw)]
     return None
+
+
+def _turn_spots(
+    grid: FloorGrid, xy: NDArray[np.float64], config: PathConfig
+) -> NDArray[np.float64]:
+    """Cell centers within `sideways_max_m` of `xy` where the body can turn all the way
+    round, nearest first (at most one per 0.1 m ring step: neighbors add nothing)."""
+    if config.sideways_max_m <= 0:
+        return np.zeros((0, 2))
+    window = grid.disc(float(xy[0]), float(xy[1]), config.sideways_max_m)
+    window &= grid.clearance_m >= grid.footprint.turn_radius_m
+    cells = np.argwhere(window)
+    if len(cells) == 0:
+        return np.zeros((0, 2))
+    centers = grid.center_of(cells)
+    distance = np.hypot(centers[:, 0] - xy[0], centers[:, 1] - xy[1])
+    order = np.argsort(distance, kind="stable")
+    centers, distance = centers[order], distance[order]
+    _, first = np.unique(np.floor(distance / 0.1), return_index=True)
+    result: NDArray[np.float64] = centers[np.sort(first)]
+    return result
 
 
 def _simplify(
@@ -446,6 +486,16 @@ def _simplify(
                 return
         if fallback is not None:
             yield fallback
+        # Last, a slide holding the heading, to the farthest point where the body can turn
+        # (or the goal): out of a spot where the turns above do not fit.
+        for j in range(last, i, -1) if config.sideways_max_m > 0 else ():
+            if not (j == last or turnable[j]):
+                continue
+            if not budget.spend():
+                return
+            if _slide(grid, points[i], points[j], heading, config):
+                yield j, heading
+                return
 
     def search(i: int, heading: float) -> list[SE2Pose] | None:
         if i == last:
@@ -485,6 +535,48 @@ def _drive_yaw(
         grid, x, y, heading, backward, config.yaw_step_rad
     ):
         return backward
+    return None
+
+
+def _slide(
+    grid: FloorGrid,
+    a_xy: NDArray[np.float64],
+    b_xy: NDArray[np.float64],
+    heading: float,
+    config: PathConfig,
+) -> bool:
+    """Whether a -> b may be driven holding `heading` (a holonomic base, as Spot's and the
+    sim's: sideways or at a slant), within `sideways_max_m`."""
+    length = float(np.linalg.norm(b_xy - a_xy))
+    return length <= config.sideways_max_m and slide_free(grid, a_xy, b_xy, heading)
+
+
+def slide_free(
+    grid: FloorGrid, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64], yaw: float
+) -> bool:
+    """Whether the body, holding `yaw`, can translate straight from a to b: its footprint
+    at poses along the segment at most two cells apart keeps the margin (an obstacle
+    between two of them would lie within the margin of one)."""
+    length = float(np.linalg.norm(b_xy - a_xy))
+    count = max(2, math.ceil(length / (2.0 * grid.cell_size_m)) + 1)
+    t = np.linspace(0.0, 1.0, count)[:, None]
+    xy = a_xy[None, :] + t * (b_xy - a_xy)[None, :]
+    poses = np.column_stack([xy, np.full(count, yaw)])
+    return bool(np.all(poses_free(grid, poses)))
+
+
+def _turn_escape(grid: FloorGrid, start: SE2Pose, config: PathConfig) -> SE2Pose | None:
+    """The smallest turn in place (up to `max_turn_escape_rad` either way) after which the
+    body fits: a robot turned askew in a doorway, its corners against the jambs, turns
+    back into line with the gap before it can move."""
+    if not _usable(grid, np.array([start.x, start.y])):
+        return None
+    step = config.yaw_step_rad
+    for delta in np.arange(step, config.max_turn_escape_rad + 1e-9, step):
+        for sign in (1.0, -1.0):
+            yaw = _wrap(start.yaw + sign * float(delta))
+            if pose_free(grid, start.x, start.y, yaw):
+                return SE2Pose(start.x, start.y, yaw)
     return None
 
 
