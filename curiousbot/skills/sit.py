@@ -68,7 +68,9 @@ class SitConfig(BaseModel):
     gaps_m: tuple[float, ...] = (0.5, 0.7, 0.9, 1.1, 1.3, 1.5)  # camera to the near edge
     offsets: tuple[float, ...] = (0.0, -0.5, 0.5, -1.0, 1.0)  # along the side, x half
     max_views: int = Field(3, ge=1)
-    reach_checks: int = Field(12, ge=1)  # best first views whose way there is planned
+    # best first views whose way there is planned (the best 12 all lay in a partition's
+    # shadow in two_rooms, the reachable ones ranked lower)
+    reach_checks: int = Field(48, ge=1)
     closer_m: tuple[float, ...] = (0.9, 1.3)  # camera to the table's edge for a closer look
     enough_coverage: float = Field(0.9, gt=0.0, le=1.0)
     min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
