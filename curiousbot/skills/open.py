@@ -55,7 +55,7 @@ from curiousbot.skills.handle_geometry import (
     estimate_hinge,
     fit_front_plane,
 )
-from curiousbot.skills.open_approach import walk_to_stand, walk_to_view
+from curiousbot.skills.open_approach import facing, walk_to_stand, walk_to_view, walls_clear
 from curiousbot.skills.open_config import GraspVariant, OpenConfig
 from curiousbot.skills.open_pull import pull
 from curiousbot.skills.open_release import release
@@ -164,9 +164,9 @@ class OpenSkill:
         # Step in, grasp, pull, let go.
         stand, moved = walk_to_stand(run, geometry, self._grasp_stands(run, geometry))
         if stand is None:
-            return self._fail(
-                run, FailureReason.UNREACHABLE, f"cannot stand at the handle: {moved.message}"
-            )
+            blockers = self._stand_blockers(run, geometry)
+            message = f"cannot stand at the handle: {blockers}{moved.message}"
+            return self._fail(run, FailureReason.UNREACHABLE, message)
         grasped, why = self._grasp(run, geometry)
         if not grasped:
             reason = FailureReason.UNREACHABLE if why == "unreachable" else FailureReason.NO_GRASP
@@ -447,7 +447,9 @@ class OpenSkill:
         """Where the base may stand to grasp, best first: facing the front, `*_standoff_m`
         out from the handle (a door: `door_side_m` past it, away from the hinge), shifted
         by each of `stand_offsets_m`; those clear of the graph's boxes (the unit and the
-        moved parts left out) first, the square one last of all if none is."""
+        moved parts left out). If none is: the square one, then those facing the handle
+        turned off the normal by `stand_turns_rad` that clear the boxes and the voxel map's
+        walls and surfaces."""
         cfg = self.config
         n = geometry.plane.normal
         handle_xy = geometry.handle.center[:2]
@@ -467,8 +469,42 @@ class OpenSkill:
                 clear.append(pose)
         if clear:
             return clear
+        # None clear: the square stand itself (the navigator may still fit the body there),
+        # then, for when something stands on it (a shoe at the stand's rear legs, a pushed
+        # chair), stands facing the handle from as far, turned off the normal.
         xy = handle_xy + standoff * n[:2] + side * away
-        return [SE2Pose(float(xy[0]), float(xy[1]), yaw)]
+        stands = [SE2Pose(float(xy[0]), float(xy[1]), yaw)]
+        grasp_xy = handle_xy + side * away
+        for turn in cfg.stand_turns_rad:
+            c, s = math.cos(turn), math.sin(turn)
+            out = np.array([c * n[0] - s * n[1], s * n[0] + c * n[1]])
+            pose = facing(grasp_xy + standoff * out, grasp_xy)
+            if run.body_clear(pose, boxes, []) and walls_clear(run, pose, pose, exempt_start=False):
+                stands.append(pose)
+        return stands
+
+    def _stand_blockers(self, run: OpenRun, geometry: OpenGeometry) -> str:
+        """The nodes standing where the robot must stand to grasp (the square stand), as
+        text for the failure message: what the planner would move first."""
+        cfg = self.config
+        n = geometry.plane.normal
+        handle_xy = geometry.handle.center[:2]
+        if geometry.articulation is Articulation.DOOR and geometry.hinge is not None:
+            away = horizontal(np.array([*(handle_xy - geometry.hinge.hinge_xy), 0.0]))[:2]
+            xy = handle_xy + cfg.door_standoff_m * n[:2] + cfg.door_side_m * away
+        else:
+            xy = handle_xy + cfg.drawer_standoff_m * n[:2]
+        pose = SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-n[1], -n[0]))
+        graph = run.context.graph
+        names = [
+            f"{graph.node(node_id).label} {node_id!r}"
+            for node_id, box in run.boxes(geometry)
+            if node_id != geometry.parts.unit and not run.body_clear(pose, [box], [])
+        ]
+        if not names:
+            return ""
+        where = f"({pose.x:.2f}, {pose.y:.2f})"
+        return f"{', '.join(names)} stand(s) where the robot must stand {where}; "
 
     def _tilt(self, height_m: float, vertical_bar: bool) -> float:
         """How far the approach tilts down for a low handle. Only for a vertical bar: a

@@ -91,7 +91,36 @@ def walk_to_view(
 ) -> tuple[SE2Pose | None, MotionResult]:
     """Walk to where the camera sees `aim` from in front (see the module docstring);
     `square` are the poses square to it, preferred first. Returns the view reached (None
-    if none) and the last motion."""
+    if none) and the last motion.
+
+    When no view is reachable, the robot turns to face `aim` where it stands, looks, and
+    tries once more: the navigator does not drive through floor never seen free (the
+    shadow a pushed chair left, a corner the survey saw only from afar), and the way to
+    the handle lies in that direction."""
+    view, moved = _walk_to_view(run, aim, normal, square)
+    if view is not None or not look_towards(run, aim):
+        return view, moved
+    log.info("open: no view of the handle reachable; looked towards it, trying again")
+    return _walk_to_view(run, aim, normal, square)
+
+
+def look_towards(run: OpenRun, aim: NDArray[np.float64]) -> bool:
+    """Turn in place to face `aim` (through the navigator) and look once; False if the
+    robot could not turn."""
+    here = run.base()
+    yaw = math.atan2(float(aim[1]) - here.y, float(aim[0]) - here.x)
+    if abs(math.remainder(yaw - here.yaw, math.tau)) > 0.1:
+        turned = run.go_to(SE2Pose(here.x, here.y, yaw))
+        if not turned.success:
+            log.info("open: cannot turn towards the handle (%s)", turned.message)
+            return False
+    run.context.look()
+    return True
+
+
+def _walk_to_view(
+    run: OpenRun, aim: NDArray[np.float64], normal: NDArray[np.float64], square: list[SE2Pose]
+) -> tuple[SE2Pose | None, MotionResult]:
     cfg = run.config
     tried: list[SE2Pose] = []
     moved = MotionResult(False, "no view pose")
@@ -182,10 +211,18 @@ def leg_clear(run: OpenRun, geometry: OpenGeometry | None, start: SE2Pose, goal:
     return clear
 
 
-def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose, margin_m: float | None = None) -> bool:
+def walls_clear(
+    run: OpenRun,
+    start: SE2Pose,
+    goal: SE2Pose,
+    margin_m: float | None = None,
+    *,
+    exempt_start: bool = True,
+) -> bool:
     """The voxel map's part of `leg_clear`: below the body's underside by the legs, above
     it by the body (`space_clear`, `margin_m` default `clearance_margin_m`); True without
-    a voxel map."""
+    a voxel map. `walls_clear(run, pose, pose, exempt_start=False)`: does the body fit at
+    `pose`?"""
     space = run.context.space_map
     if space is None:
         return True
@@ -195,8 +232,17 @@ def walls_clear(run: OpenRun, start: SE2Pose, goal: SE2Pose, margin_m: float | N
     legs = min(cfg.leg_half_length_m, cfg.body_half_length_m)
     width = cfg.body_half_width_m
     margin = cfg.clearance_margin_m if margin_m is None else margin_m
-    return space_clear(space, start, goal, legs, width, margin, heights_m=low) and space_clear(
-        space, start, goal, cfg.body_half_length_m, width, margin, heights_m=high
+    return space_clear(
+        space, start, goal, legs, width, margin, heights_m=low, exempt_start=exempt_start
+    ) and space_clear(
+        space,
+        start,
+        goal,
+        cfg.body_half_length_m,
+        width,
+        margin,
+        heights_m=high,
+        exempt_start=exempt_start,
     )
 
 
@@ -211,12 +257,14 @@ def space_clear(
     heights_m: Sequence[float] = (0.1, 0.2, 0.3, 0.4, 0.5),
     spacing_m: float = 0.05,
     min_unknown: int = 2,
+    exempt_start: bool = True,
 ) -> bool:
     """Does the body (a rectangle grown by `margin_m`), driven straight from `start` to
     `goal` and turning on the way, stay inside the room (no `OUTSIDE` voxel) and off
     measured surfaces (no floor column with `min_unknown` or more `UNKNOWN` voxels at
     `heights_m`: single noisy voxels do not count)? The body's place at `start` (with
-    the margin) is exempt: the robot stands there, and its own camera never sees it.
+    the margin) is exempt unless `exempt_start` is False: the robot stands there, and its
+    own camera never sees it.
     Unexplored space passes: the graph's boxes answer for objects the robot has seen."""
     distance = math.hypot(goal.x - start.x, goal.y - start.y)
     turn = math.remainder(goal.yaw - start.yaw, math.tau)
@@ -235,12 +283,21 @@ def space_clear(
             )
         )
     xy = np.concatenate(columns)
+    if not exempt_start:
+        return _columns_clear(space, xy, heights_m, min_unknown)
     c, si = math.cos(start.yaw), math.sin(start.yaw)
     rel = xy - [start.x, start.y]
     own = (np.abs(c * rel[:, 0] + si * rel[:, 1]) <= half_length_m + margin_m + 1e-6) & (
         np.abs(-si * rel[:, 0] + c * rel[:, 1]) <= half_width_m + margin_m + 1e-6
     )
-    xy = xy[~own]
+    return _columns_clear(space, xy[~own], heights_m, min_unknown)
+
+
+def _columns_clear(
+    space: SpaceQuery, xy: NDArray[np.float64], heights_m: Sequence[float], min_unknown: int
+) -> bool:
+    """No floor column at `xy` is outside the room or has `min_unknown` `UNKNOWN` voxels
+    at `heights_m`."""
     if len(xy) == 0 or len(heights_m) == 0:
         return True
     heights = np.asarray(heights_m, dtype=np.float64)

@@ -60,6 +60,9 @@ class OpenConfig(BaseModel):
         (0.1, 0.15),
         (0.1, -0.15),
     )
+    # none of those clear: stands facing the handle from as far, turned about it off the
+    # normal by each angle in turn (the arm reaches a handle from up to about 0.6 rad off)
+    stand_turns_rad: tuple[float, ...] = (0.3, -0.3, 0.45, -0.45, 0.6, -0.6)
     navigation_tolerance_m: float = Field(0.15, gt=0.0)  # a go_to ending nearer is good enough
     # the square view out of reach: other views this much nearer or farther, this far round
     view_range_m: float = Field(0.25, ge=0.0)
