@@ -30,6 +30,8 @@ from curiousbot.robots.base import (
 from curiousbot.skills.base import FailureReason, SkillContext, SkillProgram
 from curiousbot.skills.handle_geometry import rotate_about_axis_z
 from curiousbot.skills.open import Articulation, OpenConfig, OpenSkill
+from curiousbot.skills.open_approach import walk_to_stand
+from curiousbot.skills.open_run import OpenRun
 from curiousbot.skills.open_target import PartResolver
 
 UP = np.array([0.0, 0.0, 1.0])
@@ -548,7 +550,6 @@ def test_approach_and_grasp_poses(kind: str) -> None:
     away from the hinge); the hand approaches into the panel, closes across the bar, its
     x down for a vertical bar; a low vertical bar is approached tilted down."""
     from curiousbot.skills.open_config import GraspVariant
-    from curiousbot.skills.open_run import OpenRun
 
     graph, _ = door_graph(bar_z=0.25) if kind == "door" else drawer_graph()
     handle_id = 12 if kind == "door" else 22
@@ -651,3 +652,123 @@ def test_no_view_anywhere_is_unreachable_and_the_robot_stays_put() -> None:
     assert "view" in result.message
     assert len(navigator.goals) > 3  # the fan round the normal was tried too
     assert robot.base == FAR  # every view too far for a straight leg of its own
+
+
+class BlockedNavigator:
+    """Refuses goals near any of `blocked_xy` (something stands there) and, until the
+    robot has looked `looks_needed` times, every goal but a turn in place (the way lies
+    through floor it has not seen free yet)."""
+
+    def __init__(
+        self, robot: FakeRobot, blocked_xy: list[np.ndarray], looks_needed: int = 0
+    ) -> None:
+        self.robot, self.blocked_xy, self.looks_needed = robot, blocked_xy, looks_needed
+        self.looks = 0
+        self.goals: list[SE2Pose] = []
+
+    def look(self) -> Frame:
+        self.looks += 1
+        return self.robot.observe()
+
+    def go_to(self, goal: SE2Pose, *, ignore: tuple = (), timeout_s: float = 60.0) -> MotionResult:
+        self.goals.append(goal)
+        here = self.robot.base
+        turn_in_place = math.hypot(goal.x - here.x, goal.y - here.y) < 1e-6
+        if not turn_in_place and self.looks < self.looks_needed:
+            return MotionResult(False, "unreachable: no path for the footprint", 1.0, 0.0)
+        if any(math.hypot(goal.x - b[0], goal.y - b[1]) < 0.3 for b in self.blocked_xy):
+            return MotionResult(False, "unreachable: no pose within 0.25 m fits", 1.0, 0.0)
+        return self.robot.move_base(goal, timeout_s)
+
+
+def _shoe(graph: ObjectGraph, xy: tuple[float, float]) -> None:
+    rng = np.random.default_rng(5)
+    points = np.column_stack(
+        [rng.uniform(xy[0] - 0.12, xy[0] + 0.12, 60), rng.uniform(xy[1] - 0.06, xy[1] + 0.06, 60)]
+    )
+    points = np.column_stack([points, rng.uniform(0.0, 0.1, 60)])
+    graph.add_node(ObjectNode(90, "shoe", points=points))
+
+
+def test_a_shoe_on_the_stand_adds_stands_turned_off_the_normal() -> None:
+    """A shoe lies under the square stand's rear legs: after the square stand (the
+    navigator may still fit the body there) come stands facing the handle from as far,
+    turned off the normal, clear of the shoe; from one of them the drawer opens."""
+    graph, bars = drawer_graph()
+    handle = bars[0]
+    square = handle[:2] + np.array([-0.85, 0.0])
+    _shoe(graph, (square[0] - 0.35, square[1] + 0.1))
+    drawer = FakeDrawer(handle, np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    robot = FakeRobot(START, drawer)
+    skill = OpenSkill()
+    context = _context(robot, graph)
+    parts = PartResolver(graph).resolve(22)
+    assert parts is not None
+    geometry = skill._estimate(context, parts)
+    assert geometry is not None
+    run = OpenRun(context, 22, skill.config)
+    stands = skill._grasp_stands(run, geometry)
+    assert (stands[0].x, stands[0].y) == pytest.approx(tuple(square), abs=0.02)
+    assert len(stands) > 1
+    shoe = [b for i, b in run.boxes(geometry) if i == 90]
+    for stand in stands[1:]:
+        center = geometry.handle.center
+        assert math.hypot(stand.x - center[0], stand.y - center[1]) == pytest.approx(0.85, 1e-6)
+        toward = math.atan2(center[1] - stand.y, center[0] - stand.x)
+        assert abs(math.remainder(stand.yaw - toward, math.tau)) < 1e-6  # facing the handle
+        assert 0.2 < abs(stand.yaw) <= 0.61  # turned, at most 0.6 rad
+        assert run.body_clear(stand, shoe, [])
+    assert not run.body_clear(stands[0], shoe, [])
+    grasped_from: list[SE2Pose] = []
+    close = robot.close_gripper
+
+    def close_and_note() -> GraspResult:
+        grasped_from.append(robot.base)
+        return close()
+
+    robot.close_gripper = close_and_note  # type: ignore[method-assign]
+    stand, _ = walk_to_stand(run, geometry, stands[1:])
+    assert stand is not None
+    assert skill._grasp(run, geometry)[0]
+    assert abs(grasped_from[0].yaw) > 0.2
+
+
+def test_a_taken_stand_is_unreachable_and_names_what_stands_on_it() -> None:
+    graph, bars = drawer_graph()
+    handle = bars[0]
+    square = handle[:2] + np.array([-0.85, 0.0])
+    _shoe(graph, (square[0] - 0.3, square[1]))
+    robot = FakeRobot(START, FakeDrawer(handle, np.array([-1.0, 0.0, 0.0]), travel_m=0.3))
+    context = _context(robot, graph)
+    skill = OpenSkill()
+    parts = PartResolver(graph).resolve(22)
+    assert parts is not None
+    geometry = skill._estimate(context, parts)
+    assert geometry is not None
+    stands = skill._grasp_stands(OpenRun(context, 22, skill.config), geometry)
+    assert len(stands) > 1  # the square stand and turned ones
+    context.navigator = BlockedNavigator(robot, [np.array([s.x, s.y]) for s in stands])
+    # no straight legs of its own: the navigator is asked for every stand
+    result = OpenSkill(OpenConfig(straight_leg_max_m=0.0)).run(context, 22)
+    assert not result.success and result.reason is FailureReason.UNREACHABLE
+    assert "shoe 90" in result.message and "where the robot must stand" in result.message
+    _check_safe(robot)
+
+
+def test_no_view_reachable_until_the_robot_looks_towards_the_handle() -> None:
+    """Every view is out of the navigator's reach until the robot has looked (floor it
+    had not seen free): it turns to face the handle, looks, and walks to the view."""
+    graph, bars = drawer_graph()
+    drawer = FakeDrawer(bars[0], np.array([-1.0, 0.0, 0.0]), travel_m=0.3)
+    start = SE2Pose(-1.0, 0.2, 2.5)  # facing away, too far for a straight leg
+    robot = FakeRobot(start, drawer)
+    context = _context(robot, graph)
+    navigator = BlockedNavigator(robot, [], looks_needed=1)
+    context.navigator = navigator
+    context.look = navigator.look
+    result = OpenSkill().run(context, 22)
+    assert result.success, result.message
+    turn = next(g for g in navigator.goals if math.hypot(g.x - start.x, g.y - start.y) < 1e-6)
+    toward = math.atan2(bars[0][1] - start.y, bars[0][0] - start.x)
+    assert abs(math.remainder(turn.yaw - toward, math.tau)) < 0.02
+    assert drawer.out_m == pytest.approx(0.3, abs=0.01)
