@@ -27,7 +27,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -89,6 +89,10 @@ class NavigationConfig(BaseModel):
     viewpoints: ViewpointConfig = ViewpointConfig()
     frontiers: FrontierConfig = FrontierConfig()
     motion: MotionConfig = MotionConfig()
+    # When the footprint's margin leaves no way to the goal, plan once more keeping only
+    # this much beside the body (a gap 0.9 m wide, a shoe beside the coffee table, takes
+    # the 0.66 m body with 0.12 m each side but not with the full margin); None: never.
+    tight_margin_m: float | None = Field(0.05, gt=0.0)
 
 
 @dataclass(frozen=True)
@@ -318,7 +322,7 @@ class PathNavigator:
         replans, elapsed, driven = 0, [0.0], [0.0]  # robot seconds and metres so far
         while True:
             here = self.pose_world()
-            plan = plan_path(self.floor_grid(ignore, bumps), here, goal, self.config.path)
+            plan = self._plan_tight_if_needed(self.floor_grid(ignore, bumps), here, goal)
             if isinstance(plan, PathFailure):
                 reason = (
                     FailureReason.BLOCKED
@@ -394,6 +398,28 @@ class PathNavigator:
                 replans=replans,
                 goal=plan.goal,
             )
+
+    def _plan_tight_if_needed(
+        self, grid: FloorGrid, here: SE2Pose, goal: SE2Pose
+    ) -> PlannedPath | PathFailure:
+        """A path with the footprint's margin, else (no way to the goal, the start free)
+        with `tight_margin_m` beside the body; the first failure if neither finds one."""
+        plan = plan_path(grid, here, goal, self.config.path)
+        tight = self.config.tight_margin_m
+        foot = grid.footprint
+        if (
+            not isinstance(plan, PathFailure)
+            or plan.reason == "start_blocked"
+            or tight is None
+            or tight >= foot.margin_m
+        ):
+            return plan
+        narrow = replace(grid, footprint=foot.model_copy(update={"margin_m": tight}))
+        again = plan_path(narrow, here, goal, self.config.path)
+        if isinstance(again, PathFailure):
+            return plan
+        log.info("no way with a %.2f m margin; planned with %.2f m", foot.margin_m, tight)
+        return again
 
     def _drive(
         self, plan: PlannedPath, elapsed: list[float], driven: list[float], timeout_s: float
