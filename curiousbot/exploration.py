@@ -486,6 +486,7 @@ class ExplorationLoop:
                 result.success,
                 note=result.message if result.success else f"{result.reason}: {result.message}",
                 target_xyz_m=center,
+                blocked_by=result.blocked_by,
             )
         )
         record_of_plan = self.planner.last_record

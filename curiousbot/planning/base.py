@@ -86,13 +86,15 @@ class ExecutedStep:
     """A step the robot ran, with its outcome; planners read these to avoid loops.
 
     `target_xyz_m` (world frame) lets planners without graph memory recognise an object
-    they already acted on in a later frame.
+    they already acted on in a later frame. `blocked_by`: nodes the skill found standing
+    where the robot had to be (`SkillResult.blocked_by`).
     """
 
     step: PlanStep
     success: bool = True
     note: str = ""
     target_xyz_m: tuple[float, float, float] | None = None
+    blocked_by: tuple[NodeId, ...] = ()
 
 
 def failure_count(

@@ -92,6 +92,9 @@ class RulePlanner:
         context: PlanContext | None = None,
     ) -> PlanStep:
         context = context or PlanContext()
+        step = self._clear_the_way(graph, history)
+        if step is not None:
+            return step
         step = self._next_exploration(graph, history, context)
         if step is not None:
             return step
@@ -114,6 +117,41 @@ class RulePlanner:
         return any(
             h.success and h.step.skill == skill and h.step.node_id == node.id for h in history
         )
+
+    # -- what stood in a skill's way ----------------------------------------------------
+    def _clear_the_way(
+        self, graph: ObjectGraph, history: Sequence[ExecutedStep]
+    ) -> PlanStep | None:
+        """Push aside what the last step found standing where the robot had to be (a
+        chair pushed into the place to stand at a cabinet), once, so that the step can be
+        tried again; only what pushing moves (a chair, a carton), never the target."""
+        if not history or history[-1].success or not history[-1].blocked_by:
+            return None
+        last = history[-1]
+        for node_id in last.blocked_by:
+            if node_id not in graph or node_id == last.step.node_id:
+                continue
+            node = graph.node(node_id)
+            if self.affordances.skill_for(node.label) is not Skill.PUSH:
+                continue
+            if failure_count(history, Skill.PUSH, node_id) >= self.config.max_failures_per_node:
+                continue
+            cleared = any(
+                h.step.skill == Skill.PUSH
+                and h.step.node_id == node_id
+                and node_id in history[index - 1].blocked_by
+                for index, h in enumerate(history)
+                if index > 0
+            )
+            if cleared:  # pushed out of the way once already
+                continue
+            target = last.step.node_id
+            reason = (
+                f"{node.label} {node_id!r} stands where the robot must stand to "
+                f"{last.step.skill} {target!r}; push it aside"
+            )
+            return PlanStep(skill=Skill.PUSH, node_id=node_id, reason=reason, planner=self.name)
+        return None
 
     # -- exploration --------------------------------------------------------------------
     def _exploration_candidates(

@@ -48,7 +48,9 @@ class SkillResult:
     a chair, the collected object): the graph constructor updates them in place.
     `measures` holds what the skill measured of its own effect (for example
     `{"opened_rad": 0.9}`, `{"pulled_m": 0.3}`): the skill's view, never ground truth.
-    `duration_s` is robot time (the simulator's clock in sim).
+    `duration_s` is robot time (the simulator's clock in sim). `blocked_by` names nodes
+    that stood where the robot had to be (a chair pushed into the place to stand at a
+    cabinet): a planner may move them and try again.
     """
 
     skill: Skill
@@ -60,6 +62,7 @@ class SkillResult:
     duration_s: float = 0.0
     attempts: int = 1
     measures: Mapping[str, float] = field(default_factory=dict)
+    blocked_by: tuple[NodeId, ...] = ()
 
     def __post_init__(self) -> None:
         if self.success and self.reason is not None:
@@ -89,6 +92,7 @@ class SkillResult:
             "duration_s": self.duration_s,
             "attempts": self.attempts,
             "measures": dict(self.measures),
+            "blocked_by": list(self.blocked_by),
         }
 
 

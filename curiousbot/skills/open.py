@@ -164,9 +164,9 @@ class OpenSkill:
         # Step in, grasp, pull, let go.
         stand, moved = walk_to_stand(run, geometry, self._grasp_stands(run, geometry))
         if stand is None:
-            blockers = self._stand_blockers(run, geometry)
-            message = f"cannot stand at the handle: {blockers}{moved.message}"
-            return self._fail(run, FailureReason.UNREACHABLE, message)
+            blockers, where = self._stand_blockers(run, geometry)
+            message = f"cannot stand at the handle: {where}{moved.message}"
+            return self._fail(run, FailureReason.UNREACHABLE, message, blocked_by=blockers)
         grasped, why = self._grasp(run, geometry)
         if not grasped:
             reason = FailureReason.UNREACHABLE if why == "unreachable" else FailureReason.NO_GRASP
@@ -196,6 +196,7 @@ class OpenSkill:
         reason: FailureReason,
         message: str,
         geometry: OpenGeometry | None = None,
+        blocked_by: tuple[NodeId, ...] = (),
     ) -> SkillResult:
         log.info("open %r failed (%s): %s", run.node_id, reason.value, message)
         release(run, geometry, face=False)
@@ -207,6 +208,7 @@ class OpenSkill:
             duration_s=run.duration_s,
             attempts=max(1, run.attempts),
             measures=dict(run.measures),
+            blocked_by=blocked_by,
         )
 
     # -- geometry from the graph ---------------------------------------------------------
@@ -483,9 +485,11 @@ class OpenSkill:
                 stands.append(pose)
         return stands
 
-    def _stand_blockers(self, run: OpenRun, geometry: OpenGeometry) -> str:
-        """The nodes standing where the robot must stand to grasp (the square stand), as
-        text for the failure message: what the planner would move first."""
+    def _stand_blockers(
+        self, run: OpenRun, geometry: OpenGeometry
+    ) -> tuple[tuple[NodeId, ...], str]:
+        """The nodes standing where the robot must stand to grasp (the square stand), and
+        the words for the failure message: what a planner would move first."""
         cfg = self.config
         n = geometry.plane.normal
         handle_xy = geometry.handle.center[:2]
@@ -496,15 +500,15 @@ class OpenSkill:
             xy = handle_xy + cfg.drawer_standoff_m * n[:2]
         pose = SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-n[1], -n[0]))
         graph = run.context.graph
-        names = [
-            f"{graph.node(node_id).label} {node_id!r}"
+        ids = tuple(
+            node_id
             for node_id, box in run.boxes(geometry)
             if node_id != geometry.parts.unit and not run.body_clear(pose, [box], [])
-        ]
-        if not names:
-            return ""
-        where = f"({pose.x:.2f}, {pose.y:.2f})"
-        return f"{', '.join(names)} stand(s) where the robot must stand {where}; "
+        )
+        if not ids:
+            return (), ""
+        names = ", ".join(f"{graph.node(i).label} {i!r}" for i in ids)
+        return ids, f"{names} stand(s) where the robot must stand ({pose.x:.2f}, {pose.y:.2f}); "
 
     def _tilt(self, height_m: float, vertical_bar: bool) -> float:
         """How far the approach tilts down for a low handle. Only for a vertical bar: a

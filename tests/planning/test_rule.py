@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from curiousbot.graph import ObjectGraph, ObjectNode, Relation
+from curiousbot.graph.skill import Skill
 from curiousbot.planning import (
     ExecutedStep,
     PlanContext,
@@ -279,3 +280,27 @@ def test_done_on_an_empty_room() -> None:
 def planner_step(graph: ObjectGraph, history: list[ExecutedStep]) -> tuple[str, object]:
     step = RulePlanner().plan(graph, history=history)
     return step.skill, step.node_id
+
+
+def test_what_stood_where_the_robot_must_stand_is_pushed_aside_once() -> None:
+    """An open that failed because the chair (pushed before) stands where the robot must
+    stand: push the chair, then open again; the chair only once, and never what cannot be
+    pushed (the shelf) or the target itself."""
+    graph = graphs.household()
+    pushed = ExecutedStep(PlanStep("push", 5), success=True)
+    graphs.execute(graph, PlanStep("push", 5))
+    taken = ExecutedStep(
+        PlanStep("open", 8), success=False, note="unreachable: ...", blocked_by=(2, 8, 5)
+    )
+    step = RulePlanner().plan(graph, history=[pushed, taken])
+    assert (step.skill, step.node_id) == ("push", 5)
+    assert "where the robot must stand" in step.reason
+    again = ExecutedStep(PlanStep("push", 5), success=True)
+    planner = RulePlanner()
+    after = planner.plan(graph, history=[pushed, taken, again])
+    assert (after.skill, after.node_id) != ("push", 5)  # back to exploring
+    assert not planner.is_spent(graph, graph.node(8), Skill.OPEN, [pushed, taken, again])
+    twice = RulePlanner().plan(graph, history=[pushed, taken, again, taken])
+    assert twice.skill != "push" or twice.node_id != 5
+    shelf_only = ExecutedStep(PlanStep("open", 8), success=False, blocked_by=(2,))
+    assert RulePlanner().plan(graph, history=[pushed, shelf_only]).node_id != 2

@@ -752,6 +752,7 @@ def test_a_taken_stand_is_unreachable_and_names_what_stands_on_it() -> None:
     result = OpenSkill(OpenConfig(straight_leg_max_m=0.0)).run(context, 22)
     assert not result.success and result.reason is FailureReason.UNREACHABLE
     assert "shoe 90" in result.message and "where the robot must stand" in result.message
+    assert result.blocked_by == (90,)  # for the planner to move
     _check_safe(robot)
 
 
