@@ -346,3 +346,20 @@ def test_the_floor_the_robot_drove_over_counts_as_seen() -> None:
     i, j = grid.cell_of([1.5, 2.0])[0]
     assert grid.state[i, j] == 1  # FloorCell.FREE: the body drove over it
     assert after > before
+
+
+def test_a_gap_too_narrow_for_the_margin_is_driven_with_the_tight_one() -> None:
+    """A wall with a 0.9 m gap: the 0.66 m body with its 0.1 m margin each side does not
+    pass, with 0.05 m it does; with no tight margin the goal is unreachable."""
+    vmap = room(6.0, 4.0)
+    solid(vmap, (3.0, 0.0), (3.1, 1.55))
+    solid(vmap, (3.0, 2.45), (3.1, 4.0))  # the gap: y from 1.55 to 2.45
+    goal = SE2Pose(5.0, 2.0, 0.0)
+    strict = KinematicRobot(SE2Pose(1.0, 2.0, 0.0))
+    refused = navigator(strict, vmap, config=NavigationConfig(tight_margin_m=None)).go_to(goal)
+    assert not refused.success and refused.reason is FailureReason.UNREACHABLE
+    robot = KinematicRobot(SE2Pose(1.0, 2.0, 0.0))
+    result = navigator(robot, vmap).go_to(goal)
+    assert result.success, result.message
+    walls = [(3.0, 0.0, 3.1, 1.55), (3.0, 2.45, 3.1, 4.0)]
+    assert not any(inside(body_points(pose), wall) for pose in robot.trace for wall in walls)
