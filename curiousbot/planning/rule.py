@@ -123,8 +123,9 @@ class RulePlanner:
         self, graph: ObjectGraph, history: Sequence[ExecutedStep]
     ) -> PlanStep | None:
         """Push aside what the last step found standing where the robot had to be (a
-        chair pushed into the place to stand at a cabinet), once, so that the step can be
-        tried again; only what pushing moves (a chair, a carton), never the target."""
+        chair pushed into the place to stand at a cabinet), so that the step can be tried
+        again; at most `max_failures_per_node` times a node, only what pushing moves (a
+        chair, a carton), never the target."""
         if not history or history[-1].success or not history[-1].blocked_by:
             return None
         last = history[-1]
@@ -136,14 +137,15 @@ class RulePlanner:
                 continue
             if failure_count(history, Skill.PUSH, node_id) >= self.config.max_failures_per_node:
                 continue
-            cleared = any(
-                h.step.skill == Skill.PUSH
-                and h.step.node_id == node_id
-                and node_id in history[index - 1].blocked_by
+            cleared = sum(
+                1
                 for index, h in enumerate(history)
                 if index > 0
+                and h.step.skill == Skill.PUSH
+                and h.step.node_id == node_id
+                and node_id in history[index - 1].blocked_by
             )
-            if cleared:  # pushed out of the way once already
+            if cleared >= self.config.max_failures_per_node:  # pushed aside often enough
                 continue
             target = last.step.node_id
             reason = (

@@ -55,7 +55,13 @@ from curiousbot.skills.handle_geometry import (
     estimate_hinge,
     fit_front_plane,
 )
-from curiousbot.skills.open_approach import facing, walk_to_stand, walk_to_view, walls_clear
+from curiousbot.skills.open_approach import (
+    facing,
+    look_towards,
+    walk_to_stand,
+    walk_to_view,
+    walls_clear,
+)
 from curiousbot.skills.open_config import GraspVariant, OpenConfig
 from curiousbot.skills.open_pull import pull
 from curiousbot.skills.open_release import release
@@ -162,7 +168,15 @@ class OpenSkill:
         )
 
         # Step in, grasp, pull, let go.
-        stand, moved = walk_to_stand(run, geometry, self._grasp_stands(run, geometry))
+        unseen: list[SE2Pose] = []
+        stands = self._grasp_stands(run, geometry, unseen)
+        if len(stands) == 1 and unseen:
+            # Only the square stand, and it is taken: a turned one may stand on floor the
+            # map has not seen free yet (where a chair stood before it was pushed): look.
+            aim = np.array([unseen[0].x, unseen[0].y, 0.0])
+            if look_towards(run, aim):
+                stands = self._grasp_stands(run, geometry)
+        stand, moved = walk_to_stand(run, geometry, stands)
         if stand is None:
             blockers, where = self._stand_blockers(run, geometry)
             message = f"cannot stand at the handle: {where}{moved.message}"
@@ -445,13 +459,16 @@ class OpenSkill:
         return float(max(radius + 0.03, np.percentile(along, 98)))
 
     # -- approach and grasp --------------------------------------------------------------
-    def _grasp_stands(self, run: OpenRun, geometry: OpenGeometry) -> list[SE2Pose]:
+    def _grasp_stands(
+        self, run: OpenRun, geometry: OpenGeometry, unseen: list[SE2Pose] | None = None
+    ) -> list[SE2Pose]:
         """Where the base may stand to grasp, best first: facing the front, `*_standoff_m`
         out from the handle (a door: `door_side_m` past it, away from the hinge), shifted
         by each of `stand_offsets_m`; those clear of the graph's boxes (the unit and the
         moved parts left out). If none is: the square one, then those facing the handle
         turned off the normal by `stand_turns_rad` that clear the boxes and the voxel map's
-        walls and surfaces."""
+        walls and surfaces (those clear of the boxes only go to `unseen`: the voxel map may
+        keep the shadow of where a pushed chair stood)."""
         cfg = self.config
         n = geometry.plane.normal
         handle_xy = geometry.handle.center[:2]
@@ -481,7 +498,13 @@ class OpenSkill:
             c, s = math.cos(turn), math.sin(turn)
             out = np.array([c * n[0] - s * n[1], s * n[0] + c * n[1]])
             pose = facing(grasp_xy + standoff * out, grasp_xy)
-            if run.body_clear(pose, boxes, []) and walls_clear(run, pose, pose, exempt_start=False):
+            if not run.body_clear(pose, boxes, []):
+                log.debug("open: a stand turned %.2f rad meets the graph's boxes", turn)
+            elif not walls_clear(run, pose, pose, exempt_start=False):
+                log.debug("open: a stand turned %.2f rad meets a wall or a seen surface", turn)
+                if unseen is not None:
+                    unseen.append(pose)
+            else:
                 stands.append(pose)
         return stands
 

@@ -112,7 +112,7 @@ def look_towards(run: OpenRun, aim: NDArray[np.float64]) -> bool:
     if abs(math.remainder(yaw - here.yaw, math.tau)) > 0.1:
         turned = run.go_to(SE2Pose(here.x, here.y, yaw))
         if not turned.success:
-            log.info("open: cannot turn towards the handle (%s)", turned.message)
+            log.info("open: cannot turn towards %s (%s)", np.round(aim[:2], 2), turned.message)
             return False
     run.context.look()
     return True

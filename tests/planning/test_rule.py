@@ -282,10 +282,10 @@ def planner_step(graph: ObjectGraph, history: list[ExecutedStep]) -> tuple[str, 
     return step.skill, step.node_id
 
 
-def test_what_stood_where_the_robot_must_stand_is_pushed_aside_once() -> None:
+def test_what_stood_where_the_robot_must_stand_is_pushed_aside() -> None:
     """An open that failed because the chair (pushed before) stands where the robot must
-    stand: push the chair, then open again; the chair only once, and never what cannot be
-    pushed (the shelf) or the target itself."""
+    stand: push the chair, then open again; the chair at most twice, and never what cannot
+    be pushed (the shelf) or the target itself."""
     graph = graphs.household()
     pushed = ExecutedStep(PlanStep("push", 5), success=True)
     graphs.execute(graph, PlanStep("push", 5))
@@ -301,6 +301,8 @@ def test_what_stood_where_the_robot_must_stand_is_pushed_aside_once() -> None:
     assert (after.skill, after.node_id) != ("push", 5)  # back to exploring
     assert not planner.is_spent(graph, graph.node(8), Skill.OPEN, [pushed, taken, again])
     twice = RulePlanner().plan(graph, history=[pushed, taken, again, taken])
-    assert twice.skill != "push" or twice.node_id != 5
+    assert (twice.skill, twice.node_id) == ("push", 5)  # a second time
+    thrice = RulePlanner().plan(graph, history=[pushed, taken, again, taken, again, taken])
+    assert (thrice.skill, thrice.node_id) != ("push", 5)  # no more
     shelf_only = ExecutedStep(PlanStep("open", 8), success=False, blocked_by=(2,))
     assert RulePlanner().plan(graph, history=[pushed, shelf_only]).node_id != 2
