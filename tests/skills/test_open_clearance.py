@@ -143,3 +143,14 @@ def test_an_oriented_box_is_checked_by_its_own_rectangle_not_its_bounds() -> Non
     # Moved onto the slab's side it is a hit either way.
     onto = SE2Pose(2.0 + 0.2, 2.0 - 0.2, math.pi / 4)
     assert not pose_clear(onto, *HALF, [slab], margin_m=0.05)
+
+
+def test_a_pose_against_the_wall_does_not_fit_unless_its_own_place_is_exempt() -> None:
+    """`space_clear(pose, pose, exempt_start=False)` asks whether the body fits where it
+    would stand (a stand the robot is not at yet): 0.07 m off the wall its margin reaches
+    the wall's surface; exempt, as for the place the robot stands at, nothing is checked."""
+    space = RoomSpace()
+    against, clear = SE2Pose(1.0, 0.40, 0.0), SE2Pose(1.0, 0.6, 0.0)
+    assert not space_clear(space, against, against, *HALF, 0.05, exempt_start=False)
+    assert space_clear(space, against, against, *HALF, 0.05)
+    assert space_clear(space, clear, clear, *HALF, 0.05, heights_m=(0.1, 0.2), exempt_start=False)
