@@ -460,7 +460,12 @@ class OpenSkill:
 
     # -- approach and grasp --------------------------------------------------------------
     def _grasp_stands(
-        self, run: OpenRun, geometry: OpenGeometry, unseen: list[SE2Pose] | None = None
+        self,
+        run: OpenRun,
+        geometry: OpenGeometry,
+        unseen: list[SE2Pose] | None = None,
+        *,
+        square_only: bool = False,
     ) -> list[SE2Pose]:
         """Where the base may stand to grasp, best first: facing the front, `*_standoff_m`
         out from the handle (a door: `door_side_m` past it, away from the hinge), shifted
@@ -468,7 +473,7 @@ class OpenSkill:
         moved parts left out). If none is: the square one, then those facing the handle
         turned off the normal by `stand_turns_rad` that clear the boxes and the voxel map's
         walls and surfaces (those clear of the boxes only go to `unseen`: the voxel map may
-        keep the shadow of where a pushed chair stood)."""
+        keep the shadow of where a pushed chair stood). `square_only`: the square one alone."""
         cfg = self.config
         n = geometry.plane.normal
         handle_xy = geometry.handle.center[:2]
@@ -479,6 +484,9 @@ class OpenSkill:
             away = geometry.plane.tangent[:2]
             standoff, side = cfg.drawer_standoff_m, 0.0
         yaw = math.atan2(-n[1], -n[0])
+        if square_only:
+            xy = handle_xy + standoff * n[:2] + side * away
+            return [SE2Pose(float(xy[0]), float(xy[1]), yaw)]
         boxes = [b for node_id, b in run.boxes(geometry) if node_id != geometry.parts.unit]
         clear: list[SE2Pose] = []
         for extra_out, extra_side in cfg.stand_offsets_m:
@@ -513,15 +521,7 @@ class OpenSkill:
     ) -> tuple[tuple[NodeId, ...], str]:
         """The nodes standing where the robot must stand to grasp (the square stand), and
         the words for the failure message: what a planner would move first."""
-        cfg = self.config
-        n = geometry.plane.normal
-        handle_xy = geometry.handle.center[:2]
-        if geometry.articulation is Articulation.DOOR and geometry.hinge is not None:
-            away = horizontal(np.array([*(handle_xy - geometry.hinge.hinge_xy), 0.0]))[:2]
-            xy = handle_xy + cfg.door_standoff_m * n[:2] + cfg.door_side_m * away
-        else:
-            xy = handle_xy + cfg.drawer_standoff_m * n[:2]
-        pose = SE2Pose(float(xy[0]), float(xy[1]), math.atan2(-n[1], -n[0]))
+        pose = self._grasp_stands(run, geometry, square_only=True)[0]
         graph = run.context.graph
         ids = tuple(
             node_id
