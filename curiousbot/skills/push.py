@@ -115,6 +115,9 @@ class PushConfig(BaseModel):
     # kept from an object of the target's label or an obstruction still to explore: the
     # footprints of objects seen from one side are 0.1 m off, and touching costs dearly
     kin_clearance_m: float = Field(0.2, ge=0.0)
+    # ... and the share of a slice of the object's way that may overlap one of them: any
+    # (a push that only clips a corner still shoves it; free floor allows a quarter)
+    kin_overlap_max: float = Field(0.0, ge=0.0, le=1.0)
     stand_room_m: float = Field(1.0, ge=0.0)  # the room kept before an obstruction to explore
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
@@ -371,14 +374,23 @@ def _push_lengths(
     for direction in candidate_directions(footprint, sight, config):
         run = space.free_run(footprint, direction, reach, z_range_m=z_range)
         clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
-        if clean >= config.clean_push_m:
-            out.append((direction, clean, 0.0, 0.0, run))  # into free floor only
+        # The free run lets a slice be a quarter taken (noise at the edges of the map);
+        # the objects to keep off count from the first touch: clipping a chair's corner
+        # with a carton still shoves the chair (push_boxes seed 4).
+        kin_clear = math.inf
+        if kin_space is not None:
+            kin_run = kin_space.free_run(
+                footprint,
+                direction,
+                reach + config.kin_clearance_m,
+                z_range_m=z_range,
+                tolerance=config.kin_overlap_max,
+            )
+            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
+        if clean >= config.clean_push_m:  # into free floor only
+            out.append((direction, clean, 0.0, max(0.0, clean - kin_clear), run))
             continue
         push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
-        kin_clear = math.inf
-        if kin_space is not None and push > clean:
-            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
-            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
         out.append((direction, push, push - clean, max(0.0, push - kin_clear), run))
         short = min(config.push_m, run.clear_m - config.tight_margin_m)
         if push > clean and short >= config.short_push_m:
@@ -518,7 +530,10 @@ def pressed_against(
         if not (obstacle.pending and obstacle.movable):
             continue
         run = Space([obstacle], None).free_run(
-            footprint, plan.direction, plan.push_m + config.kin_clearance_m
+            footprint,
+            plan.direction,
+            plan.push_m + config.kin_clearance_m,
+            tolerance=config.kin_overlap_max,
         )
         if run.clear_m < plan.push_m + config.kin_clearance_m - 1e-6:
             return obstacle
