@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
@@ -64,7 +64,7 @@ from curiousbot.skills.approach_space import (
     SpaceReport,
     obstacles_of,
 )
-from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult, SpaceQuery
 
 log = logging.getLogger(__name__)
 
@@ -574,6 +574,29 @@ def gripper_down(position: FloatArray, closing: FloatArray) -> Matrix4:
     return pose
 
 
+class UnknownAsUnseen:
+    """A voxel map whose `UNKNOWN` (on or behind a measured surface) reads as never seen:
+    what a push could do if the floor hidden behind things turned out free. The graph's
+    objects and the map's walls still stop it."""
+
+    def __init__(self, space_map: SpaceQuery) -> None:
+        self.space_map = space_map
+
+    def labels_at(self, points_world: ArrayLike) -> NDArray[np.uint8]:
+        labels = np.array(self.space_map.labels_at(points_world), dtype=np.uint8)
+        labels[labels == VoxelLabel.UNKNOWN] = VoxelLabel.UNEXPLORED
+        return labels
+
+
+def floor_view_pose(plan: PushPlan, footprint: Footprint, approach_m: float) -> SE2Pose:
+    """Where to look at the floor `plan` would push the object into: at the navigator's
+    stop for the plan, turned to the middle of that floor."""
+    stop = approach_pose(plan, approach_m)
+    half = footprint.half_along(plan.direction)
+    floor = footprint.center + plan.direction * (half + plan.push_m / 2.0)
+    return SE2Pose(stop.x, stop.y, math.atan2(floor[1] - stop.y, floor[0] - stop.x))
+
+
 @dataclass(frozen=True)
 class _Stroke:
     reached: bool
@@ -621,7 +644,9 @@ class PushProgram:
         def walk(goals: Sequence[SE2Pose]) -> list[float | None]:
             return walk_lengths_m(context, goals)
 
-        for attempt in range(1, cfg.attempts + 1):
+        attempt, looked_ahead = 0, False
+        while attempt < cfg.attempts:
+            attempt += 1
             attempts = attempt
             obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
@@ -642,6 +667,20 @@ class PushProgram:
                 plan.clear_m,
                 plan.score,
             )
+            if not self._feasible(plan) and not looked_ahead:
+                # The floor it would go to may only be hidden (behind the object, seen
+                # from here): go and look at it once, then plan again.
+                looked_ahead = True
+                view = self._floor_view(context, whole, viewer, obstacles, here, walk, tried, label)
+                if view is not None:
+                    log.info("push %r: the floor it could go to is not seen; looking", node_id)
+                    motion = drive(context, [view])
+                    elapsed += motion.duration_s
+                    context.look()
+                    footprint = self._footprint(context, target) or footprint
+                    here = context.base_pose_world()
+                    attempt -= 1
+                    continue
             if not self._feasible(plan):
                 why = (
                     f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
@@ -863,6 +902,27 @@ class PushProgram:
             cfg,
         )
         return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
+
+    def _floor_view(
+        self,
+        context: SkillContext,
+        whole: Footprint,
+        viewer: FloatArray,
+        obstacles: list[Obstacle],
+        here: SE2Pose,
+        walk: Callable[[Sequence[SE2Pose]], list[float | None]],
+        tried: list[tuple[Mode, FloatArray]],
+        label: str,
+    ) -> SE2Pose | None:
+        """Where to look from when no push is feasible but one would be if the floor that
+        the map has as hidden (`UNKNOWN`) were free; None when there is no such push."""
+        if context.space_map is None:
+            return None
+        hopeful_space = Space(obstacles, UnknownAsUnseen(context.space_map))
+        hopeful = plan_push(whole, viewer, hopeful_space, self.config, here, walk, tried, label)
+        if not self._feasible(hopeful) or hopeful.score >= self.config.score.unreachable:
+            return None
+        return floor_view_pose(hopeful, whole, self.config.approach_m)
 
     def _feasible(self, plan: PushPlan) -> bool:
         return (
