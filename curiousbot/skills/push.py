@@ -477,7 +477,8 @@ def plan_push(
         modes.append(("base", look, blocked, extra, 0.0))
         for mode, start, blocked, extra, offset in modes:
             score = common + extra + weights.blocked * blocked
-            if blocked > weights.blocked_max:
+            if blocked > weights.blocked_max or push < config.min_push_m:
+                # as `PushProgram` judges it: any push it can make beats one it cannot
                 score += weights.infeasible
             if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
                 score += 2.0 * weights.infeasible

@@ -22,7 +22,9 @@ from curiousbot.skills.push import (
     PushScore,
     approach_pose,
     candidate_directions,
+    floor_view_pose,
     plan_push,
+    pressed_against,
     sweep_geometry,
 )
 
@@ -200,6 +202,25 @@ def test_a_push_stops_short_of_an_obstruction_still_to_explore() -> None:
     assert plan_push(target, viewer, explored, config).push_m >= plan.push_m
 
 
+def test_a_push_that_only_clips_an_obstruction_still_to_explore_counts_against_it() -> None:
+    # As in push_boxes seed 4: the chair to explore stands north-east of the carton and
+    # overlaps a tenth of the carton's way north (the free run lets a quarter pass). A
+    # wall 0.4 m south leaves north, or north-west clear of the chair's corner.
+    config = PushConfig()
+    target = Footprint((3.1, 2.0), 0.0, (0.3, 0.3), 0.0, 0.54)
+    chair = Footprint((3.6, 2.85), 0.0, (0.25, 0.25), 0.0, 0.85)
+    room = BoxSpace((0, 1.3, 5, 5))
+    viewer = np.array([1.45, 2.0])
+    pending = [Obstacle("c", "chair", chair, pending=True)]
+    plan = plan_push(target, viewer, Space(pending, room), config)
+    assert plan.direction[1] > 0.7 and plan.push_m >= config.min_push_m, plan
+    assert plan.direction[0] < -0.1  # north-west, past the chair's corner
+    assert pressed_against(target, plan, pending, config) is None
+    # Explored, the chair may be clipped: straight north is the best view.
+    explored = [Obstacle("c", "chair", chair)]
+    assert plan_push(target, viewer, Space(explored, room), config).direction[0] > -0.05
+
+
 def test_a_push_keeps_out_of_the_floor_before_an_obstruction_still_to_explore() -> None:
     # As in household: a chair 0.6 m south-west of a closed cabinet's front. Pushed north
     # it would stand where the robot must stand to open the cabinet; south is as good a view.
@@ -311,6 +332,56 @@ def test_a_carton_boxed_in_by_obstructions_to_explore_is_put_off_once() -> None:
         graph.node(neighbor).explored = True
     third = PushProgram(config).run(fake_context(graph, FakeRobot(pose=SE2Pose(0.8, 0, 0))), 1)
     assert "still to explore" not in third.message
+
+
+def test_a_floor_hidden_behind_the_object_is_looked_at_before_giving_up() -> None:
+    # A carton 0.05 m from a wall beyond it; the floor north and south of it is hidden
+    # (UNKNOWN, as behind it from an earlier view) until the robot looks at it.
+    graph = graph_with((1, "large_box", box_points((2.5, 0.0), 0.0, (0.5, 0.6, 0.55))))
+    hidden_floor = [(1.9, -1.5, 3.3, -0.3), (1.9, 0.3, 3.3, 1.5)]
+
+    def run(clears: bool):
+        robot = FakeRobot(pose=SE2Pose(0.8, 0.0, 0.0))
+        context = fake_context(graph, robot)
+        space_map = BoxSpace((-1, -3, 2.8, 3), unknown=hidden_floor)
+        context.space_map = space_map
+        looks: list[SE2Pose] = []
+
+        def look():
+            looks.append(robot.pose)
+            if clears:
+                space_map.unknown = []
+            return robot.observe()
+
+        context.look = look
+        return PushProgram().run(context, 1), looks, robot
+
+    result, looks, robot = run(clears=True)
+    assert looks, "the robot never looked"
+    first = looks[0]  # faced the floor north or south of the carton
+    off = [
+        abs(math.remainder(first.yaw - math.atan2(y - first.y, 2.5 - first.x), math.tau))
+        for y in (-0.6, 0.6)
+    ]
+    assert min(off) < 0.3, (first, off)
+    assert "move_base" in robot.calls, result.message  # then it pushed
+    assert abs(result.measures.get("direction_y", 0.0)) > 0.9, result
+    # Floor that stays hidden ends in 'no way' after that one look.
+    result, looks, robot = run(clears=False)
+    assert not result.success and result.reason is FailureReason.BLOCKED
+    assert "no way" in result.message and len(looks) == 1 and "move_base" not in robot.calls
+
+
+def test_floor_view_pose_faces_the_floor_the_push_goes_to() -> None:
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    plan = plan_push(
+        carton, np.array([0.0, 0.0]), Space([], BoxSpace((-1, -3, 6, 0.35))), PushConfig()
+    )
+    view = floor_view_pose(plan, carton, 0.3)
+    goal = approach_pose(plan, 0.3)
+    assert (view.x, view.y) == pytest.approx((goal.x, goal.y))
+    target = carton.center + plan.direction * (carton.half_along(plan.direction) + plan.push_m / 2)
+    assert view.yaw == pytest.approx(math.atan2(target[1] - view.y, target[0] - view.x))
 
 
 def test_a_gripper_that_cannot_reach_beside_the_object_fails_blocked_and_stows() -> None:
