@@ -501,9 +501,16 @@ def plan_push(
     if here is None:
         return plans[0]
     best: PushPlan | None = None
-    candidates = plans[: config.routed_candidates]
+    best_reached = False
+    # The best few are routed; while none of them can be reached, the rest of the
+    # feasible ones too (household seed 8: the ten best all stood where the navigator
+    # found no way, the eleventh was pushed on the planner's next try).
+    feasible = sum(1 for plan in plans if plan.score < weights.infeasible)
+    candidates = plans[: max(config.routed_candidates, feasible)]
     batch = 3  # one floor grid per batch of path queries
     for first in range(0, len(candidates), batch):
+        if first >= config.routed_candidates and best_reached:
+            break
         chunk = candidates[first : first + batch]
         goals = [approach_pose(plan, config.approach_m) for plan in chunk]
         lengths = walk_m(goals) if walk_m is not None else [None] * len(chunk)
@@ -515,6 +522,7 @@ def plan_push(
             score += weights.walk_per_s * walk_s
             if best is None or score < best.score:
                 best = replace(plan, score=score)
+                best_reached = walk_m is None or length is not None
         after = first + len(chunk)
         if best is not None and after < len(plans) and best.score <= plans[after].score:
             break  # no candidate left can beat it

@@ -261,6 +261,34 @@ def test_a_push_whose_place_the_navigator_cannot_reach_loses_to_one_it_can() -> 
     assert goal.yaw == plan.start.yaw
 
 
+def test_when_the_best_ten_cannot_be_reached_the_rest_are_routed_too() -> None:
+    # As in household seed 8: the navigator finds no way to the stops of the ten best.
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    space = Space([], BoxSpace((-1, -3, 6, 3)))
+    here, viewer = SE2Pose(0.5, 0.0, 0.0), np.array([1.07, 0.0])
+    config = PushConfig()
+    asked: list[SE2Pose] = []
+
+    def walk_m(goals):
+        first = len(asked)
+        asked.extend(goals)
+        return [None if first + i < config.routed_candidates else 1.0 for i in range(len(goals))]
+
+    plan = plan_push(carton, viewer, space, config, here, walk_m)
+    assert len(asked) > config.routed_candidates
+    assert plan.score < PushScore().unreachable  # a stop it can reach
+    assert plan.push_m >= config.min_push_m and plan.blocked <= PushScore().blocked_max
+    # When the best ten can be reached, no more are asked for.
+    reachable: list[SE2Pose] = []
+
+    def walk_all(goals):
+        reachable.extend(goals)
+        return [1.0] * len(goals)
+
+    plan_push(carton, viewer, space, config, here, walk_all)
+    assert 0 < len(reachable) <= config.routed_candidates + 2  # whole batches of 3
+
+
 def test_walk_lengths_ask_a_route_query_navigator_or_fall_back_on_distance() -> None:
     robot = FakeRobot(pose=SE2Pose(1.0, 0.0, 0.0))
     context = fake_context(graph_with(), robot)
