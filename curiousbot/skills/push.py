@@ -140,6 +140,20 @@ class PushConfig(BaseModel):
     # base: the body front meets the face
     look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
     back_off_m: float = Field(0.35, ge=0.0)
+    # where it backs off to, the loop's look turns the body to the object and this far
+    # either way (its look_step_rad, and a margin)
+    look_turn_rad: float = Field(0.35, ge=0.0)
+    turn_margin_m: float = Field(0.03, ge=0.0)  # kept round the turning body
+    # other spots tried when the body cannot turn there: (further back, to the side) m
+    turn_room_offsets_m: tuple[tuple[float, float], ...] = (
+        (0.0, 0.0),
+        (0.2, 0.0),
+        (0.0, 0.25),
+        (0.0, -0.25),
+        (0.2, 0.25),
+        (0.2, -0.25),
+        (0.4, 0.0),
+    )
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
     routed_candidates: int = Field(10, ge=1)  # best candidates whose way there is planned
@@ -747,7 +761,7 @@ class PushProgram:
                 stroke = self._stroke(context, near, plan, body)
             elapsed += stroke.duration_s
             pushed_total = max(pushed_total, stroke.pushed_m)
-            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight)
+            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight, target)
             measures = {
                 "pushed_m": round(stroke.pushed_m, 3),
                 "clear_m": round(plan.clear_m, 3),
@@ -1080,13 +1094,15 @@ class PushProgram:
         near: Footprint,
         pushed_m: float,
         sight: FloatArray,
+        target: NodeId,
     ) -> float:
         """Back off, then turn to face the object's new place and the floor it uncovered
         (behind its old place along `sight`). After a base push the robot stands in the
         object's old place, next to what hid behind it: it backs off towards the side it
         looked from as well before it turns (a turn sweeps a disc round the base). After
         a sweep it stands in front of the object's new place: it goes back along the push
-        to where it began."""
+        to where it began. Where the body could not turn there (to face the object and
+        `look_turn_rad` either way, as the loop's look does), a spot nearby that has room."""
         cfg = self.config
         here = context.base_pose_world()
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
@@ -1096,15 +1112,77 @@ class PushProgram:
         else:  # walked along with the object: back to where the sweep began, so that
             # the object, now further along, no longer stands between robot and floor
             back = back - plan.direction * pushed_m
-        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
-        elapsed = total.duration_s
         uncovered = near.center + sight * (near.half_along(sight) + cfg.behind_m)
         moved_to = near.center + plan.direction * pushed_m
-        camera = back + heading * cfg.body.camera_ahead_m
-        yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
-        yaw_moved = math.atan2(*(moved_to - camera)[::-1])
-        between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
-        face = yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
-        turn = SE2Pose(float(back[0]), float(back[1]), face)
+
+        def facing(xy: FloatArray) -> float:
+            camera = xy + heading * cfg.body.camera_ahead_m
+            yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
+            yaw_moved = math.atan2(*(moved_to - camera)[::-1])
+            between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
+            return yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
+
+        back = self._turning_room(
+            context, here, back, near.shifted(moved_to - near.center), target, facing
+        )
+        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
+        elapsed = total.duration_s
+        turn = SE2Pose(float(back[0]), float(back[1]), facing(back))
         elapsed += self._move(context, turn, 4.0).duration_s
         return elapsed
+
+    def _turning_room(
+        self,
+        context: SkillContext,
+        here: SE2Pose,
+        back: FloatArray,
+        moved: Footprint,
+        target: NodeId,
+        facing: Callable[[FloatArray], float],
+    ) -> FloatArray:
+        """`back`, or the first spot near it (further from the object, or to a side) where
+        the body can turn in place from `here.yaw` to `facing` and to face the object's
+        new place `look_turn_rad` either way, clear of walls and objects, and that it can
+        reach straight from `here`; `back` itself when no spot has that room (push_boxes
+        seed 5: backed off beside the south wall, the loop's look swept the body's corner
+        into it)."""
+        cfg = self.config
+        if context.space_map is None:
+            return back
+        obstacles = obstacles_of(context.graph, ignore=(target,))
+        label = context.graph.node(target).label if target in context.graph else "object"
+        space = Space([*obstacles, Obstacle(target, label, moved)], context.space_map)
+        heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
+        side = _perp(heading)
+        here_xy = np.array([here.x, here.y])
+        for behind_m, aside_m in cfg.turn_room_offsets_m:
+            xy = back - heading * behind_m + side * aside_m
+            to_object = math.atan2(*(moved.center - xy)[::-1])
+            yaws = [facing(xy), to_object - cfg.look_turn_rad, to_object + cfg.look_turn_rad]
+            offsets = [math.remainder(y - here.yaw, math.tau) for y in yaws]
+            low, high = min(0.0, *offsets), max(0.0, *offsets)
+            steps = max(1, math.ceil((high - low) / 0.15))
+            turns = [here.yaw + low + (high - low) * i / steps for i in range(steps + 1)]
+            fits = all(
+                space.check(
+                    cfg.body.footprint(SE2Pose(float(xy[0]), float(xy[1]), yaw), cfg.turn_margin_m),
+                    z_range_m=(0.1, 0.5),
+                    levels=2,
+                ).blocked
+                <= cfg.score.blocked_max
+                for yaw in turns
+            )
+            if not fits:
+                continue
+            way = xy - here_xy
+            length = float(np.linalg.norm(way))
+            if behind_m or aside_m:
+                start = SE2Pose(here.x, here.y, here.yaw)
+                if (
+                    _sweep_blocked(space, cfg.body, start, _unit(way), length, cfg.turn_margin_m)
+                    > cfg.score.blocked_max
+                ):
+                    continue
+                log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
+            return xy
+        return back

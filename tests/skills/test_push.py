@@ -400,6 +400,30 @@ def test_a_floor_hidden_behind_the_object_is_looked_at_before_giving_up() -> Non
     assert "no way" in result.message and len(looks) == 1 and "move_base" not in robot.calls
 
 
+def test_the_robot_backs_off_to_where_the_loops_look_can_turn_it() -> None:
+    # As in push_boxes seed 5: backed off 0.33 m from the south wall, facing along it;
+    # turning to the carton and 0.35 rad beyond swept the body's corner into the wall.
+    graph = graph_with((1, "large_box", box_points((2.5, 0.8), 0.0, (0.5, 0.6, 0.55))))
+    robot = FakeRobot(pose=SE2Pose(1.6, 0.45, 0.0))
+    context = fake_context(graph, robot)
+    context.space_map = BoxSpace((-1, 0.0, 6, 4))
+    program = PushProgram()
+    carton = footprint_of(graph.node(1).points)
+    assert carton is not None
+    here = SE2Pose(1.6, 0.45, 0.0)
+
+    def face(xy):
+        return math.atan2(carton.center[1] - xy[1], carton.center[0] - xy[0])
+
+    back = np.array([1.25, 0.45])
+    spot = program._turning_room(context, here, back, carton, 1, face)
+    assert spot[1] > 0.6 and float(np.linalg.norm(spot - back)) <= 0.5, spot
+    # With room to turn, it stays where it backed off to.
+    roomy = np.array([1.25, 1.2])
+    here_roomy = SE2Pose(1.6, 1.2, 0.0)
+    assert np.allclose(program._turning_room(context, here_roomy, roomy, carton, 1, face), roomy)
+
+
 def test_floor_view_pose_faces_the_floor_the_push_goes_to() -> None:
     carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
     plan = plan_push(
