@@ -1122,11 +1122,15 @@ class PushProgram:
             between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
             return yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
 
-        back = self._turning_room(
-            context, here, back, near.shifted(moved_to - near.center), target, facing
-        )
         total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
         elapsed = total.duration_s
+        roomy = self._turning_room(
+            context, here, back, near.shifted(moved_to - near.center), target, facing
+        )
+        if roomy is not back:
+            step = SE2Pose(float(roomy[0]), float(roomy[1]), here.yaw)
+            elapsed += self._move(context, step, 4.0).duration_s
+            back = roomy
         turn = SE2Pose(float(back[0]), float(back[1]), facing(back))
         elapsed += self._move(context, turn, 4.0).duration_s
         return elapsed
@@ -1143,7 +1147,7 @@ class PushProgram:
         """`back`, or the first spot near it (further from the object, or to a side) where
         the body can turn in place from `here.yaw` to `facing` and to face the object's
         new place `look_turn_rad` either way, clear of walls and objects, and that it can
-        reach straight from `here`; `back` itself when no spot has that room (push_boxes
+        reach straight from `back`; `back` itself when no spot has that room (push_boxes
         seed 5: backed off beside the south wall, the loop's look swept the body's corner
         into it)."""
         cfg = self.config
@@ -1154,7 +1158,6 @@ class PushProgram:
         space = Space([*obstacles, Obstacle(target, label, moved)], context.space_map)
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
         side = _perp(heading)
-        here_xy = np.array([here.x, here.y])
         for behind_m, aside_m in cfg.turn_room_offsets_m:
             xy = back - heading * behind_m + side * aside_m
             to_object = math.atan2(*(moved.center - xy)[::-1])
@@ -1174,15 +1177,16 @@ class PushProgram:
             )
             if not fits:
                 continue
-            way = xy - here_xy
+            if not (behind_m or aside_m):
+                return back
+            way = xy - back
+            start = SE2Pose(float(back[0]), float(back[1]), here.yaw)
             length = float(np.linalg.norm(way))
-            if behind_m or aside_m:
-                start = SE2Pose(here.x, here.y, here.yaw)
-                if (
-                    _sweep_blocked(space, cfg.body, start, _unit(way), length, cfg.turn_margin_m)
-                    > cfg.score.blocked_max
-                ):
-                    continue
-                log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
+            if (
+                _sweep_blocked(space, cfg.body, start, _unit(way), length, cfg.turn_margin_m)
+                > cfg.score.blocked_max
+            ):
+                continue
+            log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
             return xy
         return back
