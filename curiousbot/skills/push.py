@@ -1135,6 +1135,20 @@ class PushProgram:
         elapsed += self._move(context, turn, 4.0).duration_s
         return elapsed
 
+    def _way_clears(self, space: Space, start: FloatArray, end: FloatArray, yaw: float) -> bool:
+        """Whether the body, holding `yaw`, moves straight from `start` to `end` without
+        taking more of anything than it already does at `start` (where it stands beside
+        what keeps it from turning)."""
+        cfg = self.config
+        steps = max(1, math.ceil(float(np.linalg.norm(end - start)) / 0.1))
+        shares = []
+        for i in range(steps + 1):
+            xy = start + (end - start) * i / steps
+            pose = SE2Pose(float(xy[0]), float(xy[1]), yaw)
+            footprint = cfg.body.footprint(pose, cfg.turn_margin_m)
+            shares.append(space.check(footprint, z_range_m=(0.1, 0.5), levels=2).blocked)
+        return max(shares[1:]) <= max(shares[0], cfg.score.blocked_max)
+
     def _turning_room(
         self,
         context: SkillContext,
@@ -1179,13 +1193,7 @@ class PushProgram:
                 continue
             if not (behind_m or aside_m):
                 return back
-            way = xy - back
-            start = SE2Pose(float(back[0]), float(back[1]), here.yaw)
-            length = float(np.linalg.norm(way))
-            if (
-                _sweep_blocked(space, cfg.body, start, _unit(way), length, cfg.turn_margin_m)
-                > cfg.score.blocked_max
-            ):
+            if not self._way_clears(space, back, xy, here.yaw):
                 continue
             log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
             return xy
