@@ -143,16 +143,13 @@ class PushConfig(BaseModel):
     # where it backs off to, the loop's look turns the body to the object and this far
     # either way (its look_step_rad, and a margin)
     look_turn_rad: float = Field(0.35, ge=0.0)
-    turn_margin_m: float = Field(0.03, ge=0.0)  # kept round the turning body
+    turn_margin_m: float = Field(0.06, ge=0.0)  # kept round the turning body
     # other spots tried when the body cannot turn there: (further back, to the side) m
-    turn_room_offsets_m: tuple[tuple[float, float], ...] = (
-        (0.0, 0.0),
-        (0.2, 0.0),
-        (0.0, 0.25),
-        (0.0, -0.25),
-        (0.2, 0.25),
-        (0.2, -0.25),
-        (0.4, 0.0),
+    turn_room_offsets_m: tuple[tuple[float, float], ...] = tuple(
+        sorted(
+            ((b, a) for b in (0.0, 0.2, 0.4) for a in (0.0, 0.25, -0.25, 0.5, -0.5)),
+            key=lambda offset: math.hypot(*offset),
+        )
     )
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
@@ -1122,23 +1119,19 @@ class PushProgram:
             between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
             return yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
 
-        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
-        elapsed = total.duration_s
-        roomy = self._turning_room(
+        back = self._turning_room(
             context, here, back, near.shifted(moved_to - near.center), target, facing
         )
-        if roomy is not back:
-            step = SE2Pose(float(roomy[0]), float(roomy[1]), here.yaw)
-            elapsed += self._move(context, step, 4.0).duration_s
-            back = roomy
+        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
+        elapsed = total.duration_s
         turn = SE2Pose(float(back[0]), float(back[1]), facing(back))
         elapsed += self._move(context, turn, 4.0).duration_s
         return elapsed
 
     def _way_clears(self, space: Space, start: FloatArray, end: FloatArray, yaw: float) -> bool:
         """Whether the body, holding `yaw`, moves straight from `start` to `end` without
-        taking more of anything than it already does at `start` (where it stands beside
-        what keeps it from turning)."""
+        taking more of anything than it already does at `start` (beside the object it
+        pushed, whose footprint is only an estimate)."""
         cfg = self.config
         steps = max(1, math.ceil(float(np.linalg.norm(end - start)) / 0.1))
         shares = []
@@ -1161,7 +1154,7 @@ class PushProgram:
         """`back`, or the first spot near it (further from the object, or to a side) where
         the body can turn in place from `here.yaw` to `facing` and to face the object's
         new place `look_turn_rad` either way, clear of walls and objects, and that it can
-        reach straight from `back`; `back` itself when no spot has that room (push_boxes
+        reach straight from `here`; `back` itself when no spot has that room (push_boxes
         seed 5: backed off beside the south wall, the loop's look swept the body's corner
         into it)."""
         cfg = self.config
@@ -1193,7 +1186,7 @@ class PushProgram:
                 continue
             if not (behind_m or aside_m):
                 return back
-            if not self._way_clears(space, back, xy, here.yaw):
+            if not self._way_clears(space, np.array([here.x, here.y]), xy, here.yaw):
                 continue
             log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
             return xy
