@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
 from curiousbot.graph.node import NodeId
@@ -64,7 +64,7 @@ from curiousbot.skills.approach_space import (
     SpaceReport,
     obstacles_of,
 )
-from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.base import FailureReason, SkillContext, SkillResult, SpaceQuery
 
 log = logging.getLogger(__name__)
 
@@ -115,6 +115,9 @@ class PushConfig(BaseModel):
     # kept from an object of the target's label or an obstruction still to explore: the
     # footprints of objects seen from one side are 0.1 m off, and touching costs dearly
     kin_clearance_m: float = Field(0.2, ge=0.0)
+    # ... and the share of a slice of the object's way that may overlap one of them: any
+    # (a push that only clips a corner still shoves it; free floor allows a quarter)
+    kin_overlap_max: float = Field(0.0, ge=0.0, le=1.0)
     stand_room_m: float = Field(1.0, ge=0.0)  # the room kept before an obstruction to explore
     clearance_m: float = Field(0.1, ge=0.0)  # kept from whatever the object would meet
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
@@ -137,6 +140,17 @@ class PushConfig(BaseModel):
     # base: the body front meets the face
     look_gap_m: float = Field(0.65, gt=0.0)  # body front to the face while looking
     back_off_m: float = Field(0.35, ge=0.0)
+    # where it backs off to, the loop's look turns the body to the object and this far
+    # either way (its look_step_rad, and a margin)
+    look_turn_rad: float = Field(0.35, ge=0.0)
+    turn_margin_m: float = Field(0.06, ge=0.0)  # kept round the turning body
+    # other spots tried when the body cannot turn there: (further back, to the side) m
+    turn_room_offsets_m: tuple[tuple[float, float], ...] = tuple(
+        sorted(
+            ((b, a) for b in (0.0, 0.2, 0.4) for a in (0.0, 0.25, -0.25, 0.5, -0.5)),
+            key=lambda offset: math.hypot(*offset),
+        )
+    )
     fan_rad: float = Field(0.8, ge=0.0)  # directions tried off straight across ...
     fan_step_rad: float = Field(0.2, gt=0.0)  # ... in these steps
     routed_candidates: int = Field(10, ge=1)  # best candidates whose way there is planned
@@ -371,14 +385,23 @@ def _push_lengths(
     for direction in candidate_directions(footprint, sight, config):
         run = space.free_run(footprint, direction, reach, z_range_m=z_range)
         clean = max(0.0, min(config.push_m, run.clear_m - config.clearance_m))
-        if clean >= config.clean_push_m:
-            out.append((direction, clean, 0.0, 0.0, run))  # into free floor only
+        # The free run lets a slice be a quarter taken (noise at the edges of the map);
+        # the objects to keep off count from the first touch: clipping a chair's corner
+        # with a carton still shoves the chair (push_boxes seed 4).
+        kin_clear = math.inf
+        if kin_space is not None:
+            kin_run = kin_space.free_run(
+                footprint,
+                direction,
+                reach + config.kin_clearance_m,
+                z_range_m=z_range,
+                tolerance=config.kin_overlap_max,
+            )
+            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
+        if clean >= config.clean_push_m:  # into free floor only
+            out.append((direction, clean, 0.0, max(0.0, clean - kin_clear), run))
             continue
         push = max(clean, min(config.push_m, run.to_fixed_m - config.clearance_m))
-        kin_clear = math.inf
-        if kin_space is not None and push > clean:
-            kin_run = kin_space.free_run(footprint, direction, reach, z_range_m=z_range)
-            kin_clear = max(0.0, kin_run.clear_m - config.kin_clearance_m)
         out.append((direction, push, push - clean, max(0.0, push - kin_clear), run))
         short = min(config.push_m, run.clear_m - config.tight_margin_m)
         if push > clean and short >= config.short_push_m:
@@ -465,7 +488,8 @@ def plan_push(
         modes.append(("base", look, blocked, extra, 0.0))
         for mode, start, blocked, extra, offset in modes:
             score = common + extra + weights.blocked * blocked
-            if blocked > weights.blocked_max:
+            if blocked > weights.blocked_max or push < config.min_push_m:
+                # as `PushProgram` judges it: any push it can make beats one it cannot
                 score += weights.infeasible
             if any(m == mode and float(d @ direction) > math.cos(0.3) for m, d in tried or []):
                 score += 2.0 * weights.infeasible
@@ -488,9 +512,16 @@ def plan_push(
     if here is None:
         return plans[0]
     best: PushPlan | None = None
-    candidates = plans[: config.routed_candidates]
+    best_reached = False
+    # The best few are routed; while none of them can be reached, the rest of the
+    # feasible ones too (household seed 8: the ten best all stood where the navigator
+    # found no way, the eleventh was pushed on the planner's next try).
+    feasible = sum(1 for plan in plans if plan.score < weights.infeasible)
+    candidates = plans[: max(config.routed_candidates, feasible)]
     batch = 3  # one floor grid per batch of path queries
     for first in range(0, len(candidates), batch):
+        if first >= config.routed_candidates and best_reached:
+            break
         chunk = candidates[first : first + batch]
         goals = [approach_pose(plan, config.approach_m) for plan in chunk]
         lengths = walk_m(goals) if walk_m is not None else [None] * len(chunk)
@@ -502,6 +533,7 @@ def plan_push(
             score += weights.walk_per_s * walk_s
             if best is None or score < best.score:
                 best = replace(plan, score=score)
+                best_reached = walk_m is None or length is not None
         after = first + len(chunk)
         if best is not None and after < len(plans) and best.score <= plans[after].score:
             break  # no candidate left can beat it
@@ -518,7 +550,10 @@ def pressed_against(
         if not (obstacle.pending and obstacle.movable):
             continue
         run = Space([obstacle], None).free_run(
-            footprint, plan.direction, plan.push_m + config.kin_clearance_m
+            footprint,
+            plan.direction,
+            plan.push_m + config.kin_clearance_m,
+            tolerance=config.kin_overlap_max,
         )
         if run.clear_m < plan.push_m + config.kin_clearance_m - 1e-6:
             return obstacle
@@ -557,6 +592,29 @@ def gripper_down(position: FloatArray, closing: FloatArray) -> Matrix4:
     pose[:3, :3] = np.column_stack([np.cross(y, z), y, z])
     pose[:3, 3] = position
     return pose
+
+
+class UnknownAsUnseen:
+    """A voxel map whose `UNKNOWN` (on or behind a measured surface) reads as never seen:
+    what a push could do if the floor hidden behind things turned out free. The graph's
+    objects and the map's walls still stop it."""
+
+    def __init__(self, space_map: SpaceQuery) -> None:
+        self.space_map = space_map
+
+    def labels_at(self, points_world: ArrayLike) -> NDArray[np.uint8]:
+        labels = np.array(self.space_map.labels_at(points_world), dtype=np.uint8)
+        labels[labels == VoxelLabel.UNKNOWN] = VoxelLabel.UNEXPLORED
+        return labels
+
+
+def floor_view_pose(plan: PushPlan, footprint: Footprint, approach_m: float) -> SE2Pose:
+    """Where to look at the floor `plan` would push the object into: at the navigator's
+    stop for the plan, turned to the middle of that floor."""
+    stop = approach_pose(plan, approach_m)
+    half = footprint.half_along(plan.direction)
+    floor = footprint.center + plan.direction * (half + plan.push_m / 2.0)
+    return SE2Pose(stop.x, stop.y, math.atan2(floor[1] - stop.y, floor[0] - stop.x))
 
 
 @dataclass(frozen=True)
@@ -606,7 +664,9 @@ class PushProgram:
         def walk(goals: Sequence[SE2Pose]) -> list[float | None]:
             return walk_lengths_m(context, goals)
 
-        for attempt in range(1, cfg.attempts + 1):
+        attempt, looked_ahead = 0, False
+        while attempt < cfg.attempts:
+            attempt += 1
             attempts = attempt
             obstacles = obstacles_of(context.graph, ignore=(target,), viewer_xy=viewer)
             space = Space(obstacles, context.space_map)
@@ -627,6 +687,20 @@ class PushProgram:
                 plan.clear_m,
                 plan.score,
             )
+            if not self._feasible(plan) and not looked_ahead:
+                # The floor it would go to may only be hidden (behind the object, seen
+                # from here): go and look at it once, then plan again.
+                looked_ahead = True
+                view = self._floor_view(context, whole, viewer, obstacles, here, walk, tried, label)
+                if view is not None:
+                    log.info("push %r: the floor it could go to is not seen; looking", node_id)
+                    motion = drive(context, [view])
+                    elapsed += motion.duration_s
+                    context.look()
+                    footprint = self._footprint(context, target) or footprint
+                    here = context.base_pose_world()
+                    attempt -= 1
+                    continue
             if not self._feasible(plan):
                 why = (
                     f"no way to push it {cfg.min_push_m:.2f} m: at best {plan.push_m:.2f} m"
@@ -684,7 +758,7 @@ class PushProgram:
                 stroke = self._stroke(context, near, plan, body)
             elapsed += stroke.duration_s
             pushed_total = max(pushed_total, stroke.pushed_m)
-            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight)
+            elapsed += self._back_off(context, plan, near, stroke.pushed_m, sight, target)
             measures = {
                 "pushed_m": round(stroke.pushed_m, 3),
                 "clear_m": round(plan.clear_m, 3),
@@ -849,6 +923,27 @@ class PushProgram:
         )
         return slot.blocked <= cfg.score.blocked_max and slot.free >= cfg.slot_seen_min
 
+    def _floor_view(
+        self,
+        context: SkillContext,
+        whole: Footprint,
+        viewer: FloatArray,
+        obstacles: list[Obstacle],
+        here: SE2Pose,
+        walk: Callable[[Sequence[SE2Pose]], list[float | None]],
+        tried: list[tuple[Mode, FloatArray]],
+        label: str,
+    ) -> SE2Pose | None:
+        """Where to look from when no push is feasible but one would be if the floor that
+        the map has as hidden (`UNKNOWN`) were free; None when there is no such push."""
+        if context.space_map is None:
+            return None
+        hopeful_space = Space(obstacles, UnknownAsUnseen(context.space_map))
+        hopeful = plan_push(whole, viewer, hopeful_space, self.config, here, walk, tried, label)
+        if not self._feasible(hopeful) or hopeful.score >= self.config.score.unreachable:
+            return None
+        return floor_view_pose(hopeful, whole, self.config.approach_m)
+
     def _feasible(self, plan: PushPlan) -> bool:
         return (
             plan.push_m >= self.config.min_push_m and plan.blocked <= self.config.score.blocked_max
@@ -996,13 +1091,15 @@ class PushProgram:
         near: Footprint,
         pushed_m: float,
         sight: FloatArray,
+        target: NodeId,
     ) -> float:
         """Back off, then turn to face the object's new place and the floor it uncovered
         (behind its old place along `sight`). After a base push the robot stands in the
         object's old place, next to what hid behind it: it backs off towards the side it
         looked from as well before it turns (a turn sweeps a disc round the base). After
         a sweep it stands in front of the object's new place: it goes back along the push
-        to where it began."""
+        to where it began. Where the body could not turn there (to face the object and
+        `look_turn_rad` either way, as the loop's look does), a spot nearby that has room."""
         cfg = self.config
         here = context.base_pose_world()
         heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
@@ -1012,15 +1109,85 @@ class PushProgram:
         else:  # walked along with the object: back to where the sweep began, so that
             # the object, now further along, no longer stands between robot and floor
             back = back - plan.direction * pushed_m
-        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
-        elapsed = total.duration_s
         uncovered = near.center + sight * (near.half_along(sight) + cfg.behind_m)
         moved_to = near.center + plan.direction * pushed_m
-        camera = back + heading * cfg.body.camera_ahead_m
-        yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
-        yaw_moved = math.atan2(*(moved_to - camera)[::-1])
-        between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
-        face = yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
-        turn = SE2Pose(float(back[0]), float(back[1]), face)
+
+        def facing(xy: FloatArray) -> float:
+            camera = xy + heading * cfg.body.camera_ahead_m
+            yaw_uncovered = math.atan2(*(uncovered - camera)[::-1])
+            yaw_moved = math.atan2(*(moved_to - camera)[::-1])
+            between = math.remainder(yaw_moved - yaw_uncovered, math.tau)
+            return yaw_uncovered + math.copysign(min(abs(between) / 2.0, 0.6), between)
+
+        back = self._turning_room(
+            context, here, back, near.shifted(moved_to - near.center), target, facing
+        )
+        total = self._move(context, SE2Pose(float(back[0]), float(back[1]), here.yaw), 4.0)
+        elapsed = total.duration_s
+        turn = SE2Pose(float(back[0]), float(back[1]), facing(back))
         elapsed += self._move(context, turn, 4.0).duration_s
         return elapsed
+
+    def _way_clears(self, space: Space, start: FloatArray, end: FloatArray, yaw: float) -> bool:
+        """Whether the body, holding `yaw`, moves straight from `start` to `end` without
+        taking more of anything than it already does at `start` (beside the object it
+        pushed, whose footprint is only an estimate)."""
+        cfg = self.config
+        steps = max(1, math.ceil(float(np.linalg.norm(end - start)) / 0.1))
+        shares = []
+        for i in range(steps + 1):
+            xy = start + (end - start) * i / steps
+            pose = SE2Pose(float(xy[0]), float(xy[1]), yaw)
+            footprint = cfg.body.footprint(pose, cfg.turn_margin_m)
+            shares.append(space.check(footprint, z_range_m=(0.1, 0.5), levels=2).blocked)
+        return max(shares[1:]) <= max(shares[0], cfg.score.blocked_max)
+
+    def _turning_room(
+        self,
+        context: SkillContext,
+        here: SE2Pose,
+        back: FloatArray,
+        moved: Footprint,
+        target: NodeId,
+        facing: Callable[[FloatArray], float],
+    ) -> FloatArray:
+        """`back`, or the first spot near it (further from the object, or to a side) where
+        the body can turn in place from `here.yaw` to `facing` and to face the object's
+        new place `look_turn_rad` either way, clear of walls and objects, and that it can
+        reach straight from `here`; `back` itself when no spot has that room (push_boxes
+        seed 5: backed off beside the south wall, the loop's look swept the body's corner
+        into it)."""
+        cfg = self.config
+        if context.space_map is None:
+            return back
+        obstacles = obstacles_of(context.graph, ignore=(target,))
+        label = context.graph.node(target).label if target in context.graph else "object"
+        space = Space([*obstacles, Obstacle(target, label, moved)], context.space_map)
+        heading = np.array([math.cos(here.yaw), math.sin(here.yaw)])
+        side = _perp(heading)
+        for behind_m, aside_m in cfg.turn_room_offsets_m:
+            xy = back - heading * behind_m + side * aside_m
+            to_object = math.atan2(*(moved.center - xy)[::-1])
+            yaws = [facing(xy), to_object - cfg.look_turn_rad, to_object + cfg.look_turn_rad]
+            offsets = [math.remainder(y - here.yaw, math.tau) for y in yaws]
+            low, high = min(0.0, *offsets), max(0.0, *offsets)
+            steps = max(1, math.ceil((high - low) / 0.15))
+            turns = [here.yaw + low + (high - low) * i / steps for i in range(steps + 1)]
+            fits = all(
+                space.check(
+                    cfg.body.footprint(SE2Pose(float(xy[0]), float(xy[1]), yaw), cfg.turn_margin_m),
+                    z_range_m=(0.1, 0.5),
+                    levels=2,
+                ).blocked
+                <= cfg.score.blocked_max
+                for yaw in turns
+            )
+            if not fits:
+                continue
+            if not (behind_m or aside_m):
+                return back
+            if not self._way_clears(space, np.array([here.x, here.y]), xy, here.yaw):
+                continue
+            log.info("push: backing off to (%.2f, %.2f), where the body can turn", *xy)
+            return xy
+        return back
