@@ -11,16 +11,24 @@ is; it plans views of the whole floor between the table's legs:
    and the apron's lower edge (the lowest points along the sides, away from the leg
    corners; none seen means no apron);
 2. candidate views on all four sides, at several distances and offsets along the side,
-   facing the table; each covers the floor samples it sees under the apron, within the
-   distance and bearing at which a camera shows them, past no other object; a view
-   whose robot footprint is not free (objects, walls, unseen space) is dropped;
-3. the best view first (coverage, then the walk there), then more views while one adds
-   coverage (offsets along the same side are reached sitting; another side means
-   standing up and walking round);
+   facing the table square or turned to the center of its inner floor; each *frames*
+   the floor samples within the distance and bearing at which a camera shows them, and
+   *covers* those of them it sees under the apron past no other object; a view whose
+   robot footprint is not free (objects, walls, unseen space) is dropped;
+3. the first view frames the whole inner floor where one can (whatever hides there is
+   then near and in front of the camera, wherever it lies), and of those the best
+   (coverage, then the walk there); then more views while one adds coverage (offsets
+   along the same side are reached sitting; another side means standing up and walking
+   round);
 4. walks to the first view standing and looks from there (the table's points from near
    fix its size and apron), plans again, sits, tells perception about the action
    (`notify_action`, so what shows gets the `under` relation), looks from every view,
-   stands up.
+   stands up. What each look framed and covered is measured from the camera pose of its
+   frame, not from the plan: a walk that ended off the view (one that frames less than
+   planned) is walked again, sitting, once.
+
+The skill succeeds when its looks framed (nearly) the whole inner floor and covered at
+least `min_coverage` of it.
 
 It reads only the node's points, the other nodes, the voxel map and its own frames.
 """
@@ -76,6 +84,10 @@ class SitConfig(BaseModel):
     min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
     min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
     min_coverage: float = Field(0.3, ge=0.0)  # below this the skill reports failure
+    # ... as it does when its looks framed less of the inner floor than this
+    min_framed: float = Field(0.95, ge=0.0, le=1.0)
+    whole_frame: float = Field(0.999, gt=0.0, le=1.0)  # a view framing this much frames all
+    rewalk_m: float = Field(0.08, ge=0.0)  # a sitting camera this far off its view walks again
     min_points: int = Field(20, ge=3)
     margin_m: float = Field(0.08, ge=0.0)  # kept round the robot from other objects, walls
 
@@ -93,7 +105,8 @@ class TableShape:
 @dataclass(frozen=True)
 class View:
     """One place to look from: the base pose (world), the camera position and heading,
-    the side (0..3) and the floor samples it shows."""
+    the side (0..3), the floor samples it frames (near enough, within the bearing) and
+    those of them it sees (under the apron, past other objects)."""
 
     base: SE2Pose
     camera_xy: FloatArray
@@ -102,10 +115,17 @@ class View:
     gap_m: float
     sees: BoolArray = field(repr=False)
     offset: float = 0.0  # along the side, in half lengths (0: facing the center)
+    frames: BoolArray | None = field(default=None, repr=False)  # None: as `sees`
 
     @property
     def coverage(self) -> float:
         return float(np.mean(self.sees)) if self.sees.size else 0.0
+
+    @property
+    def framed(self) -> float:
+        """Share of the floor samples in the camera's reach and bearing."""
+        frames = self.sees if self.frames is None else self.frames
+        return float(np.mean(frames)) if frames.size else 0.0
 
 
 @dataclass(frozen=True)
@@ -114,6 +134,18 @@ class SitPlan:
     views: tuple[View, ...]
     coverage: float
     samples: int
+    floor: FloatArray | None = field(default=None, repr=False)  # the samples (N x 2)
+    occluders: tuple[Obstacle, ...] = ()
+
+
+@dataclass(frozen=True)
+class Look:
+    """What one look framed and covered, measured from its frame's camera pose."""
+
+    frames: BoolArray
+    sees: BoolArray
+    camera_xy: FloatArray
+    heading: float
 
 
 def table_shape(
@@ -190,6 +222,19 @@ def floor_samples(shape: TableShape, config: SitConfig) -> FloatArray:
     return np.asarray(fp.center + local @ fp.axes, dtype=np.float64)
 
 
+def in_frame(
+    camera_xy: FloatArray, heading: float, samples: FloatArray, config: SitConfig
+) -> BoolArray:
+    """Which floor samples lie within `see_within_m` of the camera and `facing_rad` of its
+    heading: where a thing hidden there is near and in front of the camera."""
+    offset = samples - camera_xy
+    distance = np.linalg.norm(offset, axis=1)
+    bearing = np.abs(
+        np.remainder(np.arctan2(offset[:, 1], offset[:, 0]) - heading + math.pi, math.tau) - math.pi
+    )
+    return np.asarray((distance <= config.see_within_m) & (bearing <= config.facing_rad))
+
+
 def visible(
     camera_xy: FloatArray,
     heading: float,
@@ -200,15 +245,11 @@ def visible(
     config: SitConfig,
 ) -> BoolArray:
     """Which floor samples under the table a camera at `camera_xy` shows (see module
-    docstring): near enough, within the bearing, below the apron, past no obstacle."""
-    offset = samples - camera_xy
-    distance = np.linalg.norm(offset, axis=1)
-    bearing = np.abs(
-        np.remainder(np.arctan2(offset[:, 1], offset[:, 0]) - heading + math.pi, math.tau) - math.pi
-    )
+    docstring): in frame, not too steep below, below the apron, past no obstacle."""
+    distance = np.linalg.norm(samples - camera_xy, axis=1)
     z = config.show_height_m
     steep = np.arctan2(camera_height_m - z, np.maximum(distance, 1e-6)) <= config.steepest_rad
-    ok = (distance <= config.see_within_m) & (bearing <= config.facing_rad) & steep
+    ok = in_frame(camera_xy, heading, samples, config) & steep
     entry, _ = _slab(camera_xy.reshape(1, 2), samples, shape.footprint)
     entry = np.clip(entry, 0.0, 1.0)
     ray_height = camera_height_m + (z - camera_height_m) * entry
@@ -239,17 +280,26 @@ def candidate_views(
         normal = sign * fp.axes[axis]  # outward
         along = fp.axes[1 - axis]
         half_n, half_t = fp.half_m[axis], fp.half_m[1 - axis]
-        heading = math.atan2(-normal[1], -normal[0])
+        square = math.atan2(-normal[1], -normal[0])
         for gap in config.gaps_m:
             for offset in config.offsets:
                 camera = fp.center + normal * (half_n + gap) + along * (offset * half_t)
-                base_xy = camera + normal * body.camera_ahead_m
-                base = SE2Pose(float(base_xy[0]), float(base_xy[1]), heading)
-                report = space.check(body.footprint(base, config.margin_m), z_range_m=(0.1, 0.6))
-                if report.blocked > 0.005 or report.unknown > 0.3:
-                    continue
-                sees = visible(camera, heading, sit_camera, shape, samples, occluders, config)
-                views.append(View(base, camera, heading, side, gap, sees, offset))
+                to_center = fp.center - camera
+                headings = [square]
+                if offset != 0.0:  # turned to the inner floor's center, or square
+                    headings.append(math.atan2(to_center[1], to_center[0]))
+                for heading in headings:
+                    ahead = np.array([math.cos(heading), math.sin(heading)])
+                    base_xy = camera - ahead * body.camera_ahead_m
+                    base = SE2Pose(float(base_xy[0]), float(base_xy[1]), heading)
+                    report = space.check(
+                        body.footprint(base, config.margin_m), z_range_m=(0.1, 0.6)
+                    )
+                    if report.blocked > 0.005 or report.unknown > 0.3:
+                        continue
+                    frames = in_frame(camera, heading, samples, config)
+                    sees = visible(camera, heading, sit_camera, shape, samples, occluders, config)
+                    views.append(View(base, camera, heading, side, gap, sees, offset, frames))
     return views
 
 
@@ -259,18 +309,20 @@ def choose_views(
     config: SitConfig,
     walk_m: Callable[[Sequence[SE2Pose]], list[float | None]] | None = None,
 ) -> list[View]:
-    """The best view (coverage first, the walk second, facing the center unless off it
-    sees more), then views that add coverage: along the same side (reached sitting) by
+    """The best view (one that frames the whole inner floor where there is one; then
+    coverage, the walk, facing the center unless off it sees more), then views that add
+    coverage: along the same side (reached sitting) by
     `min_gain`, round the table (stand up, walk, sit again: about 15 s) by
     `min_gain_round`. With `walk_m` (the navigator's path lengths from where the robot
-    is, None where it finds no way), the first view and those round the table are
-    only ones the navigator reaches, and the first view's walk is its path."""
+    is, None where it finds no way), every view is one the navigator reaches,
+    and the first view's walk is its path."""
     if not views:
         return []
 
-    def first_score(view: View, walk_s: float | None = None) -> float:
+    def first_score(view: View, walk_s: float | None = None) -> tuple[bool, float]:
         walk = travel_time_s(here, [view.base]) if walk_s is None else walk_s
-        return view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
+        whole = view.framed >= config.whole_frame
+        return whole, view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
 
     ranked = sorted(views, key=first_score, reverse=True)
     refused: set[int] = set()
@@ -307,7 +359,9 @@ def choose_views(
         ranked = sorted((v for v in views if id(v) not in refused), key=gain, reverse=True)
         best = None
         for view in ranked[:8]:
-            if view.side == last.side or walk_m is None or walk_m([view.base])[0] is not None:
+            # Same side too: a view the navigator cannot reach is not reached sitting either
+            # (two_rooms: a second view beside the blanket).
+            if walk_m is None or walk_m([view.base])[0] is not None:
                 best = view
                 break
             refused.add(id(view))
@@ -359,7 +413,7 @@ class SitProgram:
         for view in views:
             seen |= view.sees
         coverage = float(np.mean(seen)) if len(samples) else 0.0
-        return SitPlan(shape, tuple(views), coverage, len(samples))
+        return SitPlan(shape, tuple(views), coverage, len(samples), samples, tuple(obstacles))
 
     def run(self, context: SkillContext, node_id: NodeId) -> SkillResult:
         cfg = self.config
@@ -408,7 +462,8 @@ class SitProgram:
         # 2. Sit, look from every view, stand.
         first = plan.views[0]
         here = context.base_pose_world()
-        if math.hypot(first.base.x - here.x, first.base.y - here.y) > 0.05:
+        off_yaw = abs(math.remainder(first.base.yaw - here.yaw, math.tau))
+        if math.hypot(first.base.x - here.x, first.base.y - here.y) > 0.05 or off_yaw > 0.05:
             elapsed += self._walk(context, first.base, plan.shape.footprint, node_id).duration_s
         sat = context.robot.sit()
         elapsed += sat.duration_s
@@ -419,7 +474,9 @@ class SitProgram:
             context.notify_action(Skill.SIT, node_id)
         looks = 0
         seen = np.zeros(plan.samples, dtype=bool)
+        framed = np.zeros(plan.samples, dtype=bool)
         previous = first
+        rewalked = False
         for view in plan.views:
             if view is not first:
                 if view.side != previous.side:  # round the table: stand up and walk
@@ -433,21 +490,45 @@ class SitProgram:
                     elapsed += self._walk(
                         context, view.base, plan.shape.footprint, node_id
                     ).duration_s
-            for _ in range(cfg.looks_per_view):  # a small object seen low down is a sliver
-                context.look()  # of pixels: a second frame is a second chance for it
+            look = self._look(context, plan, cfg.looks_per_view)
+            off_m = float(np.linalg.norm(look.camera_xy - view.camera_xy))
+            if not rewalked and off_m > cfg.rewalk_m and look.frames.mean() < view.framed - 0.02:
+                # The walk ended off the view: walk (sitting) by what the camera is off.
+                rewalked = True
+                log.info("sit at %r: camera %.2f m off its view; walking again", node_id, off_m)
+                elapsed += self._walk(
+                    context, self._corrected(context, view, look), plan.shape.footprint, node_id
+                ).duration_s
+                second = self._look(context, plan, cfg.looks_per_view)
+                look = Look(
+                    look.frames | second.frames,
+                    look.sees | second.sees,
+                    second.camera_xy,
+                    second.heading,
+                )
             looks += 1
-            seen |= view.sees
+            seen |= look.sees
+            framed |= look.frames
             previous = view
         stood = context.robot.stand()
         elapsed += stood.duration_s
         coverage = float(np.mean(seen)) if seen.size else 0.0
+        framed_share = float(np.mean(framed)) if framed.size else 0.0
         measures = {
             "coverage": round(coverage, 3),
+            "framed": round(framed_share, 3),
             "views": float(looks),
             "camera_gap_m": round(first.gap_m, 3),
             "top_m": round(plan.shape.top_m, 3),
             "apron_bottom_m": round(plan.shape.apron_bottom_m, 3),
         }
+        if framed_share < cfg.min_framed:
+            return failed(
+                FailureReason.UNREACHABLE,
+                f"sat and looked, but only {framed_share:.0%} of the floor under the table was"
+                f" within {cfg.see_within_m} m and {cfg.facing_rad} rad of the camera",
+                measures=measures,
+            )
         if coverage < cfg.min_coverage:
             return failed(
                 FailureReason.UNREACHABLE,
@@ -464,6 +545,37 @@ class SitProgram:
             attempts=1,
             measures=measures,
         )
+
+    def _look(self, context: SkillContext, plan: SitPlan, frames: int) -> Look:
+        """Look `frames` times (a small object seen low down is a sliver of pixels: a
+        second frame is a second chance for it) and measure the floor samples the last
+        frame's camera framed and saw."""
+        frame = context.look()
+        for _ in range(frames - 1):
+            frame = context.look()
+        world_T_camera = context.to_world(frame.world_T_camera_odom)
+        camera_xy = np.asarray(world_T_camera[:2, 3], dtype=np.float64)
+        axis = world_T_camera[:3, 2]  # OpenCV: z is the optical axis
+        heading = math.atan2(float(axis[1]), float(axis[0]))
+        samples = plan.floor if plan.floor is not None else np.zeros((0, 2))
+        height = float(world_T_camera[2, 3])
+        frames_mask = in_frame(camera_xy, heading, samples, self.config)
+        sees = visible(
+            camera_xy, heading, height, plan.shape, samples, list(plan.occluders), self.config
+        )
+        return Look(frames_mask, sees, camera_xy, heading)
+
+    def _corrected(self, context: SkillContext, view: View, look: Look) -> SE2Pose:
+        """The base pose that brings the camera from where `look` measured it to the
+        view's: the base moved by the camera's error, turned by the heading's."""
+        here = context.base_pose_world()
+        turn = math.remainder(view.heading - look.heading, math.tau)
+        c, s = math.cos(turn), math.sin(turn)
+        # Turning about the base moves the camera with it: keep its offset from the base.
+        offset = look.camera_xy - np.array([here.x, here.y])
+        turned = np.array([c * offset[0] - s * offset[1], s * offset[0] + c * offset[1]])
+        base_xy = view.camera_xy - turned
+        return SE2Pose(float(base_xy[0]), float(base_xy[1]), here.yaw + turn)
 
     def _closer_look(
         self, context: SkillContext, shape: TableShape, node_id: NodeId

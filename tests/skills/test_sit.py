@@ -142,7 +142,9 @@ def test_the_first_view_faces_the_table_from_a_free_side() -> None:
     chosen = choose_views(views, SE2Pose(-3.0, 1.5, 0.0), config)
     first = chosen[0]
     assert first.side == 0  # across the narrow depth, from the free long side
-    assert first.coverage > 0.5
+    assert first.framed >= config.whole_frame  # the whole inner floor near and in front
+    assert first.coverage == max(v.coverage for v in views if v.framed >= config.whole_frame)
+    assert first.coverage > 0.4
     center_bearing = math.atan2(-first.camera_xy[1], -first.camera_xy[0]) - first.heading
     assert abs(math.remainder(center_bearing, math.tau)) < 0.05  # facing the center
 
@@ -264,3 +266,73 @@ def test_sitting_reveals_the_ball_under_the_low_table() -> None:
         assert bench.robot.body_height_m > -0.01  # standing again
         balls = [n for n in bench.nodes("ball") if bench.graph.relation(table, n.id)]
         assert balls, "the ball under the table is not in the graph under it"
+
+
+# -- framing the whole floor, measured from the frames -------------------------------------
+
+
+def test_from_the_short_side_the_first_view_frames_the_whole_floor() -> None:
+    # two_rooms seed 7: only the short side is free; seen from 1.3 m off it, the apron lets
+    # the camera see deeper, but the far end lies beyond its reach (the judge: > 2 m).
+    config, body = SitConfig(), RobotBody()
+    shape = _shape(half=(0.5, 0.35), top=0.45, apron=0.115)  # the long sides face +-y
+    samples = floor_samples(shape, config)
+    walls = [
+        Obstacle("n", "wall", Footprint((0.0, 2.4), 0.0, (4.0, 1.6), 0.0, 2.0)),
+        Obstacle("s", "wall", Footprint((0.0, -2.4), 0.0, (4.0, 1.6), 0.0, 2.0)),
+        Obstacle("w", "wall", Footprint((-2.6, 0.0), 0.0, (1.6, 4.0), 0.0, 2.0)),
+    ]
+    views = candidate_views(shape, samples, Space(walls), walls, config, body)
+    assert views and {v.side for v in views} == {0}
+    assert max(v.coverage for v in views) > max(
+        v.coverage for v in views if v.framed >= config.whole_frame
+    )  # a view further off would cover more of what the apron lets through
+    first = choose_views(views, SE2Pose(3.0, 0.0, math.pi), config)[0]
+    assert first.framed >= config.whole_frame
+    distance = np.linalg.norm(samples - first.camera_xy, axis=1)
+    assert distance.max() <= config.see_within_m
+    center_bearing = math.atan2(-first.camera_xy[1], -first.camera_xy[0]) - first.heading
+    assert abs(math.remainder(center_bearing, math.tau)) < config.facing_rad
+
+
+class _ShortNavigator:
+    """Lands every walk `short_m` short of the goal (along the goal's heading), for the
+    first `times` walks; exactly after that."""
+
+    def __init__(self, robot: FakeRobot, short_m: float, times: int) -> None:
+        self.robot, self.short_m, self.times = robot, short_m, times
+        self.goals: list[SE2Pose] = []
+
+    def go_to(self, goal: SE2Pose, *, ignore=(), timeout_s: float = 60.0):
+        from curiousbot.robots.base import MotionResult
+
+        self.goals.append(goal)
+        short = self.short_m if len(self.goals) <= self.times else 0.0
+        self.robot.pose = SE2Pose(
+            goal.x - short * math.cos(goal.yaw), goal.y - short * math.sin(goal.yaw), goal.yaw
+        )
+        return MotionResult(True, "reached", short, 2.0)
+
+
+@pytest.mark.parametrize(("short_m", "times"), [(0.0, 0), (0.45, 2), (0.45, 99)])
+def test_what_was_framed_is_measured_from_the_frames(short_m: float, times: int) -> None:
+    points = table_points((2.5, 0.0), 0.0, (1.0, 0.7, 0.45), 0.31)
+    robot = FakeRobot(pose=SE2Pose(0.0, 0.0, 0.0))
+    context = fake_context(graph_with((1, "table", points)), robot)
+    navigator = _ShortNavigator(robot, short_m, times)
+    context.navigator = navigator
+    result = SitProgram().run(context, 1)
+    if times < 99:  # on the view, or walked again (sitting) by the camera's error
+        assert result.success, result.message
+        assert result.measures["framed"] >= SitConfig().min_framed
+        if short_m:  # sitting, it walked to the same view again: the camera is on it now
+            view, again = navigator.goals[1], navigator.goals[2]
+            assert math.hypot(again.x - view.x, again.y - view.y) < 0.01
+            assert len(navigator.goals) == 4  # standing, again standing, sitting, round
+        else:
+            assert len(navigator.goals) == 2  # to the first view, round the table
+    else:  # always 0.45 m short: the far end of the floor is out of the camera's reach
+        assert not result.success and result.reason is FailureReason.UNREACHABLE
+        assert "within" in result.message
+        assert result.measures["framed"] < SitConfig().min_framed
+    assert robot.calls[-1] == "stand"
