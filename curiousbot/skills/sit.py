@@ -122,9 +122,14 @@ class View:
         return float(np.mean(self.sees)) if self.sees.size else 0.0
 
     @property
+    def frame_mask(self) -> BoolArray:
+        """The floor samples in the camera's reach and bearing."""
+        return self.sees if self.frames is None else self.frames
+
+    @property
     def framed(self) -> float:
         """Share of the floor samples in the camera's reach and bearing."""
-        frames = self.sees if self.frames is None else self.frames
+        frames = self.frame_mask
         return float(np.mean(frames)) if frames.size else 0.0
 
 
@@ -311,11 +316,11 @@ def choose_views(
 ) -> list[View]:
     """The best view (one that frames the whole inner floor where there is one; then
     coverage, the walk, facing the center unless off it sees more), then views that add
-    coverage: along the same side (reached sitting) by
-    `min_gain`, round the table (stand up, walk, sit again: about 15 s) by
-    `min_gain_round`. With `walk_m` (the navigator's path lengths from where the robot
-    is, None where it finds no way), every view is one the navigator reaches,
-    and the first view's walk is its path."""
+    coverage and framing (added up, while either falls short): along the same side
+    (reached sitting) by `min_gain`, round the table (stand up, walk, sit again: about
+    15 s) by `min_gain_round`. With `walk_m` (the navigator's path lengths from where the
+    robot is, None where it finds no way), every view is one the navigator reaches, and
+    the first view's walk is its path."""
     if not views:
         return []
 
@@ -347,11 +352,21 @@ def choose_views(
         if not chosen:
             return []
     seen = chosen[0].sees.copy()
-    while len(chosen) < config.max_views and float(np.mean(seen)) < config.enough_coverage:
+    framed = chosen[0].frame_mask.copy()
+
+    def wanting(seen: BoolArray, framed: BoolArray) -> bool:
+        return bool(np.mean(seen) < config.enough_coverage or np.mean(framed) < config.min_framed)
+
+    while len(chosen) < config.max_views and wanting(seen, framed):
         last = chosen[-1]
 
-        def gain(view: View, last: View = last, seen: BoolArray = seen) -> float:
+        def gain(
+            view: View, last: View = last, seen: BoolArray = seen, framed: BoolArray = framed
+        ) -> float:
+            # What it adds to the floor seen, and to the floor framed: the ends of a long
+            # table are out of one view's reach (a low bench: 62% framed from its middle).
             added = float(np.mean(view.sees & ~seen))
+            added += float(np.mean(view.frame_mask & ~framed))
             if view.side != last.side:
                 added -= config.min_gain_round - config.min_gain
             return added - 0.01 * travel_time_s(last.base, [view.base])
@@ -369,6 +384,7 @@ def choose_views(
             break
         chosen.append(best)
         seen |= best.sees
+        framed |= best.frame_mask
     return chosen
 
 

@@ -336,3 +336,20 @@ def test_what_was_framed_is_measured_from_the_frames(short_m: float, times: int)
         assert "within" in result.message
         assert result.measures["framed"] < SitConfig().min_framed
     assert robot.calls[-1] == "stand"
+
+
+def test_views_along_a_long_low_bench_frame_its_ends_too() -> None:
+    # body_sit_low_wide: a 2.2 m bench against a wall, a 0.14 m gap under its apron; from
+    # its middle the ends are out of the camera's bearing.
+    config, body = SitConfig(), RobotBody()
+    shape = _shape(half=(0.3, 1.1), top=0.4, apron=0.14)  # the long sides face +-x
+    samples = floor_samples(shape, config)
+    wall = Obstacle("w", "wall", Footprint((2.0, 0.0), 0.0, (1.6, 4.0), 0.0, 2.0))
+    views = candidate_views(shape, samples, Space([wall]), [wall], config, body)
+    assert views and max(v.framed for v in views) < config.min_framed  # no view frames all
+    chosen = choose_views(views, SE2Pose(-3.0, 0.0, 0.0), config)
+    framed = np.zeros(len(samples), dtype=bool)
+    for view in chosen:
+        framed |= view.frame_mask
+    assert framed.mean() >= config.min_framed
+    assert len(chosen) <= config.max_views
