@@ -68,12 +68,8 @@ class LoopConfig(BaseModel):
     coverage_target: float = Field(
         0.95, ge=0.0, le=1.0, description="Covered fraction of the reachable floor to stop at."
     )
-    # Five views 0.25 rad apart turn as far as three 0.5 apart (the frontier stops leave
-    # room for 0.5 rad either way) but show the whole span twice: an object near the edge
-    # of the span showed in one frame only, and one detector miss lost it for the run (the
-    # low table seen through the two_rooms doorway, seed 8).
-    viewpoint_headings: int = Field(5, ge=1, le=36, description="Views at each frontier stop.")
-    viewpoint_step_rad: float = Field(0.25, gt=0.0, le=math.pi)
+    viewpoint_headings: int = Field(3, ge=1, le=36, description="Views at each frontier stop.")
+    viewpoint_step_rad: float = Field(0.5, gt=0.0, le=math.pi)
     look_headings: int = Field(3, ge=1, le=36, description="Views after a skill.")
     look_step_rad: float = Field(0.3, gt=0.0, le=math.pi)
     navigation_timeout_s: float = Field(60.0, gt=0.0, description="Robot time per walk.")
