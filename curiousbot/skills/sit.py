@@ -17,9 +17,9 @@ is; it plans views of the whole floor between the table's legs:
    robot footprint is not free (objects, walls, unseen space) is dropped;
 3. the first view frames the whole inner floor where one can (whatever hides there is
    then near and in front of the camera, wherever it lies), and of those the best
-   (coverage, then the walk there); then more views while one adds coverage (offsets
-   along the same side are reached sitting; another side means standing up and walking
-   round);
+   (coverage, then the walk there); then more views while one adds coverage or framing
+   (offsets along the same side are reached sitting; another side means standing up and
+   walking round);
 4. walks to the first view standing and looks from there (the table's points from near
    fix its size and apron), plans again, sits, tells perception about the action
    (`notify_action`, so what shows gets the `under` relation), looks from every view,
