@@ -15,11 +15,11 @@ is; it plans views of the whole floor between the table's legs:
    the floor samples within the distance and bearing at which a camera shows them, and
    *covers* those of them it sees under the apron past no other object; a view whose
    robot footprint is not free (objects, walls, unseen space) is dropped;
-3. the first view frames the whole inner floor where one can (whatever hides there is
-   then near and in front of the camera, wherever it lies), and of those the best
-   (coverage, then the walk there); then more views while one adds coverage or framing
-   (offsets along the same side are reached sitting; another side means standing up and
-   walking round);
+3. the first view frames the whole inner floor where one can and covers `min_coverage`
+   (whatever hides there is then near and in front of the camera, wherever it lies), and
+   of those the best (coverage, then the walk there); then more views while one adds
+   coverage or framing (offsets along the same side are reached sitting; another side
+   means standing up and walking round);
 4. walks to the first view standing and looks from there (the table's points from near
    fix its size and apron), plans again, sits, tells perception about the action
    (`notify_action`, so what shows gets the `under` relation), looks from every view,
@@ -84,8 +84,9 @@ class SitConfig(BaseModel):
     min_gain: float = Field(0.1, ge=0.0)  # a further view must add this much coverage ...
     min_gain_round: float = Field(0.3, ge=0.0)  # ... this much from another side
     min_coverage: float = Field(0.3, ge=0.0)  # below this the skill reports failure
-    # ... as it does when its looks framed less of the inner floor than this
-    min_framed: float = Field(0.95, ge=0.0, le=1.0)
+    # ... as it does when its looks framed less of the inner floor than this (the corners
+    # of a table in an alcove lie out of the bearing of every free view: 92-94% framed)
+    min_framed: float = Field(0.9, ge=0.0, le=1.0)
     whole_frame: float = Field(0.999, gt=0.0, le=1.0)  # a view framing this much frames all
     rewalk_m: float = Field(0.08, ge=0.0)  # a sitting camera this far off its view walks again
     min_points: int = Field(20, ge=3)
@@ -326,7 +327,8 @@ def choose_views(
 
     def first_score(view: View, walk_s: float | None = None) -> tuple[bool, float]:
         walk = travel_time_s(here, [view.base]) if walk_s is None else walk_s
-        whole = view.framed >= config.whole_frame
+        # Framing the whole floor first, unless the apron then lets too little show.
+        whole = view.framed >= config.whole_frame and view.coverage >= config.min_coverage
         return whole, view.coverage - 0.01 * walk - 0.15 * abs(view.offset)
 
     ranked = sorted(views, key=first_score, reverse=True)
