@@ -44,6 +44,10 @@ log = logging.getLogger(__name__)
 HIDING_RELATIONS = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
 """Relations by which a parent hides its child from view."""
 
+UNREACHABLE = "unreachable"
+"""How the note of a step starts that failed for want of a way to the target (the value of
+`curiousbot.skills.FailureReason.UNREACHABLE`, a layer above)."""
+
 _SKILL_PHRASES: dict[Skill, str] = {
     Skill.OPEN: "open it",
     Skill.FLIP: "flip it over",
@@ -68,9 +72,32 @@ class RulePlannerConfig(BaseModel):
     max_failures_per_node: int = Field(
         2, ge=1, description="Failed attempts on one target before it is given up."
     )
+    max_attempts_per_node: int = Field(
+        4,
+        ge=1,
+        description="Attempts on one target in all, failures forgiven after a change included.",
+    )
     stack_radius_m: float = Field(
         0.25, ge=0.0, description="Handles this near from above are one stack (bottom first)."
     )
+
+
+def counted_failures(history: Sequence[ExecutedStep], skill: Skill, node_id: NodeId | None) -> int:
+    """The failures of `skill` on `node_id` that count against it: a failure to get there
+    (`unreachable`: no way to a place to stand) is forgiven once a later step succeeded on
+    another node, since that changed the room (a box flipped out of the corridor the robot
+    needed, flip_boxes seed 14); other failures always count."""
+    counted = 0
+    unreachable = 0  # of the counted failures, those since the room last changed
+    for h in history:
+        if h.step.node_id == node_id and h.step.skill == skill:
+            if not h.success:
+                counted += 1
+                unreachable += h.note.startswith(UNREACHABLE)
+        elif h.success and h.step.node_id is not None:
+            counted -= unreachable
+            unreachable = 0
+    return counted
 
 
 class RulePlanner:
@@ -108,8 +135,11 @@ class RulePlanner:
     def is_spent(
         self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
-        """True when `skill` already succeeded on `node`, or failed too often on it."""
-        if failure_count(history, skill, node.id) >= self.config.max_failures_per_node:
+        """True when `skill` already succeeded on `node`, or failed too often on it (see
+        `counted_failures`)."""
+        if failure_count(history, skill, node.id) >= self.config.max_attempts_per_node:
+            return True
+        if counted_failures(history, skill, node.id) >= self.config.max_failures_per_node:
             return True
         return any(
             h.success and h.step.skill == skill and h.step.node_id == node.id for h in history

@@ -209,6 +209,22 @@ def test_failed_targets_are_given_up_after_the_configured_attempts() -> None:
     assert planner.plan(graph, history=[fail, fail, other_done]).done
 
 
+def test_a_target_out_of_reach_is_tried_again_once_the_room_changed() -> None:
+    graph = graphs.push_boxes()
+    planner = RulePlanner(RulePlannerConfig(max_failures_per_node=2, max_attempts_per_node=4))
+    missed = ExecutedStep(PlanStep("push", 1), success=False, note="unreachable: no path")
+    slipped = ExecutedStep(PlanStep("push", 1), success=False, note="slipped: let go")
+    other_done = ExecutedStep(PlanStep("push", 2), success=True)
+    assert planner.plan(graph, history=[missed, missed]).node_id == 2
+    # the other push changed the room: the way may be open now
+    assert planner.plan(graph, history=[missed, missed, other_done]).node_id == 1
+    # a failure with the robot at the target still counts: the room made no difference
+    assert planner.plan(graph, history=[missed, slipped, other_done]).node_id == 1
+    assert planner.plan(graph, history=[slipped, slipped, other_done]).done
+    # and the attempts in all stay bounded
+    assert planner.plan(graph, history=[missed, missed, other_done, missed, missed]).done
+
+
 def test_a_blocked_target_waits_until_the_others_are_tried() -> None:
     graph = graphs.push_boxes()  # node 1 is the nearer one
     assert RulePlanner().plan(graph).node_id == 1
