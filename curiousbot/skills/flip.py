@@ -34,6 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import walk_lengths_m
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles
 from curiousbot.skills.grasp_clearance import body_rectangle as body_footprint
@@ -132,6 +133,7 @@ class FlipPlan:
     route: tuple[SE2Pose, ...] = ()  # the walk to `staging`, round the box
     carry_m: float = 0.0  # the base carries the lifted box this far outwards before the turn
     yaw_offset: float = 0.0  # the base turned this far from the edge's direction
+    walk_m: float = 0.0  # the walk to `staging` in `cost` (estimated, then the navigator's)
 
     @property
     def outward(self) -> NDArray[np.float64]:
@@ -311,7 +313,8 @@ def plan_flip(
                 if obstacles.segment_blocked(a, b, config.body_half_width_m):
                     walk_m += 3.0  # a detour for the navigator, a bump for a straight drive
             walks.append((walk_m, tuple(poses)))
-        cost, route = min(walks, key=lambda walk: walk[0])
+        walk_m, route = min(walks, key=lambda walk: walk[0])
+        cost = walk_m
         if obstacles.count_in(plan.landing) >= config.blocked_points:
             cost += 10.0
         cost -= 2.0 * obstacles.clearance_m(plan.landing, limit_m=0.3)
@@ -319,9 +322,28 @@ def plan_flip(
         if views:
             for region in (*bodies, plan.landing):
                 cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
-        plans.append(replace(plan, cost=float(cost), route=route))
+        plans.append(replace(plan, cost=float(cost), route=route, walk_m=float(walk_m)))
     plans.sort(key=lambda plan: plan.cost)
     return plans
+
+
+def routed_plans(
+    plans: Sequence[FlipPlan],
+    staging_walk_m: Sequence[float | None],
+    base_walk_m: Sequence[float | None],
+) -> list[FlipPlan]:
+    """The plans whose staging pose and base the navigator can reach (its path lengths
+    from where the robot is; None: no way there, or no room for the body), best first,
+    their estimated walk replaced by the navigator's. Finding that out from `go_to` cost a
+    refused walk per plan and, with few plans, the skill (flip_boxes seed 14: the one plan
+    left stood where a cup left no room for the body)."""
+    routed = []
+    for plan, staging_m, base_m in zip(plans, staging_walk_m, base_walk_m, strict=True):
+        if staging_m is None or base_m is None:
+            continue
+        routed.append(replace(plan, cost=plan.cost - plan.walk_m + staging_m, walk_m=staging_m))
+    routed.sort(key=lambda plan: plan.cost)
+    return routed
 
 
 def rectangle_outline(rect: Rectangle, spacing_m: float = 0.02) -> NDArray[np.float64]:
@@ -470,6 +492,21 @@ class FlipProgram:
                 FailureReason.UNREACHABLE,
                 f"no free side to turn box {session.node_id!r} onto (or to stand at)",
             )
+        context = session.context
+        routed = routed_plans(
+            plans,
+            walk_lengths_m(context, [plan.staging for plan in plans]),
+            walk_lengths_m(context, [plan.base for plan in plans], ignore=(session.node_id,)),
+        )
+        session.measures["plans"] = len(plans)
+        session.measures["plans_reachable"] = len(routed)
+        if not routed:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"the navigator finds no way to any of the {len(plans)} places to stand at"
+                f" box {session.node_id!r}",
+            )
+        plans = routed
         parked = self._park(session, footprint, plans)
         if isinstance(parked, SkillResult):
             return parked

@@ -10,6 +10,7 @@ import pytest
 
 from curiousbot.graph.node import ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.robots.base import SE2Pose
 from curiousbot.skills.base import FailureReason
 from curiousbot.skills.flip import (
     FlipConfig,
@@ -213,6 +214,60 @@ def test_a_walk_that_fails_falls_back_on_the_next_plan() -> None:
     result = FlipProgram().run(context, 1)
     assert result.success, result.message
     assert robot.commands.count("close_gripper") == 1
+
+
+class _Fenced:
+    """A navigator that answers path queries: no way to anywhere with x above `fence_x`
+    (a separate part of the floor), the straight distance elsewhere; it records the goals
+    it drove to."""
+
+    def __init__(self, robot: ScriptedRobot, fence_x: float) -> None:
+        from .harness import ScriptedNavigator
+
+        self.inner = ScriptedNavigator(robot)
+        self.robot, self.fence_x = robot, fence_x
+        self.driven: list = []
+
+    def path_lengths_m(self, goals, *, ignore=()):  # type: ignore[no-untyped-def]
+        here = self.robot.base
+        return [
+            None if goal.x > self.fence_x else math.hypot(goal.x - here.x, goal.y - here.y)
+            for goal in goals
+        ]
+
+    def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
+        self.driven.append(goal)
+        return self.inner.go_to(goal, ignore=ignore, timeout_s=timeout_s)
+
+
+def test_flip_stands_only_where_the_navigator_finds_a_way() -> None:
+    """The cheapest plans stand beyond the box (x > 2.3): the navigator knows no way there,
+    so the robot parks on its own side rather than being refused there first."""
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box", points=box_points(center=(2.0, 1.0), yaw=0.0)))
+    robot = ScriptedRobot()
+    robot.base = SE2Pose(4.0, 1.0, math.pi)  # the first look is from beyond the box
+    context = scripted_context(graph, robot)
+    context.navigator = _Fenced(robot, fence_x=2.3)
+    result = FlipProgram().run(context, 1)
+    assert result.success, result.message
+    assert result.measures["plans_reachable"] < result.measures["plans"]
+    walks = context.navigator.driven[1:]  # after the walk up to the box
+    assert walks and all(goal.x <= 2.3 for goal in walks[:2])  # staging, then the base
+
+
+def test_flip_with_no_way_to_any_place_to_stand_fails_unreachable_without_moving() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=1, label="box", points=box_points(center=(2.0, 1.0), yaw=0.0)))
+    robot = ScriptedRobot()
+    robot.base = SE2Pose(0.7, 1.0, 0.0)  # where it looks from: no walk up needed
+    context = scripted_context(graph, robot)
+    context.navigator = _Fenced(robot, fence_x=-10.0)
+    result = FlipProgram().run(context, 1)
+    assert not result.success
+    assert result.reason is FailureReason.UNREACHABLE
+    assert "no way" in result.message
+    assert "close_gripper" not in robot.commands
 
 
 def _top_down_view(top_center_xy, size=(0.32, 0.28), yaw=0.4, top_z=0.22):
