@@ -266,6 +266,31 @@ class GraspSession:
             timeout_s = 3.0 + 5.0 * distance + 2.0 * turn
         return self._count(self.context.robot.move_base(odom_goal, timeout_s))
 
+    def close_in(
+        self, goal: SE2Pose, within_m: float = 0.04, within_rad: float = 0.1
+    ) -> MotionResult:
+        """After a walk through the navigator, drive straight the rest of the way to `goal`
+        when the base stopped further than `within_m` / `within_rad` from it. The
+        navigator parks within its goal tolerance where its map has room for the body,
+        which may leave the target out of the arm's reach: 0.95 m from a cloth's crest
+        for 0.8 m planned (lift_cloth seed 10, a node at the cloth's edge); the skill
+        calls this only for a pose its own check of the floor found free."""
+        here = self.base_pose()
+        off_m = math.hypot(goal.x - here.x, goal.y - here.y)
+        off_rad = abs(math.remainder(goal.yaw - here.yaw, math.tau))
+        if off_m <= within_m and off_rad <= within_rad:
+            return MotionResult(True, "already there", off_m, 0.0)
+        log.info(
+            "%s %r: the walk stopped %.2f m / %.2f rad from %s; driving there",
+            self.skill,
+            self.node_id,
+            off_m,
+            off_rad,
+            goal,
+        )
+        self.measures["closed_in_m"] = round(off_m, 3)
+        return self.drive(goal)
+
     def back_off(self, distance_m: float) -> MotionResult:
         """Drive straight back along the current heading."""
         return self.drive(pose_along(self.base_pose(), -distance_m))

@@ -62,3 +62,36 @@ def test_same_place_tells_poses_apart() -> None:
     assert same_place(a, SE2Pose(1.1, 1.0, 0.2))
     assert not same_place(a, SE2Pose(1.3, 1.0, 0.0))
     assert not same_place(a, SE2Pose(1.0, 1.0, 1.0))
+
+
+class ShortOfGoal(ScriptedNavigator):
+    """Parks `short_m` back from every goal along its heading (a navigator that moved the
+    goal to where its map had room for the body) and reports success."""
+
+    def __init__(self, robot: ScriptedRobot, short_m: float) -> None:
+        super().__init__(robot)
+        self.short_m = short_m
+
+    def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
+        back = SE2Pose(
+            goal.x - self.short_m * math.cos(goal.yaw),
+            goal.y - self.short_m * math.sin(goal.yaw),
+            goal.yaw,
+        )
+        return super().go_to(back, ignore=ignore, timeout_s=timeout_s)
+
+
+def test_close_in_drives_the_rest_of_the_way_only_when_the_walk_stopped_short() -> None:
+    robot = ScriptedRobot()
+    context = scripted_context(ObjectGraph(), robot)
+    context.navigator = ShortOfGoal(robot, 0.15)
+    session = GraspSession(context, Skill.LIFT, 1)
+    goal = SE2Pose(2.0, 1.0, 0.5)
+    assert session.go_to(goal).success
+    assert math.hypot(robot.base.x - goal.x, robot.base.y - goal.y) > 0.14
+    assert session.close_in(goal).success
+    assert math.hypot(robot.base.x - goal.x, robot.base.y - goal.y) < 1e-9
+    assert session.measures["closed_in_m"] > 0.14
+    drives = robot.commands.count("move_base")
+    session.close_in(goal)  # there already: nothing moves
+    assert robot.commands.count("move_base") == drives
