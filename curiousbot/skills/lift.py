@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from curiousbot.graph.node import NodeId
 from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import walk_lengths_m
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
@@ -296,6 +297,19 @@ class LiftProgram:
                 FailureReason.UNREACHABLE,
                 f"no free floor to carry cloth {session.node_id!r} to (or to stand on)",
             )
+        # Where the navigator has no way to (or no room for the body) goes: each such base
+        # cost a refused walk and the budget of refusals (lift_cloth seed 10).
+        walks = walk_lengths_m(
+            session.context, [plan.base for plan in plans], ignore=(session.node_id,)
+        )
+        session.measures["plans"] = len(plans)
+        plans = [plan for plan, walk_m in zip(plans, walks, strict=True) if walk_m is not None]
+        session.measures["plans_reachable"] = len(plans)
+        if not plans:
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"the navigator finds no way to any place to stand at cloth {session.node_id!r}",
+            )
         # The navigator may refuse a plan's base (no room for the body there, or no way to
         # it): that costs a plan query and nothing moves, so the next plans are tried.
         moved = MotionResult(False, "no plan tried")
@@ -323,6 +337,7 @@ class LiftProgram:
             return session.failed(
                 base_failure(moved), f"could not reach the cloth: {moved.message}"
             )
+        session.close_in(plan.base)  # the plan found its floor free; low, the arm is short
         grasp = self._grasp(session, plan)
         if isinstance(grasp, SkillResult):
             return grasp

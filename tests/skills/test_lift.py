@@ -105,6 +105,45 @@ def test_a_grasp_on_nothing_is_retried_then_no_grasp() -> None:
     assert robot.commands[-1] == "stow_arm"
 
 
+class _NoWay:
+    """A navigator that walks anywhere but, asked without moving, knows a way only to
+    goals with x below `fence_x`; it records the goals it walked to."""
+
+    def __init__(self, robot: ScriptedRobot, fence_x: float) -> None:
+        from .harness import ScriptedNavigator
+
+        self.inner, self.robot, self.fence_x, self.walked = (
+            ScriptedNavigator(robot),
+            robot,
+            fence_x,
+            [],
+        )
+
+    def path_lengths_m(self, goals, *, ignore=()):  # type: ignore[no-untyped-def]
+        return [None if goal.x > self.fence_x else 1.0 for goal in goals]
+
+    def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
+        self.walked.append(goal)
+        return self.inner.go_to(goal, ignore=ignore, timeout_s=timeout_s)
+
+
+def test_lift_stands_only_where_the_navigator_finds_a_way() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=3, label="cloth", points=cloth_points()))
+    robot = ScriptedRobot()
+    context = scripted_context(graph, robot)
+    context.navigator = _NoWay(robot, fence_x=2.3)  # the cloth's middle is at x = 2.5
+    result = LiftProgram().run(context, 3)
+    assert result.success, result.message
+    assert 0 < result.measures["plans_reachable"] < result.measures["plans"]
+    assert context.navigator.walked[-1].x <= 2.3  # the walk to the base it grasped from
+
+    nowhere = scripted_context(graph, ScriptedRobot())
+    nowhere.navigator = _NoWay(nowhere.robot, fence_x=-10.0)  # type: ignore[arg-type]
+    failed = LiftProgram().run(nowhere, 3)
+    assert failed.reason is FailureReason.UNREACHABLE and "no way" in failed.message
+
+
 @pytest.mark.sim
 def test_lift_carries_the_cloth_off_the_toy() -> None:
     from curiousbot.agent import SurveyConfig
