@@ -569,7 +569,7 @@ class FlipProgram:
             refined_plan = matching_plan(nearer, plan, cfg)
             moved = session.go_to(refined_plan.base, ignore=(session.node_id,))
             if moved.success:
-                session.close_in(refined_plan.base)  # the plan found the body's floor free
+                session.close_in(refined_plan.base)  # parked short, the arm may not reach the turn
                 return nearer, refined_plan
             log.info("flip %r: parking failed (%s); next plan", session.node_id, moved.message)
             session.back_off(math.hypot(plan.staging.x - plan.base.x, plan.staging.y - plan.base.y))

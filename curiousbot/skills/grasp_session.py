@@ -266,30 +266,27 @@ class GraspSession:
             timeout_s = 3.0 + 5.0 * distance + 2.0 * turn
         return self._count(self.context.robot.move_base(odom_goal, timeout_s))
 
-    def close_in(
-        self, goal: SE2Pose, within_m: float = 0.04, within_rad: float = 0.1
-    ) -> MotionResult:
-        """After a walk through the navigator, drive straight the rest of the way to `goal`
-        when the base stopped further than `within_m` / `within_rad` from it. The
-        navigator parks within its goal tolerance where its map has room for the body,
-        which may leave the target out of the arm's reach: 0.95 m from a cloth's crest
-        for 0.8 m planned (lift_cloth seed 10, a node at the cloth's edge); the skill
-        calls this only for a pose its own check of the floor found free."""
+    def close_in(self, goal: SE2Pose, within_m: float = 0.04) -> MotionResult:
+        """After a walk through the navigator, drive straight ahead the rest of the way
+        when the base stopped more than `within_m` short of `goal` along its heading.
+
+        The navigator parks within its goal tolerance where its map has room for the
+        body, which may leave the target out of the arm's reach: 0.95 m from a cloth's
+        crest for 0.8 m planned (lift_cloth seed 10, a node at the cloth's edge). Only
+        the forward part of the miss is made up, towards the target and over floor the
+        front camera saw: driven back or sideways to the planned pose, the base's rear
+        pressed against a wall the navigator had kept it from (flip_boxes seed 9)."""
         here = self.base_pose()
-        off_m = math.hypot(goal.x - here.x, goal.y - here.y)
-        off_rad = abs(math.remainder(goal.yaw - here.yaw, math.tau))
-        if off_m <= within_m and off_rad <= within_rad:
-            return MotionResult(True, "already there", off_m, 0.0)
+        heading = np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
+        short_m = float(np.array([goal.x - here.x, goal.y - here.y]) @ heading)
+        if short_m <= within_m:
+            return MotionResult(True, "not short of the goal", max(0.0, short_m), 0.0)
         log.info(
-            "%s %r: the walk stopped %.2f m / %.2f rad from %s; driving there",
-            self.skill,
-            self.node_id,
-            off_m,
-            off_rad,
-            goal,
+            "%s %r: the walk stopped %.2f m short; driving on", self.skill, self.node_id, short_m
         )
-        self.measures["closed_in_m"] = round(off_m, 3)
-        return self.drive(goal)
+        self.measures["closed_in_m"] = round(short_m, 3)
+        ahead = SE2Pose(here.x + short_m * heading[0], here.y + short_m * heading[1], goal.yaw)
+        return self.drive(ahead)
 
     def back_off(self, distance_m: float) -> MotionResult:
         """Drive straight back along the current heading."""

@@ -337,7 +337,7 @@ class LiftProgram:
             return session.failed(
                 base_failure(moved), f"could not reach the cloth: {moved.message}"
             )
-        session.close_in(plan.base)  # the plan found its floor free; low, the arm is short
+        session.close_in(plan.base)  # parked short, the arm does not reach low down
         grasp = self._grasp(session, plan)
         if isinstance(grasp, SkillResult):
             return grasp

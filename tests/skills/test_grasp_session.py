@@ -64,34 +64,51 @@ def test_same_place_tells_poses_apart() -> None:
     assert not same_place(a, SE2Pose(1.0, 1.0, 1.0))
 
 
-class ShortOfGoal(ScriptedNavigator):
-    """Parks `short_m` back from every goal along its heading (a navigator that moved the
-    goal to where its map had room for the body) and reports success."""
+class ParksOff(ScriptedNavigator):
+    """Parks `back_m` behind and `left_m` left of every goal (in the goal's frame: a
+    navigator that moved the goal to where its map had room for the body)."""
 
-    def __init__(self, robot: ScriptedRobot, short_m: float) -> None:
+    def __init__(self, robot: ScriptedRobot, back_m: float, left_m: float = 0.0) -> None:
         super().__init__(robot)
-        self.short_m = short_m
+        self.back_m, self.left_m = back_m, left_m
 
     def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
-        back = SE2Pose(
-            goal.x - self.short_m * math.cos(goal.yaw),
-            goal.y - self.short_m * math.sin(goal.yaw),
+        c, s = math.cos(goal.yaw), math.sin(goal.yaw)
+        off = SE2Pose(
+            goal.x - self.back_m * c - self.left_m * s,
+            goal.y - self.back_m * s + self.left_m * c,
             goal.yaw,
         )
-        return super().go_to(back, ignore=ignore, timeout_s=timeout_s)
+        return super().go_to(off, ignore=ignore, timeout_s=timeout_s)
 
 
-def test_close_in_drives_the_rest_of_the_way_only_when_the_walk_stopped_short() -> None:
+def _parked(back_m: float, left_m: float) -> tuple[GraspSession, ScriptedRobot, SE2Pose]:
     robot = ScriptedRobot()
     context = scripted_context(ObjectGraph(), robot)
-    context.navigator = ShortOfGoal(robot, 0.15)
+    context.navigator = ParksOff(robot, back_m, left_m)
     session = GraspSession(context, Skill.LIFT, 1)
     goal = SE2Pose(2.0, 1.0, 0.5)
     assert session.go_to(goal).success
+    return session, robot, goal
+
+
+def test_close_in_makes_up_a_walk_that_stopped_short() -> None:
+    session, robot, goal = _parked(back_m=0.15, left_m=0.0)
     assert math.hypot(robot.base.x - goal.x, robot.base.y - goal.y) > 0.14
     assert session.close_in(goal).success
     assert math.hypot(robot.base.x - goal.x, robot.base.y - goal.y) < 1e-9
     assert session.measures["closed_in_m"] > 0.14
-    drives = robot.commands.count("move_base")
-    session.close_in(goal)  # there already: nothing moves
-    assert robot.commands.count("move_base") == drives
+
+
+def test_close_in_drives_only_ahead_never_back_or_aside() -> None:
+    session, robot, goal = _parked(back_m=0.1, left_m=0.12)  # short and beside it
+    session.close_in(goal)
+    c, s = math.cos(goal.yaw), math.sin(goal.yaw)
+    ahead = (robot.base.x - goal.x) * c + (robot.base.y - goal.y) * s
+    aside = -(robot.base.x - goal.x) * s + (robot.base.y - goal.y) * c
+    assert abs(ahead) < 1e-9 and abs(aside - 0.12) < 1e-9  # the side miss stays
+    for back_m, left_m in ((-0.15, 0.0), (0.0, 0.2)):  # beyond it, beside it: no drive
+        session, robot, goal = _parked(back_m, left_m)
+        drives = robot.commands.count("move_base")
+        session.close_in(goal)
+        assert robot.commands.count("move_base") == drives
