@@ -45,8 +45,13 @@ HIDING_RELATIONS = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
 """Relations by which a parent hides its child from view."""
 
 UNREACHABLE = "unreachable"
-"""How the note of a step starts that failed for want of a way to the target (the value of
+"""How the note of a step starts that failed for want of a reach (the value of
 `curiousbot.skills.FailureReason.UNREACHABLE`, a layer above)."""
+
+NO_WAY = ("no way", "no path", "no pose within", "no free")
+"""Words of such a note that say the base found no way to a place to stand, or no free
+floor to act on (the
+navigator's and the skills' messages), not that the arm fell short there."""
 
 _SKILL_PHRASES: dict[Skill, str] = {
     Skill.OPEN: "open it",
@@ -82,18 +87,24 @@ class RulePlannerConfig(BaseModel):
     )
 
 
+def no_way_there(note: str) -> bool:
+    """Whether a failed step's note says the robot found no way to a place to act from."""
+    return note.startswith(UNREACHABLE) and any(words in note for words in NO_WAY)
+
+
 def counted_failures(history: Sequence[ExecutedStep], skill: Skill, node_id: NodeId | None) -> int:
     """The failures of `skill` on `node_id` that count against it: a failure to get there
-    (`unreachable`: no way to a place to stand) is forgiven once a later step succeeded on
+    (`no_way_there`: no way to a place to stand) is forgiven once a later step succeeded on
     another node, since that changed the room (a box flipped out of the corridor the robot
-    needed, flip_boxes seed 14); other failures always count."""
+    needed); other failures always count, an arm that fell short included (retried after
+    a push elsewhere, a flip on a carton bumped the carton: push_boxes seed 0)."""
     counted = 0
     unreachable = 0  # of the counted failures, those since the room last changed
     for h in history:
         if h.step.node_id == node_id and h.step.skill == skill:
             if not h.success:
                 counted += 1
-                unreachable += h.note.startswith(UNREACHABLE)
+                unreachable += no_way_there(h.note)
         elif h.success and h.step.node_id is not None:
             counted -= unreachable
             unreachable = 0

@@ -214,6 +214,7 @@ def test_a_target_out_of_reach_is_tried_again_once_the_room_changed() -> None:
     planner = RulePlanner(RulePlannerConfig(max_failures_per_node=2, max_attempts_per_node=4))
     missed = ExecutedStep(PlanStep("push", 1), success=False, note="unreachable: no path")
     slipped = ExecutedStep(PlanStep("push", 1), success=False, note="slipped: let go")
+    short = ExecutedStep(PlanStep("push", 1), success=False, note="unreachable: IK stopped")
     other_done = ExecutedStep(PlanStep("push", 2), success=True)
     assert planner.plan(graph, history=[missed, missed]).node_id == 2
     # the other push changed the room: the way may be open now
@@ -221,6 +222,7 @@ def test_a_target_out_of_reach_is_tried_again_once_the_room_changed() -> None:
     # a failure with the robot at the target still counts: the room made no difference
     assert planner.plan(graph, history=[missed, slipped, other_done]).node_id == 1
     assert planner.plan(graph, history=[slipped, slipped, other_done]).done
+    assert planner.plan(graph, history=[short, short, other_done]).done  # the arm, not the way
     # and the attempts in all stay bounded
     assert planner.plan(graph, history=[missed, missed, other_done, missed, missed]).done
 
