@@ -50,8 +50,7 @@ UNREACHABLE = "unreachable"
 
 NO_WAY = ("no way", "no path", "no pose within", "no free")
 """Words of such a note that say the base found no way to a place to stand, or no free
-floor to act on (the
-navigator's and the skills' messages), not that the arm fell short there."""
+floor to act on (the navigator's and the skills' messages), not that the arm fell short."""
 
 _SKILL_PHRASES: dict[Skill, str] = {
     Skill.OPEN: "open it",
