@@ -57,8 +57,14 @@ SUITES: dict[str, list[str]] = {
         "flip_boxes",
         str(SCENES_DIR / "grasp_box_sizes.yaml"),
         str(SCENES_DIR / "grasp_boxes_tight.yaml"),
+        str(SCENES_DIR / "grasp_boxes_row.yaml"),
     ],
-    "lift": ["lift_cloth", str(SCENES_DIR / "grasp_cloths.yaml")],
+    "lift": [
+        "lift_cloth",
+        str(SCENES_DIR / "grasp_cloths.yaml"),
+        str(SCENES_DIR / "grasp_cloth_corner.yaml"),
+        str(SCENES_DIR / "grasp_cloths_close.yaml"),
+    ],
     "collect": [
         str(SCENES_DIR / "grasp_collect.yaml"),
         str(SCENES_DIR / "grasp_collect_corner.yaml"),
