@@ -81,6 +81,7 @@ class LiftConfig(BaseModel):
     relook_rad: float = Field(0.3, ge=0.0)  # approached from further round: look again
     walk_margin_m: float = Field(0.25, ge=0.0)  # between body and cloth when walking round
     unseen_cost: float = Field(2.0, ge=0.0)  # per region no view saw free, as metres walked
+    cramped_cost: float = Field(5.0, ge=0.0)  # no room to turn after the carry, as metres
     side_look_rad: float = Field(0.7, ge=0.0)  # an extra view this far towards the carry side
     side_look_below: float = Field(0.5, ge=0.0, le=1.0)  # ... if less of its floor was seen
     reveal_looks: int = Field(2, ge=1)
@@ -156,12 +157,26 @@ def plan_lift(
             cost = float(np.linalg.norm(base_xy - robot_xy)) + 0.5 * abs(offset)
             if obstacles.count_in(drop) >= config.blocked_points:
                 cost += 10.0
+            # After the carry the body turns in place to look back at where the cloth lay:
+            # next to a wall it cannot (its rear corner pressed on the wall).
+            turn = _turning_square(end, config)
+            if obstacles.count_in(turn) >= config.blocked_points:
+                cost += config.cramped_cost
             if views:  # where the cloth lands and the body ends up should have been seen free
-                for region in (drop, bodies[1]):
+                for region in (drop, bodies[1], turn):
                     cost += config.unseen_cost * (1.0 - seen_free_fraction(views, region))
             plans.append(LiftPlan(base, peak_m.copy(), side, carry, hold, drop, cost))
     plans.sort(key=lambda plan: plan.cost)
     return plans
+
+
+def _turning_square(pose: SE2Pose, config: LiftConfig) -> Rectangle:
+    """The square round `pose` that the body sweeps turning in place (with the margin)."""
+    radius = math.hypot(
+        max(config.body_front_m, config.body_rear_m) + config.body_margin_m,
+        config.body_half_width_m + config.body_margin_m,
+    )
+    return Rectangle(np.array([pose.x, pose.y]), pose.yaw, np.array([radius, radius]))
 
 
 def _body(pose: SE2Pose, config: LiftConfig) -> Rectangle:
@@ -424,7 +439,13 @@ class LiftProgram:
         here = session.base_pose()
         distance = math.hypot(*(before.center_xy - [here.x, here.y]))
         if cfg.reveal_distance_m[0] <= distance <= cfg.reveal_distance_m[1]:
-            session.drive(facing_pose(before.center_xy, (here.x, here.y), distance))  # turn
+            # A turn in place, through the navigator: it knows the walls, which no view of
+            # the skill's saw behind the body (turned straight after a carry towards a wall,
+            # the body's rear corner pressed on it, grasp_cloths_close seed 0).
+            turned = facing_pose(before.center_xy, (here.x, here.y), distance)
+            moved = session.go_to(turned)
+            if not moved.success and moved.duration_s <= 0.0:
+                session.drive(turned)
         else:
             session.go_to(facing_pose(before.center_xy, (here.x, here.y), cfg.look_distance_m))
         session.look()

@@ -85,6 +85,26 @@ def test_the_cloth_is_carried_to_the_free_side() -> None:
     )
 
 
+def test_the_carry_leaves_room_to_turn_back_to_the_cloth() -> None:
+    """A wall beyond where the body ends up on the left: the drop and the body are free,
+    but turning there to look back, the body's rear corner would press on it."""
+    config = LiftConfig()
+    points = cloth_points()
+    footprint = footprint_from_points(points, min_height_m=config.floor_band_m)
+    assert footprint is not None
+    peak = cloth_peak(points, footprint, config)
+    robot = np.array([1.2, 1.5])
+    straight = plan_lift(footprint, peak, robot, Obstacles.gather(ObjectGraph()))
+    left = next(p for p in straight if p.side > 0 and math.cos(p.base.yaw) > 0.99)
+    end_y = left.base.y + left.carry_m
+    wall = np.array([(x, end_y + 0.6) for x in np.arange(0.0, 4.0, 0.03)])
+    assert not left.drop.contains(wall).any()
+    plans = plan_lift(footprint, peak, robot, Obstacles(wall), config)
+    walled = next(p for p in plans if p.side > 0 and math.cos(p.base.yaw) > 0.99)
+    assert walled.cost >= left.cost + config.cramped_cost - 1e-9
+    assert plans[0].side < 0
+
+
 def test_a_cloth_without_points_is_lost() -> None:
     graph = ObjectGraph()
     graph.add_node(ObjectNode(id=3, label="cloth"))
