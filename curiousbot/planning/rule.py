@@ -44,6 +44,14 @@ log = logging.getLogger(__name__)
 HIDING_RELATIONS = frozenset({Relation.INSIDE, Relation.UNDER, Relation.BEHIND})
 """Relations by which a parent hides its child from view."""
 
+UNREACHABLE = "unreachable"
+"""How the note of a step starts that failed for want of a reach (the value of
+`curiousbot.skills.FailureReason.UNREACHABLE`, a layer above)."""
+
+NO_WAY = ("no way", "no path", "no pose within", "no free")
+"""Words of such a note that say the base found no way to a place to stand, or no free
+floor to act on (the navigator's and the skills' messages), not that the arm fell short."""
+
 _SKILL_PHRASES: dict[Skill, str] = {
     Skill.OPEN: "open it",
     Skill.FLIP: "flip it over",
@@ -68,9 +76,38 @@ class RulePlannerConfig(BaseModel):
     max_failures_per_node: int = Field(
         2, ge=1, description="Failed attempts on one target before it is given up."
     )
+    max_attempts_per_node: int = Field(
+        4,
+        ge=1,
+        description="Attempts on one target in all, failures forgiven after a change included.",
+    )
     stack_radius_m: float = Field(
         0.25, ge=0.0, description="Handles this near from above are one stack (bottom first)."
     )
+
+
+def no_way_there(note: str) -> bool:
+    """Whether a failed step's note says the robot found no way to a place to act from."""
+    return note.startswith(UNREACHABLE) and any(words in note for words in NO_WAY)
+
+
+def counted_failures(history: Sequence[ExecutedStep], skill: Skill, node_id: NodeId | None) -> int:
+    """The failures of `skill` on `node_id` that count against it: a failure to get there
+    (`no_way_there`: no way to a place to stand) is forgiven once a later step succeeded on
+    another node, since that changed the room (a box flipped out of the corridor the robot
+    needed); other failures always count, an arm that fell short included (retried after
+    a push elsewhere, a flip on a carton bumped the carton: push_boxes seed 0)."""
+    counted = 0
+    unreachable = 0  # of the counted failures, those since the room last changed
+    for h in history:
+        if h.step.node_id == node_id and h.step.skill == skill:
+            if not h.success:
+                counted += 1
+                unreachable += no_way_there(h.note)
+        elif h.success and h.step.node_id is not None:
+            counted -= unreachable
+            unreachable = 0
+    return counted
 
 
 class RulePlanner:
@@ -111,8 +148,11 @@ class RulePlanner:
     def is_spent(
         self, graph: ObjectGraph, node: ObjectNode, skill: Skill, history: Sequence[ExecutedStep]
     ) -> bool:
-        """True when `skill` already succeeded on `node`, or failed too often on it."""
-        if failure_count(history, skill, node.id) >= self.config.max_failures_per_node:
+        """True when `skill` already succeeded on `node`, or failed too often on it (see
+        `counted_failures`)."""
+        if failure_count(history, skill, node.id) >= self.config.max_attempts_per_node:
+            return True
+        if counted_failures(history, skill, node.id) >= self.config.max_failures_per_node:
             return True
         return any(
             h.success and h.step.skill == skill and h.step.node_id == node.id for h in history

@@ -85,6 +85,26 @@ def test_the_cloth_is_carried_to_the_free_side() -> None:
     )
 
 
+def test_the_carry_leaves_room_to_turn_back_to_the_cloth() -> None:
+    """A wall beyond where the body ends up on the left: the drop and the body are free,
+    but turning there to look back, the body's rear corner would press on it."""
+    config = LiftConfig()
+    points = cloth_points()
+    footprint = footprint_from_points(points, min_height_m=config.floor_band_m)
+    assert footprint is not None
+    peak = cloth_peak(points, footprint, config)
+    robot = np.array([1.2, 1.5])
+    straight = plan_lift(footprint, peak, robot, Obstacles.gather(ObjectGraph()))
+    left = next(p for p in straight if p.side > 0 and math.cos(p.base.yaw) > 0.99)
+    end_y = left.base.y + left.carry_m
+    wall = np.array([(x, end_y + 0.6) for x in np.arange(0.0, 4.0, 0.03)])
+    assert not left.drop.contains(wall).any()
+    plans = plan_lift(footprint, peak, robot, Obstacles(wall), config)
+    walled = next(p for p in plans if p.side > 0 and math.cos(p.base.yaw) > 0.99)
+    assert walled.cost >= left.cost + config.cramped_cost - 1e-9
+    assert plans[0].side < 0
+
+
 def test_a_cloth_without_points_is_lost() -> None:
     graph = ObjectGraph()
     graph.add_node(ObjectNode(id=3, label="cloth"))
@@ -103,6 +123,45 @@ def test_a_grasp_on_nothing_is_retried_then_no_grasp() -> None:
     assert result.reason is FailureReason.NO_GRASP
     assert result.attempts == len(LiftConfig().grasp_below_top_m) + 1
     assert robot.commands[-1] == "stow_arm"
+
+
+class _NoWay:
+    """A navigator that walks anywhere but, asked without moving, knows a way only to
+    goals with x below `fence_x`; it records the goals it walked to."""
+
+    def __init__(self, robot: ScriptedRobot, fence_x: float) -> None:
+        from .harness import ScriptedNavigator
+
+        self.inner, self.robot, self.fence_x, self.walked = (
+            ScriptedNavigator(robot),
+            robot,
+            fence_x,
+            [],
+        )
+
+    def path_lengths_m(self, goals, *, ignore=()):  # type: ignore[no-untyped-def]
+        return [None if goal.x > self.fence_x else 1.0 for goal in goals]
+
+    def go_to(self, goal, *, ignore=(), timeout_s=60.0):  # type: ignore[no-untyped-def]
+        self.walked.append(goal)
+        return self.inner.go_to(goal, ignore=ignore, timeout_s=timeout_s)
+
+
+def test_lift_stands_only_where_the_navigator_finds_a_way() -> None:
+    graph = ObjectGraph()
+    graph.add_node(ObjectNode(id=3, label="cloth", points=cloth_points()))
+    robot = ScriptedRobot()
+    context = scripted_context(graph, robot)
+    context.navigator = _NoWay(robot, fence_x=2.3)  # the cloth's middle is at x = 2.5
+    result = LiftProgram().run(context, 3)
+    assert result.success, result.message
+    assert 0 < result.measures["plans_reachable"] < result.measures["plans"]
+    assert context.navigator.walked[-1].x <= 2.3  # the walk to the base it grasped from
+
+    nowhere = scripted_context(graph, ScriptedRobot())
+    nowhere.navigator = _NoWay(nowhere.robot, fence_x=-10.0)  # type: ignore[arg-type]
+    failed = LiftProgram().run(nowhere, 3)
+    assert failed.reason is FailureReason.UNREACHABLE and "no way" in failed.message
 
 
 @pytest.mark.sim
