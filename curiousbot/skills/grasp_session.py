@@ -266,6 +266,14 @@ class GraspSession:
             timeout_s = 3.0 + 5.0 * distance + 2.0 * turn
         return self._count(self.context.robot.move_base(odom_goal, timeout_s))
 
+    def sit(self) -> MotionResult:
+        """Lower the body (its time counted)."""
+        return self._count(self.context.robot.sit())
+
+    def stand(self) -> MotionResult:
+        """Raise the body back (its time counted)."""
+        return self._count(self.context.robot.stand())
+
     def back_off(self, distance_m: float) -> MotionResult:
         """Drive straight back along the current heading."""
         return self.drive(pose_along(self.base_pose(), -distance_m))
