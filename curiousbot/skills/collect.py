@@ -5,9 +5,11 @@ short side tells how to close the fingers across it, and an object wider than th
 fingers everywhere (a book lying flat) is not tried. The blanket is the graph node whose
 label means a blanket (`Affordances.category`); without one the skill fails with
 `TARGET_LOST`. The place is a free spot on the blanket, inside its footprint, away from
-what already lies there. A node over the object (a table it lies under, a box over it)
-means there is no way down to it: the skill says so instead of pressing the hand on the
-furniture.
+what already lies there. Under a table (the graph's `under` relation, or a table node
+over it) the robot sits and reaches in level under the table's edge (`collect_under`: the
+gap from the table node's points); any other node over the object (a box over it) means
+there is no way down to it: the skill says so instead of pressing the hand on the
+furniture, as it does for a table whose gap or depth the arm cannot pass.
 
 Motion (paper, Sec. III-D: "grasp it ... then move the end-effector to the designated
 position and place the object onto the blanket"): walk up, take a frame from near to
@@ -32,10 +34,19 @@ from scipy.spatial import ConvexHull, QhullError
 
 from curiousbot import categories as cat
 from curiousbot.graph.node import NodeId, ObjectNode
+from curiousbot.graph.relation import Relation
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
 from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
+from curiousbot.skills.collect_under import (
+    UnderReach,
+    Underside,
+    UnderTableConfig,
+    level_grasp,
+    plan_under_reach,
+    underside,
+)
 from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
 from curiousbot.skills.grasp_depth import points_in
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
@@ -85,6 +96,7 @@ class CollectConfig(BaseModel):
     back_off_m: float = Field(0.6, ge=0.0)  # before the look at the blanket
     reveal_looks: int = Field(2, ge=1)
     min_seen_points: int = Field(8, ge=1)  # on the blanket, to count the object as there
+    under: UnderTableConfig = Field(default_factory=UnderTableConfig)  # reaching under a table
 
 
 @dataclass(frozen=True)
@@ -204,12 +216,15 @@ class CollectProgram:
         blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
         if blanket is None:
             return session.failed(FailureReason.TARGET_LOST, "the blanket has no footprint")
+        table = self._table_over(session, footprint)
+        if table is not None:
+            return self._under_table(session, target, footprint, table, blanket_node)
         overhead = self._overhead(session, footprint)
         if overhead is not None:
             return session.failed(
                 FailureReason.UNREACHABLE,
-                f"{target.label} {session.node_id!r} lies under {overhead}: no way down to it"
-                " from above",
+                f"{target.label} {session.node_id!r} lies under {overhead.label} {overhead.id!r}:"
+                " no way down to it from above",
             )
         moved, _ = session.walk_up(footprint.center_xy, cfg.look_distance_m)
         if not moved.success:
@@ -257,15 +272,7 @@ class CollectProgram:
         if isinstance(taken, SkillResult):
             return taken
         session.move_arm(raised(taken, cfg.carry_lift_m))
-        # Carry it high and close to the body: out of the camera's view (and nearer than its
-        # depth range), so that the look at the blanket does not see it in the hand.
-        base = session.base_pose()
-        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
-        carry_xy = np.array([base.x, base.y]) + cfg.carry_ahead_m * heading
-        carry = top_down_grasp(np.array([*carry_xy, cfg.carry_z_m]), grasp.closing_yaw)
-        carry[:3, :3] = session.gripper_pose()[:3, :3]
-        if not session.move_arm(carry).success:
-            log.info("collect %r: carry pose not reached", session.node_id)
+        self._carry(session, grasp)
         return self._place(session, blanket_node, footprint, grasp)
 
     def _grasp_bases(
@@ -299,7 +306,7 @@ class CollectProgram:
                 bases.append(base)
         return bases
 
-    def _overhead(self, session: GraspSession, footprint: Footprint) -> str | None:
+    def _overhead(self, session: GraspSession, footprint: Footprint) -> ObjectNode | None:
         """The node over the object, if any: one whose footprint holds the object's middle
         and whose top is well above the object's (a table it lies under, a box over it),
         or whose points lie right above it."""
@@ -311,15 +318,216 @@ class CollectProgram:
             points = np.asarray(node.points, dtype=np.float64)
             above = points[points[:, 2] > footprint.top_z + cfg.overhead_margin_m]
             if int(np.count_nonzero(region.contains(above[:, :2]))) >= cfg.overhead_points:
-                return f"{node.label} {node.id!r}"
+                return node
             top = float(np.quantile(points[:, 2], 0.97))
             if (
                 top > footprint.top_z + cfg.overhead_clearance_m
                 and footprint.bottom_z < top - cfg.overhead_clearance_m
                 and in_hull(points[:, :2], footprint.center_xy)
             ):
-                return f"{node.label} {node.id!r}"
+                return node
         return None
+
+    def _table_over(self, session: GraspSession, footprint: Footprint) -> ObjectNode | None:
+        """The table the object lies under: its parent by `under` in the graph, else a
+        table node over it (`_overhead`)."""
+        graph = session.context.graph
+        for parent, relation in graph.parents(session.node_id):
+            if parent == graph.root_id or relation is not Relation.UNDER:
+                continue
+            node = graph.node(parent)
+            if self.affordances.category(node.label) == cat.TABLE and len(node.points) >= 3:
+                return node
+        overhead = self._overhead(session, footprint)
+        if overhead is not None and self.affordances.category(overhead.label) == cat.TABLE:
+            return overhead
+        return None
+
+    def _under_table(
+        self,
+        session: GraspSession,
+        target: ObjectNode,
+        footprint: Footprint,
+        table_node: ObjectNode,
+        blanket_node: ObjectNode,
+    ) -> SkillResult:
+        """Sit in front of the table's side nearest the object, hold the hand level just
+        outside it, drive in under the edge, close, lift the object off the floor, back out,
+        stand and carry it to the blanket (`collect_under`)."""
+        cfg = self.config
+        under = cfg.under
+        name = f"{target.label} {session.node_id!r}"
+        where = f"under {table_node.label} {table_node.id!r}"
+        table = underside(table_node.points, under)
+        if table is None:
+            return session.failed(FailureReason.TARGET_LOST, f"{where}: the table has no points")
+        session.measures["gap_m"] = round(min(table.gap_z), 3)
+        # The object's width across the fingers waits for the frame taken sitting: its node
+        # seen through the gap from afar often holds a few stray points around it.
+        plan = plan_under_reach(table, footprint, under)
+        if not plan.reaches:
+            return session.failed(
+                FailureReason.UNREACHABLE, f"{name} lies {where}: " + "; ".join(plan.refused)
+            )
+        obstacles = Obstacles.gather(
+            session.context.graph,
+            session.view_pairs(),
+            exclude_nodes=(session.node_id,),
+            exclude_regions=(footprint.rect.grown(0.03), table.rect.grown(0.02)),
+        )
+        fitting = [
+            reach
+            for reach in plan.reaches
+            if obstacles.count_in(
+                body_rectangle(reach.start, front_m=cfg.body_front_m, margin_m=cfg.body_margin_m)
+            )
+            < cfg.blocked_points
+        ]
+        if not fitting:
+            sides = ", ".join(str(reach.side) for reach in plan.reaches)
+            return session.failed(
+                FailureReason.UNREACHABLE,
+                f"{name} lies {where}: no room for the body in front of side(s) {sides}",
+            )
+        log.info(
+            "collect %r %s: sides %s (refused: %s)",
+            session.node_id,
+            where,
+            [(r.side, round(r.depth_m, 2), round(r.tcp_ahead_m, 2)) for r in fitting],
+            "; ".join(plan.refused) or "none",
+        )
+        moved = MotionResult(False, "no side tried")
+        reach = fitting[0]
+        # The robot may stand on the blanket (a mat lower than its legs' sweep): beside a
+        # table it often lies where the body must sit.
+        ignore = (session.node_id, blanket_node.id)
+        for reach in fitting[: cfg.max_refusals]:
+            moved = session.go_to(reach.start, ignore=ignore)
+            if moved.success or moved.duration_s > 0.0:
+                break
+        if not moved.success:
+            return session.failed(base_failure(moved), f"could not reach {where}: {moved.message}")
+        session.measures["under_side"] = float(reach.side)
+        session.measures["under_depth_m"] = round(reach.depth_m, 3)
+        sat = session.sit()
+        if not sat.success:
+            session.stand()
+            return session.failed(FailureReason.BLOCKED, f"could not sit: {sat.message}")
+        refined = self._refined_reach(session, table, footprint, reach)
+        if isinstance(refined, str):
+            session.stand()
+            return session.failed(FailureReason.UNREACHABLE, f"{name} lies {where}: {refined}")
+        reach = refined or reach
+        session.measures["under_depth_m"] = round(reach.depth_m, 3)
+        session.measures["arm_clearance_m"] = round(reach.arm_clearance_m, 3)
+        if not same_place(session.base_pose(), reach.start, within_m=0.03, within_rad=0.05):
+            session.drive(reach.start)
+        session.open_gripper()
+        hand = reach.approach_yaw
+        offset = np.array([reach.start.x - reach.grasp.x, reach.start.y - reach.grasp.y])
+        ready = session.move_arm(self._ahead(session, reach.tcp_in_ahead_m, reach.tcp_z, hand))
+        if ready.success:  # the hand in under the edge, the wrist still outside
+            pre = level_grasp([*(reach.pregrasp_xy + offset), reach.tcp_z], hand)
+            ready = session.move_arm(pre)
+        if not ready.success:
+            return self._back_out(
+                session, reach, arm_failure(ready), f"cannot reach in low: {ready.message}"
+            )
+        if float(np.linalg.norm(offset)) > 0.01:
+            driven = session.drive(reach.grasp)
+            if not driven.success:
+                return self._back_out(
+                    session, reach, FailureReason.BLOCKED, f"could not reach in: {driven.message}"
+                )
+        inserted = session.move_arm(level_grasp([*reach.tcp_xy, reach.tcp_z], hand))
+        if not inserted.success:
+            log.info("collect %r: the last way in: %s", session.node_id, inserted.message)
+        closed = session.close_gripper()
+        session.measures["grasp_width_m"] = round(closed.width_m, 4)
+        if not closed.holding:
+            return self._back_out(
+                session, reach, FailureReason.NO_GRASP, f"closed on nothing {where}"
+            )
+        session.move_arm(raised(session.gripper_pose(), under.lift_m))
+        lifted_z = reach.tcp_z + under.lift_m
+        pulled = session.drive(reach.start)
+        if pulled.success:
+            pulled = session.move_arm(self._ahead(session, reach.tcp_out_ahead_m, lifted_z, hand))
+        if not pulled.success:
+            log.info("collect %r: drawing it out: %s", session.node_id, pulled.message)
+        session.back_off(reach.back_off_m)
+        session.stand()
+        grasp = ObjectGrasp(
+            np.array([*reach.tcp_xy, reach.tcp_z]),
+            hand + math.pi / 2.0,
+            reach.width_m,
+            footprint.bottom_z,
+            footprint.height_m,
+        )
+        if not session.holding:
+            session.make_safe(back_off_m=0.3)
+            return session.failed(FailureReason.SLIPPED, f"lost {name} pulling it out")
+        self._carry(session, grasp)
+        return self._place(session, blanket_node, footprint, grasp)
+
+    def _refined_reach(
+        self, session: GraspSession, table: Underside, footprint: Footprint, reach: UnderReach
+    ) -> UnderReach | str | None:
+        """The reach through the same side for the object as a frame taken sitting shows
+        it (from in front of the table, under its edge); None if it does not show, why not
+        when that side cannot take it after all."""
+        cfg = self.config
+        session.observe()
+        near = points_in(
+            session.view_pairs()[-1:],
+            footprint.rect.grown(cfg.refine_margin_m),
+            footprint.bottom_z + cfg.floor_band_m,
+            min(footprint.top_z + cfg.refine_margin_m, reach.gap_z - 0.01),
+        )
+        refined = self._footprint(near) if len(near) >= 20 else None
+        if refined is None:
+            return None
+        session.measures["refined_points"] = float(len(near))
+        session.measures["object_width_m"] = round(float(np.min(refined.size_m)), 3)
+        plan = plan_under_reach(table, refined, cfg.under, cfg.max_grip_width_m)
+        same = next((r for r in plan.reaches if r.side == reach.side), None)
+        if same is None:
+            return "; ".join(plan.refused) or f"side {reach.side} refused"
+        return same
+
+    def _back_out(
+        self, session: GraspSession, reach: UnderReach, reason: FailureReason, message: str
+    ) -> SkillResult:
+        """Let go, drive the base back with the hand level under the edge, draw the hand
+        out, stand and stow: the hand never rises under the table."""
+        session.open_gripper()
+        session.drive(reach.start)
+        session.move_arm(
+            self._ahead(session, reach.tcp_in_ahead_m, reach.tcp_z, reach.approach_yaw)
+        )
+        session.back_off(reach.back_off_m)
+        session.stand()
+        session.stow()
+        return session.failed(reason, message)
+
+    @staticmethod
+    def _ahead(session: GraspSession, ahead_m: float, z: float, yaw: float) -> NDArray[np.float64]:
+        """A level hand `ahead_m` ahead of the base (along `yaw`) at height `z`."""
+        base = session.base_pose()
+        xy = np.array([base.x, base.y]) + ahead_m * np.array([math.cos(yaw), math.sin(yaw)])
+        return level_grasp([*xy, z], yaw)
+
+    def _carry(self, session: GraspSession, grasp: ObjectGrasp) -> None:
+        """Carry it high and close to the body: out of the camera's view (and nearer than
+        its depth range), so that the look at the blanket does not see it in the hand."""
+        cfg = self.config
+        base = session.base_pose()
+        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+        carry_xy = np.array([base.x, base.y]) + cfg.carry_ahead_m * heading
+        carry = top_down_grasp(np.array([*carry_xy, cfg.carry_z_m]), grasp.closing_yaw)
+        carry[:3, :3] = session.gripper_pose()[:3, :3]
+        if not session.move_arm(carry).success:
+            log.info("collect %r: carry pose not reached", session.node_id)
 
     def _grasp(
         self, session: GraspSession, grasp: ObjectGrasp

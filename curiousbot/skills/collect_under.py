@@ -1,0 +1,452 @@
+"""Reaching under a table for `collect`: the table's underside from its node's points, the
+side to come from, and whether the sitting arm reaches in level under the apron.
+
+A table hides what lies under it behind its apron (or its top's edge, without one). The
+robot cannot put its body under it: sitting, the body spans 0.125-0.315 m above the floor,
+higher than a 0.2 m gap. So it sits facing one side, holds the gripper level and low
+(approach horizontal, fingers closing across the object) just outside the side, and
+stretches the arm straight in until the wrist reaches the side: so far only the level hand
+is under the table. The arm is then nearly straight, sloping down from the shoulder
+(0.395 m up, sitting) to the wrist, its flattest; deeper, the base drives in with the arm
+held, and at the side's plane the arm must stay under the gap's edge by its thickness
+(`arm_height_at`, `reach_clearance`). (Stretching the arm alone further in fails: a bent
+arm's forearm falls steeply from a high elbow and meets the apron.) It closes, lifts the
+object clear of the floor, the base backs out, the arm draws the object out, and the
+robot stands. Everything here is geometry in the robot's body frame (x forward, z up) or
+the floor plane; the robot's dimensions are config values measured on the sim robot
+(docs/skills.md).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from curiousbot.robots.base import SE2Pose
+from curiousbot.skills.approach_shape import footprint_of
+from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle
+
+
+class UnderTableConfig(BaseModel):
+    """The sitting arm's geometry and the margins of a reach under a table (m)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    shoulder_forward_m: float = Field(0.29, gt=0.0)  # ahead of the body center
+    shoulder_z_m: float = Field(0.395, gt=0.0)  # above the floor, sitting (0.22 + 0.175)
+    upper_arm_m: float = Field(0.34, gt=0.0)
+    forearm_m: float = Field(0.41, gt=0.0)
+    wrist_to_tcp_m: float = Field(0.20, gt=0.0)
+    body_front_m: float = Field(0.55, gt=0.0)  # the sitting body's front, from its center
+    front_clearance_m: float = Field(0.08, ge=0.0)  # body front to the table's side, at most in
+    arm_margin_m: float = Field(0.05, ge=0.0)  # arm centerline under the gap's edge (forearm 0.035)
+    # TCP ahead of the body center, level, tried in turn: the IK reaches 1.15 m at most
+    tcp_ahead_m: tuple[float, ...] = (1.15, 1.14, 1.12, 1.08, 1.04, 1.0)
+    tcp_z_min_m: float = Field(0.045, ge=0.0)  # the palm (0.03 m half height) clears the floor
+    tcp_z_max_m: float = Field(0.06, ge=0.0)  # low: the stretched arm reaches deeper
+    # The TCP is at the pads' tips; it may stop this much short of the object's middle
+    # (the 0.09 m pads still hold it), which is 0.02 m more reach.
+    short_of_middle_m: tuple[float, ...] = (0.0, 0.01, 0.02)
+    # The hand comes along one of the object's axes (fingers parallel to its faces), turned
+    # from the robot's heading by at most this; the last `insert_m` along that axis.
+    max_turn_rad: float = Field(0.8, ge=0.0)
+    insert_m: float = Field(0.08, ge=0.0)
+    lift_m: float = Field(0.02, ge=0.0)  # the held object off the floor while it comes out
+    object_margin_m: float = Field(0.03, ge=0.0)  # its top under the gap's edge by this
+    outside_m: float = Field(0.06, ge=0.0)  # TCP outside the side before the hand goes in
+    wrist_outside_m: float = Field(0.03, ge=0.0)  # wrist outside the side, the arm stretched in
+    min_tcp_ahead_m: float = Field(0.75, gt=0.0)  # the level TCP nearer the body is out of reach
+    pull_clear_m: float = Field(0.05, ge=0.0)  # the object this far outside the side, pulled out
+    leg_clear_m: float = Field(0.16, ge=0.0)  # object from a side's end (legs, the hand's width)
+    band_m: float = Field(0.06, gt=0.0)  # points this near a side belong to its apron or edge
+    corner_m: float = Field(0.12, ge=0.0)  # ... away from its ends (the legs)
+    floor_band_m: float = Field(0.03, ge=0.0)  # points below this are the floor
+    bin_m: float = Field(0.05, gt=0.0)  # strips along a side, for its gap
+    min_strips: int = Field(3, ge=1)
+    strip_quantile: float = Field(0.0, ge=0.0, lt=0.5)  # a strip's lowest, but for strays
+
+
+@dataclass(frozen=True)
+class Underside:
+    """A table as the robot must reach under it: its footprint, top height and, for each
+    of its four sides (`Rectangle.edges` order), the height of the lowest edge that hangs
+    there (the apron's lower edge, the top's underside without one)."""
+
+    rect: Rectangle
+    top_z: float
+    gap_z: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class UnderReach:
+    """One way to take an object from under a table: through which side; the base poses
+    (world, facing the table) where the arm stretches in (`start`: the wrist just outside
+    the side) and where the TCP is at the object (`grasp`); how far ahead of the body the
+    level TCP is held at the grasp, outside the side before it goes in (`tcp_in_ahead_m`)
+    and when the object is drawn out (`tcp_out_ahead_m`, from `start`), and how high."""
+
+    side: int
+    gap_z: float
+    depth_m: float  # the object's center inside the side
+    tcp_ahead_m: float
+    tcp_z: float
+    tcp_xy: NDArray[np.float64]  # where the TCP closes (at or just short of the middle)
+    approach_yaw: float  # of the hand (world): along one of the object's axes
+    width_m: float  # the object across the fingers
+    start: SE2Pose
+    grasp: SE2Pose
+    tcp_in_ahead_m: float
+    tcp_out_ahead_m: float
+    pregrasp_xy: NDArray[np.float64]  # `insert_m` short of `tcp_xy` along the approach
+    back_off_m: float  # from `start`, once the object is drawn out (the arm reaches no nearer)
+    arm_clearance_m: float  # gap edge minus the arm's height at the side's plane
+
+
+def underside(points: ArrayLike, config: UnderTableConfig | None = None) -> Underside | None:
+    """The table's footprint, top and the gap under each side, from its node's points.
+
+
+        A side's gap is read from the points near that side, away from its ends and above the
+    floor: cut along the side into `bin_m` strips, the lowest point of each strip, and the
+    median of those: the apron's lower edge (or the top's edge without one), whatever a leg
+    or a stray point puts lower in a few strips. A side with too few strips takes the lowest
+    gap of the others (the robot saw one face of an apron running all round), and the top's
+    edge when no side has any."""
+    cfg = config or UnderTableConfig()
+    array = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    # The rectangle that best fits the faces seen (`closeness_yaw`): a table seen from
+    # one corner shows two faces, whose smallest enclosing rectangle is turned.
+    shape = footprint_of(array, floor_cut_m=cfg.floor_band_m)
+    if shape is None:
+        return None
+    rect = Rectangle(np.array(shape.center, dtype=np.float64), shape.yaw, np.array(shape.half_m))
+    top_z = float(np.quantile(array[:, 2], 0.97))
+    raised = array[array[:, 2] > cfg.floor_band_m]
+    local = rect.local_xy(raised[:, :2])
+    gaps: list[float | None] = []
+    for edge in rect.edges():
+        axis = edge.index % 2
+        sign = 1.0 if edge.index < 2 else -1.0
+        inward = rect.half_extents[axis] - sign * local[:, axis]
+        along = np.abs(local[:, 1 - axis])
+        near = (inward <= cfg.band_m) & (along <= rect.half_extents[1 - axis] - cfg.corner_m)
+        strips = np.floor(local[near, 1 - axis] / cfg.bin_m).astype(np.int64)
+        heights = raised[near, 2]
+        lowest = [
+            float(np.quantile(heights[strips == k], cfg.strip_quantile)) for k in np.unique(strips)
+        ]
+        gaps.append(float(np.median(lowest)) if len(lowest) >= cfg.min_strips else None)
+    known = [gap for gap in gaps if gap is not None]
+    fallback = min(known) if known else top_z
+    filled = tuple(fallback if gap is None else gap for gap in gaps)
+    return Underside(rect, top_z, (filled[0], filled[1], filled[2], filled[3]))
+
+
+def arm_profile(
+    wrist_reach_m: float, wrist_z: float, config: UnderTableConfig | None = None
+) -> tuple[float, float] | None:
+    """The elbow (horizontal distance from the shoulder, height above the floor) of the
+    sitting arm whose wrist is `wrist_reach_m` from the shoulder horizontally at `wrist_z`:
+    a planar two-link arm, the elbow above the shoulder-wrist line (Spot's elbow bends one
+    way). None when out of reach."""
+    cfg = config or UnderTableConfig()
+    offset = np.array([wrist_reach_m, wrist_z - cfg.shoulder_z_m])
+    distance = float(np.linalg.norm(offset))
+    a, b = cfg.upper_arm_m, cfg.forearm_m
+    if distance >= a + b or distance <= abs(a - b):
+        return None
+    foot = (a * a - b * b + distance * distance) / (2.0 * distance)
+    rise = math.sqrt(max(a * a - foot * foot, 0.0))
+    unit = offset / distance
+    elbow = foot * unit + rise * np.array([-unit[1], unit[0]])
+    return float(elbow[0]), float(elbow[1] + cfg.shoulder_z_m)
+
+
+def arm_height_at(
+    x_m: float,
+    tcp_ahead_m: float,
+    tcp_z: float,
+    config: UnderTableConfig | None = None,
+    *,
+    tcp_left_m: float = 0.0,
+    turn_rad: float = 0.0,
+) -> float | None:
+    """Height of the arm's centerline where it crosses the vertical plane `x_m` ahead of the
+    body center (the highest of the links that do), for a level gripper with its TCP at
+    (`tcp_ahead_m`, `tcp_left_m`, `tcp_z`) in the body frame, its approach turned
+    `turn_rad` from straight ahead; None when out of reach."""
+    cfg = config or UnderTableConfig()
+    wrist_ahead = tcp_ahead_m - cfg.wrist_to_tcp_m * math.cos(turn_rad)
+    wrist_left = tcp_left_m - cfg.wrist_to_tcp_m * math.sin(turn_rad)
+    forward = wrist_ahead - cfg.shoulder_forward_m
+    reach = math.hypot(forward, wrist_left)
+    if forward <= 1e-6:
+        return None
+    elbow = arm_profile(reach, tcp_z, cfg)
+    if elbow is None:
+        return None
+    ahead = forward / reach  # body-x per metre along the arm's vertical plane
+    points = [
+        (cfg.shoulder_forward_m, cfg.shoulder_z_m),
+        (cfg.shoulder_forward_m + elbow[0] * ahead, elbow[1]),
+        (wrist_ahead, tcp_z),
+        (tcp_ahead_m, tcp_z),
+    ]
+    heights = []
+    for (x0, z0), (x1, z1) in itertools.pairwise(points):
+        low, high = sorted((x0, x1))
+        if low - 1e-9 <= x_m <= high + 1e-9:
+            t = 0.5 if abs(x1 - x0) < 1e-9 else (x_m - x0) / (x1 - x0)
+            heights.append(z0 + t * (z1 - z0))
+    return max(heights) if heights else None
+
+
+@dataclass(frozen=True)
+class ArmPath:
+    """The level TCP's positions in the body frame (ahead, left) of one reach: at the
+    grasp, `insert_m` short of it along the approach (where the base drives in with the
+    arm held), and the approach's turn from the heading."""
+
+    depth_m: float  # the TCP's final position inside the side's plane
+    tcp_ahead_m: float
+    turn_rad: float
+    insert_m: float
+
+    @property
+    def pre_ahead_m(self) -> float:
+        return self.tcp_ahead_m - self.insert_m * math.cos(self.turn_rad)
+
+    @property
+    def pre_left_m(self) -> float:
+        return -self.insert_m * math.sin(self.turn_rad)
+
+    @property
+    def plane_m(self) -> float:
+        """The side's plane ahead of the body center at the grasp."""
+        return self.tcp_ahead_m - self.depth_m
+
+
+def side_planes(path: ArmPath, config: UnderTableConfig) -> tuple[float, float]:
+    """Where the side's plane lies ahead of the body center at the grasp and when the arm
+    has stretched in to the pregrasp (its wrist just outside it; the grasp's own plane
+    when the object is near enough that the base need not drive in)."""
+    wrist = path.pre_ahead_m - config.wrist_to_tcp_m * math.cos(path.turn_rad)
+    return path.plane_m, max(path.plane_m, wrist + config.wrist_outside_m)
+
+
+def reach_clearance(
+    depth_m: float,
+    gap_z: float,
+    tcp_ahead_m: float,
+    tcp_z: float,
+    config: UnderTableConfig,
+    turn_rad: float = 0.0,
+) -> float | None:
+    """How far the arm stays under the gap's edge (minus its margin) at the side's plane
+    over the whole reach: the base driving in with the hand held at the pregrasp
+    (`side_planes`: from the wrist back to the grasp's plane), then the hand going the
+    last `insert_m` along its approach with the base still. None when the TCP is out of
+    reach or the body would come nearer the side than its clearance."""
+    cfg = config
+    path = ArmPath(depth_m, tcp_ahead_m, turn_rad, cfg.insert_m)
+    at_grasp, stretched = side_planes(path, cfg)
+    if at_grasp < cfg.body_front_m + cfg.front_clearance_m:
+        return None
+    worst = tcp_z
+    drive_in = [
+        (float(x), path.pre_ahead_m, path.pre_left_m) for x in np.linspace(at_grasp, stretched, 8)
+    ]
+    insert = [
+        (
+            at_grasp,
+            path.pre_ahead_m + f * (tcp_ahead_m - path.pre_ahead_m),
+            (1.0 - f) * path.pre_left_m,
+        )
+        for f in np.linspace(0.0, 1.0, 5)
+    ]
+    for x, ahead, left in drive_in + insert:
+        height = arm_height_at(x, ahead, tcp_z, cfg, tcp_left_m=left, turn_rad=turn_rad)
+        if height is None:
+            return None
+        worst = max(worst, height)
+    return gap_z - cfg.arm_margin_m - worst
+
+
+def grasp_height(footprint: Footprint, config: UnderTableConfig) -> float:
+    """The TCP's height for a level grasp: the object's middle, within the palm's limits."""
+    middle = footprint.bottom_z + 0.5 * footprint.height_m
+    return float(np.clip(middle, config.tcp_z_min_m, config.tcp_z_max_m))
+
+
+def along_pose(
+    target_xy: NDArray[np.float64], heading: NDArray[np.float64], back_m: float
+) -> SE2Pose:
+    """The base pose `back_m` behind `target_xy` along `heading`, facing along it."""
+    xy = target_xy - back_m * heading
+    return SE2Pose(float(xy[0]), float(xy[1]), math.atan2(float(heading[1]), float(heading[0])))
+
+
+@dataclass(frozen=True)
+class ReachPlan:
+    """The ways under the table, best first, and why each side was turned down."""
+
+    reaches: tuple[UnderReach, ...]
+    refused: tuple[str, ...]
+
+
+def level_grasp(tcp_m: ArrayLike, approach_yaw_rad: float) -> NDArray[np.float64]:
+    """world_T_gripper with the approach horizontal along `approach_yaw_rad` and the fingers
+    closing across it, level (the closing axis horizontal too)."""
+    approach = np.array([math.cos(approach_yaw_rad), math.sin(approach_yaw_rad), 0.0])
+    closing = np.array([-approach[1], approach[0], 0.0])
+    pose = np.eye(4)
+    pose[:3, 0] = np.cross(closing, approach)
+    pose[:3, 1] = closing
+    pose[:3, 2] = approach
+    pose[:3, 3] = np.asarray(tcp_m, dtype=np.float64).reshape(3)
+    return pose
+
+
+def approaches(
+    footprint: Footprint, heading: ArrayLike, max_turn_rad: float, max_width_m: float
+) -> list[tuple[float, float]]:
+    """(turn from `heading`, width across the fingers) of the hand's approaches along the
+    object's axes, least turned first: within `max_turn_rad` and no wider than
+    `max_width_m` (the fingers parallel to its faces)."""
+    direction = np.asarray(heading, dtype=np.float64).reshape(2)
+    base_yaw = math.atan2(float(direction[1]), float(direction[0]))
+    out = []
+    for k in (0, 1):
+        axis = footprint.rect.axes[k]
+        turn = math.remainder(math.atan2(float(axis[1]), float(axis[0])) - base_yaw, math.pi)
+        width = 2.0 * float(footprint.rect.half_extents[1 - k])
+        if abs(turn) <= max_turn_rad and width <= max_width_m:
+            out.append((turn, width))
+    return sorted(out, key=lambda option: abs(option[0]))
+
+
+def plan_under_reach(
+    table: Underside,
+    footprint: Footprint,
+    config: UnderTableConfig | None = None,
+    max_width_m: float = math.inf,
+) -> ReachPlan:
+    """The sides through which the sitting arm takes the object (`footprint`, under the
+    table), nearest side first; a side whose gap is lower than the lifted object, whose
+    ends (legs) are too near the object, from which no approach along the object's axes
+    fits the fingers (`max_width_m`), or beyond which the object lies too deep for the
+    arm is refused with the figure that decides it."""
+    cfg = config or UnderTableConfig()
+    center = footprint.center_xy
+    tcp_z = grasp_height(footprint, cfg)
+    object_top = footprint.top_z + cfg.lift_m
+    radius = float(np.max(footprint.rect.half_extents))
+    reaches: list[UnderReach] = []
+    refused: list[str] = []
+    local = table.rect.local_xy(center)
+
+    def depth_of(edge: Edge) -> float:
+        return edge.half_depth - _sign(edge) * float(local[edge.index % 2])
+
+    for edge in sorted(table.rect.edges(), key=depth_of):
+        axis = edge.index % 2
+        depth = depth_of(edge)
+        along = abs(float(local[1 - axis]))
+        gap = table.gap_z[edge.index]
+        name = f"side {edge.index}"
+        if object_top > gap - cfg.object_margin_m:
+            refused.append(
+                f"{name}: the gap under it is {gap:.2f} m, the object {footprint.top_z:.2f} m"
+                f" tall needs {object_top + cfg.object_margin_m:.2f} m"
+            )
+            continue
+        if along > edge.half_length - cfg.leg_clear_m:
+            refused.append(f"{name}: the object is {edge.half_length - along:.2f} m from its end")
+            continue
+        heading = -edge.normal
+        ways = approaches(footprint, heading, cfg.max_turn_rad, max_width_m)
+        if not ways:
+            refused.append(
+                f"{name}: the object is {width_across(footprint, heading):.2f} m across for the"
+                f" fingers (they take {max_width_m:.2f} m)"
+            )
+            continue
+        best: tuple[float, float, float, float, float] | None = None
+        for turn, width in ways:
+            for short in cfg.short_of_middle_m:
+                for tcp_ahead in cfg.tcp_ahead_m:
+                    inside = depth - short * math.cos(turn)
+                    clearance = reach_clearance(inside, gap, tcp_ahead, tcp_z, cfg, turn)
+                    if clearance is not None and clearance >= 0.0:
+                        best = (tcp_ahead, clearance, short, turn, width)
+                        break
+                if best is not None:
+                    break
+            if best is not None:
+                break
+        if best is None:
+            refused.append(
+                f"{name}: the object lies {depth:.2f} m in, under a {gap:.2f} m gap: beyond"
+                f" the level arm's reach ({_deepest(gap, tcp_z, cfg):.2f} m in at most)"
+            )
+            continue
+        tcp_ahead, clearance, short, turn, width = best
+        approach_yaw = math.atan2(float(heading[1]), float(heading[0])) + turn
+        approach = np.array([math.cos(approach_yaw), math.sin(approach_yaw)])
+        tcp_xy = center - short * approach
+        path = ArmPath(depth - short * math.cos(turn), tcp_ahead, turn, cfg.insert_m)
+        at_grasp, stretched = side_planes(path, cfg)
+        drive = stretched - at_grasp
+        tcp_out = stretched - (short + radius + cfg.pull_clear_m)
+        reaches.append(
+            UnderReach(
+                side=edge.index,
+                gap_z=gap,
+                depth_m=depth,
+                tcp_ahead_m=tcp_ahead,
+                tcp_z=tcp_z,
+                tcp_xy=tcp_xy,
+                approach_yaw=approach_yaw,
+                width_m=width,
+                start=along_pose(tcp_xy, heading, tcp_ahead + drive),
+                grasp=along_pose(tcp_xy, heading, tcp_ahead),
+                tcp_in_ahead_m=max(stretched - cfg.outside_m, cfg.min_tcp_ahead_m),
+                tcp_out_ahead_m=max(tcp_out, cfg.min_tcp_ahead_m),
+                pregrasp_xy=tcp_xy - cfg.insert_m * approach,
+                back_off_m=max(cfg.min_tcp_ahead_m - tcp_out, 0.0) + 0.05,
+                arm_clearance_m=clearance,
+            )
+        )
+    return ReachPlan(tuple(reaches), tuple(refused))
+
+
+def width_across(footprint: Footprint, direction: ArrayLike) -> float:
+    """The footprint's extent across a floor direction (what the fingers close on when
+    the hand comes straight along it)."""
+    unit = np.asarray(direction, dtype=np.float64).reshape(2)
+    unit = unit / np.linalg.norm(unit)
+    across = np.array([-unit[1], unit[0]])
+    half = footprint.rect.half_extents
+    return float(2.0 * np.sum(half * np.abs(footprint.rect.axes @ across)))
+
+
+def _sign(edge: Edge) -> float:
+    return 1.0 if edge.index < 2 else -1.0
+
+
+def _deepest(gap_z: float, tcp_z: float, config: UnderTableConfig) -> float:
+    """How deep under a side with this gap the level arm reaches straight ahead at most
+    (its TCP just short of the object's middle; for messages and docs)."""
+    deepest = 0.0
+    short = max(config.short_of_middle_m, default=0.0)
+    for tcp_ahead in config.tcp_ahead_m:
+        for depth in np.arange(0.0, 0.8, 0.01):
+            clearance = reach_clearance(float(depth), gap_z, tcp_ahead, tcp_z, config)
+            if clearance is not None and clearance >= 0.0:
+                deepest = max(deepest, float(depth) + short)
+    return deepest
