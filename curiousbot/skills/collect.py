@@ -43,8 +43,11 @@ from curiousbot.skills.collect_under import (
     UnderReach,
     Underside,
     UnderTableConfig,
+    covering,
+    face_offset,
     level_grasp,
     plan_under_reach,
+    shifted,
     underside,
 )
 from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
@@ -56,6 +59,7 @@ from curiousbot.skills.grasp_session import (
     arm_failure,
     base_failure,
     facing_pose,
+    pose_along,
     same_place,
 )
 
@@ -97,6 +101,7 @@ class CollectConfig(BaseModel):
     reveal_looks: int = Field(2, ge=1)
     min_seen_points: int = Field(8, ge=1)  # on the blanket, to count the object as there
     under: UnderTableConfig = Field(default_factory=UnderTableConfig)  # reaching under a table
+    under_table_margin_m: float = Field(0.15, ge=0.0)  # beyond a table's seen part: under it
 
 
 @dataclass(frozen=True)
@@ -341,6 +346,20 @@ class CollectProgram:
         overhead = self._overhead(session, footprint)
         if overhead is not None and self.affordances.category(overhead.label) == cat.TABLE:
             return overhead
+        # A table seen only in part: the object lies by the part seen, under its top.
+        for node in graph.non_root_nodes():
+            if self.affordances.category(node.label) != cat.TABLE or len(node.points) < 20:
+                continue
+            table = underside(node.points, self.config.under)
+            log.debug("collect %r: %s %r: %s", session.node_id, node.label, node.id, table)
+            if (
+                table is not None
+                and table.top_z > footprint.top_z + self.config.overhead_clearance_m
+                and bool(
+                    table.rect.grown(self.config.under_table_margin_m).contains(footprint.center_xy)
+                )
+            ):
+                return node
         return None
 
     def _under_table(
@@ -361,6 +380,7 @@ class CollectProgram:
         table = underside(table_node.points, under)
         if table is None:
             return session.failed(FailureReason.TARGET_LOST, f"{where}: the table has no points")
+        table = covering(table, footprint, under)
         session.measures["gap_m"] = round(min(table.gap_z), 3)
         # The object's width across the fingers waits for the frame taken sitting: its node
         # seen through the gap from afar often holds a few stray points around it.
@@ -402,7 +422,7 @@ class CollectProgram:
         # table it often lies where the body must sit.
         ignore = (session.node_id, blanket_node.id)
         for reach in fitting[: cfg.max_refusals]:
-            moved = session.go_to(reach.start, ignore=ignore)
+            moved = session.go_to(pose_along(reach.start, -under.look_back_m), ignore=ignore)
             if moved.success or moved.duration_s > 0.0:
                 break
         if not moved.success:
@@ -420,12 +440,18 @@ class CollectProgram:
         reach = refined or reach
         session.measures["under_depth_m"] = round(reach.depth_m, 3)
         session.measures["arm_clearance_m"] = round(reach.arm_clearance_m, 3)
-        if not same_place(session.base_pose(), reach.start, within_m=0.03, within_rad=0.05):
-            session.drive(reach.start)
+        session.measures["approach_turn_rad"] = round(
+            math.remainder(reach.approach_yaw - reach.grasp.yaw, math.tau), 3
+        )
+        closer = session.drive(reach.start)
+        if not closer.success:
+            return self._back_out(
+                session, reach, FailureReason.BLOCKED, f"could not sit closer: {closer.message}"
+            )
         session.open_gripper()
         hand = reach.approach_yaw
         offset = np.array([reach.start.x - reach.grasp.x, reach.start.y - reach.grasp.y])
-        ready = session.move_arm(self._ahead(session, reach.tcp_in_ahead_m, reach.tcp_z, hand))
+        ready = session.move_arm(self._ahead(session, reach, reach.tcp_in_ahead_m, reach.tcp_z))
         if ready.success:  # the hand in under the edge, the wrist still outside
             pre = level_grasp([*(reach.pregrasp_xy + offset), reach.tcp_z], hand)
             ready = session.move_arm(pre)
@@ -452,7 +478,7 @@ class CollectProgram:
         lifted_z = reach.tcp_z + under.lift_m
         pulled = session.drive(reach.start)
         if pulled.success:
-            pulled = session.move_arm(self._ahead(session, reach.tcp_out_ahead_m, lifted_z, hand))
+            pulled = session.move_arm(self._ahead(session, reach, reach.tcp_out_ahead_m, lifted_z))
         if not pulled.success:
             log.info("collect %r: drawing it out: %s", session.node_id, pulled.message)
         session.back_off(reach.back_off_m)
@@ -478,6 +504,19 @@ class CollectProgram:
         when that side cannot take it after all."""
         cfg = self.config
         session.observe()
+        face = points_in(
+            session.view_pairs()[-1:],
+            table.rect.grown(0.3),
+            reach.gap_z - 0.02,
+            table.top_z,
+        )
+        offset = face_offset(face, table, reach.side, cfg.under)
+        log.debug(
+            "collect %r: %d face points, the side %s m off", session.node_id, len(face), offset
+        )
+        if offset is not None:
+            session.measures["face_offset_m"] = round(offset, 3)
+            table = shifted(table, reach.side, offset)
         near = points_in(
             session.view_pairs()[-1:],
             footprint.rect.grown(cfg.refine_margin_m),
@@ -502,20 +541,23 @@ class CollectProgram:
         out, stand and stow: the hand never rises under the table."""
         session.open_gripper()
         session.drive(reach.start)
-        session.move_arm(
-            self._ahead(session, reach.tcp_in_ahead_m, reach.tcp_z, reach.approach_yaw)
-        )
+        session.move_arm(self._ahead(session, reach, reach.tcp_in_ahead_m, reach.tcp_z))
         session.back_off(reach.back_off_m)
         session.stand()
         session.stow()
         return session.failed(reason, message)
 
     @staticmethod
-    def _ahead(session: GraspSession, ahead_m: float, z: float, yaw: float) -> NDArray[np.float64]:
-        """A level hand `ahead_m` ahead of the base (along `yaw`) at height `z`."""
+    def _ahead(
+        session: GraspSession, reach: UnderReach, ahead_m: float, z: float
+    ) -> NDArray[np.float64]:
+        """A level hand `ahead_m` ahead of the base (and `reach.tcp_left_m` left of its
+        axis) at height `z`, its approach along the reach's."""
         base = session.base_pose()
-        xy = np.array([base.x, base.y]) + ahead_m * np.array([math.cos(yaw), math.sin(yaw)])
-        return level_grasp([*xy, z], yaw)
+        heading = np.array([math.cos(base.yaw), math.sin(base.yaw)])
+        left = np.array([-heading[1], heading[0]])
+        xy = np.array([base.x, base.y]) + ahead_m * heading + reach.tcp_left_m * left
+        return level_grasp([*xy, z], reach.approach_yaw)
 
     def _carry(self, session: GraspSession, grasp: ObjectGrasp) -> None:
         """Carry it high and close to the body: out of the camera's view (and nearer than
@@ -597,7 +639,9 @@ class CollectProgram:
             spot = blanket.center_xy.copy()
         here = session.base_pose()
         base = facing_pose(spot, (here.x, here.y), cfg.place_distance_m)
-        moved = session.go_to(base)
+        # The body's front stands over the blanket's edge: a mat lower than the legs' sweep
+        # (the navigator takes every node for an obstacle).
+        moved = session.go_to(base, ignore=(blanket_node.id,))
         if not moved.success:
             session.make_safe(back_off_m=0.3)  # lets go of the object where it is
             return session.failed(base_failure(moved), f"could not carry it: {moved.message}")

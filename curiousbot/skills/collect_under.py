@@ -48,10 +48,10 @@ class UnderTableConfig(BaseModel):
     # TCP ahead of the body center, level, tried in turn: the IK reaches 1.15 m at most
     tcp_ahead_m: tuple[float, ...] = (1.15, 1.14, 1.12, 1.08, 1.04, 1.0)
     tcp_z_min_m: float = Field(0.045, ge=0.0)  # the palm (0.03 m half height) clears the floor
-    tcp_z_max_m: float = Field(0.06, ge=0.0)  # low: the stretched arm reaches deeper
+    tcp_z_max_m: float = Field(0.05, ge=0.0)  # low: the stretched arm reaches deeper
     # The TCP is at the pads' tips; it may stop this much short of the object's middle
-    # (the 0.09 m pads still hold it), which is 0.02 m more reach.
-    short_of_middle_m: tuple[float, ...] = (0.0, 0.01, 0.02)
+    # (the 0.09 m pads still hold it by its near part), which is 0.03 m more reach.
+    short_of_middle_m: tuple[float, ...] = (0.0, 0.01, 0.02, 0.03)
     # The hand comes along one of the object's axes (fingers parallel to its faces), turned
     # from the robot's heading by at most this; the last `insert_m` along that axis.
     max_turn_rad: float = Field(0.8, ge=0.0)
@@ -59,6 +59,9 @@ class UnderTableConfig(BaseModel):
     lift_m: float = Field(0.02, ge=0.0)  # the held object off the floor while it comes out
     object_margin_m: float = Field(0.03, ge=0.0)  # its top under the gap's edge by this
     outside_m: float = Field(0.06, ge=0.0)  # TCP outside the side before the hand goes in
+    # The robot sits this far back first and looks: nearer, the side's face is closer to
+    # the camera than its depth range (0.4 m) and does not show.
+    look_back_m: float = Field(0.3, ge=0.0)
     wrist_outside_m: float = Field(0.03, ge=0.0)  # wrist outside the side, the arm stretched in
     min_tcp_ahead_m: float = Field(0.75, gt=0.0)  # the level TCP nearer the body is out of reach
     pull_clear_m: float = Field(0.05, ge=0.0)  # the object this far outside the side, pulled out
@@ -97,6 +100,7 @@ class UnderReach:
     tcp_z: float
     tcp_xy: NDArray[np.float64]  # where the TCP closes (at or just short of the middle)
     approach_yaw: float  # of the hand (world): along one of the object's axes
+    tcp_left_m: float  # the TCP left of the body's axis (a turned hand's wrist on it)
     width_m: float  # the object across the fingers
     start: SE2Pose
     grasp: SE2Pose
@@ -141,10 +145,11 @@ def underside(points: ArrayLike, config: UnderTableConfig | None = None) -> Unde
             float(np.quantile(heights[strips == k], cfg.strip_quantile)) for k in np.unique(strips)
         ]
         gaps.append(float(np.median(lowest)) if len(lowest) >= cfg.min_strips else None)
+    # An apron runs all round: a side seen only from afar or askew shows just the top's edge
+    # (the apron's face turned away), so every side takes the lowest edge seen on any.
     known = [gap for gap in gaps if gap is not None]
-    fallback = min(known) if known else top_z
-    filled = tuple(fallback if gap is None else gap for gap in gaps)
-    return Underside(rect, top_z, (filled[0], filled[1], filled[2], filled[3]))
+    gap = min(known) if known else top_z
+    return Underside(rect, top_z, (gap, gap, gap, gap))
 
 
 def arm_profile(
@@ -216,14 +221,21 @@ class ArmPath:
     tcp_ahead_m: float
     turn_rad: float
     insert_m: float
+    wrist_to_tcp_m: float
 
     @property
     def pre_ahead_m(self) -> float:
         return self.tcp_ahead_m - self.insert_m * math.cos(self.turn_rad)
 
     @property
+    def left_m(self) -> float:
+        """The TCP left of the body's axis: a turned hand keeps its wrist on the axis (the
+        arm straight ahead, its longest reach)."""
+        return self.wrist_to_tcp_m * math.sin(self.turn_rad)
+
+    @property
     def pre_left_m(self) -> float:
-        return -self.insert_m * math.sin(self.turn_rad)
+        return self.left_m - self.insert_m * math.sin(self.turn_rad)
 
     @property
     def plane_m(self) -> float:
@@ -253,7 +265,7 @@ def reach_clearance(
     last `insert_m` along its approach with the base still. None when the TCP is out of
     reach or the body would come nearer the side than its clearance."""
     cfg = config
-    path = ArmPath(depth_m, tcp_ahead_m, turn_rad, cfg.insert_m)
+    path = ArmPath(depth_m, tcp_ahead_m, turn_rad, cfg.insert_m, cfg.wrist_to_tcp_m)
     at_grasp, stretched = side_planes(path, cfg)
     if at_grasp < cfg.body_front_m + cfg.front_clearance_m:
         return None
@@ -265,7 +277,7 @@ def reach_clearance(
         (
             at_grasp,
             path.pre_ahead_m + f * (tcp_ahead_m - path.pre_ahead_m),
-            (1.0 - f) * path.pre_left_m,
+            path.pre_left_m + f * (path.left_m - path.pre_left_m),
         )
         for f in np.linspace(0.0, 1.0, 5)
     ]
@@ -313,21 +325,27 @@ def level_grasp(tcp_m: ArrayLike, approach_yaw_rad: float) -> NDArray[np.float64
 
 
 def approaches(
-    footprint: Footprint, heading: ArrayLike, max_turn_rad: float, max_width_m: float
+    footprint: Footprint,
+    heading: ArrayLike,
+    max_turn_rad: float,
+    max_width_m: float,
+    step_rad: float = 0.05,
 ) -> list[tuple[float, float]]:
-    """(turn from `heading`, width across the fingers) of the hand's approaches along the
-    object's axes, least turned first: within `max_turn_rad` and no wider than
-    `max_width_m` (the fingers parallel to its faces)."""
+    """(turn from `heading`, width across the fingers) of the hand's approaches, least
+    turned first: within `max_turn_rad`, and the object no wider across the fingers than
+    `max_width_m` (`width_across`; a hand not square to its faces closes on two corners
+    and turns it square). The less the hand turns, the deeper the arm reaches."""
     direction = np.asarray(heading, dtype=np.float64).reshape(2)
     base_yaw = math.atan2(float(direction[1]), float(direction[0]))
     out = []
-    for k in (0, 1):
-        axis = footprint.rect.axes[k]
-        turn = math.remainder(math.atan2(float(axis[1]), float(axis[0])) - base_yaw, math.pi)
-        width = 2.0 * float(footprint.rect.half_extents[1 - k])
-        if abs(turn) <= max_turn_rad and width <= max_width_m:
+    steps = math.floor(max_turn_rad / step_rad + 1e-9)
+    for k in sorted(range(-steps, steps + 1), key=abs):
+        turn = k * step_rad
+        yaw = base_yaw + turn
+        width = width_across(footprint, (math.cos(yaw), math.sin(yaw)))
+        if width <= max_width_m:
             out.append((turn, width))
-    return sorted(out, key=lambda option: abs(option[0]))
+    return out
 
 
 def plan_under_reach(
@@ -399,10 +417,14 @@ def plan_under_reach(
         approach_yaw = math.atan2(float(heading[1]), float(heading[0])) + turn
         approach = np.array([math.cos(approach_yaw), math.sin(approach_yaw)])
         tcp_xy = center - short * approach
-        path = ArmPath(depth - short * math.cos(turn), tcp_ahead, turn, cfg.insert_m)
+        path = ArmPath(
+            depth - short * math.cos(turn), tcp_ahead, turn, cfg.insert_m, cfg.wrist_to_tcp_m
+        )
         at_grasp, stretched = side_planes(path, cfg)
         drive = stretched - at_grasp
         tcp_out = stretched - (short + radius + cfg.pull_clear_m)
+        left = np.array([-heading[1], heading[0]])
+        grasp_xy = tcp_xy - path.left_m * left  # the TCP where it is ahead, straight
         reaches.append(
             UnderReach(
                 side=edge.index,
@@ -413,8 +435,9 @@ def plan_under_reach(
                 tcp_xy=tcp_xy,
                 approach_yaw=approach_yaw,
                 width_m=width,
-                start=along_pose(tcp_xy, heading, tcp_ahead + drive),
-                grasp=along_pose(tcp_xy, heading, tcp_ahead),
+                tcp_left_m=path.left_m,
+                start=along_pose(grasp_xy, heading, tcp_ahead + drive),
+                grasp=along_pose(grasp_xy, heading, tcp_ahead),
                 tcp_in_ahead_m=max(stretched - cfg.outside_m, cfg.min_tcp_ahead_m),
                 tcp_out_ahead_m=max(tcp_out, cfg.min_tcp_ahead_m),
                 pregrasp_xy=tcp_xy - cfg.insert_m * approach,
@@ -450,3 +473,48 @@ def _deepest(gap_z: float, tcp_z: float, config: UnderTableConfig) -> float:
             if clearance is not None and clearance >= 0.0:
                 deepest = max(deepest, float(depth) + short)
     return deepest
+
+
+def covering(table: Underside, footprint: Footprint, config: UnderTableConfig) -> Underside:
+    """The table stretched along its axes to reach `leg_clear_m` past the object under it
+    (and `band_m` more): a table seen from one side often shows only part of its length
+    (the rest behind a sofa), yet the object seen under it lies under its top."""
+    local = table.rect.local_xy(footprint.center_xy)
+    low = -table.rect.half_extents.copy()
+    high = table.rect.half_extents.copy()
+    need = config.leg_clear_m + config.band_m
+    low = np.minimum(low, local - need)
+    high = np.maximum(high, local + need)
+    center = table.rect.center_xy + ((low + high) / 2.0) @ table.rect.axes
+    rect = Rectangle(center, table.rect.yaw, (high - low) / 2.0)
+    return Underside(rect, table.top_z, table.gap_z)
+
+
+def face_offset(
+    points: ArrayLike, table: Underside, side: int, config: UnderTableConfig
+) -> float | None:
+    """How far out along its normal the side's face shows in `points` (world, from one
+    frame taken in front of it) compared with the table's footprint: the median of the
+    face's points between the gap's edge and the top, near the side and away from its
+    ends. A frame's points and the object's, seen together, agree; the node's points
+    gathered over the run carry the drift of every view. None without enough of them."""
+    array = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    edge = table.rect.edges()[side]
+    gap = table.gap_z[side]
+    keep = (array[:, 2] >= gap - 0.02) & (array[:, 2] <= table.top_z - 0.005)
+    relative = array[keep, :2] - edge.midpoint
+    out = relative @ edge.normal
+    along = np.abs(relative @ edge.direction)
+    near = (np.abs(out) <= 2.0 * config.band_m) & (along <= edge.half_length - config.corner_m)
+    if np.count_nonzero(near) < 10 * config.min_strips:
+        return None
+    return float(np.median(out[near]))
+
+
+def shifted(table: Underside, side: int, offset_m: float) -> Underside:
+    """The table moved `offset_m` out along the side's normal (its size kept)."""
+    normal = table.rect.edges()[side].normal
+    rect = Rectangle(
+        table.rect.center_xy + offset_m * normal, table.rect.yaw, table.rect.half_extents
+    )
+    return Underside(rect, table.top_z, table.gap_z)
