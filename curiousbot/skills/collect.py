@@ -55,6 +55,7 @@ from curiousbot.skills.grasp_depth import points_in
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import natural_closing_yaw, raised, top_down_grasp
 from curiousbot.skills.grasp_session import (
+    LOOK_OFFSETS_RAD,
     GraspSession,
     arm_failure,
     base_failure,
@@ -102,6 +103,7 @@ class CollectConfig(BaseModel):
     min_seen_points: int = Field(8, ge=1)  # on the blanket, to count the object as there
     under: UnderTableConfig = Field(default_factory=UnderTableConfig)  # reaching under a table
     under_table_margin_m: float = Field(0.15, ge=0.0)  # beyond a table's seen part: under it
+    near_table_m: float = Field(0.45, ge=0.0)  # ... this far, when no floor round it is free
 
 
 @dataclass(frozen=True)
@@ -254,6 +256,10 @@ class CollectProgram:
             )
         bases = self._grasp_bases(session, footprint, grasp)
         if not bases:
+            # No floor round it: it may lie under a table seen only in part (its near face).
+            table = self._table_near(session, footprint, cfg.near_table_m)
+            if table is not None:
+                return self._under_table(session, target, footprint, table, blanket_node)
             return session.failed(
                 FailureReason.UNREACHABLE,
                 f"no free floor to stand on within reach of {target.label} {session.node_id!r}",
@@ -347,17 +353,22 @@ class CollectProgram:
         if overhead is not None and self.affordances.category(overhead.label) == cat.TABLE:
             return overhead
         # A table seen only in part: the object lies by the part seen, under its top.
-        for node in graph.non_root_nodes():
+        return self._table_near(session, footprint, self.config.under_table_margin_m)
+
+    def _table_near(
+        self, session: GraspSession, footprint: Footprint, margin_m: float
+    ) -> ObjectNode | None:
+        """A table node whose footprint, grown by `margin_m`, holds the object's middle and
+        whose top is well above the object's."""
+        cfg = self.config
+        for node in session.context.graph.non_root_nodes():
             if self.affordances.category(node.label) != cat.TABLE or len(node.points) < 20:
                 continue
-            table = underside(node.points, self.config.under)
-            log.debug("collect %r: %s %r: %s", session.node_id, node.label, node.id, table)
+            table = underside(node.points, cfg.under)
             if (
                 table is not None
-                and table.top_z > footprint.top_z + self.config.overhead_clearance_m
-                and bool(
-                    table.rect.grown(self.config.under_table_margin_m).contains(footprint.center_xy)
-                )
+                and table.top_z > footprint.top_z + cfg.overhead_clearance_m
+                and bool(table.rect.grown(margin_m).contains(footprint.center_xy))
             ):
                 return node
         return None
@@ -638,10 +649,16 @@ class CollectProgram:
         if spot is None:  # a small blanket: its middle, whatever hangs over
             spot = blanket.center_xy.copy()
         here = session.base_pose()
-        base = facing_pose(spot, (here.x, here.y), cfg.place_distance_m)
-        # The body's front stands over the blanket's edge: a mat lower than the legs' sweep
-        # (the navigator takes every node for an obstacle).
-        moved = session.go_to(base, ignore=(blanket_node.id,))
+        bearing = math.atan2(here.y - spot[1], here.x - spot[0])
+        moved = MotionResult(False, "no place pose tried")
+        for offset in LOOK_OFFSETS_RAD:  # from here first, then further round the spot
+            away = spot + np.array([math.cos(bearing + offset), math.sin(bearing + offset)])
+            base = facing_pose(spot, away, cfg.place_distance_m)
+            # The body's front stands over the blanket's edge: a mat lower than the legs'
+            # sweep (the navigator takes every node for an obstacle).
+            moved = session.go_to(base, ignore=(blanket_node.id,))
+            if moved.success or moved.duration_s > 0.0:
+                break
         if not moved.success:
             session.make_safe(back_off_m=0.3)  # lets go of the object where it is
             return session.failed(base_failure(moved), f"could not carry it: {moved.message}")

@@ -107,27 +107,34 @@ def test_without_a_blanket_the_target_is_lost() -> None:
     assert robot.commands == []
 
 
-def test_an_object_under_a_table_is_not_reached_for() -> None:
-    table = np.concatenate(
-        [
-            flat_points((1.0, 1.0), (0.7, 1.0), z=0.45),
-            *(
-                block_points((1.0 + sx, 1.0 + sy), (0.05, 0.05), 0.45)
-                for sx in (-0.3, 0.3)
-                for sy in (-0.45, 0.45)
-            ),
-        ]
-    )
+def test_an_object_caged_under_a_table_is_not_reached_for() -> None:
+    from .test_collect_under import table_points
+
     graph = graph_with(
-        ObjectNode(id=1, label="toy", points=block_points((1.05, 0.95), (0.1, 0.1), 0.1)),
-        ObjectNode(id=2, label="table", points=table),
+        ObjectNode(id=1, label="toy", points=block_points((1.05, 0.95), (0.1, 0.1), 0.12)),
+        ObjectNode(id=2, label="table", points=table_points((1.0, 1.0), apron_bottom=0.10)),
         ObjectNode(id=3, label="blanket", points=flat_points((3.0, 3.0), (0.8, 0.6))),
     )
     robot = ScriptedRobot()
     result = CollectProgram().run(scripted_context(graph, robot), 1)
     assert result.reason is FailureReason.UNREACHABLE
-    assert "table" in result.message
+    assert "under table 2" in result.message and "gap under it is 0.10 m" in result.message
     assert robot.commands == []  # decided before touching anything
+
+
+def test_an_object_too_deep_under_a_table_is_not_reached_for() -> None:
+    from .test_collect_under import table_points
+
+    graph = graph_with(
+        ObjectNode(id=1, label="toy", points=block_points((1.0, 1.0), (0.1, 0.1), 0.12)),
+        ObjectNode(id=2, label="table", points=table_points((1.0, 1.0), (1.2, 1.4))),
+        ObjectNode(id=3, label="blanket", points=flat_points((3.0, 3.0), (0.8, 0.6))),
+    )
+    robot = ScriptedRobot()
+    result = CollectProgram().run(scripted_context(graph, robot), 1)
+    assert result.reason is FailureReason.UNREACHABLE
+    assert "beyond the level arm's reach" in result.message
+    assert robot.commands == []
 
 
 def test_a_grasp_on_nothing_is_retried_then_no_grasp() -> None:
