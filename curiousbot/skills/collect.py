@@ -43,6 +43,7 @@ from curiousbot.skills.collect_under import (
     UnderReach,
     Underside,
     UnderTableConfig,
+    completed,
     covering,
     face_offset,
     level_grasp,
@@ -528,9 +529,11 @@ class CollectProgram:
         if offset is not None:
             session.measures["face_offset_m"] = round(offset, 3)
             table = shifted(table, reach.side, offset)
+        # Wider round it than from above: the node's points (the toy seen through the gap
+        # from afar) are often a part of it; under the gap there is nothing else.
         near = points_in(
             session.view_pairs()[-1:],
-            footprint.rect.grown(cfg.refine_margin_m),
+            footprint.rect.grown(cfg.under.refine_margin_m),
             footprint.bottom_z + cfg.floor_band_m,
             min(footprint.top_z + cfg.refine_margin_m, reach.gap_z - 0.01),
         )
@@ -539,7 +542,10 @@ class CollectProgram:
             return None
         session.measures["refined_points"] = float(len(near))
         session.measures["object_width_m"] = round(float(np.min(refined.size_m)), 3)
-        plan = plan_under_reach(table, refined, cfg.under, cfg.max_grip_width_m)
+        here = session.base_pose()
+        refined = completed(refined, (here.x, here.y))
+        log.debug("collect %r: the object seen sitting: %s", session.node_id, refined.rect)
+        plan = plan_under_reach(table, refined, cfg.under, cfg.under.max_width_m)
         same = next((r for r in plan.reaches if r.side == reach.side), None)
         if same is None:
             return "; ".join(plan.refused) or f"side {reach.side} refused"

@@ -55,6 +55,10 @@ class UnderTableConfig(BaseModel):
     # The hand comes along one of the object's axes (fingers parallel to its faces), turned
     # from the robot's heading by at most this; the last `insert_m` along that axis.
     max_turn_rad: float = Field(0.8, ge=0.0)
+    # ... as far as the object is wider than this across the fingers (they open 0.15 m: a
+    # toy turned 0.5 rad is 0.15 m across its corners, and its yaw seen sitting is rough)
+    max_width_m: float = Field(0.12, gt=0.0)
+    refine_margin_m: float = Field(0.12, ge=0.0)  # round the object, in the frame taken sitting
     insert_m: float = Field(0.08, ge=0.0)
     lift_m: float = Field(0.02, ge=0.0)  # the held object off the floor while it comes out
     object_margin_m: float = Field(0.03, ge=0.0)  # its top under the gap's edge by this
@@ -518,3 +522,24 @@ def shifted(table: Underside, side: int, offset_m: float) -> Underside:
         table.rect.center_xy + offset_m * normal, table.rect.yaw, table.rect.half_extents
     )
     return Underside(rect, table.top_z, table.gap_z)
+
+
+def completed(footprint: Footprint, viewer_xy: ArrayLike, thin_ratio: float = 0.6) -> Footprint:
+    """The object's footprint with its unseen depth filled in: seen from one side (from
+    `viewer_xy`, a sitting camera under a table) a small object shows one face, a thin
+    slab; it is taken as deep as it is wide, its near face kept (what the fingers close
+    on depends on its true depth, and a toy is about as deep as wide)."""
+    rect = footprint.rect
+    half = rect.half_extents.copy()
+    thin = int(np.argmin(half))
+    if half[thin] >= thin_ratio * half[1 - thin]:
+        return footprint
+    axis = rect.axes[thin]
+    sight = rect.center_xy - np.asarray(viewer_xy, dtype=np.float64).reshape(2)
+    away = axis if float(axis @ sight) >= 0.0 else -axis
+    grow = half[1 - thin] - half[thin]
+    half[thin] = half[1 - thin]
+    center = rect.center_xy + grow * away
+    return Footprint(
+        Rectangle(center, rect.yaw, half), footprint.bottom_z, footprint.top_z, footprint.num_points
+    )
