@@ -462,23 +462,23 @@ class CollectProgram:
             )
         session.open_gripper()
         hand = reach.approach_yaw
-        offset = np.array([reach.start.x - reach.grasp.x, reach.start.y - reach.grasp.y])
         ready = session.move_arm(self._ahead(session, reach, reach.tcp_in_ahead_m, reach.tcp_z))
         if ready.success:  # the hand in under the edge, the wrist still outside
-            pre = level_grasp([*(reach.pregrasp_xy + offset), reach.tcp_z], hand)
-            ready = session.move_arm(pre)
+            ready = session.move_arm(self._ahead(session, reach, reach.tcp_ahead_m, reach.tcp_z))
         if not ready.success:
             return self._back_out(
                 session, reach, arm_failure(ready), f"cannot reach in low: {ready.message}"
             )
-        if float(np.linalg.norm(offset)) > 0.01:
-            driven = session.drive(reach.grasp)
+        for goal in (reach.pregrasp, reach.grasp):  # the arm held, the base drives it in
+            if same_place(session.base_pose(), goal, within_m=0.005, within_rad=0.01):
+                continue
+            driven = session.drive(goal)
             if not driven.success:
                 return self._back_out(
                     session, reach, FailureReason.BLOCKED, f"could not reach in: {driven.message}"
                 )
         inserted = session.move_arm(level_grasp([*reach.tcp_xy, reach.tcp_z], hand))
-        if not inserted.success:
+        if not inserted.success:  # what the base's stop left off, if the arm can
             log.info("collect %r: the last way in: %s", session.node_id, inserted.message)
         closed = session.close_gripper()
         session.measures["grasp_width_m"] = round(closed.width_m, 4)
@@ -488,7 +488,9 @@ class CollectProgram:
             )
         session.move_arm(raised(session.gripper_pose(), under.lift_m))
         lifted_z = reach.tcp_z + under.lift_m
-        pulled = session.drive(reach.start)
+        pulled = session.drive(reach.pregrasp)
+        if pulled.success:
+            pulled = session.drive(reach.start)
         if pulled.success:
             pulled = session.move_arm(self._ahead(session, reach, reach.tcp_out_ahead_m, lifted_z))
         if not pulled.success:
@@ -557,6 +559,7 @@ class CollectProgram:
         """Let go, drive the base back with the hand level under the edge, draw the hand
         out, stand and stow: the hand never rises under the table."""
         session.open_gripper()
+        session.drive(reach.pregrasp)
         session.drive(reach.start)
         session.move_arm(self._ahead(session, reach, reach.tcp_in_ahead_m, reach.tcp_z))
         session.back_off(reach.back_off_m)

@@ -46,14 +46,14 @@ class UnderTableConfig(BaseModel):
     front_clearance_m: float = Field(0.08, ge=0.0)  # body front to the table's side, at most in
     arm_margin_m: float = Field(0.05, ge=0.0)  # arm centerline under the gap's edge (forearm 0.035)
     # TCP ahead of the body center, level, tried in turn: the IK reaches 1.15 m at most
-    tcp_ahead_m: tuple[float, ...] = (1.15, 1.14, 1.12, 1.08, 1.04, 1.0)
+    tcp_ahead_m: tuple[float, ...] = tuple(round(1.15 - 0.01 * k, 2) for k in range(21))
     tcp_z_min_m: float = Field(0.045, ge=0.0)  # the palm (0.03 m half height) clears the floor
     tcp_z_max_m: float = Field(0.05, ge=0.0)  # low: the stretched arm reaches deeper
     # The TCP is at the pads' tips; it may stop this much short of the object's middle
     # (the 0.09 m pads still hold it by its near part), which is 0.03 m more reach.
     short_of_middle_m: tuple[float, ...] = (0.0, 0.01, 0.02, 0.03)
-    # The hand comes along one of the object's axes (fingers parallel to its faces), turned
-    # from the robot's heading by at most this; the last `insert_m` along that axis.
+    # The hand's approach turns from the robot's heading by at most this; the base drives
+    # the last `insert_m` along the approach.
     max_turn_rad: float = Field(0.8, ge=0.0)
     # ... as far as the object is wider than this across the fingers (they open 0.15 m: a
     # toy turned 0.5 rad is 0.15 m across its corners, and its yaw seen sitting is rough)
@@ -93,9 +93,11 @@ class Underside:
 class UnderReach:
     """One way to take an object from under a table: through which side; the base poses
     (world, facing the table) where the arm stretches in (`start`: the wrist just outside
-    the side) and where the TCP is at the object (`grasp`); how far ahead of the body the
-    level TCP is held at the grasp, outside the side before it goes in (`tcp_in_ahead_m`)
-    and when the object is drawn out (`tcp_out_ahead_m`, from `start`), and how high."""
+    the side), whence the base drives in with the arm held (to `pregrasp` along the
+    heading, then to `grasp` along the approach, where the TCP is at the object); how far
+    ahead of the body the level TCP is held then (and `tcp_left_m` left of its axis),
+    outside the side before it goes in (`tcp_in_ahead_m`) and when the object is drawn out
+    (`tcp_out_ahead_m`, from `start`), and how high."""
 
     side: int
     gap_z: float
@@ -107,10 +109,10 @@ class UnderReach:
     tcp_left_m: float  # the TCP left of the body's axis (a turned hand's wrist on it)
     width_m: float  # the object across the fingers
     start: SE2Pose
+    pregrasp: SE2Pose  # `insert_m` short of `grasp` along the approach
     grasp: SE2Pose
     tcp_in_ahead_m: float
     tcp_out_ahead_m: float
-    pregrasp_xy: NDArray[np.float64]  # `insert_m` short of `tcp_xy` along the approach
     back_off_m: float  # from `start`, once the object is drawn out (the arm reaches no nearer)
     arm_clearance_m: float  # gap edge minus the arm's height at the side's plane
 
@@ -217,29 +219,24 @@ def arm_height_at(
 
 @dataclass(frozen=True)
 class ArmPath:
-    """The level TCP's positions in the body frame (ahead, left) of one reach: at the
-    grasp, `insert_m` short of it along the approach (where the base drives in with the
-    arm held), and the approach's turn from the heading."""
+    """The level hand of one reach in the body frame: its TCP `tcp_ahead_m` ahead of the
+    body center and `left_m` left of its axis (a turned hand keeps its wrist on the axis,
+    the arm straight ahead, its longest reach), its approach turned `turn_rad` from the
+    heading, the TCP `depth_m` inside the side's plane at the grasp. The arm holds it from
+    the moment it has stretched in; the base does the rest."""
 
-    depth_m: float  # the TCP's final position inside the side's plane
+    depth_m: float
     tcp_ahead_m: float
     turn_rad: float
-    insert_m: float
     wrist_to_tcp_m: float
 
     @property
-    def pre_ahead_m(self) -> float:
-        return self.tcp_ahead_m - self.insert_m * math.cos(self.turn_rad)
-
-    @property
     def left_m(self) -> float:
-        """The TCP left of the body's axis: a turned hand keeps its wrist on the axis (the
-        arm straight ahead, its longest reach)."""
         return self.wrist_to_tcp_m * math.sin(self.turn_rad)
 
     @property
-    def pre_left_m(self) -> float:
-        return self.left_m - self.insert_m * math.sin(self.turn_rad)
+    def wrist_ahead_m(self) -> float:
+        return self.tcp_ahead_m - self.wrist_to_tcp_m * math.cos(self.turn_rad)
 
     @property
     def plane_m(self) -> float:
@@ -249,10 +246,9 @@ class ArmPath:
 
 def side_planes(path: ArmPath, config: UnderTableConfig) -> tuple[float, float]:
     """Where the side's plane lies ahead of the body center at the grasp and when the arm
-    has stretched in to the pregrasp (its wrist just outside it; the grasp's own plane
-    when the object is near enough that the base need not drive in)."""
-    wrist = path.pre_ahead_m - config.wrist_to_tcp_m * math.cos(path.turn_rad)
-    return path.plane_m, max(path.plane_m, wrist + config.wrist_outside_m)
+    has stretched in (its wrist just outside it; the grasp's own plane when the object is
+    near enough that the base need not drive in)."""
+    return path.plane_m, max(path.plane_m, path.wrist_ahead_m + config.wrist_outside_m)
 
 
 def reach_clearance(
@@ -264,29 +260,19 @@ def reach_clearance(
     turn_rad: float = 0.0,
 ) -> float | None:
     """How far the arm stays under the gap's edge (minus its margin) at the side's plane
-    over the whole reach: the base driving in with the hand held at the pregrasp
-    (`side_planes`: from the wrist back to the grasp's plane), then the hand going the
-    last `insert_m` along its approach with the base still. None when the TCP is out of
-    reach or the body would come nearer the side than its clearance."""
+    while the base drives in with the arm held (`side_planes`: from the wrist back to the
+    grasp's plane); None when the TCP is out of reach or the body would come nearer the
+    side than its clearance."""
     cfg = config
-    path = ArmPath(depth_m, tcp_ahead_m, turn_rad, cfg.insert_m, cfg.wrist_to_tcp_m)
+    path = ArmPath(depth_m, tcp_ahead_m, turn_rad, cfg.wrist_to_tcp_m)
     at_grasp, stretched = side_planes(path, cfg)
     if at_grasp < cfg.body_front_m + cfg.front_clearance_m:
         return None
     worst = tcp_z
-    drive_in = [
-        (float(x), path.pre_ahead_m, path.pre_left_m) for x in np.linspace(at_grasp, stretched, 8)
-    ]
-    insert = [
-        (
-            at_grasp,
-            path.pre_ahead_m + f * (tcp_ahead_m - path.pre_ahead_m),
-            path.pre_left_m + f * (path.left_m - path.pre_left_m),
+    for x in np.linspace(at_grasp, stretched, 10):
+        height = arm_height_at(
+            float(x), tcp_ahead_m, tcp_z, cfg, tcp_left_m=path.left_m, turn_rad=turn_rad
         )
-        for f in np.linspace(0.0, 1.0, 5)
-    ]
-    for x, ahead, left in drive_in + insert:
-        height = arm_height_at(x, ahead, tcp_z, cfg, tcp_left_m=left, turn_rad=turn_rad)
         if height is None:
             return None
         worst = max(worst, height)
@@ -412,23 +398,28 @@ def plan_under_reach(
             if best is not None:
                 break
         if best is None:
+            turn = ways[0][0]
+            turned = f", the hand turned {abs(turn):.2f} rad" if abs(turn) > 1e-6 else ""
             refused.append(
                 f"{name}: the object lies {depth:.2f} m in, under a {gap:.2f} m gap: beyond"
-                f" the level arm's reach ({_deepest(gap, tcp_z, cfg):.2f} m in at most)"
+                f" the level arm's reach ({_deepest(gap, tcp_z, cfg, turn):.2f} m in at most"
+                f"{turned})"
             )
             continue
         tcp_ahead, clearance, short, turn, width = best
-        approach_yaw = math.atan2(float(heading[1]), float(heading[0])) + turn
-        approach = np.array([math.cos(approach_yaw), math.sin(approach_yaw)])
-        tcp_xy = center - short * approach
-        path = ArmPath(
-            depth - short * math.cos(turn), tcp_ahead, turn, cfg.insert_m, cfg.wrist_to_tcp_m
-        )
-        at_grasp, stretched = side_planes(path, cfg)
-        drive = stretched - at_grasp
-        tcp_out = stretched - (short + radius + cfg.pull_clear_m)
+        yaw = math.atan2(float(heading[1]), float(heading[0]))
+        approach = np.array([math.cos(yaw + turn), math.sin(yaw + turn)])
         left = np.array([-heading[1], heading[0]])
-        grasp_xy = tcp_xy - path.left_m * left  # the TCP where it is ahead, straight
+        tcp_xy = center - short * approach
+        path = ArmPath(depth - short * math.cos(turn), tcp_ahead, turn, cfg.wrist_to_tcp_m)
+        at_grasp, stretched = side_planes(path, cfg)
+        # The base: straight in along the heading, the last `insert_m` along the approach
+        # (the pads slide along the object's faces, not across them).
+        insert = min(cfg.insert_m, (stretched - at_grasp) / max(math.cos(turn), 1e-6))
+        grasp_xy = tcp_xy - tcp_ahead * heading - path.left_m * left
+        pregrasp_xy = grasp_xy - insert * approach
+        start_xy = pregrasp_xy - (stretched - at_grasp - insert * math.cos(turn)) * heading
+        tcp_out = stretched - (short + radius + cfg.pull_clear_m)
         reaches.append(
             UnderReach(
                 side=edge.index,
@@ -437,14 +428,14 @@ def plan_under_reach(
                 tcp_ahead_m=tcp_ahead,
                 tcp_z=tcp_z,
                 tcp_xy=tcp_xy,
-                approach_yaw=approach_yaw,
-                width_m=width,
+                approach_yaw=yaw + turn,
                 tcp_left_m=path.left_m,
-                start=along_pose(grasp_xy, heading, tcp_ahead + drive),
-                grasp=along_pose(grasp_xy, heading, tcp_ahead),
+                width_m=width,
+                start=SE2Pose(float(start_xy[0]), float(start_xy[1]), yaw),
+                pregrasp=SE2Pose(float(pregrasp_xy[0]), float(pregrasp_xy[1]), yaw),
+                grasp=SE2Pose(float(grasp_xy[0]), float(grasp_xy[1]), yaw),
                 tcp_in_ahead_m=max(stretched - cfg.outside_m, cfg.min_tcp_ahead_m),
                 tcp_out_ahead_m=max(tcp_out, cfg.min_tcp_ahead_m),
-                pregrasp_xy=tcp_xy - cfg.insert_m * approach,
                 back_off_m=max(cfg.min_tcp_ahead_m - tcp_out, 0.0) + 0.05,
                 arm_clearance_m=clearance,
             )
@@ -466,14 +457,14 @@ def _sign(edge: Edge) -> float:
     return 1.0 if edge.index < 2 else -1.0
 
 
-def _deepest(gap_z: float, tcp_z: float, config: UnderTableConfig) -> float:
-    """How deep under a side with this gap the level arm reaches straight ahead at most
-    (its TCP just short of the object's middle; for messages and docs)."""
+def _deepest(gap_z: float, tcp_z: float, config: UnderTableConfig, turn_rad: float = 0.0) -> float:
+    """How deep under a side with this gap the level arm reaches at most, its hand turned
+    `turn_rad` (its TCP just short of the object's middle; for messages and docs)."""
     deepest = 0.0
-    short = max(config.short_of_middle_m, default=0.0)
+    short = max(config.short_of_middle_m, default=0.0) * math.cos(turn_rad)
     for tcp_ahead in config.tcp_ahead_m:
         for depth in np.arange(0.0, 0.8, 0.01):
-            clearance = reach_clearance(float(depth), gap_z, tcp_ahead, tcp_z, config)
+            clearance = reach_clearance(float(depth), gap_z, tcp_ahead, tcp_z, config, turn_rad)
             if clearance is not None and clearance >= 0.0:
                 deepest = max(deepest, float(depth) + short)
     return deepest
