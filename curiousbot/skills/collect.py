@@ -433,8 +433,12 @@ class CollectProgram:
         # The robot may stand on the blanket (a mat lower than its legs' sweep): beside a
         # table it often lies where the body must sit.
         ignore = (session.node_id, blanket_node.id)
+        looked_back = 0.0
         for reach in fitting[: cfg.max_refusals]:
-            moved = session.go_to(pose_along(reach.start, -under.look_back_m), ignore=ignore)
+            for looked_back in under.look_back_m:  # nearer when the floor behind is short
+                moved = session.go_to(pose_along(reach.start, -looked_back), ignore=ignore)
+                if moved.success or moved.duration_s > 0.0:
+                    break
             if moved.success or moved.duration_s > 0.0:
                 break
         if not moved.success:
@@ -455,7 +459,7 @@ class CollectProgram:
         session.measures["approach_turn_rad"] = round(
             math.remainder(reach.approach_yaw - reach.grasp.yaw, math.tau), 3
         )
-        closer = session.drive(reach.start)
+        closer = session.drive(reach.start) if looked_back > 0.0 else moved
         if not closer.success:
             return self._back_out(
                 session, reach, FailureReason.BLOCKED, f"could not sit closer: {closer.message}"

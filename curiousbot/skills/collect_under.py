@@ -64,11 +64,15 @@ class UnderTableConfig(BaseModel):
     object_margin_m: float = Field(0.03, ge=0.0)  # its top under the gap's edge by this
     outside_m: float = Field(0.06, ge=0.0)  # TCP outside the side before the hand goes in
     # The robot sits this far back first and looks: nearer, the side's face is closer to
-    # the camera than its depth range (0.4 m) and does not show.
-    look_back_m: float = Field(0.3, ge=0.0)
+    # the camera than its depth range (0.4 m) and does not show; less far back when the
+    # floor behind is short (a wall), at worst not at all (the node's face then stands).
+    look_back_m: tuple[float, ...] = (0.3, 0.15, 0.0)
     wrist_outside_m: float = Field(0.03, ge=0.0)  # wrist outside the side, the arm stretched in
     min_tcp_ahead_m: float = Field(0.75, gt=0.0)  # the level TCP nearer the body is out of reach
     pull_clear_m: float = Field(0.05, ge=0.0)  # the object this far outside the side, pulled out
+    # backed off this much more before standing: the navigator's margin round the table
+    # (whose face may stand nearer than its node says) must not hold the robot's start
+    stand_clear_m: float = Field(0.25, ge=0.0)
     leg_clear_m: float = Field(0.16, ge=0.0)  # object from a side's end (legs, the hand's width)
     band_m: float = Field(0.06, gt=0.0)  # points this near a side belong to its apron or edge
     corner_m: float = Field(0.12, ge=0.0)  # ... away from its ends (the legs)
@@ -436,7 +440,7 @@ def plan_under_reach(
                 grasp=SE2Pose(float(grasp_xy[0]), float(grasp_xy[1]), yaw),
                 tcp_in_ahead_m=max(stretched - cfg.outside_m, cfg.min_tcp_ahead_m),
                 tcp_out_ahead_m=max(tcp_out, cfg.min_tcp_ahead_m),
-                back_off_m=max(cfg.min_tcp_ahead_m - tcp_out, 0.0) + 0.05,
+                back_off_m=max(cfg.min_tcp_ahead_m - tcp_out, 0.0) + cfg.stand_clear_m,
                 arm_clearance_m=clearance,
             )
         )
