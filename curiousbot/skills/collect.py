@@ -499,7 +499,7 @@ class CollectProgram:
             pulled = session.move_arm(self._ahead(session, reach, reach.tcp_out_ahead_m, lifted_z))
         if not pulled.success:
             log.info("collect %r: drawing it out: %s", session.node_id, pulled.message)
-        session.back_off(reach.back_off_m)
+        self._clear_back(session, reach)
         session.stand()
         grasp = ObjectGrasp(
             np.array([*reach.tcp_xy, reach.tcp_z]),
@@ -549,7 +549,8 @@ class CollectProgram:
         session.measures["refined_points"] = float(len(near))
         session.measures["object_width_m"] = round(float(np.min(refined.size_m)), 3)
         here = session.base_pose()
-        refined = completed(refined, (here.x, here.y))
+        refined = completed(refined, (here.x, here.y), max_depth_m=cfg.under.max_width_m)
+        table = covering(table, refined, cfg.under)
         log.debug("collect %r: the object seen sitting: %s", session.node_id, refined.rect)
         plan = plan_under_reach(table, refined, cfg.under, cfg.under.max_width_m)
         same = next((r for r in plan.reaches if r.side == reach.side), None)
@@ -566,10 +567,22 @@ class CollectProgram:
         session.drive(reach.pregrasp)
         session.drive(reach.start)
         session.move_arm(self._ahead(session, reach, reach.tcp_in_ahead_m, reach.tcp_z))
-        session.back_off(reach.back_off_m)
+        self._clear_back(session, reach)
         session.stand()
         session.stow()
         return session.failed(reason, message)
+
+    def _clear_back(self, session: GraspSession, reach: UnderReach) -> None:
+        """Back off from the table before standing: straight out as far as the object
+        needs, then through the navigator a little further where the floor behind allows
+        (it knows the room's edge and what stands there): the navigator's margin round
+        the table must not hold the robot's start, nor a wall behind it."""
+        least = max(reach.back_off_m - self.config.under.stand_clear_m, 0.0)
+        session.back_off(least)
+        here = session.base_pose()
+        for back in (self.config.under.stand_clear_m, self.config.under.stand_clear_m / 2.0):
+            if session.go_to(pose_along(here, -back), ignore=(session.node_id,)).success:
+                return
 
     @staticmethod
     def _ahead(

@@ -519,11 +519,14 @@ def shifted(table: Underside, side: int, offset_m: float) -> Underside:
     return Underside(rect, table.top_z, table.gap_z)
 
 
-def completed(footprint: Footprint, viewer_xy: ArrayLike, thin_ratio: float = 0.6) -> Footprint:
+def completed(
+    footprint: Footprint, viewer_xy: ArrayLike, thin_ratio: float = 0.6, max_depth_m: float = 0.12
+) -> Footprint:
     """The object's footprint with its unseen depth filled in: seen from one side (from
     `viewer_xy`, a sitting camera under a table) a small object shows one face, a thin
-    slab; it is taken as deep as it is wide, its near face kept (what the fingers close
-    on depends on its true depth, and a toy is about as deep as wide)."""
+    slab; it is taken as deep as it is wide (at most `max_depth_m`), its near face kept
+    (what the fingers close on depends on its true depth, and a toy is about as deep as
+    wide)."""
     rect = footprint.rect
     half = rect.half_extents.copy()
     thin = int(np.argmin(half))
@@ -532,8 +535,9 @@ def completed(footprint: Footprint, viewer_xy: ArrayLike, thin_ratio: float = 0.
     axis = rect.axes[thin]
     sight = rect.center_xy - np.asarray(viewer_xy, dtype=np.float64).reshape(2)
     away = axis if float(axis @ sight) >= 0.0 else -axis
-    grow = half[1 - thin] - half[thin]
-    half[thin] = half[1 - thin]
+    depth_half = max(min(half[1 - thin], max_depth_m / 2.0), half[thin])
+    grow = depth_half - half[thin]
+    half[thin] = depth_half
     center = rect.center_xy + grow * away
     return Footprint(
         Rectangle(center, rect.yaw, half), footprint.bottom_z, footprint.top_z, footprint.num_points
