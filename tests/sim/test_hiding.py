@@ -80,9 +80,12 @@ def _toy_pixels(robot, world, toy: str) -> int:
     return int(np.isin(frame.truth.segmentation, ids).sum())
 
 
-def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
-    """Standing 1.3-2.2 m from it (camera to toy) at three headings, the apron hides the toy;
-    sitting 1.6 m away the robot sees it under the apron."""
+def test_the_toy_under_the_coffee_table_shows_sitting_and_through_the_gap_from_afar():
+    """The coffee table's apron leaves a 0.22 m gap (the toy, 0.12 m tall, comes out under
+    it): standing within 1.0 m of the toy (camera to toy) the apron hides it, sitting
+    1.6 m away the robot sees it under the apron, and from 1.6 m and further a standing
+    robot sees it through the gap too (a ray from the 0.55 m camera passes under a
+    0.22 m edge 1 m away down to 0.12 m at the toy). Three headings round the start's."""
     from curiousbot.robots.base import SE2Pose
     from curiousbot.robots.sim import SimRobot, SimRobotConfig
     from curiousbot.sim.robot_model import FRONT_CAMERA_POS_M
@@ -96,7 +99,7 @@ def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
         robot = SimRobot(world, config, np.random.default_rng(0))
         for offset_rad in (-0.5, 0.0, 0.5):
             side = towards_start + offset_rad
-            for distance_m in (2.2, 1.9, 1.6, 1.3):
+            for distance_m in (2.2, 1.6, 1.0, 0.8):
                 reach = distance_m + FRONT_CAMERA_POS_M[0]  # camera ahead of the base center
                 goal = SE2Pose(
                     toy.pose.x + reach * math.cos(side),
@@ -104,8 +107,12 @@ def test_the_toy_under_the_coffee_table_shows_only_to_a_sitting_robot():
                     side + math.pi,  # facing the toy
                 )
                 assert robot.move_base(goal).success, (offset_rad, distance_m)
-                assert _toy_pixels(robot, world, "toy") == 0, (offset_rad, distance_m)
+                standing = _toy_pixels(robot, world, "toy")
+                if distance_m <= 1.0:
+                    assert standing == 0, (offset_rad, distance_m)
+                else:
+                    assert standing > 20, (offset_rad, distance_m)
                 if distance_m == 1.6:
                     assert robot.sit().success
-                    assert _toy_pixels(robot, world, "toy") > 20, offset_rad
+                    assert _toy_pixels(robot, world, "toy") > standing, offset_rad
                     assert robot.stand().success

@@ -1,8 +1,9 @@
 name: household
 task: household
 description: >
-  A living-room corner: a sofa, a low coffee table with an apron (a toy lies under it, seen
-  only by sitting down), a cabinet (a cup inside; open it), a bookshelf, a chair and a blanket.
+  A living-room corner: a sofa, a low coffee table with an apron (a toy lies under it: the
+  apron hides it from a standing robot within 1 m; sitting shows it, and so does the gap
+  from further off), a cabinet (a cup inside; open it), a bookshelf, a chair and a blanket.
 room:
   size_m: [5.0, 4.5]
   layout: corner
@@ -21,7 +22,9 @@ objects:
     pose: {x: 2.2, y: 2.85}
     jitter: {x_m: 0.1, y_m: 0.05}
     size_m: [1.0, 0.7, 0.45]
-    skirt_m: 0.31  # 0.10 m gap: hidden standing (up to 2.2 m away), seen sitting 1.3-1.6 m
+    # a 0.19 m apron leaves a 0.22 m gap: the toy (0.12 m) comes out under it (collect
+    # reaches in sitting); hidden standing within 1 m, seen standing 1.3-2.8 m away
+    skirt_m: 0.19
   - name: cabinet
     category: cabinet
     pose: {x: 4.7, y: 2.0, yaw: 3.14159}
