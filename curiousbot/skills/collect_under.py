@@ -324,6 +324,7 @@ def approaches(
     max_turn_rad: float,
     max_width_m: float,
     step_rad: float = 0.05,
+    fallback_width_m: float = 0.145,
 ) -> list[tuple[float, float]]:
     """(turn from `heading`, width across the fingers) of the hand's approaches, least
     turned first: within `max_turn_rad`, and the object no wider across the fingers than
@@ -332,13 +333,21 @@ def approaches(
     direction = np.asarray(heading, dtype=np.float64).reshape(2)
     base_yaw = math.atan2(float(direction[1]), float(direction[0]))
     out = []
+    every = []
     steps = math.floor(max_turn_rad / step_rad + 1e-9)
     for k in sorted(range(-steps, steps + 1), key=abs):
         turn = k * step_rad
         yaw = base_yaw + turn
         width = width_across(footprint, (math.cos(yaw), math.sin(yaw)))
+        every.append((turn, width))
         if width <= max_width_m:
             out.append((turn, width))
+    if not out and every:
+        # None that narrow (a face seen wider than it is, a mask spilling over): the
+        # narrowest, if the open fingers still pass it.
+        narrowest = min(every, key=lambda option: option[1])
+        if narrowest[1] <= fallback_width_m:
+            out.append(narrowest)
     return out
 
 

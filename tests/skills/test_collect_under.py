@@ -205,3 +205,44 @@ def test_collect_sits_reaches_in_low_and_stands_to_carry() -> None:
     for pose in under:
         assert pose[2, 3] <= 0.22 - 0.1
         assert abs(pose[2, 2]) < 1e-6  # the approach horizontal
+
+
+@pytest.mark.sim
+def test_collect_takes_the_toy_from_under_the_coffee_table() -> None:
+    """From pixels to physics in a small room: the toy under the middle of a coffee table
+    (0.22 m gap) ends on the blanket, and no robot part but the hand touched the table."""
+    from curiousbot.agent import SurveyConfig
+    from curiousbot.skills.collect import CollectProgram
+    from curiousbot.skills.sit import SitProgram
+
+    from .harness import skill_bench
+
+    with skill_bench(
+        "tests/skills/scenes/grasp_collect_under_test.yaml",
+        seed=0,
+        width=320,
+        height=240,
+        survey=SurveyConfig(headings=5, step_rad=0.5),
+        navigator="path",
+    ) as bench:
+        (table,) = bench.nodes("table")
+        if not bench.nodes("toy"):
+            bench.explorer.constructor.notify_action("sit", table.id)
+            SitProgram().run(bench.context, table.id)
+        truth = bench.world.body_pose("toy")[:2, 3]
+        toy = min(
+            bench.nodes("toy"),
+            key=lambda n: float(np.linalg.norm(np.mean(n.points[:, :2], axis=0) - truth)),
+        )
+        bench.explorer.constructor.notify_action("collect", toy.id)
+        result = CollectProgram().run(bench.context, toy.id)
+        assert result.success, result.message
+        assert result.measures["gap_m"] == pytest.approx(0.22, abs=0.02)
+        bench.world.settle(0.5)
+        blanket = bench.world.scene.object("blanket")
+        pose = bench.world.body_pose("toy")
+        c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
+        dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
+        local = np.array([c * dx + s * dy, -s * dx + c * dy])
+        assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
+        assert bench.robot.held_body() is None
