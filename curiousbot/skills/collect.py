@@ -573,16 +573,11 @@ class CollectProgram:
         return session.failed(reason, message)
 
     def _clear_back(self, session: GraspSession, reach: UnderReach) -> None:
-        """Back off from the table before standing: straight out as far as the object
-        needs, then through the navigator a little further where the floor behind allows
-        (it knows the room's edge and what stands there): the navigator's margin round
-        the table must not hold the robot's start, nor a wall behind it."""
-        least = max(reach.back_off_m - self.config.under.stand_clear_m, 0.0)
-        session.back_off(least)
-        here = session.base_pose()
-        for back in (self.config.under.stand_clear_m, self.config.under.stand_clear_m / 2.0):
-            if session.go_to(pose_along(here, -back), ignore=(session.node_id,)).success:
-                return
+        """Back off from the table before standing, straight, as far as the object needs
+        and `stand_clear_m` more. (Further, or through the navigator, left the robot
+        against a room's edge or a cabinet behind it, from where it could not plan a
+        way out; measured on household seeds 4, 9 and 10.)"""
+        session.back_off(reach.back_off_m)
 
     @staticmethod
     def _ahead(

@@ -70,9 +70,7 @@ class UnderTableConfig(BaseModel):
     wrist_outside_m: float = Field(0.03, ge=0.0)  # wrist outside the side, the arm stretched in
     min_tcp_ahead_m: float = Field(0.75, gt=0.0)  # the level TCP nearer the body is out of reach
     pull_clear_m: float = Field(0.05, ge=0.0)  # the object this far outside the side, pulled out
-    # backed off this much more before standing: the navigator's margin round the table
-    # (whose face may stand nearer than its node says) must not hold the robot's start
-    stand_clear_m: float = Field(0.25, ge=0.0)
+    stand_clear_m: float = Field(0.05, ge=0.0)  # backed off this much more before standing
     leg_clear_m: float = Field(0.16, ge=0.0)  # object from a side's end (legs, the hand's width)
     band_m: float = Field(0.06, gt=0.0)  # points this near a side belong to its apron or edge
     corner_m: float = Field(0.12, ge=0.0)  # ... away from its ends (the legs)
