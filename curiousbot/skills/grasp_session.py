@@ -288,6 +288,14 @@ class GraspSession:
         ahead = SE2Pose(here.x + short_m * heading[0], here.y + short_m * heading[1], goal.yaw)
         return self.drive(ahead)
 
+    def sit(self) -> MotionResult:
+        """Lower the body (its time counted)."""
+        return self._count(self.context.robot.sit())
+
+    def stand(self) -> MotionResult:
+        """Raise the body back (its time counted)."""
+        return self._count(self.context.robot.stand())
+
     def back_off(self, distance_m: float) -> MotionResult:
         """Drive straight back along the current heading."""
         return self.drive(pose_along(self.base_pose(), -distance_m))
