@@ -51,6 +51,7 @@ from curiousbot.mapping.path_search import (
     cost_to_go,
     first_plannable,
     plan_path,
+    pose_free,
 )
 from curiousbot.mapping.viewpoints import ViewpointConfig, facing_poses
 from curiousbot.mapping.voxel_map import VoxelMap
@@ -90,8 +91,9 @@ class NavigationConfig(BaseModel):
     frontiers: FrontierConfig = FrontierConfig()
     motion: MotionConfig = MotionConfig()
     # When the footprint's margin leaves no way to the goal, plan once more keeping only
-    # this much beside the body (a gap 0.9 m wide, a shoe beside the coffee table, takes
-    # the 0.66 m body with 0.12 m each side but not with the full margin); None: never.
+    # this much beside the body on the way (a gap 0.9 m wide, a shoe beside the coffee
+    # table, takes the 0.66 m body with 0.12 m each side but not with the full margin);
+    # the goal pose keeps the full margin. None: never.
     tight_margin_m: float | None = Field(0.05, gt=0.0)
 
 
@@ -403,7 +405,9 @@ class PathNavigator:
         self, grid: FloorGrid, here: SE2Pose, goal: SE2Pose
     ) -> PlannedPath | PathFailure:
         """A path with the footprint's margin, else (no way to the goal, the start free)
-        with `tight_margin_m` beside the body; the first failure if neither finds one."""
+        one with `tight_margin_m` beside the body on the way, to a goal pose that keeps the
+        full margin (a place to act from is not squeezed against a wall); the first
+        failure if neither finds one."""
         plan = plan_path(grid, here, goal, self.config.path)
         tight = self.config.tight_margin_m
         foot = grid.footprint
@@ -416,7 +420,9 @@ class PathNavigator:
             return plan
         narrow = replace(grid, footprint=foot.model_copy(update={"margin_m": tight}))
         again = plan_path(narrow, here, goal, self.config.path)
-        if isinstance(again, PathFailure):
+        if isinstance(again, PathFailure) or not pose_free(
+            grid, again.goal.x, again.goal.y, again.goal.yaw
+        ):
             return plan
         log.info("no way with a %.2f m margin; planned with %.2f m", foot.margin_m, tight)
         return again
