@@ -35,6 +35,10 @@ def _behind_partition(scene, camera_xy, host: str) -> bool:
     )
 
 
+# Hidden objects a standing camera may see from the start: through a gap under a table.
+SHOWS_FROM_AFAR = {"household": {"toy"}}
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("name", list_scenes())
 def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
@@ -51,7 +55,10 @@ def test_scene_compiles_renders_and_hides_what_it_should(name, seed):
         camera_xy = world.camera_pose(FRONT_CAMERA)[:2, 3]
         elsewhere = {h for h in hosts if _behind_partition(world.scene, camera_xy, h)}
         assert unseen == elsewhere, f"hosts out of view: {unseen}, in another room: {elsewhere}"
-        assert not seen & {o.name for o in world.scene.hidden_objects}
+        # The household toy shows through its coffee table's 0.22 m gap from afar (the
+        # apron was lowered in round 3 so that it comes out under it: docs/scenes.md).
+        shows = SHOWS_FROM_AFAR.get(name, set())
+        assert not seen & ({o.name for o in world.scene.hidden_objects} - shows)
         assert set(view.segment_labels.values()) <= set(cat.ALL_LABELS)
         for obj in world.objects.values():
             assert set(obj.segment_ids) == {s.name for s in obj.segments}
