@@ -47,6 +47,7 @@ from curiousbot.skills.collect_under import (
     covering,
     face_offset,
     level_grasp,
+    nearest_cluster,
     plan_under_reach,
     shifted,
     underside,
@@ -442,7 +443,11 @@ class CollectProgram:
             if moved.success or moved.duration_s > 0.0:
                 break
         if not moved.success:
-            return session.failed(base_failure(moved), f"could not reach {where}: {moved.message}")
+            return session.failed(
+                base_failure(moved),
+                f"could not reach {where} (gap {reach.gap_z:.2f} m, side {reach.side}):"
+                f" {moved.message}",
+            )
         session.measures["under_side"] = float(reach.side)
         session.measures["under_depth_m"] = round(reach.depth_m, 3)
         sat = session.sit()
@@ -543,6 +548,7 @@ class CollectProgram:
             footprint.bottom_z + cfg.floor_band_m,
             min(footprint.top_z + cfg.refine_margin_m, reach.gap_z - 0.01),
         )
+        near = nearest_cluster(near, footprint.center_xy)  # not the ball beside it
         refined = self._footprint(near) if len(near) >= 20 else None
         if refined is None:
             return None
@@ -552,7 +558,7 @@ class CollectProgram:
         refined = completed(refined, (here.x, here.y), max_depth_m=cfg.under.max_width_m)
         table = covering(table, refined, cfg.under)
         log.debug("collect %r: the object seen sitting: %s", session.node_id, refined.rect)
-        plan = plan_under_reach(table, refined, cfg.under, cfg.under.max_width_m)
+        plan = plan_under_reach(table, refined, cfg.under, cfg.under.max_width_m, seen_near=True)
         same = next((r for r in plan.reaches if r.side == reach.side), None)
         if same is None:
             return "; ".join(plan.refused) or f"side {reach.side} refused"

@@ -26,6 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from curiousbot.robots.base import SE2Pose
 from curiousbot.skills.approach_shape import footprint_of
@@ -62,6 +65,8 @@ class UnderTableConfig(BaseModel):
     insert_m: float = Field(0.08, ge=0.0)
     lift_m: float = Field(0.02, ge=0.0)  # the held object off the floor while it comes out
     object_margin_m: float = Field(0.03, ge=0.0)  # its top under the gap's edge by this
+    hidden_top_m: float = Field(0.06, ge=0.0)  # seen this near the edge: may go on behind it
+    min_seen_m: float = Field(0.04, ge=0.0)  # ... or this little of it, seen sitting in front
     outside_m: float = Field(0.06, ge=0.0)  # TCP outside the side before the hand goes in
     # The robot sits this far back first and looks: nearer, the side's face is closer to
     # the camera than its depth range (0.4 m) and does not show; less far back when the
@@ -354,16 +359,18 @@ def plan_under_reach(
     footprint: Footprint,
     config: UnderTableConfig | None = None,
     max_width_m: float = math.inf,
+    seen_near: bool = False,
 ) -> ReachPlan:
     """The sides through which the sitting arm takes the object (`footprint`, under the
-    table), nearest side first; a side whose gap is lower than the lifted object, whose
+    table), nearest side first (`seen_near`: the footprint is from a frame taken sitting
+    in front of it, where an object that still shows less than `min_seen_m` may be taller
+    behind the apron); a side whose gap is lower than the lifted object, whose
     ends (legs) are too near the object, from which no approach along the object's axes
     fits the fingers (`max_width_m`), or beyond which the object lies too deep for the
     arm is refused with the figure that decides it."""
     cfg = config or UnderTableConfig()
     center = footprint.center_xy
     tcp_z = grasp_height(footprint, cfg)
-    object_top = footprint.top_z + cfg.lift_m
     radius = float(np.max(footprint.rect.half_extents))
     reaches: list[UnderReach] = []
     refused: list[str] = []
@@ -378,10 +385,18 @@ def plan_under_reach(
         along = abs(float(local[1 - axis]))
         gap = table.gap_z[edge.index]
         name = f"side {edge.index}"
+        # An object seen up to near the gap's edge may go on behind the apron: as tall as
+        # the gap at least (a camera sees under a low edge only what lies below its sight
+        # line: a toy caged under a 0.10 m gap, seen sitting 0.9 m off, shows 0.05 m).
+        seen_top = footprint.top_z
+        hidden = seen_top >= gap - cfg.hidden_top_m
+        if hidden or (seen_near and footprint.height_m < cfg.min_seen_m):
+            seen_top = max(seen_top, gap)
+        object_top = seen_top + cfg.lift_m
         if object_top > gap - cfg.object_margin_m:
             refused.append(
-                f"{name}: the gap under it is {gap:.2f} m, the object {footprint.top_z:.2f} m"
-                f" tall needs {object_top + cfg.object_margin_m:.2f} m"
+                f"{name}: the gap under it is {gap:.2f} m, the object {seen_top:.2f} m"
+                f" tall (or more) needs {object_top + cfg.object_margin_m:.2f} m"
             )
             continue
         if along > edge.half_length - cfg.leg_clear_m:
@@ -549,3 +564,22 @@ def completed(
     return Footprint(
         Rectangle(center, rect.yaw, half), footprint.bottom_z, footprint.top_z, footprint.num_points
     )
+
+
+def nearest_cluster(
+    points: ArrayLike, center_xy: ArrayLike, link_m: float = 0.03
+) -> NDArray[np.float64]:
+    """The points (N x 3) of the cluster nearest `center_xy`: points within `link_m` of
+    each other in the floor plane belong together. Under a table a region round the
+    object may hold another beside it (a ball next to the toy)."""
+    array = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(array) == 0:
+        return array
+    tree = cKDTree(array[:, :2])
+    pairs = tree.query_pairs(link_m, output_type="ndarray")
+    graph = coo_matrix(
+        (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(array), len(array))
+    )
+    _, labels = connected_components(graph, directed=False)
+    nearest = int(np.argmin(np.linalg.norm(array[:, :2] - np.asarray(center_xy)[:2], axis=1)))
+    return np.asarray(array[labels == labels[nearest]])

@@ -246,3 +246,21 @@ def test_collect_takes_the_toy_from_under_the_coffee_table() -> None:
         local = np.array([c * dx + s * dy, -s * dx + c * dy])
         assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
         assert bench.robot.held_body() is None
+
+
+def test_an_object_seen_up_to_the_gap_is_taken_as_tall_as_the_gap() -> None:
+    # Caged under a 0.10 m gap, a toy shows only its lower 0.09 m: it may go on behind.
+    table = underside(table_points(apron_bottom=0.10))
+    assert table is not None
+    plan = plan_under_reach(table, toy_footprint(height=0.09), max_width_m=0.13)
+    assert not plan.reaches
+    assert all("or more" in reason for reason in plan.refused if "gap" in reason)
+
+
+def test_the_cluster_nearest_the_object_leaves_its_neighbour_out() -> None:
+    from curiousbot.skills.collect_under import nearest_cluster
+
+    toy = block_points((2.0, 2.0), (0.12, 0.1), 0.12)
+    ball = block_points((2.15, 2.0), (0.08, 0.08), 0.08)  # 0.05 m beside it
+    kept = nearest_cluster(np.concatenate([toy, ball]), (2.0, 2.0))
+    assert len(kept) == len(toy)
