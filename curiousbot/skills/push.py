@@ -127,6 +127,9 @@ class PushConfig(BaseModel):
     slot_retry_m: float = Field(0.05, gt=0.0)  # further out after the hand met the object
     slot_tries: int = Field(2, ge=1)
     slot_seen_min: float = Field(0.5, ge=0.0, le=1.0)  # of the slot seen free to go in
+    # of the arm's way from the body front to the slot that may be a measured surface (a
+    # wall between them), the rest seen free or unseen
+    arm_walled_max: float = Field(0.3, ge=0.0, le=1.0)
     side_entry_m: float = Field(0.25, gt=0.0)  # over a tall object: enter from this far back
     approach_m: float = Field(0.3, ge=0.0)  # the navigator stops this far short of the start
     # The hand's floor in the slot: half its thickness along the push (the palm's narrow
@@ -287,6 +290,30 @@ def _sweep_blocked(
     return worst
 
 
+def _arm_walled(
+    space: Space, footprint: Footprint, start: SE2Pose, gripper: FloatArray, config: PushConfig
+) -> float:
+    """The share of the arm's way from the body front to the slot, at arm height and off
+    the object, that the voxel map has as a measured surface or beyond the room: over a
+    partition the slot is out of reach whatever the floor plan says (two_rooms seed 0: a
+    stance east of the partition for a chair west of it, and the base ran into the wall)."""
+    if space.space_map is None:
+        return 0.0
+    c, s = math.cos(start.yaw), math.sin(start.yaw)
+    front = np.array([start.x, start.y]) + config.body.front_m * np.array([c, s])
+    length = float(np.linalg.norm(gripper - front))
+    t = np.linspace(0.0, 1.0, max(2, math.ceil(length / 0.05) + 1))
+    xy = front + np.outer(t, gripper - front)
+    off = footprint.distance_to(xy) > 0.05
+    if not off.any():
+        return 0.0
+    points = np.concatenate(
+        [np.column_stack([xy[off], np.full(int(off.sum()), z)]) for z in (0.35, 0.5)]
+    )
+    labels = np.asarray(space.space_map.labels_at(points))
+    return float(np.mean((labels == VoxelLabel.UNKNOWN) | (labels == VoxelLabel.OUTSIDE)))
+
+
 def slot_space(
     space: Space, gripper: FloatArray, direction: FloatArray, height_m: float, config: PushConfig
 ) -> SpaceReport:
@@ -326,7 +353,8 @@ def _sweep_option(
         # be taken (a narrow gap between two cartons is mostly unseen). A slot not seen
         # yet may show from the start pose: it costs, and is checked there.
         seen_free = slot.free if space.space_map is not None else 1.0 - slot.blocked
-        blocked = max(stand.blocked, sweep, slot.blocked)
+        walled = _arm_walled(space, footprint, start, gripper, config) > config.arm_walled_max
+        blocked = max(stand.blocked, sweep, slot.blocked, 1.0 if walled else 0.0)
         # A hand short of the face's middle pushes off center: the object turns.
         shallow = max(0.0, -sweep_depth(footprint, direction, sight, config, offset))
         extra = (
