@@ -221,6 +221,23 @@ def test_a_push_that_only_clips_an_obstruction_still_to_explore_counts_against_i
     assert plan_push(target, viewer, Space(explored, room), config).direction[0] > -0.05
 
 
+def test_an_arm_reaching_over_a_measured_surface_is_walled() -> None:
+    # As in two_rooms seed 0: a stance across a partition from the chair; the arm's way
+    # from the body front to the slot runs through the wall (UNKNOWN in the voxel map).
+    from curiousbot.skills.push import _arm_walled
+
+    config = PushConfig()
+    carton = Footprint((2.5, 0.0), 0.0, (0.25, 0.3), 0.0, 0.55)
+    sight = np.array([-1.0, 0.0])  # seen from the east
+    start, gripper = sweep_geometry(carton, np.array([0.0, 1.0]), sight, config)
+    free = Space([], BoxSpace((-1, -3, 6, 3)))
+    assert _arm_walled(free, carton, start, gripper, config) == 0.0
+    wall = Space([], BoxSpace((-1, -3, 6, 3), unknown=[(2.55, -3, 2.8, 3)]))
+    assert _arm_walled(wall, carton, start, gripper, config) > config.arm_walled_max
+    beyond = Space([], BoxSpace((-1, -3, 2.6, 3)))  # the room ends there
+    assert _arm_walled(beyond, carton, start, gripper, config) > config.arm_walled_max
+
+
 def test_a_push_keeps_out_of_the_floor_before_an_obstruction_still_to_explore() -> None:
     # As in household: a chair 0.6 m south-west of a closed cabinet's front. Pushed north
     # it would stand where the robot must stand to open the cabinet; south is as good a view.
