@@ -11,6 +11,10 @@ and a last line
 
 (means over every trial, the largest peak memory, the summed contacts), on one line.
 
+Each finished trial is appended to `OUT/trials.jsonl` at once; run the same command again
+after a crash or a kill and the trials recorded there (same scene, seed, planner and
+goal) are taken from it instead of being run again.
+
     MUJOCO_GL=egl .venv/bin/python benchmarks/explore.py                       # 7 scenes x 10
     MUJOCO_GL=egl .venv/bin/python benchmarks/explore.py --scenes household --seeds 0 1
     MUJOCO_GL=egl .venv/bin/python benchmarks/explore.py --goal "collect toy" --scenes household
@@ -71,6 +75,24 @@ def trial(scene: str, seed: int, out: str, planner: str, goal: str | None) -> di
     return metrics
 
 
+def recorded_trials(
+    path: Path, planner: str, goal: str | None
+) -> dict[tuple[str, int], dict[str, Any]]:
+    """Trials an earlier run of this sweep finished, by (scene, seed); a torn last line
+    (the sweep killed while writing it) is skipped."""
+    if not path.exists():
+        return {}
+    found: dict[tuple[str, int], dict[str, Any]] = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if row.get("planner") == planner and row.get("goal") == goal:
+            found[(str(row["scene"]), int(row["seed"]))] = row
+    return found
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", nargs="+", default=list(SCENES))
@@ -82,19 +104,28 @@ def main() -> int:
     args = parser.parse_args()
 
     jobs = [(scene, seed) for scene in args.scenes for seed in args.seeds]
-    rows: list[dict[str, Any]] = []
+    args.out.mkdir(parents=True, exist_ok=True)
+    log_path = args.out / "trials.jsonl"
+    done = recorded_trials(log_path, args.planner, args.goal)
+    rows: list[dict[str, Any]] = [done[job] for job in jobs if job in done]
+    if rows:
+        print(f"{len(rows)} trials taken from {log_path}", file=sys.stderr, flush=True)
     console = Console()
     started = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+    with ProcessPoolExecutor(max_workers=args.workers) as pool, log_path.open("a") as log:
         futures = {
             pool.submit(
                 trial, scene, seed, str(args.out / scene / str(seed)), args.planner, args.goal
             ): (scene, seed)
             for scene, seed in jobs
+            if (scene, seed) not in done
         }
         for future in as_completed(futures):
             row = future.result()
             rows.append(row)
+            record = {**row, "planner": args.planner, "goal": args.goal}
+            log.write(json.dumps(record, default=str) + "\n")
+            log.flush()
             mark = "ok" if row.get("success") else f"FAIL {row.get('failure', '')}"
             print(
                 f"[{len(rows)}/{len(jobs)}] {row['scene']} seed {row['seed']}: {mark} "
