@@ -38,7 +38,7 @@ class SurveyConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    headings: int = Field(5, ge=1, le=36)  # views, centerd on the current heading
+    headings: int = Field(5, ge=1, le=36)  # views, centered on the current heading
     step_rad: float = Field(0.35, gt=0.0, le=math.pi)  # turn between views (~20 degrees)
     return_to_start: bool = True
 

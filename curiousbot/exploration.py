@@ -234,7 +234,7 @@ class ExplorationLoop:
         return self.explorer.robot
 
     def _look_around(self, headings: int, step_rad: float, facing: float | None = None) -> None:
-        """Views centerd on `facing` (world yaw; default: the current heading)."""
+        """Views centered on `facing` (world yaw; default: the current heading)."""
         here = self._pose_world()
         center = here.yaw if facing is None else facing
         for index in range(headings):

@@ -250,7 +250,7 @@ class FloorGrid:
         return in_x[:, None] & in_y[None, :]
 
     def rectangle(self, pose: SE2Pose, length_m: float, width_m: float) -> NDArray[np.bool_]:
-        """Cells whose centers lie in a rectangle centerd on `pose`, length along its yaw."""
+        """Cells whose centers lie in a rectangle centered on `pose`, length along its yaw."""
         xs, ys = self._centers_axes()
         dx, dy = xs[:, None] - pose.x, ys[None, :] - pose.y
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)

@@ -103,7 +103,7 @@ class PathFailure:
 def _body_points(
     length_mm: int, width_mm: int, cell_mm: int, margin_mm: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Points of a rectangle centerd at the origin, length along x (metres), and the
+    """Points of a rectangle centered at the origin, length along x (metres), and the
     clearance each needs: its outline every half cell needs the margin; a lattice inside
     (spacing s) needs s / sqrt(2), so no obstacle cell hides between the points."""
     length, width, cell = length_mm / 1000.0, width_mm / 1000.0, cell_mm / 1000.0
@@ -134,7 +134,7 @@ def _body_points(
 def rectangles_free(
     grid: FloorGrid, poses: NDArray[np.float64], length_m: float, width_m: float
 ) -> NDArray[np.bool_]:
-    """Whether a rectangle (length along the yaw) centerd at each pose (N x 3: x, y, yaw)
+    """Whether a rectangle (length along the yaw) centered at each pose (N x 3: x, y, yaw)
     keeps the footprint's margin from every obstacle."""
     poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     if len(poses) == 0:

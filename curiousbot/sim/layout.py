@@ -37,7 +37,7 @@ def _diagonal(category: str) -> float:
 
 
 def _row_offsets(categories: list[str]) -> list[float]:
-    """Centers of objects lined up side by side (SLOT_GAP_M apart), the row centerd on 0."""
+    """Centers of objects lined up side by side (SLOT_GAP_M apart), the row centered on 0."""
     diagonals = [_diagonal(c) for c in categories]
     span = sum(diagonals) + SLOT_GAP_M * (len(diagonals) - 1)
     offsets, edge = [], -span / 2.0
@@ -125,7 +125,7 @@ def _place_distractors(
 
 
 def _rectangle(x: float, y: float, yaw: float, length_m: float, width_m: float) -> np.ndarray:
-    """The 4 floor corners (x, y) of a rectangle centerd at (x, y), long side along yaw."""
+    """The 4 floor corners (x, y) of a rectangle centered at (x, y), long side along yaw."""
     local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * [length_m / 2.0, width_m / 2.0]
     c, s = math.cos(yaw), math.sin(yaw)
     return local @ np.array([[c, s], [-s, c]]) + [x, y]

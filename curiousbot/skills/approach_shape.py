@@ -139,8 +139,8 @@ def min_area_yaw(points_xy: ArrayLike) -> float:
     try:
         hull = xy[ConvexHull(xy).vertices]
     except QhullError:  # collinear or repeated points: the main direction of spread
-        centerd = xy - xy.mean(axis=0)
-        _, vectors = np.linalg.eigh(centerd.T @ centerd)
+        centered = xy - xy.mean(axis=0)
+        _, vectors = np.linalg.eigh(centered.T @ centered)
         return math.atan2(vectors[1, 1], vectors[0, 1]) % (math.pi / 2)
     edges = np.roll(hull, -1, axis=0) - hull
     yaws = np.unique(np.round(np.arctan2(edges[:, 1], edges[:, 0]) % (math.pi / 2), 6))

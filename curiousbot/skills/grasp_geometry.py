@@ -118,7 +118,7 @@ class Rectangle:
         return out
 
     def local_xy(self, xy: ArrayLike) -> NDArray[np.float64]:
-        """World floor points (N x 2 or 2) in the rectangle's axes, centerd on it."""
+        """World floor points (N x 2 or 2) in the rectangle's axes, centered on it."""
         return np.asarray((np.asarray(xy, dtype=np.float64) - self.center_xy) @ self.axes.T)
 
     def contains(self, xy: ArrayLike, margin_m: float = 0.0) -> NDArray[np.bool_]:

@@ -23,7 +23,7 @@ WORLD_UP = np.array([0.0, 0.0, 1.0])
 
 def top_down_grasp(position_m: ArrayLike, closing_yaw_rad: float) -> Pose:
     """world_T_gripper with the approach straight down and the fingers closing along the
-    horizontal direction at `closing_yaw_rad`, centerd on `position_m` (x, y, z)."""
+    horizontal direction at `closing_yaw_rad`, centered on `position_m` (x, y, z)."""
     closing = np.array([math.cos(closing_yaw_rad), math.sin(closing_yaw_rad), 0.0])
     approach = -WORLD_UP
     pose = np.eye(4)

@@ -112,8 +112,8 @@ def fit_front_plane(
         if len(xy) < min_points:
             return None
         center = np.median(xy, axis=0)
-        centerd = xy - xy.mean(axis=0)
-        values, vectors = np.linalg.eigh(centerd.T @ centerd / len(xy))
+        centered = xy - xy.mean(axis=0)
+        values, vectors = np.linalg.eigh(centered.T @ centered / len(xy))
         if values[1] < 1e-8 or values[0] > 0.25 * values[1]:
             return None  # a blob, not a front
         normal_xy = vectors[:, 0]
@@ -188,15 +188,15 @@ def estimate_handle(
     z = bar[:, 2]
     plane_xy = np.column_stack([a, z])
     mid = np.median(plane_xy, axis=0)
-    centerd = plane_xy - plane_xy.mean(axis=0)
-    values, vectors = np.linalg.eigh(centerd.T @ centerd / len(bar))
+    centered = plane_xy - plane_xy.mean(axis=0)
+    values, vectors = np.linalg.eigh(centered.T @ centered / len(bar))
     major = vectors[:, 1]
     spread = np.sqrt(np.maximum(values, 1e-10))
     elongation = float(spread[1] / spread[0])
     axis = major[0] * tangent + major[1] * UP
     if axis[2] < -1e-9 or (abs(axis[2]) <= 1e-9 and major[0] < 0):
         axis = -axis
-    along_axis = centerd @ major
+    along_axis = centered @ major
     length = float(np.percentile(along_axis, 97) - np.percentile(along_axis, 3))
     depth = standoff - bar_half_thickness_m
     center = plane.point + mid[0] * tangent + depth * plane.normal

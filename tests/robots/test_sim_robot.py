@@ -168,7 +168,7 @@ def test_odometry_drift_is_seeded_and_grows_only_with_motion(cabinet_world):
     assert 1e-4 < error < 0.15
 
 
-@pytest.mark.parametrize("lateral_m", [0.0, 0.29])  # centerd between the legs, in line
+@pytest.mark.parametrize("lateral_m", [0.0, 0.29])  # centered between the legs, in line
 def test_driving_into_a_box_pushes_it(lateral_m):
     from curiousbot.sim import load_scene
     from curiousbot.sim.world import SimWorld, WorldConfig
