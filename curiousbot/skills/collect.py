@@ -38,6 +38,7 @@ from curiousbot.graph.relation import Relation
 from curiousbot.graph.skill import Skill
 from curiousbot.planning.affordances import Affordances
 from curiousbot.robots.base import MotionResult, SE2Pose
+from curiousbot.skills.approach_pose import walk_lengths_m
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
 from curiousbot.skills.collect_under import (
     UnderReach,
@@ -57,7 +58,6 @@ from curiousbot.skills.grasp_depth import points_in
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import natural_closing_yaw, raised, top_down_grasp
 from curiousbot.skills.grasp_session import (
-    LOOK_OFFSETS_RAD,
     GraspSession,
     arm_failure,
     base_failure,
@@ -106,6 +106,11 @@ class CollectConfig(BaseModel):
     under: UnderTableConfig = Field(default_factory=UnderTableConfig)  # reaching under a table
     under_table_margin_m: float = Field(0.15, ge=0.0)  # beyond a table's seen part: under it
     near_table_m: float = Field(0.45, ge=0.0)  # ... this far, when no floor round it is free
+    # The look at the blanket: from 1.3 m preferred, nearer or further when no way there
+    blanket_look_distances_m: tuple[float, ...] = (1.3, 1.0, 1.6, 2.0)
+    walk_bearings: int = Field(16, ge=1)  # round the blanket (or the spot on it)
+    distance_cost: float = Field(1.0, ge=0.0)  # m of way per m off the preferred distance
+    turn_cost_m: float = Field(0.1, ge=0.0)  # m of way per rad round from the robot's side
 
 
 @dataclass(frozen=True)
@@ -597,6 +602,49 @@ class CollectProgram:
         xy = np.array([base.x, base.y]) + ahead_m * heading + reach.tcp_left_m * left
         return level_grasp([*xy, z], reach.approach_yaw)
 
+    def _walk_facing(
+        self,
+        session: GraspSession,
+        target_xy: NDArray[np.float64],
+        distances_m: tuple[float, ...],
+        ignore: tuple[NodeId, ...],
+    ) -> MotionResult:
+        """Walk to face `target_xy` from one of `distances_m` (the first preferred), from
+        any bearing round it: the poses the navigator has a way to (`walk_lengths_m`),
+        shortest way first, a less preferred distance counting `distance_cost` more per
+        metre off the first. Only the robot's side and a few bearings round it (the old
+        walk up) missed the one way out of a pocket between the coffee table, the chair
+        and the cabinet (household seed 4: every pose 1.3 m from the blanket was off the
+        floor, in the sofa or out of reach of the pocket). The first pose reached, or
+        walked towards, ends it."""
+        cfg = self.config
+        here = session.base_pose()
+        bearing = math.atan2(here.y - target_xy[1], here.x - target_xy[0])
+        poses: list[SE2Pose] = []
+        extra: list[float] = []
+        for distance in distances_m:
+            for k in range(cfg.walk_bearings):
+                angle = bearing + math.tau * k / cfg.walk_bearings
+                away = target_xy + np.array([math.cos(angle), math.sin(angle)])
+                poses.append(facing_pose(target_xy, away, distance))
+                turn = abs(math.remainder(angle - bearing, math.tau))
+                extra.append(
+                    cfg.distance_cost * abs(distance - distances_m[0]) + cfg.turn_cost_m * turn
+                )
+        lengths = walk_lengths_m(session.context, poses, ignore=ignore)
+        ranked = sorted(
+            (length + cost, index)
+            for index, (length, cost) in enumerate(zip(lengths, extra, strict=True))
+            if length is not None
+        )
+        order = [index for _, index in ranked] or list(range(min(len(poses), 1)))
+        moved = MotionResult(False, "no pose tried")
+        for index in order[: cfg.max_refusals]:
+            moved = session.go_to(poses[index], ignore=ignore)
+            if moved.success or moved.duration_s > 0.0:
+                break
+        return moved
+
     def _carry(self, session: GraspSession, grasp: ObjectGrasp) -> None:
         """Carry it high and close to the body: out of the camera's view (and nearer than
         its depth range), so that the look at the blanket does not see it in the hand."""
@@ -653,7 +701,9 @@ class CollectProgram:
         # Look at the blanket from near first: the graph may know only a part of it.
         blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
         assert blanket is not None
-        moved, _ = session.walk_up(blanket.center_xy, cfg.look_distance_m)
+        moved = self._walk_facing(
+            session, blanket.center_xy, cfg.blanket_look_distances_m, (session.node_id,)
+        )
         if not moved.success:
             session.make_safe(back_off_m=0.3)  # lets go of the object where it is
             return session.failed(base_failure(moved), f"could not carry it: {moved.message}")
@@ -675,17 +725,11 @@ class CollectProgram:
         spot = place_point(blanket, others, radius, cfg.place_inset_m)
         if spot is None:  # a small blanket: its middle, whatever hangs over
             spot = blanket.center_xy.copy()
-        here = session.base_pose()
-        bearing = math.atan2(here.y - spot[1], here.x - spot[0])
-        moved = MotionResult(False, "no place pose tried")
-        for offset in LOOK_OFFSETS_RAD:  # from here first, then further round the spot
-            away = spot + np.array([math.cos(bearing + offset), math.sin(bearing + offset)])
-            base = facing_pose(spot, away, cfg.place_distance_m)
-            # The body's front stands over the blanket's edge: a mat lower than the legs'
-            # sweep (the navigator takes every node for an obstacle).
-            moved = session.go_to(base, ignore=(blanket_node.id,))
-            if moved.success or moved.duration_s > 0.0:
-                break
+        # The body's front stands over the blanket's edge: a mat lower than the legs'
+        # sweep (the navigator takes every node for an obstacle).
+        moved = self._walk_facing(
+            session, spot, (cfg.place_distance_m,), (session.node_id, blanket_node.id)
+        )
         if not moved.success:
             session.make_safe(back_off_m=0.3)  # lets go of the object where it is
             return session.failed(base_failure(moved), f"could not carry it: {moved.message}")
