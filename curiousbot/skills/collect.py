@@ -469,7 +469,17 @@ class CollectProgram:
         session.measures["approach_turn_rad"] = round(
             math.remainder(reach.approach_yaw - reach.grasp.yaw, math.tau), 3
         )
-        closer = session.drive(reach.start) if looked_back > 0.0 else moved
+        # From the look, or from where the navigator parked: within its goal tolerance,
+        # which put the hand 0.16 m aside, on a leg (household goal seed 2).
+        here = session.base_pose()
+        session.measures["start_miss_m"] = round(
+            math.hypot(here.x - reach.start.x, here.y - reach.start.y), 3
+        )
+        closer = (
+            moved
+            if same_place(here, reach.start, within_m=0.01, within_rad=0.02)
+            else session.drive(reach.start)
+        )
         if not closer.success:
             return self._back_out(
                 session, reach, FailureReason.BLOCKED, f"could not sit closer: {closer.message}"
