@@ -5,12 +5,15 @@ pixels to physics."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
 from curiousbot.graph.node import ObjectNode
 from curiousbot.graph.object_graph import ObjectGraph
+from curiousbot.graph.skill import Skill
+from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.base import FailureReason
 from curiousbot.skills.collect import (
     CollectConfig,
@@ -19,7 +22,9 @@ from curiousbot.skills.collect import (
     object_grasp,
     place_point,
 )
+from curiousbot.skills.collect_under import plan_under_reach, underside
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
+from curiousbot.skills.grasp_session import GraspSession, pose_along, same_place
 
 from .harness import ScriptedRobot, scripted_context
 
@@ -194,3 +199,115 @@ def test_in_hull() -> None:
     square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]], dtype=float)
     assert in_hull(square, np.array([0.5, 0.2])) and not in_hull(square, np.array([1.2, 0.5]))
     assert not in_hull(np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([0.5, 0.5]))
+
+
+class _PocketNavigator:
+    """A navigator (and `RouteQuery`) with a way only to the goals `allowed` passes; any
+    other goal it refuses without moving. Goals it reaches it parks `park_left_m` to the
+    left of (within a navigator's goal tolerance)."""
+
+    def __init__(
+        self,
+        robot: ScriptedRobot,
+        allowed: Callable[[SE2Pose], bool],
+        park_left_m: float = 0.0,
+    ) -> None:
+        self.robot = robot
+        self.allowed = allowed
+        self.park_left_m = park_left_m
+        self.goals: list[SE2Pose] = []
+
+    def path_lengths_m(self, goals, *, ignore=()) -> list[float | None]:
+        here = self.robot.base
+        return [
+            math.hypot(goal.x - here.x, goal.y - here.y) if self.allowed(goal) else None
+            for goal in goals
+        ]
+
+    def go_to(self, goal: SE2Pose, *, ignore=(), timeout_s: float = 60.0) -> MotionResult:
+        self.goals.append(goal)
+        if not self.allowed(goal):
+            return MotionResult(False, "unreachable: no path", 1.0, 0.0)
+        parked = pose_along(goal, 0.0, self.park_left_m)
+        return self.robot.move_base(parked, timeout_s)
+
+
+def test_the_blanket_is_looked_at_from_where_the_navigator_has_a_way() -> None:
+    """Boxed in east of the blanket with the only way out to the south (household goal
+    seed 4): the look pose is one the navigator reaches, from the south, not one on the
+    robot's side."""
+    graph = graph_with(
+        ObjectNode(id=3, label="blanket", points=flat_points((0.0, 3.0), (0.8, 0.6)))
+    )
+    robot = ScriptedRobot()
+    robot.base = SE2Pose(3.0, 3.0, math.pi)
+    context = scripted_context(graph, robot)
+    max_y = [2.0]
+    navigator = _PocketNavigator(robot, lambda goal: goal.y < max_y[0])
+    context.navigator = navigator
+    session = GraspSession(context, Skill.COLLECT, 1)
+    program = CollectProgram()
+    moved = program._walk_facing(session, np.array([0.0, 3.0]), (1.3, 1.0, 1.6), ())
+    assert moved.success
+    assert len(navigator.goals) == 1  # no walk tried where there is no way
+    at = robot.base
+    assert at.y < 2.0
+    distance = math.hypot(at.x, at.y - 3.0)
+    assert min(abs(distance - d) for d in (1.3, 1.0, 1.6)) < 1e-6
+    facing = np.array([math.cos(at.yaw), math.sin(at.yaw)])
+    assert facing @ (np.array([0.0, 3.0]) - (at.x, at.y)) / distance == pytest.approx(1.0)
+    # A way on the robot's side: the preferred distance there, as before.
+    max_y[0] = 10.0
+    robot.base = SE2Pose(3.0, 3.0, math.pi)
+    assert program._walk_facing(session, np.array([0.0, 3.0]), (1.3, 1.0, 1.6), ()).success
+    assert (robot.base.x, robot.base.y) == pytest.approx((1.3, 3.0))
+    # Nowhere to go: the walk fails without moving.
+    max_y[0] = -10.0
+    robot.base = SE2Pose(3.0, 3.0, math.pi)
+    moved = program._walk_facing(session, np.array([0.0, 3.0]), (1.3,), ())
+    assert not moved.success and robot.base == SE2Pose(3.0, 3.0, math.pi)
+
+
+def test_under_a_table_the_hand_goes_in_from_the_reach_start_where_the_navigator_parked_aside() -> (
+    None
+):
+    """No room to sit further back and look (a wall behind), and the navigator parks
+    within its goal tolerance: the sitting base drives to the reach's start before the
+    hand goes in (household goal seed 2: 0.16 m aside, the hand on a leg)."""
+    from .test_collect_under import table_points
+
+    graph = graph_with(
+        ObjectNode(id=1, label="toy", points=block_points((1.0, 1.0), (0.1, 0.1), 0.12)),
+        ObjectNode(id=2, label="table", points=table_points((1.0, 1.0))),
+        ObjectNode(id=3, label="blanket", points=flat_points((1.0, -2.0), (0.8, 0.6))),
+    )
+    program = CollectProgram()
+    table = underside(table_points((1.0, 1.0)), program.config.under)
+    footprint = program._footprint(graph.node(1).points)
+    assert table is not None and footprint is not None
+    plan = plan_under_reach(table, footprint, program.config.under)
+    starts = [reach.start for reach in plan.reaches]
+
+    def no_room_behind(goal: SE2Pose) -> bool:  # only the starts themselves, and away
+        return all(
+            math.hypot(goal.x - s.x, goal.y - s.y) > 0.5 or same_place(goal, s, 0.01)
+            for s in starts
+        )
+
+    robot = ScriptedRobot()
+    robot.base = SE2Pose(-1.0, 0.0, 0.0)
+    context = scripted_context(graph, robot)
+    context.navigator = _PocketNavigator(robot, no_room_behind, park_left_m=0.15)
+    arm_bases: list[SE2Pose] = []
+    move_arm = robot.move_arm
+
+    def recording_move_arm(world_T_gripper, timeout_s: float = 10.0) -> MotionResult:
+        arm_bases.append(robot.base)
+        return move_arm(world_T_gripper, timeout_s)
+
+    robot.move_arm = recording_move_arm  # type: ignore[method-assign]
+    result = program.run(context, 1)
+    assert result.measures["start_miss_m"] == pytest.approx(0.15, abs=1e-3), result.message
+    start = next(r.start for r in plan.reaches if r.side == int(result.measures["under_side"]))
+    first = arm_bases[0]  # the hand's first move, under the edge
+    assert math.hypot(first.x - start.x, first.y - start.y) < 1e-6
