@@ -109,6 +109,7 @@ class CollectConfig(BaseModel):
     # The look at the blanket: from 1.3 m preferred, nearer or further when no way there
     blanket_look_distances_m: tuple[float, ...] = (1.3, 1.0, 1.6, 2.0)
     walk_bearings: int = Field(16, ge=1)  # round the blanket (or the spot on it)
+    max_walk_tries: int = Field(16, ge=1)  # poses walked to (refused without moving: next)
     distance_cost: float = Field(1.0, ge=0.0)  # m of way per m off the preferred distance
     turn_cost_m: float = Field(0.1, ge=0.0)  # m of way per rad round from the robot's side
 
@@ -625,8 +626,9 @@ class CollectProgram:
         metre off the first. Only the robot's side and a few bearings round it (the old
         walk up) missed the one way out of a pocket between the coffee table, the chair
         and the cabinet (household seed 4: every pose 1.3 m from the blanket was off the
-        floor, in the sofa or out of reach of the pocket). The first pose reached, or
-        walked towards, ends it."""
+        floor, in the sofa or out of reach of the pocket). The poses without a way follow,
+        preferred first (the walk retries with a tighter margin, the query does not:
+        household seed 10). The first pose reached, or walked towards, ends it."""
         cfg = self.config
         here = session.base_pose()
         bearing = math.atan2(here.y - target_xy[1], here.x - target_xy[0])
@@ -647,9 +649,12 @@ class CollectProgram:
             for index, (length, cost) in enumerate(zip(lengths, extra, strict=True))
             if length is not None
         )
-        order = [index for _, index in ranked] or list(range(min(len(poses), 1)))
+        # Then the others, preferred first: the navigator's walk may still find a way its
+        # query does not (it retries with a tighter margin beside the body).
+        order = [index for _, index in ranked]
+        order += sorted(set(range(len(poses))) - set(order), key=lambda index: extra[index])
         moved = MotionResult(False, "no pose tried")
-        for index in order[: cfg.max_refusals]:
+        for index in order[: cfg.max_walk_tries]:
             moved = session.go_to(poses[index], ignore=ignore)
             if moved.success or moved.duration_s > 0.0:
                 break
