@@ -10,7 +10,7 @@ setup:
 	bash scripts/setup.sh
 
 demo: setup
-	$(VENV)/bin/curiousbot explore household --seed 0 --out runs/demo
+	$(VENV)/bin/curiousbot explore household --goal "collect toy" --seed 0 --out runs/demo
 
 lint: setup
 	$(VENV)/bin/ruff check .
