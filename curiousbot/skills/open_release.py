@@ -98,7 +98,9 @@ def stow_plan(
             route = _hand_route(run, hand + shift, goal, boxes, segments)
             if route is None:
                 continue
-            if distance == 0.0 or run.drive_clear(here, goal, boxes, segments):
+            if distance == 0.0 or run.drive_clear(
+                here, goal, boxes, segments, keep_off_touched=True
+            ):
                 return goal, route
     return None
 
@@ -214,7 +216,7 @@ def face_opening(
                 routes.append([first, aside, turned, goal])
     for route in routes:
         legs = zip([here, *route[:-1]], route, strict=True)
-        if all(run.drive_clear(a, b, boxes, segments) for a, b in legs):
+        if all(run.drive_clear(a, b, boxes, segments, keep_off_touched=True) for a, b in legs):
             log.debug("open: to face the opening: %s", route)
             for a, b in zip([here, *route[:-1]], route, strict=True):
                 distance = math.hypot(b.x - a.x, b.y - a.y)
@@ -227,7 +229,7 @@ def face_opening(
     log.info("open: no clear way to face the opening; turning towards it where it stands")
     heading = math.atan2(target[1] - here.y, target[0] - here.x)
     turn_only = SE2Pose(here.x, here.y, heading)
-    if run.drive_clear(here, turn_only, boxes, segments):
+    if run.drive_clear(here, turn_only, boxes, segments, keep_off_touched=True):
         run.move_base(turn_only, timeout_s=20.0)
 
 

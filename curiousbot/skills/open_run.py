@@ -212,11 +212,18 @@ class OpenRun:
         boxes: list[Box2],
         segments: list[Segment2],
         margin_m: float | None = None,
+        *,
+        keep_off_touched: bool = False,
     ) -> bool:
         """Is a straight drive from `start` to `goal` clear? The goal must be clear of
         everything, but what the start already touches (the robot stands right at the
         furniture it acts on) it may keep touching while moving away from it. Boxes the
-        body passes over meet its legs only (`half_length_for`)."""
+        body passes over meet its legs only (`half_length_for`).
+
+        With `keep_off_touched`, a box the start comes within the margin of but does not
+        overlap must also stay at least as far from the body all the way as at the start:
+        moving "away" by the center alone let a turn on the way swing the body's rear
+        corner into the coffee table (household seed 1, after opening the cabinet)."""
         cfg = self.config
         margin = cfg.clearance_margin_m if margin_m is None else margin_m
         width = cfg.body_half_width_m
@@ -224,8 +231,22 @@ class OpenRun:
         free_box = [b for b in boxes if self.body_clear(start, [b], [], margin)]
         free_seg = [s for s in segments if self.body_clear(start, [], [s], margin)]
         for box in boxes:
-            if box not in free_box and _box_distance(goal, box) < _box_distance(start, box):
+            if box in free_box:
+                continue
+            if _box_distance(goal, box) < _box_distance(start, box):
                 return False
+            if keep_off_touched:
+                kept = next(
+                    (
+                        m
+                        for m in (0.04, 0.03, 0.02, 0.01, 0.0)
+                        if m < margin and self.body_clear(start, [box], [], m)
+                    ),
+                    None,
+                )
+                length = self.half_length_for(box)
+                if kept is not None and not path_clear(start, goal, length, width, [box], (), kept):
+                    return False
         if not self.body_clear(goal, free_box, free_seg, margin):
             return False
         return all(

@@ -773,3 +773,24 @@ def test_no_view_reachable_until_the_robot_looks_towards_the_handle() -> None:
     toward = math.atan2(bars[0][1] - start.y, bars[0][0] - start.x)
     assert abs(math.remainder(turn.yaw - toward, math.tau)) < 0.02
     assert drawer.out_m == pytest.approx(0.3, abs=0.01)
+
+
+def test_a_drive_that_turns_the_body_into_a_box_it_stands_beside_is_not_clear() -> None:
+    """Household seed 1 after opening the cabinet: the rear corner stood within the margin
+    of the coffee table; the drive to the view moved the center away but its turn swung
+    the corner into the table. Checked with `keep_off_touched`, that drive is refused,
+    while one straight away from the table (no turn) stays clear."""
+    from curiousbot.skills.open_clearance import Box2
+
+    graph, _ = door_graph()
+    skill = OpenSkill()
+    run = OpenRun(_context(FakeRobot(START), graph), 12, skill.config)
+    table = Box2(np.array([1.96, 2.30]), np.array([2.68, 3.28]), 0.0, 0.45)
+    here = SE2Pose(3.307, 2.189, -0.54)
+    view = SE2Pose(2.683, 1.360, 0.279)
+    assert not run.body_clear(here, [table], [])  # within the margin at the start
+    assert run.body_clear(here, [table], [], 0.0)  # but not touching
+    assert run.drive_clear(here, view, [table], [])  # the old rule: the center moves away
+    assert not run.drive_clear(here, view, [table], [], keep_off_touched=True)
+    away = SE2Pose(here.x + 0.3, here.y - 0.3, here.yaw)
+    assert run.drive_clear(here, away, [table], [], keep_off_touched=True)
