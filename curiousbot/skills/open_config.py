@@ -109,7 +109,7 @@ class OpenConfig(BaseModel):
     leg_half_length_m: float = Field(0.47, gt=0.0)  # ... and only the legs meet
     sweep_margin_m: float = Field(0.08, ge=0.0)
     leaf_clearance_m: float = Field(0.06, ge=0.0)  # the body keeps this more from a swung door
-    orbit_margin_m: float = Field(0.0, ge=0.0)  # boxes from perception are generous already
+    orbit_margin_m: float = Field(0.05, ge=0.0)  # the graph's box of a table may fall short
     max_steps: int = Field(40, ge=1)
 
     # -- release and the look inside

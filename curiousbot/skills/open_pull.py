@@ -158,7 +158,9 @@ def pull_door(
         hits_body = _leaf_hits_body(run, here, leaf)
         wraps = _wraps(run, here, leaf, hand_next)
         arm_clean = not hits_body and (cfg.door_arm_first or not wraps)
-        base_ok = not base_stuck and run.drive_clear(here, orbit, boxes, [], cfg.orbit_margin_m)
+        base_ok = not base_stuck and run.drive_clear(
+            here, orbit, boxes, [], cfg.orbit_margin_m, keep_off_touched=True
+        )
         # Preference: the arm while it stays clean, else the base, else the arm all the
         # same (let go later round the free edge), never the leaf into the body.
         plan = ["arm", "base"] if arm_clean else ["base"] if base_ok else []

@@ -61,6 +61,12 @@ def horizontal(vector: NDArray[np.float64]) -> NDArray[np.float64]:
     return v / max(float(np.linalg.norm(v)), 1e-12)
 
 
+# How near the body may stay to a box the drive starts beside (`drive_clear`): the
+# nearest the start keeps to it, down to 0.2 m into its estimated bounds (the graph's box
+# of a table grows past its top, the body's rectangle past its legs).
+_KEEP_OFF_MARGINS_M = tuple(round(0.04 - 0.01 * k, 2) for k in range(25))
+
+
 def _box_distance(pose: SE2Pose, box: Box2) -> float:
     """Distance from the base center to a floor box (0 inside)."""
     gap = np.maximum(0.0, np.maximum(box.low - [pose.x, pose.y], [pose.x, pose.y] - box.high))
@@ -220,8 +226,8 @@ class OpenRun:
         furniture it acts on) it may keep touching while moving away from it. Boxes the
         body passes over meet its legs only (`half_length_for`).
 
-        With `keep_off_touched`, a box the start comes within the margin of but does not
-        overlap must also stay at least as far from the body all the way as at the start:
+        With `keep_off_touched`, a box the start comes within the margin of (or a little
+        into) must also stay at least as far from the body all the way as at the start:
         moving "away" by the center alone let a turn on the way swing the body's rear
         corner into the coffee table (household seed 1, after opening the cabinet)."""
         cfg = self.config
@@ -239,7 +245,7 @@ class OpenRun:
                 kept = next(
                     (
                         m
-                        for m in (0.04, 0.03, 0.02, 0.01, 0.0)
+                        for m in _KEEP_OFF_MARGINS_M
                         if m < margin and self.body_clear(start, [box], [], m)
                     ),
                     None,
