@@ -59,6 +59,7 @@ from curiousbot.skills.grasp_session import (
     route_length_m,
     same_place,
 )
+from curiousbot.skills.open_approach import space_clear
 
 log = logging.getLogger(__name__)
 
@@ -242,6 +243,23 @@ def body_rectangle(pose: SE2Pose, config: FlipConfig) -> Rectangle:
         pose,
         config.body_front_m,
         config.body_rear_m,
+        config.body_half_width_m,
+        config.body_margin_m,
+    )
+
+
+def turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: FlipConfig) -> bool:
+    """Does the body, turning in place from `start` to `goal` (a side look), keep off the
+    walls and measured surfaces of the voxel map (`space_clear`)? Beside a doorway the
+    rear corner swung into the partition (two_rooms seed 1, 642 N). True without a map."""
+    if context.space_map is None:
+        return True
+    half_length = max(config.body_front_m, config.body_rear_m)
+    return space_clear(
+        context.space_map,
+        start,
+        goal,
+        half_length,
         config.body_half_width_m,
         config.body_margin_m,
     )
@@ -465,7 +483,13 @@ class FlipProgram:
         session.observe()
         footprint = self._refined(session, footprint)
         for offset in (cfg.side_look_rad, -cfg.side_look_rad) if cfg.side_look_rad else ():
-            session.drive(SE2Pose(look.x, look.y, look.yaw + offset))
+            side_view = SE2Pose(look.x, look.y, look.yaw + offset)
+            if not turn_clear(session.context, look, side_view, cfg):
+                log.info(
+                    "flip %r: no room to turn %.2f rad for a side look", session.node_id, offset
+                )
+                continue
+            session.drive(side_view)
             session.observe()
         session.measures["box_height_m"] = round(footprint.height_m, 3)
         log.info(

@@ -44,6 +44,7 @@ from curiousbot.skills.grasp_session import (
     pose_along,
     same_place,
 )
+from curiousbot.skills.open_approach import space_clear
 
 log = logging.getLogger(__name__)
 
@@ -303,8 +304,11 @@ class LiftProgram:
             # The floor the body ends up on, beside and behind it, is mostly out of the first
             # view: look that way once and plan again (a wall there stops the carry).
             end = pose_along(plans[0].base, 0.0, plans[0].side * plans[0].carry_m)
-            if seen_free_fraction(session.view_pairs(), _body(end, cfg)) < cfg.side_look_below:
-                session.drive(SE2Pose(look.x, look.y, look.yaw + plans[0].side * cfg.side_look_rad))
+            turned = SE2Pose(look.x, look.y, look.yaw + plans[0].side * cfg.side_look_rad)
+            if seen_free_fraction(
+                session.view_pairs(), _body(end, cfg)
+            ) < cfg.side_look_below and _turn_clear(session.context, look, turned, cfg):
+                session.drive(turned)
                 session.observe()
                 plans = self._plans(session, footprint, peak)
         if not plans:
@@ -462,3 +466,19 @@ class LiftProgram:
                 moved=(session.node_id,),
             )
         return session.succeeded("cloth carried aside", moved=(session.node_id,))
+
+
+def _turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: LiftConfig) -> bool:
+    """Does the body, turning in place from `start` to `goal` (the side look), keep off the
+    walls and measured surfaces of the voxel map (`space_clear`)? True without a map."""
+    if context.space_map is None:
+        return True
+    half_length = max(config.body_front_m, config.body_rear_m)
+    return space_clear(
+        context.space_map,
+        start,
+        goal,
+        half_length,
+        config.body_half_width_m,
+        config.body_margin_m,
+    )

@@ -18,6 +18,7 @@ from curiousbot.skills.flip import (
     box_section_m,
     lift_needed_m,
     plan_flip,
+    turn_clear,
     turned_points,
 )
 from curiousbot.skills.grasp_clearance import Obstacles
@@ -316,3 +317,32 @@ def test_a_box_that_rocked_back_upside_down_shows_its_top_near(top_at, rocked_ba
     before = footprint_from_points(box_points())
     nearby = FlipProgram()._top_nearby(session, before)
     assert (nearby > 0.5) is rocked_back, nearby
+
+
+class _Partition:
+    """A voxel map with a wall at x = 4 m (0.1 m thick) and a doorway for y in [2.4, 3.9]."""
+
+    def labels_at(self, points_world: object) -> np.ndarray:
+        from curiousbot.mapping.labels import VoxelLabel
+
+        points = np.asarray(points_world, dtype=float).reshape(-1, 3)
+        wall = (np.abs(points[:, 0] - 4.05) <= 0.05) & ((points[:, 1] < 2.4) | (points[:, 1] > 3.9))
+        return np.where(wall, VoxelLabel.UNKNOWN, VoxelLabel.FREE).astype(np.uint8)
+
+
+def test_a_side_look_turn_that_swings_the_body_into_a_wall_is_not_clear() -> None:
+    """two_rooms seed 1: the robot looked at a box from just inside the doorway, its rear
+    in the doorway; the side look's 0.7 rad turn swung the rear corner into the partition.
+    That turn is refused by the voxel map; the same turn in the middle of the doorway, or
+    without a map, is clear."""
+    cfg = FlipConfig()
+    graph = ObjectGraph()
+    context = scripted_context(graph, ScriptedRobot())
+    context.space_map = _Partition()
+    look = SE2Pose(3.62, 3.45, -3.0)
+    left = SE2Pose(look.x, look.y, look.yaw + cfg.side_look_rad)
+    assert not turn_clear(context, look, left, cfg)
+    middle = SE2Pose(3.62, 3.15, -3.0)
+    assert turn_clear(context, middle, SE2Pose(middle.x, middle.y, middle.yaw + 0.7), cfg)
+    context.space_map = None
+    assert turn_clear(context, look, left, cfg)
