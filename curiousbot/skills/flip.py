@@ -249,8 +249,9 @@ def body_rectangle(pose: SE2Pose, config: FlipConfig) -> Rectangle:
 
 
 def turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: FlipConfig) -> bool:
-    """Does the body, turning in place from `start` to `goal` (a side look), keep off the
-    walls and measured surfaces of the voxel map (`space_clear`)? Beside a doorway the
+    """Does the body, driven straight from `start` to `goal` and turning on the way (a side
+    look turns in place), keep off the walls and measured surfaces of the voxel map
+    (`space_clear`)? Beside a doorway the
     rear corner swung into the partition (two_rooms seed 1, 642 N). True without a map."""
     if context.space_map is None:
         return True
@@ -263,6 +264,19 @@ def turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: Fli
         config.body_half_width_m,
         config.body_margin_m,
     )
+
+
+def back_off_room_m(session: GraspSession, config: FlipConfig) -> float:
+    """How far (of `back_off_m`, in quarters) the base can back straight off after a
+    failure with the body clear of the voxel map's walls (`turn_clear`): backing the full
+    0.35 m from a box parked near the room's edge drove the rear into the north wall
+    (flip_boxes seed 5, 342 N)."""
+    here = session.base_pose()
+    for fraction in (1.0, 0.75, 0.5, 0.25):
+        distance = fraction * config.back_off_m
+        if turn_clear(session.context, here, pose_along(here, -distance), config):
+            return distance
+    return 0.0
 
 
 def detour_radius_m(footprint: Footprint, config: FlipConfig) -> float:
@@ -610,7 +624,7 @@ class FlipProgram:
             reached = session.reach(pre)
             if not reached.success:
                 if arm_failure(reached) is FailureReason.UNREACHABLE:
-                    session.make_safe(back_off_m=cfg.back_off_m)
+                    session.make_safe(back_off_m=back_off_room_m(session, cfg))
                     return session.failed(
                         FailureReason.UNREACHABLE, f"cannot reach the edge: {reached.message}"
                     )
@@ -625,7 +639,7 @@ class FlipProgram:
             log.info("flip %r: %s; retrying", session.node_id, last)
             session.open_gripper()
             session.move_arm(pre)
-        session.make_safe(back_off_m=cfg.back_off_m)
+        session.make_safe(back_off_m=back_off_room_m(session, cfg))
         return session.failed(FailureReason.NO_GRASP, f"{last} after {session.attempts} attempts")
 
     def _turn_and_set_down(
@@ -641,7 +655,7 @@ class FlipProgram:
         reached = session.move_arm(lifted)
         session.measures["lift_m"] = round(lift_m, 3)
         if not reached.success:
-            session.make_safe(back_off_m=cfg.back_off_m)
+            session.make_safe(back_off_m=back_off_room_m(session, cfg))
             return session.failed(arm_failure(reached), f"lift stopped: {reached.message}")
         if plan.carry_m > 0.0:  # the base takes the box out over free floor first
             here = session.base_pose()
@@ -677,7 +691,7 @@ class FlipProgram:
         drop = box_low - footprint.bottom_z + cfg.place_press_m
         session.move_arm(raised(held, -max(0.0, drop)))
         if turned < cfg.min_turn_rad:
-            session.make_safe(back_off_m=cfg.back_off_m)
+            session.make_safe(back_off_m=back_off_room_m(session, cfg))
             return session.failed(
                 FailureReason.BLOCKED, f"the turn stopped at {turned:.2f} rad of {cfg.turn_rad:.2f}"
             )

@@ -346,3 +346,28 @@ def test_a_side_look_turn_that_swings_the_body_into_a_wall_is_not_clear() -> Non
     assert turn_clear(context, middle, SE2Pose(middle.x, middle.y, middle.yaw + 0.7), cfg)
     context.space_map = None
     assert turn_clear(context, look, left, cfg)
+
+
+def test_the_back_off_after_a_failure_stops_short_of_a_wall() -> None:
+    """flip_boxes seed 5: parked facing away from the north wall, the full 0.35 m back-off
+    drove the rear into it. The back-off is cut to what the voxel map leaves clear, and
+    is the full length in the open."""
+    from curiousbot.skills.flip import back_off_room_m
+
+    class _Session:
+        def __init__(self, context: object, pose: SE2Pose) -> None:
+            self.context = context
+            self.pose = pose
+
+        def base_pose(self) -> SE2Pose:
+            return self.pose
+
+    cfg = FlipConfig()
+    context = scripted_context(ObjectGraph(), ScriptedRobot())
+    context.space_map = _Partition()
+    # Facing -x, the rear 0.55 m towards the wall at x = 4 m (below the doorway).
+    near = _Session(context, SE2Pose(3.25, 1.5, math.pi))
+    short = back_off_room_m(near, cfg)  # type: ignore[arg-type]
+    assert 0.0 < short < cfg.back_off_m
+    far = _Session(context, SE2Pose(2.0, 1.5, math.pi))
+    assert back_off_room_m(far, cfg) == cfg.back_off_m  # type: ignore[arg-type]
