@@ -61,6 +61,12 @@ def horizontal(vector: NDArray[np.float64]) -> NDArray[np.float64]:
     return v / max(float(np.linalg.norm(v)), 1e-12)
 
 
+# How near the body may stay to a box the drive starts beside (`drive_clear`): the
+# nearest the start keeps to it, down to 0.2 m into its estimated bounds (the graph's box
+# of a table grows past its top, the body's rectangle past its legs).
+_KEEP_OFF_MARGINS_M = tuple(round(0.04 - 0.01 * k, 2) for k in range(25))
+
+
 def _box_distance(pose: SE2Pose, box: Box2) -> float:
     """Distance from the base center to a floor box (0 inside)."""
     gap = np.maximum(0.0, np.maximum(box.low - [pose.x, pose.y], [pose.x, pose.y] - box.high))
@@ -212,11 +218,18 @@ class OpenRun:
         boxes: list[Box2],
         segments: list[Segment2],
         margin_m: float | None = None,
+        *,
+        keep_off_touched: bool = False,
     ) -> bool:
         """Is a straight drive from `start` to `goal` clear? The goal must be clear of
         everything, but what the start already touches (the robot stands right at the
         furniture it acts on) it may keep touching while moving away from it. Boxes the
-        body passes over meet its legs only (`half_length_for`)."""
+        body passes over meet its legs only (`half_length_for`).
+
+        With `keep_off_touched`, a box the start comes within the margin of (or a little
+        into) must also stay at least as far from the body all the way as at the start:
+        moving "away" by the center alone let a turn on the way swing the body's rear
+        corner into the coffee table (household seed 1, after opening the cabinet)."""
         cfg = self.config
         margin = cfg.clearance_margin_m if margin_m is None else margin_m
         width = cfg.body_half_width_m
@@ -224,8 +237,22 @@ class OpenRun:
         free_box = [b for b in boxes if self.body_clear(start, [b], [], margin)]
         free_seg = [s for s in segments if self.body_clear(start, [], [s], margin)]
         for box in boxes:
-            if box not in free_box and _box_distance(goal, box) < _box_distance(start, box):
+            if box in free_box:
+                continue
+            if _box_distance(goal, box) < _box_distance(start, box):
                 return False
+            if keep_off_touched:
+                kept = next(
+                    (
+                        m
+                        for m in _KEEP_OFF_MARGINS_M
+                        if m < margin and self.body_clear(start, [box], [], m)
+                    ),
+                    None,
+                )
+                length = self.half_length_for(box)
+                if kept is not None and not path_clear(start, goal, length, width, [box], (), kept):
+                    return False
         if not self.body_clear(goal, free_box, free_seg, margin):
             return False
         return all(
