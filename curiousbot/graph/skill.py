@@ -38,6 +38,13 @@ class Skill(StrEnum):
         """True for skills that reveal hidden space (all but `collect`)."""
         return _REVEALS[self] is not None
 
+    @property
+    def carries(self) -> bool:
+        """True for skills that carry the acted-on object somewhere else (`collect`, to
+        the blanket): its next sighting may be anywhere, and it no longer lies where it
+        was revealed."""
+        return self is Skill.COLLECT
+
     @classmethod
     def parse(cls, value: str | Skill, *, where: str = "skill") -> Skill:
         """Parse a skill name (case and spaces ignored), with an error listing the valid ones."""

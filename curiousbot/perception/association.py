@@ -155,7 +155,8 @@ class Associator:
         """A node the last skill may have moved that should take this detection.
 
         (node id, replace): the first sighting after the skill replaces the node's
-        geometry (within `moved_search_radius_m` of where it was); later partial views
+        geometry (within `moved_search_radius_m` of where it was, anywhere after a skill
+        that carries it, `Skill.carries`); later partial views
         within `moved_fuse_gap_m` of its new box fuse into it.
         """
         if pending is None or pending.move_updates_left <= 0:
@@ -184,7 +185,9 @@ class Associator:
                 if reference is None:
                     continue
                 distance = float(np.linalg.norm(np.asarray(reference) - center))
-                if distance > self.config.moved_search_radius_m:
+                # A carried object (collect) may be seen anywhere next; a pushed or
+                # flipped one near where it was.
+                if distance > self.config.moved_search_radius_m and not pending.skill.carries:
                     continue
                 if _nearer_other(pending, observation.label, center, distance):
                     continue  # a view of that one (a neighboring box), not of this

@@ -106,9 +106,13 @@ class InteractionTracker:
         return self.pending.moving if self.pending is not None else set()
 
     def mark_moved(self, node_id: NodeId) -> None:
-        """A moving node took its first detection after the skill (re-placed once)."""
+        """A moving node took its first detection after the skill (re-placed once). A
+        carried one (`Skill.carries`) loses its interaction parent: the toy revealed under
+        the table lies on the blanket now, which the geometric rule finds."""
         assert self.pending is not None
         self.pending.moved.add(node_id)
+        if self.pending.skill.carries:
+            self._parents.pop(node_id, None)
 
     def assign_parents(self, created: Iterable[NodeId]) -> None:
         """New nodes near the acted-on node's old box get the skill's relation to it."""

@@ -438,3 +438,53 @@ def test_a_flipped_box_does_not_take_the_next_box_seen_off_its_node():
     graph = constructor.graph
     assert np.linalg.norm(graph.node(a.id).centroid[:2] - a_center[:2]) < 0.2
     assert all(n.centroid[1] > 2.7 for n in nodes_by_label(graph)["box"] if n.id != a.id)
+
+
+def test_a_collected_object_is_moved_in_place_far_off_and_loses_its_reveal_parent():
+    """collect carries the toy 2.2 m to the blanket: beyond the 1.5 m a pushed object is
+    looked for, yet the same node takes the sighting, and `under table` no longer holds."""
+
+    def room(toy_x: float) -> BoxScene:
+        scene = BoxScene(size=(5.0, 4.0, 2.0))
+        scene.add(1, "table", (0.6, 2.0, 0.40), (1.6, 2.7, 0.45))
+        scene.add(2, "toy", (toy_x, 2.2, 0.0), (toy_x + 0.2, 2.4, 0.2))
+        return scene
+
+    pose = look_at([2.2, 0.6, 0.9], [2.2, 2.3, 0.1])
+    constructor = GraphConstructor()
+    before = room(1.0).render(pose, K)
+    constructor.update(before, pose, EXACT.detect(before.rgb, before))
+    by_label = nodes_by_label(constructor.graph)
+    table_id = by_label["table"][0].id
+    toy_id = by_label["toy"][0].id
+    constructor.notify_action("sit", table_id)  # the toy counts as revealed under the table
+    constructor.update(before, pose, EXACT.detect(before.rgb, before))
+    constructor._interactions._parents[toy_id] = (table_id, Relation.UNDER)
+
+    constructor.notify_action("collect", toy_id)
+    after = room(3.2).render(pose, K)
+    stats = constructor.update(after, pose, EXACT.detect(after.rgb, after))
+    graph = constructor.graph
+    toys = nodes_by_label(graph)["toy"]
+    assert [t.id for t in toys] == [toy_id]
+    assert toy_id in stats.moved
+    assert toys[0].centroid[0] > 3.1
+    assert constructor.interaction_parent(toy_id) is None
+    assert parent_of(graph, toy_id) != (table_id, Relation.UNDER)
+
+
+def test_a_pushed_object_far_off_is_a_new_node():
+    """Without a carrying skill the search radius holds: a sighting 2.2 m off is another
+    object."""
+    scene_a = BoxScene(size=(5.0, 4.0, 2.0)).add(1, "toy", (1.0, 2.2, 0.0), (1.2, 2.4, 0.2))
+    scene_b = BoxScene(size=(5.0, 4.0, 2.0)).add(1, "toy", (3.2, 2.2, 0.0), (3.4, 2.4, 0.2))
+    pose = look_at([2.2, 0.6, 0.9], [2.2, 2.3, 0.1])
+    constructor = GraphConstructor()
+    first = scene_a.render(pose, K)
+    constructor.update(first, pose, EXACT.detect(first.rgb, first))
+    toy_id = nodes_by_label(constructor.graph)["toy"][0].id
+    constructor.notify_action("push", toy_id)
+    second = scene_b.render(pose, K)
+    stats = constructor.update(second, pose, EXACT.detect(second.rgb, second))
+    assert toy_id not in stats.moved
+    assert len(stats.created) == 1
