@@ -36,7 +36,7 @@ from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.approach_pose import walk_lengths_m
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import Obstacles, turn_clear
 from curiousbot.skills.grasp_clearance import body_rectangle as body_footprint
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle, footprint_from_points
@@ -59,7 +59,6 @@ from curiousbot.skills.grasp_session import (
     route_length_m,
     same_place,
 )
-from curiousbot.skills.open_approach import space_clear
 
 log = logging.getLogger(__name__)
 
@@ -243,24 +242,6 @@ def body_rectangle(pose: SE2Pose, config: FlipConfig) -> Rectangle:
         pose,
         config.body_front_m,
         config.body_rear_m,
-        config.body_half_width_m,
-        config.body_margin_m,
-    )
-
-
-def turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: FlipConfig) -> bool:
-    """Does the body, driven straight from `start` to `goal` and turning on the way (a side
-    look turns in place), keep off the walls and measured surfaces of the voxel map
-    (`space_clear`)? Beside a doorway the
-    rear corner swung into the partition (two_rooms seed 1, 642 N). True without a map."""
-    if context.space_map is None:
-        return True
-    half_length = max(config.body_front_m, config.body_rear_m)
-    return space_clear(
-        context.space_map,
-        start,
-        goal,
-        half_length,
         config.body_half_width_m,
         config.body_margin_m,
     )

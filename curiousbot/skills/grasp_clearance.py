@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,6 +25,9 @@ from curiousbot.graph.object_graph import ObjectGraph
 from curiousbot.robots.base import Frame, SE2Pose
 from curiousbot.skills.grasp_depth import depth_points_world
 from curiousbot.skills.grasp_geometry import Rectangle
+
+if TYPE_CHECKING:
+    from curiousbot.skills.base import SkillContext
 
 
 class ObstacleConfig(BaseModel):
@@ -132,4 +136,32 @@ def body_rectangle(
         heading,
         half_length + margin_m,
         half_width_m + margin_m,
+    )
+
+
+class BodyExtent(Protocol):
+    """The body's reach from the base center (the flip and lift configs carry these)."""
+
+    @property
+    def body_front_m(self) -> float: ...
+    @property
+    def body_rear_m(self) -> float: ...
+    @property
+    def body_half_width_m(self) -> float: ...
+    @property
+    def body_margin_m(self) -> float: ...
+
+
+def turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, body: BodyExtent) -> bool:
+    """Does the body, driven straight from `start` to `goal` and turning on the way (a side
+    look turns in place), keep off the walls and measured surfaces of the voxel map
+    (`space_clear`)? Beside a doorway the rear corner swung into the partition (two_rooms
+    seed 1, 642 N). True without a map."""
+    from curiousbot.skills.open_approach import space_clear  # open's module imports skills'
+
+    if context.space_map is None:
+        return True
+    half_length = max(body.body_front_m, body.body_rear_m)
+    return space_clear(
+        context.space_map, start, goal, half_length, body.body_half_width_m, body.body_margin_m
     )

@@ -32,7 +32,7 @@ from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import Frame, MotionResult, SE2Pose
 from curiousbot.skills.approach_pose import walk_lengths_m
 from curiousbot.skills.base import FailureReason, SkillContext, SkillResult
-from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle
+from curiousbot.skills.grasp_clearance import Obstacles, body_rectangle, turn_clear
 from curiousbot.skills.grasp_depth import covered_fraction, points_in, seen_free_fraction
 from curiousbot.skills.grasp_geometry import Footprint, Rectangle, footprint_from_points
 from curiousbot.skills.grasp_poses import raised, top_down_grasp
@@ -44,7 +44,6 @@ from curiousbot.skills.grasp_session import (
     pose_along,
     same_place,
 )
-from curiousbot.skills.open_approach import space_clear
 
 log = logging.getLogger(__name__)
 
@@ -307,7 +306,7 @@ class LiftProgram:
             turned = SE2Pose(look.x, look.y, look.yaw + plans[0].side * cfg.side_look_rad)
             if seen_free_fraction(
                 session.view_pairs(), _body(end, cfg)
-            ) < cfg.side_look_below and _turn_clear(session.context, look, turned, cfg):
+            ) < cfg.side_look_below and turn_clear(session.context, look, turned, cfg):
                 session.drive(turned)
                 session.observe()
                 plans = self._plans(session, footprint, peak)
@@ -466,19 +465,3 @@ class LiftProgram:
                 moved=(session.node_id,),
             )
         return session.succeeded("cloth carried aside", moved=(session.node_id,))
-
-
-def _turn_clear(context: SkillContext, start: SE2Pose, goal: SE2Pose, config: LiftConfig) -> bool:
-    """Does the body, turning in place from `start` to `goal` (the side look), keep off the
-    walls and measured surfaces of the voxel map (`space_clear`)? True without a map."""
-    if context.space_map is None:
-        return True
-    half_length = max(config.body_front_m, config.body_rear_m)
-    return space_clear(
-        context.space_map,
-        start,
-        goal,
-        half_length,
-        config.body_half_width_m,
-        config.body_margin_m,
-    )

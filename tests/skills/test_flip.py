@@ -18,10 +18,9 @@ from curiousbot.skills.flip import (
     box_section_m,
     lift_needed_m,
     plan_flip,
-    turn_clear,
     turned_points,
 )
-from curiousbot.skills.grasp_clearance import Obstacles
+from curiousbot.skills.grasp_clearance import Obstacles, turn_clear
 from curiousbot.skills.grasp_geometry import Rectangle, footprint_from_points, min_area_rectangle
 
 from .harness import ScriptedRobot, scripted_context
