@@ -713,6 +713,11 @@ class CollectProgram:
     ) -> SkillResult:
         cfg = self.config
         graph = session.context.graph
+        context = session.context
+        if context.notify_action is not None and session.node_id in graph:
+            # The object is in the hand: from the looks that follow, perception takes a
+            # toy seen anywhere (on the blanket) as this one moved, not as a second toy.
+            context.notify_action(Skill.COLLECT, session.node_id)
         # Look at the blanket from near first: the graph may know only a part of it.
         blanket = footprint_from_points(blanket_node.points, min_height_m=1.0)
         assert blanket is not None

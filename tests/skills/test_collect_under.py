@@ -4,11 +4,13 @@ the clean refusals (a gap lower than the object, too deep for the arm)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+from curiousbot.graph.skill import Skill
 from curiousbot.robots.base import MotionResult, SE2Pose
 from curiousbot.skills.collect_under import (
     UnderTableConfig,
@@ -192,10 +194,19 @@ def test_collect_sits_reaches_in_low_and_stands_to_carry() -> None:
     )
     robot = SittingRobot()
     robot.base = SE2Pose(0.3, 2.0, 0.0)
-    result = CollectProgram().run(scripted_context(graph, robot), 1)
+    notified: list[tuple[Skill, object, int]] = []
+    context = dataclasses.replace(
+        scripted_context(graph, robot),
+        notify_action=lambda skill, node: notified.append((skill, node, len(robot.commands))),
+    )
+    result = CollectProgram().run(context, 1)
     commands = robot.commands
     assert "sit" in commands and "stand" in commands
     assert commands.index("sit") < commands.index("close_gripper") < commands.index("stand")
+    # Perception hears of the carry once the toy is in the hand, before the looks at the
+    # blanket: the toy seen there is this node moved, not a second toy.
+    assert [(skill, node) for skill, node, _ in notified] == [(Skill.COLLECT, 1)]
+    assert notified[0][2] > commands.index("close_gripper")
     assert result.measures["gap_m"] == pytest.approx(0.22, abs=0.01)
     # Every hand target under the table (inside its footprint) is level and low.
     under = [
