@@ -33,6 +33,7 @@ from scipy.spatial import cKDTree
 from curiousbot.robots.base import SE2Pose
 from curiousbot.skills.approach_shape import footprint_of
 from curiousbot.skills.grasp_geometry import Edge, Footprint, Rectangle
+from curiousbot.skills.grasp_poses import gripper_frame
 
 
 class UnderTableConfig(BaseModel):
@@ -313,12 +314,7 @@ def level_grasp(tcp_m: ArrayLike, approach_yaw_rad: float) -> NDArray[np.float64
     closing across it, level (the closing axis horizontal too)."""
     approach = np.array([math.cos(approach_yaw_rad), math.sin(approach_yaw_rad), 0.0])
     closing = np.array([-approach[1], approach[0], 0.0])
-    pose = np.eye(4)
-    pose[:3, 0] = np.cross(closing, approach)
-    pose[:3, 1] = closing
-    pose[:3, 2] = approach
-    pose[:3, 3] = np.asarray(tcp_m, dtype=np.float64).reshape(3)
-    return pose
+    return gripper_frame(approach, closing, tcp_m)
 
 
 def approaches(

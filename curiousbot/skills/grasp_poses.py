@@ -25,11 +25,18 @@ def top_down_grasp(position_m: ArrayLike, closing_yaw_rad: float) -> Pose:
     """world_T_gripper with the approach straight down and the fingers closing along the
     horizontal direction at `closing_yaw_rad`, centered on `position_m` (x, y, z)."""
     closing = np.array([math.cos(closing_yaw_rad), math.sin(closing_yaw_rad), 0.0])
-    approach = -WORLD_UP
+    return gripper_frame(-WORLD_UP, closing, position_m)
+
+
+def gripper_frame(approach: ArrayLike, closing: ArrayLike, position_m: ArrayLike) -> Pose:
+    """world_T_gripper from the approach direction (gripper z), the closing axis (gripper
+    y, orthogonal to it) and the TCP position; x completes the right-handed frame."""
+    approach_v = np.asarray(approach, dtype=np.float64).reshape(3)
+    closing_v = np.asarray(closing, dtype=np.float64).reshape(3)
     pose = np.eye(4)
-    pose[:3, 0] = np.cross(closing, approach)
-    pose[:3, 1] = closing
-    pose[:3, 2] = approach
+    pose[:3, 0] = np.cross(closing_v, approach_v)
+    pose[:3, 1] = closing_v
+    pose[:3, 2] = approach_v
     pose[:3, 3] = np.asarray(position_m, dtype=np.float64).reshape(3)
     return pose
 

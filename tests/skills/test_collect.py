@@ -85,6 +85,20 @@ def test_the_place_is_inside_the_blanket_and_away_from_what_lies_there() -> None
     assert place_point(tiny, np.zeros((0, 2)), 0.08, 0.04) is None
 
 
+def assert_toy_on_blanket(bench) -> np.ndarray:
+    """After the physics settles, the toy lies within the blanket's footprint and the hand
+    holds nothing; the toy's world pose."""
+    bench.world.settle(0.5)
+    blanket = bench.world.scene.object("blanket")
+    pose = bench.world.body_pose("toy")
+    c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
+    dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
+    local = np.array([c * dx + s * dy, -s * dx + c * dy])
+    assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
+    assert bench.robot.held_body() is None
+    return pose
+
+
 def graph_with(*nodes: ObjectNode) -> ObjectGraph:
     graph = ObjectGraph()
     for node in nodes:
@@ -182,15 +196,8 @@ def test_collect_puts_the_toy_on_the_blanket() -> None:
         bench.explorer.constructor.notify_action("collect", toy.id)
         result = CollectProgram().run(bench.context, toy.id)
         assert result.success, result.message
-        bench.world.settle(0.5)
-        blanket = bench.world.scene.object("blanket")
-        pose = bench.world.body_pose("toy")
-        c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
-        dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
-        local = np.array([c * dx + s * dy, -s * dx + c * dy])
-        assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
+        pose = assert_toy_on_blanket(bench)
         assert pose[2, 3] < 0.05  # resting on it, not held
-        assert bench.robot.held_body() is None
 
 
 def test_in_hull() -> None:

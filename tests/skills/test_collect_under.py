@@ -227,6 +227,7 @@ def test_collect_takes_the_toy_from_under_the_coffee_table() -> None:
     from curiousbot.skills.sit import SitProgram
 
     from .harness import skill_bench
+    from .test_collect import assert_toy_on_blanket
 
     with skill_bench(
         "tests/skills/scenes/grasp_collect_under_test.yaml",
@@ -249,14 +250,7 @@ def test_collect_takes_the_toy_from_under_the_coffee_table() -> None:
         result = CollectProgram().run(bench.context, toy.id)
         assert result.success, result.message
         assert result.measures["gap_m"] == pytest.approx(0.22, abs=0.02)
-        bench.world.settle(0.5)
-        blanket = bench.world.scene.object("blanket")
-        pose = bench.world.body_pose("toy")
-        c, s = math.cos(blanket.pose.yaw), math.sin(blanket.pose.yaw)
-        dx, dy = pose[0, 3] - blanket.pose.x, pose[1, 3] - blanket.pose.y
-        local = np.array([c * dx + s * dy, -s * dx + c * dy])
-        assert np.all(np.abs(local) < np.array([blanket.size_m[1], blanket.size_m[0]]) / 2)
-        assert bench.robot.held_body() is None
+        assert_toy_on_blanket(bench)
 
 
 def test_an_object_seen_up_to_the_gap_is_taken_as_tall_as_the_gap() -> None:
